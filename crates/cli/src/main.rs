@@ -1,0 +1,76 @@
+//! `speculum`: the command-line front of the speculum libraries.
+//!
+//! Each subcommand lives in its own module under `commands/` and is a thin layer: it parses
+//! arguments, calls the libraries and reports. No algorithm lives here.
+
+mod commands;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Reflections the way real-time graphics renders them: environment maps and planar mirrors
+/// on a software rasterizer, measured against a ray tracer.
+#[derive(Parser)]
+#[command(name = "speculum", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    /// Worker threads for rendering (default: all cores).
+    #[arg(long, global = true, value_name = "N")]
+    threads: Option<usize>,
+
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Rasterize a scene (the built-in default scene when none is given) to a PNG.
+    Render(commands::render::Args),
+    /// Render frames repeatedly and print min / median / max milliseconds per frame.
+    Bench(commands::bench::Args),
+    /// Convert an environment map between layouts and file formats.
+    Convert(commands::convert::Args),
+    /// Bake a dynamic cube map of a scene from a point and write it in any layout.
+    Bake(commands::bake::Args),
+    /// Ray-trace a scene: the exact reference the rasterized techniques are measured against.
+    Trace(commands::trace::Args),
+    /// Compare two images: PSNR, RMSE, maximum error and a heatmap.
+    Diff(commands::diff::Args),
+    /// Rasterize and ray-trace a scene, write both, their heatmap and a report.
+    Compare(commands::compare::Args),
+    /// Work with scene files (print the built-in default scene).
+    Scene(commands::scene::Args),
+    /// Explore a scene in a window with the software rasterizer.
+    View(commands::view::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = configure_threads(cli.threads).and_then(|()| match cli.command {
+        Command::Render(args) => commands::render::run(args),
+        Command::Bench(args) => commands::bench::run(args),
+        Command::Convert(args) => commands::convert::run(args),
+        Command::Bake(args) => commands::bake::run(args),
+        Command::Trace(args) => commands::trace::run(args),
+        Command::Diff(args) => commands::diff::run(args),
+        Command::Compare(args) => commands::compare::run(args),
+        Command::Scene(args) => commands::scene::run(args),
+        Command::View(args) => commands::view::run(args),
+    });
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Sets the size of rayon's global pool, which every library uses for its parallel work.
+fn configure_threads(threads: Option<usize>) -> anyhow::Result<()> {
+    if let Some(n) = threads {
+        anyhow::ensure!(n >= 1, "--threads must be at least 1");
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
+    }
+    Ok(())
+}

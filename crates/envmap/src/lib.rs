@@ -1,0 +1,1 @@
+//! envmap (placeholder)
