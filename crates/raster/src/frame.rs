@@ -1,0 +1,401 @@
+//! Recording and executing a frame: clears and draws are recorded in order, their vertex
+//! work, clipping, setup and binning done at once; rasterization runs at [`Frame::flush`],
+//! every tile on its own worker, each tile replaying the commands in submission order, so the
+//! image is the same for any number of threads.
+
+use glam::Vec4;
+use rayon::prelude::*;
+
+use crate::clip::ClipSet;
+use crate::error::RasterError;
+use crate::framebuffer::{Framebuffer, TILE, TileTarget};
+use crate::rasterize::{
+    DepthStencilConfig, Stages, raster_triangle, resolve_color, resolve_depth_stencil,
+};
+use crate::setup::{Setup, SetupParams, Triangle, setup};
+use crate::shader::{ClipVertex, Shader};
+use crate::state::{DrawState, MAX_CLIP_PLANES, StencilOp, StencilState, Viewport};
+
+/// Counts of what happened to the triangles submitted since the frame began.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameStats {
+    /// Draw commands recorded.
+    pub draws: u64,
+    /// Triangles submitted.
+    pub triangles: u64,
+    /// Triangles with an index out of range or a non-finite position, skipped.
+    pub invalid: u64,
+    /// Triangles entirely outside a clip plane.
+    pub clipped_away: u64,
+    /// Triangles that crossed a clip plane and were cut.
+    pub clipped: u64,
+    /// Triangles removed by face culling.
+    pub culled: u64,
+    /// Triangles (after clipping) with no area or no pixel inside the scissor.
+    pub empty: u64,
+    /// Triangles (after clipping) sent to the rasterizer.
+    pub rasterized: u64,
+}
+
+impl std::ops::AddAssign for FrameStats {
+    fn add_assign(&mut self, o: Self) {
+        self.draws += o.draws;
+        self.triangles += o.triangles;
+        self.invalid += o.invalid;
+        self.clipped_away += o.clipped_away;
+        self.clipped += o.clipped;
+        self.culled += o.culled;
+        self.empty += o.empty;
+        self.rasterized += o.rasterized;
+    }
+}
+
+/// A recorded draw, type-erased over its shader.
+trait TileJob: Sync {
+    fn run(&self, tile: &mut TileTarget<'_>);
+}
+
+/// Triangle indices per tile, in submission order (compressed rows).
+struct Bins {
+    offsets: Vec<u32>,
+    items: Vec<u32>,
+}
+
+struct DrawJob<'a, S: Shader> {
+    stages: Stages<'a, S>,
+    triangles: Vec<Triangle<S::Varyings>>,
+    bins: Bins,
+}
+
+impl<S: Shader> TileJob for DrawJob<'_, S> {
+    fn run(&self, tile: &mut TileTarget<'_>) {
+        let (lo, hi) = (
+            self.bins.offsets[tile.index] as usize,
+            self.bins.offsets[tile.index + 1] as usize,
+        );
+        for &t in &self.bins.items[lo..hi] {
+            raster_triangle(&self.triangles[t as usize], &self.stages, tile);
+        }
+    }
+}
+
+enum Command<'a> {
+    Clear {
+        color: Option<Vec4>,
+        depth: Option<f32>,
+        stencil: Option<u8>,
+    },
+    ClearDepthWhere {
+        value: f32,
+        stencil: StencilState,
+    },
+    Draw(Box<dyn TileJob + 'a>),
+}
+
+impl Command<'_> {
+    fn run(&self, tile: &mut TileTarget<'_>) {
+        match self {
+            Command::Clear {
+                color,
+                depth,
+                stencil,
+            } => {
+                if let Some(c) = color {
+                    tile.color.fill(*c);
+                }
+                if let Some(d) = depth {
+                    tile.depth.fill(*d);
+                }
+                if let Some(s) = stencil {
+                    tile.stencil.fill(*s);
+                }
+            }
+            Command::ClearDepthWhere { value, stencil } => {
+                for (d, s) in tile.depth.iter_mut().zip(tile.stencil.iter()) {
+                    if stencil.test(*s) {
+                        *d = *value;
+                    }
+                }
+            }
+            Command::Draw(job) => job.run(tile),
+        }
+    }
+}
+
+/// A frame being recorded into a framebuffer.
+///
+/// ```
+/// use raster::{ClipVertex, DrawState, Fragment, Framebuffer, Frame, Shader};
+/// use glam::{Vec3, Vec4};
+///
+/// struct Flat;
+/// impl Shader for Flat {
+///     type Varyings = Vec3;
+///     fn vertex(&self, i: u32) -> ClipVertex<Vec3> {
+///         let p = [[-1.0, -1.0], [3.0, -1.0], [-1.0, 3.0]][i as usize];
+///         ClipVertex { position: Vec4::new(p[0], p[1], 0.5, 1.0), varyings: Vec3::X }
+///     }
+///     fn fragment(&self, f: &Fragment<Vec3>) -> Option<Vec4> {
+///         Some(f.varyings.extend(1.0))
+///     }
+/// }
+///
+/// let mut fb = Framebuffer::new(8, 8).unwrap();
+/// let mut frame = Frame::new(&mut fb);
+/// frame.clear(Some(Vec4::ZERO), Some(1.0), Some(0));
+/// frame.draw(&DrawState::default(), &Flat, 3, &[[0, 1, 2]]).unwrap();
+/// frame.finish();
+/// assert_eq!(fb.color(3, 3), Vec4::new(1.0, 0.0, 0.0, 1.0));
+/// ```
+#[must_use = "a frame draws nothing until it is flushed or finished"]
+pub struct Frame<'a> {
+    fb: &'a mut Framebuffer,
+    commands: Vec<Command<'a>>,
+    stats: FrameStats,
+}
+
+impl<'a> Frame<'a> {
+    /// Starts recording into `fb`. Nothing is cleared implicitly.
+    pub fn new(fb: &'a mut Framebuffer) -> Self {
+        Frame {
+            fb,
+            commands: Vec::new(),
+            stats: FrameStats::default(),
+        }
+    }
+
+    /// Clears whichever buffers are given a value (the whole framebuffer).
+    pub fn clear(&mut self, color: Option<Vec4>, depth: Option<f32>, stencil: Option<u8>) {
+        self.commands.push(Command::Clear {
+            color,
+            depth,
+            stencil,
+        });
+    }
+
+    /// Sets depth to `value` where the stencil test passes: the lecture's "clear the depth
+    /// buffer with the stencil active". Stencil values are not changed.
+    pub fn clear_depth_where(&mut self, value: f32, stencil: StencilState) {
+        self.commands.push(Command::ClearDepthWhere {
+            value,
+            stencil: StencilState {
+                fail: StencilOp::Keep,
+                depth_fail: StencilOp::Keep,
+                pass: StencilOp::Keep,
+                ..stencil
+            },
+        });
+    }
+
+    /// Records a draw of indexed triangles: runs the vertex stage on `vertex_count` vertices,
+    /// clips, culls and sets up the triangles and bins them into tiles. Triangles with an
+    /// index out of range or a non-finite position are skipped (and counted in the stats).
+    pub fn draw<S: Shader>(
+        &mut self,
+        state: &DrawState,
+        shader: &'a S,
+        vertex_count: u32,
+        triangles: &[[u32; 3]],
+    ) -> Result<(), RasterError> {
+        if state.clip_planes.len() > MAX_CLIP_PLANES {
+            return Err(RasterError::TooManyClipPlanes(state.clip_planes.len()));
+        }
+        let clip = ClipSet::new(state.depth_clip, &state.clip_planes);
+
+        // Vertex stage, in parallel; each vertex keeps its clip outcode.
+        let vertices: Vec<(ClipVertex<S::Varyings>, u32)> = (0..vertex_count)
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                let v = shader.vertex(i);
+                let code = clip.outcode(v.position);
+                (v, code)
+            })
+            .collect();
+
+        let (w, h) = (self.fb.width(), self.fb.height());
+        let viewport = state.viewport.unwrap_or(Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: w as f32,
+            height: h as f32,
+        });
+        let (sx0, sy0, sx1, sy1) = state.scissor.map_or((0, 0, w, h), |r| r.bounds());
+        let params = SetupParams {
+            viewport,
+            bounds: (sx0.min(w), sy0.min(h), sx1.min(w), sy1.min(h)),
+            cull: state.cull,
+            front_face: state.front_face,
+        };
+
+        // Primitive assembly, clipping and setup, in parallel chunks kept in order.
+        let chunks: Vec<(Vec<Triangle<S::Varyings>>, FrameStats)> = triangles
+            .par_chunks(256)
+            .map(|chunk| {
+                let mut out = Vec::with_capacity(chunk.len());
+                let mut stats = FrameStats::default();
+                for idx in chunk {
+                    assemble(&vertices, idx, &clip, &params, &mut out, &mut stats);
+                }
+                (out, stats)
+            })
+            .collect();
+        let mut tris = Vec::with_capacity(triangles.len());
+        let mut stats = FrameStats {
+            draws: 1,
+            triangles: triangles.len() as u64,
+            ..FrameStats::default()
+        };
+        for (t, s) in chunks {
+            tris.extend(t);
+            stats += s;
+        }
+        stats.rasterized = tris.len() as u64;
+        self.stats += stats;
+        if tris.is_empty() {
+            return Ok(());
+        }
+
+        let bins = bin(&tris, self.fb.tiles());
+        let (depth_func, depth_write) = (state.depth.func, state.depth.write);
+        let stencil = state.stencil;
+        let stages = Stages {
+            shader,
+            depth_stencil: resolve_depth_stencil(depth_func, depth_write, stencil.is_some()),
+            ds_config: DepthStencilConfig {
+                stencil: stencil.unwrap_or_else(|| {
+                    StencilState::new(crate::CompareFunc::Always, 0, StencilOp::Keep)
+                }),
+            },
+            color: resolve_color(state.blend, state.color_mask),
+        };
+        self.commands.push(Command::Draw(Box::new(DrawJob {
+            stages,
+            triangles: tris,
+            bins,
+        })));
+        Ok(())
+    }
+
+    /// Records a draw of non-indexed triangles: vertices `(0, 1, 2), (3, 4, 5), …`.
+    pub fn draw_arrays<S: Shader>(
+        &mut self,
+        state: &DrawState,
+        shader: &'a S,
+        vertex_count: u32,
+    ) -> Result<(), RasterError> {
+        let tris: Vec<[u32; 3]> = (0..vertex_count / 3)
+            .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+            .collect();
+        self.draw(state, shader, vertex_count, &tris)
+    }
+
+    /// Executes everything recorded so far, so the framebuffer can be read.
+    pub fn flush(&mut self) {
+        if self.commands.is_empty() {
+            return;
+        }
+        let commands = std::mem::take(&mut self.commands);
+        let mut tiles = self.fb.tile_targets();
+        tiles.par_iter_mut().for_each(|tile| {
+            for c in &commands {
+                c.run(tile);
+            }
+        });
+    }
+
+    /// The framebuffer as of the last flush.
+    pub fn framebuffer(&self) -> &Framebuffer {
+        self.fb
+    }
+
+    /// Counts of the triangles recorded so far.
+    pub fn stats(&self) -> FrameStats {
+        self.stats
+    }
+
+    /// Executes what is left and ends the frame, returning its statistics.
+    pub fn finish(mut self) -> FrameStats {
+        self.flush();
+        self.stats
+    }
+}
+
+/// Assembles, clips and sets up one indexed triangle.
+fn assemble<V: crate::Varyings>(
+    vertices: &[(ClipVertex<V>, u32)],
+    idx: &[u32; 3],
+    clip: &ClipSet,
+    params: &SetupParams,
+    out: &mut Vec<Triangle<V>>,
+    stats: &mut FrameStats,
+) {
+    let fetch = |i: u32| vertices.get(i as usize);
+    let (Some(a), Some(b), Some(c)) = (fetch(idx[0]), fetch(idx[1]), fetch(idx[2])) else {
+        stats.invalid += 1;
+        return;
+    };
+    let codes = a.1 | b.1 | c.1;
+    if codes & (1 << 31) != 0 {
+        stats.invalid += 1;
+        return;
+    }
+    if a.1 & b.1 & c.1 != 0 {
+        stats.clipped_away += 1;
+        return;
+    }
+    let mut push = |tri: [ClipVertex<V>; 3], stats: &mut FrameStats| match setup(&tri, params) {
+        Setup::Ready(t) => out.push(t),
+        Setup::Culled => stats.culled += 1,
+        Setup::Empty => stats.empty += 1,
+    };
+    let tri = [a.0, b.0, c.0];
+    if codes == 0 {
+        push(tri, stats);
+    } else {
+        stats.clipped += 1;
+        let mut pieces = Vec::new();
+        clip.clip_triangle(tri, codes, |t| pieces.push(t));
+        for t in pieces {
+            push(t, stats);
+        }
+    }
+}
+
+/// Sorts triangles into the tiles their bounding boxes touch, keeping submission order.
+fn bin<V>(tris: &[Triangle<V>], (tiles_x, tiles_y): (u32, u32)) -> Bins {
+    let n = (tiles_x * tiles_y) as usize;
+    let range = |t: &Triangle<V>| {
+        (
+            t.x0 / TILE,
+            t.y0 / TILE,
+            (t.x1 - 1) / TILE,
+            (t.y1 - 1) / TILE,
+        )
+    };
+    let mut offsets = vec![0u32; n + 1];
+    for t in tris {
+        let (tx0, ty0, tx1, ty1) = range(t);
+        for ty in ty0..=ty1 {
+            for tx in tx0..=tx1 {
+                offsets[(ty * tiles_x + tx) as usize + 1] += 1;
+            }
+        }
+    }
+    for i in 0..n {
+        offsets[i + 1] += offsets[i];
+    }
+    let mut cursor = offsets.clone();
+    let mut items = vec![0u32; offsets[n] as usize];
+    for (i, t) in tris.iter().enumerate() {
+        let (tx0, ty0, tx1, ty1) = range(t);
+        for ty in ty0..=ty1 {
+            for tx in tx0..=tx1 {
+                let tile = (ty * tiles_x + tx) as usize;
+                items[cursor[tile] as usize] = i as u32;
+                cursor[tile] += 1;
+            }
+        }
+    }
+    Bins { offsets, items }
+}

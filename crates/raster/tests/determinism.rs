@@ -1,0 +1,119 @@
+//! The image is bit-identical for any number of worker threads.
+
+mod common;
+
+use common::Colored;
+use glam::Vec4;
+use raster::{
+    Blend, CompareFunc, CullMode, DepthState, DrawState, Frame, Framebuffer, StencilOp,
+    StencilState,
+};
+
+/// A deterministic pseudo-random sequence (SplitMix64).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+fn render() -> (Vec<Vec4>, Vec<f32>, Vec<u8>) {
+    let mut rng = Rng(7);
+    let n = 3000;
+    let mut positions = Vec::new();
+    let mut colors = Vec::new();
+    for _ in 0..n {
+        let (cx, cy) = (rng.next() * 2.4 - 1.2, rng.next() * 2.4 - 1.2);
+        for _ in 0..3 {
+            let w = 0.5 + rng.next();
+            positions.push(Vec4::new(
+                (cx + rng.next() * 0.6 - 0.3) * w,
+                (cy + rng.next() * 0.6 - 0.3) * w,
+                rng.next() * w,
+                w,
+            ));
+            colors.push(Vec4::new(rng.next(), rng.next(), rng.next(), 0.5));
+        }
+    }
+    let shader = Colored { positions, colors };
+    let tris: Vec<[u32; 3]> = (0..n as u32)
+        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+        .collect();
+    let mut fb = Framebuffer::new(333, 217).unwrap();
+    let mut frame = Frame::new(&mut fb);
+    frame.clear(Some(Vec4::ZERO), Some(1.0), Some(0));
+    // Order-dependent state on purpose: blending without depth, stencil wrapping counts.
+    let blended = DrawState {
+        depth: DepthState {
+            func: CompareFunc::Always,
+            write: false,
+        },
+        blend: Some(Blend::ALPHA_OVER),
+        stencil: Some(StencilState::new(
+            CompareFunc::Always,
+            0,
+            StencilOp::IncrWrap,
+        )),
+        ..DrawState::default()
+    };
+    frame
+        .draw(
+            &blended,
+            &shader,
+            shader.positions.len() as u32,
+            &tris[..n / 2],
+        )
+        .unwrap();
+    let depth_tested = DrawState {
+        cull: CullMode::Back,
+        ..DrawState::default()
+    };
+    frame
+        .draw(
+            &depth_tested,
+            &shader,
+            shader.positions.len() as u32,
+            &tris[n / 2..],
+        )
+        .unwrap();
+    frame.finish();
+    (fb.color_buffer(), fb.depth_buffer(), fb.stencil_buffer())
+}
+
+#[test]
+fn identical_for_one_and_many_threads() {
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(render)
+    };
+    let one = run(1);
+    let bits = |img: &[Vec4]| {
+        img.iter()
+            .flat_map(|c| c.to_array().map(f32::to_bits))
+            .collect::<Vec<_>>()
+    };
+    for threads in [2, 3, 8] {
+        let many = run(threads);
+        assert!(
+            bits(&one.0) == bits(&many.0),
+            "colour differs with {threads} threads"
+        );
+        assert!(
+            one.1
+                .iter()
+                .map(|d| d.to_bits())
+                .eq(many.1.iter().map(|d| d.to_bits())),
+            "depth differs with {threads} threads"
+        );
+        assert!(one.2 == many.2, "stencil differs with {threads} threads");
+    }
+    // The scene is not trivial: many pixels were blended over several times.
+    assert!(one.2.iter().filter(|&&s| s >= 3).count() > 5000);
+}
