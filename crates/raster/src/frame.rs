@@ -61,13 +61,13 @@ struct Bins {
     items: Vec<u32>,
 }
 
-struct DrawJob<'a, S: Shader> {
-    stages: Stages<'a, S>,
+struct DrawJob<S: Shader> {
+    stages: Stages<S>,
     triangles: Vec<Triangle<S::Varyings>>,
     bins: Bins,
 }
 
-impl<S: Shader> TileJob for DrawJob<'_, S> {
+impl<S: Shader> TileJob for DrawJob<S> {
     fn run(&self, tile: &mut TileTarget<'_>) {
         let (lo, hi) = (
             self.bins.offsets[tile.index] as usize,
@@ -187,13 +187,14 @@ impl<'a> Frame<'a> {
         });
     }
 
-    /// Records a draw of indexed triangles: runs the vertex stage on `vertex_count` vertices,
+    /// Records a draw of indexed triangles, taking the shader (pass `&shader` to keep it):
+    /// runs the vertex stage on `vertex_count` vertices,
     /// clips, culls and sets up the triangles and bins them into tiles. Triangles with an
     /// index out of range or a non-finite position are skipped (and counted in the stats).
-    pub fn draw<S: Shader>(
+    pub fn draw<S: Shader + 'a>(
         &mut self,
         state: &DrawState,
-        shader: &'a S,
+        shader: S,
         vertex_count: u32,
         triangles: &[[u32; 3]],
     ) -> Result<(), RasterError> {
@@ -278,10 +279,10 @@ impl<'a> Frame<'a> {
     }
 
     /// Records a draw of non-indexed triangles: vertices `(0, 1, 2), (3, 4, 5), …`.
-    pub fn draw_arrays<S: Shader>(
+    pub fn draw_arrays<S: Shader + 'a>(
         &mut self,
         state: &DrawState,
-        shader: &'a S,
+        shader: S,
         vertex_count: u32,
     ) -> Result<(), RasterError> {
         let tris: Vec<[u32; 3]> = (0..vertex_count / 3)

@@ -1,9 +1,11 @@
-//! Per-tile rasterization: 8x8 blocks classified against the edges, then 2x2 quads,
-//! perspective-correct interpolation, early or late depth/stencil tests, shading, blending.
+//! Per-tile rasterization. A triangle's pixels are visited in 8x8 blocks: each block is
+//! classified against the edges at once (outside, fully inside, or partial, when each pixel
+//! centre is tested), its depths computed, then the depth/stencil stage, the fragment shader
+//! (in 2x2 quads) and the colour stage run over the whole block.
 //!
-//! The depth/stencil and colour stages are resolved once per draw into specialised quad
-//! functions (see [`resolve_depth_stencil`] and [`resolve_color`]), so the per-pixel loop does
-//! not branch on state.
+//! The depth/stencil and colour stages are resolved once per draw into specialised block
+//! functions (see [`resolve_depth_stencil`] and [`resolve_color`]): the per-pixel loops do not
+//! branch on state, and there is one indirect call per stage per block, not per pixel.
 
 use glam::{BVec4A, Vec4};
 
@@ -12,20 +14,22 @@ use crate::setup::Triangle;
 use crate::shader::{Quad, Shader, Varyings};
 use crate::state::{Blend, ColorMask, CompareFunc, StencilState};
 
-/// Offsets of the four pixels of a quad within a tile's row-major storage.
-const QUAD_OFFSETS: [usize; 4] = [0, 1, TILE as usize, TILE as usize + 1];
-/// Side of the blocks classified as a whole before quads are visited.
+/// Side of the blocks pixels are processed in; a block's coverage is one `u64`.
 const BLOCK: u32 = 8;
+const BLOCK_PIXELS: usize = (BLOCK * BLOCK) as usize;
+/// Row stride of a tile's storage.
+const STRIDE: usize = TILE as usize;
 
-/// Depth and stencil state of a draw, as its quad function reads it.
+/// Depth and stencil state of a draw, as its block function reads it.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct DepthStencilConfig {
     pub stencil: StencilState,
 }
 
-/// Tests and updates depth and stencil for the pixels of `mask`; returns those that passed.
+/// Tests and updates depth and stencil for the pixels of `mask` (bit `8·row + column` of the
+/// block whose top-left pixel is at storage index `base`); returns those that passed.
 pub(crate) type DepthStencilFn =
-    fn(&DepthStencilConfig, &mut [f32], &mut [u8], usize, &[f32; 4], u8) -> u8;
+    fn(&DepthStencilConfig, &mut [f32], &mut [u8], usize, &[f32; BLOCK_PIXELS], u64) -> u64;
 
 #[inline(always)]
 fn depth_test<const F: u8>(incoming: f32, stored: f32) -> bool {
@@ -41,44 +45,86 @@ fn depth_test<const F: u8>(incoming: f32, stored: f32) -> bool {
     }
 }
 
-fn depth_stencil_quad<const F: u8, const WRITE: bool, const STENCIL: bool>(
+/// [`depth_test`] on four lanes.
+#[inline(always)]
+fn depth_test4<const F: u8>(incoming: Vec4, stored: Vec4) -> BVec4A {
+    match F {
+        0 => BVec4A::FALSE,
+        1 => incoming.cmplt(stored),
+        2 => incoming.cmpeq(stored),
+        3 => incoming.cmple(stored),
+        4 => incoming.cmpgt(stored),
+        5 => incoming.cmpne(stored),
+        6 => incoming.cmpge(stored),
+        _ => BVec4A::TRUE,
+    }
+}
+
+fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool>(
     cfg: &DepthStencilConfig,
     depth: &mut [f32],
     stencil: &mut [u8],
     base: usize,
-    z: &[f32; 4],
-    mask: u8,
-) -> u8 {
-    let mut pass = 0;
-    for (i, off) in QUAD_OFFSETS.iter().enumerate() {
-        if mask & (1 << i) == 0 {
+    z: &[f32; BLOCK_PIXELS],
+    mask: u64,
+) -> u64 {
+    let mut pass = 0u64;
+    for r in 0..BLOCK as usize {
+        let row_bits = (mask >> (r * 8)) as u8;
+        if row_bits == 0 {
             continue;
         }
-        let idx = base + off;
+        let at = base + r * STRIDE;
+        let zs = &z[r * 8..r * 8 + 8];
         if STENCIL {
             let st = &cfg.stencil;
-            let s = stencil[idx];
-            if !st.test(s) {
-                stencil[idx] = st.update(st.fail, s);
-                continue;
+            for c in 0..8 {
+                if row_bits & (1 << c) == 0 {
+                    continue;
+                }
+                let (d, s) = (&mut depth[at + c], &mut stencil[at + c]);
+                if !st.test(*s) {
+                    *s = st.update(st.fail, *s);
+                } else if !depth_test::<F>(zs[c], *d) {
+                    *s = st.update(st.depth_fail, *s);
+                } else {
+                    *s = st.update(st.pass, *s);
+                    if WRITE {
+                        *d = zs[c];
+                    }
+                    pass |= 1 << (r * 8 + c);
+                }
             }
-            if !depth_test::<F>(z[i], depth[idx]) {
-                stencil[idx] = st.update(st.depth_fail, s);
-                continue;
+        } else if row_bits == 0xFF {
+            // A whole row: four lanes at a time, no branches.
+            let ds = &mut depth[at..at + 8];
+            let mut bits = 0u32;
+            for half in 0..2 {
+                let zv = Vec4::from_slice(&zs[half * 4..half * 4 + 4]);
+                let dv = Vec4::from_slice(&ds[half * 4..half * 4 + 4]);
+                let test = depth_test4::<F>(zv, dv);
+                if WRITE {
+                    Vec4::select(test, zv, dv).write_to_slice(&mut ds[half * 4..half * 4 + 4]);
+                }
+                bits |= test.bitmask() << (half * 4);
             }
-            stencil[idx] = st.update(st.pass, s);
-        } else if !depth_test::<F>(z[i], depth[idx]) {
-            continue;
+            pass |= u64::from(bits) << (r * 8);
+        } else {
+            let ds = &mut depth[at..at + 8];
+            for c in 0..8 {
+                if row_bits & (1 << c) != 0 && depth_test::<F>(zs[c], ds[c]) {
+                    if WRITE {
+                        ds[c] = zs[c];
+                    }
+                    pass |= 1 << (r * 8 + c);
+                }
+            }
         }
-        if WRITE {
-            depth[idx] = z[i];
-        }
-        pass |= 1 << i;
     }
     pass
 }
 
-/// The specialised depth/stencil quad function for a state.
+/// The specialised depth/stencil block function for a state.
 pub(crate) fn resolve_depth_stencil(
     func: CompareFunc,
     write: bool,
@@ -87,10 +133,10 @@ pub(crate) fn resolve_depth_stencil(
     macro_rules! pick {
         ($f:literal) => {
             match (write, stencil) {
-                (false, false) => depth_stencil_quad::<$f, false, false>,
-                (true, false) => depth_stencil_quad::<$f, true, false>,
-                (false, true) => depth_stencil_quad::<$f, false, true>,
-                (true, true) => depth_stencil_quad::<$f, true, true>,
+                (false, false) => depth_stencil_block::<$f, false, false>,
+                (true, false) => depth_stencil_block::<$f, true, false>,
+                (false, true) => depth_stencil_block::<$f, false, true>,
+                (true, true) => depth_stencil_block::<$f, true, true>,
             }
         };
     }
@@ -106,42 +152,53 @@ pub(crate) fn resolve_depth_stencil(
     }
 }
 
-/// Colour state of a draw, as its quad function reads it.
+/// Colour state of a draw, as its block function reads it.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct ColorConfig {
     pub blend: Blend,
     pub mask: BVec4A,
 }
 
-/// Blends and writes the colours of the pixels of `mask`.
-pub(crate) type ColorFn = fn(&ColorConfig, &mut [Vec4], usize, &[Vec4; 4], u8);
+/// Blends and writes the colours of the pixels of `mask` (block layout as above).
+pub(crate) type ColorFn = fn(&ColorConfig, &mut [Vec4], usize, &[Vec4; BLOCK_PIXELS], u64);
 
-fn color_quad<const BLEND: bool, const MASKED: bool>(
+fn color_block<const BLEND: bool, const MASKED: bool>(
     cfg: &ColorConfig,
     color: &mut [Vec4],
     base: usize,
-    src: &[Vec4; 4],
-    mask: u8,
+    src: &[Vec4; BLOCK_PIXELS],
+    mask: u64,
 ) {
-    for (i, off) in QUAD_OFFSETS.iter().enumerate() {
-        if mask & (1 << i) == 0 {
+    for r in 0..BLOCK as usize {
+        let row_bits = (mask >> (r * 8)) as u8;
+        if row_bits == 0 {
             continue;
         }
-        let idx = base + off;
-        let dst = color[idx];
-        let mut c = if BLEND {
-            cfg.blend.apply(src[i], dst)
-        } else {
-            src[i]
-        };
-        if MASKED {
-            c = Vec4::select(cfg.mask, c, dst);
+        let at = base + r * STRIDE;
+        let dst = &mut color[at..at + 8];
+        let s = &src[r * 8..r * 8 + 8];
+        if !BLEND && !MASKED && row_bits == 0xFF {
+            dst.copy_from_slice(s);
+            continue;
         }
-        color[idx] = c;
+        for c in 0..8 {
+            if row_bits & (1 << c) == 0 {
+                continue;
+            }
+            let mut v = if BLEND {
+                cfg.blend.apply(s[c], dst[c])
+            } else {
+                s[c]
+            };
+            if MASKED {
+                v = Vec4::select(cfg.mask, v, dst[c]);
+            }
+            dst[c] = v;
+        }
     }
 }
 
-/// The specialised colour quad function for a state; `None` when no channel is written.
+/// The specialised colour block function for a state; `None` when no channel is written.
 pub(crate) fn resolve_color(
     blend: Option<Blend>,
     mask: ColorMask,
@@ -151,24 +208,23 @@ pub(crate) fn resolve_color(
     }
     let masked = mask != ColorMask::ALL;
     let f: ColorFn = match (blend.is_some(), masked) {
-        (false, false) => color_quad::<false, false>,
-        (true, false) => color_quad::<true, false>,
-        (false, true) => color_quad::<false, true>,
-        (true, true) => color_quad::<true, true>,
+        (false, false) => color_block::<false, false>,
+        (true, false) => color_block::<true, false>,
+        (false, true) => color_block::<false, true>,
+        (true, true) => color_block::<true, true>,
     };
-    let m = mask.as_vec4();
     Some((
         f,
         ColorConfig {
             blend: blend.unwrap_or(Blend::ALPHA_OVER),
-            mask: BVec4A::new(m.x > 0.0, m.y > 0.0, m.z > 0.0, m.w > 0.0),
+            mask: BVec4A::new(mask.r, mask.g, mask.b, mask.a),
         },
     ))
 }
 
 /// Everything the tile loop needs about a draw besides its triangles.
-pub(crate) struct Stages<'a, S: Shader> {
-    pub shader: &'a S,
+pub(crate) struct Stages<S: Shader> {
+    pub shader: S,
     pub depth_stencil: DepthStencilFn,
     pub ds_config: DepthStencilConfig,
     /// `None`: colour writes are off.
@@ -178,7 +234,7 @@ pub(crate) struct Stages<'a, S: Shader> {
 /// Rasterizes one triangle into one tile.
 pub(crate) fn raster_triangle<S: Shader>(
     tri: &Triangle<S::Varyings>,
-    stages: &Stages<'_, S>,
+    stages: &Stages<S>,
     tile: &mut TileTarget<'_>,
 ) {
     let x0 = tri.x0.max(tile.x0);
@@ -188,18 +244,41 @@ pub(crate) fn raster_triangle<S: Shader>(
     if x0 >= x1 || y0 >= y1 {
         return;
     }
-    // Blocks are aligned to the tile's 8-pixel grid, quads to its 2-pixel grid.
-    let bx0 = x0 & !(BLOCK - 1);
-    let by0 = y0 & !(BLOCK - 1);
-    let mut by = by0;
+    // Colours of a block's shaded pixels; only live entries are ever read.
+    let mut scratch = [Vec4::ZERO; BLOCK_PIXELS];
+    // Blocks are aligned to the tile's 8-pixel grid (tiles are multiples of 8).
+    let mut by = y0 & !(BLOCK - 1);
     while by < y1 {
-        let mut bx = bx0;
+        let rows = span_mask(by, y0, y1);
+        let mut bx = x0 & !(BLOCK - 1);
         while bx < x1 {
-            raster_block(tri, stages, tile, bx, by, (x0, y0, x1, y1));
+            let cols = span_mask(bx, x0, x1);
+            raster_block(tri, stages, tile, bx, by, rows, cols, &mut scratch);
             bx += BLOCK;
         }
         by += BLOCK;
     }
+}
+
+/// Bits of the 8 positions from `start` that lie in `lo..hi`.
+#[inline(always)]
+fn span_mask(start: u32, lo: u32, hi: u32) -> u8 {
+    let first = lo.saturating_sub(start).min(8);
+    let end = hi.saturating_sub(start).min(8);
+    let upto = |n: u32| if n >= 8 { 0xFFu8 } else { (1u8 << n) - 1 };
+    upto(end) & !upto(first)
+}
+
+/// Spreads 8 row bits and 8 column bits into a block mask (bit `8·row + column`).
+#[inline(always)]
+fn block_mask(rows: u8, cols: u8) -> u64 {
+    let mut m = 0u64;
+    for r in 0..8 {
+        if rows & (1 << r) != 0 {
+            m |= u64::from(cols) << (8 * r);
+        }
+    }
+    m
 }
 
 #[inline(always)]
@@ -210,129 +289,151 @@ fn edge_at(tri: &Triangle<impl Varyings>, k: usize, x: u32, y: u32) -> i64 {
 #[inline(always)]
 fn raster_block<S: Shader>(
     tri: &Triangle<S::Varyings>,
-    stages: &Stages<'_, S>,
+    stages: &Stages<S>,
     tile: &mut TileTarget<'_>,
     bx: u32,
     by: u32,
-    bounds: (u32, u32, u32, u32),
+    rows: u8,
+    cols: u8,
+    scratch: &mut [Vec4; BLOCK_PIXELS],
 ) {
-    // Classify the block's pixel centres against each edge at once: an edge function is
-    // linear, so its extremes over the block are at corners picked by the signs of a and b.
+    // An edge function is linear, so its extremes over the block's pixel centres are at
+    // corners picked by the signs of a and b.
     let span = i64::from(BLOCK - 1);
     let mut full = true;
+    let mut e0 = [0i64; 3];
     for k in 0..3 {
         let e = edge_at(tri, k, bx, by);
         let (a, b) = (tri.a[k] * span, tri.b[k] * span);
-        let max = e + a.max(0) + b.max(0);
-        if max < 0 {
+        if e + a.max(0) + b.max(0) < 0 {
             return;
         }
-        let min = e + a.min(0) + b.min(0);
-        full &= min >= 0;
+        full &= e + a.min(0) + b.min(0) >= 0;
+        e0[k] = e;
     }
-    let (x0, y0, x1, y1) = bounds;
-    let qy_end = (by + BLOCK).min(y1);
-    let qx_end = (bx + BLOCK).min(x1);
-    let mut qy = by.max(y0 & !1);
-    while qy < qy_end {
-        let row_mask = u8::from(qy >= y0) * 0b0011 | u8::from(qy + 1 < y1) * 0b1100;
-        let mut e_row = [0i64; 3];
-        if !full {
-            for (k, e) in e_row.iter_mut().enumerate() {
-                *e = edge_at(tri, k, bx.max(x0 & !1), qy);
-            }
-        }
-        let mut qx = bx.max(x0 & !1);
-        while qx < qx_end {
-            let col_mask = u8::from(qx >= x0) * 0b0101 | u8::from(qx + 1 < x1) * 0b1010;
-            let mut mask = row_mask & col_mask;
-            if !full {
-                let mut cover = 0b1111u8;
+    let mut mask = block_mask(rows, cols);
+    if !full {
+        let mut cover = 0u64;
+        for r in 0..8 {
+            let mut e = [
+                e0[0] + tri.b[0] * r,
+                e0[1] + tri.b[1] * r,
+                e0[2] + tri.b[2] * r,
+            ];
+            for c in 0..8 {
+                // Inside when no edge function is negative: the sign bit of their OR.
+                let inside = (e[0] | e[1] | e[2]) >= 0;
+                cover |= u64::from(inside) << (r * 8 + c);
                 for k in 0..3 {
-                    let e = e_row[k];
-                    let (a, b) = (tri.a[k], tri.b[k]);
-                    cover &= u8::from(e >= 0)
-                        | u8::from(e + a >= 0) << 1
-                        | u8::from(e + b >= 0) << 2
-                        | u8::from(e + a + b >= 0) << 3;
-                    e_row[k] = e + 2 * a;
+                    e[k] += tri.a[k];
                 }
-                mask &= cover;
             }
-            if mask != 0 {
-                shade_quad(tri, stages, tile, qx, qy, mask);
-            }
-            qx += 2;
         }
-        qy += 2;
+        mask &= cover;
     }
-}
+    if mask == 0 {
+        return;
+    }
 
-#[inline(always)]
-fn shade_quad<S: Shader>(
-    tri: &Triangle<S::Varyings>,
-    stages: &Stages<'_, S>,
-    tile: &mut TileTarget<'_>,
-    qx: u32,
-    qy: u32,
-    mask: u8,
-) {
-    let base = ((qy - tile.y0) * TILE + (qx - tile.x0)) as usize;
-    // Screen-space barycentrics at the four pixel centres, relative to vertex 0.
-    let dx = qx as f32 + 0.5 - tri.origin[0];
-    let dy = qy as f32 + 0.5 - tri.origin[1];
-    let l1_00 = tri.l1[0] * dx + tri.l1[1] * dy;
-    let l2_00 = tri.l2[0] * dx + tri.l2[1] * dy;
-    let l1 = [
-        l1_00,
-        l1_00 + tri.l1[0],
-        l1_00 + tri.l1[1],
-        l1_00 + tri.l1[0] + tri.l1[1],
-    ];
-    let l2 = [
-        l2_00,
-        l2_00 + tri.l2[0],
-        l2_00 + tri.l2[1],
-        l2_00 + tri.l2[0] + tri.l2[1],
-    ];
-    let z: [f32; 4] = std::array::from_fn(|i| tri.z[0] + l1[i] * tri.z[1] + l2[i] * tri.z[2]);
+    // Depth: the screen-space linear plane, evaluated at each pixel centre.
+    let dx0 = bx as f32 + 0.5 - tri.origin[0];
+    let dy0 = by as f32 + 0.5 - tri.origin[1];
+    let dzdx = tri.l1[0] * tri.z[1] + tri.l2[0] * tri.z[2];
+    let dzdy = tri.l1[1] * tri.z[1] + tri.l2[1] * tri.z[2];
+    let z00 = tri.z[0]
+        + (tri.l1[0] * dx0 + tri.l1[1] * dy0) * tri.z[1]
+        + (tri.l2[0] * dx0 + tri.l2[1] * dy0) * tri.z[2];
+    let z: [f32; BLOCK_PIXELS] =
+        std::array::from_fn(|i| z00 + dzdx * (i % 8) as f32 + dzdy * (i / 8) as f32);
 
+    let base = ((by - tile.y0) as usize) * STRIDE + (bx - tile.x0) as usize;
     let early = !S::MAY_DISCARD;
     let mut live = mask;
     if early {
         live = (stages.depth_stencil)(&stages.ds_config, tile.depth, tile.stencil, base, &z, live);
-        if live == 0 {
-            return;
-        }
-        if stages.color.is_none() {
+        if live == 0 || stages.color.is_none() {
             return;
         }
     }
 
-    // Perspective-correct barycentrics: weights λ_i / w_i renormalized.
-    let varyings: [S::Varyings; 4] = std::array::from_fn(|i| {
-        let q1 = l1[i] * tri.inv_w[1];
-        let q2 = l2[i] * tri.inv_w[2];
-        let q0 = (1.0 - l1[i] - l2[i]) * tri.inv_w[0];
-        let inv = 1.0 / (q0 + q1 + q2);
-        tri.v0.combine(tri.d1, q1 * inv, tri.d2, q2 * inv)
-    });
-    let quad = Quad {
-        varyings,
-        mask: live,
-        x: qx,
-        y: qy,
-        depth: z,
-        front_facing: tri.front_facing,
-    };
-    let mut colors = [Vec4::ZERO; 4];
-    live = stages.shader.fragment_quad(&quad, &mut colors) & live;
+    let colors = &mut *scratch;
+    let mut kept = 0u64;
+    for qy in 0..4u32 {
+        for qx in 0..4u32 {
+            let p0 = (2 * qy * 8 + 2 * qx) as u64;
+            let qmask = ((live >> p0) & 3 | ((live >> (p0 + 8)) & 3) << 2) as u8;
+            if qmask == 0 {
+                continue;
+            }
+            let q = shade_quad(
+                tri,
+                stages,
+                bx + 2 * qx,
+                by + 2 * qy,
+                qmask,
+                &z,
+                p0 as usize,
+            );
+            let (out, k) = q;
+            let p0 = p0 as usize;
+            colors[p0] = out[0];
+            colors[p0 + 1] = out[1];
+            colors[p0 + 8] = out[2];
+            colors[p0 + 9] = out[3];
+            kept |= (u64::from(k & 3) | u64::from(k >> 2) << 8) << p0;
+        }
+    }
+    live &= kept;
     if !early {
         live = (stages.depth_stencil)(&stages.ds_config, tile.depth, tile.stencil, base, &z, live);
     }
     if live != 0 {
         if let Some((f, cfg)) = &stages.color {
-            f(cfg, tile.color, base, &colors, live);
+            f(cfg, tile.color, base, colors, live);
         }
     }
+}
+
+/// Interpolates the varyings of one quad (helpers included) and runs the fragment stage.
+#[inline(always)]
+fn shade_quad<S: Shader>(
+    tri: &Triangle<S::Varyings>,
+    stages: &Stages<S>,
+    qx: u32,
+    qy: u32,
+    mask: u8,
+    z: &[f32; BLOCK_PIXELS],
+    p0: usize,
+) -> ([Vec4; 4], u8) {
+    // Screen-space barycentrics at the four pixel centres, relative to vertex 0.
+    let dx = qx as f32 + 0.5 - tri.origin[0];
+    let dy = qy as f32 + 0.5 - tri.origin[1];
+    let l1_00 = tri.l1[0] * dx + tri.l1[1] * dy;
+    let l2_00 = tri.l2[0] * dx + tri.l2[1] * dy;
+    let l1 = Vec4::splat(l1_00) + Vec4::new(0.0, tri.l1[0], tri.l1[1], tri.l1[0] + tri.l1[1]);
+    let l2 = Vec4::splat(l2_00) + Vec4::new(0.0, tri.l2[0], tri.l2[1], tri.l2[0] + tri.l2[1]);
+    let (b1, b2) = if tri.affine {
+        (l1, l2)
+    } else {
+        // Perspective-correct barycentrics: the weights λ_i / w_i, renormalized.
+        let q1 = l1 * tri.inv_w[1];
+        let q2 = l2 * tri.inv_w[2];
+        let q0 = (Vec4::ONE - l1 - l2) * tri.inv_w[0];
+        let inv = Vec4::ONE / (q0 + q1 + q2);
+        (q1 * inv, q2 * inv)
+    };
+    let (b1, b2) = (b1.to_array(), b2.to_array());
+    let varyings: [S::Varyings; 4] =
+        std::array::from_fn(|i| tri.v0.combine(tri.d1, b1[i], tri.d2, b2[i]));
+    let quad = Quad {
+        varyings,
+        mask,
+        x: qx,
+        y: qy,
+        depth: [z[p0], z[p0 + 1], z[p0 + 8], z[p0 + 9]],
+        front_facing: tri.front_facing,
+    };
+    let mut out = [Vec4::ZERO; 4];
+    let kept = stages.shader.fragment_quad(&quad, &mut out) & mask;
+    (out, kept)
 }

@@ -42,6 +42,8 @@ pub(crate) struct Triangle<V> {
     pub d1: V,
     pub d2: V,
     pub front_facing: bool,
+    /// All three `w` equal: screen-space interpolation is already perspective-correct.
+    pub affine: bool,
 }
 
 /// What setup decided about a triangle.
@@ -184,5 +186,6 @@ pub(crate) fn setup<V: Varyings>(tri: &[ClipVertex<V>; 3], params: &SetupParams)
         d1: v[1].varyings.sub(v[0].varyings),
         d2: v[2].varyings.sub(v[0].varyings),
         front_facing,
+        affine: v[0].inv_w == v[1].inv_w && v[1].inv_w == v[2].inv_w,
     })
 }

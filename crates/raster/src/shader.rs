@@ -227,3 +227,24 @@ pub trait Shader: Sync {
 pub fn vec3_at<const N: usize>(v: &[f32; N], offset: usize) -> Vec3 {
     Vec3::new(v[offset], v[offset + 1], v[offset + 2])
 }
+
+/// A borrowed shader is a shader, so a caller can keep its own (e.g. to read counters).
+impl<S: Shader + ?Sized> Shader for &S {
+    type Varyings = S::Varyings;
+    const MAY_DISCARD: bool = S::MAY_DISCARD;
+
+    #[inline(always)]
+    fn vertex(&self, index: u32) -> ClipVertex<Self::Varyings> {
+        (**self).vertex(index)
+    }
+
+    #[inline(always)]
+    fn fragment(&self, fragment: &Fragment<Self::Varyings>) -> Option<Vec4> {
+        (**self).fragment(fragment)
+    }
+
+    #[inline(always)]
+    fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
+        (**self).fragment_quad(quad, out)
+    }
+}

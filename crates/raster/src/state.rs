@@ -311,16 +311,6 @@ impl ColorMask {
     pub fn any(self) -> bool {
         self.r || self.g || self.b || self.a
     }
-
-    /// Per-channel selection: 1 where written.
-    pub(crate) fn as_vec4(self) -> Vec4 {
-        Vec4::new(
-            f32::from(u8::from(self.r)),
-            f32::from(u8::from(self.g)),
-            f32::from(u8::from(self.b)),
-            f32::from(u8::from(self.a)),
-        )
-    }
 }
 
 impl Default for ColorMask {
