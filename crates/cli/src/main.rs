@@ -4,6 +4,7 @@
 //! arguments, calls the libraries and reports. No algorithm lives here.
 
 mod commands;
+mod common;
 
 use std::process::ExitCode;
 

@@ -1,0 +1,88 @@
+//! What several subcommands share: reading a scene (or the built-in one), parsing sizes,
+//! writing images without ever leaving a half-written file.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use image::RgbImage;
+
+/// Loads the scene at `path`, or the built-in default scene.
+pub fn load_scene(path: Option<&Path>) -> Result<scene::Scene> {
+    match path {
+        Some(p) => Ok(scene::load(p)?),
+        None => Ok(scene::default_scene()),
+    }
+}
+
+/// A `WIDTHxHEIGHT` argument, checked against the rasterizer's limits before anything is
+/// allocated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Size {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+}
+
+impl std::str::FromStr for Size {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (w, h) = s
+            .split_once(['x', 'X'])
+            .ok_or_else(|| format!("expected WIDTHxHEIGHT, e.g. 1280x720, got {s:?}"))?;
+        let parse = |v: &str, what: &str| {
+            v.trim()
+                .parse::<u32>()
+                .map_err(|_| format!("{what} {v:?} is not a whole number"))
+        };
+        let size = Size {
+            width: parse(w, "width")?,
+            height: parse(h, "height")?,
+        };
+        raster::check_size(size.width, size.height).map_err(|e| e.to_string())?;
+        Ok(size)
+    }
+}
+
+impl std::fmt::Display for Size {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}x{}", self.width, self.height)
+    }
+}
+
+/// The size to render at: the command line's, else the scene's, else 1280x720.
+pub fn frame_size(arg: Option<Size>, scene: &scene::Scene) -> Result<Size> {
+    let size = arg.unwrap_or_else(|| {
+        let (width, height) = scene.settings.size.unwrap_or((1280, 720));
+        Size { width, height }
+    });
+    raster::check_size(size.width, size.height)?;
+    Ok(size)
+}
+
+/// Writes an 8-bit image as PNG (bytes as given, no colour conversion), atomically.
+pub fn save_png8(path: &Path, img: &RgbImage) -> Result<()> {
+    let mut bytes = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .with_context(|| format!("{}: cannot encode PNG", path.display()))?;
+    envmap::io::write_atomic(path, |f| {
+        f.write_all(&bytes).map_err(|source| envmap::EnvMapError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    })?;
+    Ok(())
+}
+
+/// Creates a folder for outputs (and its parents).
+pub fn ensure_dir(dir: &Path) -> Result<PathBuf> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create folder", dir.display()))?;
+    Ok(dir.to_path_buf())
+}
+
+/// Milliseconds as a short human string.
+pub fn ms(d: std::time::Duration) -> String {
+    format!("{:.1} ms", d.as_secs_f64() * 1e3)
+}

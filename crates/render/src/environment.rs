@@ -1,0 +1,202 @@
+//! Turns the scene's description of the world at infinity into something to sample: a
+//! decoded (and optionally baked) environment map or a procedural sky, with its exposure and
+//! rotation applied.
+
+use std::sync::Arc;
+
+use envmap::{CubeMap, EnvMapImage, Environment, Equirect, Filter, Layout, SphereMap};
+use glam::{Mat3, Vec3};
+use scene::{BakeLayout, EnvLayout, EnvironmentBake, EnvironmentSource, Procedural};
+
+use crate::RenderError;
+
+/// A decoded environment map, owned.
+struct Loaded(EnvMapImage);
+
+impl Environment for Loaded {
+    #[inline]
+    fn sample(&self, dir: Vec3) -> Vec3 {
+        self.0.as_env().sample(dir)
+    }
+    #[inline]
+    fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
+        self.0.as_env().sample_lod(dir, filter, lod)
+    }
+    #[inline]
+    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+        self.0.as_env().lod(dir, ddx, ddy)
+    }
+    #[inline]
+    fn levels(&self) -> u32 {
+        self.0.as_env().levels()
+    }
+}
+
+/// The scene's environment, ready to sample: the source, rotated and scaled by its exposure.
+#[derive(Clone)]
+pub struct SceneEnvironment {
+    /// The source, unrotated and unscaled (what a baked sphere map is made from).
+    source: Arc<dyn Environment>,
+    /// What is sampled: the source, or its bake.
+    inner: Arc<dyn Environment>,
+    /// World direction to source direction.
+    rotation: Mat3,
+    /// `2^exposure`.
+    scale: f32,
+    /// Whether the source is the benchmark's analytic environment (baked exactly as the
+    /// reference does).
+    bench: bool,
+}
+
+/// The scene crate's layout names in the envmap crate's terms.
+fn layout(l: EnvLayout) -> Option<Layout> {
+    Some(match l {
+        EnvLayout::Equirect => Layout::Equirect,
+        EnvLayout::CubeFaces => Layout::Faces,
+        EnvLayout::CubeCrossHorizontal => Layout::HCross,
+        EnvLayout::CubeCrossVertical => Layout::VCross,
+        EnvLayout::CubeStrip => Layout::VStrip,
+        EnvLayout::SphereMap => Layout::Sphere,
+        EnvLayout::Angular => return None,
+    })
+}
+
+/// `round((2^bits − 1) c) / (2^bits − 1)` per channel after clamping to [0, 1], as a unorm
+/// texture stores it.
+fn quantize(c: Vec3, bits: Option<u32>) -> Vec3 {
+    match bits {
+        Some(b) if b < 24 => {
+            let m = ((1u32 << b) - 1) as f32;
+            (c.clamp(Vec3::ZERO, Vec3::ONE) * m).round() / m
+        }
+        _ => c,
+    }
+}
+
+impl SceneEnvironment {
+    /// Loads (or builds) the environment a scene describes; builds mip levels for filtering.
+    pub fn load(desc: &scene::Environment) -> Result<Self, RenderError> {
+        let mut bench = false;
+        let source: Arc<dyn Environment> = match &desc.source {
+            EnvironmentSource::Procedural(Procedural::BenchChecker) => {
+                bench = true;
+                Arc::new(envmap::procedural::BenchChecker)
+            }
+            EnvironmentSource::Procedural(Procedural::Sky) => {
+                Arc::new(envmap::procedural::Sky::default())
+            }
+            EnvironmentSource::Color(c) => Arc::new(envmap::procedural::Constant(*c)),
+            EnvironmentSource::File { path, layout: l } => {
+                let from = match l {
+                    Some(l) => Some(layout(*l).ok_or_else(|| {
+                        RenderError::Unsupported(format!(
+                            "{}: layout {} is not supported by the renderer",
+                            path.display(),
+                            l.name()
+                        ))
+                    })?),
+                    None => None,
+                };
+                let mut loaded = envmap::io::load_envmap(path, from, None)?.map;
+                loaded.build_mips();
+                Arc::new(Loaded(loaded))
+            }
+            EnvironmentSource::Builtin(b) => {
+                // TODO(envmap): decode from memory once the envmap crate can.
+                let dir = std::env::temp_dir().join(format!("speculum-{}", std::process::id()));
+                std::fs::create_dir_all(&dir).map_err(|e| RenderError::Unsupported(e.to_string()))?;
+                let path = dir.join(b.file_name);
+                std::fs::write(&path, b.bytes).map_err(|e| RenderError::Unsupported(e.to_string()))?;
+                let mut loaded = envmap::io::load_envmap(&path, layout(b.layout), None)?.map;
+                let _ = std::fs::remove_file(&path);
+                loaded.build_mips();
+                Arc::new(Loaded(loaded))
+            }
+        };
+        let inner = match &desc.bake {
+            None => source.clone(),
+            Some(bake) => Arc::new(Loaded(Self::bake(&*source, bench, bake)?)),
+        };
+        Ok(SceneEnvironment {
+            source,
+            inner,
+            rotation: Mat3::from_quat(desc.rotation.inverse()),
+            scale: desc.scale(),
+            bench,
+        })
+    }
+
+    /// Bakes the source into a texture, as the benchmark does (no mip levels: the reference
+    /// samples level 0 only).
+    fn bake(
+        source: &dyn Environment,
+        bench: bool,
+        bake: &EnvironmentBake,
+    ) -> Result<EnvMapImage, RenderError> {
+        Ok(match bake.layout {
+            BakeLayout::Cube if bench && bake.quantize == Some(8) => {
+                // Bit-exact with the reference's texture (f64 maths, round half to even).
+                EnvMapImage::Cube(envmap::procedural::bench_cube_map(bake.size)?)
+            }
+            BakeLayout::Cube => EnvMapImage::Cube(CubeMap::from_fn(bake.size, |d| {
+                quantize(source.sample(d), bake.quantize)
+            })?),
+            BakeLayout::Equirect => {
+                let eq = Equirect::from_fn(2 * bake.size, bake.size, |d| {
+                    quantize(source.sample(d), bake.quantize)
+                })?;
+                EnvMapImage::Equirect(eq)
+            }
+        })
+    }
+
+    /// A sphere map of this environment (rotation and exposure applied) for the view whose
+    /// world-to-eye rotation is `view`.
+    pub fn sphere_map(
+        &self,
+        size: u32,
+        view: Mat3,
+        bits: Option<u32>,
+    ) -> Result<SphereMap, RenderError> {
+        if self.bench && bits == Some(8) && self.rotation == Mat3::IDENTITY && self.scale == 1.0
+        {
+            let bench_view = envmap::procedural::bench_sphere_view_f64().as_mat3();
+            if (bench_view - view).abs_diff_eq(Mat3::ZERO, 1e-6) {
+                return Ok(envmap::procedural::bench_sphere_map(size)?);
+            }
+        }
+        let src = &*self.source;
+        let (rot, scale) = (self.rotation, self.scale);
+        let f = FnEnv(|d: Vec3| quantize(src.sample(rot * d) * scale, bits));
+        Ok(SphereMap::from_env(&f, size, view)?)
+    }
+}
+
+/// An environment given by a function of direction.
+struct FnEnv<F>(F);
+
+impl<F: Fn(Vec3) -> Vec3 + Send + Sync> Environment for FnEnv<F> {
+    fn sample(&self, dir: Vec3) -> Vec3 {
+        (self.0)(dir.normalize_or(Vec3::Z))
+    }
+}
+
+impl Environment for SceneEnvironment {
+    #[inline]
+    fn sample(&self, dir: Vec3) -> Vec3 {
+        self.inner.sample(self.rotation * dir) * self.scale
+    }
+    #[inline]
+    fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
+        self.inner.sample_lod(self.rotation * dir, filter, lod) * self.scale
+    }
+    #[inline]
+    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+        self.inner
+            .lod(self.rotation * dir, self.rotation * ddx, self.rotation * ddy)
+    }
+    #[inline]
+    fn levels(&self) -> u32 {
+        self.inner.levels()
+    }
+}

@@ -1,0 +1,283 @@
+//! The renderer: prepares a scene once (environments decoded, sphere maps baked) and renders
+//! frames of it, baking per-view sphere maps and dynamic cube maps as each frame needs.
+
+use std::sync::Arc;
+
+use envmap::{CubeMap, Environment, Filter, SphereMap};
+use glam::{Mat3, Vec3};
+use raster::{Frame, FrameStats, Framebuffer};
+use scene::{
+    Camera, EnvmapInterp, Material, MirrorShading, ObjectEnvironment, Scene, SphereMapSource,
+    SphereMapView,
+};
+
+use crate::RenderError;
+use crate::environment::SceneEnvironment;
+use crate::shaders::{Coordinates, ViewUniforms};
+use crate::world::{FrameContext, MirrorTransform, ObjectEnv, draw_world, lights};
+
+/// Per-frame choices; the scene's settings fill in what is `None`.
+#[derive(Clone, Debug, Default)]
+pub struct FrameOptions {
+    /// Environment filtering (trilinear by default).
+    pub filter: Option<Filter>,
+    /// Env-map coordinates per pixel or per vertex (the scene's setting by default).
+    pub envmap_interp: Option<EnvmapInterp>,
+}
+
+/// How an object's environment is obtained.
+enum EnvPlan {
+    /// A lit object: none.
+    None,
+    /// Ready for every frame.
+    Fixed(ObjectEnv),
+    /// A sphere map re-made for each view.
+    PerViewSphere { size: u32, bits: Option<u32> },
+    /// A cube map rendered from the object's centre.
+    DynamicCube { size: u32, refresh: bool },
+}
+
+/// A scene prepared for rasterizing.
+pub struct Renderer<'s> {
+    scene: &'s Scene,
+    env: SceneEnvironment,
+    plans: Vec<EnvPlan>,
+    /// Dynamic cube maps rendered once (`refresh = false`), by object.
+    cached_cubes: std::sync::Mutex<Vec<Option<Arc<CubeMap>>>>,
+}
+
+/// The world-to-eye rotation of a look-at view.
+fn view_rotation(eye: Vec3, target: Vec3, up: Vec3) -> Result<Mat3, RenderError> {
+    Ok(envmap::view_rotation(target - eye, up)?)
+}
+
+impl<'s> Renderer<'s> {
+    /// Prepares `scene`: decodes its environment and the fixed sphere maps.
+    pub fn new(scene: &'s Scene) -> Result<Self, RenderError> {
+        let env = SceneEnvironment::load(&scene.environment)?;
+        let scene_env: Arc<dyn Environment> = Arc::new(env.clone());
+        let mut plans = Vec::with_capacity(scene.objects.len());
+        for object in &scene.objects {
+            let wants_sphere = matches!(
+                &object.material,
+                Material::Mirror(m) if m.shading == MirrorShading::SphereMap
+            );
+            let plan = if !object.material.uses_environment() {
+                EnvPlan::None
+            } else {
+                match &object.environment {
+                    ObjectEnvironment::Scene if wants_sphere => {
+                        // A sphere-map surface with no map of its own: one made for the
+                        // scene's camera.
+                        let c = &scene.camera;
+                        let view = view_rotation(c.eye, c.target, c.up)?;
+                        let map = env.sphere_map(512, view, None)?;
+                        EnvPlan::Fixed(sphere_env(map))
+                    }
+                    ObjectEnvironment::Scene => EnvPlan::Fixed(ObjectEnv {
+                        env: scene_env.clone(),
+                        coordinates: Coordinates::Direction,
+                    }),
+                    ObjectEnvironment::SphereMap(SphereMapSource::File { path }) => {
+                        let c = &scene.camera;
+                        let view = view_rotation(c.eye, c.target, c.up)?;
+                        let img = envmap::io::load_image(path)?;
+                        let mut map = SphereMap::from_image(&img, view)?;
+                        map.build_mips();
+                        EnvPlan::Fixed(sphere_env(map))
+                    }
+                    ObjectEnvironment::SphereMap(SphereMapSource::Baked {
+                        view: SphereMapView::Fixed { eye, target, up },
+                        size,
+                        quantize,
+                    }) => {
+                        let view = view_rotation(*eye, *target, *up)?;
+                        let map = env.sphere_map(*size, view, *quantize)?;
+                        EnvPlan::Fixed(sphere_env(map))
+                    }
+                    ObjectEnvironment::SphereMap(SphereMapSource::Baked {
+                        view: SphereMapView::PerView,
+                        size,
+                        quantize,
+                    }) => EnvPlan::PerViewSphere {
+                        size: *size,
+                        bits: *quantize,
+                    },
+                    ObjectEnvironment::DynamicCube { size, refresh } => EnvPlan::DynamicCube {
+                        size: *size,
+                        refresh: *refresh,
+                    },
+                }
+            };
+            plans.push(plan);
+        }
+        Ok(Renderer {
+            scene,
+            env,
+            cached_cubes: std::sync::Mutex::new(vec![None; plans.len()]),
+            plans,
+        })
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        self.scene
+    }
+
+    /// The scene's environment, ready to sample.
+    pub fn environment(&self) -> &SceneEnvironment {
+        &self.env
+    }
+
+    /// The environments of the objects for a frame seen from `camera`: fixed ones as
+    /// prepared, per-view sphere maps made for this view, dynamic cube maps rendered.
+    fn object_envs(
+        &self,
+        camera: &Camera,
+        options: &FrameOptions,
+    ) -> Result<Vec<Option<ObjectEnv>>, RenderError> {
+        let mut envs = Vec::with_capacity(self.plans.len());
+        for (index, plan) in self.plans.iter().enumerate() {
+            envs.push(match plan {
+                EnvPlan::None => None,
+                EnvPlan::Fixed(e) => Some(e.clone()),
+                EnvPlan::PerViewSphere { size, bits } => {
+                    let view = view_rotation(camera.eye, camera.target, camera.up)?;
+                    Some(sphere_env(self.env.sphere_map(*size, view, *bits)?))
+                }
+                EnvPlan::DynamicCube { size, refresh } => {
+                    let cube = self.dynamic_cube(index, *size, *refresh, options)?;
+                    Some(ObjectEnv {
+                        env: cube,
+                        coordinates: Coordinates::Direction,
+                    })
+                }
+            });
+        }
+        Ok(envs)
+    }
+
+    /// The dynamic cube map of object `index`: rendered from its centre, itself hidden.
+    fn dynamic_cube(
+        &self,
+        index: usize,
+        size: u32,
+        refresh: bool,
+        options: &FrameOptions,
+    ) -> Result<Arc<CubeMap>, RenderError> {
+        if !refresh {
+            if let Some(c) = &self.cached_cubes.lock().expect("cache lock")[index] {
+                return Ok(c.clone());
+            }
+        }
+        let centre = self.scene.objects[index].center();
+        let cube = Arc::new(self.bake_cube(centre, size, Some(index), options)?);
+        if !refresh {
+            self.cached_cubes.lock().expect("cache lock")[index] = Some(cube.clone());
+        }
+        Ok(cube)
+    }
+
+    /// Renders the scene six times (90° square views along ±x, ±y, ±z) from `at` into a
+    /// cube map in the OpenGL face convention, leaving out object `hidden`. Env-mapped
+    /// objects in these views see the static environment (no recursion).
+    pub fn bake_cube(
+        &self,
+        at: Vec3,
+        size: u32,
+        hidden: Option<usize>,
+        options: &FrameOptions,
+    ) -> Result<CubeMap, RenderError> {
+        let mut fb = Framebuffer::new(size, size)?;
+        let faces = crate::cubemap::FACE_VIEWS.map(|(forward, up)| -> Result<_, RenderError> {
+            let camera = Camera {
+                eye: at,
+                target: at + forward,
+                up,
+                fov_y_degrees: 90.0,
+                near: (self.scene.camera.near * 0.1).max(1e-4),
+                far: self.scene.camera.far,
+                animation: None,
+            };
+            self.render_with(&mut fb, &camera, options, hidden, false)?;
+            Ok(crate::cubemap::face_from_framebuffer(&fb))
+        });
+        let [a, b, c, d, e, f] = faces;
+        let mut cube = CubeMap::from_faces([a?, b?, c?, d?, e?, f?])?;
+        cube.build_mips();
+        Ok(cube)
+    }
+
+    /// Renders one frame of the scene from `camera` into `fb` (cleared first).
+    pub fn render(
+        &self,
+        fb: &mut Framebuffer,
+        camera: &Camera,
+        options: &FrameOptions,
+    ) -> Result<FrameStats, RenderError> {
+        self.render_with(fb, camera, options, None, true)
+    }
+
+    fn render_with(
+        &self,
+        fb: &mut Framebuffer,
+        camera: &Camera,
+        options: &FrameOptions,
+        hidden: Option<usize>,
+        dynamic: bool,
+    ) -> Result<FrameStats, RenderError> {
+        let object_envs = if dynamic {
+            self.object_envs(camera, options)?
+        } else {
+            // Inside a cube-map bake: env-mapped objects reflect the static environment.
+            self.plans
+                .iter()
+                .map(|p| match p {
+                    EnvPlan::None => None,
+                    EnvPlan::Fixed(e) => Some(e.clone()),
+                    _ => Some(ObjectEnv {
+                        env: Arc::new(self.env.clone()),
+                        coordinates: Coordinates::Direction,
+                    }),
+                })
+                .collect()
+        };
+        let aspect = fb.width() as f32 / fb.height() as f32;
+        let view_proj = camera.view_projection(aspect);
+        let ctx = FrameContext {
+            scene: self.scene,
+            env: &self.env,
+            object_envs: &object_envs,
+            view: ViewUniforms {
+                view_proj,
+                eye: camera.eye,
+            },
+            inv_view_proj: view_proj.inverse(),
+            filter: options.filter.unwrap_or(Filter::Trilinear),
+            interp: options
+                .envmap_interp
+                .unwrap_or(self.scene.settings.envmap_interp),
+            hidden,
+        };
+        let background = self.scene.settings.background_color;
+        let mut frame = Frame::new(fb);
+        frame.clear(Some(background.extend(1.0)), Some(1.0), Some(0));
+        let world_lights = lights(self.scene, &MirrorTransform::IDENTITY);
+        draw_world(
+            &mut frame,
+            &ctx,
+            &world_lights,
+            &MirrorTransform::IDENTITY,
+            None,
+        )?;
+        Ok(frame.finish())
+    }
+}
+
+fn sphere_env(map: SphereMap) -> ObjectEnv {
+    let view = map.view();
+    ObjectEnv {
+        env: Arc::new(map),
+        coordinates: Coordinates::SphereUv(view),
+    }
+}

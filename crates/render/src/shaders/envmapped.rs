@@ -1,0 +1,307 @@
+//! Env-mapped chrome and glass: the environment looked up along the reflection vector
+//! `R = 2N(N·I) − I` or the refraction vector `t = r·i + (w − k)·n` (the seed's formulas, see
+//! `scene::optics`), computed per pixel (correct) or per vertex and interpolated (the
+//! lecture's "Linear" artefact).
+
+use envmap::{Environment, Filter, sphere_direction, sphere_uv};
+use glam::{Mat3, Vec3, Vec4};
+use raster::{ClipVertex, Fragment, Quad, Shader};
+use scene::{Mesh, optics};
+
+use super::{ModelUniforms, ViewUniforms};
+
+/// What an env-mapped surface does with light.
+#[derive(Clone, Copy, Debug)]
+pub enum Optics {
+    /// Chrome: `tint · env(R)`.
+    Reflect {
+        /// Multiplies the reflection.
+        tint: Vec3,
+    },
+    /// Glass: `tint · ((1 − F) env(T) + F env(R))`, refracting each colour channel by its
+    /// own index when they differ (dispersion). Total internal reflection looks up `R`.
+    Refract {
+        /// Multiplies the refracted part.
+        tint: Vec3,
+        /// Index of refraction per channel (the medium outside is vacuum, index 1).
+        ior: Vec3,
+        /// Whether the channels differ, so three refraction vectors are needed.
+        dispersive: bool,
+        /// Mix in the reflection by Schlick's Fresnel; without it, `F = 0`.
+        fresnel: bool,
+        /// For the two-interface model: the bounding sphere `(centre, radius)` the ray leaves
+        /// through, refracting again on the way out. `None`: the seed's single interface.
+        exit: Option<(Vec3, f32)>,
+    },
+}
+
+/// How lookup coordinates travel from vertex to pixel in per-vertex mode.
+#[derive(Clone, Copy, Debug)]
+pub enum Coordinates {
+    /// Directions, interpolated and renormalized (cube maps and the other projections).
+    Direction,
+    /// Sphere-map texture coordinates `(u, v)` of the map whose world-to-eye rotation is
+    /// given, interpolated linearly: the seed's wrong texels.
+    SphereUv(Mat3),
+}
+
+/// An env-mapped mesh; draw it through [`PerPixel`] or [`PerVertex`].
+pub struct EnvMappedShader<'a> {
+    /// The mesh drawn.
+    pub mesh: &'a Mesh,
+    /// Its placement.
+    pub model: ModelUniforms,
+    /// The view.
+    pub view: ViewUniforms,
+    /// The environment it reflects.
+    pub env: &'a dyn Environment,
+    /// Maps directions of the world being drawn back to the environment's world.
+    pub env_from_world: Mat3,
+    /// Chrome or glass.
+    pub optics: Optics,
+    /// What is interpolated in per-vertex mode.
+    pub coordinates: Coordinates,
+    /// Texture filtering.
+    pub filter: Filter,
+}
+
+/// The lookup directions of one shading point: reflection, refraction per channel, and the
+/// Fresnel weight of the reflection.
+#[derive(Clone, Copy, Debug)]
+struct Lookup {
+    r: Vec3,
+    t: [Vec3; 3],
+    f: f32,
+}
+
+impl EnvMappedShader<'_> {
+    /// Lookup directions at world point `p` with (unnormalized) normal `n`, in the
+    /// environment's world.
+    #[inline]
+    fn lookup(&self, p: Vec3, n: Vec3) -> Lookup {
+        let n = n.normalize_or(Vec3::Y);
+        let to_eye = (self.view.eye - p).normalize_or(Vec3::Z);
+        let r = optics::reflect(n, to_eye);
+        let back = self.env_from_world;
+        match self.optics {
+            Optics::Reflect { .. } => Lookup {
+                r: back * r,
+                t: [Vec3::ZERO; 3],
+                f: 1.0,
+            },
+            Optics::Refract {
+                ior,
+                dispersive,
+                fresnel,
+                exit,
+                ..
+            } => {
+                let incident = -to_eye;
+                let channel = |eta: f32| -> Vec3 {
+                    match optics::refract(incident, n, 1.0 / eta) {
+                        Some(t) => match exit {
+                            Some((c, radius)) => exit_sphere(p, t, c, radius, eta).unwrap_or(r),
+                            None => t,
+                        },
+                        None => r,
+                    }
+                };
+                let t = if dispersive {
+                    [channel(ior.x), channel(ior.y), channel(ior.z)]
+                } else {
+                    let t = channel(ior.y);
+                    [t; 3]
+                };
+                let f = if fresnel {
+                    optics::schlick(n.dot(to_eye), optics::schlick_f0(1.0, ior.y))
+                } else {
+                    0.0
+                };
+                Lookup {
+                    r: back * r,
+                    t: t.map(|t| back * t),
+                    f,
+                }
+            }
+        }
+    }
+
+    /// The colour for lookup directions and their screen-space derivatives.
+    #[inline]
+    fn color(&self, l: &Lookup, dx: &Lookup, dy: &Lookup) -> Vec3 {
+        let env = self.env;
+        let sample = |d: Vec3, ddx: Vec3, ddy: Vec3| env.sample_grad(d, ddx, ddy, self.filter);
+        match self.optics {
+            Optics::Reflect { tint } => tint * sample(l.r, dx.r, dy.r),
+            Optics::Refract {
+                tint, dispersive, ..
+            } => {
+                let t = if dispersive {
+                    let c: [Vec3; 3] =
+                        std::array::from_fn(|k| sample(l.t[k], dx.t[k], dy.t[k]));
+                    Vec3::new(c[0].x, c[1].y, c[2].z)
+                } else {
+                    sample(l.t[1], dx.t[1], dy.t[1])
+                };
+                let r = if l.f > 0.0 {
+                    sample(l.r, dx.r, dy.r)
+                } else {
+                    Vec3::ZERO
+                };
+                tint * t * (1.0 - l.f) + r * l.f
+            }
+        }
+    }
+
+    fn to_coords(&self, d: Vec3) -> Vec3 {
+        match self.coordinates {
+            Coordinates::Direction => d,
+            Coordinates::SphereUv(view) => {
+                let (u, v) = sphere_uv(view * d);
+                Vec3::new(u, v, 0.0)
+            }
+        }
+    }
+
+    fn from_coords(&self, c: Vec3) -> Vec3 {
+        match self.coordinates {
+            Coordinates::Direction => c,
+            Coordinates::SphereUv(view) => view.transpose() * sphere_direction(c.x, c.y),
+        }
+    }
+}
+
+/// The ray leaving a sphere of index `eta` (in vacuum): from `p` along the internal direction
+/// `t`, to the far side of the sphere, refracted out (reflected inside on total internal
+/// reflection, and that direction used).
+fn exit_sphere(p: Vec3, t: Vec3, c: Vec3, radius: f32, eta: f32) -> Option<Vec3> {
+    let t = t.normalize();
+    let oc = p - c;
+    let b = oc.dot(t);
+    let disc = b * b - (oc.length_squared() - radius * radius);
+    if disc < 0.0 {
+        return None;
+    }
+    let s = -b + disc.sqrt();
+    let q = p + t * s.max(0.0);
+    let n_out = (q - c) / radius;
+    Some(optics::refract(t, -n_out, eta).unwrap_or_else(|| optics::reflect_incident(t, -n_out)))
+}
+
+/// Per-vertex lookup data: reflection, refraction per channel, Fresnel weight.
+type VertexLookup = ((Vec3, Vec3), (Vec3, Vec3), f32);
+
+impl EnvMappedShader<'_> {
+    /// Shades a quad from the lookup directions at its four pixels (helpers too): their
+    /// differences are the footprint the mip level is chosen from.
+    #[inline(always)]
+    fn shade_quad(&self, l: &[Lookup; 4], mask: u8, out: &mut [Vec4; 4]) -> u8 {
+        let diff = |a: &Lookup, b: &Lookup| Lookup {
+            r: a.r - b.r,
+            t: std::array::from_fn(|k| a.t[k] - b.t[k]),
+            f: 0.0,
+        };
+        for (i, slot) in out.iter_mut().enumerate() {
+            if mask & (1 << i) != 0 {
+                let row = i & 2;
+                let col = i & 1;
+                let dx = diff(&l[row + 1], &l[row]);
+                let dy = diff(&l[col + 2], &l[col]);
+                *slot = self.color(&l[i], &dx, &dy).extend(1.0);
+            }
+        }
+        mask
+    }
+
+    #[inline(always)]
+    fn clip_position(&self, i: u32) -> (Vec3, Vec3, Vec4) {
+        let p = self.mesh.positions[i as usize];
+        let world = self.model.model.transform_point3(p);
+        let normal = self.model.normal * self.mesh.normals[i as usize];
+        (world, normal, self.view.view_proj * world.extend(1.0))
+    }
+}
+
+/// [`EnvMappedShader`] computing its lookup per pixel, from the interpolated position and
+/// normal: correct.
+pub struct PerPixel<'a>(pub EnvMappedShader<'a>);
+
+impl Shader for PerPixel<'_> {
+    /// World position and normal.
+    type Varyings = (Vec3, Vec3);
+
+    #[inline]
+    fn vertex(&self, i: u32) -> ClipVertex<Self::Varyings> {
+        let (world, normal, position) = self.0.clip_position(i);
+        ClipVertex {
+            position,
+            varyings: (world, normal),
+        }
+    }
+
+    fn fragment(&self, f: &Fragment<Self::Varyings>) -> Option<Vec4> {
+        let mut out = [Vec4::ZERO; 4];
+        let l = self.0.lookup(f.varyings.0, f.varyings.1);
+        self.0.shade_quad(&[l; 4], 1, &mut out);
+        Some(out[0])
+    }
+
+    #[inline]
+    fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
+        let l: [Lookup; 4] = std::array::from_fn(|i| {
+            let (p, n) = quad.varyings[i];
+            self.0.lookup(p, n)
+        });
+        self.0.shade_quad(&l, quad.mask, out)
+    }
+}
+
+/// [`EnvMappedShader`] computing its lookup at the vertices and interpolating the
+/// coordinates: the lecture's "Linear" image, wrong where the mapping is non-linear.
+pub struct PerVertex<'a>(pub EnvMappedShader<'a>);
+
+impl Shader for PerVertex<'_> {
+    /// The lookup coordinates.
+    type Varyings = VertexLookup;
+
+    #[inline]
+    fn vertex(&self, i: u32) -> ClipVertex<Self::Varyings> {
+        let s = &self.0;
+        let (world, normal, position) = s.clip_position(i);
+        let l = s.lookup(world, normal);
+        ClipVertex {
+            position,
+            varyings: (
+                (s.to_coords(l.r), s.to_coords(l.t[0])),
+                (s.to_coords(l.t[1]), s.to_coords(l.t[2])),
+                l.f,
+            ),
+        }
+    }
+
+    fn fragment(&self, f: &Fragment<Self::Varyings>) -> Option<Vec4> {
+        let mut out = [Vec4::ZERO; 4];
+        let l = self.lookup_at(&f.varyings);
+        self.0.shade_quad(&[l; 4], 1, &mut out);
+        Some(out[0])
+    }
+
+    #[inline]
+    fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
+        let l: [Lookup; 4] = std::array::from_fn(|i| self.lookup_at(&quad.varyings[i]));
+        self.0.shade_quad(&l, quad.mask, out)
+    }
+}
+
+impl PerVertex<'_> {
+    #[inline(always)]
+    fn lookup_at(&self, v: &VertexLookup) -> Lookup {
+        let s = &self.0;
+        let ((r, t0), (t1, t2), f) = *v;
+        Lookup {
+            r: s.from_coords(r),
+            t: [s.from_coords(t0), s.from_coords(t1), s.from_coords(t2)],
+            f,
+        }
+    }
+}

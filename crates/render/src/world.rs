@@ -1,0 +1,205 @@
+//! Drawing the world (the objects, then the sky) as seen directly or through a chain of
+//! mirrors: the mirror transform `X` moves every object and light, flips the winding when it
+//! is a reflection, and maps environment lookups back (bench/SCENES.md, "When a world is
+//! drawn through a mirror transform X").
+
+use std::sync::Arc;
+
+use envmap::{Environment, Filter};
+use glam::{Mat3, Mat4, Vec4};
+use raster::{ClipPlane, CullMode, DepthState, DrawState, Frame, StencilState, Winding};
+use scene::{EnvmapInterp, Material, Scene};
+
+use crate::RenderError;
+use crate::environment::SceneEnvironment;
+use crate::shaders::{
+    Coordinates, EnvMappedShader, Lights, ModelUniforms, Optics, PerPixel, PerVertex,
+    PhongShader, ShaderLight, SkyShader, ViewUniforms,
+};
+
+/// The environment an env-mapped object looks up in this frame.
+#[derive(Clone)]
+pub struct ObjectEnv {
+    /// What is sampled.
+    pub env: Arc<dyn Environment>,
+    /// Directions, or sphere-map coordinates of a map made for the given view.
+    pub coordinates: Coordinates,
+}
+
+/// What every pass of a frame shares.
+pub struct FrameContext<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Its environment.
+    pub env: &'a SceneEnvironment,
+    /// The environment of each object (`None` for lit objects).
+    pub object_envs: &'a [Option<ObjectEnv>],
+    /// The camera's view.
+    pub view: ViewUniforms,
+    /// Inverse of `view.view_proj`, for full-screen passes.
+    pub inv_view_proj: Mat4,
+    /// Environment filtering.
+    pub filter: Filter,
+    /// Env-map coordinates per pixel or per vertex.
+    pub interp: EnvmapInterp,
+    /// An object left out (the one a dynamic cube map is being rendered for).
+    pub hidden: Option<usize>,
+}
+
+/// A world seen through mirrors: the product of their reflections and, when drawn inside a
+/// mirror, the plane (in final world coordinates) points must be in front of to be drawn.
+#[derive(Clone, Copy, Debug)]
+pub struct MirrorTransform {
+    /// Product of reflection matrices (identity for the real world).
+    pub x: Mat4,
+    /// Keep points where `plane · (p, 1) >= 0`.
+    pub clip: Option<Vec4>,
+}
+
+impl MirrorTransform {
+    /// The real world.
+    pub const IDENTITY: MirrorTransform = MirrorTransform {
+        x: Mat4::IDENTITY,
+        clip: None,
+    };
+
+    /// Whether the transform reflects (an odd number of mirrors): the winding flips.
+    pub fn is_reflection(&self) -> bool {
+        Mat3::from_mat4(self.x).determinant() < 0.0
+    }
+}
+
+/// The draw state of the world's meshes under a mirror transform and stencil test.
+pub(crate) fn mesh_state(
+    ctx: &FrameContext<'_>,
+    xf: &MirrorTransform,
+    stencil: Option<StencilState>,
+) -> DrawState {
+    DrawState {
+        depth: DepthState::LESS,
+        stencil,
+        cull: CullMode::Back,
+        front_face: if xf.is_reflection() {
+            Winding::Clockwise
+        } else {
+            Winding::CounterClockwise
+        },
+        clip_planes: xf
+            .clip
+            .map(|p| vec![ClipPlane::from_world(p, ctx.view.view_proj)])
+            .unwrap_or_default(),
+        ..DrawState::default()
+    }
+}
+
+/// Records the objects of the world seen through `xf`, then the sky (when the scene draws
+/// its background), all limited by `stencil`.
+pub(crate) fn draw_world<'a>(
+    frame: &mut Frame<'a>,
+    ctx: &'a FrameContext<'a>,
+    lights: &Lights,
+    xf: &MirrorTransform,
+    stencil: Option<StencilState>,
+) -> Result<(), RenderError> {
+    let state = mesh_state(ctx, xf, stencil);
+    let env_from_world = Mat3::from_mat4(xf.x).transpose();
+    for (index, object) in ctx.scene.objects.iter().enumerate() {
+        if ctx.hidden == Some(index) {
+            continue;
+        }
+        let model = ModelUniforms::new(xf.x * object.transform);
+        let mesh = &*object.mesh;
+        let (count, tris) = (mesh.positions.len() as u32, &mesh.triangles[..]);
+        let optics = match &object.material {
+            Material::Phong(material) => {
+                let shader = PhongShader {
+                    mesh,
+                    model,
+                    view: ctx.view,
+                    lights: lights.clone(),
+                    material,
+                };
+                frame.draw(&state, shader, count, tris)?;
+                continue;
+            }
+            Material::Mirror(m) => Optics::Reflect { tint: m.tint },
+            Material::Glass(g) => Optics::Refract {
+                tint: g.tint,
+                ior: g.ior.rgb(),
+                dispersive: g.ior.is_dispersive(),
+                fresnel: g.fresnel,
+                exit: match g.interfaces {
+                    scene::Interfaces::Single => None,
+                    scene::Interfaces::Double => {
+                        let b = object.world_bounds();
+                        let c = xf.x.transform_point3(b.center());
+                        Some((c, 0.5 * b.size().max_element()))
+                    }
+                },
+            },
+        };
+        let Some(Some(oe)) = ctx.object_envs.get(index) else {
+            return Err(RenderError::Unsupported(format!(
+                "object {} has no environment prepared",
+                object.name
+            )));
+        };
+        let shader = EnvMappedShader {
+            mesh,
+            model,
+            view: ctx.view,
+            env: &*oe.env,
+            env_from_world,
+            optics,
+            coordinates: oe.coordinates,
+            filter: ctx.filter,
+        };
+        match ctx.interp {
+            EnvmapInterp::Pixel => frame.draw(&state, PerPixel(shader), count, tris)?,
+            EnvmapInterp::Vertex => frame.draw(&state, PerVertex(shader), count, tris)?,
+        }
+    }
+    if ctx.scene.settings.background {
+        draw_sky(frame, ctx, xf, stencil)?;
+    }
+    Ok(())
+}
+
+/// Records the sky behind everything drawn so far (depth `LessEqual` at the far plane).
+pub(crate) fn draw_sky<'a>(
+    frame: &mut Frame<'a>,
+    ctx: &'a FrameContext<'a>,
+    xf: &MirrorTransform,
+    stencil: Option<StencilState>,
+) -> Result<(), RenderError> {
+    let state = DrawState {
+        depth: DepthState {
+            func: raster::CompareFunc::LessEqual,
+            write: false,
+        },
+        stencil,
+        ..DrawState::default()
+    };
+    frame.draw(
+        &state,
+        SkyShader {
+            inv_view_proj: ctx.inv_view_proj,
+            eye: ctx.view.eye,
+            env: ctx.env,
+            env_from_world: Mat3::from_mat4(xf.x).transpose(),
+            filter: ctx.filter,
+        },
+        3,
+        &[[0, 1, 2]],
+    )?;
+    Ok(())
+}
+
+/// The scene's lights as shaders see them through `xf`.
+pub(crate) fn lights(scene: &Scene, xf: &MirrorTransform) -> Lights {
+    scene
+        .lights
+        .iter()
+        .map(|l| ShaderLight::from_scene(l, xf.x))
+        .collect()
+}
