@@ -1,1 +1,111 @@
-//! scene (placeholder)
+//! Scenes for speculum: what to render, described — cameras, environments, lights, objects
+//! (meshes, transforms, materials) and planar mirrors — read from TOML scene files
+//! (`docs/scene-format.md`), with built-in primitives, Wavefront OBJ and glTF meshes, and a
+//! built-in default scene.
+//!
+//! This crate describes; it does not rasterize, trace or decode images. Environment maps are
+//! named (a resolved path, the embedded HDRI's bytes, or a procedural function) for the render
+//! crate to decode with the envmap crate. It depends on no other speculum crate.
+//!
+//! ```
+//! let scene = scene::from_str(
+//!     r#"
+//!     [camera]
+//!     eye = [0, 0.6, 3.2]
+//!
+//!     [[object]]
+//!     mesh = { primitive = "uv-sphere", segments = 128, rings = 64 }
+//!     material = { type = "mirror" }
+//!     "#,
+//!     "example.toml",
+//!     std::path::Path::new("."),
+//! )?;
+//! assert_eq!(scene.objects[0].mesh.triangle_count(), 16128);
+//! # Ok::<(), scene::SceneError>(())
+//! ```
+//!
+//! Conventions (DESIGN.md): right-handed world, +y up, the camera looks down −z; linear RGB;
+//! front faces counter-clockwise; column vectors (`p' = M p`).
+
+pub mod builtin;
+pub mod camera;
+pub mod default;
+pub mod environment;
+pub mod error;
+mod file;
+pub mod light;
+pub mod material;
+pub mod mesh;
+pub mod mirror;
+pub mod object;
+pub mod optics;
+pub mod settings;
+mod summary;
+
+use std::path::{Path, PathBuf};
+
+pub use camera::{Camera, CameraAnimation};
+pub use default::{DEFAULT_SCENE_TOML, default_scene};
+pub use environment::{
+    BakeLayout, BuiltinEnvironment, EnvLayout, Environment, EnvironmentBake, EnvironmentSource,
+    ObjectEnvironment, Procedural, SphereMapSource, SphereMapView,
+};
+pub use error::{ErrorKind, Location, MeshError, SceneError};
+pub use light::{Attenuation, Light};
+pub use material::{
+    Checker, Glass, Interfaces, Ior, Material, MirrorMaterial, MirrorShading, Phong,
+};
+pub use mesh::{Aabb, Mesh};
+pub use mirror::Mirror;
+pub use object::Object;
+pub use settings::{EnvmapInterp, MirrorAlgorithm, Settings};
+
+/// Everything to render: a camera, the environment at infinity, lights, objects and planar
+/// mirrors, and settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// The camera.
+    pub camera: Camera,
+    /// The world at infinity (sky and what chrome and glass see).
+    pub environment: Environment,
+    /// Lights for the Phong materials.
+    pub lights: Vec<Light>,
+    /// The objects, in file order (a glTF file gives one object per primitive).
+    pub objects: Vec<Object>,
+    /// The planar mirrors, in file order.
+    pub mirrors: Vec<Mirror>,
+    /// Rendering settings.
+    pub settings: Settings,
+    /// The file it was read from (`None` for the default scene and text).
+    pub source: Option<PathBuf>,
+}
+
+impl Scene {
+    /// Reads and checks a scene file (see [`load`]).
+    pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        load(path)
+    }
+
+    /// Total triangles over all objects.
+    pub fn triangle_count(&self) -> usize {
+        self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
+    }
+
+    /// A human-readable summary: camera, environment, objects with triangle counts and
+    /// materials, lights, mirrors and settings (what `speculum scene check` prints).
+    pub fn summary(&self) -> String {
+        summary::summary(self)
+    }
+}
+
+/// Reads and checks a scene file. Relative paths in it (meshes, environment maps) resolve
+/// against the file's folder. Every error names the file, line, column and key.
+pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+    file::load(path.as_ref())
+}
+
+/// Reads and checks scene text. `name` names it in error messages; relative paths resolve
+/// against `base_dir`.
+pub fn from_str(text: &str, name: &str, base_dir: &Path) -> Result<Scene, SceneError> {
+    file::parse(text, name, base_dir)
+}

@@ -1,0 +1,272 @@
+//! What the world at infinity looks like, described, not decoded: an env-map file (any layout
+//! the `envmap` crate reads), the built-in HDRI, a procedural sky, or one colour; and which
+//! environment each env-mapped object reflects (the scene's, a dynamic cube map, a sphere map).
+//!
+//! The render crate decodes files with the `envmap` crate; the procedural environments are
+//! plain functions of direction ([`Procedural::radiance`]), so the rasterizer, the baker and the
+//! tracer evaluate exactly the same world.
+
+use std::path::PathBuf;
+
+use glam::{Quat, Vec3};
+
+/// The scene's environment: the sky drawn behind everything and the world that chrome and
+/// glass reflect and refract (unless an object has its own, see [`ObjectEnvironment`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Environment {
+    /// Where its radiance comes from.
+    pub source: EnvironmentSource,
+    /// Exposure in stops: radiance is multiplied by `2^exposure` ([`Environment::scale`]).
+    pub exposure: f32,
+    /// Rotates the environment in the world: the radiance arriving from world direction `d`
+    /// is the map's radiance in direction `rotation.inverse() * d`.
+    pub rotation: Quat,
+    /// Bake it to a texture before use (as the benchmark does: a 512² 8-bit cube map), or
+    /// sample the source directly when `None`.
+    pub bake: Option<EnvironmentBake>,
+}
+
+impl Default for Environment {
+    fn default() -> Self {
+        Environment {
+            source: EnvironmentSource::Procedural(Procedural::Sky),
+            exposure: 0.0,
+            rotation: Quat::IDENTITY,
+            bake: None,
+        }
+    }
+}
+
+impl Environment {
+    /// The radiance multiplier `2^exposure`.
+    pub fn scale(&self) -> f32 {
+        self.exposure.exp2()
+    }
+
+    /// The direction to look up in the source for world direction `d`.
+    pub fn source_direction(&self, d: Vec3) -> Vec3 {
+        self.rotation.inverse() * d
+    }
+}
+
+/// Where an environment's radiance comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EnvironmentSource {
+    /// An image file (or, for [`EnvLayout::CubeFaces`], a folder of six faces), its path
+    /// resolved against the scene file's folder.
+    File {
+        /// The resolved path.
+        path: PathBuf,
+        /// The layout, when the file says it; `None` lets the envmap crate infer it (aspect
+        /// ratio, OpenEXR `envmap` attribute).
+        layout: Option<EnvLayout>,
+    },
+    /// An image compiled into the binary (see [`BuiltinEnvironment`]).
+    Builtin(BuiltinEnvironment),
+    /// An analytic environment.
+    Procedural(Procedural),
+    /// The same radiance from every direction.
+    Color(Vec3),
+}
+
+/// An environment image compiled into the binary: encoded bytes for the envmap crate to
+/// decode, as if read from a file called `file_name`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BuiltinEnvironment {
+    /// The name scene files use (`builtin = "studio"`).
+    pub name: &'static str,
+    /// A file name whose extension says the format (`.exr`).
+    pub file_name: &'static str,
+    /// The file's bytes.
+    pub bytes: &'static [u8],
+    /// Its layout.
+    pub layout: EnvLayout,
+    /// Where it comes from and its licence.
+    pub credit: &'static str,
+}
+
+/// How an environment image is laid out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EnvLayout {
+    /// Equirectangular (lat-long) panorama, 2:1, DESIGN.md's convention.
+    Equirect,
+    /// Six face images in a folder (`posx`, `negx`, `posy`, `negy`, `posz`, `negz`), OpenGL
+    /// orientation.
+    CubeFaces,
+    /// Horizontal cross, 4:3.
+    CubeCrossHorizontal,
+    /// Vertical cross, 3:4.
+    CubeCrossVertical,
+    /// Six faces stacked top to bottom +X −X +Y −Y +Z −Z, 1:6 (OpenEXR's cube convention).
+    CubeStrip,
+    /// A sphere map (mirror-ball image, GL_SPHERE_MAP convention).
+    SphereMap,
+    /// Debevec's angular map (light probe).
+    Angular,
+}
+
+impl EnvLayout {
+    /// The names scene files use, with their layouts.
+    pub const NAMES: [(&'static str, EnvLayout); 7] = [
+        ("equirect", EnvLayout::Equirect),
+        ("cube-faces", EnvLayout::CubeFaces),
+        ("cube-cross", EnvLayout::CubeCrossHorizontal),
+        ("cube-cross-vertical", EnvLayout::CubeCrossVertical),
+        ("cube-strip", EnvLayout::CubeStrip),
+        ("sphere-map", EnvLayout::SphereMap),
+        ("angular", EnvLayout::Angular),
+    ];
+
+    /// The layout's name in scene files.
+    pub fn name(self) -> &'static str {
+        Self::NAMES
+            .iter()
+            .find(|(_, l)| *l == self)
+            .map_or("?", |(n, _)| n)
+    }
+}
+
+/// An analytic environment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Procedural {
+    /// A clear-day gradient: the benchmark's sky and ground gradients without its checker
+    /// (`SKY_HORIZON`→`SKY_ZENITH` above the horizon, `GROUND_HORIZON`→`GROUND_NADIR` below).
+    Sky,
+    /// `bench/SCENES.md`'s analytic environment `env(d)`: the same gradients with a 12 x 6
+    /// lat-long checker whose odd cells carry the direction's colour.
+    BenchChecker,
+}
+
+/// Sky colour at the horizon (`bench/SCENES.md`).
+pub const SKY_HORIZON: Vec3 = Vec3::new(0.80, 0.87, 1.00);
+/// Sky colour at the zenith.
+pub const SKY_ZENITH: Vec3 = Vec3::new(0.15, 0.35, 0.80);
+/// Ground colour at the horizon.
+pub const GROUND_HORIZON: Vec3 = Vec3::new(0.50, 0.45, 0.38);
+/// Ground colour at the nadir.
+pub const GROUND_NADIR: Vec3 = Vec3::new(0.18, 0.14, 0.10);
+
+impl Procedural {
+    /// The names scene files use.
+    pub const NAMES: [(&'static str, Procedural); 2] = [
+        ("sky", Procedural::Sky),
+        ("bench-checker", Procedural::BenchChecker),
+    ];
+
+    /// The name in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Procedural::Sky => "sky",
+            Procedural::BenchChecker => "bench-checker",
+        }
+    }
+
+    /// Radiance arriving from unit direction `d` (world space), computed in f64 as the
+    /// reference (`gl_reference.py`, `env_color`) does:
+    ///
+    /// ```text
+    /// base = y >= 0 ? mix(SKY_HORIZON, SKY_ZENITH, y) : mix(GROUND_HORIZON, GROUND_NADIR, -y)
+    /// lon = atan2(x, z), lat = asin(y), cell = floor(lon / 30°) + floor(lat / 30°)
+    /// env = cell mod 2 == 1 ? 0.35 base + 0.65 (0.5 + 0.5 d) : base      (bench-checker only)
+    /// ```
+    pub fn radiance(self, d: Vec3) -> Vec3 {
+        let d = d.as_dvec3();
+        let (x, y, z) = (d.x, d.y, d.z);
+        let mix = |a: Vec3, b: Vec3, t: f64| a.as_dvec3() * (1.0 - t) + b.as_dvec3() * t;
+        let base = if y >= 0.0 {
+            mix(SKY_HORIZON, SKY_ZENITH, y.clamp(0.0, 1.0))
+        } else {
+            mix(GROUND_HORIZON, GROUND_NADIR, (-y).clamp(0.0, 1.0))
+        };
+        if self == Procedural::Sky {
+            return base.as_vec3();
+        }
+        let cell_size = std::f64::consts::PI / 6.0;
+        let lon = x.atan2(z);
+        let lat = y.clamp(-1.0, 1.0).asin();
+        let cell = (lon / cell_size).floor() + (lat / cell_size).floor();
+        if cell.rem_euclid(2.0) == 1.0 {
+            (0.35 * base + 0.65 * (0.5 + 0.5 * d)).as_vec3()
+        } else {
+            base.as_vec3()
+        }
+    }
+}
+
+/// Baking an environment into a texture, quantized like a GPU texture would be.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvironmentBake {
+    /// The texture's layout.
+    pub layout: BakeLayout,
+    /// Face edge (cube) or height (equirect, width twice that) in texels.
+    pub size: u32,
+    /// Store each channel with this many bits, as `round((2^bits − 1) c)` after clamping to
+    /// [0, 1] (8: an RGBA8 texture); `None` keeps f32.
+    pub quantize: Option<u32>,
+}
+
+/// Texture layouts an environment can be baked into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BakeLayout {
+    /// A cube map (OpenGL face order and orientation); texel centres at `(i + 0.5) / size`.
+    Cube,
+    /// An equirectangular panorama of `2 size x size`.
+    Equirect,
+}
+
+/// Which environment an env-mapped (mirror or glass) object looks up.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum ObjectEnvironment {
+    /// The scene's environment.
+    #[default]
+    Scene,
+    /// A cube map rendered from the object's centre (6 views of 90°, the object itself
+    /// hidden), so it reflects the other objects: the lecture's "cube map generation".
+    DynamicCube {
+        /// Face edge in texels.
+        size: u32,
+        /// Re-render it every frame (`true`), or once at the first frame.
+        refresh: bool,
+    },
+    /// A sphere map (for [`crate::MirrorShading::SphereMap`]).
+    SphereMap(SphereMapSource),
+}
+
+/// Where an object's sphere map comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SphereMapSource {
+    /// An image file in the GL_SPHERE_MAP convention (row 0 is the top, `v = 1`).
+    File {
+        /// Resolved against the scene folder.
+        path: PathBuf,
+    },
+    /// Baked from the scene environment's source (the analytic function itself for a
+    /// procedural one, as `bench/SCENES.md` does: texel `(i, j)` has `nx = 2s − 1`,
+    /// `ny = 2t − 1` scaled onto the unit disc outside it, `R_eye = (2 nz nx, 2 nz ny,
+    /// 2 nz² − 1)`, `R_world = transpose(mat3(V)) R_eye`).
+    Baked {
+        /// The view it is made for.
+        view: SphereMapView,
+        /// Edge in texels.
+        size: u32,
+        /// Bits per channel, as for [`EnvironmentBake::quantize`].
+        quantize: Option<u32>,
+    },
+}
+
+/// The view a sphere map is made for (a sphere map is only right for that view).
+#[derive(Clone, Debug, PartialEq)]
+pub enum SphereMapView {
+    /// Made once for a fixed camera (the scene camera when the file says `view = "camera"`):
+    /// other views show the lecture's artefact.
+    Fixed {
+        /// Eye of the view.
+        eye: Vec3,
+        /// Target of the view.
+        target: Vec3,
+        /// Up of the view.
+        up: Vec3,
+    },
+    /// Re-made for every view rendered (each turntable frame): always right, and costly.
+    PerView,
+}

@@ -1,0 +1,78 @@
+//! Lights for the Phong model: directional (the sun, at infinity) and point lights.
+
+use glam::Vec3;
+
+/// A light. Colours are linear RGB already multiplied by the file's `intensity`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Light {
+    /// Light from a direction, the same everywhere.
+    Directional {
+        /// Unit vector pointing TOWARD the light (`L` of the Phong model).
+        direction: Vec3,
+        /// Its colour times intensity.
+        color: Vec3,
+    },
+    /// Light from a point.
+    Point {
+        /// Where the light is.
+        position: Vec3,
+        /// Its colour times intensity.
+        color: Vec3,
+        /// How it fades with distance (none by default).
+        attenuation: Attenuation,
+    },
+}
+
+/// OpenGL's fixed-function attenuation `1 / (constant + linear d + quadratic d²)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Attenuation {
+    /// Constant term (1).
+    pub constant: f32,
+    /// Linear term (0).
+    pub linear: f32,
+    /// Quadratic term (0; 1 with constant 0 is the physical inverse square).
+    pub quadratic: f32,
+}
+
+impl Default for Attenuation {
+    fn default() -> Self {
+        Attenuation {
+            constant: 1.0,
+            linear: 0.0,
+            quadratic: 0.0,
+        }
+    }
+}
+
+impl Attenuation {
+    /// The factor at distance `d` (the denominator floored at a tiny positive value).
+    pub fn factor(&self, d: f32) -> f32 {
+        1.0 / (self.constant + self.linear * d + self.quadratic * d * d).max(1e-12)
+    }
+}
+
+impl Light {
+    /// The light's colour (times intensity).
+    pub fn color(&self) -> Vec3 {
+        match self {
+            Light::Directional { color, .. } | Light::Point { color, .. } => *color,
+        }
+    }
+
+    /// The unit vector from `p` toward the light and the light's colour arriving at `p`
+    /// (attenuated for a point light).
+    pub fn incident(&self, p: Vec3) -> (Vec3, Vec3) {
+        match self {
+            Light::Directional { direction, color } => (*direction, *color),
+            Light::Point {
+                position,
+                color,
+                attenuation,
+            } => {
+                let d = *position - p;
+                let dist = d.length();
+                (d.normalize_or(Vec3::Y), *color * attenuation.factor(dist))
+            }
+        }
+    }
+}

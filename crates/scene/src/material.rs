@@ -1,0 +1,236 @@
+//! Surface materials, as the rasterizer and the tracer render them.
+//!
+//! Three kinds: [`Phong`] (lit diffuse + specular, optionally a checker), [`MirrorMaterial`]
+//! (chrome: the environment seen in the reflection vector) and [`Glass`] (the environment
+//! seen through the refraction vector, blended with the reflection by Fresnel). Planar mirrors
+//! are not materials: they are [`crate::Mirror`]s, rendered by the stencil or reflect-first
+//! algorithms.
+
+use glam::Vec3;
+
+use crate::optics;
+
+/// A surface material.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Material {
+    /// Lit with the Phong model.
+    Phong(Phong),
+    /// Env-mapped perfect mirror (chrome).
+    Mirror(MirrorMaterial),
+    /// Env-mapped refraction (glass, water, diamond...).
+    Glass(Glass),
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material::Phong(Phong::default())
+    }
+}
+
+impl Material {
+    /// The material's kind as the scene file names it: `phong`, `mirror` or `glass`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Material::Phong(_) => "phong",
+            Material::Mirror(_) => "mirror",
+            Material::Glass(_) => "glass",
+        }
+    }
+
+    /// Whether the material looks up an environment (a mirror or glass).
+    pub fn uses_environment(&self) -> bool {
+        !matches!(self, Material::Phong(_))
+    }
+}
+
+/// The Phong model, as `bench/SCENES.md` evaluates it per pixel in world space, summed over
+/// the lights (colour `c_l`, direction `L` toward the light, `V` toward the eye, `N` the unit
+/// normal):
+///
+/// `kd * (ambient + Σ c_l max(N·L, 0)) + specular * Σ c_l max(R·V, 0)^shininess`,
+/// `R = reflect(−L, N)`, the specular term 0 where `N·L <= 0`; no clamp before the output
+/// store. `kd` is [`Phong::color`], or the checker's colour at the point when there is one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Phong {
+    /// Diffuse colour `kd` (linear RGB).
+    pub color: Vec3,
+    /// Ambient term, a fraction of `kd` (0.15).
+    pub ambient: f32,
+    /// Specular coefficient `ks`, white (0.35).
+    pub specular: f32,
+    /// Specular exponent (32).
+    pub shininess: f32,
+    /// A checker pattern replacing `color`, when set.
+    pub checker: Option<Checker>,
+}
+
+impl Default for Phong {
+    fn default() -> Self {
+        Phong {
+            color: Vec3::splat(0.8),
+            ambient: 0.15,
+            specular: 0.35,
+            shininess: 32.0,
+            checker: None,
+        }
+    }
+}
+
+impl Phong {
+    /// The diffuse colour `kd` at a point in object space.
+    pub fn diffuse_at(&self, object_point: Vec3) -> Vec3 {
+        self.checker
+            .as_ref()
+            .map_or(self.color, |c| c.color_at(object_point))
+    }
+}
+
+/// A checker on the object-space x, z coordinates (a floor pattern):
+/// `(floor(x / size) + floor(z / size)) mod 2 == 0 ? color_a : color_b` (`bench/SCENES.md`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checker {
+    /// Edge length of a square cell, in object units (1).
+    pub size: f32,
+    /// Colour of even cells (0.75, 0.75, 0.72).
+    pub color_a: Vec3,
+    /// Colour of odd cells (0.25, 0.25, 0.30).
+    pub color_b: Vec3,
+}
+
+impl Default for Checker {
+    fn default() -> Self {
+        Checker {
+            size: 1.0,
+            color_a: Vec3::new(0.75, 0.75, 0.72),
+            color_b: Vec3::new(0.25, 0.25, 0.30),
+        }
+    }
+}
+
+impl Checker {
+    /// The checker's colour at a point in object space.
+    pub fn color_at(&self, p: Vec3) -> Vec3 {
+        let cell = (p.x / self.size).floor() + (p.z / self.size).floor();
+        if cell.rem_euclid(2.0) == 0.0 {
+            self.color_a
+        } else {
+            self.color_b
+        }
+    }
+}
+
+/// How a chrome surface turns its reflection vector into an environment lookup.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MirrorShading {
+    /// World-space `R = reflect(I, N)` looked up in a cube map (the scene environment or the
+    /// object's dynamic cube map): `texture(cube, R)`.
+    #[default]
+    Reflect,
+    /// Eye-space `R` looked up in a sphere map (GL_SPHERE_MAP):
+    /// `m = 2 sqrt(Rx² + Ry² + (Rz + 1)²)`, `uv = R.xy / m + 1/2`. The sphere map comes from
+    /// the object's environment ([`crate::ObjectEnvironment::SphereMap`]).
+    SphereMap,
+}
+
+/// Env-mapped chrome: colour = `tint * env(R)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MirrorMaterial {
+    /// Multiplies the reflection (1, 1, 1: a perfect mirror; a metal's colour otherwise).
+    pub tint: Vec3,
+    /// Cube-map reflection or sphere-map lookup.
+    pub shading: MirrorShading,
+}
+
+impl Default for MirrorMaterial {
+    fn default() -> Self {
+        MirrorMaterial {
+            tint: Vec3::ONE,
+            shading: MirrorShading::Reflect,
+        }
+    }
+}
+
+/// An index of refraction: one for all wavelengths, or one per colour channel, which
+/// disperses light (each channel refracts by its own index).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Ior {
+    /// One index.
+    Scalar(f32),
+    /// Per channel (red, green, blue): dispersion.
+    Rgb(Vec3),
+}
+
+impl Ior {
+    /// The seed's named index (vacuum, air, water, glass, plastic, diamond), see
+    /// [`optics::IOR_TABLE`].
+    pub fn named(name: &str) -> Option<Ior> {
+        optics::ior_by_name(name).map(Ior::Scalar)
+    }
+
+    /// The index per channel (the scalar repeated).
+    pub fn rgb(&self) -> Vec3 {
+        match *self {
+            Ior::Scalar(n) => Vec3::splat(n),
+            Ior::Rgb(v) => v,
+        }
+    }
+
+    /// One representative index: the scalar, or the green channel's.
+    pub fn mean(&self) -> f32 {
+        match *self {
+            Ior::Scalar(n) => n,
+            Ior::Rgb(v) => v.y,
+        }
+    }
+
+    /// Whether the channels differ (the glass disperses).
+    pub fn is_dispersive(&self) -> bool {
+        matches!(*self, Ior::Rgb(v) if v.x != v.y || v.y != v.z)
+    }
+}
+
+/// How many refracting interfaces the env-mapped lookup models.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Interfaces {
+    /// The lecture's refractive env mapping: refract once at the front surface and look the
+    /// environment up along `T` (the ray "does not exit", as `bench/SCENES.md` refract does).
+    #[default]
+    Single,
+    /// Refract in and out again (through a second surface: the back of the object, found by
+    /// the tracer or approximated by the rasterizer), then look up.
+    Double,
+}
+
+/// Env-mapped glass. The surrounding medium is vacuum (index 1), so the ratio at entry is
+/// `eta = 1 / ior`. With Fresnel the colour is `tint * mix(env(T), env(R), F)` with Schlick's
+/// `F = F0 + (1 − F0)(1 − cos θ)^5`, `F0 = ((1 − ior)/(1 + ior))²`; without it,
+/// `tint * env(T)` (and `env(R)` on total internal reflection).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Glass {
+    /// Index of refraction (1.5).
+    pub ior: Ior,
+    /// Multiplies what is seen through the glass (1, 1, 1: clear).
+    pub tint: Vec3,
+    /// Blend in the reflection by Schlick's Fresnel (on).
+    pub fresnel: bool,
+    /// One refraction or two (single).
+    pub interfaces: Interfaces,
+}
+
+impl Default for Glass {
+    fn default() -> Self {
+        Glass {
+            ior: Ior::Scalar(1.5),
+            tint: Vec3::ONE,
+            fresnel: true,
+            interfaces: Interfaces::Single,
+        }
+    }
+}
+
+impl Glass {
+    /// Schlick's `F0` for light arriving from vacuum, per channel.
+    pub fn f0(&self) -> Vec3 {
+        self.ior.rgb().map(|n| optics::schlick_f0(1.0, n))
+    }
+}

@@ -1,0 +1,444 @@
+//! glTF 2.0 (`.gltf` with external or `data:` buffers, and binary `.glb`), read with the `gltf`
+//! crate without its image decoding: we read meshes, node transforms and materials only.
+//!
+//! Every triangle primitive of every mesh node of the default scene becomes one
+//! [`GltfPrimitive`] with the node's world transform (parent × child, glTF column-major
+//! matrices or TRS). Materials map to ours ([`map_material`]): base colour, metallic /
+//! roughness, `KHR_materials_transmission` and `KHR_materials_ior`. Textures are not read.
+//! Compressed meshes (`KHR_draco_mesh_compression`, `EXT_meshopt_compression`) are refused with
+//! an error naming the extension.
+
+use std::path::Path;
+
+use glam::{Mat4, Vec2, Vec3};
+use gltf::accessor::{DataType, Dimensions};
+use gltf::mesh::Mode;
+
+use super::Mesh;
+use super::obj::Normals;
+use crate::error::MeshError;
+use crate::material::{Glass, Ior, Material, MirrorMaterial, Phong};
+
+/// One triangle primitive of a glTF file, placed by its node.
+#[derive(Clone, Debug)]
+pub struct GltfPrimitive {
+    /// `node name/mesh name#k` (names from the file, or their indices).
+    pub name: String,
+    /// The primitive's triangles in the node's local space.
+    pub mesh: Mesh,
+    /// The node's world transform in the file's scene (column vectors, `p' = M p`).
+    pub transform: Mat4,
+    /// The primitive's material mapped to ours, or `None` when it has none (glTF's default
+    /// material), so the scene file's choice applies.
+    pub material: Option<Material>,
+}
+
+fn err(message: impl Into<String>) -> MeshError {
+    MeshError::Gltf {
+        message: message.into(),
+    }
+}
+
+/// Reads a `.gltf` or `.glb` file; external buffers resolve against its folder.
+pub fn load(path: &Path, normals: Normals) -> Result<Vec<GltfPrimitive>, MeshError> {
+    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    from_slice(&bytes, path.parent(), normals)
+}
+
+/// Reads glTF JSON or GLB bytes. `base_dir` resolves external buffer files (`None`: only
+/// embedded buffers are allowed).
+pub fn from_slice(
+    bytes: &[u8],
+    base_dir: Option<&Path>,
+    normals: Normals,
+) -> Result<Vec<GltfPrimitive>, MeshError> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| err(e.to_string()))?;
+    for ext in gltf.extensions_required() {
+        if !matches!(ext, "KHR_materials_ior" | "KHR_materials_transmission") {
+            return Err(err(format!("required extension `{ext}` is not supported")));
+        }
+    }
+    let buffers = read_buffers(&gltf, base_dir)?;
+
+    let mut out = Vec::new();
+    let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
+    match scene {
+        Some(scene) => {
+            // Depth-first with an explicit stack; glTF forbids cycles, but a bad file may have
+            // one, so depth is bounded.
+            let mut stack: Vec<(gltf::Node, Mat4, usize)> =
+                scene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+            while let Some((node, parent, depth)) = stack.pop() {
+                if depth > 256 {
+                    return Err(err("node hierarchy deeper than 256 (a cycle?)"));
+                }
+                let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+                let world = parent * local;
+                if let Some(mesh) = node.mesh() {
+                    let node_name = node
+                        .name()
+                        .map_or_else(|| format!("node{}", node.index()), str::to_owned);
+                    read_mesh(&mesh, &node_name, world, &buffers, normals, &mut out)?;
+                }
+                stack.extend(node.children().map(|c| (c, world, depth + 1)));
+            }
+        }
+        None => {
+            // No scene: every mesh, unplaced.
+            for mesh in gltf.meshes() {
+                read_mesh(&mesh, "", Mat4::IDENTITY, &buffers, normals, &mut out)?;
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(err("the file has no triangle meshes"));
+    }
+    Ok(out)
+}
+
+fn read_buffers(gltf: &gltf::Gltf, base_dir: Option<&Path>) -> Result<Vec<Vec<u8>>, MeshError> {
+    let mut buffers = Vec::new();
+    for buffer in gltf.buffers() {
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => gltf
+                .blob
+                .clone()
+                .ok_or_else(|| err("buffer refers to the GLB binary chunk, which is missing"))?,
+            gltf::buffer::Source::Uri(uri) => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    let (header, payload) = rest
+                        .split_once(',')
+                        .ok_or_else(|| err("malformed data: URI"))?;
+                    if !header.ends_with(";base64") {
+                        return Err(err("data: URI buffers must be base64"));
+                    }
+                    decode_base64(payload).ok_or_else(|| err("invalid base64 in data: URI"))?
+                } else {
+                    let dir = base_dir.ok_or_else(|| {
+                        err(format!(
+                            "external buffer `{uri}` without a folder to resolve it"
+                        ))
+                    })?;
+                    let path = dir.join(percent_decode(uri));
+                    std::fs::read(&path).map_err(|source| MeshError::Io { path, source })?
+                }
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(err(format!(
+                "buffer {} has {} bytes, the file declares {}",
+                buffer.index(),
+                data.len(),
+                buffer.length()
+            )));
+        }
+        buffers.push(data);
+    }
+    Ok(buffers)
+}
+
+/// Checks an accessor before the `gltf` reader sees it: the reader assumes the declared type
+/// (and debug-asserts it), so a file that lies must be refused here, not panic there.
+fn check_accessor(
+    accessor: &gltf::Accessor,
+    what: &str,
+    dims: Dimensions,
+    types: &[DataType],
+) -> Result<(), MeshError> {
+    if accessor.dimensions() != dims || !types.contains(&accessor.data_type()) {
+        return Err(err(format!(
+            "{what} accessor {} is {:?} {:?}, expected {dims:?} of {types:?}",
+            accessor.index(),
+            accessor.dimensions(),
+            accessor.data_type()
+        )));
+    }
+    if accessor.count() == 0 {
+        return Err(err(format!(
+            "{what} accessor {} is empty",
+            accessor.index()
+        )));
+    }
+    if accessor.sparse().is_none() && accessor.view().is_none() {
+        return Err(err(format!(
+            "{what} accessor {} has no data",
+            accessor.index()
+        )));
+    }
+    if accessor.data_type() != DataType::F32 && what != "indices" && !accessor.normalized() {
+        return Err(err(format!(
+            "{what} accessor {} is an unnormalized integer type",
+            accessor.index()
+        )));
+    }
+    Ok(())
+}
+
+fn read_mesh(
+    mesh: &gltf::Mesh,
+    node_name: &str,
+    transform: Mat4,
+    buffers: &[Vec<u8>],
+    normals: Normals,
+    out: &mut Vec<GltfPrimitive>,
+) -> Result<(), MeshError> {
+    let mesh_name = mesh
+        .name()
+        .map_or_else(|| format!("mesh{}", mesh.index()), str::to_owned);
+    for primitive in mesh.primitives() {
+        let mode = primitive.mode();
+        if !matches!(
+            mode,
+            Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+        ) {
+            continue; // points and lines have no surface to render
+        }
+        let get = |b: gltf::Buffer| buffers.get(b.index()).map(Vec::as_slice);
+        let reader = primitive.reader(get);
+
+        let pos_acc = primitive
+            .get(&gltf::Semantic::Positions)
+            .ok_or_else(|| err(format!("{mesh_name}: a primitive has no POSITION")))?;
+        check_accessor(&pos_acc, "POSITION", Dimensions::Vec3, &[DataType::F32])?;
+        let positions: Vec<Vec3> = reader
+            .read_positions()
+            .ok_or_else(|| err(format!("{mesh_name}: POSITION data out of its buffer")))?
+            .map(Vec3::from)
+            .collect();
+
+        let file_normals: Option<Vec<Vec3>> = match primitive.get(&gltf::Semantic::Normals) {
+            Some(acc) => {
+                check_accessor(&acc, "NORMAL", Dimensions::Vec3, &[DataType::F32])?;
+                Some(
+                    reader
+                        .read_normals()
+                        .ok_or_else(|| err(format!("{mesh_name}: NORMAL data out of its buffer")))?
+                        .map(Vec3::from)
+                        .collect(),
+                )
+            }
+            None => None,
+        };
+        let uvs: Option<Vec<Vec2>> = match primitive.get(&gltf::Semantic::TexCoords(0)) {
+            Some(acc) => {
+                check_accessor(
+                    &acc,
+                    "TEXCOORD_0",
+                    Dimensions::Vec2,
+                    &[DataType::F32, DataType::U8, DataType::U16],
+                )?;
+                Some(
+                    reader
+                        .read_tex_coords(0)
+                        .ok_or_else(|| {
+                            err(format!("{mesh_name}: TEXCOORD_0 data out of its buffer"))
+                        })?
+                        .into_f32()
+                        .map(Vec2::from)
+                        .collect(),
+                )
+            }
+            None => None,
+        };
+        let indices: Vec<u32> = match primitive.indices() {
+            Some(acc) => {
+                check_accessor(
+                    &acc,
+                    "indices",
+                    Dimensions::Scalar,
+                    &[DataType::U8, DataType::U16, DataType::U32],
+                )?;
+                reader
+                    .read_indices()
+                    .ok_or_else(|| err(format!("{mesh_name}: index data out of its buffer")))?
+                    .into_u32()
+                    .collect()
+            }
+            None => (0..positions.len() as u32).collect(),
+        };
+        let triangles = assemble(mode, &indices);
+
+        let usable_normals = file_normals.filter(|n| {
+            n.len() == positions.len() && n.iter().all(|v| v.is_finite() && v.length() > 0.0)
+        });
+        let mut m = match (normals, usable_normals) {
+            (Normals::Auto, Some(n)) => Mesh::new(
+                positions,
+                n.into_iter().map(Vec3::normalize).collect(),
+                uvs,
+                triangles,
+            )?,
+            _ => Mesh::with_smooth_normals(positions, uvs, triangles)?,
+        };
+        if normals == Normals::Flat {
+            m.flatten();
+        }
+        let material = primitive
+            .material()
+            .index()
+            .map(|_| map_material(&primitive.material()));
+        let name = if node_name.is_empty() {
+            format!("{mesh_name}#{}", primitive.index())
+        } else {
+            format!("{node_name}/{mesh_name}#{}", primitive.index())
+        };
+        out.push(GltfPrimitive {
+            name,
+            mesh: m,
+            transform,
+            material,
+        });
+    }
+    Ok(())
+}
+
+/// Triangles from a triangle list, strip or fan (glTF 2.0 spec, section 3.7.2.1).
+fn assemble(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
+    match mode {
+        Mode::TriangleStrip => (2..idx.len())
+            .map(|i| {
+                // Every other triangle swaps two corners to keep the winding consistent.
+                if i % 2 == 0 {
+                    [idx[i - 2], idx[i - 1], idx[i]]
+                } else {
+                    [idx[i - 1], idx[i - 2], idx[i]]
+                }
+            })
+            .collect(),
+        Mode::TriangleFan => (2..idx.len())
+            .map(|i| [idx[0], idx[i - 1], idx[i]])
+            .collect(),
+        _ => idx.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+    }
+}
+
+/// Maps a glTF metallic-roughness material to ours:
+/// - `KHR_materials_transmission` factor > 0: [`Material::Glass`] with the index of
+///   `KHR_materials_ior` (1.5, glTF's default, without it) and the base colour as tint;
+/// - metallic >= 0.5: [`Material::Mirror`] (chrome) tinted by the base colour — env mapping
+///   is a perfect mirror, so roughness is not modelled;
+/// - otherwise [`Material::Phong`] with the base colour as `color`, specular
+///   `0.35 (1 − roughness)` and the shininess of the same highlight width,
+///   `2/α² − 2` with `α = roughness²` (the Blinn-Phong / Beckmann correspondence,
+///   B. Walter et al., "Microfacet models for refraction through rough surfaces", EGSR 2007),
+///   clamped to [1, 1000].
+///
+/// Textures are not read (the factors only).
+pub fn map_material(m: &gltf::Material) -> Material {
+    let pbr = m.pbr_metallic_roughness();
+    let [r, g, b, _a] = pbr.base_color_factor();
+    let base = Vec3::new(r, g, b);
+    let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
+    if transmission > 0.0 {
+        return Material::Glass(Glass {
+            ior: Ior::Scalar(m.ior().unwrap_or(1.5)),
+            tint: base,
+            ..Glass::default()
+        });
+    }
+    if pbr.metallic_factor() >= 0.5 {
+        return Material::Mirror(MirrorMaterial {
+            tint: base,
+            ..MirrorMaterial::default()
+        });
+    }
+    let roughness = pbr.roughness_factor().clamp(0.0, 1.0);
+    let alpha = (roughness * roughness).max(1e-3);
+    Material::Phong(Phong {
+        color: base,
+        specular: 0.35 * (1.0 - roughness),
+        shininess: (2.0 / (alpha * alpha) - 2.0).clamp(1.0, 1000.0),
+        ..Phong::default()
+    })
+}
+
+/// Standard base64 (RFC 4648, section 4) with optional padding; `None` on any other byte.
+fn decode_base64(s: &str) -> Option<Vec<u8>> {
+    let value = |c: u8| -> Option<u32> {
+        Some(match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' => 62,
+            b'/' => 63,
+            _ => return None,
+        } as u32)
+    };
+    let bytes = s.trim_end_matches('=').as_bytes();
+    let mut out = Vec::with_capacity(bytes.len() * 3 / 4);
+    for chunk in bytes.chunks(4) {
+        if chunk.len() == 1 {
+            return None;
+        }
+        let mut acc = 0u32;
+        for (k, &c) in chunk.iter().enumerate() {
+            acc |= value(c)? << (18 - 6 * k);
+        }
+        out.push((acc >> 16) as u8);
+        if chunk.len() > 2 {
+            out.push((acc >> 8) as u8);
+        }
+        if chunk.len() > 3 {
+            out.push(acc as u8);
+        }
+    }
+    Some(out)
+}
+
+/// Undoes `%XX` escapes in a relative URI (`my%20model.bin`).
+fn percent_decode(uri: &str) -> String {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        if b[i] == b'%'
+            && i + 2 < b.len()
+            && let (Some(hi), Some(lo)) = (hex(b[i + 1]), hex(b[i + 2]))
+        {
+            out.push((hi * 16 + lo) as u8);
+            i += 3;
+            continue;
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_round_trips_known_vectors() {
+        // RFC 4648 section 10 test vectors.
+        for (plain, enc) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(
+                decode_base64(enc).as_deref(),
+                Some(plain.as_bytes()),
+                "{enc}"
+            );
+        }
+        assert_eq!(decode_base64("Zm9v!"), None);
+        assert_eq!(decode_base64("Z"), None);
+    }
+
+    #[test]
+    fn percent_escapes_decode() {
+        assert_eq!(percent_decode("my%20model.bin"), "my model.bin");
+        assert_eq!(percent_decode("plain.bin"), "plain.bin");
+        assert_eq!(percent_decode("bad%2"), "bad%2");
+    }
+}

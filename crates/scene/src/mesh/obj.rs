@@ -1,0 +1,114 @@
+//! Wavefront OBJ meshes, read with `tobj`.
+//!
+//! Faces are triangulated (fans), points and lines ignored, and all objects and groups of the
+//! file merged into one mesh. Vertices are unified per distinct (position, uv, normal) corner,
+//! numbered in the order faces first use them. Normals come from the file when it has them
+//! ([`Normals::Auto`]) and are computed smooth otherwise ([`super::normals::smooth`]).
+//! Material libraries (`mtllib`) are not read: the scene file gives the material.
+
+use std::io::Cursor;
+use std::path::Path;
+
+use glam::{Vec2, Vec3};
+
+use super::Mesh;
+use crate::error::MeshError;
+
+/// Where a loaded mesh's normals come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Normals {
+    /// The file's normals when it has them (normalized), smooth ones otherwise.
+    #[default]
+    Auto,
+    /// Always compute smooth normals, ignoring the file's.
+    Smooth,
+    /// Flat (faceted): each triangle its own vertices with the face normal.
+    Flat,
+}
+
+/// Reads an OBJ file.
+pub fn load(path: &Path, normals: Normals) -> Result<Mesh, MeshError> {
+    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let text = String::from_utf8_lossy(&bytes);
+    parse_str(&text, normals)
+}
+
+/// Parses OBJ text.
+pub fn parse_str(text: &str, normals: Normals) -> Result<Mesh, MeshError> {
+    let options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, _materials) =
+        tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, |_| {
+            Err(tobj::LoadError::OpenFileFailed)
+        })
+        .map_err(|e| MeshError::Obj {
+            message: e.to_string(),
+        })?;
+
+    let mut positions: Vec<Vec3> = Vec::new();
+    let mut file_normals: Vec<Vec3> = Vec::new();
+    let mut uvs: Vec<Vec2> = Vec::new();
+    let mut triangles: Vec<[u32; 3]> = Vec::new();
+    let mut all_have_normals = true;
+    let mut all_have_uvs = true;
+    for model in &models {
+        let m = &model.mesh;
+        let base = positions.len();
+        let count = m.positions.len() / 3;
+        if base + count > u32::MAX as usize {
+            return Err(MeshError::TooManyVertices {
+                count: base + count,
+            });
+        }
+        positions.extend(
+            m.positions
+                .chunks_exact(3)
+                .map(|p| Vec3::new(p[0], p[1], p[2])),
+        );
+        if m.normals.len() == 3 * count {
+            file_normals.extend(
+                m.normals
+                    .chunks_exact(3)
+                    .map(|n| Vec3::new(n[0], n[1], n[2])),
+            );
+        } else {
+            all_have_normals = false;
+        }
+        if m.texcoords.len() == 2 * count {
+            uvs.extend(m.texcoords.chunks_exact(2).map(|t| Vec2::new(t[0], t[1])));
+        } else {
+            all_have_uvs = false;
+        }
+        for t in m.indices.chunks_exact(3) {
+            triangles.push([t[0], t[1], t[2]].map(|i| (base as u32).saturating_add(i)));
+        }
+    }
+    if triangles.is_empty() {
+        return Err(MeshError::Empty);
+    }
+    let uvs = (all_have_uvs && !uvs.is_empty()).then_some(uvs);
+
+    let use_file_normals = normals == Normals::Auto
+        && all_have_normals
+        && !file_normals.is_empty()
+        && file_normals
+            .iter()
+            .all(|n| n.is_finite() && n.length() > 0.0);
+    let mut mesh = if use_file_normals {
+        let n = file_normals.into_iter().map(Vec3::normalize).collect();
+        Mesh::new(positions, n, uvs, triangles)?
+    } else {
+        Mesh::with_smooth_normals(positions, uvs, triangles)?
+    };
+    if normals == Normals::Flat {
+        mesh.flatten();
+    }
+    Ok(mesh)
+}

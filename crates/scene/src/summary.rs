@@ -1,0 +1,202 @@
+//! A scene's human-readable summary.
+
+use std::fmt::Write;
+
+use glam::Vec3;
+
+use crate::environment::{EnvironmentSource, ObjectEnvironment, SphereMapSource, SphereMapView};
+use crate::material::{Ior, Material};
+use crate::{Light, Scene};
+
+/// A number with at most 4 decimals, no trailing zeros, and no negative zero.
+fn num(x: f32) -> String {
+    let s = format!("{:.4}", x + 0.0);
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &s
+    };
+    if s == "-0" {
+        "0".to_owned()
+    } else {
+        s.to_owned()
+    }
+}
+
+fn v(x: Vec3) -> String {
+    format!("({}, {}, {})", num(x.x), num(x.y), num(x.z))
+}
+
+fn material(m: &Material) -> String {
+    match m {
+        Material::Phong(p) => match &p.checker {
+            Some(c) => format!(
+                "phong, checker {} {} / {}",
+                c.size,
+                v(c.color_a),
+                v(c.color_b)
+            ),
+            None => format!("phong {}", v(p.color)),
+        },
+        Material::Mirror(m) => format!("mirror (chrome), {:?}, tint {}", m.shading, v(m.tint)),
+        Material::Glass(g) => {
+            let ior = match g.ior {
+                Ior::Scalar(n) => format!("{n}"),
+                Ior::Rgb(c) => format!("{} (dispersive)", v(c)),
+            };
+            format!(
+                "glass, ior {ior}, {:?} interface(s), fresnel {}",
+                g.interfaces,
+                if g.fresnel { "on" } else { "off" }
+            )
+        }
+    }
+}
+
+fn object_env(e: &ObjectEnvironment) -> Option<String> {
+    match e {
+        ObjectEnvironment::Scene => None,
+        ObjectEnvironment::DynamicCube { size, refresh } => Some(format!(
+            "dynamic cube map {size}², {}",
+            if *refresh { "every frame" } else { "once" }
+        )),
+        ObjectEnvironment::SphereMap(SphereMapSource::File { path }) => {
+            Some(format!("sphere map {}", path.display()))
+        }
+        ObjectEnvironment::SphereMap(SphereMapSource::Baked {
+            view,
+            size,
+            quantize,
+        }) => Some(format!(
+            "sphere map {size}² baked {}{}",
+            match view {
+                SphereMapView::Fixed { eye, .. } => format!("for the view from {}", v(*eye)),
+                SphereMapView::PerView => "per view".to_owned(),
+            },
+            quantize.map(|q| format!(", {q}-bit")).unwrap_or_default()
+        )),
+    }
+}
+
+pub(crate) fn summary(s: &Scene) -> String {
+    let mut o = String::new();
+    let c = &s.camera;
+    let _ = writeln!(
+        o,
+        "camera: eye {} target {} up {}, fov_y {}°, near {}, far {}{}",
+        v(c.eye),
+        v(c.target),
+        v(c.up),
+        c.fov_y_degrees,
+        c.near,
+        c.far,
+        c.animation
+            .map(|a| format!(", turntable {} frames over {}°", a.frames, a.degrees))
+            .unwrap_or_default()
+    );
+    let e = &s.environment;
+    let source = match &e.source {
+        EnvironmentSource::File { path, layout } => format!(
+            "file {}{}",
+            path.display(),
+            layout
+                .map(|l| format!(" ({})", l.name()))
+                .unwrap_or_default()
+        ),
+        EnvironmentSource::Builtin(b) => {
+            format!("built-in \"{}\" ({}; {})", b.name, b.file_name, b.credit)
+        }
+        EnvironmentSource::Procedural(p) => format!("procedural \"{}\"", p.name()),
+        EnvironmentSource::Color(col) => format!("colour {}", v(*col)),
+    };
+    let _ = writeln!(
+        o,
+        "environment: {source}{}{}",
+        if e.exposure != 0.0 {
+            format!(", exposure {:+} stops", e.exposure)
+        } else {
+            String::new()
+        },
+        e.bake
+            .map(|b| format!(
+                ", baked to {:?} {}²{}",
+                b.layout,
+                b.size,
+                b.quantize
+                    .map(|q| format!(" at {q} bits"))
+                    .unwrap_or_default()
+            ))
+            .unwrap_or_default()
+    );
+    let _ = writeln!(
+        o,
+        "objects: {} ({} triangles)",
+        s.objects.len(),
+        s.triangle_count()
+    );
+    for obj in &s.objects {
+        let b = obj.world_bounds();
+        let _ = writeln!(
+            o,
+            "  {}: {} vertices, {} triangles{}; {}{}; world bounds {} .. {}",
+            obj.name,
+            obj.mesh.vertex_count(),
+            obj.mesh.triangle_count(),
+            if obj.mesh.degenerate_dropped > 0 {
+                format!(" ({} degenerate dropped)", obj.mesh.degenerate_dropped)
+            } else {
+                String::new()
+            },
+            material(&obj.material),
+            object_env(&obj.environment)
+                .map(|x| format!(", {x}"))
+                .unwrap_or_default(),
+            v(b.min),
+            v(b.max)
+        );
+    }
+    let _ = writeln!(o, "lights: {}", s.lights.len());
+    for l in &s.lights {
+        let _ = match l {
+            Light::Directional { direction, color } => {
+                writeln!(
+                    o,
+                    "  directional toward {}, colour {}",
+                    v(*direction),
+                    v(*color)
+                )
+            }
+            Light::Point {
+                position, color, ..
+            } => writeln!(o, "  point at {}, colour {}", v(*position), v(*color)),
+        };
+    }
+    let _ = writeln!(o, "mirrors: {}", s.mirrors.len());
+    for m in &s.mirrors {
+        let _ = writeln!(
+            o,
+            "  {}: {} vertices, normal {}, area {:.4}, tint {} at {}",
+            m.name,
+            m.polygon.len(),
+            v(m.normal),
+            m.area(),
+            v(m.tint),
+            m.tint_alpha
+        );
+    }
+    let st = &s.settings;
+    let _ = writeln!(
+        o,
+        "settings: mirrors {:?}, depth {}, env-map coordinates per {:?}, background {}{}, shadows {}, trace depth {}",
+        st.mirrors,
+        st.mirror_depth,
+        st.envmap_interp,
+        if st.background { "on" } else { "off" },
+        st.size
+            .map(|(w, h)| format!(", size {w}x{h}"))
+            .unwrap_or_default(),
+        if st.shadows { "on" } else { "off" },
+        st.trace_depth
+    );
+    o
+}

@@ -1,0 +1,499 @@
+//! The scene format's features, one by one, as `docs/scene-format.md` describes them.
+
+use std::path::Path;
+
+use glam::{Mat4, Vec3};
+use scene::{
+    Attenuation, BakeLayout, EnvLayout, EnvironmentSource, EnvmapInterp, ErrorKind, Light,
+    Material, MirrorAlgorithm, MirrorShading, ObjectEnvironment, Procedural, Scene,
+    SphereMapSource, SphereMapView,
+};
+
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data");
+
+fn parse(text: &str) -> Scene {
+    scene::from_str(text, "test.toml", Path::new(DATA))
+        .unwrap_or_else(|e| panic!("{e}\n{}", e.excerpt().unwrap_or_default()))
+}
+
+fn parse_err(text: &str) -> scene::SceneError {
+    scene::from_str(text, "test.toml", Path::new(DATA)).expect_err("should fail")
+}
+
+fn close(a: Vec3, b: Vec3) -> bool {
+    (a - b).abs().max_element() < 1e-5
+}
+
+#[test]
+fn an_empty_file_is_the_defaults() {
+    let s = parse("");
+    assert_eq!(s.camera, scene::Camera::default());
+    assert_eq!(
+        s.environment.source,
+        EnvironmentSource::Procedural(Procedural::Sky)
+    );
+    assert!(s.objects.is_empty() && s.lights.is_empty() && s.mirrors.is_empty());
+    assert_eq!(s.settings, scene::Settings::default());
+}
+
+#[test]
+fn camera_keys_and_turntable() {
+    let s = parse(
+        "[camera]\neye = [1, 2, 3]\ntarget = [0, 1, 0]\nup = [0, 2, 0]\nfov_y = 30.5\nnear = 0.5\nfar = 50\nanimation = { frames = 24, degrees = 90 }\n",
+    );
+    let c = &s.camera;
+    assert_eq!(
+        (c.eye, c.target, c.up),
+        (Vec3::new(1.0, 2.0, 3.0), Vec3::Y, Vec3::Y),
+        "up is normalized"
+    );
+    assert_eq!((c.fov_y_degrees, c.near, c.far), (30.5, 0.5, 50.0));
+    assert_eq!(
+        c.animation,
+        Some(scene::CameraAnimation {
+            frames: 24,
+            degrees: 90.0
+        })
+    );
+    let e = parse_err("[camera]\nup = [0, 1, 0]\neye = [0, 5, 0]\n");
+    assert!(matches!(e.kind(), ErrorKind::Camera { .. }), "{e}");
+    assert_eq!(e.line(), Some(2), "points at `up`");
+}
+
+#[test]
+fn environment_sources_and_options() {
+    let s = parse(
+        "[environment]\nfile = \"hdri/studio_512x256_zip.exr\"\nlayout = \"equirect\"\nexposure = -1.5\nrotate = [0, 90, 0]\n",
+    );
+    match &s.environment.source {
+        EnvironmentSource::File { path, layout } => {
+            assert_eq!(path, &Path::new(DATA).join("hdri/studio_512x256_zip.exr"));
+            assert_eq!(*layout, Some(EnvLayout::Equirect));
+        }
+        e => panic!("{e:?}"),
+    }
+    assert_eq!(s.environment.exposure, -1.5);
+    assert!(
+        close(s.environment.rotation * Vec3::Z, Vec3::X),
+        "90° about y takes +z to +x"
+    );
+    let s = parse(
+        "[environment]\ncolor = [0.1, 0.2, 0.3]\nbake = { layout = \"equirect\", size = 256 }\n",
+    );
+    assert_eq!(
+        s.environment.source,
+        EnvironmentSource::Color(Vec3::new(0.1, 0.2, 0.3))
+    );
+    let b = s.environment.bake.expect("bake");
+    assert_eq!(
+        (b.layout, b.size, b.quantize),
+        (BakeLayout::Equirect, 256, None)
+    );
+    let s = parse(
+        "[environment]\nbuiltin = \"studio\"\nrotate = { axis = [0, 1, 0], degrees = 180 }\n",
+    );
+    assert!(matches!(s.environment.source, EnvironmentSource::Builtin(b) if b.name == "studio"));
+    assert!(close(s.environment.rotation * Vec3::Z, -Vec3::Z));
+    // Every layout name parses.
+    for (name, layout) in EnvLayout::NAMES {
+        let s = parse(&format!(
+            "[environment]\nfile = \"hdri\"\nlayout = \"{name}\"\n"
+        ));
+        assert!(
+            matches!(s.environment.source, EnvironmentSource::File { layout: Some(l), .. } if l == layout)
+        );
+        assert_eq!(layout.name(), name);
+    }
+    let e = parse_err("[environment]\nprocedural = \"sky\"\nlayout = \"equirect\"\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::KeyNotApplicable { key, .. } if key == "layout"),
+        "{e}"
+    );
+    let e = parse_err("[environment]\nexposure = 1\n");
+    assert!(matches!(e.kind(), ErrorKind::MissingKey { .. }), "{e}");
+}
+
+#[test]
+fn lights() {
+    let s = parse(
+        "[[light]]\ntype = \"directional\"\ndirection = [0, 2, 0]\ncolor = [1, 0.5, 0.25]\nintensity = 2\n\n[[light]]\ntype = \"point\"\nposition = [1, 2, 3]\nattenuation = [1, 0.1, 0.01]\n",
+    );
+    assert_eq!(
+        s.lights[0],
+        Light::Directional {
+            direction: Vec3::Y,
+            color: Vec3::new(2.0, 1.0, 0.5)
+        }
+    );
+    assert_eq!(
+        s.lights[1],
+        Light::Point {
+            position: Vec3::new(1.0, 2.0, 3.0),
+            color: Vec3::ONE,
+            attenuation: Attenuation {
+                constant: 1.0,
+                linear: 0.1,
+                quadratic: 0.01
+            }
+        }
+    );
+    let e = parse_err("[[light]]\ntype = \"point\"\ndirection = [0, 1, 0]\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::KeyNotApplicable { key, .. } if key == "direction"),
+        "{e}"
+    );
+    let e = parse_err("[[light]]\ndirection = [0, 1, 0]\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::MissingKey { key, .. } if key == "type"),
+        "{e}"
+    );
+}
+
+#[test]
+fn transforms_translate_rotate_scale_and_matrix() {
+    let s = parse(
+        r#"
+[[object]]
+mesh = { primitive = "box" }
+translate = [1, 2, 3]
+rotate = { axis = [0, 0, 1], degrees = 90 }
+scale = 2
+
+[[object]]
+mesh = { primitive = "box" }
+matrix = [[1, 0, 0, 5], [0, 1, 0, 6], [0, 0, 1, 7], [0, 0, 0, 1]]
+
+[[object]]
+mesh = { primitive = "box" }
+scale = [1, -1, 1]
+"#,
+    );
+    let p = s.objects[0].transform.transform_point3(Vec3::X);
+    assert!(close(p, Vec3::new(1.0, 4.0, 3.0)), "{p}");
+    // Rows as written: the last column is the translation.
+    assert_eq!(
+        s.objects[1].transform,
+        Mat4::from_translation(Vec3::new(5.0, 6.0, 7.0))
+    );
+    // A mirroring scale is allowed (the renderer flips the winding by the determinant).
+    assert!(s.objects[2].transform.determinant() < 0.0);
+    // Objects using the same primitive share one mesh.
+    assert!(std::sync::Arc::ptr_eq(
+        &s.objects[0].mesh,
+        &s.objects[1].mesh
+    ));
+    let e = parse_err(
+        "[[object]]\nmesh = { primitive = \"box\" }\nmatrix = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]]\n",
+    );
+    assert!(matches!(e.kind(), ErrorKind::Invalid { .. }), "{e}");
+    assert_eq!(e.column(), Some(53), "points at the last row");
+}
+
+#[test]
+fn mesh_options_primitives_files_fit_and_normals() {
+    let s = parse(
+        r#"
+[[object]]
+mesh = { file = "meshes/bunny.obj", fit = 2 }
+
+[[object]]
+mesh = { primitive = "teapot", normals = "flat" }
+
+[[object]]
+mesh = { primitive = "cylinder", radius = 0.5, height = 3, segments = 12, caps = false }
+
+[[object]]
+mesh = { primitive = "torus", major_radius = 2, minor_radius = 0.5, segments = 10, sides = 6 }
+
+[[object]]
+mesh = { primitive = "icosphere", radius = 3, subdivisions = 0 }
+
+[[object]]
+mesh = { primitive = "plane", size = [4, 2] }
+
+[[object]]
+mesh = { primitive = "disc", radius = 2, segments = 5 }
+
+[[object]]
+mesh = { primitive = "box", size = [1, 2, 3], normals = "smooth" }
+"#,
+    );
+    // fit = 2: the largest extent becomes 2, centred on the origin.
+    let b = s.objects[0].world_bounds();
+    assert!((b.size().max_element() - 2.0).abs() < 1e-5, "{:?}", b);
+    assert!(b.center().length() < 1e-5);
+    assert_eq!(
+        s.objects[0].mesh.vertex_count(),
+        1839,
+        "the mesh itself is untouched"
+    );
+    // Flat normals: three vertices per triangle.
+    assert_eq!(s.objects[1].mesh.vertex_count(), 3 * 992);
+    assert_eq!(s.objects[2].mesh.triangle_count(), 2 * 12);
+    assert_eq!(s.objects[2].mesh.bounds().size(), Vec3::new(1.0, 3.0, 1.0));
+    assert_eq!(s.objects[3].mesh.triangle_count(), 2 * 10 * 6);
+    assert_eq!(s.objects[4].mesh.vertex_count(), 12);
+    assert!((s.objects[4].mesh.positions[0].length() - 3.0).abs() < 1e-5);
+    assert_eq!(s.objects[5].mesh.bounds().size(), Vec3::new(4.0, 0.0, 2.0));
+    assert_eq!(s.objects[6].mesh.triangle_count(), 5);
+    let boxed = &s.objects[7].mesh;
+    assert_eq!(boxed.bounds().size(), Vec3::new(1.0, 2.0, 3.0));
+    assert!(
+        boxed
+            .normals
+            .iter()
+            .all(|n| n.x != 0.0 && n.y != 0.0 && n.z != 0.0),
+        "smoothed corners"
+    );
+    let e = parse_err("[[object]]\nmesh = { file = \"meshes/bunny.obj\", segments = 3 }\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::KeyNotApplicable { key, .. } if key == "segments"),
+        "{e}"
+    );
+    let e = parse_err("[[object]]\nmesh = { file = \"hdri/LICENSE.CC0-1.0\" }\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::UnknownName { what, .. } if what == "mesh format"),
+        "{e}"
+    );
+    let e = parse_err("[[object]]\nmesh = { primitive = \"box\", file = \"meshes/bunny.obj\" }\n");
+    assert!(matches!(e.kind(), ErrorKind::Conflict { .. }), "{e}");
+    let e =
+        parse_err("[[object]]\nmesh = { primitive = \"quad\", u = [1, 0, 0], v = [2, 0, 0] }\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::Invalid { key, .. } if key == "v"),
+        "{e}"
+    );
+    let e = parse_err("[[object]]\nmesh = { primitive = \"uv-sphere\", segments = 2 }\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::OutOfRange { key, .. } if key == "segments"),
+        "{e}"
+    );
+}
+
+#[test]
+fn materials() {
+    let s = parse(
+        r#"
+[[object]]
+mesh = { primitive = "box" }
+material = { type = "phong", color = [1, 0, 0], ambient = 0.1, specular = 0.5, shininess = 8, checker = { size = 2, color_a = [1, 1, 1], color_b = [0, 0, 0], space = "object-xz" } }
+
+[[object]]
+mesh = { primitive = "box" }
+material = { type = "mirror", tint = [1, 0.8, 0.3] }
+
+[[object]]
+mesh = { primitive = "box" }
+material = { type = "glass", ior = "diamond", tint = [0.9, 0.9, 1], fresnel = false, interfaces = "double" }
+
+[[object]]
+mesh = { primitive = "box" }
+material = { type = "glass", ior = 2 }
+
+[[object]]
+mesh = { primitive = "box" }
+"#,
+    );
+    let Material::Phong(p) = &s.objects[0].material else {
+        panic!()
+    };
+    assert_eq!(
+        (p.color, p.ambient, p.specular, p.shininess),
+        (Vec3::X, 0.1, 0.5, 8.0)
+    );
+    let c = p.checker.as_ref().expect("checker");
+    assert_eq!((c.size, c.color_a, c.color_b), (2.0, Vec3::ONE, Vec3::ZERO));
+    assert!(
+        matches!(&s.objects[1].material, Material::Mirror(m) if m.tint == Vec3::new(1.0, 0.8, 0.3) && m.shading == MirrorShading::Reflect)
+    );
+    let Material::Glass(g) = &s.objects[2].material else {
+        panic!()
+    };
+    assert_eq!(g.ior, scene::Ior::Scalar(2.417));
+    assert!(!g.fresnel);
+    assert_eq!(g.interfaces, scene::Interfaces::Double);
+    assert!(
+        matches!(&s.objects[3].material, Material::Glass(g) if g.ior == scene::Ior::Scalar(2.0))
+    );
+    assert_eq!(s.objects[4].material, Material::default());
+    let e = parse_err(
+        "[[object]]\nmesh = { primitive = \"box\" }\nmaterial = { type = \"mirror\", ior = 1.5 }\n",
+    );
+    assert!(
+        matches!(e.kind(), ErrorKind::KeyNotApplicable { key, .. } if key == "ior"),
+        "{e}"
+    );
+    let e = parse_err(
+        "[[object]]\nmesh = { primitive = \"box\" }\nmaterial = { checker = { size = 1, colour_a = [1, 1, 1] } }\n",
+    );
+    assert!(
+        matches!(e.kind(), ErrorKind::UnknownKey { suggestion: Some(s), .. } if s == "color_a"),
+        "{e}"
+    );
+}
+
+#[test]
+fn object_environments() {
+    let s = parse(
+        r#"
+[camera]
+eye = [0, 0, 4]
+
+[[object]]
+mesh = { primitive = "uv-sphere" }
+material = { type = "mirror" }
+environment = "dynamic"
+
+[[object]]
+mesh = { primitive = "uv-sphere" }
+material = { type = "glass" }
+environment = { kind = "dynamic", size = 64, refresh = false }
+
+[[object]]
+mesh = { primitive = "uv-sphere" }
+material = { type = "mirror", shading = "sphere-map" }
+
+[[object]]
+mesh = { primitive = "uv-sphere" }
+material = { type = "mirror", shading = "sphere-map" }
+environment = { kind = "sphere-map", view = "per-view", size = 128 }
+
+[[object]]
+mesh = { primitive = "uv-sphere" }
+material = { type = "mirror", shading = "sphere-map" }
+environment = { kind = "sphere-map", view = { eye = [0, 5, 0], up = [0, 0, -1] }, quantize = 8 }
+
+[[object]]
+mesh = { primitive = "uv-sphere" }
+material = { type = "mirror", shading = "sphere-map" }
+environment = { kind = "sphere-map", file = "openexr_envmaps/WavyLinesSphere.exr" }
+"#,
+    );
+    let envs: Vec<&ObjectEnvironment> = s.objects.iter().map(|o| &o.environment).collect();
+    assert_eq!(
+        *envs[0],
+        ObjectEnvironment::DynamicCube {
+            size: 256,
+            refresh: true
+        }
+    );
+    assert_eq!(
+        *envs[1],
+        ObjectEnvironment::DynamicCube {
+            size: 64,
+            refresh: false
+        }
+    );
+    // Sphere-map shading without an environment: baked for the scene camera.
+    let camera_view = SphereMapView::Fixed {
+        eye: Vec3::new(0.0, 0.0, 4.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+    };
+    assert_eq!(
+        *envs[2],
+        ObjectEnvironment::SphereMap(SphereMapSource::Baked {
+            view: camera_view,
+            size: 512,
+            quantize: None
+        })
+    );
+    assert_eq!(
+        *envs[3],
+        ObjectEnvironment::SphereMap(SphereMapSource::Baked {
+            view: SphereMapView::PerView,
+            size: 128,
+            quantize: None
+        })
+    );
+    assert!(
+        matches!(envs[4], ObjectEnvironment::SphereMap(SphereMapSource::Baked { view: SphereMapView::Fixed { eye, up, .. }, quantize: Some(8), .. }) if *eye == Vec3::new(0.0, 5.0, 0.0) && *up == Vec3::NEG_Z)
+    );
+    assert!(
+        matches!(envs[5], ObjectEnvironment::SphereMap(SphereMapSource::File { path }) if path.is_file())
+    );
+
+    for (material, environment) in [
+        ("{ type = \"mirror\" }", "\"sphere-map\""),
+        (
+            "{ type = \"mirror\", shading = \"sphere-map\" }",
+            "\"dynamic\"",
+        ),
+        ("{ type = \"glass\" }", "{ kind = \"sphere-map\" }"),
+    ] {
+        let e = parse_err(&format!(
+            "[[object]]\nmesh = {{ primitive = \"box\" }}\nmaterial = {material}\nenvironment = {environment}\n"
+        ));
+        assert!(
+            matches!(e.kind(), ErrorKind::Incompatible { .. }),
+            "{material} + {environment}: {e}"
+        );
+        assert_eq!(e.line(), Some(4));
+    }
+    let e = parse_err(
+        "[[object]]\nmesh = { primitive = \"box\" }\nmaterial = { type = \"mirror\" }\nenvironment = { kind = \"dynamic\", view = \"camera\" }\n",
+    );
+    assert!(
+        matches!(e.kind(), ErrorKind::KeyNotApplicable { key, .. } if key == "view"),
+        "{e}"
+    );
+}
+
+#[test]
+fn mirrors_and_settings() {
+    let s = parse(
+        r#"
+[[mirror]]
+name = "hexagon"
+polygon = [[1, 0, 0], [0.5, 0.866, 0], [-0.5, 0.866, 0], [-1, 0, 0], [-0.5, -0.866, 0], [0.5, -0.866, 0]]
+normal = [0, 0, 1]
+tint = [1, 1, 1]
+tint_alpha = 0
+opaque_color = [0, 0, 0]
+
+[settings]
+mirrors = "reflect-first"
+mirror_depth = 0
+envmap_interp = "vertex"
+background = false
+background_color = [0.1, 0.1, 0.1]
+size = [640, 480]
+shadows = true
+trace_depth = 3
+"#,
+    );
+    let m = &s.mirrors[0];
+    assert_eq!(
+        (m.name.as_str(), m.polygon.len(), m.normal),
+        ("hexagon", 6, Vec3::Z)
+    );
+    assert_eq!(
+        (m.tint, m.tint_alpha, m.opaque_color),
+        (Vec3::ONE, 0.0, Vec3::ZERO)
+    );
+    let st = &s.settings;
+    assert_eq!(st.mirrors, MirrorAlgorithm::ReflectFirst);
+    assert_eq!(
+        (st.mirror_depth, st.envmap_interp, st.background),
+        (0, EnvmapInterp::Vertex, false)
+    );
+    assert_eq!(
+        (st.size, st.shadows, st.trace_depth),
+        (Some((640, 480)), true, 3)
+    );
+    assert_eq!(st.background_color, Vec3::splat(0.1));
+    let e = parse_err(
+        "[[mirror]]\nquad = { u = [1, 0, 0], v = [0, 1, 0] }\npolygon = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\n",
+    );
+    assert!(matches!(e.kind(), ErrorKind::Conflict { .. }), "{e}");
+    let e = parse_err("[settings]\nsize = [640]\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::WrongType { key, .. } if key == "size"),
+        "{e}"
+    );
+    let e = parse_err("[[mirror]]\nquad = { u = [1, 0, 0], v = [0, 1, 0] }\ntint_alpha = 1.5\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::OutOfRange { key, .. } if key == "tint_alpha"),
+        "{e}"
+    );
+}

@@ -1,0 +1,367 @@
+//! glTF 2.0: files built here (JSON with a base64 buffer, JSON with a .bin file, and GLB)
+//! load with their node transforms, and their materials map to ours, including
+//! KHR_materials_ior and KHR_materials_transmission. Broken files are errors, never panics.
+
+use glam::{Mat4, Quat, Vec3};
+use scene::mesh::gltf::{self, GltfPrimitive};
+use scene::mesh::obj::Normals;
+use scene::mesh::primitives;
+use scene::{ErrorKind, Ior, Material, MeshError};
+
+fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for c in bytes.chunks(3) {
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            if k <= c.len() {
+                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+/// The unit box as a glTF buffer: positions, normals, u16 indices.
+fn box_buffer() -> (Vec<u8>, usize, usize) {
+    let m = primitives::unit_box();
+    let mut buf = Vec::new();
+    for p in &m.positions {
+        for c in p.to_array() {
+            buf.extend(c.to_le_bytes());
+        }
+    }
+    for n in &m.normals {
+        for c in n.to_array() {
+            buf.extend(c.to_le_bytes());
+        }
+    }
+    for t in &m.triangles {
+        for &i in t {
+            buf.extend((i as u16).to_le_bytes());
+        }
+    }
+    (buf, m.vertex_count(), m.triangle_count() * 3)
+}
+
+/// A glTF document: a parent node translated by (1, 2, 3) with two children — a cube scaled
+/// by 2 and turned 90° about z (glass: transmission + ior 2.0) and a cube by matrix with four
+/// primitives (plain transmission, metal, rough dielectric, no material) — and `buffer_uri`
+/// as the buffer (`None`: the GLB binary chunk).
+fn document(buffer_uri: Option<&str>, byte_length: usize, nv: usize, ni: usize) -> String {
+    let uri = buffer_uri
+        .map(|u| format!(r#""uri": "{u}","#))
+        .unwrap_or_default();
+    let q = Quat::from_rotation_z(std::f32::consts::FRAC_PI_2);
+    let prim =
+        |m: &str| format!(r#"{{"attributes": {{"POSITION": 0, "NORMAL": 1}}, "indices": 2{m}}}"#);
+    format!(
+        r#"{{
+  "asset": {{"version": "2.0"}},
+  "extensionsUsed": ["KHR_materials_transmission", "KHR_materials_ior"],
+  "scene": 0,
+  "scenes": [{{"nodes": [0]}}],
+  "nodes": [
+    {{"name": "parent", "translation": [1, 2, 3], "children": [1, 2]}},
+    {{"name": "glass", "mesh": 0, "scale": [2, 2, 2], "rotation": [{}, {}, {}, {}]}},
+    {{"name": "mixed", "mesh": 1, "matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,-5,0,1]}}
+  ],
+  "meshes": [
+    {{"name": "cube", "primitives": [{}]}},
+    {{"name": "parts", "primitives": [{}, {}, {}, {}]}}
+  ],
+  "materials": [
+    {{"pbrMetallicRoughness": {{"baseColorFactor": [0.9, 1.0, 1.0, 1.0], "metallicFactor": 0.0}},
+     "extensions": {{"KHR_materials_transmission": {{"transmissionFactor": 1.0}}, "KHR_materials_ior": {{"ior": 2.0}}}}}},
+    {{"extensions": {{"KHR_materials_transmission": {{"transmissionFactor": 0.5}}}},
+     "pbrMetallicRoughness": {{"metallicFactor": 0.0}}}},
+    {{"pbrMetallicRoughness": {{"baseColorFactor": [1.0, 0.8, 0.3, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.1}}}},
+    {{"pbrMetallicRoughness": {{"baseColorFactor": [0.2, 0.4, 0.6, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.5}}}}
+  ],
+  "buffers": [{{{uri} "byteLength": {byte_length}}}],
+  "bufferViews": [
+    {{"buffer": 0, "byteOffset": 0, "byteLength": {pv}}},
+    {{"buffer": 0, "byteOffset": {pv}, "byteLength": {pv}}},
+    {{"buffer": 0, "byteOffset": {iv}, "byteLength": {il}}}
+  ],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": {nv}, "type": "VEC3", "min": [-0.5,-0.5,-0.5], "max": [0.5,0.5,0.5]}},
+    {{"bufferView": 1, "componentType": 5126, "count": {nv}, "type": "VEC3"}},
+    {{"bufferView": 2, "componentType": 5123, "count": {ni}, "type": "SCALAR"}}
+  ]
+}}"#,
+        q.x,
+        q.y,
+        q.z,
+        q.w,
+        prim(r#", "material": 0"#),
+        prim(r#", "material": 1"#),
+        prim(r#", "material": 2"#),
+        prim(r#", "material": 3"#),
+        prim(""),
+        pv = 12 * nv,
+        iv = 24 * nv,
+        il = 2 * ni,
+    )
+}
+
+fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    let mut j = json.as_bytes().to_vec();
+    while !j.len().is_multiple_of(4) {
+        j.push(b' ');
+    }
+    let mut b = bin.to_vec();
+    while !b.len().is_multiple_of(4) {
+        b.push(0);
+    }
+    let total = 12 + 8 + j.len() + 8 + b.len();
+    let mut out = Vec::new();
+    out.extend(b"glTF");
+    out.extend(2u32.to_le_bytes());
+    out.extend((total as u32).to_le_bytes());
+    out.extend((j.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(j);
+    out.extend((b.len() as u32).to_le_bytes());
+    out.extend(b"BIN\0");
+    out.extend(b);
+    out
+}
+
+fn check_document(prims: &[GltfPrimitive]) {
+    assert_eq!(prims.len(), 5);
+    let by_name = |n: &str| {
+        prims.iter().find(|p| p.name == n).unwrap_or_else(|| {
+            panic!(
+                "no {n} in {:?}",
+                prims.iter().map(|p| &p.name).collect::<Vec<_>>()
+            )
+        })
+    };
+    for p in prims {
+        assert_eq!((p.mesh.vertex_count(), p.mesh.triangle_count()), (24, 12));
+        p.mesh.validate().expect("valid");
+    }
+    // World transform = parent (translate 1, 2, 3) × child (T R S): (0.5, 0, 0) → scale 2 →
+    // (1, 0, 0) → 90° about z → (0, 1, 0) → + (1, 2, 3) = (1, 3, 3).
+    let glass = by_name("glass/cube#0");
+    let p = glass.transform.transform_point3(Vec3::new(0.5, 0.0, 0.0));
+    assert!((p - Vec3::new(1.0, 3.0, 3.0)).length() < 1e-5, "{p}");
+    match &glass.material {
+        Some(Material::Glass(g)) => {
+            assert_eq!(g.ior, Ior::Scalar(2.0), "KHR_materials_ior");
+            assert_eq!(g.tint, Vec3::new(0.9, 1.0, 1.0), "base colour as tint");
+        }
+        m => panic!("transmission must map to glass: {m:?}"),
+    }
+    // The matrix node: translation (0, −5, 0) under the parent.
+    let plain = by_name("mixed/parts#0");
+    assert_eq!(
+        plain.transform,
+        Mat4::from_translation(Vec3::new(1.0, -3.0, 3.0))
+    );
+    match &plain.material {
+        Some(Material::Glass(g)) => assert_eq!(g.ior, Ior::Scalar(1.5), "glTF's default ior"),
+        m => panic!("{m:?}"),
+    }
+    match &by_name("mixed/parts#1").material {
+        Some(Material::Mirror(m)) => assert_eq!(m.tint, Vec3::new(1.0, 0.8, 0.3)),
+        m => panic!("metal must map to chrome: {m:?}"),
+    }
+    match &by_name("mixed/parts#2").material {
+        Some(Material::Phong(p)) => {
+            assert_eq!(p.color, Vec3::new(0.2, 0.4, 0.6));
+            // roughness 0.5: specular 0.35 × 0.5, shininess 2/α² − 2 with α = 0.25 → 30.
+            assert!((p.specular - 0.175).abs() < 1e-6);
+            assert!((p.shininess - 30.0).abs() < 1e-3, "{}", p.shininess);
+        }
+        m => panic!("{m:?}"),
+    }
+    assert_eq!(
+        by_name("mixed/parts#3").material,
+        None,
+        "no material: the scene decides"
+    );
+}
+
+#[test]
+fn gltf_with_a_data_uri_buffer() {
+    let (buf, nv, ni) = box_buffer();
+    let uri = format!("data:application/octet-stream;base64,{}", base64(&buf));
+    let json = document(Some(&uri), buf.len(), nv, ni);
+    let prims =
+        gltf::from_slice(json.as_bytes(), None, Normals::Auto).unwrap_or_else(|e| panic!("{e}"));
+    check_document(&prims);
+}
+
+#[test]
+fn glb_with_a_binary_chunk() {
+    let (buf, nv, ni) = box_buffer();
+    let json = document(None, buf.len(), nv, ni);
+    let bytes = glb(&json, &buf);
+    let prims = gltf::from_slice(&bytes, None, Normals::Auto).unwrap_or_else(|e| panic!("{e}"));
+    check_document(&prims);
+}
+
+#[test]
+fn gltf_in_a_scene_with_an_external_buffer() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let (buf, nv, ni) = box_buffer();
+    std::fs::create_dir(dir.path().join("models")).expect("mkdir");
+    std::fs::write(dir.path().join("models/cube data.bin"), &buf).expect("write bin");
+    std::fs::write(
+        dir.path().join("models/cubes.gltf"),
+        document(Some("cube%20data.bin"), buf.len(), nv, ni),
+    )
+    .expect("write gltf");
+    let scene_text = r#"
+[[object]]
+name = "set"
+mesh = { file = "models/cubes.gltf" }
+translate = [10, 0, 0]
+
+[[object]]
+name = "override"
+mesh = { file = "models/cubes.gltf" }
+material = { type = "phong", color = [1, 0, 0] }
+"#;
+    std::fs::write(dir.path().join("scene.toml"), scene_text).expect("write scene");
+    let s = scene::load(dir.path().join("scene.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.objects.len(), 10, "five primitives, twice");
+    let glass = s
+        .objects
+        .iter()
+        .find(|o| o.name == "set/glass/cube#0")
+        .expect("named set/glass/cube#0");
+    // The object's transform applies over the file's: (1, 3, 3) + (10, 0, 0).
+    let p = glass.transform.transform_point3(Vec3::new(0.5, 0.0, 0.0));
+    assert!((p - Vec3::new(11.0, 3.0, 3.0)).length() < 1e-5, "{p}");
+    assert!(matches!(glass.material, Material::Glass(_)));
+    // Without a glTF material the default Phong; with `material` given, it overrides all.
+    let bare = s
+        .objects
+        .iter()
+        .find(|o| o.name == "set/mixed/parts#3")
+        .expect("bare part");
+    assert_eq!(bare.material, Material::default());
+    assert!(
+        s.objects
+            .iter()
+            .filter(|o| o.name.starts_with("override/"))
+            .all(|o| matches!(&o.material, Material::Phong(p) if p.color == Vec3::X))
+    );
+    // The file is read once: both objects share its meshes.
+    let a = s
+        .objects
+        .iter()
+        .find(|o| o.name == "set/glass/cube#0")
+        .expect("a");
+    let b = s
+        .objects
+        .iter()
+        .find(|o| o.name == "override/glass/cube#0")
+        .expect("b");
+    assert!(std::sync::Arc::ptr_eq(&a.mesh, &b.mesh));
+}
+
+#[test]
+fn broken_gltf_is_an_error_not_a_panic() {
+    let (buf, nv, ni) = box_buffer();
+    let good_uri = format!("data:application/octet-stream;base64,{}", base64(&buf));
+    let good = document(Some(&good_uri), buf.len(), nv, ni);
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("not JSON", b"{ this is not json".to_vec()),
+        ("empty", Vec::new()),
+        (
+            "truncated GLB",
+            glb(&document(None, buf.len(), nv, ni), &buf)[..40].to_vec(),
+        ),
+        (
+            "buffer shorter than declared",
+            document(
+                Some(&format!(
+                    "data:application/octet-stream;base64,{}",
+                    base64(&buf[..100])
+                )),
+                buf.len(),
+                nv,
+                ni,
+            )
+            .into_bytes(),
+        ),
+        (
+            "bad base64",
+            document(
+                Some("data:application/octet-stream;base64,@@@@"),
+                buf.len(),
+                nv,
+                ni,
+            )
+            .into_bytes(),
+        ),
+        (
+            "missing external buffer",
+            document(Some("nowhere.bin"), buf.len(), nv, ni).into_bytes(),
+        ),
+        (
+            "positions as VEC2",
+            good.replacen(r#""type": "VEC3", "min""#, r#""type": "VEC2", "min""#, 1)
+                .into_bytes(),
+        ),
+        (
+            "draco required",
+            good.replacen(
+                r#""extensionsUsed""#,
+                r#""extensionsRequired": ["KHR_draco_mesh_compression"], "extensionsUsed""#,
+                1,
+            )
+            .into_bytes(),
+        ),
+        (
+            "index beyond the vertices",
+            good.replacen(
+                &format!(r#""count": {nv}, "type": "VEC3", "min""#),
+                r#""count": 3, "type": "VEC3", "min""#,
+                1,
+            )
+            .into_bytes(),
+        ),
+    ];
+    for (what, bytes) in cases {
+        let r = gltf::from_slice(
+            &bytes,
+            Some(std::path::Path::new("/nonexistent")),
+            Normals::Auto,
+        );
+        match r {
+            Ok(p) => panic!("{what}: loaded {} primitives", p.len()),
+            Err(e) => assert!(
+                matches!(
+                    e,
+                    MeshError::Gltf { .. }
+                        | MeshError::Io { .. }
+                        | MeshError::IndexOutOfRange { .. }
+                ),
+                "{what}: {e:?}"
+            ),
+        }
+    }
+    // In a scene, the error names the file key and its line.
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(dir.path().join("bad.glb"), b"glTF junk").expect("write");
+    std::fs::write(
+        dir.path().join("s.toml"),
+        "[[object]]\nmesh = { file = \"bad.glb\" }\n",
+    )
+    .expect("write");
+    let e = scene::load(dir.path().join("s.toml")).expect_err("a broken GLB");
+    assert!(
+        matches!(e.kind(), ErrorKind::Mesh { key, source: MeshError::Gltf { .. }, .. } if key == "file"),
+        "{e}"
+    );
+    assert_eq!((e.line(), e.column()), (Some(2), Some(17)));
+}
