@@ -10,25 +10,15 @@ use scene::{BakeLayout, EnvLayout, EnvironmentBake, EnvironmentSource, Procedura
 
 use crate::RenderError;
 
-/// A decoded environment map, owned.
-struct Loaded(EnvMapImage);
-
-impl Environment for Loaded {
-    #[inline]
-    fn sample(&self, dir: Vec3) -> Vec3 {
-        self.0.as_env().sample(dir)
-    }
-    #[inline]
-    fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
-        self.0.as_env().sample_lod(dir, filter, lod)
-    }
-    #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
-        self.0.as_env().lod(dir, ddx, ddy)
-    }
-    #[inline]
-    fn levels(&self) -> u32 {
-        self.0.as_env().levels()
+/// A decoded map as a shared sampler, without a wrapper: the per-pixel call goes straight
+/// to the projection's own code.
+fn shared(map: EnvMapImage) -> Arc<dyn Environment> {
+    match map {
+        EnvMapImage::Cube(m) => Arc::new(m),
+        EnvMapImage::Equirect(m) => Arc::new(m),
+        EnvMapImage::Sphere(m) => Arc::new(m),
+        EnvMapImage::Octahedral(m) => Arc::new(m),
+        EnvMapImage::Paraboloid(m) => Arc::new(m),
     }
 }
 
@@ -43,6 +33,8 @@ pub struct SceneEnvironment {
     rotation: Mat3,
     /// `2^exposure`.
     scale: f32,
+    /// No rotation and no scale: samples go straight to `inner`.
+    identity: bool,
     /// Whether the source is the benchmark's analytic environment (baked exactly as the
     /// reference does).
     bench: bool,
@@ -99,29 +91,34 @@ impl SceneEnvironment {
                 };
                 let mut loaded = envmap::io::load_envmap(path, from, None)?.map;
                 loaded.build_mips();
-                Arc::new(Loaded(loaded))
+                shared(loaded)
             }
             EnvironmentSource::Builtin(b) => {
                 // TODO(envmap): decode from memory once the envmap crate can.
                 let dir = std::env::temp_dir().join(format!("speculum-{}", std::process::id()));
-                std::fs::create_dir_all(&dir).map_err(|e| RenderError::Unsupported(e.to_string()))?;
+                std::fs::create_dir_all(&dir)
+                    .map_err(|e| RenderError::Unsupported(e.to_string()))?;
                 let path = dir.join(b.file_name);
-                std::fs::write(&path, b.bytes).map_err(|e| RenderError::Unsupported(e.to_string()))?;
+                std::fs::write(&path, b.bytes)
+                    .map_err(|e| RenderError::Unsupported(e.to_string()))?;
                 let mut loaded = envmap::io::load_envmap(&path, layout(b.layout), None)?.map;
                 let _ = std::fs::remove_file(&path);
                 loaded.build_mips();
-                Arc::new(Loaded(loaded))
+                shared(loaded)
             }
         };
         let inner = match &desc.bake {
             None => source.clone(),
-            Some(bake) => Arc::new(Loaded(Self::bake(&*source, bench, bake)?)),
+            Some(bake) => shared(Self::bake(&*source, bench, bake)?),
         };
+        let rotation = Mat3::from_quat(desc.rotation.inverse());
+        let scale = desc.scale();
         Ok(SceneEnvironment {
             source,
             inner,
-            rotation: Mat3::from_quat(desc.rotation.inverse()),
-            scale: desc.scale(),
+            rotation,
+            scale,
+            identity: rotation == Mat3::IDENTITY && scale == 1.0,
             bench,
         })
     }
@@ -150,6 +147,21 @@ impl SceneEnvironment {
         })
     }
 
+    /// What shaders should sample: the map itself when there is no rotation or exposure to
+    /// apply (one virtual call per lookup instead of two), else this wrapper.
+    pub fn sampler(&self) -> &dyn Environment {
+        if self.identity { &*self.inner } else { self }
+    }
+
+    /// [`SceneEnvironment::sampler`], shared.
+    pub fn shared_sampler(&self) -> Arc<dyn Environment> {
+        if self.identity {
+            self.inner.clone()
+        } else {
+            Arc::new(self.clone())
+        }
+    }
+
     /// A sphere map of this environment (rotation and exposure applied) for the view whose
     /// world-to-eye rotation is `view`.
     pub fn sphere_map(
@@ -158,8 +170,7 @@ impl SceneEnvironment {
         view: Mat3,
         bits: Option<u32>,
     ) -> Result<SphereMap, RenderError> {
-        if self.bench && bits == Some(8) && self.rotation == Mat3::IDENTITY && self.scale == 1.0
-        {
+        if self.bench && bits == Some(8) && self.rotation == Mat3::IDENTITY && self.scale == 1.0 {
             let bench_view = envmap::procedural::bench_sphere_view_f64().as_mat3();
             if (bench_view - view).abs_diff_eq(Mat3::ZERO, 1e-6) {
                 return Ok(envmap::procedural::bench_sphere_map(size)?);
@@ -184,16 +195,28 @@ impl<F: Fn(Vec3) -> Vec3 + Send + Sync> Environment for FnEnv<F> {
 impl Environment for SceneEnvironment {
     #[inline]
     fn sample(&self, dir: Vec3) -> Vec3 {
+        if self.identity {
+            return self.inner.sample(dir);
+        }
         self.inner.sample(self.rotation * dir) * self.scale
     }
     #[inline]
     fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
+        if self.identity {
+            return self.inner.sample_lod(dir, filter, lod);
+        }
         self.inner.sample_lod(self.rotation * dir, filter, lod) * self.scale
     }
     #[inline]
     fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
-        self.inner
-            .lod(self.rotation * dir, self.rotation * ddx, self.rotation * ddy)
+        if self.identity {
+            return self.inner.lod(dir, ddx, ddy);
+        }
+        self.inner.lod(
+            self.rotation * dir,
+            self.rotation * ddx,
+            self.rotation * ddy,
+        )
     }
     #[inline]
     fn levels(&self) -> u32 {

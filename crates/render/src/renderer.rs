@@ -3,16 +3,17 @@
 
 use std::sync::Arc;
 
-use envmap::{CubeMap, Environment, Filter, SphereMap};
+use envmap::{CubeMap, Filter, SphereMap};
 use glam::{Mat3, Vec3};
 use raster::{Frame, FrameStats, Framebuffer};
 use scene::{
-    Camera, EnvmapInterp, Material, MirrorShading, ObjectEnvironment, Scene, SphereMapSource,
-    SphereMapView,
+    Camera, EnvmapInterp, Material, Mesh, MirrorAlgorithm, MirrorShading, ObjectEnvironment, Scene,
+    SphereMapSource, SphereMapView,
 };
 
 use crate::RenderError;
 use crate::environment::SceneEnvironment;
+use crate::mirrors::{PassLog, draw_reflect_first, draw_stencil};
 use crate::shaders::{Coordinates, ViewUniforms};
 use crate::world::{FrameContext, MirrorTransform, ObjectEnv, draw_world, lights};
 
@@ -23,6 +24,10 @@ pub struct FrameOptions {
     pub filter: Option<Filter>,
     /// Env-map coordinates per pixel or per vertex (the scene's setting by default).
     pub envmap_interp: Option<EnvmapInterp>,
+    /// The planar-mirror algorithm (the scene's setting by default).
+    pub mirrors: Option<MirrorAlgorithm>,
+    /// Mirror recursion depth, at most 255 (the scene's setting by default).
+    pub mirror_depth: Option<u32>,
 }
 
 /// How an object's environment is obtained.
@@ -42,6 +47,8 @@ pub struct Renderer<'s> {
     scene: &'s Scene,
     env: SceneEnvironment,
     plans: Vec<EnvPlan>,
+    /// The mirrors' polygons as triangle fans.
+    mirror_meshes: Vec<Mesh>,
     /// Dynamic cube maps rendered once (`refresh = false`), by object.
     cached_cubes: std::sync::Mutex<Vec<Option<Arc<CubeMap>>>>,
 }
@@ -55,7 +62,7 @@ impl<'s> Renderer<'s> {
     /// Prepares `scene`: decodes its environment and the fixed sphere maps.
     pub fn new(scene: &'s Scene) -> Result<Self, RenderError> {
         let env = SceneEnvironment::load(&scene.environment)?;
-        let scene_env: Arc<dyn Environment> = Arc::new(env.clone());
+        let scene_env = env.shared_sampler();
         let mut plans = Vec::with_capacity(scene.objects.len());
         for object in &scene.objects {
             let wants_sphere = matches!(
@@ -116,6 +123,7 @@ impl<'s> Renderer<'s> {
             env,
             cached_cubes: std::sync::Mutex::new(vec![None; plans.len()]),
             plans,
+            mirror_meshes: scene.mirrors.iter().map(|m| m.to_mesh()).collect(),
         })
     }
 
@@ -199,7 +207,14 @@ impl<'s> Renderer<'s> {
                 far: self.scene.camera.far,
                 animation: None,
             };
-            self.render_with(&mut fb, &camera, options, hidden, false)?;
+            self.render_with(
+                &mut fb,
+                &camera,
+                options,
+                hidden,
+                false,
+                &mut PassLog::none(),
+            )?;
             Ok(crate::cubemap::face_from_framebuffer(&fb))
         });
         let [a, b, c, d, e, f] = faces;
@@ -215,7 +230,19 @@ impl<'s> Renderer<'s> {
         camera: &Camera,
         options: &FrameOptions,
     ) -> Result<FrameStats, RenderError> {
-        self.render_with(fb, camera, options, None, true)
+        self.render_with(fb, camera, options, None, true, &mut PassLog::none())
+    }
+
+    /// [`Renderer::render`], handing the framebuffer to `on_pass` after every pass (named
+    /// in order, e.g. `03-L1-mirror-depth-clear`), to show how the algorithms build a frame.
+    pub fn render_passes(
+        &self,
+        fb: &mut Framebuffer,
+        camera: &Camera,
+        options: &FrameOptions,
+        on_pass: &mut dyn FnMut(&str, &Framebuffer),
+    ) -> Result<FrameStats, RenderError> {
+        self.render_with(fb, camera, options, None, true, &mut PassLog::new(on_pass))
     }
 
     fn render_with(
@@ -225,6 +252,7 @@ impl<'s> Renderer<'s> {
         options: &FrameOptions,
         hidden: Option<usize>,
         dynamic: bool,
+        log: &mut PassLog<'_>,
     ) -> Result<FrameStats, RenderError> {
         let object_envs = if dynamic {
             self.object_envs(camera, options)?
@@ -236,7 +264,7 @@ impl<'s> Renderer<'s> {
                     EnvPlan::None => None,
                     EnvPlan::Fixed(e) => Some(e.clone()),
                     _ => Some(ObjectEnv {
-                        env: Arc::new(self.env.clone()),
+                        env: self.env.shared_sampler(),
                         coordinates: Coordinates::Direction,
                     }),
                 })
@@ -259,17 +287,36 @@ impl<'s> Renderer<'s> {
                 .unwrap_or(self.scene.settings.envmap_interp),
             hidden,
         };
-        let background = self.scene.settings.background_color;
+        let settings = &self.scene.settings;
+        let algorithm = options.mirrors.unwrap_or(settings.mirrors);
+        let depth = options
+            .mirror_depth
+            .unwrap_or(settings.mirror_depth)
+            .min(scene::settings::MAX_MIRROR_DEPTH) as u8;
         let mut frame = Frame::new(fb);
-        frame.clear(Some(background.extend(1.0)), Some(1.0), Some(0));
-        let world_lights = lights(self.scene, &MirrorTransform::IDENTITY);
-        draw_world(
-            &mut frame,
-            &ctx,
-            &world_lights,
-            &MirrorTransform::IDENTITY,
-            None,
-        )?;
+        frame.clear(
+            Some(settings.background_color.extend(1.0)),
+            Some(1.0),
+            Some(0),
+        );
+        let real = MirrorTransform::IDENTITY;
+        if algorithm == MirrorAlgorithm::ReflectFirst && !self.scene.mirrors.is_empty() {
+            draw_reflect_first(&mut frame, &ctx, &self.mirror_meshes, log)?;
+        } else {
+            let world_lights = lights(self.scene, &real);
+            draw_world(&mut frame, &ctx, &world_lights, &real, None)?;
+            log.pass(&mut frame, "world");
+            draw_stencil(
+                &mut frame,
+                &ctx,
+                &self.mirror_meshes,
+                &real,
+                0,
+                depth,
+                None,
+                log,
+            )?;
+        }
         Ok(frame.finish())
     }
 }

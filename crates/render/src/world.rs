@@ -13,8 +13,8 @@ use scene::{EnvmapInterp, Material, Scene};
 use crate::RenderError;
 use crate::environment::SceneEnvironment;
 use crate::shaders::{
-    Coordinates, EnvMappedShader, Lights, ModelUniforms, Optics, PerPixel, PerVertex,
-    PhongShader, ShaderLight, SkyShader, ViewUniforms,
+    Coordinates, EnvMappedShader, Lights, ModelUniforms, Optics, PerPixel, PerVertex, PhongShader,
+    ShaderLight, SkyShader, ViewUniforms,
 };
 
 /// The environment an env-mapped object looks up in this frame.
@@ -185,7 +185,7 @@ pub(crate) fn draw_sky<'a>(
         SkyShader {
             inv_view_proj: ctx.inv_view_proj,
             eye: ctx.view.eye,
-            env: ctx.env,
+            env: ctx.env.sampler(),
             env_from_world: Mat3::from_mat4(xf.x).transpose(),
             filter: ctx.filter,
         },

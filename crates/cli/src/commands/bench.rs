@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 use raster::Framebuffer;
-use render::{FrameOptions, Renderer};
+use render::Renderer;
 
 use crate::common::{Size, frame_size, load_scene};
 
@@ -23,6 +23,8 @@ pub struct Args {
     /// Frames rendered first and not timed.
     #[arg(long, default_value_t = 3)]
     pub warmup: u32,
+    #[command(flatten)]
+    pub technique: super::render::TechniqueArgs,
 }
 
 /// Runs the subcommand. The last line printed is exactly `median_ms=<number>`.
@@ -31,7 +33,7 @@ pub fn run(args: Args) -> Result<()> {
     let size = frame_size(args.size, &scene)?;
     let renderer = Renderer::new(&scene)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
-    let options = FrameOptions::default();
+    let options = args.technique.frame_options();
     for _ in 0..args.warmup {
         renderer.render(&mut fb, &scene.camera, &options)?;
     }

@@ -23,6 +23,61 @@ pub struct Args {
     /// Also write the final depth and stencil buffers as viewable PNGs into this folder.
     #[arg(long, value_name = "DIR")]
     pub buffers: Option<PathBuf>,
+    /// Write the colour, depth and stencil buffers after every pass into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub passes: Option<PathBuf>,
+    #[command(flatten)]
+    pub technique: TechniqueArgs,
+}
+
+/// The choices of technique every rendering command shares; each overrides the scene file.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct TechniqueArgs {
+    /// Planar-mirror algorithm.
+    #[arg(long, value_enum, value_name = "ALGORITHM")]
+    pub mirrors: Option<MirrorsArg>,
+    /// Mirror recursion depth (0 draws mirrors as plain surfaces; at most 255).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=255))]
+    pub mirror_depth: Option<u32>,
+    /// Where env-map coordinates are computed.
+    #[arg(long, value_enum, value_name = "WHERE")]
+    pub envmap_interp: Option<InterpArg>,
+}
+
+/// `--mirrors` values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum MirrorsArg {
+    /// Normal first, then each mirror through the stencil buffer (several and recursive).
+    Stencil,
+    /// Reflected world first, z-buffer only (the lecture's failing method).
+    ReflectFirst,
+}
+
+/// `--envmap-interp` values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum InterpArg {
+    /// Per pixel (correct).
+    Pixel,
+    /// Per vertex, interpolated (the lecture's artefact).
+    Vertex,
+}
+
+impl TechniqueArgs {
+    /// The frame options these choices make.
+    pub fn frame_options(&self) -> FrameOptions {
+        FrameOptions {
+            mirrors: self.mirrors.map(|m| match m {
+                MirrorsArg::Stencil => scene::MirrorAlgorithm::Stencil,
+                MirrorsArg::ReflectFirst => scene::MirrorAlgorithm::ReflectFirst,
+            }),
+            mirror_depth: self.mirror_depth,
+            envmap_interp: self.envmap_interp.map(|i| match i {
+                InterpArg::Pixel => scene::EnvmapInterp::Pixel,
+                InterpArg::Vertex => scene::EnvmapInterp::Vertex,
+            }),
+            ..FrameOptions::default()
+        }
+    }
 }
 
 /// Runs the subcommand.
@@ -32,8 +87,31 @@ pub fn run(args: Args) -> Result<()> {
     let size = frame_size(args.size, &scene)?;
     let renderer = Renderer::new(&scene)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
+    let options = args.technique.frame_options();
     let t = Instant::now();
-    renderer.render(&mut fb, &scene.camera, &FrameOptions::default())?;
+    match &args.passes {
+        None => {
+            renderer.render(&mut fb, &scene.camera, &options)?;
+        }
+        Some(dir) => {
+            let dir = ensure_dir(dir)?;
+            let mut failure = None;
+            let mut written = 0;
+            renderer.render_passes(&mut fb, &scene.camera, &options, &mut |name, fb| {
+                if failure.is_none() {
+                    failure = write_buffers(&dir, name, fb).err();
+                    written += 1;
+                }
+            })?;
+            if let Some(e) = failure {
+                return Err(e);
+            }
+            println!(
+                "wrote {written} passes (colour, depth, stencil) into {}",
+                dir.display()
+            );
+        }
+    }
     let frame_time = t.elapsed();
     envmap::io::save_image(&args.output, &render::color_image(&fb))?;
     println!(
@@ -50,5 +128,22 @@ pub fn run(args: Args) -> Result<()> {
         save_png8(&stencil, &render::stencil_image(&fb))?;
         println!("wrote {} and {}", depth.display(), stencil.display());
     }
+    Ok(())
+}
+
+/// Writes `NAME-color.png`, `NAME-depth.png` and `NAME-stencil.png` into `dir`.
+fn write_buffers(dir: &std::path::Path, name: &str, fb: &Framebuffer) -> Result<()> {
+    envmap::io::save_image(
+        dir.join(format!("{name}-color.png")),
+        &render::color_image(fb),
+    )?;
+    save_png8(
+        &dir.join(format!("{name}-depth.png")),
+        &render::depth_image(fb),
+    )?;
+    save_png8(
+        &dir.join(format!("{name}-stencil.png")),
+        &render::stencil_image(fb),
+    )?;
     Ok(())
 }

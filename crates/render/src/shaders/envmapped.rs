@@ -130,15 +130,22 @@ impl EnvMappedShader<'_> {
     #[inline]
     fn color(&self, l: &Lookup, dx: &Lookup, dy: &Lookup) -> Vec3 {
         let env = self.env;
-        let sample = |d: Vec3, ddx: Vec3, ddy: Vec3| env.sample_grad(d, ddx, ddy, self.filter);
+        // Without mip levels the footprint changes nothing: skip computing it.
+        let mipmapped = env.levels() > 1;
+        let sample = |d: Vec3, ddx: Vec3, ddy: Vec3| {
+            if mipmapped {
+                env.sample_grad(d, ddx, ddy, self.filter)
+            } else {
+                env.sample(d)
+            }
+        };
         match self.optics {
             Optics::Reflect { tint } => tint * sample(l.r, dx.r, dy.r),
             Optics::Refract {
                 tint, dispersive, ..
             } => {
                 let t = if dispersive {
-                    let c: [Vec3; 3] =
-                        std::array::from_fn(|k| sample(l.t[k], dx.t[k], dy.t[k]));
+                    let c: [Vec3; 3] = std::array::from_fn(|k| sample(l.t[k], dx.t[k], dy.t[k]));
                     Vec3::new(c[0].x, c[1].y, c[2].z)
                 } else {
                     sample(l.t[1], dx.t[1], dy.t[1])

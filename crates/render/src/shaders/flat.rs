@@ -48,8 +48,3 @@ impl Shader for FlatShader<'_> {
         Some(self.color)
     }
 }
-
-/// Positions of a polygon fan as a triangle list's index buffer: `(0, i, i + 1)`.
-pub(crate) fn fan(n: usize) -> Vec<[u32; 3]> {
-    (1..n.saturating_sub(1) as u32).map(|i| [0, i, i + 1]).collect()
-}

@@ -41,7 +41,11 @@ impl ShaderLight {
             } => ShaderLight::Point(
                 x.transform_point3(*position),
                 *color,
-                Vec3::new(attenuation.constant, attenuation.linear, attenuation.quadratic),
+                Vec3::new(
+                    attenuation.constant,
+                    attenuation.linear,
+                    attenuation.quadratic,
+                ),
             ),
         }
     }

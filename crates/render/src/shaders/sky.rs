@@ -7,8 +7,8 @@ use raster::{ClipVertex, Fragment, Quad, Shader};
 
 use super::fullscreen_corner;
 
-/// The sky: `env(transpose(mat3(X)) · d)` with `d` the unit ray from the eye through the
-/// pixel, so a mirrored world sees the sky mirrored back (bench/SCENES.md).
+/// The sky: `env(transpose(mat3(X)) · d)` with `d` the ray from the eye through the pixel,
+/// so a mirrored world sees the sky mirrored back (bench/SCENES.md).
 pub struct SkyShader<'a> {
     /// Inverse of projection times view.
     pub inv_view_proj: Mat4,
@@ -22,44 +22,48 @@ pub struct SkyShader<'a> {
     pub filter: Filter,
 }
 
-impl SkyShader<'_> {
-    #[inline(always)]
-    fn direction(&self, p: Vec4) -> Vec3 {
-        (p.truncate() / p.w - self.eye).normalize_or_zero()
-    }
-}
-
 impl Shader for SkyShader<'_> {
-    /// The far-plane point under the pixel, homogeneous (linear across the triangle: w = 1).
-    type Varyings = Vec4;
+    /// The (unnormalized) view ray, already mapped back to the environment's world.
+    ///
+    /// The far-plane point under a pixel is `p = inverse(PV)·(ndc, 1, 1)`, homogeneous and
+    /// linear across the screen; the ray `p.xyz/p.w − eye` has the direction of
+    /// `p.xyz − eye·p.w` (`p.w > 0`), which is linear too: interpolating it is exact, and the
+    /// environment normalizes as its projection needs.
+    type Varyings = Vec3;
 
-    fn vertex(&self, i: u32) -> ClipVertex<Vec4> {
+    fn vertex(&self, i: u32) -> ClipVertex<Vec3> {
         let clip = fullscreen_corner(i, 1.0);
+        let p = self.inv_view_proj * clip;
         ClipVertex {
             position: clip,
-            varyings: self.inv_view_proj * clip,
+            varyings: self.env_from_world * (p.truncate() - self.eye * p.w),
         }
     }
 
-    fn fragment(&self, f: &Fragment<Vec4>) -> Option<Vec4> {
-        let d = self.direction(f.varyings);
-        Some(self.env.sample(self.env_from_world * d).extend(1.0))
+    fn fragment(&self, f: &Fragment<Vec3>) -> Option<Vec4> {
+        Some(self.env.sample(f.varyings).extend(1.0))
     }
 
     #[inline]
-    fn fragment_quad(&self, quad: &Quad<Vec4>, out: &mut [Vec4; 4]) -> u8 {
-        // Directions at all four pixels (helpers too), so their differences give the
-        // footprint for the mip level.
-        let d: [Vec3; 4] =
-            std::array::from_fn(|i| self.env_from_world * self.direction(quad.varyings[i]));
-        let ddx = d[1] - d[0];
-        let ddy = d[2] - d[0];
-        for (i, slot) in out.iter_mut().enumerate() {
-            if quad.mask & (1 << i) != 0 {
-                *slot = self
-                    .env
-                    .sample_grad(d[i], ddx, ddy, self.filter)
-                    .extend(1.0);
+    fn fragment_quad(&self, quad: &Quad<Vec3>, out: &mut [Vec4; 4]) -> u8 {
+        let d = &quad.varyings;
+        // Without mip levels the footprint changes nothing: skip computing it.
+        if self.env.levels() > 1 {
+            let ddx = d[1] - d[0];
+            let ddy = d[2] - d[0];
+            for (i, slot) in out.iter_mut().enumerate() {
+                if quad.mask & (1 << i) != 0 {
+                    *slot = self
+                        .env
+                        .sample_grad(d[i], ddx, ddy, self.filter)
+                        .extend(1.0);
+                }
+            }
+        } else {
+            for (i, slot) in out.iter_mut().enumerate() {
+                if quad.mask & (1 << i) != 0 {
+                    *slot = self.env.sample(d[i]).extend(1.0);
+                }
             }
         }
         quad.mask

@@ -1,0 +1,133 @@
+//! Planar mirrors, the lecture's two ways: the stencil algorithm ("normal first, reflected
+//! area next", several mirrors, mirrors seen in mirrors up to a depth) and the z-buffer-only
+//! "reflected first" algorithm with its known failures.
+//!
+//! A mirror's reflected world is the world drawn with the reflection matrix
+//! `M = T(p) R(n) S(1,1,−1) R(n)^−1 T(−p) = [I − 2nnᵀ | 2(p·n)n]` (the seed, "Reflecting
+//! Objects"), front faces flipped (det M = −1), and a user clip plane at the mirror so that
+//! nothing behind it is reflected.
+
+mod reflect_first;
+mod stencil;
+
+use glam::{Mat4, Vec4};
+use raster::{ColorMask, CompareFunc, DepthState, DrawState, Frame, Framebuffer, StencilState};
+use scene::Mirror;
+
+use crate::RenderError;
+use crate::shaders::FlatShader;
+use crate::world::{FrameContext, MirrorTransform, mesh_state};
+
+pub(crate) use reflect_first::draw_reflect_first;
+pub(crate) use stencil::draw_stencil;
+
+/// Receives the framebuffer after each pass, when the passes are being recorded.
+pub struct PassLog<'a> {
+    sink: Option<&'a mut dyn FnMut(&str, &Framebuffer)>,
+    count: usize,
+}
+
+impl<'a> PassLog<'a> {
+    /// Passes are not recorded.
+    pub fn none() -> Self {
+        PassLog {
+            sink: None,
+            count: 0,
+        }
+    }
+
+    /// Each pass is handed to `sink` with its name (numbered in order).
+    pub fn new(sink: &'a mut dyn FnMut(&str, &Framebuffer)) -> Self {
+        PassLog {
+            sink: Some(sink),
+            count: 0,
+        }
+    }
+
+    /// Ends a pass: when recording, executes what the frame holds and hands it over, named
+    /// `NN-name` with anything but letters, digits and `-` turned into `-` (file-name safe).
+    pub(crate) fn pass(&mut self, frame: &mut Frame<'_>, name: &str) {
+        if let Some(sink) = self.sink.as_mut() {
+            frame.flush();
+            self.count += 1;
+            let safe: String = name
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '-' {
+                        c
+                    } else {
+                        '-'
+                    }
+                })
+                .collect();
+            sink(&format!("{:02}-{safe}", self.count), frame.framebuffer());
+        }
+    }
+}
+
+/// The mirror transform of the world seen in mirror `m` from the world `xf`: `X · M_m`, clipped
+/// to what lies behind `m` as it appears in `xf`'s world.
+pub(crate) fn reflected(xf: &MirrorTransform, m: &Mirror) -> MirrorTransform {
+    // The mirror's plane (n, −n·p) in the current world: plane · X⁻¹ as a row vector.
+    let plane_here = xf.x.inverse().transpose() * m.plane();
+    MirrorTransform {
+        x: xf.x * m.reflection_matrix(),
+        // Keep points behind the mirror (the reflected world lies there).
+        clip: Some(-plane_here),
+    }
+}
+
+/// Records a draw of a mirror (its `mesh`) as it appears in world `xf`, flat-coloured, with `state`.
+pub(crate) fn draw_mirror<'a>(
+    frame: &mut Frame<'a>,
+    ctx: &'a FrameContext<'a>,
+    mesh: &'a scene::Mesh,
+    xf: &MirrorTransform,
+    state: &DrawState,
+    color: Vec4,
+) -> Result<(), RenderError> {
+    let shader = FlatShader {
+        positions: &mesh.positions,
+        view_proj: ctx.view.view_proj * xf.x,
+        color,
+    };
+    frame.draw(state, shader, mesh.positions.len() as u32, &mesh.triangles)?;
+    Ok(())
+}
+
+/// Front faces of mirrors in world `xf`, the depth test `Less`: the base of every mirror pass.
+pub(crate) fn mirror_state(
+    ctx: &FrameContext<'_>,
+    xf: &MirrorTransform,
+    stencil: Option<StencilState>,
+    depth: DepthState,
+    color_mask: ColorMask,
+) -> DrawState {
+    DrawState {
+        depth,
+        color_mask,
+        // Mirrors are drawn in their own world's coordinates: no clip plane (their world's
+        // clip is what produced them).
+        clip_planes: Vec::new(),
+        ..mesh_state(ctx, xf, stencil)
+    }
+}
+
+/// `stencil == value`, nothing changed.
+pub(crate) fn stencil_equal(value: u8) -> StencilState {
+    StencilState::new(CompareFunc::Equal, value, raster::StencilOp::Keep)
+}
+
+/// The reflection matrix of a mirror in the seed's form, `T(p) R(n) S(1,1,−1) R(n)^−1 T(−p)`:
+/// `R(n)` rotates the mirror's local z axis onto its normal (any rotation doing so works, the
+/// scale is symmetric about that axis). The scene crate computes the Householder form
+/// `[I − 2nnᵀ | 2(p·n)n]`; tests check the two agree.
+pub fn seed_reflection_matrix(p: glam::Vec3, n: glam::Vec3) -> Mat4 {
+    let n = n.normalize();
+    let r = Mat4::from_quat(glam::Quat::from_rotation_arc(glam::Vec3::Z, n));
+    Mat4::from_translation(p)
+        * r
+        * Mat4::from_scale(glam::Vec3::new(1.0, 1.0, -1.0))
+        * r.inverse()
+        * Mat4::from_translation(-p)
+}

@@ -1,0 +1,112 @@
+//! The stencil algorithm, "normal first, reflected area next" (the seed), per
+//! bench/SCENES.md scene d/e: the world without mirrors is already drawn; for each visible
+//! mirror, mark its pixels in the stencil, clear their depth, draw the reflected world there,
+//! recurse into the mirrors seen in it, and blend the tint over the reflection (which also
+//! writes the mirror's depth and puts the stencil back).
+
+use glam::Vec4;
+use raster::{Blend, ColorMask, CompareFunc, DepthState, StencilOp, StencilState};
+
+use super::{PassLog, draw_mirror, mirror_state, reflected, stencil_equal};
+use crate::RenderError;
+use crate::world::{FrameContext, MirrorTransform, draw_world, lights};
+
+/// Records the mirrors of the world `xf` whose pixels have stencil `level`, up to recursion
+/// depth `max_level` (mirrors at the cut are drawn opaque). `came_from` is the mirror this
+/// world is seen through: it cannot see itself.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn draw_stencil<'a>(
+    frame: &mut raster::Frame<'a>,
+    ctx: &'a FrameContext<'a>,
+    meshes: &'a [scene::Mesh],
+    xf: &MirrorTransform,
+    level: u8,
+    max_level: u8,
+    came_from: Option<usize>,
+    log: &mut PassLog<'_>,
+) -> Result<(), RenderError> {
+    let depth_less = DepthState::LESS;
+    for (i, m) in ctx.scene.mirrors.iter().enumerate() {
+        if came_from == Some(i) {
+            continue;
+        }
+        let mesh = &meshes[i];
+        let name = &m.name;
+        if level == max_level {
+            // The recursion cut: an opaque mirror.
+            let state = mirror_state(
+                ctx,
+                xf,
+                Some(stencil_equal(level)),
+                depth_less,
+                ColorMask::ALL,
+            );
+            draw_mirror(frame, ctx, mesh, xf, &state, m.opaque_color.extend(1.0))?;
+            log.pass(frame, &format!("L{level}-{name}-opaque"));
+            continue;
+        }
+        // 1. Mark the mirror's visible pixels: stencil level -> level + 1.
+        let mark = mirror_state(
+            ctx,
+            xf,
+            Some(StencilState::new(
+                CompareFunc::Equal,
+                level,
+                StencilOp::IncrClamp,
+            )),
+            DepthState {
+                func: CompareFunc::Less,
+                write: false,
+            },
+            ColorMask::NONE,
+        );
+        draw_mirror(frame, ctx, mesh, xf, &mark, Vec4::ZERO)?;
+        log.pass(frame, &format!("L{}-{name}-mark", level + 1));
+        // 2. Clear the depth there.
+        frame.clear_depth_where(1.0, stencil_equal(level + 1));
+        log.pass(frame, &format!("L{}-{name}-depth-clear", level + 1));
+        // 3. The reflected world, only there, clipped to behind the mirror.
+        let inner = reflected(xf, m);
+        let inner_lights = lights(ctx.scene, &inner);
+        draw_world(
+            frame,
+            ctx,
+            &inner_lights,
+            &inner,
+            Some(stencil_equal(level + 1)),
+        )?;
+        log.pass(frame, &format!("L{}-{name}-reflected-world", level + 1));
+        // 4. Mirrors seen in this mirror.
+        draw_stencil(
+            frame,
+            ctx,
+            meshes,
+            &inner,
+            level + 1,
+            max_level,
+            Some(i),
+            log,
+        )?;
+        // 5. The tint over the reflection; writes the mirror's depth, stencil back to level.
+        let tint = raster::DrawState {
+            blend: Some(Blend::TINT),
+            ..mirror_state(
+                ctx,
+                xf,
+                Some(StencilState::new(
+                    CompareFunc::Equal,
+                    level + 1,
+                    StencilOp::DecrClamp,
+                )),
+                DepthState {
+                    func: CompareFunc::Always,
+                    write: true,
+                },
+                ColorMask::ALL,
+            )
+        };
+        draw_mirror(frame, ctx, mesh, xf, &tint, m.tint.extend(m.tint_alpha))?;
+        log.pass(frame, &format!("L{}-{name}-tint", level + 1));
+    }
+    Ok(())
+}
