@@ -12,7 +12,7 @@ use crate::RenderError;
 
 /// A decoded map as a shared sampler, without a wrapper: the per-pixel call goes straight
 /// to the projection's own code.
-fn shared(map: EnvMapImage) -> Arc<dyn Environment> {
+pub(crate) fn shared(map: EnvMapImage) -> Arc<dyn Environment> {
     match map {
         EnvMapImage::Cube(m) => Arc::new(m),
         EnvMapImage::Equirect(m) => Arc::new(m),

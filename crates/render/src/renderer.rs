@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use envmap::{CubeMap, Filter, SphereMap};
+use envmap::{CubeMap, Filter, Projection, SphereMap};
 use glam::{Mat3, Vec3};
 use raster::{Frame, FrameStats, Framebuffer};
 use scene::{
@@ -28,12 +28,22 @@ pub struct FrameOptions {
     pub mirrors: Option<MirrorAlgorithm>,
     /// Mirror recursion depth, at most 255 (the scene's setting by default).
     pub mirror_depth: Option<u32>,
+    /// Hold the scene's environment in this projection (resampled from its source once, a
+    /// sphere map for each view), to compare projections; `None` samples it as loaded.
+    pub projection: Option<Projection>,
+    /// Resolution of that projection, as a cube map's face edge (512 by default; the others
+    /// get the equivalent size: an equirect twice as wide, etc.).
+    pub projection_size: Option<u32>,
+    /// Give every glass material this index of refraction instead of its own.
+    pub ior: Option<scene::Ior>,
 }
 
 /// How an object's environment is obtained.
 enum EnvPlan {
     /// A lit object: none.
     None,
+    /// The scene's environment (in the frame's projection).
+    Scene,
     /// Ready for every frame.
     Fixed(ObjectEnv),
     /// A sphere map re-made for each view.
@@ -51,6 +61,17 @@ pub struct Renderer<'s> {
     mirror_meshes: Vec<Mesh>,
     /// Dynamic cube maps rendered once (`refresh = false`), by object.
     cached_cubes: std::sync::Mutex<Vec<Option<Arc<CubeMap>>>>,
+    /// The environment resampled into a projection: the last one asked for.
+    cached_projection: std::sync::Mutex<Option<(ProjectionKey, ObjectEnv)>>,
+}
+
+/// What a resampled environment was made for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ProjectionKey {
+    projection: Projection,
+    size: u32,
+    /// The view (sphere maps only).
+    view: Option<Mat3>,
 }
 
 /// The world-to-eye rotation of a look-at view.
@@ -62,7 +83,6 @@ impl<'s> Renderer<'s> {
     /// Prepares `scene`: decodes its environment and the fixed sphere maps.
     pub fn new(scene: &'s Scene) -> Result<Self, RenderError> {
         let env = SceneEnvironment::load(&scene.environment)?;
-        let scene_env = env.shared_sampler();
         let mut plans = Vec::with_capacity(scene.objects.len());
         for object in &scene.objects {
             let wants_sphere = matches!(
@@ -81,10 +101,7 @@ impl<'s> Renderer<'s> {
                         let map = env.sphere_map(512, view, None)?;
                         EnvPlan::Fixed(sphere_env(map))
                     }
-                    ObjectEnvironment::Scene => EnvPlan::Fixed(ObjectEnv {
-                        env: scene_env.clone(),
-                        coordinates: Coordinates::Direction,
-                    }),
+                    ObjectEnvironment::Scene => EnvPlan::Scene,
                     ObjectEnvironment::SphereMap(SphereMapSource::File { path }) => {
                         let c = &scene.camera;
                         let view = view_rotation(c.eye, c.target, c.up)?;
@@ -122,6 +139,7 @@ impl<'s> Renderer<'s> {
             scene,
             env,
             cached_cubes: std::sync::Mutex::new(vec![None; plans.len()]),
+            cached_projection: std::sync::Mutex::new(None),
             plans,
             mirror_meshes: scene.mirrors.iter().map(|m| m.to_mesh()).collect(),
         })
@@ -137,17 +155,66 @@ impl<'s> Renderer<'s> {
         &self.env
     }
 
+    /// The scene's environment as the frame samples it: as loaded, or resampled into the
+    /// projection `options` asks for.
+    fn scene_env(&self, camera: &Camera, options: &FrameOptions) -> Result<ObjectEnv, RenderError> {
+        let Some(projection) = options.projection else {
+            return Ok(ObjectEnv {
+                env: self.env.shared_sampler(),
+                coordinates: Coordinates::Direction,
+            });
+        };
+        let size = options.projection_size.unwrap_or(512);
+        let view = match projection {
+            Projection::Sphere => Some(view_rotation(camera.eye, camera.target, camera.up)?),
+            _ => None,
+        };
+        let key = ProjectionKey {
+            projection,
+            size,
+            view,
+        };
+        let mut cache = self.cached_projection.lock().expect("cache lock");
+        if let Some((k, e)) = &*cache {
+            if *k == key {
+                return Ok(e.clone());
+            }
+        }
+        let opts = envmap::ConvertOptions {
+            view: view.unwrap_or(Mat3::IDENTITY),
+            ..envmap::ConvertOptions::default()
+        };
+        let mut map = envmap::convert(
+            &self.env,
+            projection,
+            envmap::equivalent_size(size, projection),
+            &opts,
+        )?;
+        map.build_mips();
+        let env = match map {
+            envmap::EnvMapImage::Sphere(m) => sphere_env(m),
+            other => ObjectEnv {
+                env: crate::environment::shared(other),
+                coordinates: Coordinates::Direction,
+            },
+        };
+        *cache = Some((key, env.clone()));
+        Ok(env)
+    }
+
     /// The environments of the objects for a frame seen from `camera`: fixed ones as
     /// prepared, per-view sphere maps made for this view, dynamic cube maps rendered.
     fn object_envs(
         &self,
         camera: &Camera,
         options: &FrameOptions,
+        scene_env: &ObjectEnv,
     ) -> Result<Vec<Option<ObjectEnv>>, RenderError> {
         let mut envs = Vec::with_capacity(self.plans.len());
         for (index, plan) in self.plans.iter().enumerate() {
             envs.push(match plan {
                 EnvPlan::None => None,
+                EnvPlan::Scene => Some(scene_env.clone()),
                 EnvPlan::Fixed(e) => Some(e.clone()),
                 EnvPlan::PerViewSphere { size, bits } => {
                     let view = view_rotation(camera.eye, camera.target, camera.up)?;
@@ -254,8 +321,9 @@ impl<'s> Renderer<'s> {
         dynamic: bool,
         log: &mut PassLog<'_>,
     ) -> Result<FrameStats, RenderError> {
+        let scene_env = self.scene_env(camera, options)?;
         let object_envs = if dynamic {
-            self.object_envs(camera, options)?
+            self.object_envs(camera, options, &scene_env)?
         } else {
             // Inside a cube-map bake: env-mapped objects reflect the static environment.
             self.plans
@@ -263,10 +331,7 @@ impl<'s> Renderer<'s> {
                 .map(|p| match p {
                     EnvPlan::None => None,
                     EnvPlan::Fixed(e) => Some(e.clone()),
-                    _ => Some(ObjectEnv {
-                        env: self.env.shared_sampler(),
-                        coordinates: Coordinates::Direction,
-                    }),
+                    _ => Some(scene_env.clone()),
                 })
                 .collect()
         };
@@ -274,7 +339,7 @@ impl<'s> Renderer<'s> {
         let view_proj = camera.view_projection(aspect);
         let ctx = FrameContext {
             scene: self.scene,
-            env: &self.env,
+            sky: &*scene_env.env,
             object_envs: &object_envs,
             view: ViewUniforms {
                 view_proj,
@@ -286,6 +351,7 @@ impl<'s> Renderer<'s> {
                 .envmap_interp
                 .unwrap_or(self.scene.settings.envmap_interp),
             hidden,
+            ior: options.ior,
         };
         let settings = &self.scene.settings;
         let algorithm = options.mirrors.unwrap_or(settings.mirrors);

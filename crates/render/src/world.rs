@@ -11,7 +11,6 @@ use raster::{ClipPlane, CullMode, DepthState, DrawState, Frame, StencilState, Wi
 use scene::{EnvmapInterp, Material, Scene};
 
 use crate::RenderError;
-use crate::environment::SceneEnvironment;
 use crate::shaders::{
     Coordinates, EnvMappedShader, Lights, ModelUniforms, Optics, PerPixel, PerVertex, PhongShader,
     ShaderLight, SkyShader, ViewUniforms,
@@ -30,8 +29,8 @@ pub struct ObjectEnv {
 pub struct FrameContext<'a> {
     /// The scene.
     pub scene: &'a Scene,
-    /// Its environment.
-    pub env: &'a SceneEnvironment,
+    /// What the sky shows: the scene's environment.
+    pub sky: &'a dyn Environment,
     /// The environment of each object (`None` for lit objects).
     pub object_envs: &'a [Option<ObjectEnv>],
     /// The camera's view.
@@ -44,6 +43,8 @@ pub struct FrameContext<'a> {
     pub interp: EnvmapInterp,
     /// An object left out (the one a dynamic cube map is being rendered for).
     pub hidden: Option<usize>,
+    /// Overrides the index of refraction of every glass material.
+    pub ior: Option<scene::Ior>,
 }
 
 /// A world seen through mirrors: the product of their reflections and, when drawn inside a
@@ -125,8 +126,8 @@ pub(crate) fn draw_world<'a>(
             Material::Mirror(m) => Optics::Reflect { tint: m.tint },
             Material::Glass(g) => Optics::Refract {
                 tint: g.tint,
-                ior: g.ior.rgb(),
-                dispersive: g.ior.is_dispersive(),
+                ior: ctx.ior.unwrap_or(g.ior).rgb(),
+                dispersive: ctx.ior.unwrap_or(g.ior).is_dispersive(),
                 fresnel: g.fresnel,
                 exit: match g.interfaces {
                     scene::Interfaces::Single => None,
@@ -185,7 +186,7 @@ pub(crate) fn draw_sky<'a>(
         SkyShader {
             inv_view_proj: ctx.inv_view_proj,
             eye: ctx.view.eye,
-            env: ctx.env.sampler(),
+            env: ctx.sky,
             env_from_world: Mat3::from_mat4(xf.x).transpose(),
             filter: ctx.filter,
         },
