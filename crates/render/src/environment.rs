@@ -77,6 +77,9 @@ impl SceneEnvironment {
             EnvironmentSource::Procedural(Procedural::Sky) => {
                 Arc::new(envmap::procedural::Sky::default())
             }
+            EnvironmentSource::Procedural(Procedural::Directions) => {
+                Arc::new(envmap::procedural::DirectionColor)
+            }
             EnvironmentSource::Color(c) => Arc::new(envmap::procedural::Constant(*c)),
             EnvironmentSource::File { path, layout: l } => {
                 let from = match l {

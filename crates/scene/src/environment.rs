@@ -3,8 +3,8 @@
 //! environment each env-mapped object reflects (the scene's, a dynamic cube map, a sphere map).
 //!
 //! The render crate decodes files with the `envmap` crate; the procedural environments are
-//! plain functions of direction ([`Procedural::radiance`]), so the rasterizer, the baker and the
-//! tracer evaluate exactly the same world.
+//! plain functions of direction (evaluated by the envmap crate), so the rasterizer, the baker
+//! and the tracer evaluate exactly the same world.
 
 use std::path::PathBuf;
 
@@ -126,31 +126,27 @@ impl EnvLayout {
     }
 }
 
-/// An analytic environment.
+/// An analytic environment. The render crate evaluates it with the `envmap` crate's
+/// `procedural` module (one implementation for the rasterizer, the baker and the tracer).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Procedural {
-    /// A clear-day gradient: the benchmark's sky and ground gradients without its checker
-    /// (`SKY_HORIZON`→`SKY_ZENITH` above the horizon, `GROUND_HORIZON`→`GROUND_NADIR` below).
+    /// A clear-day sky: zenith blue blending to a bright horizon, a brown ground below.
     Sky,
-    /// `bench/SCENES.md`'s analytic environment `env(d)`: the same gradients with a 12 x 6
-    /// lat-long checker whose odd cells carry the direction's colour.
+    /// `bench/SCENES.md`'s analytic environment `env(d)`: sky and ground gradients with a
+    /// 12 x 6 lat-long checker whose odd cells carry the direction's colour.
     BenchChecker,
+    /// `0.5 + 0.5 d` for the unit direction `d`: smooth, no edges, a different colour in
+    /// every direction (+x reddish, +y greenish, +z bluish), so a mirrored, rotated or wrongly
+    /// interpolated lookup shows at once.
+    Directions,
 }
-
-/// Sky colour at the horizon (`bench/SCENES.md`).
-pub const SKY_HORIZON: Vec3 = Vec3::new(0.80, 0.87, 1.00);
-/// Sky colour at the zenith.
-pub const SKY_ZENITH: Vec3 = Vec3::new(0.15, 0.35, 0.80);
-/// Ground colour at the horizon.
-pub const GROUND_HORIZON: Vec3 = Vec3::new(0.50, 0.45, 0.38);
-/// Ground colour at the nadir.
-pub const GROUND_NADIR: Vec3 = Vec3::new(0.18, 0.14, 0.10);
 
 impl Procedural {
     /// The names scene files use.
-    pub const NAMES: [(&'static str, Procedural); 2] = [
+    pub const NAMES: [(&'static str, Procedural); 3] = [
         ("sky", Procedural::Sky),
         ("bench-checker", Procedural::BenchChecker),
+        ("directions", Procedural::Directions),
     ];
 
     /// The name in scene files.
@@ -158,37 +154,7 @@ impl Procedural {
         match self {
             Procedural::Sky => "sky",
             Procedural::BenchChecker => "bench-checker",
-        }
-    }
-
-    /// Radiance arriving from unit direction `d` (world space), computed in f64 as the
-    /// reference (`gl_reference.py`, `env_color`) does:
-    ///
-    /// ```text
-    /// base = y >= 0 ? mix(SKY_HORIZON, SKY_ZENITH, y) : mix(GROUND_HORIZON, GROUND_NADIR, -y)
-    /// lon = atan2(x, z), lat = asin(y), cell = floor(lon / 30°) + floor(lat / 30°)
-    /// env = cell mod 2 == 1 ? 0.35 base + 0.65 (0.5 + 0.5 d) : base      (bench-checker only)
-    /// ```
-    pub fn radiance(self, d: Vec3) -> Vec3 {
-        let d = d.as_dvec3();
-        let (x, y, z) = (d.x, d.y, d.z);
-        let mix = |a: Vec3, b: Vec3, t: f64| a.as_dvec3() * (1.0 - t) + b.as_dvec3() * t;
-        let base = if y >= 0.0 {
-            mix(SKY_HORIZON, SKY_ZENITH, y.clamp(0.0, 1.0))
-        } else {
-            mix(GROUND_HORIZON, GROUND_NADIR, (-y).clamp(0.0, 1.0))
-        };
-        if self == Procedural::Sky {
-            return base.as_vec3();
-        }
-        let cell_size = std::f64::consts::PI / 6.0;
-        let lon = x.atan2(z);
-        let lat = y.clamp(-1.0, 1.0).asin();
-        let cell = (lon / cell_size).floor() + (lat / cell_size).floor();
-        if cell.rem_euclid(2.0) == 1.0 {
-            (0.35 * base + 0.65 * (0.5 + 0.5 * d)).as_vec3()
-        } else {
-            base.as_vec3()
+            Procedural::Directions => "directions",
         }
     }
 }

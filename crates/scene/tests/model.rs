@@ -2,7 +2,6 @@
 //! geometry and polygon checks, the analytic environments, checkers and lights.
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
-use scene::environment::{GROUND_NADIR, SKY_HORIZON, SKY_ZENITH};
 use scene::mirror::PolygonError;
 use scene::object::{axis_angle_degrees, euler_xyz_degrees, trs};
 use scene::{Attenuation, Camera, CameraAnimation, Checker, Light, Mirror, Procedural, Settings};
@@ -276,46 +275,6 @@ fn mirror_polygons_are_checked() {
         Some(PolygonError::Degenerate),
         "parallel u and v"
     );
-}
-
-#[test]
-fn bench_checker_environment_is_scenes_md_env() {
-    let env = Procedural::BenchChecker;
-    let mix = |a: Vec3, b: Vec3, t: f32| a * (1.0 - t) + b * t;
-    // Straight ahead (+z): lon 0, lat 0, cell 0 (even): the horizon colour.
-    assert!(close(env.radiance(Vec3::Z), SKY_HORIZON, 1e-6));
-    // Zenith: lat 90° → floor(3) = 3, odd: 0.35 base + 0.65 (0.5 + 0.5 d).
-    let up = 0.35 * SKY_ZENITH + 0.65 * Vec3::new(0.5, 1.0, 0.5);
-    assert!(close(env.radiance(Vec3::Y), up, 1e-6));
-    // lon +45°: cell 1, odd.
-    let d = Vec3::new(1.0, 0.0, 1.0).normalize();
-    assert!(close(
-        env.radiance(d),
-        0.35 * SKY_HORIZON + 0.65 * (0.5 + 0.5 * d),
-        1e-6
-    ));
-    // lon −45°: floor(−1.5) = −2, even (the modulo is floored, as numpy's).
-    assert!(close(
-        env.radiance(Vec3::new(-1.0, 0.0, 1.0).normalize()),
-        SKY_HORIZON,
-        1e-6
-    ));
-    // Nadir: lat −90° → −3, odd, on the ground gradient.
-    let down = 0.35 * GROUND_NADIR + 0.65 * Vec3::new(0.5, 0.0, 0.5);
-    assert!(close(env.radiance(Vec3::NEG_Y), down, 1e-6));
-    // Inside an even cell the gradient: lat 10°, lon 10°.
-    let d = Vec3::new(
-        10f32.to_radians().sin() * 10f32.to_radians().cos(),
-        10f32.to_radians().sin(),
-        10f32.to_radians().cos() * 10f32.to_radians().cos(),
-    );
-    assert!(close(
-        env.radiance(d),
-        mix(SKY_HORIZON, SKY_ZENITH, d.y),
-        1e-6
-    ));
-    // The plain sky has no checker.
-    assert!(close(Procedural::Sky.radiance(Vec3::Y), SKY_ZENITH, 1e-6));
 }
 
 #[test]

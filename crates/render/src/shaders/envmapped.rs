@@ -97,6 +97,9 @@ impl EnvMappedShader<'_> {
                 ..
             } => {
                 let incident = -to_eye;
+                // The seed's formula assumes the normal faces the incident ray; near the
+                // silhouette an interpolated normal can face away (GLSL's `faceforward`).
+                let n = if n.dot(to_eye) < 0.0 { -n } else { n };
                 let channel = |eta: f32| -> Vec3 {
                     match optics::refract(incident, n, 1.0 / eta) {
                         Some(t) => match exit {
@@ -178,6 +181,13 @@ impl EnvMappedShader<'_> {
     }
 }
 
+/// The direction a ray travelling along `i` inside a medium of index `eta` takes at a surface
+/// with normal `n` (facing the ray, `i·n < 0`) into vacuum: refracted by the seed's formula
+/// with `r = eta / 1`, or, past the critical angle (total internal reflection), reflected.
+pub fn exit_direction(i: Vec3, n: Vec3, eta: f32) -> Vec3 {
+    optics::refract(i, n, eta).unwrap_or_else(|| optics::reflect_incident(i, n))
+}
+
 /// The ray leaving a sphere of index `eta` (in vacuum): from `p` along the internal direction
 /// `t`, to the far side of the sphere, refracted out (reflected inside on total internal
 /// reflection, and that direction used).
@@ -192,7 +202,7 @@ fn exit_sphere(p: Vec3, t: Vec3, c: Vec3, radius: f32, eta: f32) -> Option<Vec3>
     let s = -b + disc.sqrt();
     let q = p + t * s.max(0.0);
     let n_out = (q - c) / radius;
-    Some(optics::refract(t, -n_out, eta).unwrap_or_else(|| optics::reflect_incident(t, -n_out)))
+    Some(exit_direction(t, -n_out, eta))
 }
 
 /// Per-vertex lookup data: reflection, refraction per channel, Fresnel weight.

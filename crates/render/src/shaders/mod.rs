@@ -6,7 +6,7 @@ mod flat;
 mod phong;
 mod sky;
 
-pub use envmapped::{Coordinates, EnvMappedShader, Optics, PerPixel, PerVertex};
+pub use envmapped::{Coordinates, EnvMappedShader, Optics, PerPixel, PerVertex, exit_direction};
 pub use flat::FlatShader;
 pub use phong::PhongShader;
 pub use sky::SkyShader;

@@ -1,0 +1,81 @@
+//! The benchmark scenes of bench/SCENES.md, as `scenes/bench/*.toml`, rendered at 1920x1080,
+//! against the images of the OpenGL reference (Mesa llvmpipe) in `tests/data/gl_reference`.
+//!
+//! Both renderers rasterize the same geometry with the same formulas, so they may differ only
+//! along edges (sub-pixel coverage) and by texture-filtering rounding: 35 dB is the issue's
+//! bar; the images match to about 56-58 dB (printed).
+
+use std::path::PathBuf;
+
+use raster::Framebuffer;
+use render::{FrameOptions, Renderer};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// sRGB encoding of a linear value in [0, 1] (IEC 61966-2-1).
+fn srgb(c: f64) -> f64 {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// PSNR in dB of our render against the reference, both as sRGB values in [0, 1], with 8-bit
+/// quantization of ours as our PNGs have it.
+fn psnr_against_reference(name: &str) -> f64 {
+    let scene = scene::load(root().join(format!("scenes/bench/{name}.toml"))).unwrap();
+    let renderer = Renderer::new(&scene).unwrap();
+    let mut fb = Framebuffer::new(1920, 1080).unwrap();
+    renderer
+        .render(&mut fb, &scene.camera, &FrameOptions::default())
+        .unwrap();
+    let ours = render::color_image(&fb);
+    let reference = image::open(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("tests/data/gl_reference/{name}.png")),
+    )
+    .unwrap()
+    .to_rgb8();
+    assert_eq!(reference.dimensions(), ours.dimensions());
+    let mut sum = 0.0;
+    for (a, b) in ours.pixels().zip(reference.pixels()) {
+        for k in 0..3 {
+            let ours = (srgb(f64::from(a[k])) * 255.0).round() / 255.0;
+            let theirs = srgb(f64::from(b[k]) / 255.0);
+            sum += (ours - theirs).powi(2);
+        }
+    }
+    let mse = sum / (3.0 * 1920.0 * 1080.0);
+    let psnr = 10.0 * (1.0 / mse).log10();
+    println!("{name}: {psnr:.2} dB against llvmpipe");
+    psnr
+}
+
+#[test]
+fn envsphere_matches_llvmpipe() {
+    assert!(psnr_against_reference("envsphere") >= 35.0);
+}
+
+#[test]
+fn spheremap_matches_llvmpipe() {
+    assert!(psnr_against_reference("spheremap") >= 35.0);
+}
+
+#[test]
+fn refract_matches_llvmpipe() {
+    assert!(psnr_against_reference("refract") >= 35.0);
+}
+
+#[test]
+fn mirror_matches_llvmpipe() {
+    assert!(psnr_against_reference("mirror") >= 35.0);
+}
+
+#[test]
+fn mirrors2_matches_llvmpipe() {
+    assert!(psnr_against_reference("mirrors2") >= 35.0);
+}
