@@ -85,8 +85,9 @@ impl ClipSet {
         while bits != 0 {
             let i = bits.trailing_zeros() as usize;
             bits &= bits - 1;
-            // `!(d >= 0)` rather than `d < 0`, so a NaN distance counts as outside.
-            if !(self.distance(i, p) >= 0.0) {
+            // A NaN distance counts as outside.
+            let d = self.distance(i, p);
+            if d.is_nan() || d < 0.0 {
                 code |= 1 << i;
             }
         }

@@ -253,7 +253,8 @@ pub(crate) fn raster_triangle<S: Shader>(
         let mut bx = x0 & !(BLOCK - 1);
         while bx < x1 {
             let cols = span_mask(bx, x0, x1);
-            raster_block(tri, stages, tile, bx, by, rows, cols, &mut scratch);
+            let bounds = block_mask(rows, cols);
+            raster_block(tri, stages, tile, (bx, by), bounds, &mut scratch);
             bx += BLOCK;
         }
         by += BLOCK;
@@ -291,10 +292,8 @@ fn raster_block<S: Shader>(
     tri: &Triangle<S::Varyings>,
     stages: &Stages<S>,
     tile: &mut TileTarget<'_>,
-    bx: u32,
-    by: u32,
-    rows: u8,
-    cols: u8,
+    (bx, by): (u32, u32),
+    bounds: u64,
     scratch: &mut [Vec4; BLOCK_PIXELS],
 ) {
     // An edge function is linear, so its extremes over the block's pixel centres are at
@@ -302,16 +301,16 @@ fn raster_block<S: Shader>(
     let span = i64::from(BLOCK - 1);
     let mut full = true;
     let mut e0 = [0i64; 3];
-    for k in 0..3 {
+    for (k, e0) in e0.iter_mut().enumerate() {
         let e = edge_at(tri, k, bx, by);
         let (a, b) = (tri.a[k] * span, tri.b[k] * span);
         if e + a.max(0) + b.max(0) < 0 {
             return;
         }
         full &= e + a.min(0) + b.min(0) >= 0;
-        e0[k] = e;
+        *e0 = e;
     }
-    let mut mask = block_mask(rows, cols);
+    let mut mask = bounds;
     if !full {
         let mut cover = 0u64;
         for r in 0..8 {
@@ -324,8 +323,8 @@ fn raster_block<S: Shader>(
                 // Inside when no edge function is negative: the sign bit of their OR.
                 let inside = (e[0] | e[1] | e[2]) >= 0;
                 cover |= u64::from(inside) << (r * 8 + c);
-                for k in 0..3 {
-                    e[k] += tri.a[k];
+                for (e, a) in e.iter_mut().zip(tri.a) {
+                    *e += a;
                 }
             }
         }
@@ -387,10 +386,10 @@ fn raster_block<S: Shader>(
     if !early {
         live = (stages.depth_stencil)(&stages.ds_config, tile.depth, tile.stencil, base, &z, live);
     }
-    if live != 0 {
-        if let Some((f, cfg)) = &stages.color {
-            f(cfg, tile.color, base, colors, live);
-        }
+    if live != 0
+        && let Some((f, cfg)) = &stages.color
+    {
+        f(cfg, tile.color, base, colors, live);
     }
 }
 

@@ -211,11 +211,11 @@ pub trait Shader: Sync {
     fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
         let mut kept = 0;
         for (i, slot) in out.iter_mut().enumerate() {
-            if quad.mask & (1 << i) != 0 {
-                if let Some(color) = self.fragment(&quad.fragment(i)) {
-                    *slot = color;
-                    kept |= 1 << i;
-                }
+            if quad.mask & (1 << i) != 0
+                && let Some(color) = self.fragment(&quad.fragment(i))
+            {
+                *slot = color;
+                kept |= 1 << i;
             }
         }
         kept

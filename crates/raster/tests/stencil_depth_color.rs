@@ -454,3 +454,20 @@ fn discarded_fragments_leave_every_buffer_alone() {
         assert_eq!(fb.stencil(x, 1), if kept { 9 } else { 0 });
     }
 }
+
+#[test]
+fn each_pixel_is_shaded_once() {
+    for (w, h) in [(960, 540), (67, 33), (64, 64), (1, 1)] {
+        let shader = Counting::<false> {
+            positions: fullscreen(0.5),
+            calls: AtomicU32::new(0),
+        };
+        let mut fb = Framebuffer::new(w, h).unwrap();
+        let mut frame = Frame::new(&mut fb);
+        frame
+            .draw(&DrawState::default(), &shader, 3, &list(3))
+            .unwrap();
+        frame.finish();
+        assert_eq!(shader.calls.load(Ordering::Relaxed), w * h, "{w}x{h}");
+    }
+}

@@ -175,10 +175,10 @@ impl<'s> Renderer<'s> {
             view,
         };
         let mut cache = self.cached_projection.lock().expect("cache lock");
-        if let Some((k, e)) = &*cache {
-            if *k == key {
-                return Ok(e.clone());
-            }
+        if let Some((k, e)) = &*cache
+            && *k == key
+        {
+            return Ok(e.clone());
         }
         let opts = envmap::ConvertOptions {
             view: view.unwrap_or(Mat3::IDENTITY),
@@ -240,10 +240,8 @@ impl<'s> Renderer<'s> {
         refresh: bool,
         options: &FrameOptions,
     ) -> Result<Arc<CubeMap>, RenderError> {
-        if !refresh {
-            if let Some(c) = &self.cached_cubes.lock().expect("cache lock")[index] {
-                return Ok(c.clone());
-            }
+        if !refresh && let Some(c) = &self.cached_cubes.lock().expect("cache lock")[index] {
+            return Ok(c.clone());
         }
         let centre = self.scene.objects[index].center();
         let cube = Arc::new(self.bake_cube(centre, size, Some(index), options)?);

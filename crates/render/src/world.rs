@@ -162,6 +162,24 @@ pub(crate) fn draw_world<'a>(
     }
     if ctx.scene.settings.background {
         draw_sky(frame, ctx, xf, stencil)?;
+    } else if stencil.is_some() {
+        // A world seen in a mirror has the background colour behind it, as the real world
+        // has from the clear: without this the real world drawn earlier would show through.
+        let state = DrawState {
+            depth: DepthState {
+                func: raster::CompareFunc::LessEqual,
+                write: false,
+            },
+            stencil,
+            ..DrawState::default()
+        };
+        let color = ctx.scene.settings.background_color.extend(1.0);
+        frame.draw(
+            &state,
+            crate::shaders::FlatShader::fullscreen(color),
+            3,
+            &[[0, 1, 2]],
+        )?;
     }
     Ok(())
 }

@@ -21,9 +21,12 @@ use crate::world::{FrameContext, MirrorTransform, mesh_state};
 pub(crate) use reflect_first::draw_reflect_first;
 pub(crate) use stencil::draw_stencil;
 
+/// What is told about each pass: its name and the framebuffer after it.
+pub type PassSink<'a> = &'a mut dyn FnMut(&str, &Framebuffer);
+
 /// Receives the framebuffer after each pass, when the passes are being recorded.
 pub struct PassLog<'a> {
-    sink: Option<&'a mut dyn FnMut(&str, &Framebuffer)>,
+    sink: Option<PassSink<'a>>,
     count: usize,
 }
 
@@ -37,7 +40,7 @@ impl<'a> PassLog<'a> {
     }
 
     /// Each pass is handed to `sink` with its name (numbered in order).
-    pub fn new(sink: &'a mut dyn FnMut(&str, &Framebuffer)) -> Self {
+    pub fn new(sink: PassSink<'a>) -> Self {
         PassLog {
             sink: Some(sink),
             count: 0,

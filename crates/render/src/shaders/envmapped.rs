@@ -173,7 +173,7 @@ impl EnvMappedShader<'_> {
         }
     }
 
-    fn from_coords(&self, c: Vec3) -> Vec3 {
+    fn direction_of(&self, c: Vec3) -> Vec3 {
         match self.coordinates {
             Coordinates::Direction => c,
             Coordinates::SphereUv(view) => view.transpose() * sphere_direction(c.x, c.y),
@@ -316,8 +316,8 @@ impl PerVertex<'_> {
         let s = &self.0;
         let ((r, t0), (t1, t2), f) = *v;
         Lookup {
-            r: s.from_coords(r),
-            t: [s.from_coords(t0), s.from_coords(t1), s.from_coords(t2)],
+            r: s.direction_of(r),
+            t: [s.direction_of(t0), s.direction_of(t1), s.direction_of(t2)],
             f,
         }
     }

@@ -1,0 +1,338 @@
+//! Planar mirrors: the reflection matrix, the clip plane, the stencil algorithm's confinement
+//! to the mirror's pixels, and reflect-first's leak, measured on pixel regions.
+
+mod common;
+
+use common::{pixel_ray, render, scene};
+use glam::{Mat3, Vec3, Vec4};
+use raster::Framebuffer;
+use render::{FrameOptions, Renderer};
+use scene::{Mirror, MirrorAlgorithm};
+
+const W: u32 = 320;
+const H: u32 = 240;
+
+#[test]
+fn reflection_matrix_is_the_seeds_and_an_involution() {
+    let planes = [
+        (Vec3::ZERO, Vec3::Y),
+        (Vec3::new(0.0, 1.5, -2.5), Vec3::Z),
+        (Vec3::new(1.0, -2.0, 3.0), Vec3::new(1.0, 2.0, -0.5)),
+        (Vec3::new(-4.0, 0.5, 0.25), Vec3::new(-0.3, 0.1, 0.9)),
+    ];
+    for (p, n) in planes {
+        let n = n.normalize();
+        // A square mirror through p with normal n.
+        let u = n.any_orthonormal_vector();
+        let v = n.cross(u);
+        let m = Mirror::quad("m", p, u, v).unwrap();
+        assert!(m.normal.dot(n) > 0.999_99, "the quad's normal is u × v");
+        let householder = m.reflection_matrix();
+        let seed = render::mirrors::seed_reflection_matrix(p, n);
+        assert!(
+            householder.abs_diff_eq(seed, 1e-5),
+            "T(p)R(n)S(1,1,-1)R(n)^-1T(-p) = {seed} but [I - 2nn^T | 2(p.n)n] = {householder}"
+        );
+        assert!((householder * householder).abs_diff_eq(glam::Mat4::IDENTITY, 1e-5));
+        assert!((Mat3::from_mat4(householder).determinant() + 1.0).abs() < 1e-5);
+        // Points on the mirror stay, and the normal flips.
+        assert!(
+            householder
+                .transform_point3(p + 0.3 * u - 0.7 * v)
+                .abs_diff_eq(p + 0.3 * u - 0.7 * v, 1e-5)
+        );
+        assert!(householder.transform_vector3(n).abs_diff_eq(-n, 1e-5));
+    }
+}
+
+/// Whether the view ray through pixel `(x, y)` meets mirror `m` (its convex polygon).
+fn on_mirror(s: &scene::Scene, m: &Mirror, x: u32, y: u32) -> bool {
+    let d = pixel_ray(&s.camera, W, H, x, y);
+    let denom = d.dot(m.normal);
+    if denom.abs() < 1e-9 {
+        return false;
+    }
+    let t = (m.center - s.camera.eye).dot(m.normal) / denom;
+    if t <= 0.0 {
+        return false;
+    }
+    let q = s.camera.eye + d * t;
+    let k = m.polygon.len();
+    (0..k).all(|i| {
+        let (a, b) = (m.polygon[i], m.polygon[(i + 1) % k]);
+        (b - a).cross(q - a).dot(m.normal) >= 0.0
+    })
+}
+
+/// A free-standing mirror (no wall), a box in front of it and a box behind it.
+fn stage(algorithm: &str, with_mirror: bool, with_box_behind: bool) -> scene::Scene {
+    staged(algorithm, with_mirror.then_some(1.0), with_box_behind)
+}
+
+/// [`stage`] with a mirror of half-size `half` (a small mirror shows only part of what is
+/// reflected: the rest is what reflect-first leaks).
+fn staged(algorithm: &str, half: Option<f32>, with_box_behind: bool) -> scene::Scene {
+    let mirror = match half {
+        Some(h) => format!(
+            r#"[[mirror]]
+        name = "mirror"
+        quad = {{ center = [0.0, 1.0, 0.0], u = [{h}, 0.0, 0.0], v = [0.0, {h}, 0.0] }}
+        tint = [0.75, 0.80, 0.85]
+        tint_alpha = 0.2"#
+        ),
+        None => String::new(),
+    };
+    let behind = if with_box_behind {
+        r#"[[object]]
+        name = "behind"
+        mesh = { primitive = "box" }
+        translate = [0.3, 0.9, -1.2]
+        scale = [0.8, 0.8, 0.8]
+        material = { type = "phong", color = [0.2, 0.7, 0.25] }"#
+    } else {
+        ""
+    };
+    scene(&format!(
+        r#"
+        [camera]
+        eye = [0.4, 1.5, 5.0]
+        target = [0.0, 0.9, 0.0]
+        fov_y = 50
+        [environment]
+        procedural = "sky"
+        [[light]]
+        type = "directional"
+        direction = [-0.4, 1.0, 0.6]
+        [[object]]
+        name = "in front"
+        mesh = {{ primitive = "box" }}
+        translate = [-0.7, 0.6, 1.4]
+        rotate = [0, 25, 0]
+        scale = [1.1, 1.1, 1.1]
+        material = {{ type = "phong", color = [0.85, 0.2, 0.15] }}
+        {behind}
+        {mirror}
+        [settings]
+        mirrors = "{algorithm}"
+        background = false
+        "#
+    ))
+}
+
+fn differing(
+    a: &image::Rgb32FImage,
+    b: &image::Rgb32FImage,
+    region: &dyn Fn(u32, u32) -> bool,
+) -> usize {
+    a.enumerate_pixels()
+        .filter(|(x, y, p)| {
+            region(*x, *y) && {
+                let q = b.get_pixel(*x, *y);
+                (0..3).any(|k| (p[k] - q[k]).abs() > 1e-6)
+            }
+        })
+        .count()
+}
+
+#[test]
+fn nothing_behind_the_mirror_is_reflected() {
+    // The box behind the mirror would be reflected into view if the clip plane let it.
+    let with = stage("stencil", true, true);
+    let without = stage("stencil", true, false);
+    let a = render(&with, W, H, &FrameOptions::default());
+    let b = render(&without, W, H, &FrameOptions::default());
+    let m = &with.mirrors[0];
+    let inside = |x: u32, y: u32| on_mirror(&with, m, x, y);
+    let mirror_pixels = (0..W * H).filter(|i| inside(i % W, i / W)).count();
+    assert!(
+        mirror_pixels > 5000,
+        "the mirror covers {mirror_pixels} pixels"
+    );
+    assert_eq!(
+        differing(&a, &b, &inside),
+        0,
+        "the box behind shows in the mirror"
+    );
+    // Without the clip plane it would: reflect it by hand into the front and compare.
+    let mut unclipped = without.clone();
+    let mut ghost = with.objects[1].clone();
+    ghost.transform = m.reflection_matrix() * ghost.transform;
+    unclipped.objects.push(ghost);
+    let c = render(&unclipped, W, H, &FrameOptions::default());
+    assert!(
+        differing(&c, &b, &inside) > 300,
+        "the test box would not show anyway"
+    );
+}
+
+#[test]
+fn reflect_first_leaks_outside_the_mirror_and_stencil_does_not() {
+    // scenes/reflect-first.toml: a free-standing mirror (no wall), a red box beside it in
+    // front, a green box behind it, a black background.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenes/reflect-first.toml"
+    );
+    let s = scene::load(path).unwrap();
+    let plain = render(
+        &scene::Scene {
+            mirrors: Vec::new(),
+            ..s.clone()
+        },
+        W,
+        H,
+        &FrameOptions::default(),
+    );
+    let m = &s.mirrors[0];
+    // Pixels clearly outside the mirror (one pixel of margin for its edges).
+    let outside = |x: u32, y: u32| {
+        (-1i32..=1).all(|dy| {
+            (-1i32..=1).all(|dx| {
+                let (px, py) = (x as i32 + dx, y as i32 + dy);
+                px < 0
+                    || py < 0
+                    || px >= W as i32
+                    || py >= H as i32
+                    || !on_mirror(&s, m, px as u32, py as u32)
+            })
+        })
+    };
+    let with = |algorithm| FrameOptions {
+        mirrors: Some(algorithm),
+        ..FrameOptions::default()
+    };
+    let stencil = render(&s, W, H, &with(MirrorAlgorithm::Stencil));
+    assert_eq!(
+        differing(&stencil, &plain, &outside),
+        0,
+        "stencil drew outside the mirror"
+    );
+    let leaky = render(&s, W, H, &with(MirrorAlgorithm::ReflectFirst));
+    // The leak: reflected world where the real one has only background.
+    let leaked = leaky
+        .enumerate_pixels()
+        .filter(|(x, y, p)| {
+            let q = plain.get_pixel(*x, *y);
+            outside(*x, *y) && q.0 == [0.0; 3] && p.0 != [0.0; 3]
+        })
+        .count();
+    println!("reflect-first: {leaked} pixels of reflected world outside the mirror");
+    assert!(leaked > 1000, "no leak: {leaked} pixels");
+    // Everything else outside the mirror is the real world, as it should be.
+    let elsewhere = |x: u32, y: u32| outside(x, y) && plain.get_pixel(x, y).0 != [0.0; 3];
+    let overdrawn = differing(&leaky, &plain, &elsewhere);
+    assert!(overdrawn < 50, "{overdrawn} real pixels changed");
+}
+
+/// Renders with every pass recorded: (name, colour, stencil) after each.
+fn passes(s: &scene::Scene, options: &FrameOptions) -> Vec<(String, Vec<Vec4>, Vec<u8>)> {
+    let renderer = Renderer::new(s).unwrap();
+    let mut fb = Framebuffer::new(W, H).unwrap();
+    let mut out = Vec::new();
+    renderer
+        .render_passes(&mut fb, &s.camera, options, &mut |name, fb| {
+            out.push((name.to_string(), fb.color_buffer(), fb.stencil_buffer()));
+        })
+        .unwrap();
+    out
+}
+
+#[test]
+fn the_reflected_world_is_drawn_only_inside_the_stencil() {
+    // Two facing mirrors, recursion depth 3: every reflected world is confined to the pixels
+    // whose stencil is its level.
+    let s = scene::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenes/bench/mirrors2.toml"
+    ))
+    .unwrap();
+    let options = FrameOptions {
+        mirror_depth: Some(3),
+        ..FrameOptions::default()
+    };
+    let recorded = passes(&s, &options);
+    let (mut checked, mut total) = (0, 0);
+    for w in recorded.windows(2) {
+        let (before, after) = (&w[0], &w[1]);
+        if !after.0.ends_with("reflected-world") {
+            continue;
+        }
+        let level: u8 = after.0.split('-').nth(1).unwrap()[1..].parse().unwrap();
+        let mut changed = 0;
+        for i in 0..before.1.len() {
+            if before.1[i] != after.1[i] {
+                changed += 1;
+                assert_eq!(
+                    after.2[i], level,
+                    "{}: pixel {i} drawn outside level {level}",
+                    after.0
+                );
+            }
+        }
+        total += changed;
+        checked += 1;
+    }
+    // A, AB, ABA and B, BA, BAB (B is behind the camera: its chain draws nothing).
+    assert_eq!(checked, 6, "reflected worlds");
+    assert!(
+        total > 10_000,
+        "the reflected worlds drew only {total} pixels"
+    );
+    // And the frame ends with the stencil back at 0 everywhere.
+    assert!(recorded.last().unwrap().2.iter().all(|&v| v == 0));
+}
+
+#[test]
+fn the_stencil_after_marking_is_the_mirrors_projected_polygon() {
+    // A mirror nothing covers: after the marking pass, stencil 1 is exactly the pixels whose
+    // centres the mirror's projection covers.
+    let s = stage("stencil", true, false);
+    let s = scene::Scene {
+        objects: Vec::new(),
+        ..s
+    };
+    let recorded = passes(&s, &FrameOptions::default());
+    let (name, _, stencil) = &recorded[1];
+    assert!(name.ends_with("mark"), "{name}");
+    let m = &s.mirrors[0];
+    let (mut inside, mut mismatched) = (0, 0);
+    for y in 0..H {
+        for x in 0..W {
+            let expected = on_mirror(&s, m, x, y);
+            inside += usize::from(expected);
+            if (stencil[(y * W + x) as usize] == 1) != expected {
+                mismatched += 1;
+            }
+        }
+    }
+    assert!(inside > 5000);
+    // Exact but for pixel centres on the polygon's edges, decided by the fill rule.
+    assert!(
+        mismatched <= 2,
+        "{mismatched} pixels differ from the projected mirror"
+    );
+}
+
+#[test]
+fn mirror_depth_zero_draws_mirrors_as_plain_surfaces() {
+    let s = stage("stencil", true, false);
+    let img = render(
+        &s,
+        W,
+        H,
+        &FrameOptions {
+            mirror_depth: Some(0),
+            ..FrameOptions::default()
+        },
+    );
+    let m = &s.mirrors[0];
+    let opaque = m.opaque_color;
+    let on = |x: u32, y: u32| on_mirror(&s, m, x, y);
+    let mut n = 0;
+    for (x, y, p) in img.enumerate_pixels() {
+        if on(x, y) && (Vec3::from(p.0) - opaque).abs().max_element() < 1e-6 {
+            n += 1;
+        }
+    }
+    assert!(n > 4000, "only {n} pixels show the mirror's opaque colour");
+}
