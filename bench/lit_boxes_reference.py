@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+"""llvmpipe timing of the lit-geometry workload: the three Phong boxes of the benchmark's
+`mirror` scene (bench/SCENES.md, scene d) and the cube-map sky behind them, without the
+mirror and without the env-mapped sphere, drawn exactly as the reference renderer draws its
+worlds. speculum renders the same frame from `scenes/bench/boxes.toml`.
+
+Usage (after ../shared/bench/setup.sh):
+    LP_NUM_THREADS=2 ~/.cache/speculum-bench/venv/bin/python bench/lit_boxes_reference.py \
+        --bench-dir ../shared/bench --frames 20 [--save out.png]
+Prints min / median / max ms per frame (glFinish included), the last line `median_ms=...`.
+"""
+import argparse
+import os
+import statistics
+import sys
+import time
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bench-dir", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "bench"))
+    ap.add_argument("--width", type=int, default=1920)
+    ap.add_argument("--height", type=int, default=1080)
+    ap.add_argument("--frames", type=int, default=20)
+    ap.add_argument("--warmup", type=int, default=3)
+    ap.add_argument("--save", help="also write the frame as a PNG (linear RGBA8, as the reference does)")
+    args = ap.parse_args()
+    sys.path.insert(0, os.path.abspath(args.bench_dir))
+    import gl_reference as ref  # noqa: E402
+
+    r = ref.Renderer(args.width, args.height)
+    boxes = [o for o in ref.MIRROR_OBJECTS if o[0] == "box"]
+    GL = ref.GL
+
+    def frame():
+        r.begin_frame()
+        view, viewproj, eye = r._camera(ref.MIRROR_CAM)
+        r.draw_world(boxes, ref.np.eye(4), viewproj, eye, (0.0, 0.0, 0.0, 1.0))
+
+    for _ in range(args.warmup):
+        frame()
+        GL.glFinish()
+    times = []
+    for _ in range(args.frames):
+        t0 = time.perf_counter()
+        frame()
+        GL.glFinish()
+        times.append((time.perf_counter() - t0) * 1e3)
+    if args.save:
+        from PIL import Image
+        Image.fromarray(r.read_rgba()).save(args.save)
+    print("lit boxes %dx%d LP_NUM_THREADS=%s: min %.2f ms, median %.2f ms, max %.2f ms per frame"
+          % (args.width, args.height, os.environ.get("LP_NUM_THREADS", "(unset)"),
+             min(times), statistics.median(times), max(times)))
+    print("median_ms=%.3f" % statistics.median(times))
+
+
+if __name__ == "__main__":
+    main()
