@@ -1,0 +1,747 @@
+//! Cube maps in the OpenGL / Vulkan convention, sampled seamlessly across face edges.
+//!
+//! Face selection and face coordinates are those of the OpenGL 4.6 specification, §8.13
+//! ("Cube Map Texture Selection", table 8.19), which Vulkan (§16.5.4) repeats:
+//!
+//! | major axis | face | sc  | tc  |
+//! |---|---|---|---|
+//! | +x | 0 | −rz | −ry |
+//! | −x | 1 | +rz | −ry |
+//! | +y | 2 | +rx | +rz |
+//! | −y | 3 | +rx | −rz |
+//! | +z | 4 | +rx | −ry |
+//! | −z | 5 | −rx | −ry |
+//!
+//! `s = (sc/|ma| + 1)/2` runs left to right and `t = (tc/|ma| + 1)/2` top to bottom of the
+//! face image (row 0 is t = 0). Ties in magnitude pick z over y over x. The lecture's example
+//! R = (0.3, 0.2, 0.8) selects +z with (s, t) = (0.6875, 0.375).
+//!
+//! Seamless filtering (GL `TEXTURE_CUBE_MAP_SEAMLESS`, §8.13.1): every face is stored with a
+//! one-texel ring copied from the faces it borders, so the 2x2 bilinear block of a lookup near
+//! an edge reads the neighbouring face's edge texels; at a corner, where three faces meet and
+//! the fourth texel of the block does not exist, the ring holds the mean of the three texels
+//! that do (the choice the GL specification suggests for that case).
+
+use glam::{DVec3, Vec2, Vec3, Vec3A, Vec4};
+use image::Rgb32FImage;
+
+use rayon::prelude::*;
+
+use crate::environment::{Environment, Filter, lod_from_jacobian};
+use crate::error::{EnvMapError, Result};
+use crate::texture::{Border, Plane, border_ring, mip_sizes, v3};
+
+/// One face of a cube map, in GL order (the discriminant is the GL face index).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Face {
+    /// +X, `GL_TEXTURE_CUBE_MAP_POSITIVE_X`.
+    PosX = 0,
+    /// −X.
+    NegX = 1,
+    /// +Y (up).
+    PosY = 2,
+    /// −Y (down).
+    NegY = 3,
+    /// +Z.
+    PosZ = 4,
+    /// −Z (straight ahead of the default camera).
+    NegZ = 5,
+}
+
+/// For each face, the unit vectors `(ma, sc, tc)` with `ma = ma·d > 0` on that face,
+/// `sc = sc·d`, `tc = tc·d`: the GL table as linear forms, so that the texel direction is
+/// `ma + sc_value·sc + tc_value·tc`.
+const FACE_AXES: [[[f32; 3]; 3]; 6] = [
+    [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]],
+    [[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]],
+    [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+    [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
+    [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0]],
+    [[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]],
+];
+
+impl Face {
+    /// The six faces in GL order +X −X +Y −Y +Z −Z.
+    pub const ALL: [Face; 6] = [
+        Face::PosX,
+        Face::NegX,
+        Face::PosY,
+        Face::NegY,
+        Face::PosZ,
+        Face::NegZ,
+    ];
+
+    /// The GL face index 0..6.
+    #[inline]
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The face with GL index `i` (taken mod 6).
+    pub fn from_index(i: usize) -> Face {
+        Self::ALL[i % 6]
+    }
+
+    /// The axis name, `+X` .. `−Z` (ASCII minus).
+    pub fn axis_name(self) -> &'static str {
+        ["+X", "-X", "+Y", "-Y", "+Z", "-Z"][self.index()]
+    }
+
+    /// The short file name stem, `px nx py ny pz nz`.
+    pub fn short_name(self) -> &'static str {
+        ["px", "nx", "py", "ny", "pz", "nz"][self.index()]
+    }
+
+    /// The unit vector of the face's major axis (the direction through its centre).
+    pub fn axis(self) -> Vec3 {
+        Vec3::from(FACE_AXES[self.index()][0])
+    }
+
+    /// The (unnormalized) direction through face coordinates `(s, t)`, both in `[0, 1]`, `s`
+    /// to the right and `t` down: the inverse of the GL table, `ma + (2s−1) sc + (2t−1) tc`.
+    #[inline]
+    pub fn direction(self, s: f32, t: f32) -> Vec3 {
+        let [ma, sc, tc] = FACE_AXES[self.index()];
+        let (a, b) = (2.0 * s - 1.0, 2.0 * t - 1.0);
+        Vec3::from(ma) + Vec3::from(sc) * a + Vec3::from(tc) * b
+    }
+
+    /// [`Face::direction`] in f64, for exact baking.
+    pub fn direction_f64(self, s: f64, t: f64) -> DVec3 {
+        let [ma, sc, tc] = FACE_AXES[self.index()];
+        let f = |v: [f32; 3]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+        f(ma) + f(sc) * (2.0 * s - 1.0) + f(tc) * (2.0 * t - 1.0)
+    }
+}
+
+/// GL cube-map face selection: the face `dir` points into and its `(s, t)` in `[0, 1]`.
+/// Ties in magnitude pick z over y over x (the OpenGL rule). A zero direction gives −Z.
+#[inline]
+pub fn cube_coords(dir: Vec3) -> (Face, f32, f32) {
+    let a = dir.abs();
+    if a.z >= a.x && a.z >= a.y {
+        let inv = 0.5 / a.z;
+        if dir.z > 0.0 {
+            (Face::PosZ, dir.x * inv + 0.5, -dir.y * inv + 0.5)
+        } else {
+            (Face::NegZ, -dir.x * inv + 0.5, -dir.y * inv + 0.5)
+        }
+    } else if a.y >= a.x {
+        let inv = 0.5 / a.y;
+        if dir.y > 0.0 {
+            (Face::PosY, dir.x * inv + 0.5, dir.z * inv + 0.5)
+        } else {
+            (Face::NegY, dir.x * inv + 0.5, -dir.z * inv + 0.5)
+        }
+    } else {
+        let inv = 0.5 / a.x;
+        if dir.x > 0.0 {
+            (Face::PosX, -dir.z * inv + 0.5, -dir.y * inv + 0.5)
+        } else {
+            (Face::NegX, dir.z * inv + 0.5, -dir.y * inv + 0.5)
+        }
+    }
+}
+
+/// [`cube_coords`] in f64 (used to build the seamless border rings exactly).
+pub fn cube_coords_f64(dir: DVec3) -> (Face, f64, f64) {
+    let a = dir.abs();
+    let face = if a.z >= a.x && a.z >= a.y {
+        if dir.z > 0.0 { Face::PosZ } else { Face::NegZ }
+    } else if a.y >= a.x {
+        if dir.y > 0.0 { Face::PosY } else { Face::NegY }
+    } else if dir.x > 0.0 {
+        Face::PosX
+    } else {
+        Face::NegX
+    };
+    let [ma, sc, tc] = FACE_AXES[face.index()];
+    let f = |v: [f32; 3]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+    let m = f(ma).dot(dir);
+    (
+        face,
+        (f(sc).dot(dir) / m + 1.0) * 0.5,
+        (f(tc).dot(dir) / m + 1.0) * 0.5,
+    )
+}
+
+/// A face image handed in or out: linear RGB f32, row 0 is t = 0 (the top).
+pub type FaceImage = Rgb32FImage;
+
+/// A cube map: six square faces of one size in the OpenGL convention, with an optional mip
+/// chain (box-filtered per face, seamless at every level).
+#[derive(Clone, Debug)]
+pub struct CubeMap {
+    /// `levels[l][face]`: level `l` of each face, ring-bordered from its neighbours.
+    levels: Vec<[Plane; 6]>,
+}
+
+impl CubeMap {
+    /// A black cube map with faces of `size` x `size`.
+    pub fn new(size: u32) -> Result<Self> {
+        if size == 0 {
+            return Err(EnvMapError::InvalidArgument(
+                "cube map faces must be at least 1x1".into(),
+            ));
+        }
+        let n = size as usize;
+        // Allocated in parallel: a recycled heap block is zeroed by `calloc` in the calling
+        // thread, ~17 MB a face at 1024², which would otherwise be serial time.
+        let planes: Vec<Plane> = (0..6).into_par_iter().map(|_| Plane::new(n, n)).collect();
+        let planes: [Plane; 6] = planes
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("six planes were made"));
+        Ok(Self {
+            levels: vec![planes],
+        })
+    }
+
+    /// From six faces in GL order +X −X +Y −Y +Z −Z, each square, all the same size, row 0
+    /// being t = 0 (as the rasterizer renders them and as the face files store them).
+    pub fn from_faces(faces: [FaceImage; 6]) -> Result<Self> {
+        let n = faces[0].width();
+        for (f, img) in Face::ALL.iter().zip(&faces) {
+            if img.width() != img.height() || img.width() != n || n == 0 {
+                return Err(EnvMapError::InvalidArgument(format!(
+                    "cube face {} is {}x{}, but every face must be {n}x{n} (square, all one size)",
+                    f.axis_name(),
+                    img.width(),
+                    img.height()
+                )));
+            }
+        }
+        let planes = std::array::from_fn(|k| Plane::from_image(&faces[k], Border::External));
+        let mut cube = Self {
+            levels: vec![planes],
+        };
+        cube.fill_borders(0);
+        Ok(cube)
+    }
+
+    /// Builds a cube map by calling `f` with the (unnormalized) direction through every
+    /// texel centre, in parallel.
+    pub fn from_fn(size: u32, f: impl Fn(Vec3) -> Vec3 + Sync) -> Result<Self> {
+        let mut cube = Self::new(size)?;
+        let inv = 1.0 / size as f32;
+        cube.fill_level0(
+            |face, i, j| {
+                let d = face.direction((i as f32 + 0.5) * inv, (j as f32 + 0.5) * inv);
+                Vec3A::from(f(d))
+            },
+            &crate::NoProgress,
+        );
+        Ok(cube)
+    }
+
+    /// Resamples any environment onto a cube map with `size` x `size` faces: one bilinear
+    /// lookup at every texel centre. See [`crate::convert()`] for area filtering.
+    pub fn from_env(env: &dyn Environment, size: u32) -> Result<Self> {
+        Self::from_env_with(env, size, &crate::ConvertOptions::bilinear())
+    }
+
+    /// Resamples any environment onto a cube map with the given sampling options.
+    pub fn from_env_with(
+        env: &dyn Environment,
+        size: u32,
+        opts: &crate::ConvertOptions<'_>,
+    ) -> Result<Self> {
+        let mut cube = Self::new(size)?;
+        let inv = 1.0 / size as f32;
+        opts.progress.start(6 * size as u64 * size as u64);
+        for face in Face::ALL {
+            crate::convert::fill_plane(
+                &mut cube.levels[0][face.index()],
+                env,
+                |x, y| face.direction(x * inv, y * inv),
+                opts,
+            );
+        }
+        cube.fill_borders(0);
+        Ok(cube)
+    }
+
+    /// A cube map of `size` from a panorama, one bilinear lookup per texel centre, by a
+    /// specialized path (trigonometry per row and column, tiled for memory locality; several
+    /// times faster than [`CubeMap::from_env`], same values).
+    pub fn from_equirect(eq: &crate::Equirect, size: u32) -> Result<Self> {
+        crate::fast::cube_from_equirect(eq, size, &crate::NoProgress)
+    }
+
+    /// Overwrites this map (keeping its size, dropping its mips) with a resampling of a
+    /// panorama, as [`CubeMap::from_equirect`] but into memory already allocated: a renderer
+    /// updating a map every frame saves the allocation and its page faults.
+    pub fn resample_equirect(&mut self, eq: &crate::Equirect) {
+        crate::fast::fill_cube_from_equirect(self, eq, &crate::NoProgress);
+    }
+
+    /// Level-0 plane of `face`, for the specialized conversions.
+    pub(crate) fn level0_face(&self, face: Face) -> &Plane {
+        &self.levels[0][face.index()]
+    }
+
+    /// Mutable level-0 plane of `face`; call [`CubeMap::finish_level0`] after writing.
+    pub(crate) fn level0_face_mut(&mut self, face: Face) -> &mut Plane {
+        self.levels.truncate(1);
+        &mut self.levels[0][face.index()]
+    }
+
+    /// Rebuilds level 0's border rings after its texels were written.
+    pub(crate) fn finish_level0(&mut self) {
+        self.levels.truncate(1);
+        self.fill_borders(0);
+    }
+
+    /// Fills level 0 from `f(face, i, j)` and rebuilds its border rings.
+    pub(crate) fn fill_level0(
+        &mut self,
+        f: impl Fn(Face, usize, usize) -> Vec3A + Sync,
+        progress: &dyn crate::Progress,
+    ) {
+        self.levels.truncate(1);
+        for face in Face::ALL {
+            self.levels[0][face.index()].fill(|i, j| f(face, i, j), progress);
+        }
+        self.fill_borders(0);
+    }
+
+    /// The face edge length in texels (level 0).
+    pub fn size(&self) -> u32 {
+        self.levels[0][0].w as u32
+    }
+
+    /// Level-0 texel `(i, j)` (column, row) of `face`.
+    pub fn texel(&self, face: Face, i: u32, j: u32) -> Vec3 {
+        v3(self.levels[0][face.index()].get(i as usize, j as usize))
+    }
+
+    /// One face of level 0 as an image (row 0 = t = 0).
+    pub fn face_image(&self, face: Face) -> FaceImage {
+        self.levels[0][face.index()].to_image()
+    }
+
+    /// The six faces of level 0 in GL order.
+    pub fn faces(&self) -> [FaceImage; 6] {
+        std::array::from_fn(|k| self.face_image(Face::from_index(k)))
+    }
+
+    /// One face of mip level `level` as an image.
+    pub fn level_face_image(&self, level: usize, face: Face) -> Option<FaceImage> {
+        self.levels.get(level).map(|l| l[face.index()].to_image())
+    }
+
+    /// The unit direction through continuous texel coordinates `(x, y)` of `face` at level
+    /// 0 (texel `(i, j)` has its centre at `(i + 0.5, j + 0.5)`).
+    pub fn texel_direction(&self, face: Face, x: f32, y: f32) -> Vec3 {
+        let inv = 1.0 / self.size() as f32;
+        face.direction(x * inv, y * inv).normalize()
+    }
+
+    /// The face and continuous level-0 texel coordinates `(x, y)` a direction looks up.
+    pub fn direction_to_texel(&self, dir: Vec3) -> (Face, f32, f32) {
+        let (f, s, t) = cube_coords(dir);
+        let n = self.size() as f32;
+        (f, s * n, t * n)
+    }
+
+    /// Builds the mip chain down to 1x1 (box filter per face, borders rebuilt per level).
+    pub fn build_mips(&mut self) {
+        self.levels.truncate(1);
+        let n = self.levels[0][0].w;
+        for (k, &(m, _)) in mip_sizes(n, n).iter().enumerate().skip(1) {
+            let prev = &self.levels[k - 1];
+            let next: [Plane; 6] =
+                std::array::from_fn(|f| prev[f].downsample(m, m, Border::External));
+            self.levels.push(next);
+            self.fill_borders(k);
+        }
+    }
+
+    /// Rebuilds the one-texel rings of every face of level `l` from the neighbouring faces.
+    fn fill_borders(&mut self, l: usize) {
+        let n = self.levels[l][0].w;
+        let nf = n as f64;
+        let ring = border_ring(n, n);
+        let mut updates: Vec<(usize, usize, usize, Vec3A)> = Vec::with_capacity(6 * ring.len());
+        for face in Face::ALL {
+            let planes = &self.levels[l];
+            let mut corners = Vec::new();
+            for &(i, j) in &ring {
+                let outside_x = i < 0 || i >= n as isize;
+                let outside_y = j < 0 || j >= n as isize;
+                if outside_x && outside_y {
+                    corners.push((i, j));
+                    continue;
+                }
+                // The centre of the virtual texel beyond the edge projects onto the
+                // neighbouring face inside its edge texel (at (j+1)/(n+1) of the way along
+                // it), so flooring gives exactly the texel adjacent across the edge.
+                let d = face.direction_f64((i as f64 + 0.5) / nf, (j as f64 + 0.5) / nf);
+                let (g, s, t) = cube_coords_f64(d);
+                let gi = ((s * nf).floor() as usize).min(n - 1);
+                let gj = ((t * nf).floor() as usize).min(n - 1);
+                let v = planes[g.index()].get(gi, gj);
+                updates.push((face.index(), (i + 1) as usize, (j + 1) as usize, v));
+            }
+            // Each corner of the ring: mean of the face's corner texel and the two real
+            // texels across its two edges (the three texels that meet at the cube's corner).
+            for (i, j) in corners {
+                let ci = i.clamp(0, n as isize - 1);
+                let cj = j.clamp(0, n as isize - 1);
+                let own = planes[face.index()].get(ci as usize, cj as usize);
+                let find = |x: isize, y: isize| {
+                    updates
+                        .iter()
+                        .rev()
+                        .find(|u| {
+                            u.0 == face.index()
+                                && u.1 == (x + 1) as usize
+                                && u.2 == (y + 1) as usize
+                        })
+                        .map(|u| u.3)
+                        .expect("edge ring texel computed before the corners")
+                };
+                let v = (own + find(i, cj) + find(ci, j)) / 3.0;
+                updates.push((face.index(), (i + 1) as usize, (j + 1) as usize, v));
+            }
+        }
+        for (f, x, y, v) in updates {
+            self.levels[l][f].set_padded(x, y, v);
+        }
+    }
+
+    /// Four bilinear lookups in level 0: face selection and face coordinates in SIMD lanes
+    /// (the same rules as [`cube_coords`]: ties pick z over y over x), then the texel fetches
+    /// per lane.
+    #[inline]
+    fn sample4_level0(&self, d: &[Vec3; 4]) -> [Vec3; 4] {
+        let x = Vec4::new(d[0].x, d[1].x, d[2].x, d[3].x);
+        let y = Vec4::new(d[0].y, d[1].y, d[2].y, d[3].y);
+        let z = Vec4::new(d[0].z, d[1].z, d[2].z, d[3].z);
+        let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
+        let zmaj = az.cmpge(ax) & az.cmpge(ay);
+        let ymaj = !zmaj & ay.cmpge(ax);
+        let ma = Vec4::select(zmaj, az, Vec4::select(ymaj, ay, ax));
+        let (zpos, ypos, xpos) = (
+            z.cmpgt(Vec4::ZERO),
+            y.cmpgt(Vec4::ZERO),
+            x.cmpgt(Vec4::ZERO),
+        );
+        // The OpenGL table: +z (x, −y), −z (−x, −y), +y (x, z), −y (x, −z), +x (−z, −y),
+        // −x (z, −y).
+        let sc = Vec4::select(
+            zmaj,
+            Vec4::select(zpos, x, -x),
+            Vec4::select(ymaj, x, Vec4::select(xpos, -z, z)),
+        );
+        let tc = Vec4::select(ymaj, Vec4::select(ypos, z, -z), -y);
+        let half = Vec4::splat(0.5) / ma;
+        let p0 = &self.levels[0];
+        let n = p0[0].w as f32;
+        // Texel coordinates, clamped as `Plane::bilinear` does (NaN goes to 0).
+        let fx = ((sc * half + 0.5) * n).max(Vec4::ZERO).min(Vec4::splat(n)) + 0.5;
+        let fy = ((tc * half + 0.5) * n).max(Vec4::ZERO).min(Vec4::splat(n)) + 0.5;
+        // Face per lane: 4/5 for ±z, 2/3 for ±y, 0/1 for ±x (GL order). The four pixels of
+        // a quad nearly always share a face, so these branches predict well.
+        let (fx, fy) = (fx.to_array(), fy.to_array());
+        let face = |i: usize| {
+            if zmaj.test(i) {
+                5 - usize::from(zpos.test(i))
+            } else if ymaj.test(i) {
+                3 - usize::from(ypos.test(i))
+            } else {
+                1 - usize::from(xpos.test(i))
+            }
+        };
+        let lane = |i: usize| v3(p0[face(i)].bilinear_padded(fx[i], fy[i]));
+        [lane(0), lane(1), lane(2), lane(3)]
+    }
+
+    /// Bilinear lookup in level `l` at face coordinates.
+    #[inline]
+    fn bilinear_at(&self, l: usize, face: Face, s: f32, t: f32) -> Vec3A {
+        let p = &self.levels[l][face.index()];
+        let n = p.w as f32;
+        p.bilinear(s * n, t * n)
+    }
+}
+
+impl Environment for CubeMap {
+    #[inline]
+    fn sample(&self, dir: Vec3) -> Vec3 {
+        let (face, s, t) = cube_coords(dir);
+        v3(self.bilinear_at(0, face, s, t))
+    }
+
+    #[inline]
+    fn sample4(&self, dirs: &[Vec3; 4]) -> [Vec3; 4] {
+        self.sample4_level0(dirs)
+    }
+
+    #[inline]
+    fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
+        let (face, s, t) = cube_coords(dir);
+        let last = (self.levels.len() - 1) as f32;
+        let lod = if lod.is_nan() {
+            0.0
+        } else {
+            lod.clamp(0.0, last)
+        };
+        let v = match filter {
+            Filter::Nearest => {
+                let p = &self.levels[(lod + 0.5) as usize][face.index()];
+                let n = p.w as f32;
+                p.nearest(s * n, t * n)
+            }
+            Filter::Bilinear => self.bilinear_at((lod + 0.5) as usize, face, s, t),
+            Filter::Trilinear => {
+                let l0 = lod as usize as f32; // lod >= 0: truncation is floor
+                let frac = lod - l0;
+                let a = self.bilinear_at(l0 as usize, face, s, t);
+                if frac == 0.0 {
+                    a
+                } else {
+                    let b = self.bilinear_at(l0 as usize + 1, face, s, t);
+                    a + (b - a) * frac
+                }
+            }
+        };
+        v3(v)
+    }
+
+    #[inline]
+    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+        let (face, _, _) = cube_coords(dir);
+        let [ma, sc, tc] = FACE_AXES[face.index()].map(Vec3::from);
+        let (m, a, b) = (ma.dot(dir), sc.dot(dir), tc.dot(dir));
+        let n = self.size() as f32;
+        // s = (a/m + 1)/2  =>  ds = (da·m − a·dm) / (2 m²), in texels × n.
+        let k = 0.5 * n / (m * m);
+        let jac = |dd: Vec3| {
+            let (dm, da, db) = (ma.dot(dd), sc.dot(dd), tc.dot(dd));
+            Vec2::new(da * m - a * dm, db * m - b * dm) * k
+        };
+        lod_from_jacobian(jac(ddx), jac(ddy))
+    }
+
+    fn levels(&self) -> u32 {
+        self.levels.len() as u32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seed_example_selects_pz_at_the_lectures_coordinates() {
+        let (f, s, t) = cube_coords(Vec3::new(0.3, 0.2, 0.8));
+        assert_eq!(f, Face::PosZ);
+        assert!((s - 0.6875).abs() < 1e-6, "s = {s}");
+        assert!((t - 0.375).abs() < 1e-6, "t = {t}");
+        // The lecture's v runs up: v = 1 − t.
+        assert!((1.0 - t - 0.625).abs() < 1e-6);
+    }
+
+    /// The GL table, written out independently of `FACE_AXES`: for each face, the direction
+    /// at (sc, tc) as the spec's inverse (SCENES.md's table).
+    fn spec_direction(face: Face, sc: f32, tc: f32) -> Vec3 {
+        match face {
+            Face::PosX => Vec3::new(1.0, -tc, -sc),
+            Face::NegX => Vec3::new(-1.0, -tc, sc),
+            Face::PosY => Vec3::new(sc, 1.0, tc),
+            Face::NegY => Vec3::new(sc, -1.0, -tc),
+            Face::PosZ => Vec3::new(sc, -tc, 1.0),
+            Face::NegZ => Vec3::new(-sc, -tc, -1.0),
+        }
+    }
+
+    #[test]
+    fn face_centres_and_corners_follow_the_gl_table() {
+        for face in Face::ALL {
+            // Centre.
+            let (f, s, t) = cube_coords(face.axis());
+            assert_eq!(f, face);
+            assert!((s - 0.5).abs() < 1e-7 && (t - 0.5).abs() < 1e-7);
+            // Four corners, nudged 1e-3 inside so the face is unambiguous.
+            for (sc, tc) in [(-1.0f32, -1.0f32), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+                let (sc, tc) = (sc * 0.999, tc * 0.999);
+                let d = spec_direction(face, sc, tc);
+                let (f, s, t) = cube_coords(d * 3.7);
+                assert_eq!(f, face, "corner ({sc}, {tc}) of {face:?}");
+                assert!((s - (sc + 1.0) / 2.0).abs() < 1e-6, "{face:?} s");
+                assert!((t - (tc + 1.0) / 2.0).abs() < 1e-6, "{face:?} t");
+                let back = face.direction((sc + 1.0) / 2.0, (tc + 1.0) / 2.0);
+                assert!((back - d).length() < 1e-6, "{face:?} inverse");
+            }
+        }
+        // Ties: z over y over x.
+        assert_eq!(cube_coords(Vec3::new(1.0, 1.0, 1.0)).0, Face::PosZ);
+        assert_eq!(cube_coords(Vec3::new(1.0, -1.0, 0.5)).0, Face::NegY);
+        assert_eq!(cube_coords(Vec3::new(-1.0, 0.0, -1.0)).0, Face::NegZ);
+    }
+
+    #[test]
+    fn direction_texel_direction_round_trips() {
+        let cube = CubeMap::new(64).unwrap();
+        let mut worst = 0.0f32;
+        for k in 0..5000 {
+            let d = crate::testutil::fib_dir(k, 5000);
+            let (f, x, y) = cube.direction_to_texel(d);
+            let back = cube.texel_direction(f, x, y);
+            worst = worst.max((back - d).length());
+        }
+        assert!(worst < 1e-5, "max error {worst}");
+    }
+
+    #[test]
+    fn border_ring_matches_the_neighbour_texel_across_every_edge() {
+        // A cube whose texels are the direction through their own centres: the ring texel
+        // beyond an edge must be the neighbour's edge texel, less than 1.5 texels away.
+        let n = 8;
+        let cube = CubeMap::from_fn(n, |d| d.normalize()).unwrap();
+        let texel = 2.0 / n as f32;
+        for face in Face::ALL {
+            let p = &cube.levels[0][face.index()];
+            for (i, j) in border_ring(n as usize, n as usize) {
+                let v = Vec3::from(p.padded((i + 1) as usize, (j + 1) as usize));
+                let virt = face
+                    .direction((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32)
+                    .normalize();
+                assert!(
+                    (v.normalize() - virt).length() < 1.5 * texel,
+                    "{face:?} ring ({i}, {j})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn lod_matches_finite_differences_and_texel_density() {
+        let mut cube = CubeMap::new(256).unwrap();
+        cube.build_mips();
+        // One texel step at a face centre is a footprint of 1 texel: lod 0.
+        let d = Vec3::new(0.0, 0.0, 1.0);
+        let step = 2.0 / 256.0;
+        let lod = cube.lod(d, Vec3::new(step, 0.0, 0.0), Vec3::new(0.0, step, 0.0));
+        assert!(lod.abs() < 1e-4, "lod {lod}");
+        let lod4 = cube.lod(d * 5.0, Vec3::new(16.0 * step * 5.0, 0.0, 0.0), Vec3::ZERO);
+        assert!((lod4 - 4.0).abs() < 1e-4, "lod {lod4}");
+        // Off-centre against a finite difference of the texel coordinates.
+        let d = Vec3::new(0.3, -0.4, 0.9);
+        let dd = Vec3::new(1e-3, 2e-3, -5e-4);
+        let (_, x0, y0) = cube.direction_to_texel(d);
+        let (_, x1, y1) = cube.direction_to_texel(d + dd);
+        let fd = Vec2::new(x1 - x0, y1 - y0).length().log2();
+        let an = cube.lod(d, dd, Vec3::ZERO);
+        assert!((fd - an).abs() < 1e-2, "fd {fd} analytic {an}");
+    }
+
+    /// The largest change of `env` between consecutive samples 1e-4 rad apart along great
+    /// circles that together cross all twelve cube edges, and along small circles round all
+    /// eight corners.
+    fn worst_step(env: &dyn Environment) -> f32 {
+        let step = 1e-4f32;
+        let mut worst = 0.0f32;
+        let mut walk = |a: Vec3, b: Vec3, centre: Vec3, radius: f32| {
+            let (a, b) = (a.normalize(), b.normalize());
+            let n = (std::f32::consts::TAU / (step / radius.max(1e-6))) as usize;
+            let mut prev = env.sample(centre + radius * a);
+            for k in 1..=n {
+                let t = k as f32 * step / radius;
+                let v = env.sample(centre + radius * (a * t.cos() + b * t.sin()));
+                worst = worst.max((v - prev).abs().max_element());
+                prev = v;
+            }
+        };
+        // Great circles through the cube's edge midpoints: the three axis-aligned circles
+        // tilted by 30° cross all twelve edges between them.
+        for (a, b) in [
+            (Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 0.5, 0.866)),
+            (Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.866, 0.0, 0.5)),
+            (Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.5, 0.866, 0.0)),
+            (Vec3::new(1.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)),
+            (Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)),
+            (Vec3::new(0.0, 1.0, 1.0), Vec3::new(1.0, 0.0, 0.0)),
+        ] {
+            walk(a, b, Vec3::ZERO, 1.0);
+        }
+        // Small circles (radius 0.02 around the unit corner direction) round each corner.
+        for sx in [-1.0f32, 1.0] {
+            for sy in [-1.0f32, 1.0] {
+                for sz in [-1.0f32, 1.0] {
+                    let c = Vec3::new(sx, sy, sz).normalize();
+                    let a = c.any_orthonormal_vector();
+                    walk(a, c.cross(a), c, 0.02);
+                }
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn bilinear_is_seamless_across_every_edge_and_corner() {
+        // A coarse cube (16² faces) of a smooth field, where any seam is a visible step:
+        // the field changes by at most 0.5·1e-4 per step, bilinear reconstruction by a few
+        // times that; a seam jumps by up to the value difference between texels, ~0.03.
+        let smooth = |d: Vec3| Vec3::splat(0.5) + 0.5 * d.normalize();
+        let cube = CubeMap::from_fn(16, smooth).unwrap();
+        let w = worst_step(&cube);
+        assert!(w < 5e-4, "largest step {w}");
+        // The same walk finds the seams of a cube whose rings merely clamp to the face.
+        let mut broken = cube.clone();
+        for f in 0..6 {
+            broken.levels[0][f].fill_border(Border::Clamp);
+        }
+        let wb = worst_step(&broken);
+        assert!(
+            wb > 10.0 * w && wb > 5e-3,
+            "clamped rings should show seams: {wb} vs {w}"
+        );
+        // Every mip level is seamless too.
+        let mut mipped = CubeMap::from_fn(64, smooth).unwrap();
+        mipped.build_mips();
+        for lod in [1.0, 2.0, 2.5, 3.0] {
+            let lvl = Lod(&mipped, lod);
+            let w = worst_step(&lvl);
+            assert!(w < 2e-3, "lod {lod}: largest step {w}");
+        }
+    }
+
+    /// A cube map looked up at a fixed trilinear level of detail.
+    struct Lod<'a>(&'a CubeMap, f32);
+    impl Environment for Lod<'_> {
+        fn sample(&self, dir: Vec3) -> Vec3 {
+            self.0.sample_lod(dir, Filter::Trilinear, self.1)
+        }
+    }
+
+    #[test]
+    fn mip_levels_average_and_trilinear_blends_them() {
+        let cube = CubeMap::from_fn(32, |d| Vec3::splat(0.5) + 0.5 * d.normalize()).unwrap();
+        let mut m = cube.clone();
+        m.build_mips();
+        assert_eq!(m.levels(), 6);
+        let d = Vec3::new(0.3, -0.2, 0.9);
+        // Level 0 through every filter is the plain lookup.
+        assert_eq!(m.sample_lod(d, Filter::Trilinear, 0.0), cube.sample(d));
+        assert_eq!(m.sample_lod(d, Filter::Bilinear, -3.0), cube.sample(d));
+        // Halfway between two levels is the mean of both.
+        let (a, b) = (
+            m.sample_lod(d, Filter::Trilinear, 2.0),
+            m.sample_lod(d, Filter::Trilinear, 3.0),
+        );
+        let mid = m.sample_lod(d, Filter::Trilinear, 2.5);
+        assert!((mid - (a + b) * 0.5).abs().max_element() < 1e-6);
+        // Each 1x1 level-5 face is the mean of its level-0 face.
+        for face in Face::ALL {
+            let mean = m.levels[0][face.index()].mean();
+            let top = Vec3::from(m.levels[5][face.index()].get(0, 0));
+            assert!((mean - top).abs().max_element() < 1e-5, "{face:?}");
+        }
+        // Nearest picks a texel of the rounded level.
+        let v = m.sample_lod(d, Filter::Nearest, 4.6);
+        let (f, s, t) = cube_coords(d);
+        let lvl = &m.levels[5][f.index()];
+        assert_eq!(v, Vec3::from(lvl.nearest(s, t)));
+    }
+}

@@ -1,0 +1,251 @@
+//! Specialized equirect <-> cube resampling (bilinear, one lookup per texel centre), the
+//! conversions the benchmark times against py360convert.
+//!
+//! Both are the generic conversion with the direction of every output texel split into
+//! per-row and per-column factors, so the trigonometry is done once per row or column:
+//! - cube from panorama: on the four side faces the longitude of a texel depends on its
+//!   column only, and its latitude is `atan(tc / √(1 + sc²))` with an argument in [−1, 1],
+//!   one polynomial per texel; the top and bottom faces take two `atan2` per texel;
+//! - panorama from cube: for a texel at colatitude θ and longitude λ every face coordinate
+//!   is a product of a row factor (cot θ or tan θ) and a column factor (of sin λ, cos λ), so
+//!   a texel costs a multiply, a compare and the bilinear fetch.
+//!
+//! The results equal [`crate::CubeMap::from_env`] / [`crate::Equirect::from_env`] to within
+//! f32 rounding (tested).
+
+use std::f32::consts::{PI, TAU};
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+use crate::cube::{CubeMap, Face};
+use crate::equirect::Equirect;
+use crate::error::Result;
+use crate::math::{atan_unit, atan2};
+use crate::progress::Progress;
+
+/// A cube map of `size` from a panorama: one bilinear lookup per texel centre.
+pub(crate) fn cube_from_equirect(
+    eq: &Equirect,
+    size: u32,
+    progress: &dyn Progress,
+) -> Result<CubeMap> {
+    let mut cube = CubeMap::new(size)?;
+    fill_cube_from_equirect(&mut cube, eq, progress);
+    Ok(cube)
+}
+
+/// Output tiles are `TILE` x `TILE` texels, walked row by row: the source texels a tile reads
+/// then lie in a compact patch, read as short contiguous runs that the hardware prefetcher
+/// follows, instead of the scattered cache lines a whole output row's curve through the
+/// source touches (which left these loops waiting on memory most of the time).
+const TILE: usize = 64;
+
+/// Overwrites level 0 of `cube` (dropping its mips) from a panorama.
+pub(crate) fn fill_cube_from_equirect(cube: &mut CubeMap, eq: &Equirect, progress: &dyn Progress) {
+    let n = cube.size() as usize;
+    let src = eq.base_plane();
+    let (w, h) = (src.w as f32, src.h as f32);
+    let inv = 1.0 / n as f32;
+    progress.start(6 * n as u64 * n as u64);
+    let coords: Vec<f32> = (0..n).map(|i| 2.0 * (i as f32 + 0.5) * inv - 1.0).collect();
+    for face in Face::ALL {
+        let plane = cube.level0_face_mut(face);
+        let axis = face.axis();
+        if axis.y == 0.0 {
+            // Side face: d = h(column) − tc·ŷ with h horizontal, |h| = √(1 + sc²).
+            let xs: Vec<f32> = (0..n)
+                .map(|i| {
+                    let hd = face.direction((i as f32 + 0.5) * inv, 0.5);
+                    (0.5 + atan2(hd.x, -hd.z) * (0.5 / PI)) * w
+                })
+                .collect();
+            let ks: Vec<f32> = coords.iter().map(|&a| 1.0 / (1.0 + a * a).sqrt()).collect();
+            plane.bands_mut(TILE).for_each_init(
+                || (vec![0.0f32; TILE], vec![Vec3A::ZERO; TILE]),
+                |(ys, out), mut band| {
+                    for i0 in (0..n).step_by(TILE) {
+                        let i1 = (i0 + TILE).min(n);
+                        let m = i1 - i0;
+                        let (ys, ks, xs) = (&mut ys[..m], &ks[i0..i1], &xs[i0..i1]);
+                        for r in 0..band.rows() {
+                            let b = coords[band.j0 + r];
+                            // Indexed over pre-sliced buffers: LLVM vectorizes this (8 lanes).
+                            for i in 0..m {
+                                ys[i] = (0.5 + atan_unit(b * ks[i]) * (1.0 / PI)) * h;
+                            }
+                            for k in 0..m {
+                                out[k] = src.bilinear(xs[k], ys[k]);
+                            }
+                            band.stream(r, i0, &out[..m]);
+                        }
+                    }
+                    band.fence();
+                    progress.advance((band.rows() * n) as u64);
+                },
+            );
+        } else {
+            // Top (+Y: d = (sc, 1, tc)) or bottom (−Y: d = (sc, −1, −tc)).
+            let sy = axis.y;
+            plane.bands_mut(TILE).for_each_init(
+                || {
+                    (
+                        vec![0.0f32; TILE],
+                        vec![0.0f32; TILE],
+                        vec![Vec3A::ZERO; TILE],
+                    )
+                },
+                |(xs, ys, out), mut band| {
+                    for i0 in (0..n).step_by(TILE) {
+                        let i1 = (i0 + TILE).min(n);
+                        let m = i1 - i0;
+                        let (xs, ys, cols) = (&mut xs[..m], &mut ys[..m], &coords[i0..i1]);
+                        for r in 0..band.rows() {
+                            let z = sy * coords[band.j0 + r];
+                            for i in 0..m {
+                                let a = cols[i];
+                                let rho = (a * a + z * z).sqrt();
+                                xs[i] = (0.5 + atan2(a, -z) * (0.5 / PI)) * w;
+                                ys[i] = atan2(rho, sy) * (h / PI);
+                            }
+                            for k in 0..m {
+                                out[k] = src.bilinear(xs[k], ys[k]);
+                            }
+                            band.stream(r, i0, &out[..m]);
+                        }
+                    }
+                    band.fence();
+                    progress.advance((band.rows() * n) as u64);
+                },
+            );
+        }
+    }
+    cube.finish_level0();
+}
+
+/// A `width` x `height` panorama from a cube map: one bilinear lookup per texel centre.
+pub(crate) fn equirect_from_cube(
+    cube: &CubeMap,
+    width: u32,
+    height: u32,
+    progress: &dyn Progress,
+) -> Result<Equirect> {
+    let mut eq = Equirect::new(width, height)?;
+    fill_equirect_from_cube(&mut eq, cube, progress);
+    Ok(eq)
+}
+
+/// Overwrites level 0 of `eq` (dropping its mips) from a cube map.
+pub(crate) fn fill_equirect_from_cube(eq: &mut Equirect, cube: &CubeMap, progress: &dyn Progress) {
+    let (width, height) = (eq.width(), eq.height());
+    let n = cube.size() as f32;
+    let faces: [&crate::texture::Plane; 6] =
+        std::array::from_fn(|k| cube.level0_face(Face::from_index(k)));
+    progress.start(width as u64 * height as u64);
+    // Per column (longitude λ, d = (sin θ sin λ, cos θ, −sin θ cos λ)): the side face, its
+    // s, the factor k = 1/max(|sin λ|, |cos λ|) with y/|ma| = cot θ · k, and sin λ, cos λ.
+    struct Col {
+        face: usize,
+        s: f32,
+        k: f32,
+        sl: f32,
+        cl: f32,
+    }
+    let cols: Vec<Col> = (0..width)
+        .map(|i| {
+            let (sl, cl) = (((i as f32 + 0.5) / width as f32 - 0.5) * TAU).sin_cos();
+            let (ax, az) = (sl.abs(), cl.abs());
+            // z = −sin θ cos λ: the +Z face is where cos λ < 0. Ties pick z over x.
+            let (face, s, m) = if az >= ax {
+                if cl < 0.0 {
+                    (Face::PosZ, sl / az, az)
+                } else {
+                    (Face::NegZ, -sl / az, az)
+                }
+            } else if sl > 0.0 {
+                (Face::PosX, cl / ax, ax)
+            } else {
+                (Face::NegX, -cl / ax, ax)
+            };
+            Col {
+                face: face.index(),
+                s: (s * 0.5 + 0.5) * n,
+                k: 1.0 / m,
+                sl,
+                cl,
+            }
+        })
+        .collect();
+    let h = height as f32;
+    let (py, ny) = (faces[Face::PosY.index()], faces[Face::NegY.index()]);
+    // Per row: cot θ (side faces: y/|ma| = cot θ · k), |tan θ| (±Y: x/|y| = |tan θ| sin λ,
+    // z/|y| = ∓|tan θ| cos λ) and whether the row is in the upper hemisphere.
+    let rows: Vec<(f32, f32, bool)> = (0..height)
+        .map(|j| {
+            let (st, ct) = (((j as f32 + 0.5) / h) * PI).sin_cos();
+            (ct / st, st / ct.abs(), ct > 0.0)
+        })
+        .collect();
+    let wu = width as usize;
+    eq.base_plane_mut().bands_mut(TILE).for_each_init(
+        || vec![Vec3A::ZERO; TILE],
+        |out, mut band| {
+            for i0 in (0..wu).step_by(TILE) {
+                let i1 = (i0 + TILE).min(wu);
+                let cols = &cols[i0..i1];
+                for r in 0..band.rows() {
+                    let (cot, tan_abs, top) = rows[band.j0 + r];
+                    for (t, c) in out.iter_mut().zip(cols) {
+                        let q = cot * c.k;
+                        *t = if q.abs() <= 1.0 {
+                            faces[c.face].bilinear(c.s, (0.5 - 0.5 * q) * n)
+                        } else {
+                            let s = (0.5 + 0.5 * tan_abs * c.sl) * n;
+                            if top {
+                                py.bilinear(s, (0.5 - 0.5 * tan_abs * c.cl) * n)
+                            } else {
+                                ny.bilinear(s, (0.5 + 0.5 * tan_abs * c.cl) * n)
+                            }
+                        };
+                    }
+                    band.stream(r, i0, &out[..i1 - i0]);
+                }
+            }
+            band.fence();
+            progress.advance((band.rows() * wu) as u64);
+        },
+    );
+    eq.finish_level0();
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::procedural::BenchChecker;
+    use crate::{ConvertOptions, CubeMap, Environment, Equirect, Face};
+
+    #[test]
+    fn specialized_paths_equal_the_generic_conversion() {
+        let eq = Equirect::from_fn(512, 256, |d| BenchChecker.sample(d)).unwrap();
+        let generic = CubeMap::from_env_with(&eq, 100, &ConvertOptions::bilinear()).unwrap();
+        let fast = CubeMap::from_equirect(&eq, 100).unwrap();
+        let mut worst = 0.0f32;
+        for face in Face::ALL {
+            let (a, b) = (generic.face_image(face), fast.face_image(face));
+            for (x, y) in a.as_raw().iter().zip(b.as_raw()) {
+                worst = worst.max((x - y).abs());
+            }
+        }
+        assert!(worst < 1e-3, "cube: max difference {worst}");
+        let generic =
+            Equirect::from_env_with(&fast, 400, 200, &ConvertOptions::bilinear()).unwrap();
+        let quick = Equirect::from_cube(&fast, 400, 200).unwrap();
+        let (a, b) = (generic.to_image(), quick.to_image());
+        let worst = a
+            .as_raw()
+            .iter()
+            .zip(b.as_raw())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-3, "equirect: max difference {worst}");
+    }
+}

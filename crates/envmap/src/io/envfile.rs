@@ -1,0 +1,438 @@
+//! Environment maps in files: every layout, the face-folder naming schemes, layout
+//! detection, and OpenEXR's `envmap` convention on reading and writing.
+
+use std::path::{Path, PathBuf};
+
+use glam::Mat3;
+use image::Rgb32FImage;
+
+use super::exr::{ExrCube, ExrEnvmap, ExrLatLong, LAYOUT_ATTRIBUTE, VIEW_ATTRIBUTE};
+use super::{Format, SaveOptions, encode_file, load_image, load_image_meta, save_image_as};
+use crate::convert::{ConvertOptions, EnvMapImage, convert};
+use crate::cube::{CubeMap, Face, FaceImage};
+use crate::environment::Environment;
+use crate::equirect::Equirect;
+use crate::error::{EnvMapError, Result};
+use crate::layout::{LAYOUT_NAMES, Layout, pack_cube, unpack_cube};
+use crate::octahedral::Octahedral;
+use crate::paraboloid::DualParaboloid;
+use crate::sphere::SphereMap;
+
+/// The naming schemes of six face files in a folder. All map to GL faces unchanged (no
+/// flips): the file's first row is t = 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FaceNames {
+    /// `px nx py ny pz nz` (the benchmark data).
+    #[default]
+    Short,
+    /// `posx negx posy negy posz negz` (Humus, three.js examples).
+    Long,
+    /// `right left top bottom front back` as LearnOpenGL's skybox loader uploads them:
+    /// right = +X, left = −X, top = +Y, bottom = −Y, front = +Z, back = −Z.
+    Words,
+}
+
+impl FaceNames {
+    /// All schemes, in the order a folder is searched.
+    pub const ALL: [FaceNames; 3] = [FaceNames::Short, FaceNames::Long, FaceNames::Words];
+
+    /// File stems in GL face order.
+    pub fn stems(self) -> [&'static str; 6] {
+        match self {
+            FaceNames::Short => ["px", "nx", "py", "ny", "pz", "nz"],
+            FaceNames::Long => ["posx", "negx", "posy", "negy", "posz", "negz"],
+            FaceNames::Words => ["right", "left", "top", "bottom", "front", "back"],
+        }
+    }
+
+    /// Parses `px`, `posx` or `right` (the scheme's name is its +X stem).
+    pub fn parse(name: &str) -> Option<FaceNames> {
+        Self::ALL
+            .into_iter()
+            .find(|s| s.stems()[0].eq_ignore_ascii_case(name.trim()))
+    }
+}
+
+/// Every file name looked for as `face`: each scheme's stem with each image extension.
+pub fn face_file_candidates(face: Face) -> Vec<String> {
+    let mut v = Vec::new();
+    for scheme in FaceNames::ALL {
+        for ext in ["png", "jpg", "jpeg", "hdr", "exr"] {
+            v.push(format!("{}.{ext}", scheme.stems()[face.index()]));
+        }
+    }
+    v
+}
+
+/// Reads the six faces of a folder in any naming scheme (case-insensitive names, any of our
+/// formats). Errors name the folder and the missing face, or the offending face file.
+pub fn read_faces(dir: &Path) -> Result<[FaceImage; 6]> {
+    let entries = std::fs::read_dir(dir).map_err(|e| EnvMapError::io(dir, e))?;
+    let mut files: Vec<(String, PathBuf)> = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| EnvMapError::io(dir, e))?;
+        let path = entry.path();
+        let (Some(stem), Some(ext)) = (path.file_stem(), path.extension()) else {
+            continue;
+        };
+        if Format::from_extension(&ext.to_string_lossy()).is_some() {
+            files.push((stem.to_string_lossy().to_ascii_lowercase(), path));
+        }
+    }
+    files.sort();
+    let find = |stem: &str| {
+        files
+            .iter()
+            .find(|(s, _)| s == stem)
+            .map(|(_, p)| p.clone())
+    };
+    // The scheme with the most faces present wins (ties: px, posx, right).
+    let scheme = FaceNames::ALL
+        .into_iter()
+        .max_by_key(|s| {
+            let found = s.stems().iter().filter(|st| find(st).is_some()).count();
+            (
+                found,
+                3 - FaceNames::ALL.iter().position(|x| x == s).unwrap_or(0),
+            )
+        })
+        .unwrap_or_default();
+    let mut paths = Vec::with_capacity(6);
+    for face in Face::ALL {
+        let stem = scheme.stems()[face.index()];
+        let path = find(stem).ok_or_else(|| EnvMapError::MissingFace {
+            path: dir.to_path_buf(),
+            face: face.axis_name(),
+            tried: format!(
+                "{}.{{png,jpg,jpeg,hdr,exr}}{}",
+                stem,
+                if scheme == FaceNames::Short {
+                    format!(
+                        ", or {} / {}",
+                        FaceNames::Long.stems()[face.index()],
+                        FaceNames::Words.stems()[face.index()]
+                    )
+                } else {
+                    String::new()
+                }
+            ),
+        })?;
+        paths.push(path);
+    }
+    let mut faces: Vec<FaceImage> = Vec::with_capacity(6);
+    for path in &paths {
+        let img = load_image(path)?;
+        let (w, h) = img.dimensions();
+        if w != h {
+            return Err(EnvMapError::NonSquareFace {
+                path: path.clone(),
+                width: w,
+                height: h,
+            });
+        }
+        if let Some(first) = faces.first()
+            && first.width() != w
+        {
+            return Err(EnvMapError::MismatchedFaces {
+                path: path.clone(),
+                width: w,
+                height: h,
+                expected: first.width(),
+            });
+        }
+        faces.push(img);
+    }
+    Ok(faces
+        .try_into()
+        .unwrap_or_else(|_| unreachable!("six faces were pushed")))
+}
+
+/// A map read from disk.
+#[derive(Clone, Debug)]
+pub struct LoadedEnvMap {
+    /// The map, in our conventions.
+    pub map: EnvMapImage,
+    /// The layout it was read as.
+    pub layout: Layout,
+    /// Whether the file was in OpenEXR's `envmap` convention (and so resampled).
+    pub openexr_convention: bool,
+}
+
+/// Reads an environment map: a folder of faces, or one image whose layout is `from`, else
+/// OpenEXR's `envmap` attribute, else our EXR layout tag, else the aspect ratio. `view` is
+/// the world-to-eye rotation a sphere map was made for (default: the EXR tag, else looking
+/// along −z).
+pub fn load_envmap(path: &Path, from: Option<Layout>, view: Option<Mat3>) -> Result<LoadedEnvMap> {
+    if path.is_dir() || from == Some(Layout::Faces) {
+        if !path.is_dir() {
+            return Err(EnvMapError::InvalidArgument(format!(
+                "{}: layout `faces` needs a folder of six face files",
+                path.display()
+            )));
+        }
+        let faces = read_faces(path)?;
+        let cube = CubeMap::from_faces(faces).map_err(|e| EnvMapError::decode(path, e))?;
+        return Ok(LoadedEnvMap {
+            map: EnvMapImage::Cube(cube),
+            layout: Layout::Faces,
+            openexr_convention: false,
+        });
+    }
+    let (img, meta) = load_image_meta(path)?;
+    let exr = meta.exr.unwrap_or_default();
+    let (w, h) = img.dimensions();
+    let layout = match from {
+        Some(l) => l,
+        None => match exr.envmap {
+            Some(ExrEnvmap::LatLong) => Layout::Equirect,
+            Some(ExrEnvmap::Cube) => Layout::VStrip,
+            None => match &exr.layout {
+                Some(tag) => Layout::parse(tag)?,
+                None => Layout::detect(w, h).ok_or_else(|| EnvMapError::UnknownAspect {
+                    path: path.to_path_buf(),
+                    width: w,
+                    height: h,
+                    known: LAYOUT_NAMES,
+                })?,
+            },
+        },
+    };
+    let openexr = matches!(
+        (exr.envmap, layout),
+        (Some(ExrEnvmap::LatLong), Layout::Equirect) | (Some(ExrEnvmap::Cube), Layout::VStrip)
+    );
+    let bad_aspect = || EnvMapError::BadAspect {
+        path: path.to_path_buf(),
+        layout: layout.name(),
+        expected: layout.aspect_words(),
+        width: w,
+        height: h,
+    };
+    let wrap = |e: EnvMapError| match e {
+        EnvMapError::InvalidArgument(m) => EnvMapError::decode(path, m),
+        other => other,
+    };
+    let exact = ConvertOptions::bilinear();
+    let map = match layout {
+        Layout::Faces => unreachable!("handled above"),
+        Layout::HCross | Layout::HStrip | Layout::VCross | Layout::VStrip if !openexr => {
+            EnvMapImage::Cube(CubeMap::from_faces(unpack_cube(&img, layout, path)?).map_err(wrap)?)
+        }
+        Layout::VStrip => {
+            if h != 6 * w {
+                return Err(bad_aspect());
+            }
+            let src = ExrCube::new(&img).map_err(wrap)?;
+            EnvMapImage::Cube(CubeMap::from_env_with(&src, w, &exact)?)
+        }
+        Layout::HCross | Layout::HStrip | Layout::VCross => unreachable!("not OpenEXR layouts"),
+        Layout::Equirect => {
+            // Real panoramas are not always exactly 2:1; anything near it is still one.
+            if ((w as f64 / h as f64) - 2.0).abs() > 0.02 {
+                return Err(bad_aspect());
+            }
+            if openexr {
+                let src = ExrLatLong::new(&img);
+                EnvMapImage::Equirect(Equirect::from_env_with(&src, w, h, &exact)?)
+            } else {
+                EnvMapImage::Equirect(Equirect::from_image(&img).map_err(wrap)?)
+            }
+        }
+        Layout::Sphere => {
+            // A mirror-ball photo: the circle inscribed in the image, i.e. the centred
+            // square of the shorter side.
+            let s = w.min(h);
+            let sq = if w == h {
+                img
+            } else {
+                image::imageops::crop_imm(&img, (w - s) / 2, (h - s) / 2, s, s).to_image()
+            };
+            let view = view
+                .or_else(|| exr.view.as_deref().and_then(parse_view))
+                .unwrap_or(Mat3::IDENTITY);
+            EnvMapImage::Sphere(SphereMap::from_image(&sq, view).map_err(wrap)?)
+        }
+        Layout::Octahedral => {
+            if w != h {
+                return Err(bad_aspect());
+            }
+            EnvMapImage::Octahedral(Octahedral::from_image(&img).map_err(wrap)?)
+        }
+        Layout::Paraboloid => {
+            if w != 2 * h {
+                return Err(bad_aspect());
+            }
+            EnvMapImage::Paraboloid(DualParaboloid::from_image(&img).map_err(wrap)?)
+        }
+    };
+    Ok(LoadedEnvMap {
+        map,
+        layout,
+        openexr_convention: openexr,
+    })
+}
+
+fn parse_view(s: &str) -> Option<Mat3> {
+    let v: Vec<f32> = s
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|t| !t.is_empty())
+        .map(str::parse)
+        .collect::<std::result::Result<_, _>>()
+        .ok()?;
+    let a: [f32; 9] = v.try_into().ok()?;
+    Some(Mat3::from_cols_array(&a).transpose())
+}
+
+fn format_view(m: Mat3) -> String {
+    let r = m.transpose().to_cols_array();
+    r.iter()
+        .map(|x| format!("{x}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// What a write produced.
+#[derive(Clone, Debug)]
+pub struct Written {
+    /// The files written.
+    pub files: Vec<PathBuf>,
+    /// Width of the (single, or each face) image.
+    pub width: u32,
+    /// Height of the (single, or each face) image.
+    pub height: u32,
+    /// Whether it was written in OpenEXR's `envmap` convention (with the attribute).
+    pub openexr_convention: bool,
+}
+
+/// Whether writing `layout` to `path` uses OpenEXR's `envmap` convention: `.exr` files in
+/// the layouts OpenEXR defines (latlong = our `equirect`, cube = our `vstrip`).
+fn openexr_output(path: &Path, layout: Layout) -> bool {
+    matches!(layout, Layout::Equirect | Layout::VStrip)
+        && Format::from_path(path).ok() == Some(Format::Exr)
+}
+
+/// Saves an existing map in `layout` (which must store the map's projection): a folder of
+/// faces (created if needed) for [`Layout::Faces`], else one image whose format is taken
+/// from the extension. `.exr` panoramas and vertical strips are written in OpenEXR's
+/// `envmap` convention with the attribute set (so resampled once).
+pub fn save_envmap(
+    path: &Path,
+    map: &EnvMapImage,
+    layout: Layout,
+    opts: &SaveOptions,
+) -> Result<Written> {
+    if layout.projection() != map.projection() {
+        return Err(EnvMapError::InvalidArgument(format!(
+            "{}: cannot save a {:?} map as {layout}; convert it first",
+            path.display(),
+            map.projection()
+        )));
+    }
+    if openexr_output(path, layout) {
+        return write_openexr(
+            map.as_env(),
+            path,
+            layout,
+            map.size(),
+            &ConvertOptions::bilinear(),
+            opts,
+        );
+    }
+    let one = |img: &Rgb32FImage, tags: &[(&str, String)]| -> Result<Written> {
+        let format = Format::from_path(path)?;
+        save_image_as(path, img, format, opts, None, tags)?;
+        Ok(Written {
+            files: vec![path.to_path_buf()],
+            width: img.width(),
+            height: img.height(),
+            openexr_convention: false,
+        })
+    };
+    let tag = |l: Layout| vec![(LAYOUT_ATTRIBUTE, l.name().to_string())];
+    match map {
+        EnvMapImage::Cube(cube) => {
+            let faces = cube.faces();
+            if layout == Layout::Faces {
+                std::fs::create_dir_all(path).map_err(|e| EnvMapError::io(path, e))?;
+                let mut files = Vec::with_capacity(6);
+                for face in Face::ALL {
+                    let p = path.join(format!(
+                        "{}.{}",
+                        opts.face_names.stems()[face.index()],
+                        opts.face_format.extension()
+                    ));
+                    let bytes = encode_file(&p, &faces[face.index()], opts.face_format, opts)?;
+                    files.push((p, bytes));
+                }
+                let names: Vec<PathBuf> = files.iter().map(|f| f.0.clone()).collect();
+                super::write_all_atomic(files)?;
+                return Ok(Written {
+                    files: names,
+                    width: cube.size(),
+                    height: cube.size(),
+                    openexr_convention: false,
+                });
+            }
+            one(&pack_cube(&faces, layout)?, &tag(layout))
+        }
+        EnvMapImage::Equirect(e) => one(&e.to_image(), &tag(layout)),
+        EnvMapImage::Sphere(s) => {
+            let mut t = tag(layout);
+            t.push((VIEW_ATTRIBUTE, format_view(s.view())));
+            one(&s.to_image(), &t)
+        }
+        EnvMapImage::Octahedral(o) => one(&o.to_image(), &tag(layout)),
+        EnvMapImage::Paraboloid(p) => one(&p.to_image(), &tag(layout)),
+    }
+}
+
+fn write_openexr(
+    src: &dyn Environment,
+    path: &Path,
+    layout: Layout,
+    size: u32,
+    conv: &ConvertOptions<'_>,
+    opts: &SaveOptions,
+) -> Result<Written> {
+    let (img, attr) = if layout == Layout::Equirect {
+        let (w, h) = (size, size.div_ceil(2));
+        conv.progress.start(w as u64 * h as u64);
+        (ExrLatLong::render(src, w, h, conv), ExrEnvmap::LatLong)
+    } else {
+        conv.progress.start(6 * size as u64 * size as u64);
+        (ExrCube::render(src, size, conv), ExrEnvmap::Cube)
+    };
+    save_image_as(path, &img, Format::Exr, opts, Some(attr), &[])?;
+    Ok(Written {
+        files: vec![path.to_path_buf()],
+        width: img.width(),
+        height: img.height(),
+        openexr_convention: true,
+    })
+}
+
+/// Converts `src` into `layout` at `size` (see [`convert()`]) and writes it, in one
+/// resampling: OpenEXR-convention outputs are rendered straight from `src`.
+pub fn write_envmap(
+    src: &dyn Environment,
+    path: &Path,
+    layout: Layout,
+    size: u32,
+    conv: &ConvertOptions<'_>,
+    opts: &SaveOptions,
+) -> Result<Written> {
+    if layout != Layout::Faces {
+        // Fail on a bad extension before the (possibly long) conversion.
+        Format::from_path(path)?;
+    }
+    if size == 0 {
+        return Err(EnvMapError::InvalidArgument(
+            "the output size must be at least 1".into(),
+        ));
+    }
+    if openexr_output(path, layout) {
+        return write_openexr(src, path, layout, size, conv, opts);
+    }
+    let map = convert(src, layout.projection(), size, conv)?;
+    save_envmap(path, &map, layout, opts)
+}

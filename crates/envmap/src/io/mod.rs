@@ -1,0 +1,483 @@
+//! Image and environment-map files for the whole project.
+//!
+//! - [`load_image`] / [`save_image`]: linear f32 RGB images in PNG, JPEG, Radiance `.hdr`
+//!   and OpenEXR. 8-bit (and 16-bit PNG) data is sRGB-decoded on reading and encoded on
+//!   writing (exactly rounded); `.hdr` and `.exr` are linear. The format is taken from the
+//!   file's contents on reading and from its extension on writing.
+//! - [`write_atomic`]: every file is written to a temporary file in the same folder and
+//!   renamed over the target only when complete, so a failed or interrupted write never
+//!   leaves a half-written file.
+//! - [`load_envmap`] / [`save_envmap`] / [`write_envmap`]: environment maps in every
+//!   [`crate::Layout`], honouring OpenEXR's `envmap` attribute (see [`exr`]).
+//!
+//! Every error is an [`EnvMapError`] naming the file.
+
+mod envfile;
+pub mod exr;
+pub mod srgb;
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use image::{ImageEncoder, Rgb32FImage, RgbImage};
+use rayon::prelude::*;
+
+use crate::error::{EnvMapError, Result};
+
+pub use envfile::{
+    FaceNames, LoadedEnvMap, Written, face_file_candidates, load_envmap, read_faces, save_envmap,
+    write_envmap,
+};
+
+/// An image file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Format {
+    /// PNG, 8-bit sRGB when written.
+    Png,
+    /// JPEG (quality 95), 8-bit sRGB.
+    Jpeg,
+    /// Radiance RGBE `.hdr`, linear.
+    Hdr,
+    /// OpenEXR, linear f32, ZIP-compressed.
+    Exr,
+}
+
+impl Format {
+    /// The format named by a file's extension (case-insensitive).
+    pub fn from_path(path: &Path) -> Result<Format> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        Self::from_extension(&ext).ok_or_else(|| EnvMapError::UnsupportedFormat {
+            path: path.to_path_buf(),
+            extension: ext,
+        })
+    }
+
+    /// The format of an extension without the dot (`png`, `jpg`, `jpeg`, `hdr`, `exr`).
+    pub fn from_extension(ext: &str) -> Option<Format> {
+        match ext.to_ascii_lowercase().as_str() {
+            "png" => Some(Format::Png),
+            "jpg" | "jpeg" => Some(Format::Jpeg),
+            "hdr" | "pic" | "rgbe" => Some(Format::Hdr),
+            "exr" => Some(Format::Exr),
+            _ => None,
+        }
+    }
+
+    /// The usual extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Png => "png",
+            Format::Jpeg => "jpg",
+            Format::Hdr => "hdr",
+            Format::Exr => "exr",
+        }
+    }
+
+    /// Whether the format stores 8-bit sRGB (and so clamps to [0, 1]).
+    pub fn is_8bit(self) -> bool {
+        matches!(self, Format::Png | Format::Jpeg)
+    }
+}
+
+/// How images are written.
+#[derive(Clone, Copy, Debug)]
+pub struct SaveOptions {
+    /// Exposure in stops: every value is scaled by `2^exposure` before encoding.
+    pub exposure: f32,
+    /// JPEG quality, 1..=100.
+    pub jpeg_quality: u8,
+    /// File names of the six faces when writing a [`crate::Layout::Faces`] folder.
+    pub face_names: FaceNames,
+    /// Format of the six faces in a folder.
+    pub face_format: Format,
+}
+
+impl Default for SaveOptions {
+    fn default() -> Self {
+        Self {
+            exposure: 0.0,
+            jpeg_quality: 95,
+            face_names: FaceNames::Short,
+            face_format: Format::Png,
+        }
+    }
+}
+
+/// What [`load_image_meta`] found besides the pixels.
+#[derive(Clone, Debug)]
+pub struct ImageMeta {
+    /// The file's format.
+    pub format: Format,
+    /// OpenEXR attributes, for `.exr` files.
+    pub exr: Option<exr::ExrMeta>,
+}
+
+/// Loads an image as linear f32 RGB (sRGB-decoded if 8- or 16-bit; alpha dropped).
+pub fn load_image(path: impl AsRef<Path>) -> Result<Rgb32FImage> {
+    load_image_meta(path.as_ref()).map(|(img, _)| img)
+}
+
+/// [`load_image`] plus the format and, for OpenEXR, the attributes.
+pub fn load_image_meta(path: &Path) -> Result<(Rgb32FImage, ImageMeta)> {
+    let bytes = std::fs::read(path).map_err(|e| EnvMapError::io(path, e))?;
+    if bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
+        let (img, meta) = exr::read_exr(path)?;
+        return Ok((
+            img,
+            ImageMeta {
+                format: Format::Exr,
+                exr: Some(meta),
+            },
+        ));
+    }
+    let reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+        .with_guessed_format()
+        .map_err(|e| EnvMapError::io(path, e))?;
+    let format = match reader.format() {
+        Some(image::ImageFormat::Png) => Format::Png,
+        Some(image::ImageFormat::Jpeg) => Format::Jpeg,
+        Some(image::ImageFormat::Hdr) => Format::Hdr,
+        Some(other) => {
+            return Err(EnvMapError::UnsupportedFormat {
+                path: path.to_path_buf(),
+                extension: format!("{other:?}"),
+            });
+        }
+        None => {
+            return Err(EnvMapError::decode(
+                path,
+                "not a PNG, JPEG, Radiance HDR or OpenEXR file",
+            ));
+        }
+    };
+    // JPEG decoders fill a truncated scan with grey rather than failing; a complete file has
+    // an end-of-image marker after its last start-of-scan.
+    if format == Format::Jpeg && !jpeg_is_complete(&bytes) {
+        return Err(EnvMapError::decode(
+            path,
+            "the JPEG file is truncated (no end-of-image marker)",
+        ));
+    }
+    let img = reader.decode().map_err(|e| match e {
+        image::ImageError::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+            EnvMapError::decode(path, "the file is truncated")
+        }
+        other => EnvMapError::decode(path, other),
+    })?;
+    Ok((to_linear(img), ImageMeta { format, exr: None }))
+}
+
+/// Whether a JPEG stream has an end-of-image marker (FF D9) after its last start-of-scan
+/// (FF DA). Inside entropy-coded data 0xFF is always followed by 0x00 or a restart marker, so
+/// neither pair can occur there by accident.
+fn jpeg_is_complete(bytes: &[u8]) -> bool {
+    let last_sos = bytes.windows(2).rposition(|w| w == [0xFF, 0xDA]);
+    let last_eoi = bytes.windows(2).rposition(|w| w == [0xFF, 0xD9]);
+    matches!((last_sos, last_eoi), (Some(s), Some(e)) if e > s)
+}
+
+/// Converts a decoded image to linear f32 RGB: float data as is, integer data through the
+/// sRGB curve.
+fn to_linear(img: image::DynamicImage) -> Rgb32FImage {
+    use image::DynamicImage as D;
+    match img {
+        D::ImageRgb32F(i) => i,
+        D::ImageRgba32F(_) => img.to_rgb32f(),
+        D::ImageLuma16(_) | D::ImageLumaA16(_) | D::ImageRgb16(_) | D::ImageRgba16(_) => {
+            let rgb = img.to_rgb16();
+            let raw: Vec<f32> = rgb
+                .as_raw()
+                .par_iter()
+                .map(|&v| srgb::srgb_to_linear(v as f32 / 65535.0))
+                .collect();
+            Rgb32FImage::from_raw(rgb.width(), rgb.height(), raw).expect("same size")
+        }
+        other => {
+            let rgb = other.to_rgb8();
+            let raw: Vec<f32> = rgb
+                .as_raw()
+                .par_iter()
+                .map(|&b| srgb::decode_u8(b))
+                .collect();
+            Rgb32FImage::from_raw(rgb.width(), rgb.height(), raw).expect("same size")
+        }
+    }
+}
+
+/// An 8-bit image whose bytes are *linear* values (b/255), as the benchmark's textures are.
+pub fn u8_linear_to_f32(img: &RgbImage) -> Rgb32FImage {
+    let raw = img.as_raw().iter().map(|&b| b as f32 / 255.0).collect();
+    Rgb32FImage::from_raw(img.width(), img.height(), raw).expect("same size")
+}
+
+/// sRGB-encodes a linear image to 8 bits after scaling by `2^exposure` (exact rounding).
+pub fn encode_srgb8(img: &Rgb32FImage, exposure: f32) -> RgbImage {
+    let k = exposure.exp2();
+    let raw: Vec<u8> = img
+        .as_raw()
+        .par_iter()
+        .map(|&v| srgb::encode_u8(v * k))
+        .collect();
+    RgbImage::from_raw(img.width(), img.height(), raw).expect("same size")
+}
+
+/// Saves a linear image; format from the extension; sRGB-encoded for PNG and JPEG.
+pub fn save_image(path: impl AsRef<Path>, img: &Rgb32FImage) -> Result<()> {
+    save_image_with(path.as_ref(), img, &SaveOptions::default())
+}
+
+/// [`save_image`] with options (exposure, JPEG quality).
+pub fn save_image_with(path: &Path, img: &Rgb32FImage, opts: &SaveOptions) -> Result<()> {
+    let format = Format::from_path(path)?;
+    save_image_as(path, img, format, opts, None, &[])
+}
+
+/// Saves in an explicit format, with OpenEXR attributes when the format is EXR.
+pub(crate) fn save_image_as(
+    path: &Path,
+    img: &Rgb32FImage,
+    format: Format,
+    opts: &SaveOptions,
+    envmap: Option<exr::ExrEnvmap>,
+    tags: &[(&str, String)],
+) -> Result<()> {
+    let encoded = encode_to_memory(path, img, format, opts, envmap, tags)?;
+    write_atomic(path, |f| {
+        f.write_all(&encoded).map_err(|e| EnvMapError::io(path, e))
+    })
+}
+
+/// Encodes an image into the bytes of a file (so that nothing touches the disk until the
+/// whole file exists).
+fn encode_to_memory(
+    path: &Path,
+    img: &Rgb32FImage,
+    format: Format,
+    opts: &SaveOptions,
+    envmap: Option<exr::ExrEnvmap>,
+    tags: &[(&str, String)],
+) -> Result<Vec<u8>> {
+    let (w, h) = img.dimensions();
+    let scaled;
+    let img = if opts.exposure != 0.0 && !format.is_8bit() {
+        let k = opts.exposure.exp2();
+        let raw = img.as_raw().par_iter().map(|&v| v * k).collect();
+        scaled = Rgb32FImage::from_raw(w, h, raw).expect("same size");
+        &scaled
+    } else {
+        img
+    };
+    let mut buf = std::io::Cursor::new(Vec::new());
+    let enc = |e: image::ImageError| EnvMapError::encode(path, e);
+    match format {
+        Format::Png => {
+            let rgb = encode_srgb8(img, opts.exposure);
+            image::codecs::png::PngEncoder::new(&mut buf)
+                .write_image(rgb.as_raw(), w, h, image::ExtendedColorType::Rgb8)
+                .map_err(enc)?;
+        }
+        Format::Jpeg => {
+            let rgb = encode_srgb8(img, opts.exposure);
+            image::codecs::jpeg::JpegEncoder::new_with_quality(&mut buf, opts.jpeg_quality)
+                .write_image(rgb.as_raw(), w, h, image::ExtendedColorType::Rgb8)
+                .map_err(enc)?;
+        }
+        Format::Hdr => {
+            let px: Vec<image::Rgb<f32>> = img.pixels().copied().collect();
+            image::codecs::hdr::HdrEncoder::new(&mut buf)
+                .encode(&px, w as usize, h as usize)
+                .map_err(enc)?;
+        }
+        Format::Exr => exr::write_exr(&mut buf, img, envmap, tags, path)?,
+    }
+    Ok(buf.into_inner())
+}
+
+/// Writes `path` atomically: `write` fills a temporary file in the same folder, which is
+/// renamed onto `path` only if `write` succeeds; on failure the temporary file is removed
+/// and any existing `path` is left untouched.
+pub fn write_atomic(path: &Path, write: impl FnOnce(&mut File) -> Result<()>) -> Result<()> {
+    let tmp = temp_beside(path)?;
+    finish_atomic(path, tmp, write)
+}
+
+/// A temporary file in `path`'s folder.
+fn temp_beside(path: &Path) -> Result<tempfile::NamedTempFile> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".tmp")
+        .tempfile_in(&dir)
+        .map_err(|e| EnvMapError::io(path, e))
+}
+
+fn finish_atomic(
+    path: &Path,
+    mut tmp: tempfile::NamedTempFile,
+    write: impl FnOnce(&mut File) -> Result<()>,
+) -> Result<()> {
+    write(tmp.as_file_mut())?;
+    tmp.as_file_mut()
+        .flush()
+        .map_err(|e| EnvMapError::io(path, e))?;
+    // A temporary file is private (0600); the result should be an ordinary file, readable
+    // like any other the user creates (or keep the mode of the file it replaces).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(path)
+            .map(|m| m.permissions().mode())
+            .unwrap_or(0o644);
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(mode))
+            .map_err(|e| EnvMapError::io(path, e))?;
+    }
+    tmp.persist(path)
+        .map_err(|e| EnvMapError::io(path, e.error))?;
+    Ok(())
+}
+
+/// Writes several files all-or-nothing as far as a file system allows: every file is first
+/// written completely to a temporary file beside it, and only when all succeeded are they
+/// renamed into place (each rename atomic).
+pub(crate) fn write_all_atomic(files: Vec<(PathBuf, Vec<u8>)>) -> Result<()> {
+    let mut staged = Vec::with_capacity(files.len());
+    for (path, bytes) in files {
+        let mut tmp = temp_beside(&path)?;
+        {
+            let mut w = BufWriter::new(tmp.as_file_mut());
+            w.write_all(&bytes)
+                .and_then(|()| w.flush())
+                .map_err(|e| EnvMapError::io(&path, e))?;
+        }
+        staged.push((path, tmp));
+    }
+    for (path, tmp) in staged {
+        tmp.persist(&path)
+            .map_err(|e| EnvMapError::io(&path, e.error))?;
+    }
+    Ok(())
+}
+
+/// Encodes an image for [`write_all_atomic`].
+pub(crate) fn encode_file(
+    path: &Path,
+    img: &Rgb32FImage,
+    format: Format,
+    opts: &SaveOptions,
+) -> Result<Vec<u8>> {
+    encode_to_memory(path, img, format, opts, None, &[])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gradient(w: u32, h: u32) -> Rgb32FImage {
+        Rgb32FImage::from_fn(w, h, |x, y| {
+            image::Rgb([x as f32 / w as f32, y as f32 / h as f32, 0.25])
+        })
+    }
+
+    #[test]
+    fn every_format_round_trips_within_its_precision() {
+        let dir = tempfile::tempdir().unwrap();
+        let img = gradient(37, 20);
+        for (ext, tol) in [("png", 0.01), ("jpg", 0.05), ("hdr", 0.01), ("exr", 0.0)] {
+            let p = dir.path().join(format!("g.{ext}"));
+            save_image(&p, &img).unwrap();
+            let back = load_image(&p).unwrap();
+            assert_eq!(back.dimensions(), img.dimensions());
+            let err = back
+                .as_raw()
+                .iter()
+                .zip(img.as_raw())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            assert!(err <= tol, "{ext}: max error {err}");
+        }
+        // Exactly one file per save: no temporary files left over.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 4);
+    }
+
+    #[test]
+    fn png_is_srgb_encoded_with_exposure() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("e.png");
+        let img = Rgb32FImage::from_pixel(2, 2, image::Rgb([0.1, 0.2, 0.5]));
+        let opts = SaveOptions {
+            exposure: 1.0,
+            ..SaveOptions::default()
+        };
+        save_image_with(&p, &img, &opts).unwrap();
+        let raw = image::open(&p).unwrap().to_rgb8();
+        let want = |l: f32| (srgb::linear_to_srgb(l) * 255.0).round() as u8;
+        assert_eq!(raw.get_pixel(0, 0).0, [want(0.2), want(0.4), want(1.0)]);
+    }
+
+    #[test]
+    fn failed_writes_leave_nothing_behind() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.png");
+        std::fs::write(&p, b"old").unwrap();
+        let r = write_atomic(&p, |_| Err(EnvMapError::InvalidArgument("boom".into())));
+        assert!(r.is_err());
+        assert_eq!(std::fs::read(&p).unwrap(), b"old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        // An unknown extension fails before anything is written.
+        let q = dir.path().join("x.tiff");
+        let e = save_image(&q, &gradient(2, 2)).unwrap_err().to_string();
+        assert!(e.contains("x.tiff"), "{e}");
+        assert!(!q.exists());
+    }
+
+    #[test]
+    fn truncated_and_corrupt_files_are_errors_naming_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let img = gradient(64, 64);
+        for ext in ["png", "jpg", "hdr", "exr"] {
+            let p = dir.path().join(format!("t.{ext}"));
+            save_image(&p, &img).unwrap();
+            let bytes = std::fs::read(&p).unwrap();
+            let cut = dir.path().join(format!("cut.{ext}"));
+            std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+            let e = match load_image(&cut) {
+                Ok(_) => panic!("{ext}: a file cut in half decoded without error"),
+                Err(e) => e.to_string(),
+            };
+            assert!(e.contains("cut."), "{ext}: {e}");
+            let mut junk = bytes.clone();
+            for b in junk.iter_mut().skip(40).step_by(7) {
+                *b ^= 0x5a;
+            }
+            let bad = dir.path().join(format!("bad.{ext}"));
+            std::fs::write(&bad, &junk).unwrap();
+            // Corruption must be an error or (for formats without checksums) some image,
+            // never a panic.
+            if let Err(e) = load_image(&bad) {
+                assert!(e.to_string().contains("bad."), "{ext}: {e}");
+            }
+        }
+        let e = load_image(dir.path().join("missing.png"))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("missing.png"), "{e}");
+        let txt = dir.path().join("notes.png");
+        std::fs::write(&txt, b"hello, not an image").unwrap();
+        let e = load_image(&txt).err().unwrap().to_string();
+        assert!(e.contains("notes.png"), "{e}");
+    }
+}

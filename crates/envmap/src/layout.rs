@@ -1,0 +1,327 @@
+//! How an environment map is laid out in image files: the projection, and for cube maps
+//! how the six faces are packed (crosses, strips, or six files).
+//!
+//! Packings of GL faces (each face unchanged, in its GL orientation, row 0 = t = 0):
+//!
+//! ```text
+//! hcross (4x3)          vcross (3x4)         hstrip (6x1)             vstrip (1x6)
+//!     +Y                    +Y               +X -X +Y -Y +Z -Z        +X
+//! -X  +Z  +X  -Z        -X  +Z  +X                                    -X
+//!     -Y                    -Y                                        +Y ... -Z
+//!                           -Z (rotated 180°)
+//! ```
+//!
+//! The horizontal cross is the seamless unfolding of GL faces the data README verifies on
+//! the Humus cube; the vertical cross is the same with −Z folded under −Y, which needs it
+//! turned by 180° to stay seamless (the DirectX/AMD CubeMapGen vertical-cross convention).
+//! Unused cells of a cross are black.
+
+use std::fmt;
+
+use image::Rgb32FImage;
+
+use crate::cube::{Face, FaceImage};
+use crate::error::{EnvMapError, Result};
+
+/// The projection of a map, independent of how it is packed into files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Projection {
+    /// Six faces of a cube ([`crate::CubeMap`]).
+    Cube,
+    /// Latitude-longitude ([`crate::Equirect`]).
+    Equirect,
+    /// Mirror ball for one view ([`crate::SphereMap`]).
+    Sphere,
+    /// Unfolded octahedron ([`crate::Octahedral`]).
+    Octahedral,
+    /// Two paraboloids ([`crate::DualParaboloid`]).
+    Paraboloid,
+}
+
+/// A file layout: a projection plus, for cube maps, a packing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Layout {
+    /// Six face files in a folder.
+    Faces,
+    /// Horizontal cross, 4:3.
+    HCross,
+    /// Vertical cross, 3:4.
+    VCross,
+    /// Six faces side by side, 6:1.
+    HStrip,
+    /// Six faces stacked, 1:6 (also OpenEXR's cube layout, see [`crate::io`]).
+    VStrip,
+    /// Equirectangular, 2:1.
+    Equirect,
+    /// Sphere map / mirror-ball photo: the circle inscribed in a square image.
+    Sphere,
+    /// Octahedral, square.
+    Octahedral,
+    /// Dual paraboloid, 2:1 (front square left, back right).
+    Paraboloid,
+}
+
+/// The layout names, as the CLI and errors print them.
+pub const LAYOUT_NAMES: &str =
+    "faces, hcross, vcross, hstrip, vstrip, equirect, sphere, octahedral, paraboloid";
+
+impl Layout {
+    /// Every layout.
+    pub const ALL: [Layout; 9] = [
+        Layout::Faces,
+        Layout::HCross,
+        Layout::VCross,
+        Layout::HStrip,
+        Layout::VStrip,
+        Layout::Equirect,
+        Layout::Sphere,
+        Layout::Octahedral,
+        Layout::Paraboloid,
+    ];
+
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Faces => "faces",
+            Layout::HCross => "hcross",
+            Layout::VCross => "vcross",
+            Layout::HStrip => "hstrip",
+            Layout::VStrip => "vstrip",
+            Layout::Equirect => "equirect",
+            Layout::Sphere => "sphere",
+            Layout::Octahedral => "octahedral",
+            Layout::Paraboloid => "paraboloid",
+        }
+    }
+
+    /// Parses a CLI name (case-insensitive; `latlong` is accepted for `equirect`).
+    pub fn parse(name: &str) -> Result<Layout> {
+        let n = name.trim().to_ascii_lowercase();
+        let alias = match n.as_str() {
+            "latlong" | "lat-long" | "equirectangular" => "equirect",
+            "spheremap" | "mirrorball" => "sphere",
+            "octahedron" => "octahedral",
+            "dual-paraboloid" | "dualparaboloid" => "paraboloid",
+            other => other,
+        };
+        Layout::ALL
+            .into_iter()
+            .find(|l| l.name() == alias)
+            .ok_or_else(|| EnvMapError::UnknownLayout {
+                name: name.to_string(),
+                known: LAYOUT_NAMES,
+            })
+    }
+
+    /// The projection this layout stores.
+    pub fn projection(self) -> Projection {
+        match self {
+            Layout::Faces | Layout::HCross | Layout::VCross | Layout::HStrip | Layout::VStrip => {
+                Projection::Cube
+            }
+            Layout::Equirect => Projection::Equirect,
+            Layout::Sphere => Projection::Sphere,
+            Layout::Octahedral => Projection::Octahedral,
+            Layout::Paraboloid => Projection::Paraboloid,
+        }
+    }
+
+    /// The layout a single image of `width` x `height` most likely holds: 4:3 hcross,
+    /// 3:4 vcross, 6:1 hstrip, 1:6 vstrip, 2:1 equirect, 1:1 sphere. Octahedral (also
+    /// square) and paraboloid (also 2:1) maps need `--from` (or our EXR tag).
+    pub fn detect(width: u32, height: u32) -> Option<Layout> {
+        let (w, h) = (width as u64, height as u64);
+        if w == 0 || h == 0 {
+            return None;
+        }
+        match () {
+            _ if 3 * w == 4 * h => Some(Layout::HCross),
+            _ if 4 * w == 3 * h => Some(Layout::VCross),
+            _ if w == 6 * h => Some(Layout::HStrip),
+            _ if h == 6 * w => Some(Layout::VStrip),
+            _ if w == 2 * h => Some(Layout::Equirect),
+            _ if w == h => Some(Layout::Sphere),
+            _ => None,
+        }
+    }
+
+    /// For a cube packing, the face edge of a `width` x `height` image, if the aspect fits.
+    pub fn cube_face_size(self, width: u32, height: u32) -> Option<u32> {
+        let (cols, rows) = self.grid()?;
+        let n = width / cols;
+        (n > 0 && n * cols == width && n * rows == height).then_some(n)
+    }
+
+    /// Cells of a cube packing (columns, rows); `None` for other layouts.
+    fn grid(self) -> Option<(u32, u32)> {
+        match self {
+            Layout::HCross => Some((4, 3)),
+            Layout::VCross => Some((3, 4)),
+            Layout::HStrip => Some((6, 1)),
+            Layout::VStrip => Some((1, 6)),
+            _ => None,
+        }
+    }
+
+    /// The aspect this layout needs, in words (for errors).
+    pub fn aspect_words(self) -> &'static str {
+        match self {
+            Layout::HCross => "4:3 (4 faces wide, 3 high)",
+            Layout::VCross => "3:4 (3 faces wide, 4 high)",
+            Layout::HStrip => "6:1 (6 faces side by side)",
+            Layout::VStrip => "1:6 (6 faces stacked)",
+            Layout::Equirect | Layout::Paraboloid => "2:1",
+            Layout::Sphere | Layout::Octahedral => "square",
+            Layout::Faces => "six square faces of one size",
+        }
+    }
+}
+
+impl fmt::Display for Layout {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Where each face sits in a packing: (face, column, row, rotated by 180°).
+fn cells(layout: Layout) -> [(Face, u32, u32, bool); 6] {
+    use Face::*;
+    match layout {
+        Layout::HCross => [
+            (PosX, 2, 1, false),
+            (NegX, 0, 1, false),
+            (PosY, 1, 0, false),
+            (NegY, 1, 2, false),
+            (PosZ, 1, 1, false),
+            (NegZ, 3, 1, false),
+        ],
+        Layout::VCross => [
+            (PosX, 2, 1, false),
+            (NegX, 0, 1, false),
+            (PosY, 1, 0, false),
+            (NegY, 1, 2, false),
+            (PosZ, 1, 1, false),
+            (NegZ, 1, 3, true),
+        ],
+        Layout::HStrip => Face::ALL.map(|f| (f, f.index() as u32, 0, false)),
+        _ => Face::ALL.map(|f| (f, 0, f.index() as u32, false)),
+    }
+}
+
+/// Packs six GL faces (all `n` x `n`) into a cross or strip image.
+pub fn pack_cube(faces: &[FaceImage; 6], layout: Layout) -> Result<Rgb32FImage> {
+    let (cols, rows) = layout.grid().ok_or_else(|| {
+        EnvMapError::InvalidArgument(format!("{layout} is not a single-image cube packing"))
+    })?;
+    let n = faces[0].width();
+    let mut out = Rgb32FImage::new(cols * n, rows * n);
+    for (face, c, r, rot) in cells(layout) {
+        let img = &faces[face.index()];
+        let img = if rot {
+            image::imageops::rotate180(img)
+        } else {
+            img.clone()
+        };
+        image::imageops::replace(&mut out, &img, (c * n) as i64, (r * n) as i64);
+    }
+    Ok(out)
+}
+
+/// Cuts the six GL faces out of a cross or strip image; `path` names the file in errors.
+pub fn unpack_cube(
+    img: &Rgb32FImage,
+    layout: Layout,
+    path: &std::path::Path,
+) -> Result<[FaceImage; 6]> {
+    let n = layout
+        .cube_face_size(img.width(), img.height())
+        .ok_or_else(|| EnvMapError::BadAspect {
+            path: path.to_path_buf(),
+            layout: layout.name(),
+            expected: layout.aspect_words(),
+            width: img.width(),
+            height: img.height(),
+        })?;
+    let mut faces: [FaceImage; 6] = std::array::from_fn(|_| FaceImage::new(1, 1));
+    for (face, c, r, rot) in cells(layout) {
+        let sub = image::imageops::crop_imm(img, c * n, r * n, n, n).to_image();
+        faces[face.index()] = if rot {
+            image::imageops::rotate180(&sub)
+        } else {
+            sub
+        };
+    }
+    Ok(faces)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn detection_by_aspect() {
+        assert_eq!(Layout::detect(4096, 3072), Some(Layout::HCross));
+        assert_eq!(Layout::detect(768, 1024), Some(Layout::VCross));
+        assert_eq!(Layout::detect(6144, 1024), Some(Layout::HStrip));
+        assert_eq!(Layout::detect(256, 1536), Some(Layout::VStrip));
+        assert_eq!(Layout::detect(1000, 500), Some(Layout::Equirect));
+        assert_eq!(Layout::detect(480, 480), Some(Layout::Sphere));
+        assert_eq!(Layout::detect(1000, 501), None);
+    }
+
+    #[test]
+    fn names_parse_and_unknown_names_are_errors() {
+        for l in Layout::ALL {
+            assert_eq!(Layout::parse(l.name()).unwrap(), l);
+        }
+        assert_eq!(Layout::parse("LatLong").unwrap(), Layout::Equirect);
+        let e = Layout::parse("cubic").unwrap_err().to_string();
+        assert!(e.contains("cubic") && e.contains("hcross"), "{e}");
+    }
+
+    #[test]
+    fn every_packing_round_trips_and_the_hcross_is_where_the_readme_says() {
+        let faces: [FaceImage; 6] = std::array::from_fn(|k| {
+            FaceImage::from_fn(4, 4, |i, j| image::Rgb([k as f32, i as f32, j as f32]))
+        });
+        for layout in [
+            Layout::HCross,
+            Layout::VCross,
+            Layout::HStrip,
+            Layout::VStrip,
+        ] {
+            let img = pack_cube(&faces, layout).unwrap();
+            assert_eq!(Layout::detect(img.width(), img.height()), Some(layout));
+            let back = unpack_cube(&img, layout, Path::new("x.png")).unwrap();
+            for k in 0..6 {
+                assert_eq!(back[k], faces[k], "{layout} face {k}");
+            }
+        }
+        let h = pack_cube(&faces, Layout::HCross).unwrap();
+        // Row 1: -X +Z +X -Z; +Y above +Z.
+        for (col, face) in [
+            (0, Face::NegX),
+            (1, Face::PosZ),
+            (2, Face::PosX),
+            (3, Face::NegZ),
+        ] {
+            assert_eq!(h.get_pixel(col * 4 + 1, 5).0[0], face.index() as f32);
+        }
+        assert_eq!(h.get_pixel(5, 1).0[0], Face::PosY.index() as f32);
+        // The vertical cross's -Z is turned by 180 degrees.
+        let v = pack_cube(&faces, Layout::VCross).unwrap();
+        assert_eq!(v.get_pixel(4, 12).0, [Face::NegZ.index() as f32, 3.0, 3.0]);
+    }
+
+    #[test]
+    fn a_cross_with_the_wrong_aspect_names_the_file() {
+        let img = Rgb32FImage::new(400, 301);
+        let e = unpack_cube(&img, Layout::HCross, Path::new("sky/cross.png")).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("sky/cross.png") && msg.contains("4:3"),
+            "{msg}"
+        );
+    }
+}

@@ -1,0 +1,224 @@
+//! Octahedral environment maps: the sphere projected onto an octahedron, unfolded into a
+//! square (T. Engelhardt and C. Dachsbacher, "Octahedron Environment Maps", VMV 2008; the
+//! encoding as in Z. Cigolle et al., "A Survey of Efficient Representations for Independent
+//! Unit Vectors", JCGT 3(2), 2014, listing 1).
+//!
+//! Orientation (ours; neither paper fixes one for a y-up world): with `p = d / (|x|+|y|+|z|)`
+//! the upper hemisphere (y ≥ 0) is the inner diamond `(px, pz)`; the lower hemisphere is
+//! folded out into the four corner triangles, `(px, pz) -> ((1 − |pz|) sgn px, (1 − |px|)
+//! sgn pz)`. Image `u = (px + 1)/2` runs right, `v = (pz + 1)/2` runs down (row 0 at the top).
+//! So the centre of the image is the zenith (+y), the midpoints of the right, bottom, left
+//! and top edges are +x, +z, −x, −z (the top of the image is straight ahead of the default
+//! camera, as on a map seen from above), and all four corners are the nadir (−y).
+//!
+//! The square's border folds onto itself (a point just outside an edge is the mirrored point
+//! just inside it, a point beyond a corner is the opposite corner), which the border ring
+//! stores, so bilinear lookups are seamless everywhere.
+
+use glam::{Vec2, Vec3};
+use image::Rgb32FImage;
+
+use crate::environment::{Environment, Filter, lod_from_jacobian};
+use crate::error::{EnvMapError, Result};
+use crate::texture::{Border, Mips, Plane, v3};
+
+#[inline]
+fn sign(x: f32) -> f32 {
+    if x >= 0.0 { 1.0 } else { -1.0 }
+}
+
+/// Image `(u, v)` in `[0, 1]²` (v down) of a direction (need not be unit length).
+#[inline]
+pub fn octahedral_uv(dir: Vec3) -> (f32, f32) {
+    let l1 = dir.x.abs() + dir.y.abs() + dir.z.abs();
+    let inv = if l1 > 0.0 { 1.0 / l1 } else { 0.0 };
+    let (mut px, mut pz) = (dir.x * inv, dir.z * inv);
+    if dir.y < 0.0 {
+        (px, pz) = ((1.0 - pz.abs()) * sign(px), (1.0 - px.abs()) * sign(pz));
+    }
+    (px * 0.5 + 0.5, pz * 0.5 + 0.5)
+}
+
+/// The unit direction at image `(u, v)` (v down): the inverse of [`octahedral_uv`].
+#[inline]
+pub fn octahedral_direction(u: f32, v: f32) -> Vec3 {
+    let (mut px, mut pz) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+    let y = 1.0 - px.abs() - pz.abs();
+    if y < 0.0 {
+        (px, pz) = ((1.0 - pz.abs()) * sign(px), (1.0 - px.abs()) * sign(pz));
+    }
+    Vec3::new(px, y, pz).normalize()
+}
+
+/// A square octahedral environment map with an optional mip chain.
+#[derive(Clone, Debug)]
+pub struct Octahedral {
+    mips: Mips,
+}
+
+impl Octahedral {
+    /// From a square image in the orientation above.
+    pub fn from_image(img: &Rgb32FImage) -> Result<Self> {
+        if img.width() != img.height() || img.width() == 0 {
+            return Err(EnvMapError::InvalidArgument(format!(
+                "an octahedral map must be square, not {}x{}",
+                img.width(),
+                img.height()
+            )));
+        }
+        Ok(Self {
+            mips: Mips::new(
+                Plane::from_image(img, Border::Octahedral),
+                Border::Octahedral,
+            ),
+        })
+    }
+
+    /// Resamples any environment onto a `size` x `size` octahedral map.
+    pub fn from_env(env: &dyn Environment, size: u32) -> Result<Self> {
+        Self::from_env_with(env, size, &crate::ConvertOptions::bilinear())
+    }
+
+    /// [`Octahedral::from_env`] with sampling options.
+    pub fn from_env_with(
+        env: &dyn Environment,
+        size: u32,
+        opts: &crate::ConvertOptions<'_>,
+    ) -> Result<Self> {
+        if size == 0 {
+            return Err(EnvMapError::InvalidArgument(
+                "an octahedral map must be at least 1x1".into(),
+            ));
+        }
+        let n = size as usize;
+        let mut plane = Plane::new(n, n);
+        let inv = 1.0 / size as f32;
+        opts.progress.start(n as u64 * n as u64);
+        crate::convert::fill_plane(
+            &mut plane,
+            env,
+            |x, y| octahedral_direction(x * inv, y * inv),
+            opts,
+        );
+        plane.fill_border(Border::Octahedral);
+        Ok(Self {
+            mips: Mips::new(plane, Border::Octahedral),
+        })
+    }
+
+    /// Edge length in texels (level 0).
+    pub fn size(&self) -> u32 {
+        self.mips.base().w as u32
+    }
+
+    /// Level 0 as an image.
+    pub fn to_image(&self) -> Rgb32FImage {
+        self.mips.base().to_image()
+    }
+
+    /// Builds the mip chain down to 1x1.
+    pub fn build_mips(&mut self) {
+        self.mips.build(|_| {});
+    }
+
+    /// The unit direction through continuous level-0 texel coordinates.
+    pub fn texel_direction(&self, x: f32, y: f32) -> Vec3 {
+        let n = self.size() as f32;
+        octahedral_direction(x / n, y / n)
+    }
+
+    /// The continuous level-0 texel coordinates a direction looks up.
+    pub fn direction_to_texel(&self, dir: Vec3) -> (f32, f32) {
+        let (u, v) = octahedral_uv(dir);
+        let n = self.size() as f32;
+        (u * n, v * n)
+    }
+}
+
+impl Environment for Octahedral {
+    #[inline]
+    fn sample(&self, dir: Vec3) -> Vec3 {
+        let (u, v) = octahedral_uv(dir);
+        let p = self.mips.base();
+        let n = p.w as f32;
+        v3(p.bilinear(u * n, v * n))
+    }
+
+    #[inline]
+    fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
+        v3(self.mips.sample(octahedral_uv(dir), filter, lod))
+    }
+
+    #[inline]
+    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+        // p = d/|d|₁ (homogeneous of degree 0): dp = (dd − p (sgn(d)·dd)) / |d|₁, then the
+        // fold's derivative for the lower hemisphere.
+        let sg = Vec3::new(sign(dir.x), sign(dir.y), sign(dir.z));
+        let l1 = dir.abs().element_sum().max(1e-30);
+        let p = dir / l1;
+        let n = self.size() as f32;
+        let jac = |dd: Vec3| {
+            let dp = (dd - p * sg.dot(dd)) / l1;
+            let (dx, dz) = if dir.y < 0.0 {
+                (-sg.x * sg.z * dp.z, -sg.z * sg.x * dp.x)
+            } else {
+                (dp.x, dp.z)
+            };
+            Vec2::new(dx, dz) * (0.5 * n)
+        };
+        lod_from_jacobian(jac(ddx), jac(ddy))
+    }
+
+    fn levels(&self) -> u32 {
+        self.mips.levels.len() as u32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::fibonacci_direction;
+
+    #[test]
+    fn orientation_is_as_documented() {
+        let close = |d: Vec3, u: f32, v: f32| {
+            let (a, b) = octahedral_uv(d);
+            assert!(
+                (a - u).abs() < 1e-3 && (b - v).abs() < 1e-3,
+                "{d}: ({a}, {b})"
+            );
+        };
+        close(Vec3::Y, 0.5, 0.5);
+        close(Vec3::X, 1.0, 0.5);
+        close(Vec3::Z, 0.5, 1.0);
+        close(Vec3::NEG_X, 0.0, 0.5);
+        close(Vec3::NEG_Z, 0.5, 0.0);
+        close(Vec3::new(1e-4, -1.0, 1e-4), 1.0, 1.0);
+        close(Vec3::new(-1e-4, -1.0, -1e-4), 0.0, 0.0);
+    }
+
+    #[test]
+    fn direction_texel_direction_round_trips() {
+        let m = Octahedral::from_env(&crate::procedural::Constant(Vec3::ONE), 128).unwrap();
+        let mut worst = 0.0f32;
+        for k in 0..5000 {
+            let d = fibonacci_direction(k, 5000);
+            let (x, y) = m.direction_to_texel(d * 3.0);
+            worst = worst.max((m.texel_direction(x, y) - d).length());
+        }
+        assert!(worst < 2e-6, "max error {worst}");
+    }
+
+    #[test]
+    fn lod_matches_finite_differences() {
+        let m = Octahedral::from_env(&crate::procedural::Constant(Vec3::ONE), 256).unwrap();
+        for d in [Vec3::new(0.2, 0.5, 0.3), Vec3::new(-0.6, -0.4, 0.2)] {
+            let dd = Vec3::new(1e-3, -7e-4, 4e-4);
+            let (x0, y0) = m.direction_to_texel(d);
+            let (x1, y1) = m.direction_to_texel(d + dd);
+            let fd = Vec2::new(x1 - x0, y1 - y0).length().log2();
+            let an = m.lod(d, dd, Vec3::ZERO);
+            assert!((fd - an).abs() < 2e-2, "{d}: fd {fd} analytic {an}");
+        }
+    }
+}

@@ -1,0 +1,332 @@
+//! Sphere maps (the mirror ball of the lecture; OpenGL's `GL_SPHERE_MAP` texgen).
+//!
+//! Formula (lecture 9, "Indexing Sphere Maps"; OpenGL 2.1 §2.11.4): for the reflection
+//! vector R in *eye space* (viewer along +z, so R = (0, 0, 1) points back at the viewer),
+//! `m = sqrt(Rx² + Ry² + (Rz + 1)²)`, `u = Rx/(2m) + 1/2`, `v = Ry/(2m) + 1/2`, with v
+//! running UP: image row 0 is v = 1. The centre of the disc is R = (0, 0, 1); the rim is the
+//! singular direction R = (0, 0, −1), straight through the ball away from the viewer.
+//!
+//! The inverse, used to make a sphere map from another environment (the lecture's "mapping
+//! a cubic environment map onto a sphere") is the one `bench/SCENES.md` gives: the disc point
+//! (nx, ny) = (2u − 1, 2v − 1) is the ball's normal N = (nx, ny, √(1 − nx² − ny²)) and
+//! R = 2 nz N − (0, 0, 1) = (2nz nx, 2nz ny, 2nz² − 1). Texels outside the disc are given the
+//! rim value (their point is scaled onto the unit circle), so bilinear filtering at the rim
+//! never blends in black.
+//!
+//! A sphere map is only right for the view it was made for: [`SphereMap::view`] is the
+//! world-to-eye rotation, and lookups take world-space directions.
+
+use glam::{Mat3, Vec2, Vec3, Vec3A};
+use image::Rgb32FImage;
+
+use crate::environment::{Environment, Filter, lod_from_jacobian, normalized_derivative};
+use crate::error::{EnvMapError, Result};
+use crate::texture::{Border, Mips, Plane, v3};
+
+/// The sphere-map `(u, v)` of an eye-space unit direction (v up). At the singular
+/// direction (0, 0, −1) it returns a point on the rim.
+#[inline]
+pub fn sphere_uv(r_eye: Vec3) -> (f32, f32) {
+    let m2 = r_eye.x * r_eye.x + r_eye.y * r_eye.y + (r_eye.z + 1.0) * (r_eye.z + 1.0);
+    if m2 < 1e-24 {
+        return (1.0, 0.5);
+    }
+    let k = 0.5 / m2.sqrt();
+    (r_eye.x * k + 0.5, r_eye.y * k + 0.5)
+}
+
+/// The eye-space unit direction at sphere-map `(u, v)` (v up); outside the disc, the rim
+/// direction (0, 0, −1).
+#[inline]
+pub fn sphere_direction(u: f32, v: f32) -> Vec3 {
+    let (mut nx, mut ny) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+    let r2 = nx * nx + ny * ny;
+    if r2 > 1.0 {
+        let k = r2.sqrt().recip();
+        nx *= k;
+        ny *= k;
+    }
+    let nz = (1.0 - nx * nx - ny * ny).max(0.0).sqrt();
+    Vec3::new(2.0 * nz * nx, 2.0 * nz * ny, 2.0 * nz * nz - 1.0)
+}
+
+/// The world-to-eye rotation of a camera looking along `forward` with `up` as its up hint
+/// (gluLookAt's rotation: rows s, u, −f). `forward` (0, 0, −1) gives the identity.
+pub fn view_rotation(forward: Vec3, up: Vec3) -> Result<Mat3> {
+    let f = forward.normalize_or_zero();
+    if f == Vec3::ZERO || !f.is_finite() {
+        return Err(EnvMapError::InvalidArgument(format!(
+            "view direction {forward} has no length"
+        )));
+    }
+    let mut s = f.cross(up).normalize_or_zero();
+    if s == Vec3::ZERO {
+        // Looking straight along `up`: take +z (or +x) as the up hint instead.
+        let alt = if f.z.abs() < 0.9 { Vec3::Z } else { Vec3::X };
+        s = f.cross(alt).normalize();
+    }
+    let u = s.cross(f);
+    Ok(Mat3::from_cols(s, u, -f).transpose())
+}
+
+/// A square sphere map for one view.
+#[derive(Clone, Debug)]
+pub struct SphereMap {
+    mips: Mips,
+    view: Mat3,
+    view_t: Mat3,
+}
+
+impl SphereMap {
+    /// From a square image whose inscribed circle is the ball (row 0 = v = 1), made for a
+    /// camera with world-to-eye rotation `view`.
+    pub fn from_image(img: &Rgb32FImage, view: Mat3) -> Result<Self> {
+        if img.width() != img.height() || img.width() == 0 {
+            return Err(EnvMapError::InvalidArgument(format!(
+                "a sphere map must be square, not {}x{}",
+                img.width(),
+                img.height()
+            )));
+        }
+        let mut plane = Plane::from_image(img, Border::Clamp);
+        rim_fill(&mut plane);
+        Ok(Self::with_plane(plane, view))
+    }
+
+    fn with_plane(plane: Plane, view: Mat3) -> Self {
+        Self {
+            mips: Mips::new(plane, Border::Clamp),
+            view,
+            view_t: view.transpose(),
+        }
+    }
+
+    /// Makes a `size` x `size` sphere map of `env` as seen by a camera with world-to-eye
+    /// rotation `view` (see [`view_rotation`]): one bilinear lookup per texel centre, in
+    /// parallel. The renderer regenerates its per-view sphere map with this every frame.
+    pub fn from_env(env: &dyn Environment, size: u32, view: Mat3) -> Result<Self> {
+        Self::from_env_with(env, size, view, &crate::ConvertOptions::bilinear())
+    }
+
+    /// [`SphereMap::from_env`] with sampling options (area filtering for downsizing).
+    pub fn from_env_with(
+        env: &dyn Environment,
+        size: u32,
+        view: Mat3,
+        opts: &crate::ConvertOptions<'_>,
+    ) -> Result<Self> {
+        if size == 0 {
+            return Err(EnvMapError::InvalidArgument(
+                "a sphere map must be at least 1x1".into(),
+            ));
+        }
+        let n = size as usize;
+        let mut plane = Plane::new(n, n);
+        let view_t = view.transpose();
+        let inv = 1.0 / size as f32;
+        opts.progress.start(n as u64 * n as u64);
+        crate::convert::fill_plane(
+            &mut plane,
+            env,
+            |x, y| view_t * sphere_direction(x * inv, 1.0 - y * inv),
+            opts,
+        );
+        plane.fill_border(Border::Clamp);
+        Ok(Self::with_plane(plane, view))
+    }
+
+    /// The world-to-eye rotation the map was made for.
+    pub fn view(&self) -> Mat3 {
+        self.view
+    }
+
+    /// Edge length in texels (level 0).
+    pub fn size(&self) -> u32 {
+        self.mips.base().w as u32
+    }
+
+    /// Level 0 as an image (row 0 = v = 1).
+    pub fn to_image(&self) -> Rgb32FImage {
+        self.mips.base().to_image()
+    }
+
+    /// Level-0 texel `(i, j)`.
+    pub fn texel(&self, i: u32, j: u32) -> Vec3 {
+        v3(self.mips.base().get(i as usize, j as usize))
+    }
+
+    /// Builds the mip chain down to 1x1.
+    pub fn build_mips(&mut self) {
+        self.mips.build(|_| {});
+    }
+
+    /// The world-space unit direction through continuous level-0 texel coordinates.
+    pub fn texel_direction(&self, x: f32, y: f32) -> Vec3 {
+        let n = self.size() as f32;
+        self.view_t * sphere_direction(x / n, 1.0 - y / n)
+    }
+
+    /// The continuous level-0 texel coordinates a world direction looks up.
+    pub fn direction_to_texel(&self, dir: Vec3) -> (f32, f32) {
+        let (u, v) = self.uv(dir);
+        let n = self.size() as f32;
+        (u * n, v * n)
+    }
+
+    /// Image `(u, y)` in `[0, 1]` (y down) of a world direction.
+    #[inline]
+    fn uv(&self, dir: Vec3) -> (f32, f32) {
+        let r = (self.view * dir).normalize_or_zero();
+        let (u, v) = sphere_uv(r);
+        (u, 1.0 - v)
+    }
+}
+
+/// Texels whose centre lies outside the disc get the value of the disc's rim point of the
+/// same angle: the rim is one direction, so they all get the mean of the rim texels.
+fn rim_fill(plane: &mut Plane) {
+    let n = plane.w;
+    let c = n as f32 / 2.0;
+    let inside = |i: usize, j: usize| {
+        let (x, y) = (i as f32 + 0.5 - c, j as f32 + 0.5 - c);
+        x * x + y * y <= c * c
+    };
+    let mut sum = Vec3A::ZERO;
+    let mut count = 0usize;
+    for j in 0..n {
+        for i in 0..n {
+            // The rim ring: inside texels with an outside 4-neighbour.
+            if inside(i, j)
+                && (i == 0
+                    || j == 0
+                    || i == n - 1
+                    || j == n - 1
+                    || !inside(i - 1, j)
+                    || !inside(i + 1, j)
+                    || !inside(i, j - 1)
+                    || !inside(i, j + 1))
+            {
+                sum += plane.get(i, j);
+                count += 1;
+            }
+        }
+    }
+    if count == 0 {
+        return;
+    }
+    let rim = sum / count as f32;
+    for j in 0..n {
+        for i in 0..n {
+            if !inside(i, j) {
+                plane.set(i, j, rim);
+            }
+        }
+    }
+    plane.fill_border(Border::Clamp);
+}
+
+impl Environment for SphereMap {
+    #[inline]
+    fn sample(&self, dir: Vec3) -> Vec3 {
+        let (u, y) = self.uv(dir);
+        let p = self.mips.base();
+        let n = p.w as f32;
+        v3(p.bilinear(u * n, y * n))
+    }
+
+    #[inline]
+    fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
+        v3(self.mips.sample(self.uv(dir), filter, lod))
+    }
+
+    #[inline]
+    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+        // u = Rx/(2m) + 1/2 with p = (Rx, Ry, Rz + 1), m = |p|:
+        // du = (dRx m − Rx dm)/(2m²), dm = p·dR/m; image y = 1 − v.
+        let (r, drx) = normalized_derivative(self.view * dir, self.view * ddx);
+        let (_, dry) = normalized_derivative(self.view * dir, self.view * ddy);
+        let p = Vec3::new(r.x, r.y, r.z + 1.0);
+        let m = p.length().max(1e-12);
+        let n = self.size() as f32;
+        let jac = |dr: Vec3| {
+            let dm = p.dot(dr) / m;
+            let k = n / (2.0 * m * m);
+            Vec2::new((dr.x * m - r.x * dm) * k, -(dr.y * m - r.y * dm) * k)
+        };
+        lod_from_jacobian(jac(drx), jac(dry))
+    }
+
+    fn levels(&self) -> u32 {
+        self.mips.levels.len() as u32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::fibonacci_direction;
+
+    #[test]
+    fn reflection_back_at_the_viewer_is_the_centre_and_behind_is_the_rim() {
+        let (u, v) = sphere_uv(Vec3::Z);
+        assert!((u - 0.5).abs() < 1e-7 && (v - 0.5).abs() < 1e-7);
+        for a in [0.0f32, 1.0, 2.5, 4.0] {
+            let d = Vec3::new(1e-3 * a.cos(), 1e-3 * a.sin(), -1.0).normalize();
+            let (u, v) = sphere_uv(d);
+            let r = ((u - 0.5).powi(2) + (v - 0.5).powi(2)).sqrt();
+            assert!((r - 0.5).abs() < 1e-3, "radius {r} for {d}");
+        }
+        // v is up: +y lands in the upper half, which is the image's top rows.
+        let m = SphereMap::from_env(&crate::procedural::Constant(Vec3::ONE), 16, Mat3::IDENTITY)
+            .unwrap();
+        let (_, y) = m.direction_to_texel(Vec3::new(0.0, 1.0, 0.2));
+        assert!(y < 8.0);
+    }
+
+    #[test]
+    fn direction_texel_direction_round_trips() {
+        let view = view_rotation(Vec3::new(0.3, -0.2, -1.0), Vec3::Y).unwrap();
+        let m = SphereMap::from_env(&crate::procedural::Constant(Vec3::ONE), 512, view).unwrap();
+        let mut worst = 0.0f32;
+        for k in 0..5000 {
+            let d = fibonacci_direction(k, 5000);
+            // The last sliver before the singular rim is ill-conditioned in f32.
+            if (view * d).z < -0.999 {
+                continue;
+            }
+            let (x, y) = m.direction_to_texel(d * 0.7);
+            worst = worst.max((m.texel_direction(x, y) - d).length());
+        }
+        assert!(worst < 2e-3, "max error {worst}");
+    }
+
+    #[test]
+    fn view_rotation_is_the_look_at_rotation() {
+        assert!(
+            view_rotation(-Vec3::Z, Vec3::Y)
+                .unwrap()
+                .abs_diff_eq(Mat3::IDENTITY, 1e-7)
+        );
+        let v = view_rotation(Vec3::X, Vec3::Y).unwrap();
+        // Looking along +x, +x maps to eye −z and +y stays up.
+        assert!((v * Vec3::X - Vec3::NEG_Z).length() < 1e-6);
+        assert!((v * Vec3::Y - Vec3::Y).length() < 1e-6);
+        assert!((v.determinant() - 1.0).abs() < 1e-6);
+        assert!(view_rotation(Vec3::ZERO, Vec3::Y).is_err());
+        assert!(view_rotation(Vec3::Y, Vec3::Y).is_ok());
+    }
+
+    #[test]
+    fn lod_matches_finite_differences() {
+        let m = SphereMap::from_env(&crate::procedural::Constant(Vec3::ONE), 512, Mat3::IDENTITY)
+            .unwrap();
+        for d in [Vec3::new(0.2, 0.3, 0.9), Vec3::new(-0.6, 0.1, -0.2)] {
+            let dd = Vec3::new(1e-3, -7e-4, 4e-4);
+            let (x0, y0) = m.direction_to_texel(d);
+            let (x1, y1) = m.direction_to_texel(d + dd);
+            let fd = Vec2::new(x1 - x0, y1 - y0).length().log2();
+            let an = m.lod(d, dd, Vec3::ZERO);
+            assert!((fd - an).abs() < 2e-2, "{d}: fd {fd} analytic {an}");
+        }
+    }
+}
