@@ -213,6 +213,35 @@ impl EnvMappedShader<'_> {
     /// differences are the footprint the mip level is chosen from.
     #[inline(always)]
     fn shade_quad(&self, l: &[Lookup; 4], mask: u8, out: &mut [Vec4; 4]) -> u8 {
+        if self.env.levels() == 1 {
+            // No mip levels, so no footprint: the four lookups of each kind in one call.
+            let env = self.env;
+            let reflected = |l: &[Lookup; 4]| env.sample4(&std::array::from_fn(|i| l[i].r));
+            let colors: [Vec3; 4] = match self.optics {
+                Optics::Reflect { tint } => reflected(l).map(|c| tint * c),
+                Optics::Refract {
+                    tint, dispersive, ..
+                } => {
+                    let through = |k: usize| env.sample4(&std::array::from_fn(|i| l[i].t[k]));
+                    let t = if dispersive {
+                        let (r, g, b) = (through(0), through(1), through(2));
+                        std::array::from_fn(|i| Vec3::new(r[i].x, g[i].y, b[i].z))
+                    } else {
+                        through(1)
+                    };
+                    let r = if l.iter().any(|l| l.f > 0.0) {
+                        reflected(l)
+                    } else {
+                        [Vec3::ZERO; 4]
+                    };
+                    std::array::from_fn(|i| tint * t[i] * (1.0 - l[i].f) + r[i] * l[i].f)
+                }
+            };
+            for (slot, c) in out.iter_mut().zip(colors) {
+                *slot = c.extend(1.0);
+            }
+            return mask;
+        }
         let diff = |a: &Lookup, b: &Lookup| Lookup {
             r: a.r - b.r,
             t: std::array::from_fn(|k| a.t[k] - b.t[k]),

@@ -60,10 +60,10 @@ impl Shader for SkyShader<'_> {
                 }
             }
         } else {
-            for (i, slot) in out.iter_mut().enumerate() {
-                if quad.mask & (1 << i) != 0 {
-                    *slot = self.env.sample(d[i]).extend(1.0);
-                }
+            // All four at once (helpers too: cheaper than skipping them in SIMD lanes).
+            let c = self.env.sample4(d);
+            for (slot, c) in out.iter_mut().zip(c) {
+                *slot = c.extend(1.0);
             }
         }
         quad.mask
