@@ -342,8 +342,15 @@ fn raster_block<S: Shader>(
     let z00 = tri.z[0]
         + (tri.l1[0] * dx0 + tri.l1[1] * dy0) * tri.z[1]
         + (tri.l2[0] * dx0 + tri.l2[1] * dy0) * tri.z[2];
-    let z: [f32; BLOCK_PIXELS] =
-        std::array::from_fn(|i| z00 + dzdx * (i % 8) as f32 + dzdy * (i / 8) as f32);
+    // Row by row, eight lanes at a time (array `from_fn` closures do not always inline).
+    const COLUMNS: [f32; 8] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
+    let mut z = [0.0f32; BLOCK_PIXELS];
+    for (r, row) in z.chunks_exact_mut(8).enumerate() {
+        let zr = z00 + dzdy * r as f32;
+        for (zc, c) in row.iter_mut().zip(COLUMNS) {
+            *zc = zr + dzdx * c;
+        }
+    }
 
     let base = ((by - tile.y0) as usize) * STRIDE + (bx - tile.x0) as usize;
     let early = !S::MAY_DISCARD;
@@ -422,8 +429,8 @@ fn shade_quad<S: Shader>(
         (q1 * inv, q2 * inv)
     };
     let (b1, b2) = (b1.to_array(), b2.to_array());
-    let varyings: [S::Varyings; 4] =
-        std::array::from_fn(|i| tri.v0.combine(tri.d1, b1[i], tri.d2, b2[i]));
+    let at = |i: usize| tri.v0.combine(tri.d1, b1[i], tri.d2, b2[i]);
+    let varyings: [S::Varyings; 4] = [at(0), at(1), at(2), at(3)];
     let quad = Quad {
         varyings,
         mask,

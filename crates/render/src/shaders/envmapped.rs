@@ -8,6 +8,7 @@ use glam::{Mat3, Vec3, Vec4};
 use raster::{ClipVertex, Fragment, Quad, Shader};
 use scene::{Mesh, optics};
 
+use super::lanes::Vec3x4;
 use super::{ModelUniforms, ViewUniforms};
 
 /// What an env-mapped surface does with light.
@@ -75,9 +76,89 @@ struct Lookup {
 }
 
 impl EnvMappedShader<'_> {
+    /// [`EnvMappedShader::lookup`] for the four pixels of a quad at once, in SIMD lanes: the
+    /// same formulas, for chrome and single-interface glass (two-interface glass goes
+    /// pixel by pixel).
+    #[inline(always)]
+    fn lookup4(&self, p: [Vec3; 4], n: [Vec3; 4]) -> [Lookup; 4] {
+        let exit = matches!(self.optics, Optics::Refract { exit: Some(_), .. });
+        if exit {
+            return [
+                self.lookup(p[0], n[0]),
+                self.lookup(p[1], n[1]),
+                self.lookup(p[2], n[2]),
+                self.lookup(p[3], n[3]),
+            ];
+        }
+        let n = Vec3x4::from_array(n).normalize_or(Vec3::Y);
+        let to_eye = Vec3x4::splat(self.view.eye)
+            .sub(Vec3x4::from_array(p))
+            .normalize_or(Vec3::Z);
+        let ndi = n.dot(to_eye);
+        // R = 2N(N·I) − I
+        let r = n.mix(ndi * 2.0, to_eye, Vec4::NEG_ONE);
+        let identity = self.env_from_world == Mat3::IDENTITY;
+        let back = |v: Vec3x4| {
+            if identity {
+                v.to_array()
+            } else {
+                v.transform(&self.env_from_world).to_array()
+            }
+        };
+        let r4 = back(r);
+        match self.optics {
+            Optics::Reflect { .. } => r4.map(|r| Lookup {
+                r,
+                t: [Vec3::ZERO; 3],
+                f: 1.0,
+            }),
+            Optics::Refract {
+                ior,
+                dispersive,
+                fresnel,
+                ..
+            } => {
+                // Face the normal toward the eye (GLSL's `faceforward`), as `lookup` does.
+                let away = ndi.cmplt(Vec4::ZERO);
+                let n = Vec3x4::select(away, n.scale(Vec4::NEG_ONE), n);
+                let cos = ndi.abs();
+                // The seed: i = −I, r = 1/η, w = −(i·n)r = (I·n)r, k = sqrt(1 + (w − r)(w + r)),
+                // t = r·i + (w − k)·n; a negative radicand is total internal reflection.
+                let channel = |eta: f32| {
+                    let rr = Vec4::splat(1.0 / eta);
+                    let w = cos * rr;
+                    let radicand = Vec4::ONE + (w - rr) * (w + rr);
+                    let k = radicand.max(Vec4::ZERO).sqrt();
+                    let t = to_eye.mix(-rr, n, w - k);
+                    back(Vec3x4::select(radicand.cmplt(Vec4::ZERO), r, t))
+                };
+                let t = if dispersive {
+                    let (tr, tg, tb) = (channel(ior.x), channel(ior.y), channel(ior.z));
+                    [0, 1, 2, 3].map(|i| [tr[i], tg[i], tb[i]])
+                } else {
+                    channel(ior.y).map(|t| [t; 3])
+                };
+                let f = if fresnel {
+                    // Schlick: F0 + (1 − F0)(1 − cos θ)^5.
+                    let f0 = optics::schlick_f0(1.0, ior.y);
+                    let m = Vec4::ONE - cos.min(Vec4::ONE);
+                    let m2 = m * m;
+                    (Vec4::splat(f0) + (1.0 - f0) * m2 * m2 * m).to_array()
+                } else {
+                    [0.0; 4]
+                };
+                [0, 1, 2, 3].map(|i| Lookup {
+                    r: r4[i],
+                    t: t[i],
+                    f: f[i],
+                })
+            }
+        }
+    }
+
     /// Lookup directions at world point `p` with (unnormalized) normal `n`, in the
     /// environment's world.
-    #[inline]
+    #[inline(always)]
     fn lookup(&self, p: Vec3, n: Vec3) -> Lookup {
         let n = n.normalize_or(Vec3::Y);
         let to_eye = (self.view.eye - p).normalize_or(Vec3::Z);
@@ -216,13 +297,14 @@ impl EnvMappedShader<'_> {
         if self.env.levels() == 1 {
             // No mip levels, so no footprint: the four lookups of each kind in one call.
             let env = self.env;
-            let reflected = |l: &[Lookup; 4]| env.sample4(&std::array::from_fn(|i| l[i].r));
+            let reflected = |l: &[Lookup; 4]| env.sample4(&[l[0].r, l[1].r, l[2].r, l[3].r]);
             let colors: [Vec3; 4] = match self.optics {
                 Optics::Reflect { tint } => reflected(l).map(|c| tint * c),
                 Optics::Refract {
                     tint, dispersive, ..
                 } => {
-                    let through = |k: usize| env.sample4(&std::array::from_fn(|i| l[i].t[k]));
+                    let through =
+                        |k: usize| env.sample4(&[l[0].t[k], l[1].t[k], l[2].t[k], l[3].t[k]]);
                     let t = if dispersive {
                         let (r, g, b) = (through(0), through(1), through(2));
                         std::array::from_fn(|i| Vec3::new(r[i].x, g[i].y, b[i].z))
@@ -294,10 +376,11 @@ impl Shader for PerPixel<'_> {
 
     #[inline]
     fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
-        let l: [Lookup; 4] = std::array::from_fn(|i| {
-            let (p, n) = quad.varyings[i];
-            self.0.lookup(p, n)
-        });
+        let v = &quad.varyings;
+        let l = self.0.lookup4(
+            [v[0].0, v[1].0, v[2].0, v[3].0],
+            [v[0].1, v[1].1, v[2].1, v[3].1],
+        );
         self.0.shade_quad(&l, quad.mask, out)
     }
 }
@@ -334,7 +417,13 @@ impl Shader for PerVertex<'_> {
 
     #[inline]
     fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
-        let l: [Lookup; 4] = std::array::from_fn(|i| self.lookup_at(&quad.varyings[i]));
+        let v = &quad.varyings;
+        let l = [
+            self.lookup_at(&v[0]),
+            self.lookup_at(&v[1]),
+            self.lookup_at(&v[2]),
+            self.lookup_at(&v[3]),
+        ];
         self.0.shade_quad(&l, quad.mask, out)
     }
 }

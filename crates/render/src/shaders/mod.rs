@@ -3,6 +3,7 @@
 
 mod envmapped;
 mod flat;
+pub mod lanes;
 mod phong;
 mod sky;
 

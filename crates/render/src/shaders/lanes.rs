@@ -1,0 +1,115 @@
+//! Four 3-vectors in SIMD lanes (structure of arrays), for shading a 2x2 quad's pixels at
+//! once: what a GPU's shader core does, on SSE/AVX through glam's `Vec4`.
+
+use glam::{BVec4A, Mat3, Vec3, Vec4};
+
+/// Four 3-vectors, one per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct Vec3x4 {
+    /// The x components.
+    pub x: Vec4,
+    /// The y components.
+    pub y: Vec4,
+    /// The z components.
+    pub z: Vec4,
+}
+
+impl Vec3x4 {
+    /// Lanes from four vectors.
+    #[inline(always)]
+    pub fn from_array(v: [Vec3; 4]) -> Self {
+        Vec3x4 {
+            x: Vec4::new(v[0].x, v[1].x, v[2].x, v[3].x),
+            y: Vec4::new(v[0].y, v[1].y, v[2].y, v[3].y),
+            z: Vec4::new(v[0].z, v[1].z, v[2].z, v[3].z),
+        }
+    }
+
+    /// The same vector in every lane.
+    #[inline(always)]
+    pub fn splat(v: Vec3) -> Self {
+        Vec3x4 {
+            x: Vec4::splat(v.x),
+            y: Vec4::splat(v.y),
+            z: Vec4::splat(v.z),
+        }
+    }
+
+    /// Back to four vectors.
+    #[inline(always)]
+    pub fn to_array(self) -> [Vec3; 4] {
+        let (x, y, z) = (self.x.to_array(), self.y.to_array(), self.z.to_array());
+        [
+            Vec3::new(x[0], y[0], z[0]),
+            Vec3::new(x[1], y[1], z[1]),
+            Vec3::new(x[2], y[2], z[2]),
+            Vec3::new(x[3], y[3], z[3]),
+        ]
+    }
+
+    /// Per-lane dot product.
+    #[inline(always)]
+    pub fn dot(self, o: Self) -> Vec4 {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    /// Per-lane `self * s`.
+    #[inline(always)]
+    pub fn scale(self, s: Vec4) -> Self {
+        Vec3x4 {
+            x: self.x * s,
+            y: self.y * s,
+            z: self.z * s,
+        }
+    }
+
+    /// Per-lane `self * a + o * b`.
+    #[inline(always)]
+    pub fn mix(self, a: Vec4, o: Self, b: Vec4) -> Self {
+        Vec3x4 {
+            x: self.x * a + o.x * b,
+            y: self.y * a + o.y * b,
+            z: self.z * a + o.z * b,
+        }
+    }
+
+    /// Per-lane difference.
+    #[inline(always)]
+    pub fn sub(self, o: Self) -> Self {
+        Vec3x4 {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+
+    /// Per-lane `select(mask, self, o)`.
+    #[inline(always)]
+    pub fn select(mask: BVec4A, a: Self, b: Self) -> Self {
+        Vec3x4 {
+            x: Vec4::select(mask, a.x, b.x),
+            y: Vec4::select(mask, a.y, b.y),
+            z: Vec4::select(mask, a.z, b.z),
+        }
+    }
+
+    /// Per-lane unit vectors; lanes of zero (or non-finite) length become `fallback`.
+    #[inline(always)]
+    pub fn normalize_or(self, fallback: Vec3) -> Self {
+        let len2 = self.dot(self);
+        let inv = Vec4::ONE / len2.sqrt();
+        let ok = inv.is_finite_mask() & len2.cmpgt(Vec4::ZERO);
+        Vec3x4::select(ok, self.scale(inv), Vec3x4::splat(fallback))
+    }
+
+    /// `m · v` per lane.
+    #[inline(always)]
+    pub fn transform(self, m: &Mat3) -> Self {
+        let (c0, c1, c2) = (m.x_axis, m.y_axis, m.z_axis);
+        Vec3x4 {
+            x: self.x * c0.x + self.y * c1.x + self.z * c2.x,
+            y: self.x * c0.y + self.y * c1.y + self.z * c2.y,
+            z: self.x * c0.z + self.y * c1.z + self.z * c2.z,
+        }
+    }
+}
