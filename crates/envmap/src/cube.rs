@@ -426,6 +426,41 @@ impl CubeMap {
             y.cmpgt(Vec4::ZERO),
             x.cmpgt(Vec4::ZERO),
         );
+        let p0 = &self.levels[0];
+        let n = p0[0].w as f32;
+        let texel = |c: Vec4, half: Vec4| {
+            // Clamped as `Plane::bilinear` does (NaN goes to 0).
+            ((c * half + 0.5) * n).max(Vec4::ZERO).min(Vec4::splat(n)) + 0.5
+        };
+        // The four pixels of a quad nearly always look into one face: then the face's own
+        // coordinates need no per-lane selection and the fetches share one plane.
+        let (zm, ym) = (zmaj.bitmask(), ymaj.bitmask());
+        let sign = |m: glam::BVec4A, pos: usize| match m.bitmask() {
+            0xF => Some(pos),
+            0 => Some(pos + 1),
+            _ => None,
+        };
+        let uniform = match (zm, ym) {
+            (0xF, _) => sign(zpos, 4),
+            (0, 0xF) => sign(ypos, 2),
+            (0, 0) => sign(xpos, 0),
+            _ => None,
+        };
+        if let Some(face) = uniform {
+            // The OpenGL table (ma, sc, tc) per face.
+            let (ma, sc, tc) = match face {
+                0 => (ax, -z, -y),
+                1 => (ax, z, -y),
+                2 => (ay, x, z),
+                3 => (ay, x, -z),
+                4 => (az, x, -y),
+                _ => (az, -x, -y),
+            };
+            let half = Vec4::splat(0.5) / ma;
+            return p0[face]
+                .bilinear_padded4(texel(sc, half), texel(tc, half))
+                .map(v3);
+        }
         // The OpenGL table: +z (x, −y), −z (−x, −y), +y (x, z), −y (x, −z), +x (−z, −y),
         // −x (z, −y).
         let sc = Vec4::select(
@@ -435,11 +470,7 @@ impl CubeMap {
         );
         let tc = Vec4::select(ymaj, Vec4::select(ypos, z, -z), -y);
         let half = Vec4::splat(0.5) / ma;
-        let p0 = &self.levels[0];
-        let n = p0[0].w as f32;
-        // Texel coordinates, clamped as `Plane::bilinear` does (NaN goes to 0).
-        let fx = ((sc * half + 0.5) * n).max(Vec4::ZERO).min(Vec4::splat(n)) + 0.5;
-        let fy = ((tc * half + 0.5) * n).max(Vec4::ZERO).min(Vec4::splat(n)) + 0.5;
+        let (fx, fy) = (texel(sc, half), texel(tc, half));
         // Face per lane: 4/5 for ±z, 2/3 for ±y, 0/1 for ±x (GL order). The four pixels of
         // a quad nearly always share a face, so these branches predict well.
         let (fx, fy) = (fx.to_array(), fy.to_array());

@@ -241,6 +241,43 @@ impl Plane {
         }
     }
 
+    /// [`Plane::bilinear_padded`] at four points of this plane at once: the integer parts,
+    /// fractions and storage offsets are computed in SIMD lanes, only the fetches and the
+    /// blends per lane.
+    #[inline(always)]
+    pub(crate) fn bilinear_padded4(&self, fx: glam::Vec4, fy: glam::Vec4) -> [Vec3A; 4] {
+        // Offsets are exact in f32 below 2^24 texels (faces up to 4094²); larger planes take
+        // the lane-by-lane path.
+        if self.data.len() >= 1 << 24 {
+            let (fx, fy) = (fx.to_array(), fy.to_array());
+            return [0, 1, 2, 3].map(|i| self.bilinear_padded(fx[i], fy[i]));
+        }
+        let (ix, iy) = (fx.floor(), fy.floor());
+        let (tx, ty) = ((fx - ix).to_array(), (fy - iy).to_array());
+        let base = (iy * self.stride as f32 + ix).to_array();
+        let lane = |i: usize| {
+            debug_assert!(
+                (0.5..=self.w as f32 + 0.5).contains(&fx[i])
+                    && (0.5..=self.h as f32 + 0.5).contains(&fy[i])
+            );
+            // SAFETY: as in `bilinear_padded`: the callers clamp fx to [0.5, w + 0.5] and fy
+            // to [0.5, h + 0.5], so base is a whole number with the 2x2 block at it inside
+            // the padded data.
+            unsafe {
+                let b: usize = base[i].to_int_unchecked::<i32>() as usize;
+                debug_assert!(b + self.stride + 1 < self.data.len());
+                let d = &self.data;
+                let (t0, t1) = (*d.get_unchecked(b), *d.get_unchecked(b + 1));
+                let b0 = *d.get_unchecked(b + self.stride);
+                let b1 = *d.get_unchecked(b + self.stride + 1);
+                let a = t0 + (t1 - t0) * tx[i];
+                let c = b0 + (b1 - b0) * tx[i];
+                a + (c - a) * ty[i]
+            }
+        };
+        [lane(0), lane(1), lane(2), lane(3)]
+    }
+
     /// The texel containing `(x, y)` (clamped to the image).
     #[inline]
     pub(crate) fn nearest(&self, x: f32, y: f32) -> Vec3A {
