@@ -65,20 +65,25 @@ pub fn frame_size(arg: Option<Size>, scene: &scene::Scene) -> Result<Size> {
 /// Writes an 8-bit image as PNG (bytes as given, no colour conversion), atomically.
 pub fn save_png8(path: &Path, img: &RgbImage) -> Result<()> {
     let mut bytes = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
-        .with_context(|| format!("{}: cannot encode PNG", path.display()))?;
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .with_context(|| format!("{}: cannot encode PNG", path.display()))?;
     envmap::io::write_atomic(path, |f| {
-        f.write_all(&bytes).map_err(|source| envmap::EnvMapError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
+        f.write_all(&bytes)
+            .map_err(|source| envmap::EnvMapError::Io {
+                path: path.to_path_buf(),
+                source,
+            })
     })?;
     Ok(())
 }
 
 /// Creates a folder for outputs (and its parents).
 pub fn ensure_dir(dir: &Path) -> Result<PathBuf> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create folder", dir.display()))?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{}: cannot create folder", dir.display()))?;
     Ok(dir.to_path_buf())
 }
 

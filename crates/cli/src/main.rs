@@ -5,6 +5,7 @@
 
 mod commands;
 mod common;
+mod turntable;
 
 use std::process::ExitCode;
 
@@ -71,7 +72,9 @@ fn main() -> ExitCode {
 fn configure_threads(threads: Option<usize>) -> anyhow::Result<()> {
     if let Some(n) = threads {
         anyhow::ensure!(n >= 1, "--threads must be at least 1");
-        rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()?;
     }
     Ok(())
 }

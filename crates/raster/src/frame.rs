@@ -267,6 +267,12 @@ impl<'a> Frame<'a> {
                 stencil: stencil.unwrap_or_else(|| {
                     StencilState::new(crate::CompareFunc::Always, 0, StencilOp::Keep)
                 }),
+                stencil_writes: stencil.is_some_and(|s| {
+                    s.write_mask != 0
+                        && [s.fail, s.depth_fail, s.pass]
+                            .iter()
+                            .any(|&op| op != StencilOp::Keep)
+                }),
             },
             color: resolve_color(state.blend, state.color_mask),
         };

@@ -24,6 +24,8 @@ const STRIDE: usize = TILE as usize;
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct DepthStencilConfig {
     pub stencil: StencilState,
+    /// Whether any stencil operation can change a value (else the stencil is only read).
+    pub stencil_writes: bool,
 }
 
 /// Tests and updates depth and stencil for the pixels of `mask` (bit `8·row + column` of the
@@ -42,6 +44,33 @@ fn depth_test<const F: u8>(incoming: f32, stored: f32) -> bool {
         5 => incoming != stored,
         6 => incoming >= stored,
         _ => true,
+    }
+}
+
+/// The stencil test of eight stored values (bit `c` set: value `c` passes), with the
+/// comparison resolved once for the row.
+#[inline(always)]
+fn stencil_row(st: &StencilState, values: &[u8]) -> u8 {
+    let reference = st.reference & st.read_mask;
+    let mask = st.read_mask;
+    macro_rules! row {
+        ($op:tt) => {{
+            let mut bits = 0u8;
+            for (c, v) in values.iter().enumerate() {
+                bits |= u8::from(reference $op (v & mask)) << c;
+            }
+            bits
+        }};
+    }
+    match st.func {
+        CompareFunc::Never => 0,
+        CompareFunc::Less => row!(<),
+        CompareFunc::Equal => row!(==),
+        CompareFunc::LessEqual => row!(<=),
+        CompareFunc::Greater => row!(>),
+        CompareFunc::NotEqual => row!(!=),
+        CompareFunc::GreaterEqual => row!(>=),
+        CompareFunc::Always => 0xFF,
     }
 }
 
@@ -70,7 +99,7 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool>(
 ) -> u64 {
     let mut pass = 0u64;
     for r in 0..BLOCK as usize {
-        let row_bits = (mask >> (r * 8)) as u8;
+        let mut row_bits = (mask >> (r * 8)) as u8;
         if row_bits == 0 {
             continue;
         }
@@ -78,23 +107,44 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool>(
         let zs = &z[r * 8..r * 8 + 8];
         if STENCIL {
             let st = &cfg.stencil;
-            for c in 0..8 {
-                if row_bits & (1 << c) == 0 {
-                    continue;
-                }
-                let (d, s) = (&mut depth[at + c], &mut stencil[at + c]);
-                if !st.test(*s) {
-                    *s = st.update(st.fail, *s);
-                } else if !depth_test::<F>(zs[c], *d) {
-                    *s = st.update(st.depth_fail, *s);
-                } else {
-                    *s = st.update(st.pass, *s);
-                    if WRITE {
-                        *d = zs[c];
+            let ss = &mut stencil[at..at + 8];
+            // The stencil test of the whole row first: most rows of a mirror pass fail it
+            // entirely, and then nothing else is read.
+            let passed = stencil_row(st, ss) & row_bits;
+            if cfg.stencil_writes {
+                for (c, v) in ss.iter_mut().enumerate() {
+                    if row_bits & !passed & (1 << c) != 0 {
+                        *v = st.update(st.fail, *v);
                     }
-                    pass |= 1 << (r * 8 + c);
                 }
             }
+            row_bits = passed;
+            if row_bits == 0 {
+                continue;
+            }
+            let ds = &mut depth[at..at + 8];
+            let mut bits = 0u8;
+            for c in 0..8 {
+                if row_bits & (1 << c) != 0 && depth_test::<F>(zs[c], ds[c]) {
+                    if WRITE {
+                        ds[c] = zs[c];
+                    }
+                    bits |= 1 << c;
+                }
+            }
+            if cfg.stencil_writes {
+                for (c, v) in ss.iter_mut().enumerate() {
+                    if row_bits & (1 << c) != 0 {
+                        let op = if bits & (1 << c) != 0 {
+                            st.pass
+                        } else {
+                            st.depth_fail
+                        };
+                        *v = st.update(op, *v);
+                    }
+                }
+            }
+            pass |= u64::from(bits) << (r * 8);
         } else if row_bits == 0xFF {
             // A whole row: four lanes at a time, no branches.
             let ds = &mut depth[at..at + 8];

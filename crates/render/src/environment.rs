@@ -97,15 +97,9 @@ impl SceneEnvironment {
                 shared(loaded)
             }
             EnvironmentSource::Builtin(b) => {
-                // TODO(envmap): decode from memory once the envmap crate can.
-                let dir = std::env::temp_dir().join(format!("speculum-{}", std::process::id()));
-                std::fs::create_dir_all(&dir)
-                    .map_err(|e| RenderError::Unsupported(e.to_string()))?;
-                let path = dir.join(b.file_name);
-                std::fs::write(&path, b.bytes)
-                    .map_err(|e| RenderError::Unsupported(e.to_string()))?;
-                let mut loaded = envmap::io::load_envmap(&path, layout(b.layout), None)?.map;
-                let _ = std::fs::remove_file(&path);
+                let name = std::path::Path::new(b.file_name);
+                let mut loaded =
+                    envmap::io::load_envmap_bytes(b.bytes, name, layout(b.layout), None)?.map;
                 loaded.build_mips();
                 shared(loaded)
             }

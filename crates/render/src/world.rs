@@ -102,13 +102,24 @@ pub(crate) fn draw_world<'a>(
     xf: &MirrorTransform,
     stencil: Option<StencilState>,
 ) -> Result<(), RenderError> {
-    let state = mesh_state(ctx, xf, stencil);
+    let base_state = mesh_state(ctx, xf, stencil);
     let env_from_world = Mat3::from_mat4(xf.x).transpose();
     for (index, object) in ctx.scene.objects.iter().enumerate() {
         if ctx.hidden == Some(index) {
             continue;
         }
-        let model = ModelUniforms::new(xf.x * object.transform);
+        let model_matrix = xf.x * object.transform;
+        // Winding flips with every reflection in the chain and in the object's own
+        // transform (a negative scale): what counts is the sign of the whole determinant.
+        let state = DrawState {
+            front_face: if Mat3::from_mat4(model_matrix).determinant() < 0.0 {
+                Winding::Clockwise
+            } else {
+                Winding::CounterClockwise
+            },
+            ..base_state.clone()
+        };
+        let model = ModelUniforms::new(model_matrix);
         let mesh = &*object.mesh;
         let (count, tris) = (mesh.positions.len() as u32, &mesh.triangles[..]);
         let optics = match &object.material {

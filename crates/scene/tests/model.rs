@@ -4,7 +4,7 @@
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use scene::mirror::PolygonError;
 use scene::object::{axis_angle_degrees, euler_xyz_degrees, trs};
-use scene::{Attenuation, Camera, CameraAnimation, Checker, Light, Mirror, Procedural, Settings};
+use scene::{Attenuation, Camera, CameraAnimation, Checker, Light, Mirror, Settings};
 
 fn close(a: Vec3, b: Vec3, tol: f32) -> bool {
     (a - b).abs().max_element() <= tol

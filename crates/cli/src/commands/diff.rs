@@ -1,10 +1,91 @@
-//! `speculum diff`.
+//! `speculum diff`: how different two images are, in numbers and as a heatmap.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use compare::{DEFAULT_HEATMAP_SCALE, DEFAULT_THRESHOLD, ErrorMap, Metrics};
+
+use crate::common::save_png8;
 
 /// Arguments of `speculum diff`.
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The first image (PNG, JPEG, .hdr or .exr).
+    pub a: PathBuf,
+    /// The second image, of the same size.
+    pub b: PathBuf,
+    /// Write the heatmap of the per-pixel error here (PNG): black is no error, pale yellow
+    /// an error of --scale or more (inferno colormap, linear).
+    #[arg(short, long, value_name = "HEATMAP.png")]
+    pub output: Option<PathBuf>,
+    /// A pixel counts as different when a channel is off by more than this (sRGB, 0-1).
+    #[arg(long, default_value_t = DEFAULT_THRESHOLD, value_name = "T")]
+    pub threshold: f64,
+    /// The error shown at the top of the heatmap's colour scale (sRGB, 0-1).
+    #[arg(long, default_value_t = DEFAULT_HEATMAP_SCALE, value_name = "E")]
+    pub scale: f32,
+}
 
 /// Runs the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`speculum diff` is not built yet")
+pub fn run(args: Args) -> Result<()> {
+    anyhow::ensure!(
+        (0.0..=1.0).contains(&args.threshold),
+        "--threshold must be between 0 and 1, got {}",
+        args.threshold
+    );
+    anyhow::ensure!(
+        args.scale > 0.0 && args.scale.is_finite(),
+        "--scale must be positive, got {}",
+        args.scale
+    );
+    let a = envmap::io::load_image(&args.a)?;
+    let b = envmap::io::load_image(&args.b)?;
+    if a.dimensions() != b.dimensions() {
+        anyhow::bail!(
+            "cannot compare {} ({}x{}) with {} ({}x{}): the images differ in size",
+            args.a.display(),
+            a.width(),
+            a.height(),
+            args.b.display(),
+            b.width(),
+            b.height()
+        );
+    }
+    // Both are compared as their 8-bit sRGB encodings (what PNGs hold; see the compare crate).
+    let (a8, b8) = (compare::srgb8(&a), compare::srgb8(&b));
+    let m = Metrics::of_rgb8(&a8, &b8, args.threshold)?;
+    println!(
+        "{} vs {} ({}x{})",
+        args.a.display(),
+        args.b.display(),
+        a.width(),
+        a.height()
+    );
+    print!("{}", describe(&m));
+    if let Some(out) = &args.output {
+        let map = ErrorMap::of_rgb8(&a8, &b8)?;
+        save_png8(out, &map.heatmap(args.scale))
+            .with_context(|| format!("cannot write the heatmap {}", out.display()))?;
+        println!(
+            "heatmap: {} (inferno, 0 to {} linear)",
+            out.display(),
+            args.scale
+        );
+    }
+    Ok(())
+}
+
+/// The metrics, one per line, as `diff` and `compare` print them.
+pub(crate) fn describe(m: &Metrics) -> String {
+    format!(
+        "  PSNR        {}\n  RMSE        {:.5}\n  max error   {:.4} ({} of 255)\n  \
+         over {:<6} {:.2}% of {} pixels\n",
+        m.psnr_text(),
+        m.rmse,
+        m.max_abs,
+        (m.max_abs * 255.0).round(),
+        m.threshold,
+        100.0 * m.over_threshold,
+        m.pixels
+    )
 }

@@ -8,15 +8,17 @@ use raster::Framebuffer;
 use render::{FrameOptions, Renderer};
 
 use crate::common::{Size, ensure_dir, frame_size, load_scene, ms, save_png8};
+use crate::turntable;
 
 /// Arguments of `speculum render`.
 #[derive(clap::Args)]
 pub struct Args {
     /// Scene file (TOML); the built-in default scene when omitted.
     pub scene: Option<PathBuf>,
-    /// Where to write the picture (PNG, sRGB).
-    #[arg(short, long, default_value = "render.png")]
-    pub output: PathBuf,
+    /// Where to write the picture (PNG, sRGB; default render.png). With --turntable: a
+    /// folder for numbered PNGs (default frames/), or an animated GIF (anim.gif).
+    #[arg(short, long, value_name = "PATH")]
+    pub output: Option<PathBuf>,
     /// Image size, WIDTHxHEIGHT (default: the scene's, else 1280x720).
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
@@ -26,6 +28,21 @@ pub struct Args {
     /// Write the colour, depth and stencil buffers after every pass into this folder.
     #[arg(long, value_name = "DIR")]
     pub passes: Option<PathBuf>,
+    /// Render N frames orbiting the camera's target, a full turn (frame i turned by
+    /// 360°·i/N about the camera's up axis): numbered PNGs frame_0000.png .. into the -o
+    /// folder, or an animated GIF when -o ends in .gif.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..),
+          conflicts_with_all = ["buffers", "passes"])]
+    pub turntable: Option<u32>,
+    /// Only these turntable frames: A..B is half-open (A to B-1), A..=B inclusive, A.. to
+    /// the end, ..B from 0. Names keep the global index, so slices rendered on different
+    /// machines fill one folder.
+    #[arg(long, value_name = "A..B", requires = "turntable")]
+    pub frames: Option<crate::turntable::FrameSlice>,
+    /// GIF frame delay in milliseconds (stored in hundredths of a second).
+    #[arg(long, value_name = "MS", default_value_t = 40,
+          value_parser = clap::value_parser!(u32).range(10..=655_350))]
+    pub delay: u32,
     #[command(flatten)]
     pub technique: TechniqueArgs,
 }
@@ -85,9 +102,23 @@ pub fn run(args: Args) -> Result<()> {
     let start = Instant::now();
     let scene = load_scene(args.scene.as_deref())?;
     let size = frame_size(args.size, &scene)?;
-    let renderer = Renderer::new(&scene)?;
-    let mut fb = Framebuffer::new(size.width, size.height)?;
     let options = args.technique.frame_options();
+    if let Some(frames) = args.turntable {
+        // Arguments checked before the (slower) renderer is prepared.
+        let output = args.output.unwrap_or_else(|| PathBuf::from("frames"));
+        let job = turntable::Job {
+            frames,
+            range: args.frames.unwrap_or_default().resolve(frames)?,
+            output: turntable::Output::from_path(&output)?,
+            size,
+            delay_ms: args.delay,
+        };
+        let renderer = Renderer::new(&scene)?;
+        return turntable::render(&renderer, &options, &job);
+    }
+    let renderer = Renderer::new(&scene)?;
+    let output = args.output.unwrap_or_else(|| PathBuf::from("render.png"));
+    let mut fb = Framebuffer::new(size.width, size.height)?;
     let t = Instant::now();
     match &args.passes {
         None => {
@@ -113,10 +144,10 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     let frame_time = t.elapsed();
-    envmap::io::save_image(&args.output, &render::color_image(&fb))?;
+    envmap::io::save_image(&output, &render::color_image(&fb))?;
     println!(
         "wrote {} ({size}) in {} (frame {})",
-        args.output.display(),
+        output.display(),
         ms(start.elapsed()),
         ms(frame_time)
     );

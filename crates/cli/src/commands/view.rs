@@ -1,10 +1,187 @@
-//! `speculum view`.
+//! `speculum view`: explore a scene in a window (the `viewer` crate does the work).
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+
+use crate::common::{Size, frame_size, load_scene, ms};
 
 /// Arguments of `speculum view`.
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Scene file (TOML); the built-in default scene when omitted.
+    pub scene: Option<PathBuf>,
+    /// Window size, WIDTHxHEIGHT (default: the scene's, else 1280x720).
+    #[arg(long, value_name = "WxH")]
+    pub size: Option<Size>,
+    #[command(flatten)]
+    pub technique: super::render::TechniqueArgs,
+    /// Env-map projection to start with (key p cycles).
+    #[arg(long, value_enum, value_name = "PROJECTION")]
+    pub projection: Option<ProjectionArg>,
+    /// Give every glass material this named index of refraction (key n cycles).
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub ior: Option<IorArg>,
+    /// Buffer to show to start with (key b cycles).
+    #[arg(long, value_enum, value_name = "BUFFER", default_value = "color")]
+    pub show: ShowArg,
+    /// Render at this fraction of the window's resolution while dragging, full resolution
+    /// when the mouse is released (1: always full; key l toggles).
+    #[arg(long, value_name = "F", default_value_t = 0.5)]
+    pub drag_scale: f32,
+    /// Start spinning: the camera turns about its target, N frames per full turn (frame i
+    /// is `speculum render --turntable N`'s frame i). Key t starts and stops the spin, with
+    /// this N (120 without the flag).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub turntable: Option<u32>,
+    /// Close by itself after presenting K frames (with --screenshot: for scripts and tests).
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
+    pub frames: Option<u32>,
+    /// Write the last frame shown to this PNG when the window closes.
+    #[arg(long, value_name = "FILE")]
+    pub screenshot: Option<PathBuf>,
+}
+
+/// `--projection` values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum ProjectionArg {
+    /// The environment as the scene loads it.
+    AsLoaded,
+    /// Cube map.
+    Cube,
+    /// Equirectangular.
+    Equirect,
+    /// Sphere map, re-made for each view.
+    Sphere,
+    /// Octahedral.
+    Octahedral,
+    /// Dual paraboloid.
+    Paraboloid,
+}
+
+/// `--ior` values: the seed's named indices.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum IorArg {
+    /// Each material's own.
+    Scene,
+    /// 1.0.
+    Vacuum,
+    /// 1.0003.
+    Air,
+    /// 1.3333.
+    Water,
+    /// 1.5.
+    Glass,
+    /// 1.5.
+    Plastic,
+    /// 2.417.
+    Diamond,
+}
+
+/// `--show` values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum ShowArg {
+    /// The colour buffer.
+    Color,
+    /// The depth buffer.
+    Depth,
+    /// The stencil buffer.
+    Stencil,
+}
 
 /// Runs the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`speculum view` is not built yet")
+pub fn run(args: Args) -> Result<()> {
+    anyhow::ensure!(
+        args.drag_scale > 0.0 && args.drag_scale <= 1.0,
+        "--drag-scale must be in (0, 1], got {}",
+        args.drag_scale
+    );
+    // Before loading anything: without a display there is nothing to do.
+    viewer::check_display()?;
+    let scene = load_scene(args.scene.as_deref())?;
+    let size = frame_size(args.size, &scene)?;
+    let name = args
+        .scene
+        .as_ref()
+        .and_then(|p| p.file_name())
+        .map_or("default scene".to_string(), |n| {
+            n.to_string_lossy().into_owned()
+        });
+
+    let mut settings = viewer::Settings::from_scene(&scene);
+    let technique = args.technique.frame_options();
+    if let Some(m) = technique.mirrors {
+        settings.mirrors = m;
+    }
+    if let Some(d) = technique.mirror_depth {
+        settings.mirror_depth = d;
+    }
+    if let Some(i) = technique.envmap_interp {
+        settings.interp = i;
+    }
+    settings.projection = args.projection.and_then(|p| match p {
+        ProjectionArg::AsLoaded => None,
+        ProjectionArg::Cube => Some(envmap::Projection::Cube),
+        ProjectionArg::Equirect => Some(envmap::Projection::Equirect),
+        ProjectionArg::Sphere => Some(envmap::Projection::Sphere),
+        ProjectionArg::Octahedral => Some(envmap::Projection::Octahedral),
+        ProjectionArg::Paraboloid => Some(envmap::Projection::Paraboloid),
+    });
+    settings.ior = args.ior.and_then(|i| {
+        let name = match i {
+            IorArg::Scene => return None,
+            IorArg::Vacuum => "vacuum",
+            IorArg::Air => "air",
+            IorArg::Water => "water",
+            IorArg::Glass => "glass",
+            IorArg::Plastic => "plastic",
+            IorArg::Diamond => "diamond",
+        };
+        scene::optics::IOR_TABLE
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|&(name, value)| viewer::IorPreset { name, value })
+    });
+    settings.shown = match args.show {
+        ShowArg::Color => viewer::Shown::Color,
+        ShowArg::Depth => viewer::Shown::Depth,
+        ShowArg::Stencil => viewer::Shown::Stencil,
+    };
+
+    let options = viewer::ViewerOptions {
+        name,
+        size: (size.width, size.height),
+        settings: Some(settings),
+        drag_scale: args.drag_scale,
+        spin_frames: args.turntable.unwrap_or(120),
+        spin: args.turntable.is_some(),
+        frames: args.frames,
+        screenshot: args.screenshot,
+        echo_settings: true,
+    };
+    if options.frames.is_none() {
+        println!("speculum view: press ? in the window for the keys");
+    }
+    let report = viewer::run(&scene, &options)?;
+    for at in report.sizes() {
+        if let Some((render, present)) = report.median_at(at) {
+            let n = report.frames.iter().filter(|f| f.size == at).count();
+            println!(
+                "{n} frames at {}x{} on {} threads: median render {}, present {}",
+                at.0,
+                at.1,
+                rayon::current_num_threads(),
+                ms(std::time::Duration::from_secs_f64(render / 1e3)),
+                ms(std::time::Duration::from_secs_f64(present / 1e3)),
+            );
+        }
+    }
+    if let Some((path, (w, h), source)) = &report.screenshot {
+        let from = match source {
+            viewer::ScreenshotSource::Window => "read back from the window",
+            viewer::ScreenshotSource::Presented => "as presented",
+        };
+        println!("wrote {} ({w}x{h}, {from})", path.display());
+    }
+    Ok(())
 }

@@ -179,6 +179,37 @@ pub fn load_envmap(path: &Path, from: Option<Layout>, view: Option<Mat3>) -> Res
         });
     }
     let (img, meta) = load_image_meta(path)?;
+    envmap_from_image(img, meta, path, from, view)
+}
+
+/// [`load_envmap`] of one image file's bytes already in memory (a map compiled into a
+/// program, say); `name` names it in errors and its extension does not matter (the bytes
+/// say the format).
+pub fn load_envmap_bytes(
+    bytes: &[u8],
+    name: &Path,
+    from: Option<Layout>,
+    view: Option<Mat3>,
+) -> Result<LoadedEnvMap> {
+    if from == Some(Layout::Faces) {
+        return Err(EnvMapError::InvalidArgument(format!(
+            "{}: layout `faces` needs a folder of six face files",
+            name.display()
+        )));
+    }
+    let (img, meta) = super::decode_image_meta(bytes, name)?;
+    envmap_from_image(img, meta, name, from, view)
+}
+
+/// The map in one decoded image, its layout from `from`, else OpenEXR's attribute, else our
+/// tag, else the aspect ratio.
+fn envmap_from_image(
+    img: image::Rgb32FImage,
+    meta: super::ImageMeta,
+    path: &Path,
+    from: Option<Layout>,
+    view: Option<Mat3>,
+) -> Result<LoadedEnvMap> {
     let exr = meta.exr.unwrap_or_default();
     let (w, h) = img.dimensions();
     let layout = match from {

@@ -85,10 +85,14 @@ fn decoder_has(c: Compression) -> bool {
 /// attributes. Every error names the file; a compression the decoder lacks is an
 /// [`EnvMapError::UnsupportedCompression`] naming the codec.
 pub fn read_exr(path: &Path) -> Result<(Rgb32FImage, ExrMeta)> {
-    let open = || {
-        std::fs::File::open(path)
-            .map(BufReader::new)
-            .map_err(|e| EnvMapError::io(path, e))
+    let bytes = std::fs::read(path).map_err(|e| EnvMapError::io(path, e))?;
+    read_exr_bytes(&bytes, path)
+}
+
+/// [`read_exr`] of a file's bytes already in memory; `path` names it in errors.
+pub fn read_exr_bytes(bytes: &[u8], path: &Path) -> Result<(Rgb32FImage, ExrMeta)> {
+    let open = || -> Result<BufReader<std::io::Cursor<&[u8]>>> {
+        Ok(BufReader::new(std::io::Cursor::new(bytes)))
     };
     let meta = exr::meta::MetaData::read_from_buffered(open()?, false)
         .map_err(|e| exr_error(path, e, None))?;

@@ -26,8 +26,8 @@ use rayon::prelude::*;
 use crate::error::{EnvMapError, Result};
 
 pub use envfile::{
-    FaceNames, LoadedEnvMap, Written, face_file_candidates, load_envmap, read_faces, save_envmap,
-    write_envmap,
+    FaceNames, LoadedEnvMap, Written, face_file_candidates, load_envmap, load_envmap_bytes,
+    read_faces, save_envmap, write_envmap,
 };
 
 /// An image file format.
@@ -125,8 +125,14 @@ pub fn load_image(path: impl AsRef<Path>) -> Result<Rgb32FImage> {
 /// [`load_image`] plus the format and, for OpenEXR, the attributes.
 pub fn load_image_meta(path: &Path) -> Result<(Rgb32FImage, ImageMeta)> {
     let bytes = std::fs::read(path).map_err(|e| EnvMapError::io(path, e))?;
+    decode_image_meta(&bytes, path)
+}
+
+/// [`load_image_meta`] of a file's bytes already in memory (an image compiled into a
+/// program, say); `path` names it in errors.
+pub fn decode_image_meta(bytes: &[u8], path: &Path) -> Result<(Rgb32FImage, ImageMeta)> {
     if bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
-        let (img, meta) = exr::read_exr(path)?;
+        let (img, meta) = exr::read_exr_bytes(bytes, path)?;
         return Ok((
             img,
             ImageMeta {
@@ -135,7 +141,7 @@ pub fn load_image_meta(path: &Path) -> Result<(Rgb32FImage, ImageMeta)> {
             },
         ));
     }
-    let reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| EnvMapError::io(path, e))?;
     let format = match reader.format() {
@@ -157,7 +163,7 @@ pub fn load_image_meta(path: &Path) -> Result<(Rgb32FImage, ImageMeta)> {
     };
     // JPEG decoders fill a truncated scan with grey rather than failing; a complete file has
     // an end-of-image marker after its last start-of-scan.
-    if format == Format::Jpeg && !jpeg_is_complete(&bytes) {
+    if format == Format::Jpeg && !jpeg_is_complete(bytes) {
         return Err(EnvMapError::decode(
             path,
             "the JPEG file is truncated (no end-of-image marker)",

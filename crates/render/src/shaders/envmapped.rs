@@ -91,9 +91,7 @@ impl EnvMappedShader<'_> {
             ];
         }
         let n = Vec3x4::from_array(n).normalize_or(Vec3::Y);
-        let to_eye = Vec3x4::splat(self.view.eye)
-            .sub(Vec3x4::from_array(p))
-            .normalize_or(Vec3::Z);
+        let to_eye = (Vec3x4::splat(self.view.eye) - Vec3x4::from_array(p)).normalize_or(Vec3::Z);
         let ndi = n.dot(to_eye);
         // R = 2N(N·I) − I
         let r = n.mix(ndi * 2.0, to_eye, Vec4::NEG_ONE);

@@ -73,16 +73,6 @@ impl Vec3x4 {
         }
     }
 
-    /// Per-lane difference.
-    #[inline(always)]
-    pub fn sub(self, o: Self) -> Self {
-        Vec3x4 {
-            x: self.x - o.x,
-            y: self.y - o.y,
-            z: self.z - o.z,
-        }
-    }
-
     /// Per-lane `select(mask, self, o)`.
     #[inline(always)]
     pub fn select(mask: BVec4A, a: Self, b: Self) -> Self {
@@ -110,6 +100,20 @@ impl Vec3x4 {
             x: self.x * c0.x + self.y * c1.x + self.z * c2.x,
             y: self.x * c0.y + self.y * c1.y + self.z * c2.y,
             z: self.x * c0.z + self.y * c1.z + self.z * c2.z,
+        }
+    }
+}
+
+impl std::ops::Sub for Vec3x4 {
+    type Output = Vec3x4;
+
+    /// Per-lane difference.
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Vec3x4 {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
         }
     }
 }

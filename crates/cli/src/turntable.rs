@@ -1,0 +1,339 @@
+//! `speculum render --turntable N`: N frames orbiting the camera's target, a full turn, as
+//! numbered PNGs in a folder or one animated GIF. Frames are independent, so `--frames A..B`
+//! renders a slice of them (names keep the global frame index) and a large job can be split
+//! across machines.
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail, ensure};
+use raster::Framebuffer;
+use render::{FrameOptions, Renderer};
+use scene::Camera;
+
+use crate::common::{Size, ensure_dir, ms};
+
+/// A `--frames` slice of the turntable's frame indices: `A..B` (half-open: A, A+1, ..,
+/// B−1), `A..=B` (inclusive), `A..` (A to the end) or `..B` (from 0).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameSlice {
+    /// First frame (0 when omitted).
+    pub start: Option<u32>,
+    /// One past the last frame (the frame count when omitted).
+    pub end: Option<u32>,
+}
+
+impl std::str::FromStr for FrameSlice {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || {
+            format!(
+                "expected a frame range A..B (half-open), A..=B, A.. or ..B, e.g. 0..30, got {s:?}"
+            )
+        };
+        let (a, b) = s.trim().split_once("..").ok_or_else(bad)?;
+        let (b, inclusive) = match b.strip_prefix('=') {
+            Some(b) => (b, true),
+            None => (b, false),
+        };
+        let num = |v: &str| -> Result<Option<u32>, String> {
+            let v = v.trim();
+            if v.is_empty() {
+                return Ok(None);
+            }
+            v.parse::<u32>()
+                .map(Some)
+                .map_err(|_| format!("frame {v:?} in {s:?} is not a whole number >= 0"))
+        };
+        let start = num(a)?;
+        let end = match num(b)? {
+            Some(e) if inclusive => Some(
+                e.checked_add(1)
+                    .ok_or_else(|| format!("frame range {s:?} is too large"))?,
+            ),
+            Some(e) => Some(e),
+            None if inclusive => return Err(bad()),
+            None => None,
+        };
+        Ok(FrameSlice { start, end })
+    }
+}
+
+impl FrameSlice {
+    /// The half-open index range of a turntable of `n` frames, checked: `A < B <= n`.
+    pub fn resolve(&self, n: u32) -> Result<Range<u32>> {
+        let start = self.start.unwrap_or(0);
+        let end = self.end.unwrap_or(n);
+        ensure!(
+            end <= n,
+            "--frames {start}..{end}: the turntable has {n} frames (0..{n}), so the end can be at most {n}"
+        );
+        ensure!(
+            start < end,
+            "--frames {start}..{end} is empty: the start must be below the end (half-open A..B renders A to B-1)"
+        );
+        Ok(start..end)
+    }
+}
+
+/// Where a turntable goes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Output {
+    /// Numbered PNGs in this folder.
+    Folder(PathBuf),
+    /// One animated GIF.
+    Gif(PathBuf),
+}
+
+impl Output {
+    /// A `.gif` path is an animation; a path with another image extension is a mistake;
+    /// anything else is a folder (made if missing).
+    pub fn from_path(path: &Path) -> Result<Output> {
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        match ext.as_deref() {
+            Some("gif") => Ok(Output::Gif(path.to_path_buf())),
+            Some("png" | "jpg" | "jpeg" | "exr" | "hdr") => bail!(
+                "-o {}: with --turntable, -o names a folder for numbered PNGs (e.g. frames/) or an animated GIF (e.g. anim.gif)",
+                path.display()
+            ),
+            _ => Ok(Output::Folder(path.to_path_buf())),
+        }
+    }
+}
+
+/// The file name of frame `i` of `n`: `frame_0007.png`, zero-padded to at least 4 digits
+/// (more when `n` needs them), so names sort in frame order.
+pub fn frame_name(i: u32, n: u32) -> String {
+    let digits = (n.saturating_sub(1).max(1).ilog10() + 1).max(4) as usize;
+    format!("frame_{i:0digits$}.png")
+}
+
+/// The camera of frame `i` of `n`: the scene's camera orbited about the vertical axis
+/// (its `up`) through the target by `2 pi i / n`; frame 0 is the scene's camera.
+pub fn frame_camera(camera: &Camera, i: u32, n: u32) -> Camera {
+    camera.turntable_frame(i, n)
+}
+
+/// A turntable job.
+pub struct Job {
+    /// Frames in a full turn.
+    pub frames: u32,
+    /// The slice rendered.
+    pub range: Range<u32>,
+    /// Where it goes.
+    pub output: Output,
+    /// Image size.
+    pub size: Size,
+    /// GIF frame delay in milliseconds (GIF stores hundredths of a second).
+    pub delay_ms: u32,
+}
+
+/// GIF quantization speed (image's 1 ..= 30, NeuQuant sampling every n-th pixel): 10 is the
+/// gif crate's own default, a fraction of the frame time at 720p.
+const GIF_SPEED: i32 = 10;
+
+/// Renders the job's frames, with a progress bar (on a terminal) over frames.
+pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Result<()> {
+    let start = Instant::now();
+    let median = match &job.output {
+        Output::Folder(dir) => {
+            ensure_dir(dir)?;
+            render_frames(renderer, options, job, |i, img| {
+                let path = dir.join(frame_name(i, job.frames));
+                Ok(envmap::io::save_image(&path, img)?)
+            })?
+        }
+        Output::Gif(path) => {
+            // Encoded in memory frame by frame (each quantized as it comes, so only the
+            // small encoded file is kept), then written atomically.
+            let mut bytes = Vec::new();
+            let median = {
+                let mut encoder =
+                    image::codecs::gif::GifEncoder::new_with_speed(&mut bytes, GIF_SPEED);
+                encoder.set_repeat(image::codecs::gif::Repeat::Infinite)?;
+                let delay = image::Delay::from_numer_denom_ms(job.delay_ms, 1);
+                render_frames(renderer, options, job, |i, img| {
+                    let rgb = envmap::io::encode_srgb8(img, 0.0);
+                    let rgba = image::DynamicImage::ImageRgb8(rgb).into_rgba8();
+                    encoder
+                        .encode_frame(image::Frame::from_parts(rgba, 0, 0, delay))
+                        .with_context(|| format!("frame {i}: cannot encode GIF"))
+                })?
+                // The encoder writes the GIF trailer when dropped here.
+            };
+            envmap::io::write_atomic(path, |f| {
+                use std::io::Write;
+                f.write_all(&bytes)
+                    .map_err(|source| envmap::EnvMapError::Io {
+                        path: path.to_path_buf(),
+                        source,
+                    })
+            })?;
+            median
+        }
+    };
+    let what = match &job.output {
+        Output::Folder(dir) => format!(
+            "{} .. {} in {}",
+            frame_name(job.range.start, job.frames),
+            frame_name(job.range.end - 1, job.frames),
+            dir.display()
+        ),
+        Output::Gif(path) => path.display().to_string(),
+    };
+    println!(
+        "wrote {} frames ({}..{} of {}, {}) to {what} in {} (median frame {})",
+        job.range.len(),
+        job.range.start,
+        job.range.end,
+        job.frames,
+        job.size,
+        secs(start.elapsed()),
+        ms(median)
+    );
+    Ok(())
+}
+
+/// Renders each frame of the slice and hands it to `emit`; returns the median render time.
+fn render_frames(
+    renderer: &Renderer<'_>,
+    options: &FrameOptions,
+    job: &Job,
+    mut emit: impl FnMut(u32, &image::Rgb32FImage) -> Result<()>,
+) -> Result<Duration> {
+    let camera = &renderer.scene().camera;
+    let mut fb = Framebuffer::new(job.size.width, job.size.height)?;
+    let bar = progress_bar(job.range.len() as u64);
+    let mut times = Vec::with_capacity(job.range.len());
+    for i in job.range.clone() {
+        let t = Instant::now();
+        renderer.render(&mut fb, &frame_camera(camera, i, job.frames), options)?;
+        times.push(t.elapsed());
+        emit(i, &render::color_image(&fb))?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    times.sort();
+    Ok(times.get(times.len() / 2).copied().unwrap_or_default())
+}
+
+fn secs(d: Duration) -> String {
+    format!("{:.1} s", d.as_secs_f64())
+}
+
+/// A bar over frames with the elapsed time and ETA; indicatif draws it only when stderr is
+/// a terminal, so logs and tests see none of it.
+fn progress_bar(len: u64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} frame {pos}/{len} [{bar:40}] {elapsed_precise} (eta {eta})",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    fn slice(s: &str) -> FrameSlice {
+        s.parse().unwrap()
+    }
+
+    #[test]
+    fn frame_ranges_parse_half_open_inclusive_and_open_ended() {
+        assert_eq!(slice("2..5").resolve(10).unwrap(), 2..5);
+        assert_eq!(slice("2..=5").resolve(10).unwrap(), 2..6);
+        assert_eq!(slice("7..").resolve(10).unwrap(), 7..10);
+        assert_eq!(slice("..3").resolve(10).unwrap(), 0..3);
+        assert_eq!(slice(" 0 .. 10 ").resolve(10).unwrap(), 0..10);
+        assert_eq!(slice("9..=9").resolve(10).unwrap(), 9..10);
+    }
+
+    #[test]
+    fn bad_frame_ranges_are_clear_errors() {
+        for s in ["5", "a..b", "-1..3", "1..=", "3...4", ""] {
+            let e = s.parse::<FrameSlice>().unwrap_err();
+            assert!(e.contains("frame"), "{s:?}: {e}");
+        }
+        let e = slice("3..3").resolve(10).unwrap_err().to_string();
+        assert!(e.contains("empty"), "{e}");
+        let e = slice("5..2").resolve(10).unwrap_err().to_string();
+        assert!(e.contains("empty"), "{e}");
+        let e = slice("0..11").resolve(10).unwrap_err().to_string();
+        assert!(e.contains("has 10 frames"), "{e}");
+        let e = slice("10..").resolve(10).unwrap_err().to_string();
+        assert!(e.contains("empty"), "{e}");
+        assert!("0..=4294967295".parse::<FrameSlice>().is_err());
+    }
+
+    #[test]
+    fn frame_names_are_zero_padded_and_sort_in_order() {
+        assert_eq!(frame_name(0, 1), "frame_0000.png");
+        assert_eq!(frame_name(7, 24), "frame_0007.png");
+        assert_eq!(frame_name(9999, 10_000), "frame_9999.png");
+        assert_eq!(frame_name(42, 10_001), "frame_00042.png");
+        let names: Vec<String> = (0..12_000).map(|i| frame_name(i, 12_000)).collect();
+        let mut sorted = names.clone();
+        sorted.sort();
+        assert_eq!(names, sorted);
+    }
+
+    #[test]
+    fn outputs_are_a_folder_or_a_gif() {
+        assert_eq!(
+            Output::from_path(Path::new("anim.GIF")).unwrap(),
+            Output::Gif("anim.GIF".into())
+        );
+        assert_eq!(
+            Output::from_path(Path::new("frames/")).unwrap(),
+            Output::Folder("frames/".into())
+        );
+        let e = Output::from_path(Path::new("x.png"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("folder"), "{e}");
+    }
+
+    #[test]
+    fn first_frame_is_the_scene_camera_and_last_is_one_step_short_of_a_turn() {
+        let cam = scene::default_scene().camera;
+        let n = 24;
+        assert_eq!(frame_camera(&cam, 0, n), cam);
+        // The last frame: the eye turned by 2 pi (n-1)/n about the vertical through the
+        // target, computed here independently of Camera::orbit.
+        let a = std::f32::consts::TAU * (n - 1) as f32 / n as f32;
+        let o = cam.eye - cam.target;
+        let expect = cam.target
+            + Vec3::new(
+                o.x * a.cos() + o.z * a.sin(),
+                o.y,
+                -o.x * a.sin() + o.z * a.cos(),
+            );
+        let last = frame_camera(&cam, n - 1, n);
+        assert!(
+            (last.eye - expect).abs().max_element() < 1e-5,
+            "{:?} vs {expect:?}",
+            last.eye
+        );
+        assert_eq!(last.target, cam.target);
+        assert_eq!(last.up, cam.up);
+        // One more step would close the turn.
+        let full = frame_camera(&cam, n, n);
+        assert!((full.eye - cam.eye).abs().max_element() < 1e-5);
+        // Every frame keeps the distance to the target and the height.
+        for i in 0..n {
+            let c = frame_camera(&cam, i, n);
+            assert!(((c.eye - c.target).length() - o.length()).abs() < 1e-5);
+            assert!((c.eye.y - cam.eye.y).abs() < 1e-5);
+        }
+    }
+}

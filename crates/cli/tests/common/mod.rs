@@ -1,0 +1,67 @@
+//! What the CLI tests share: running the built binary and comparing images.
+
+#![allow(dead_code)]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// The `speculum` binary built for these tests.
+pub fn speculum() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_speculum"));
+    // Two threads, as CI and the viewer's responsiveness target have.
+    c.args(["--threads", "2"]);
+    c
+}
+
+/// Runs and checks for success, returning stdout.
+pub fn ok(mut c: Command) -> String {
+    let out = c.output().expect("run speculum");
+    assert!(
+        out.status.success(),
+        "{c:?} failed ({}):\nstdout: {}\nstderr: {}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Runs and checks for failure (not a crash), returning stderr.
+pub fn fails(mut c: Command) -> String {
+    let out: Output = c.output().expect("run speculum");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{c:?}: expected exit status 1: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{c:?} panicked: {stderr}");
+    stderr
+}
+
+/// An 8-bit RGB image file.
+pub fn load(path: &Path) -> image::RgbImage {
+    image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8()
+}
+
+/// Peak signal-to-noise ratio of two 8-bit images of one size, in dB (infinite when equal),
+/// and the largest channel difference.
+pub fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> (f64, u8) {
+    assert_eq!(a.dimensions(), b.dimensions(), "image sizes differ");
+    let mut se = 0.0f64;
+    let mut max = 0u8;
+    for (x, y) in a.as_raw().iter().zip(b.as_raw()) {
+        let d = x.abs_diff(*y);
+        max = max.max(d);
+        se += (d as f64).powi(2);
+    }
+    let mse = se / a.as_raw().len() as f64;
+    let p = if mse == 0.0 {
+        f64::INFINITY
+    } else {
+        10.0 * (255.0f64 * 255.0 / mse).log10()
+    };
+    (p, max)
+}

@@ -1,0 +1,189 @@
+//! `speculum view` in a real window, under Xvfb: the screenshot after a few frames must be
+//! exactly `speculum render`'s picture of the same view, size and buffer.
+//!
+//! CI installs xvfb (`.ci/run`), so a missing `xvfb-run` fails these tests. To run the rest
+//! of the suite on a machine without it, set `SPECULUM_SKIP_XVFB=1`: these tests then pass
+//! with a message saying they were skipped.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Mutex;
+
+use common::{fails, load, ok, psnr, speculum};
+
+/// `xvfb-run -a` picks a free display by looking, so two at once can pick the same one.
+static XVFB: Mutex<()> = Mutex::new(());
+
+fn xvfb_run() -> Option<PathBuf> {
+    let found = std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|p| p.join("xvfb-run"))
+            .find(|p| p.is_file())
+    });
+    if found.is_none() {
+        if std::env::var_os("SPECULUM_SKIP_XVFB").is_some_and(|v| v == "1") {
+            eprintln!("SKIPPED: xvfb-run is missing and SPECULUM_SKIP_XVFB=1");
+            return None;
+        }
+        panic!(
+            "xvfb-run is missing: CI installs it (.ci/run; Debian: apt-get install xvfb xauth); \
+             set SPECULUM_SKIP_XVFB=1 to skip the window tests"
+        );
+    }
+    found
+}
+
+/// `speculum view ARGS` under a fresh virtual X server.
+fn view(xvfb: &Path, args: &[&str]) -> String {
+    let mut c = Command::new(xvfb);
+    c.args(["-a", "-s", "-screen 0 640x480x24"])
+        .arg(env!("CARGO_BIN_EXE_speculum"))
+        .args(["--threads", "2", "view"])
+        .args(args)
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET");
+    ok(c)
+}
+
+fn render(args: &[&str]) -> String {
+    let mut c = speculum();
+    c.arg("render").args(args);
+    ok(c)
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 temp path")
+}
+
+fn assert_same(shot: &Path, reference: &Path, what: &str) {
+    let (a, b) = (load(shot), load(reference));
+    let (p, max) = psnr(&a, &b);
+    // The same renderer, camera and encoding: identical. (Allow nothing else: a difference
+    // means the viewer shows something other than the scene.)
+    assert_eq!(
+        max, 0,
+        "{what}: screenshot differs from render (PSNR {p:.1} dB, max {max})"
+    );
+}
+
+#[test]
+fn screenshot_is_the_rendered_scene() {
+    let _x = XVFB.lock().unwrap_or_else(|e| e.into_inner());
+    let Some(xvfb) = xvfb_run() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let shot = tmp.path().join("shot.png");
+    let said = view(
+        &xvfb,
+        &[
+            "--size",
+            "320x240",
+            "--frames",
+            "3",
+            "--screenshot",
+            s(&shot),
+        ],
+    );
+    assert!(said.contains("read back from the window"), "{said}");
+    assert!(said.contains("3 frames at 320x240"), "{said}");
+    let reference = tmp.path().join("render.png");
+    render(&["--size", "320x240", "-o", s(&reference)]);
+    assert_eq!(load(&shot).dimensions(), (320, 240));
+    assert_same(&shot, &reference, "colour");
+}
+
+#[test]
+fn spin_shows_the_turntable_frames() {
+    let _x = XVFB.lock().unwrap_or_else(|e| e.into_inner());
+    let Some(xvfb) = xvfb_run() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let shot = tmp.path().join("spin.png");
+    // Frames 0, 1, 2 of an 8-frame turn: the last shown is turntable frame 2.
+    view(
+        &xvfb,
+        &[
+            "--size",
+            "160x120",
+            "--turntable",
+            "8",
+            "--frames",
+            "3",
+            "--screenshot",
+            s(&shot),
+        ],
+    );
+    let dir = tmp.path().join("frames");
+    render(&[
+        "--size",
+        "160x120",
+        "--turntable",
+        "8",
+        "--frames",
+        "0..3",
+        "-o",
+        s(&dir),
+    ]);
+    assert_same(&shot, &dir.join("frame_0002.png"), "turntable frame 2");
+    let (p, _) = psnr(&load(&shot), &load(&dir.join("frame_0000.png")));
+    assert!(
+        p < 25.0,
+        "the spin should have moved the camera ({p:.1} dB)"
+    );
+}
+
+#[test]
+fn depth_and_stencil_views_are_the_render_buffers() {
+    let _x = XVFB.lock().unwrap_or_else(|e| e.into_inner());
+    let Some(xvfb) = xvfb_run() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let buffers = tmp.path().join("buffers");
+    render(&[
+        "--size",
+        "160x120",
+        "-o",
+        s(&tmp.path().join("c.png")),
+        "--buffers",
+        s(&buffers),
+    ]);
+    for (show, file) in [("depth", "depth.png"), ("stencil", "stencil.png")] {
+        let shot = tmp.path().join(format!("{show}-shot.png"));
+        view(
+            &xvfb,
+            &[
+                "--size",
+                "160x120",
+                "--show",
+                show,
+                "--frames",
+                "1",
+                "--screenshot",
+                s(&shot),
+            ],
+        );
+        assert_same(&shot, &buffers.join(file), show);
+    }
+}
+
+#[test]
+fn without_a_display_it_fails_with_a_clear_error() {
+    let mut c = speculum();
+    c.args(["view", "--frames", "1"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET");
+    let e = fails(c);
+    assert!(e.contains("no display") && e.contains("xvfb-run"), "{e}");
+}
+
+#[test]
+fn bad_view_options_are_clear_errors() {
+    let mut c = speculum();
+    c.args(["view", "--drag-scale", "0"]).env("DISPLAY", ":0");
+    assert!(fails(c).contains("--drag-scale"));
+    let mut c = speculum();
+    c.args(["view", "--frames", "0"]);
+    let out = c.output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--frames"));
+}

@@ -1,0 +1,66 @@
+//! Helpers shared by the tracer's tests.
+#![allow(dead_code)]
+
+use std::path::Path;
+use std::sync::Mutex;
+
+use image::Rgb32FImage;
+use scene::Scene;
+use trace::{TraceOptions, Tracer, progress::NoProgress};
+
+/// A scene from TOML text (paths relative to the crate).
+pub fn scene(toml: &str) -> Scene {
+    scene::from_str(toml, "test.toml", Path::new(env!("CARGO_MANIFEST_DIR")))
+        .unwrap_or_else(|e| panic!("bad test scene: {e}"))
+}
+
+/// Serializes environment loading: `render::SceneEnvironment::load` writes the built-in HDRI
+/// to a per-process temporary file and deletes it after decoding, so two tests of one
+/// process loading it at once can read each other's half-written or deleted file.
+static LOAD: Mutex<()> = Mutex::new(());
+
+/// A tracer for `scene`, its environment loaded under [`LOAD`].
+pub fn tracer(scene: &Scene) -> Tracer {
+    let _guard = LOAD.lock().unwrap_or_else(|e| e.into_inner());
+    Tracer::new(scene).expect("tracer")
+}
+
+/// Traces a scene at `w` × `h` with default options.
+pub fn trace(scene: &Scene, w: u32, h: u32) -> Rgb32FImage {
+    trace_with(scene, w, h, &TraceOptions::default())
+}
+
+/// Traces with options.
+pub fn trace_with(scene: &Scene, w: u32, h: u32, options: &TraceOptions) -> Rgb32FImage {
+    tracer(scene)
+        .render(&scene.camera, w, h, options, &NoProgress)
+        .expect("render")
+        .image
+}
+
+/// Rasterizes a scene at `w` × `h` with bilinear environment lookups (the tracer samples
+/// the finest level bilinearly).
+pub fn rasterize(scene: &Scene, w: u32, h: u32) -> Rgb32FImage {
+    let renderer = {
+        let _guard = LOAD.lock().unwrap_or_else(|e| e.into_inner());
+        render::Renderer::new(scene).expect("renderer")
+    };
+    let mut fb = raster::Framebuffer::new(w, h).expect("framebuffer");
+    let options = render::FrameOptions {
+        filter: Some(envmap::Filter::Bilinear),
+        ..render::FrameOptions::default()
+    };
+    renderer
+        .render(&mut fb, &scene.camera, &options)
+        .expect("render");
+    render::color_image(&fb)
+}
+
+/// Writes an image to the temp folder when SPECULUM_TEST_IMAGES is set, for looking at.
+pub fn dump(name: &str, img: &Rgb32FImage) {
+    if let Some(dir) = std::env::var_os("SPECULUM_TEST_IMAGES") {
+        let dir = Path::new(&dir);
+        std::fs::create_dir_all(dir).ok();
+        envmap::io::save_image(dir.join(name), img).expect("save");
+    }
+}

@@ -1,0 +1,937 @@
+//! The viewer as a pure state machine: the technique settings and the camera controller.
+//! Input goes in as [`Key`]s, button changes, cursor positions and wheel steps; out come an
+//! [`Effect`], the [`render::FrameOptions`] and the [`scene::Camera`] of the next frame.
+//! Nothing here touches a window, so all of it is unit-tested.
+
+use envmap::Projection;
+use glam::{Quat, Vec3};
+use scene::{Camera, EnvmapInterp, MirrorAlgorithm, Scene};
+
+use crate::keys::{Action, KEY_ORBIT_DEGREES, Key, action_for};
+
+/// What the window should do after an input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Effect {
+    /// Nothing changed.
+    None,
+    /// The picture changed: draw a frame.
+    Redraw,
+    /// Print the key list.
+    Help,
+    /// Close the window.
+    Quit,
+}
+
+/// The buffer the window shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Shown {
+    /// The colour buffer, sRGB-encoded.
+    #[default]
+    Color,
+    /// The depth buffer (near white, far black).
+    Depth,
+    /// The stencil buffer, a colour per level.
+    Stencil,
+}
+
+impl Shown {
+    /// The name the title bar shows.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shown::Color => "colour",
+            Shown::Depth => "depth",
+            Shown::Stencil => "stencil",
+        }
+    }
+
+    fn next(self) -> Shown {
+        match self {
+            Shown::Color => Shown::Depth,
+            Shown::Depth => Shown::Stencil,
+            Shown::Stencil => Shown::Color,
+        }
+    }
+}
+
+/// The env-map projections `p` cycles through; `None` samples the environment as loaded.
+pub const PROJECTIONS: [Option<Projection>; 6] = [
+    None,
+    Some(Projection::Cube),
+    Some(Projection::Equirect),
+    Some(Projection::Sphere),
+    Some(Projection::Octahedral),
+    Some(Projection::Paraboloid),
+];
+
+/// The name of a projection choice, as the title bar and `--projection` spell it.
+pub fn projection_name(p: Option<Projection>) -> &'static str {
+    match p {
+        None => "as loaded",
+        Some(Projection::Cube) => "cube",
+        Some(Projection::Equirect) => "equirect",
+        Some(Projection::Sphere) => "sphere",
+        Some(Projection::Octahedral) => "octahedral",
+        Some(Projection::Paraboloid) => "paraboloid",
+    }
+}
+
+/// A named index of refraction from the seed's table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IorPreset {
+    /// Its name (`glass`).
+    pub name: &'static str,
+    /// Its index.
+    pub value: f32,
+}
+
+/// The IOR presets `n` cycles through after the scene's own: [`scene::optics::IOR_TABLE`]
+/// without repeated values (plastic is glass's 1.5, and would look like nothing changed).
+pub fn ior_presets() -> Vec<IorPreset> {
+    let mut out: Vec<IorPreset> = Vec::new();
+    for &(name, value) in &scene::optics::IOR_TABLE {
+        if !out.iter().any(|p| p.value == value) {
+            out.push(IorPreset { name, value });
+        }
+    }
+    out
+}
+
+/// The technique settings the keys change.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// The env-map projection (`None`: as loaded).
+    pub projection: Option<Projection>,
+    /// Env-map coordinates per pixel or per vertex.
+    pub interp: EnvmapInterp,
+    /// The planar-mirror algorithm.
+    pub mirrors: MirrorAlgorithm,
+    /// Mirror recursion depth, 0 ..= 255.
+    pub mirror_depth: u32,
+    /// Every glass material's index, or `None` for each material's own.
+    pub ior: Option<IorPreset>,
+    /// The buffer shown.
+    pub shown: Shown,
+}
+
+impl Settings {
+    /// The scene's own settings, the environment as loaded, colour shown.
+    pub fn from_scene(scene: &Scene) -> Settings {
+        Settings {
+            projection: None,
+            interp: scene.settings.envmap_interp,
+            mirrors: scene.settings.mirrors,
+            mirror_depth: scene
+                .settings
+                .mirror_depth
+                .min(scene::settings::MAX_MIRROR_DEPTH),
+            ior: None,
+            shown: Shown::Color,
+        }
+    }
+
+    /// The frame options that draw these settings.
+    pub fn frame_options(&self) -> render::FrameOptions {
+        render::FrameOptions {
+            projection: self.projection,
+            envmap_interp: Some(self.interp),
+            mirrors: Some(self.mirrors),
+            mirror_depth: Some(self.mirror_depth),
+            ior: self.ior.map(|p| scene::Ior::Scalar(p.value)),
+            ..render::FrameOptions::default()
+        }
+    }
+
+    /// The settings as the title bar lists them: `cube, per-pixel, stencil depth 3, IOR
+    /// glass, colour`.
+    pub fn describe(&self) -> String {
+        let interp = match self.interp {
+            EnvmapInterp::Pixel => "per-pixel",
+            EnvmapInterp::Vertex => "per-vertex",
+        };
+        let mirrors = match self.mirrors {
+            MirrorAlgorithm::Stencil => "stencil",
+            MirrorAlgorithm::ReflectFirst => "reflect-first",
+        };
+        let ior = self.ior.map_or("scene's", |p| p.name);
+        format!(
+            "{}, {interp}, {mirrors} depth {}, IOR {ior}, {}",
+            projection_name(self.projection),
+            self.mirror_depth,
+            self.shown.name()
+        )
+    }
+}
+
+/// Radians of orbit per pixel dragged.
+pub const ORBIT_RADIANS_PER_PIXEL: f32 = 0.01;
+/// Distance factor per wheel step (one line): 10 % closer.
+pub const ZOOM_PER_STEP: f32 = 0.9;
+/// The eye stays this far from the horizon of the target (degrees), so the view never
+/// looks straight along `up`, where a look-at camera has no defined orientation.
+pub const MAX_ELEVATION_DEGREES: f32 = 89.0;
+
+/// An orbit camera: the eye turns about the target (left drag), target and eye move together
+/// (pan), the eye moves along the view line (zoom). It edits a [`scene::Camera`] in place,
+/// so the untouched camera is exactly the scene's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrbitCamera {
+    home: Camera,
+    camera: Camera,
+}
+
+impl OrbitCamera {
+    /// A controller starting at (and resetting to) `home`.
+    pub fn new(home: Camera) -> OrbitCamera {
+        OrbitCamera {
+            camera: home.clone(),
+            home,
+        }
+    }
+
+    /// The current camera.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The camera it resets to.
+    pub fn home(&self) -> &Camera {
+        &self.home
+    }
+
+    /// Back to the scene's camera.
+    pub fn reset(&mut self) {
+        self.camera = self.home.clone();
+    }
+
+    /// Replaces the current camera (a turntable position frozen by the user).
+    pub fn set(&mut self, camera: Camera) {
+        self.camera = camera;
+    }
+
+    /// Distance from the eye to the target.
+    pub fn distance(&self) -> f32 {
+        (self.camera.eye - self.camera.target).length()
+    }
+
+    /// The eye's angle above the plane through the target perpendicular to `up`, in radians.
+    pub fn elevation(&self) -> f32 {
+        let up = self.camera.up.normalize_or(Vec3::Y);
+        let o = (self.camera.eye - self.camera.target).normalize_or_zero();
+        o.dot(up).clamp(-1.0, 1.0).asin()
+    }
+
+    /// Turns the eye about the target: `yaw` about `up` (positive: counter-clockwise seen
+    /// from above, as [`Camera::orbit`]), then `pitch` up (positive raises the eye), the
+    /// elevation clamped to ±[`MAX_ELEVATION_DEGREES`].
+    pub fn orbit(&mut self, yaw: f32, pitch: f32) {
+        if yaw != 0.0 {
+            self.camera = self.camera.orbit(yaw);
+        }
+        if pitch != 0.0 {
+            let limit = MAX_ELEVATION_DEGREES.to_radians();
+            let now = self.elevation();
+            let delta = (now + pitch).clamp(-limit, limit) - now;
+            let up = self.camera.up.normalize_or(Vec3::Y);
+            let offset = self.camera.eye - self.camera.target;
+            // o x up turns o toward up for a positive angle (right-handed).
+            let axis = offset
+                .cross(up)
+                .try_normalize()
+                .unwrap_or_else(|| up.any_orthonormal_vector());
+            self.camera.eye = self.camera.target + Quat::from_axis_angle(axis, delta) * offset;
+        }
+    }
+
+    /// Moves eye and target together by `(dx, dy)` pixels of a view `viewport_height`
+    /// pixels tall, so that points at the target's depth follow the cursor: right and down
+    /// on the screen move the scene right and down.
+    pub fn pan(&mut self, dx: f32, dy: f32, viewport_height: f32) {
+        let c = &self.camera;
+        let forward = c.forward();
+        let Some(right) = forward.cross(c.up).try_normalize() else {
+            return;
+        };
+        let screen_up = right.cross(forward);
+        let world_per_pixel = 2.0 * self.distance() * (c.fov_y_degrees.to_radians() * 0.5).tan()
+            / viewport_height.max(1.0);
+        let shift = (-dx * right + dy * screen_up) * world_per_pixel;
+        self.camera.eye += shift;
+        self.camera.target += shift;
+    }
+
+    /// The range of eye-to-target distances zoom keeps to: not through the near plane nor
+    /// the target, not beyond half the far plane, and within 1/50 .. 50 times the scene's.
+    pub fn distance_range(&self) -> (f32, f32) {
+        let home = (self.home.eye - self.home.target).length().max(1e-6);
+        let lo = (0.02 * home).max(2.0 * self.home.near);
+        let hi = (50.0 * home).min(0.5 * self.home.far).max(lo);
+        (lo, hi)
+    }
+
+    /// Moves the eye along the view line: `steps` > 0 closer (×[`ZOOM_PER_STEP`] per step),
+    /// < 0 farther, clamped to [`OrbitCamera::distance_range`].
+    pub fn zoom(&mut self, steps: f32) {
+        let d = self.distance();
+        if d <= 0.0 || !steps.is_finite() {
+            return;
+        }
+        let (lo, hi) = self.distance_range();
+        let new = (d * ZOOM_PER_STEP.powf(steps)).clamp(lo, hi);
+        let c = &mut self.camera;
+        c.eye = c.target + (c.eye - c.target) * (new / d);
+    }
+}
+
+/// A mouse button.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Button {
+    /// The left button: orbit (pan with shift).
+    Left,
+    /// The right button: pan.
+    Right,
+    /// The middle button: pan.
+    Middle,
+}
+
+/// What a drag does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Drag {
+    /// Orbit around the target.
+    Orbit,
+    /// Move eye and target together.
+    Pan,
+}
+
+/// The turntable spin: frame `frame` of `frames` of a full turn from `base`, exactly
+/// [`Camera::turntable_frame`] (what `speculum render --turntable` renders).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spin {
+    /// The camera the turn starts from.
+    pub base: Camera,
+    /// Frames per full turn.
+    pub frames: u32,
+    /// The frame shown next.
+    pub frame: u32,
+}
+
+/// The whole viewer state: settings, camera, spin and the drag in progress.
+#[derive(Clone, Debug)]
+pub struct ViewState {
+    /// The technique settings.
+    pub settings: Settings,
+    /// The camera controller.
+    pub camera: OrbitCamera,
+    /// The turntable spin, when on.
+    pub spin: Option<Spin>,
+    /// Frames per turn when the spin is started with a key.
+    pub spin_frames: u32,
+    /// Render scale while dragging (1: full resolution).
+    pub drag_scale: f32,
+    /// Whether [`ViewState::drag_scale`] is used.
+    pub reduce_while_dragging: bool,
+    drag: Option<Drag>,
+    cursor: Option<(f32, f32)>,
+    shift: bool,
+    viewport: (u32, u32),
+}
+
+impl ViewState {
+    /// The viewer at the scene's camera and settings, a 120-frame spin, half resolution
+    /// while dragging.
+    pub fn new(scene: &Scene) -> ViewState {
+        ViewState {
+            settings: Settings::from_scene(scene),
+            camera: OrbitCamera::new(scene.camera.clone()),
+            spin: None,
+            spin_frames: 120,
+            drag_scale: 0.5,
+            reduce_while_dragging: true,
+            drag: None,
+            cursor: None,
+            shift: false,
+            viewport: (1, 1),
+        }
+    }
+
+    /// The camera of the next frame.
+    pub fn frame_camera(&self) -> Camera {
+        match &self.spin {
+            Some(s) => s.base.turntable_frame(s.frame, s.frames),
+            None => self.camera.camera().clone(),
+        }
+    }
+
+    /// The frame options of the next frame.
+    pub fn frame_options(&self) -> render::FrameOptions {
+        self.settings.frame_options()
+    }
+
+    /// Starts spinning from the current camera, `frames` frames per turn (at least 1).
+    pub fn start_spin(&mut self, frames: u32) {
+        self.spin = Some(Spin {
+            base: self.camera.camera().clone(),
+            frames: frames.max(1),
+            frame: 0,
+        });
+    }
+
+    /// Stops spinning, keeping the camera where the spin had it.
+    pub fn stop_spin(&mut self) {
+        if self.spin.is_some() {
+            let at = self.frame_camera();
+            self.spin = None;
+            self.camera.set(at);
+        }
+    }
+
+    /// After a frame was shown: the spin moves on a frame. Returns whether another frame is
+    /// wanted (spinning).
+    pub fn frame_done(&mut self) -> bool {
+        match &mut self.spin {
+            Some(s) => {
+                s.frame = (s.frame + 1) % s.frames;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The window's inner size, for pan speed and the render size.
+    pub fn set_viewport(&mut self, width: u32, height: u32) {
+        self.viewport = (width.max(1), height.max(1));
+    }
+
+    /// The shift key's state (shift + left drag pans).
+    pub fn set_shift(&mut self, down: bool) {
+        self.shift = down;
+    }
+
+    /// The drag in progress.
+    pub fn dragging(&self) -> Option<Drag> {
+        self.drag
+    }
+
+    /// The fraction of the window's resolution to render the next frame at: reduced while
+    /// dragging (so the view follows the mouse), full when idle.
+    pub fn render_scale(&self) -> f32 {
+        if self.drag.is_some() && self.reduce_while_dragging {
+            self.drag_scale.clamp(0.05, 1.0)
+        } else {
+            1.0
+        }
+    }
+
+    /// The size to render at for a window `width` x `height`: [`ViewState::render_scale`]
+    /// of it, at least 1 x 1.
+    pub fn render_size(&self, width: u32, height: u32) -> (u32, u32) {
+        let s = self.render_scale();
+        if s >= 1.0 {
+            return (width, height);
+        }
+        let scaled = |v: u32| ((v as f32 * s).round() as u32).clamp(1, v.max(1));
+        (scaled(width), scaled(height))
+    }
+
+    /// A key press.
+    pub fn on_key(&mut self, key: Key) -> Effect {
+        let Some(action) = action_for(key) else {
+            return Effect::None;
+        };
+        let step = KEY_ORBIT_DEGREES.to_radians();
+        let s = &mut self.settings;
+        match action {
+            Action::CycleProjection => {
+                let i = PROJECTIONS.iter().position(|p| *p == s.projection);
+                s.projection = PROJECTIONS[i.map_or(0, |i| (i + 1) % PROJECTIONS.len())];
+            }
+            Action::ToggleInterp => {
+                s.interp = match s.interp {
+                    EnvmapInterp::Pixel => EnvmapInterp::Vertex,
+                    EnvmapInterp::Vertex => EnvmapInterp::Pixel,
+                };
+            }
+            Action::ToggleMirrors => {
+                s.mirrors = match s.mirrors {
+                    MirrorAlgorithm::Stencil => MirrorAlgorithm::ReflectFirst,
+                    MirrorAlgorithm::ReflectFirst => MirrorAlgorithm::Stencil,
+                };
+            }
+            Action::DepthUp => {
+                if s.mirror_depth >= scene::settings::MAX_MIRROR_DEPTH {
+                    return Effect::None;
+                }
+                s.mirror_depth += 1;
+            }
+            Action::DepthDown => {
+                if s.mirror_depth == 0 {
+                    return Effect::None;
+                }
+                s.mirror_depth -= 1;
+            }
+            Action::DepthDigit => {
+                let Key::Char(c) = key else {
+                    return Effect::None;
+                };
+                let Some(d) = c.to_digit(10) else {
+                    return Effect::None;
+                };
+                if s.mirror_depth == d {
+                    return Effect::None;
+                }
+                s.mirror_depth = d;
+            }
+            Action::CycleIor => {
+                let presets = ior_presets();
+                s.ior = match s.ior {
+                    None => presets.first().copied(),
+                    Some(p) => {
+                        let i = presets.iter().position(|q| q.name == p.name);
+                        i.and_then(|i| presets.get(i + 1)).copied()
+                    }
+                };
+            }
+            Action::CycleBuffer => s.shown = s.shown.next(),
+            Action::ResetCamera => {
+                self.spin = None;
+                self.camera.reset();
+            }
+            Action::OrbitLeft => self.move_camera(|c| c.orbit(-step, 0.0)),
+            Action::OrbitRight => self.move_camera(|c| c.orbit(step, 0.0)),
+            Action::OrbitUp => self.move_camera(|c| c.orbit(0.0, step)),
+            Action::OrbitDown => self.move_camera(|c| c.orbit(0.0, -step)),
+            Action::ZoomIn => self.move_camera(|c| c.zoom(1.0)),
+            Action::ZoomOut => self.move_camera(|c| c.zoom(-1.0)),
+            Action::ToggleSpin => {
+                if self.spin.is_some() {
+                    self.stop_spin();
+                } else {
+                    self.start_spin(self.spin_frames);
+                }
+            }
+            Action::ToggleDragScale => {
+                self.reduce_while_dragging = !self.reduce_while_dragging;
+                // Nothing to redraw: it shows at the next drag.
+                return Effect::None;
+            }
+            Action::Help => return Effect::Help,
+            Action::Quit => return Effect::Quit,
+        }
+        Effect::Redraw
+    }
+
+    /// Moving the camera by hand stops the spin where it is first.
+    fn move_camera(&mut self, f: impl FnOnce(&mut OrbitCamera)) {
+        self.stop_spin();
+        f(&mut self.camera);
+    }
+
+    /// A mouse button pressed or released. Releasing the button of a drag redraws at full
+    /// resolution if the drag drew at reduced resolution.
+    pub fn on_button(&mut self, button: Button, pressed: bool) -> Effect {
+        if pressed {
+            if self.drag.is_none() {
+                self.drag = Some(match button {
+                    Button::Left if !self.shift => Drag::Orbit,
+                    _ => Drag::Pan,
+                });
+            }
+            Effect::None
+        } else if self.drag.take().is_some() && self.reduce_while_dragging {
+            Effect::Redraw
+        } else {
+            Effect::None
+        }
+    }
+
+    /// The cursor moved to `(x, y)` window pixels: drags by the difference from the last
+    /// position.
+    pub fn on_cursor(&mut self, x: f32, y: f32) -> Effect {
+        let last = self.cursor.replace((x, y));
+        match (self.drag, last) {
+            (Some(drag), Some((lx, ly))) => self.on_drag(drag, x - lx, y - ly),
+            _ => Effect::None,
+        }
+    }
+
+    /// The cursor left the window: the next position starts afresh.
+    pub fn on_cursor_left(&mut self) {
+        self.cursor = None;
+    }
+
+    /// A drag by `(dx, dy)` pixels (x right, y down). Orbit: the scene turns with the
+    /// mouse (dragging right turns the eye left, dragging down raises it). Pan: the scene
+    /// follows the cursor.
+    pub fn on_drag(&mut self, drag: Drag, dx: f32, dy: f32) -> Effect {
+        if (dx == 0.0 && dy == 0.0) || !dx.is_finite() || !dy.is_finite() {
+            return Effect::None;
+        }
+        let h = self.viewport.1 as f32;
+        match drag {
+            Drag::Orbit => self.move_camera(|c| {
+                c.orbit(-dx * ORBIT_RADIANS_PER_PIXEL, dy * ORBIT_RADIANS_PER_PIXEL)
+            }),
+            Drag::Pan => self.move_camera(|c| c.pan(dx, dy, h)),
+        }
+        Effect::Redraw
+    }
+
+    /// The wheel turned by `steps` lines (positive: away from the user, zoom in).
+    pub fn on_scroll(&mut self, steps: f32) -> Effect {
+        if steps == 0.0 || !steps.is_finite() {
+            return Effect::None;
+        }
+        let before = self.frame_camera();
+        self.move_camera(|c| c.zoom(steps));
+        if self.frame_camera() == before {
+            Effect::None
+        } else {
+            Effect::Redraw
+        }
+    }
+
+    /// The title bar: `speculum — NAME — 23.4 ms — SETTINGS`, with the reduced resolution
+    /// and the spin when they apply.
+    pub fn title(&self, name: &str, frame_ms: Option<f64>, render_scale: f32) -> String {
+        let mut t = format!("speculum — {name}");
+        if let Some(ms) = frame_ms {
+            t.push_str(&format!(" — {ms:.1} ms"));
+        }
+        t.push_str(" — ");
+        t.push_str(&self.settings.describe());
+        if render_scale < 1.0 {
+            t.push_str(&format!(" — {:.0} % resolution", render_scale * 100.0));
+        }
+        if let Some(s) = &self.spin {
+            t.push_str(&format!(" — spinning {}/{}", s.frame, s.frames));
+        }
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene() -> Scene {
+        scene::default_scene()
+    }
+
+    fn state() -> ViewState {
+        let mut s = ViewState::new(&scene());
+        s.set_viewport(640, 480);
+        s
+    }
+
+    const EPS: f32 = 1e-4;
+
+    fn close(a: Vec3, b: Vec3, eps: f32) -> bool {
+        (a - b).abs().max_element() <= eps
+    }
+
+    #[test]
+    fn starts_at_the_scene_camera_and_settings() {
+        let sc = scene();
+        let s = ViewState::new(&sc);
+        assert_eq!(s.frame_camera(), sc.camera);
+        let o = s.frame_options();
+        assert_eq!(o.projection, None);
+        assert_eq!(o.mirrors, Some(sc.settings.mirrors));
+        assert_eq!(o.mirror_depth, Some(sc.settings.mirror_depth));
+        assert_eq!(o.envmap_interp, Some(sc.settings.envmap_interp));
+        assert_eq!(o.ior, None);
+        assert_eq!(s.settings.shown, Shown::Color);
+    }
+
+    #[test]
+    fn p_cycles_every_projection_and_wraps() {
+        let mut s = state();
+        let mut seen = vec![s.settings.projection];
+        for _ in 0..PROJECTIONS.len() {
+            assert_eq!(s.on_key(Key::Char('p')), Effect::Redraw);
+            seen.push(s.settings.projection);
+        }
+        assert_eq!(&seen[..6], &PROJECTIONS[..]);
+        assert_eq!(seen[6], None, "wraps back to as loaded");
+        s.on_key(Key::Char('p'));
+        assert_eq!(s.frame_options().projection, Some(Projection::Cube));
+    }
+
+    #[test]
+    fn i_and_m_toggle() {
+        let mut s = state();
+        assert_eq!(s.on_key(Key::Char('i')), Effect::Redraw);
+        assert_eq!(s.frame_options().envmap_interp, Some(EnvmapInterp::Vertex));
+        s.on_key(Key::Char('I'));
+        assert_eq!(s.frame_options().envmap_interp, Some(EnvmapInterp::Pixel));
+        s.on_key(Key::Char('m'));
+        assert_eq!(
+            s.frame_options().mirrors,
+            Some(MirrorAlgorithm::ReflectFirst)
+        );
+        s.on_key(Key::Char('m'));
+        assert_eq!(s.frame_options().mirrors, Some(MirrorAlgorithm::Stencil));
+    }
+
+    #[test]
+    fn mirror_depth_steps_clamps_and_takes_digits() {
+        let mut s = state();
+        assert_eq!(s.settings.mirror_depth, 3);
+        assert_eq!(s.on_key(Key::Char('+')), Effect::Redraw);
+        s.on_key(Key::Char('='));
+        assert_eq!(s.settings.mirror_depth, 5);
+        s.on_key(Key::Char('0'));
+        assert_eq!(s.settings.mirror_depth, 0);
+        assert_eq!(s.on_key(Key::Char('-')), Effect::None, "no depth below 0");
+        assert_eq!(s.settings.mirror_depth, 0);
+        assert_eq!(s.on_key(Key::Char('0')), Effect::None, "unchanged");
+        s.on_key(Key::Char('8'));
+        assert_eq!(s.frame_options().mirror_depth, Some(8));
+        for _ in 0..300 {
+            s.on_key(Key::Char('+'));
+        }
+        assert_eq!(s.settings.mirror_depth, 255, "the 8-bit stencil's limit");
+        assert_eq!(s.on_key(Key::Char('+')), Effect::None);
+    }
+
+    #[test]
+    fn n_cycles_the_ior_presets_then_back_to_the_scenes() {
+        let mut s = state();
+        let mut names = vec![];
+        for _ in 0..6 {
+            s.on_key(Key::Char('n'));
+            names.push(s.settings.ior.map(|p| p.name));
+        }
+        assert_eq!(
+            names,
+            [
+                Some("vacuum"),
+                Some("air"),
+                Some("water"),
+                Some("glass"),
+                Some("diamond"),
+                None
+            ]
+        );
+        s.on_key(Key::Char('n'));
+        s.on_key(Key::Char('n'));
+        s.on_key(Key::Char('n'));
+        assert_eq!(s.frame_options().ior, Some(scene::Ior::Scalar(1.3333)));
+    }
+
+    #[test]
+    fn b_cycles_the_buffer_shown() {
+        let mut s = state();
+        let mut shown = vec![];
+        for _ in 0..3 {
+            s.on_key(Key::Char('b'));
+            shown.push(s.settings.shown);
+        }
+        assert_eq!(shown, [Shown::Depth, Shown::Stencil, Shown::Color]);
+    }
+
+    #[test]
+    fn help_quit_and_unknown_keys() {
+        let mut s = state();
+        assert_eq!(s.on_key(Key::Char('?')), Effect::Help);
+        assert_eq!(s.on_key(Key::F1), Effect::Help);
+        assert_eq!(s.on_key(Key::Escape), Effect::Quit);
+        assert_eq!(s.on_key(Key::Char('q')), Effect::Quit);
+        assert_eq!(s.on_key(Key::Char('z')), Effect::None);
+    }
+
+    #[test]
+    fn title_lists_the_settings() {
+        let mut s = state();
+        s.on_key(Key::Char('p'));
+        for _ in 0..4 {
+            s.on_key(Key::Char('n'));
+        }
+        assert_eq!(
+            s.title("default scene", Some(23.44), 1.0),
+            "speculum — default scene — 23.4 ms — cube, per-pixel, stencil depth 3, IOR glass, colour"
+        );
+        s.on_key(Key::Char('b'));
+        s.on_key(Key::Char('m'));
+        s.on_key(Key::Char('i'));
+        assert!(
+            s.title("x", None, 0.5)
+                .ends_with("per-vertex, reflect-first depth 3, IOR glass, depth — 50 % resolution")
+        );
+    }
+
+    #[test]
+    fn left_drag_orbits_about_the_target_keeping_distance() {
+        let mut s = state();
+        let c0 = s.frame_camera();
+        let d0 = (c0.eye - c0.target).length();
+        s.on_button(Button::Left, true);
+        s.on_cursor(100.0, 100.0);
+        assert_eq!(s.on_cursor(150.0, 100.0), Effect::Redraw);
+        let c1 = s.frame_camera();
+        assert_eq!(c1.target, c0.target);
+        assert!(((c1.eye - c1.target).length() - d0).abs() < EPS);
+        // Dragging right by 50 px turns the eye by -0.5 rad about up: the same as orbit.
+        assert!(close(c1.eye, c0.orbit(-0.5).eye, EPS), "{:?}", c1.eye);
+        // Height above the target unchanged by a horizontal drag.
+        assert!((c1.eye.y - c0.eye.y).abs() < EPS);
+    }
+
+    #[test]
+    fn vertical_drag_changes_elevation_and_clamps_short_of_the_pole() {
+        let mut s = state();
+        let e0 = s.camera.elevation();
+        s.on_drag(Drag::Orbit, 0.0, 20.0);
+        assert!(
+            (s.camera.elevation() - (e0 + 0.2)).abs() < EPS,
+            "down raises the eye"
+        );
+        s.on_drag(Drag::Orbit, 0.0, 10_000.0);
+        let max = MAX_ELEVATION_DEGREES.to_radians();
+        assert!((s.camera.elevation() - max).abs() < EPS);
+        s.on_drag(Drag::Orbit, 0.0, -30_000.0);
+        assert!((s.camera.elevation() + max).abs() < EPS);
+        let c = s.frame_camera();
+        let d0 = {
+            let h = s.camera.home();
+            (h.eye - h.target).length()
+        };
+        assert!(((c.eye - c.target).length() - d0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn right_and_shift_drag_pan_eye_and_target_together() {
+        for shift in [false, true] {
+            let mut s = state();
+            let c0 = s.frame_camera();
+            s.set_shift(shift);
+            let button = if shift { Button::Left } else { Button::Right };
+            s.on_button(button, true);
+            assert_eq!(s.dragging(), Some(Drag::Pan));
+            s.on_cursor(0.0, 0.0);
+            s.on_cursor(64.0, 0.0);
+            let c1 = s.frame_camera();
+            let moved = c1.eye - c0.eye;
+            assert!(close(moved, c1.target - c0.target, EPS));
+            // Dragging right moves the camera left (−x for this camera) by the width of 64
+            // pixels at the target's distance.
+            let d = (c0.eye - c0.target).length();
+            let per_px = 2.0 * d * (c0.fov_y_degrees.to_radians() / 2.0).tan() / 480.0;
+            assert!(
+                close(moved, Vec3::new(-64.0 * per_px, 0.0, 0.0), 1e-4),
+                "{moved:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn wheel_zooms_toward_the_target_and_clamps() {
+        let mut s = state();
+        let c0 = s.frame_camera();
+        let d0 = (c0.eye - c0.target).length();
+        assert_eq!(s.on_scroll(1.0), Effect::Redraw);
+        let c1 = s.frame_camera();
+        assert!(((c1.eye - c1.target).length() - d0 * 0.9).abs() < EPS);
+        assert!(close(c1.forward(), c0.forward(), EPS), "same view line");
+        let (lo, hi) = s.camera.distance_range();
+        s.on_scroll(1000.0);
+        assert!((s.camera.distance() - lo).abs() < EPS);
+        assert_eq!(s.on_scroll(1.0), Effect::None, "already at the limit");
+        s.on_scroll(-1000.0);
+        assert!((s.camera.distance() - hi).abs() < 1e-2);
+        assert!(lo > c0.near, "never through the near plane");
+        assert_eq!(s.on_scroll(f32::NAN), Effect::None);
+    }
+
+    #[test]
+    fn reset_returns_exactly_to_the_scene_camera() {
+        let mut s = state();
+        s.on_drag(Drag::Orbit, 33.0, -12.0);
+        s.on_drag(Drag::Pan, 5.0, 7.0);
+        s.on_scroll(3.0);
+        assert_ne!(s.frame_camera(), scene().camera);
+        assert_eq!(s.on_key(Key::Char('r')), Effect::Redraw);
+        assert_eq!(s.frame_camera(), scene().camera);
+    }
+
+    #[test]
+    fn arrow_keys_orbit_by_fifteen_degrees() {
+        let mut s = state();
+        let c0 = s.frame_camera();
+        s.on_key(Key::Right);
+        assert!(close(
+            s.frame_camera().eye,
+            c0.orbit(15f32.to_radians()).eye,
+            EPS
+        ));
+        s.on_key(Key::Left);
+        s.on_key(Key::Left);
+        assert!(close(
+            s.frame_camera().eye,
+            c0.orbit(-15f32.to_radians()).eye,
+            EPS
+        ));
+        let e = s.camera.elevation();
+        s.on_key(Key::Up);
+        assert!((s.camera.elevation() - e - 15f32.to_radians()).abs() < EPS);
+        let d = s.camera.distance();
+        s.on_key(Key::PageUp);
+        assert!((s.camera.distance() - 0.9 * d).abs() < EPS);
+    }
+
+    #[test]
+    fn spin_follows_the_turntable_frames_and_freezes_on_input() {
+        let mut s = state();
+        let c0 = s.frame_camera();
+        s.start_spin(8);
+        for i in 0..10 {
+            assert_eq!(s.frame_camera(), c0.turntable_frame(i % 8, 8));
+            assert!(s.frame_done());
+        }
+        // Frame 2 now; a key press freezes it there and applies.
+        let at = s.frame_camera();
+        assert_eq!(at, c0.turntable_frame(2, 8));
+        s.on_key(Key::PageUp);
+        assert!(s.spin.is_none());
+        assert!(!s.frame_done());
+        let c = s.frame_camera();
+        assert!(close(c.forward(), at.forward(), EPS));
+        // t toggles it.
+        s.on_key(Key::Char('t'));
+        assert!(s.spin.is_some());
+        s.on_key(Key::Char(' '));
+        assert!(s.spin.is_none());
+    }
+
+    #[test]
+    fn reduced_resolution_only_while_dragging() {
+        let mut s = state();
+        assert_eq!(s.render_size(1280, 720), (1280, 720));
+        s.on_button(Button::Left, true);
+        assert_eq!(s.render_size(1280, 720), (640, 360));
+        assert_eq!(s.render_size(1, 1), (1, 1));
+        // A second button during the drag changes nothing; the release redraws at full size.
+        s.on_button(Button::Right, true);
+        assert_eq!(s.dragging(), Some(Drag::Orbit));
+        assert_eq!(s.on_button(Button::Left, false), Effect::Redraw);
+        assert_eq!(s.render_size(1280, 720), (1280, 720));
+        assert_eq!(s.on_button(Button::Right, false), Effect::None);
+        // l turns reduction off.
+        assert_eq!(s.on_key(Key::Char('l')), Effect::None);
+        s.on_button(Button::Left, true);
+        assert_eq!(s.render_size(1280, 720), (1280, 720));
+        assert_eq!(s.on_button(Button::Left, false), Effect::None);
+    }
+
+    #[test]
+    fn cursor_without_a_drag_moves_nothing() {
+        let mut s = state();
+        let c0 = s.frame_camera();
+        assert_eq!(s.on_cursor(10.0, 10.0), Effect::None);
+        assert_eq!(s.on_cursor(200.0, 50.0), Effect::None);
+        s.on_button(Button::Left, true);
+        s.on_cursor_left();
+        // The first position after re-entering starts afresh instead of jumping.
+        assert_eq!(s.on_cursor(400.0, 400.0), Effect::None);
+        assert_eq!(s.frame_camera(), c0);
+    }
+}
