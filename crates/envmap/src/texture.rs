@@ -22,6 +22,25 @@ pub(crate) struct Plane {
     data: Vec<Vec3A>,
 }
 
+/// Truncation of four floats known to lie in [0, 2^31): the floor for them. Two instructions
+/// on x86-64 (glam's `floor` emulates SSE4.1's rounding with a fix-up sequence).
+#[inline(always)]
+fn trunc_positive(v: glam::Vec4) -> glam::Vec4 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{__m128, _mm_cvtepi32_ps, _mm_cvttps_epi32};
+        // SAFETY: SSE2 is part of x86-64; glam's Vec4 is an __m128 on this target.
+        unsafe {
+            let m: __m128 = v.into();
+            _mm_cvtepi32_ps(_mm_cvttps_epi32(m)).into()
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        v.trunc()
+    }
+}
+
 /// Some consecutive interior rows of a [`Plane`], from [`Plane::bands_mut`].
 pub(crate) struct Band<'a> {
     /// Index of the band's first row.
@@ -252,9 +271,9 @@ impl Plane {
             let (fx, fy) = (fx.to_array(), fy.to_array());
             return [0, 1, 2, 3].map(|i| self.bilinear_padded(fx[i], fy[i]));
         }
-        let (ix, iy) = (fx.floor(), fy.floor());
+        let (ix, iy) = (trunc_positive(fx), trunc_positive(fy));
         let (tx, ty) = ((fx - ix).to_array(), (fy - iy).to_array());
-        let base = (iy * self.stride as f32 + ix).to_array();
+        let base = (iy * self.stride as u32 as f32 + ix).to_array();
         let lane = |i: usize| {
             debug_assert!(
                 (0.5..=self.w as f32 + 0.5).contains(&fx[i])

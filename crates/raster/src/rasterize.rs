@@ -414,6 +414,7 @@ fn raster_block<S: Shader>(
 
     let colors = &mut *scratch;
     let mut kept = 0u64;
+
     for qy in 0..4u32 {
         for qx in 0..4u32 {
             let p0 = (2 * qy * 8 + 2 * qx) as u64;
@@ -436,10 +437,15 @@ fn raster_block<S: Shader>(
             colors[p0 + 1] = out[1];
             colors[p0 + 8] = out[2];
             colors[p0 + 9] = out[3];
-            kept |= (u64::from(k & 3) | u64::from(k >> 2) << 8) << p0;
+            if S::MAY_DISCARD {
+                kept |= (u64::from(k & 3) | u64::from(k >> 2) << 8) << p0;
+            }
         }
     }
-    live &= kept;
+    // A shader that cannot discard keeps every pixel it was given.
+    if S::MAY_DISCARD {
+        live &= kept;
+    }
     if !early {
         live = (stages.depth_stencil)(&stages.ds_config, tile.depth, tile.stencil, base, &z, live);
     }

@@ -195,7 +195,9 @@ pub trait Shader: Sync {
     type Varyings: Varyings;
 
     /// Whether [`Shader::fragment`] may return `None` (discard). When false, the depth and
-    /// stencil tests run before shading (early rejection), so hidden pixels cost nothing.
+    /// stencil tests run before shading (early rejection), so hidden pixels cost nothing, and
+    /// every shaded pixel is written: such a shader must not return `None` (what it would
+    /// write then is unspecified).
     const MAY_DISCARD: bool = false;
 
     /// The vertex stage: clip-space position and varyings of vertex `index`.
