@@ -73,6 +73,17 @@ impl<S: Shader> TileJob for DrawJob<S> {
             self.bins.offsets[tile.index] as usize,
             self.bins.offsets[tile.index + 1] as usize,
         );
+        if lo == hi {
+            return;
+        }
+        // Hierarchical stencil rejection: when no pixel of the tile can pass the stencil
+        // test and failing changes nothing, none of the draw's triangles can touch the tile.
+        // Mirror passes draw whole worlds where a few tiles hold the mirror's pixels.
+        if self.stages.ds_config.stencil_rejects
+            && !crate::rasterize::any_stencil_passes(&self.stages.ds_config.stencil, tile.stencil)
+        {
+            return;
+        }
         for &t in &self.bins.items[lo..hi] {
             raster_triangle(&self.triangles[t as usize], &self.stages, tile);
         }
@@ -267,6 +278,8 @@ impl<'a> Frame<'a> {
                 stencil: stencil.unwrap_or_else(|| {
                     StencilState::new(crate::CompareFunc::Always, 0, StencilOp::Keep)
                 }),
+                stencil_rejects: stencil
+                    .is_some_and(|s| s.fail == StencilOp::Keep || s.write_mask == 0),
                 stencil_writes: stencil.is_some_and(|s| {
                     s.write_mask != 0
                         && [s.fail, s.depth_fail, s.pass]

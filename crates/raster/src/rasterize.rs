@@ -26,6 +26,9 @@ pub(crate) struct DepthStencilConfig {
     pub stencil: StencilState,
     /// Whether any stencil operation can change a value (else the stencil is only read).
     pub stencil_writes: bool,
+    /// The stencil test is on and failing it changes nothing: a region where no pixel passes
+    /// can be skipped whole.
+    pub stencil_rejects: bool,
 }
 
 /// Tests and updates depth and stencil for the pixels of `mask` (bit `8·row + column` of the
@@ -71,6 +74,32 @@ fn stencil_row(st: &StencilState, values: &[u8]) -> u8 {
         CompareFunc::NotEqual => row!(!=),
         CompareFunc::GreaterEqual => row!(>=),
         CompareFunc::Always => 0xFF,
+    }
+}
+
+/// Whether any of `values` passes the stencil test (32 at a time, so it vectorizes).
+pub(crate) fn any_stencil_passes(st: &StencilState, values: &[u8]) -> bool {
+    let reference = st.reference & st.read_mask;
+    let mask = st.read_mask;
+    macro_rules! any {
+        ($op:tt) => {
+            values.chunks(32).any(|chunk| {
+                chunk
+                    .iter()
+                    .fold(0u8, |acc, v| acc | u8::from(reference $op (v & mask)))
+                    != 0
+            })
+        };
+    }
+    match st.func {
+        CompareFunc::Never => false,
+        CompareFunc::Less => any!(<),
+        CompareFunc::Equal => any!(==),
+        CompareFunc::LessEqual => any!(<=),
+        CompareFunc::Greater => any!(>),
+        CompareFunc::NotEqual => any!(!=),
+        CompareFunc::GreaterEqual => any!(>=),
+        CompareFunc::Always => true,
     }
 }
 

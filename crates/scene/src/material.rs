@@ -77,6 +77,20 @@ impl Default for Phong {
 }
 
 impl Phong {
+    /// The specular lobe `max(R·V, 0)^shininess` for `r_dot_v = R·V`. Whole exponents (the
+    /// usual 32 or 64) are raised by repeated squaring: exact enough, and far cheaper per
+    /// pixel than `powf`.
+    #[inline]
+    pub fn specular_lobe(&self, r_dot_v: f32) -> f32 {
+        let x = r_dot_v.max(0.0);
+        let n = self.shininess;
+        if n >= 0.0 && n <= 1024.0 && n.fract() == 0.0 {
+            x.powi(n as i32)
+        } else {
+            x.powf(n)
+        }
+    }
+
     /// The diffuse colour `kd` at a point in object space.
     pub fn diffuse_at(&self, object_point: Vec3) -> Vec3 {
         self.checker

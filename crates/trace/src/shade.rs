@@ -215,7 +215,7 @@ impl Integrator<'_> {
             diffuse += c * ndl;
             // reflect(−L, N) = 2(N·L)N − L
             let r = 2.0 * ndl * n - l;
-            specular += c * r.dot(v).max(0.0).powf(m.shininess);
+            specular += c * m.specular_lobe(r.dot(v));
         }
         kd * diffuse + m.specular * specular
     }

@@ -52,7 +52,7 @@ impl Shader for PhongShader<'_> {
                 diffuse += c * ndl;
                 // reflect(−L, N) = −L + 2(N·L)N
                 let r = 2.0 * ndl * n - l;
-                specular += c * r.dot(v).max(0.0).powf(m.shininess);
+                specular += c * m.specular_lobe(r.dot(v));
             }
         }
         Some((kd * diffuse + m.specular * specular).extend(1.0))
