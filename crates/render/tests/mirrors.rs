@@ -336,3 +336,88 @@ fn mirror_depth_zero_draws_mirrors_as_plain_surfaces() {
     }
     assert!(n > 4000, "only {n} pixels show the mirror's opaque colour");
 }
+
+#[test]
+fn chrome_on_a_mirror_floor_shows_in_it_and_the_mirror_in_its_cube_map() {
+    let with = |mirror: bool, sphere: bool| {
+        let m = if mirror {
+            r#"[[mirror]]
+            name = "floor mirror"
+            quad = { center = [0.0, 0.0, 0.0], u = [3.0, 0.0, 0.0], v = [0.0, 0.0, -3.0] }"#
+        } else {
+            ""
+        };
+        let o = if sphere {
+            r#"[[object]]
+            name = "chrome"
+            mesh = { primitive = "uv-sphere", segments = 96, rings = 48 }
+            translate = [0.0, 1.0, 0.0]
+            scale = 0.75
+            material = { type = "mirror" }
+            environment = { kind = "dynamic", size = 64 }"#
+        } else {
+            ""
+        };
+        scene(&format!(
+            r#"
+            [camera]
+            eye = [0.0, 2.4, 6.0]
+            target = [0.0, 0.5, 0.0]
+            fov_y = 50
+            [environment]
+            procedural = "directions"
+            [[object]]
+            name = "red box"
+            mesh = {{ primitive = "box" }}
+            translate = [-1.6, 0.5, 0.2]
+            material = {{ type = "phong", color = [0.85, 0.2, 0.15] }}
+            {o}
+            {m}
+            "#
+        ))
+    };
+    // 1. The sphere shows in the mirror: below it, on the mirror, the image changes when the
+    //    sphere is there.
+    let s = with(true, true);
+    let a = render(&s, W, H, &FrameOptions::default());
+    let b = render(&with(true, false), W, H, &FrameOptions::default());
+    let m = &s.mirrors[0];
+    // The sphere's mirror image lies around (0, −1, 0): its pixels are on the mirror.
+    let reflected_sphere = |x: u32, y: u32| {
+        on_mirror(&s, m, x, y) && {
+            let d = pixel_ray(&s.camera, W, H, x, y);
+            common::hit_sphere(s.camera.eye, d, Vec3::new(0.0, -1.0, 0.0), 0.7).is_some()
+        }
+    };
+    let n = differing(&a, &b, &reflected_sphere);
+    println!("sphere's reflection: {n} mirror pixels change");
+    assert!(
+        n > 1000,
+        "the sphere does not show in the mirror ({n} pixels)"
+    );
+    // 2. The mirror shows in the sphere's dynamic cube map: its −y face (looking down at the
+    //    mirror floor) sees the reflected world, not the environment's ground.
+    let down = |s: &scene::Scene| {
+        let renderer = Renderer::new(s).unwrap();
+        let cube = renderer
+            .bake_cube(
+                Vec3::new(0.0, 1.0, 0.0),
+                64,
+                Some(1),
+                &FrameOptions::default(),
+            )
+            .unwrap();
+        cube.face_image(envmap::Face::NegY)
+    };
+    let (seen, unseen) = (down(&with(true, true)), down(&with(false, true)));
+    let changed = seen
+        .pixels()
+        .zip(unseen.pixels())
+        .filter(|(p, q)| (0..3).any(|k| (p[k] - q[k]).abs() > 0.05))
+        .count();
+    println!("dynamic cube map: {changed} of 4096 texels of its -y face show the mirror");
+    assert!(
+        changed > 2000,
+        "the mirror does not show in the cube map ({changed} texels)"
+    );
+}

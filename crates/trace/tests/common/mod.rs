@@ -2,7 +2,6 @@
 #![allow(dead_code)]
 
 use std::path::Path;
-use std::sync::Mutex;
 
 use image::Rgb32FImage;
 use scene::Scene;
@@ -14,14 +13,8 @@ pub fn scene(toml: &str) -> Scene {
         .unwrap_or_else(|e| panic!("bad test scene: {e}"))
 }
 
-/// Serializes environment loading: `render::SceneEnvironment::load` writes the built-in HDRI
-/// to a per-process temporary file and deletes it after decoding, so two tests of one
-/// process loading it at once can read each other's half-written or deleted file.
-static LOAD: Mutex<()> = Mutex::new(());
-
-/// A tracer for `scene`, its environment loaded under [`LOAD`].
+/// A tracer for `scene`.
 pub fn tracer(scene: &Scene) -> Tracer {
-    let _guard = LOAD.lock().unwrap_or_else(|e| e.into_inner());
     Tracer::new(scene).expect("tracer")
 }
 
@@ -41,10 +34,7 @@ pub fn trace_with(scene: &Scene, w: u32, h: u32, options: &TraceOptions) -> Rgb3
 /// Rasterizes a scene at `w` × `h` with bilinear environment lookups (the tracer samples
 /// the finest level bilinearly).
 pub fn rasterize(scene: &Scene, w: u32, h: u32) -> Rgb32FImage {
-    let renderer = {
-        let _guard = LOAD.lock().unwrap_or_else(|e| e.into_inner());
-        render::Renderer::new(scene).expect("renderer")
-    };
+    let renderer = render::Renderer::new(scene).expect("renderer");
     let mut fb = raster::Framebuffer::new(w, h).expect("framebuffer");
     let options = render::FrameOptions {
         filter: Some(envmap::Filter::Bilinear),
