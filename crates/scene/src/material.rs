@@ -84,7 +84,7 @@ impl Phong {
     pub fn specular_lobe(&self, r_dot_v: f32) -> f32 {
         let x = r_dot_v.max(0.0);
         let n = self.shininess;
-        if n >= 0.0 && n <= 1024.0 && n.fract() == 0.0 {
+        if (0.0..=1024.0).contains(&n) && n.fract() == 0.0 {
             x.powi(n as i32)
         } else {
             x.powf(n)
