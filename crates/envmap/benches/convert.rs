@@ -22,6 +22,12 @@ fn conversion(c: &mut Criterion) {
     g.bench_function("e2c_bilinear", |b| {
         b.iter(|| CubeMap::from_equirect(black_box(&eq), 1024).expect("cube"))
     });
+    // The same conversion into a map allocated once: what the page faults of a fresh
+    // 100 MB cube cost.
+    let mut reused = cube.clone();
+    g.bench_function("e2c_bilinear_into_existing", |b| {
+        b.iter(|| reused.resample_equirect(black_box(&eq)))
+    });
     g.bench_function("c2e_bilinear", |b| {
         b.iter(|| Equirect::from_cube(black_box(&cube), 4096, 2048).expect("panorama"))
     });

@@ -424,8 +424,32 @@ fn zeroed_texels(n: usize) -> Vec<Vec3A> {
         if p.is_null() {
             std::alloc::handle_alloc_error(layout);
         }
+        advise_huge_pages(p.cast(), layout.size());
         Vec::from_raw_parts(p, n, n)
     }
+}
+
+/// Asks Linux to back a large fresh buffer with 2 MiB pages: a 1024² cube map is 100 MB,
+/// and faulting it in 4 KiB pages costs more than filling it. Only a hint; elsewhere a no-op.
+fn advise_huge_pages(p: *mut u8, len: usize) {
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        if len < 4 * HUGE {
+            return;
+        }
+        let start = (p as usize).next_multiple_of(HUGE);
+        let end = (p as usize + len) & !(HUGE - 1);
+        if end > start {
+            // SAFETY: the range lies inside the allocation just made; madvise only changes
+            // how the kernel backs it, never its contents or validity.
+            unsafe {
+                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = (p, len);
 }
 
 /// The interior coordinates of the border ring of a `w` x `h` image: rows −1 and h, then
