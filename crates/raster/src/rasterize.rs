@@ -11,7 +11,7 @@ use glam::{BVec4A, Vec4};
 
 use crate::framebuffer::{TILE, TileTarget};
 use crate::setup::Triangle;
-use crate::shader::{Quad, Shader, Varyings};
+use crate::shader::{Block, Quad, Shader, Varyings};
 use crate::state::{Blend, ColorMask, CompareFunc, StencilState};
 
 /// Side of the blocks pixels are processed in; a block's coverage is one `u64`.
@@ -443,6 +443,32 @@ fn raster_block<S: Shader>(
 
     let colors = &mut *scratch;
     let mut kept = 0u64;
+
+    // An affine triangle's varyings are linear in screen space: a shader may take the whole
+    // block at once from its corner value and per-pixel steps.
+    if early && tri.affine {
+        let dx0 = bx as f32 + 0.5 - tri.origin[0];
+        let dy0 = by as f32 + 0.5 - tri.origin[1];
+        let l1 = tri.l1[0] * dx0 + tri.l1[1] * dy0;
+        let l2 = tri.l2[0] * dx0 + tri.l2[1] * dy0;
+        let zero = S::Varyings::zero();
+        let block = Block {
+            origin: tri.v0.combine(tri.d1, l1, tri.d2, l2),
+            ddx: zero.combine(tri.d1, tri.l1[0], tri.d2, tri.l2[0]),
+            ddy: zero.combine(tri.d1, tri.l1[1], tri.d2, tri.l2[1]),
+            mask: live,
+            x: bx,
+            y: by,
+            depth: &z,
+            front_facing: tri.front_facing,
+        };
+        if stages.shader.fragment_block(&block, colors) {
+            if let Some((f, cfg)) = &stages.color {
+                f(cfg, tile.color, base, colors, live);
+            }
+            return;
+        }
+    }
 
     for qy in 0..4u32 {
         for qx in 0..4u32 {

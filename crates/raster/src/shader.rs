@@ -188,6 +188,29 @@ impl<V: Varyings> Quad<V> {
     }
 }
 
+/// An 8x8 block of pixels of a triangle whose varyings are linear in screen space (all three
+/// vertices at the same `w`: full-screen passes, the sky), offered to
+/// [`Shader::fragment_block`] so a shader can shade it in one go.
+#[derive(Clone, Copy, Debug)]
+pub struct Block<'a, V> {
+    /// Varyings at the centre of the block's top-left pixel.
+    pub origin: V,
+    /// Change of the varyings one pixel to the right.
+    pub ddx: V,
+    /// Change of the varyings one pixel down.
+    pub ddy: V,
+    /// Bit `8·row + column` set: that pixel must be shaded.
+    pub mask: u64,
+    /// Column of the top-left pixel (a multiple of 8).
+    pub x: u32,
+    /// Row of the top-left pixel (a multiple of 8).
+    pub y: u32,
+    /// Depth of each pixel, row-major.
+    pub depth: &'a [f32; 64],
+    /// Whether the triangle is front-facing.
+    pub front_facing: bool,
+}
+
 /// A shader program: the vertex stage pulls its own vertex data by index, the fragment stage
 /// colours pixels.
 pub trait Shader: Sync {
@@ -205,6 +228,15 @@ pub trait Shader: Sync {
 
     /// The fragment stage: the colour (linear RGBA) of a fragment, or `None` to discard it.
     fn fragment(&self, fragment: &Fragment<Self::Varyings>) -> Option<Vec4>;
+
+    /// Shades the pixels of `block.mask` of an affine triangle into `out` (row-major) and
+    /// returns true, or returns false to have the block shaded quad by quad (the default).
+    /// Only offered to shaders that cannot discard; every pixel of the mask is then written.
+    #[inline(always)]
+    fn fragment_block(&self, block: &Block<'_, Self::Varyings>, out: &mut [Vec4; 64]) -> bool {
+        let _ = (block, out);
+        false
+    }
 
     /// Shades the pixels of `quad.mask` into `out`, returning the mask of pixels kept (not
     /// discarded). The default calls [`Shader::fragment`] per pixel; a shader may override it
@@ -248,5 +280,10 @@ impl<S: Shader + ?Sized> Shader for &S {
     #[inline(always)]
     fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
         (**self).fragment_quad(quad, out)
+    }
+
+    #[inline(always)]
+    fn fragment_block(&self, block: &Block<'_, Self::Varyings>, out: &mut [Vec4; 64]) -> bool {
+        (**self).fragment_block(block, out)
     }
 }

@@ -3,7 +3,7 @@
 
 use envmap::{Environment, Filter};
 use glam::{Mat3, Mat4, Vec3, Vec4};
-use raster::{ClipVertex, Fragment, Quad, Shader};
+use raster::{Block, ClipVertex, Fragment, Quad, Shader};
 
 use super::fullscreen_corner;
 
@@ -42,6 +42,32 @@ impl Shader for SkyShader<'_> {
 
     fn fragment(&self, f: &Fragment<Vec3>) -> Option<Vec4> {
         Some(self.env.sample(f.varyings).extend(1.0))
+    }
+
+    #[inline]
+    fn fragment_block(&self, block: &Block<'_, Vec3>, out: &mut [Vec4; 64]) -> bool {
+        // The ray is linear across the screen: step it along each row, four pixels per
+        // lookup. With mip levels the quads' footprints are needed: shade by quads then.
+        if self.env.levels() > 1 {
+            return false;
+        }
+        let (dx, dy) = (block.ddx, block.ddy);
+        for (r, row) in out.chunks_exact_mut(8).enumerate() {
+            if (block.mask >> (8 * r)) as u8 == 0 {
+                continue;
+            }
+            let start = block.origin + dy * r as f32;
+            for (h, half) in row.chunks_exact_mut(4).enumerate() {
+                let d0 = start + dx * (4 * h) as f32;
+                let c = self
+                    .env
+                    .sample4(&[d0, d0 + dx, d0 + 2.0 * dx, d0 + 3.0 * dx]);
+                for (slot, c) in half.iter_mut().zip(c) {
+                    *slot = c.extend(1.0);
+                }
+            }
+        }
+        true
     }
 
     #[inline]
