@@ -16,7 +16,7 @@
 //! A sphere map is only right for the view it was made for: [`SphereMap::view`] is the
 //! world-to-eye rotation, and lookups take world-space directions.
 
-use glam::{Mat3, Vec2, Vec3, Vec3A};
+use glam::{Mat3, Vec2, Vec3, Vec3A, Vec4};
 use image::Rgb32FImage;
 
 use crate::environment::{Environment, Filter, lod_from_jacobian, normalized_derivative};
@@ -232,6 +232,39 @@ impl Environment for SphereMap {
         let p = self.mips.base();
         let n = p.w as f32;
         v3(p.bilinear(u * n, y * n))
+    }
+
+    #[inline]
+    fn sample4(&self, d: &[Vec3; 4]) -> [Vec3; 4] {
+        // `uv` and the bilinear lookup of level 0 in SIMD lanes: the same operations in the
+        // same order as `sample`, so the same values.
+        let (x, y, z) = (
+            Vec4::new(d[0].x, d[1].x, d[2].x, d[3].x),
+            Vec4::new(d[0].y, d[1].y, d[2].y, d[3].y),
+            Vec4::new(d[0].z, d[1].z, d[2].z, d[3].z),
+        );
+        let m = &self.view;
+        let rx = m.x_axis.x * x + m.y_axis.x * y + m.z_axis.x * z;
+        let ry = m.x_axis.y * x + m.y_axis.y * y + m.z_axis.y * z;
+        let rz = m.x_axis.z * x + m.y_axis.z * y + m.z_axis.z * z;
+        // glam's normalize_or_zero: 1/length when finite and positive, else the zero vector.
+        let rcp = Vec4::ONE / (rx * rx + ry * ry + rz * rz).sqrt();
+        let ok = rcp.is_finite_mask() & rcp.cmpgt(Vec4::ZERO);
+        let pick = |v: Vec4| Vec4::select(ok, v * rcp, Vec4::ZERO);
+        let (rx, ry, rz) = (pick(rx), pick(ry), pick(rz));
+        // sphere_uv, with its singular rim direction mapped to (1, 0.5).
+        let zp = rz + 1.0;
+        let m2 = rx * rx + ry * ry + zp * zp;
+        let rim = m2.cmplt(Vec4::splat(1e-24));
+        let k = Vec4::splat(0.5) / m2.sqrt();
+        let u = Vec4::select(rim, Vec4::ONE, rx * k + 0.5);
+        let v = Vec4::select(rim, Vec4::splat(0.5), ry * k + 0.5);
+        let img_y = Vec4::ONE - v;
+        let p = self.mips.base();
+        let n = p.w as f32;
+        let clamp = |c: Vec4, hi: f32| (c * n).max(Vec4::ZERO).min(Vec4::splat(hi)) + 0.5;
+        p.bilinear_padded4(clamp(u, p.w as f32), clamp(img_y, p.h as f32))
+            .map(v3)
     }
 
     #[inline]

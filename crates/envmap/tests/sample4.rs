@@ -1,21 +1,39 @@
 //! `sample4` (four lookups at once, SIMD lanes where a projection has them) returns exactly
 //! the values of four `sample` calls, for every face, the edges, ties and bad directions.
 
-use envmap::{CubeMap, Environment};
+use envmap::{CubeMap, Environment, SphereMap};
 use glam::Vec3;
+
+/// A field whose values differ everywhere.
+fn field(d: Vec3) -> Vec3 {
+    let d = d.normalize();
+    Vec3::new(
+        0.5 + 0.5 * d.x,
+        (3.0 * d.y).sin().abs(),
+        0.5 + 0.25 * d.z * d.x,
+    )
+}
 
 #[test]
 fn cube_sample4_equals_four_samples_bit_for_bit() {
     // A cube map whose texels differ everywhere, with seamless borders.
-    let cube = CubeMap::from_fn(37, |d| {
-        let d = d.normalize();
-        Vec3::new(
-            0.5 + 0.5 * d.x,
-            (3.0 * d.y).sin().abs(),
-            0.5 + 0.25 * d.z * d.x,
-        )
-    })
-    .unwrap();
+    check(&CubeMap::from_fn(37, field).unwrap());
+}
+
+#[test]
+fn sphere_map_sample4_equals_four_samples_bit_for_bit() {
+    struct Field;
+    impl Environment for Field {
+        fn sample(&self, d: Vec3) -> Vec3 {
+            field(d)
+        }
+    }
+    let view = envmap::view_rotation(Vec3::new(0.3, -0.2, -1.0), Vec3::Y).unwrap();
+    check(&SphereMap::from_env(&Field, 41, view).unwrap());
+}
+
+/// Four-lane lookups of `env` equal one-by-one lookups over a sweep of directions.
+fn check(env: &dyn Environment) {
     let mut dirs = Vec::new();
     // A dense sweep over the sphere (every face, every edge region).
     for i in 0..200 {
@@ -49,9 +67,9 @@ fn cube_sample4_equals_four_samples_bit_for_bit() {
     }
     for quad in dirs.chunks_exact(4) {
         let q = [quad[0], quad[1], quad[2], quad[3]];
-        let four = cube.sample4(&q);
+        let four = env.sample4(&q);
         for k in 0..4 {
-            let one = cube.sample(q[k]);
+            let one = env.sample(q[k]);
             assert_eq!(
                 four[k].to_array().map(f32::to_bits),
                 one.to_array().map(f32::to_bits),
