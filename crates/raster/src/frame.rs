@@ -84,8 +84,14 @@ impl<S: Shader> TileJob for DrawJob<S> {
         {
             return;
         }
+        let mut scratch: crate::rasterize::BlockColors = [Vec4::ZERO; 64];
         for &t in &self.bins.items[lo..hi] {
-            raster_triangle(&self.triangles[t as usize], &self.stages, tile);
+            raster_triangle(
+                &self.triangles[t as usize],
+                &self.stages,
+                tile,
+                &mut scratch,
+            );
         }
     }
 }

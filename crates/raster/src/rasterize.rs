@@ -103,6 +103,23 @@ pub(crate) fn any_stencil_passes(st: &StencilState, values: &[u8]) -> bool {
     }
 }
 
+/// Lane masks of four coverage bits, as floats (1 where the bit is set).
+const LANES: [[f32; 4]; 16] = {
+    let mut t = [[0.0f32; 4]; 16];
+    let mut i = 0;
+    while i < 16 {
+        let mut k = 0;
+        while k < 4 {
+            if i & (1 << k) != 0 {
+                t[i][k] = 1.0;
+            }
+            k += 1;
+        }
+        i += 1;
+    }
+    t
+};
+
 /// [`depth_test`] on four lanes.
 #[inline(always)]
 fn depth_test4<const F: u8>(incoming: Vec4, stored: Vec4) -> BVec4A {
@@ -174,30 +191,21 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool>(
                 }
             }
             pass |= u64::from(bits) << (r * 8);
-        } else if row_bits == 0xFF {
-            // A whole row: four lanes at a time, no branches.
+        } else {
+            // Four lanes at a time, no branches: the row's coverage is a lane mask.
             let ds = &mut depth[at..at + 8];
             let mut bits = 0u32;
             for half in 0..2 {
                 let zv = Vec4::from_slice(&zs[half * 4..half * 4 + 4]);
                 let dv = Vec4::from_slice(&ds[half * 4..half * 4 + 4]);
-                let test = depth_test4::<F>(zv, dv);
+                let covered = LANES[usize::from(row_bits >> (4 * half)) & 0xF];
+                let test = depth_test4::<F>(zv, dv) & Vec4::from_array(covered).cmpgt(Vec4::ZERO);
                 if WRITE {
                     Vec4::select(test, zv, dv).write_to_slice(&mut ds[half * 4..half * 4 + 4]);
                 }
                 bits |= test.bitmask() << (half * 4);
             }
             pass |= u64::from(bits) << (r * 8);
-        } else {
-            let ds = &mut depth[at..at + 8];
-            for c in 0..8 {
-                if row_bits & (1 << c) != 0 && depth_test::<F>(zs[c], ds[c]) {
-                    if WRITE {
-                        ds[c] = zs[c];
-                    }
-                    pass |= 1 << (r * 8 + c);
-                }
-            }
         }
     }
     pass
@@ -261,9 +269,6 @@ fn color_block<const BLEND: bool, const MASKED: bool>(
             continue;
         }
         for c in 0..8 {
-            if row_bits & (1 << c) == 0 {
-                continue;
-            }
             let mut v = if BLEND {
                 cfg.blend.apply(s[c], dst[c])
             } else {
@@ -272,7 +277,8 @@ fn color_block<const BLEND: bool, const MASKED: bool>(
             if MASKED {
                 v = Vec4::select(cfg.mask, v, dst[c]);
             }
-            dst[c] = v;
+            // Branch-free: partial rows' coverage is too irregular to predict.
+            dst[c] = Vec4::select(BVec4A::splat(row_bits & (1 << c) != 0), v, dst[c]);
         }
     }
 }
@@ -310,11 +316,16 @@ pub(crate) struct Stages<S: Shader> {
     pub color: Option<(ColorFn, ColorConfig)>,
 }
 
-/// Rasterizes one triangle into one tile.
+/// Colours of a block's shaded pixels, kept across blocks; only the entries of the pixels
+/// being written are ever read.
+pub(crate) type BlockColors = [Vec4; BLOCK_PIXELS];
+
+/// Rasterizes one triangle into one tile; `scratch` is reused across calls.
 pub(crate) fn raster_triangle<S: Shader>(
     tri: &Triangle<S::Varyings>,
     stages: &Stages<S>,
     tile: &mut TileTarget<'_>,
+    scratch: &mut BlockColors,
 ) {
     let x0 = tri.x0.max(tile.x0);
     let x1 = tri.x1.min(tile.x1);
@@ -323,8 +334,6 @@ pub(crate) fn raster_triangle<S: Shader>(
     if x0 >= x1 || y0 >= y1 {
         return;
     }
-    // Colours of a block's shaded pixels; only live entries are ever read.
-    let mut scratch = [Vec4::ZERO; BLOCK_PIXELS];
     // Blocks are aligned to the tile's 8-pixel grid (tiles are multiples of 8).
     let mut by = y0 & !(BLOCK - 1);
     while by < y1 {
@@ -333,7 +342,7 @@ pub(crate) fn raster_triangle<S: Shader>(
         while bx < x1 {
             let cols = span_mask(bx, x0, x1);
             let bounds = block_mask(rows, cols);
-            raster_block(tri, stages, tile, (bx, by), bounds, &mut scratch);
+            raster_block(tri, stages, tile, (bx, by), bounds, scratch);
             bx += BLOCK;
         }
         by += BLOCK;
@@ -349,16 +358,28 @@ fn span_mask(start: u32, lo: u32, hi: u32) -> u8 {
     upto(end) & !upto(first)
 }
 
+/// Row bit `r` spread to the whole byte `r`: `ROW_BYTES[rows]` has byte `r` all ones where
+/// bit `r` of `rows` is set.
+const ROW_BYTES: [u64; 256] = {
+    let mut t = [0u64; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut r = 0;
+        while r < 8 {
+            if i & (1 << r) != 0 {
+                t[i] |= 0xFF << (8 * r);
+            }
+            r += 1;
+        }
+        i += 1;
+    }
+    t
+};
+
 /// Spreads 8 row bits and 8 column bits into a block mask (bit `8·row + column`).
 #[inline(always)]
 fn block_mask(rows: u8, cols: u8) -> u64 {
-    let mut m = 0u64;
-    for r in 0..8 {
-        if rows & (1 << r) != 0 {
-            m |= u64::from(cols) << (8 * r);
-        }
-    }
-    m
+    ROW_BYTES[rows as usize] & (u64::from(cols) * 0x0101_0101_0101_0101)
 }
 
 #[inline(always)]

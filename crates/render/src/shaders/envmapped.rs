@@ -105,11 +105,14 @@ impl EnvMappedShader<'_> {
         };
         let r4 = back(r);
         match self.optics {
-            Optics::Reflect { .. } => r4.map(|r| Lookup {
-                r,
-                t: [Vec3::ZERO; 3],
-                f: 1.0,
-            }),
+            Optics::Reflect { .. } => {
+                let at = |i: usize| Lookup {
+                    r: r4[i],
+                    t: [Vec3::ZERO; 3],
+                    f: 1.0,
+                };
+                [at(0), at(1), at(2), at(3)]
+            }
             Optics::Refract {
                 ior,
                 dispersive,
@@ -132,7 +135,12 @@ impl EnvMappedShader<'_> {
                 };
                 let t = if dispersive {
                     let (tr, tg, tb) = (channel(ior.x), channel(ior.y), channel(ior.z));
-                    [0, 1, 2, 3].map(|i| [tr[i], tg[i], tb[i]])
+                    [
+                        [tr[0], tg[0], tb[0]],
+                        [tr[1], tg[1], tb[1]],
+                        [tr[2], tg[2], tb[2]],
+                        [tr[3], tg[3], tb[3]],
+                    ]
                 } else {
                     channel(ior.y).map(|t| [t; 3])
                 };
@@ -145,11 +153,12 @@ impl EnvMappedShader<'_> {
                 } else {
                     [0.0; 4]
                 };
-                [0, 1, 2, 3].map(|i| Lookup {
+                let at = |i: usize| Lookup {
                     r: r4[i],
                     t: t[i],
                     f: f[i],
-                })
+                };
+                [at(0), at(1), at(2), at(3)]
             }
         }
     }
