@@ -254,9 +254,12 @@ impl Plane {
             let (t0, t1) = (*d.get_unchecked(base), *d.get_unchecked(base + 1));
             let b0 = *d.get_unchecked(base + self.stride);
             let b1 = *d.get_unchecked(base + self.stride + 1);
-            let a = t0 + (t1 - t0) * tx;
-            let b = b0 + (b1 - b0) * tx;
-            a + (b - a) * ty
+            // One fused multiply-add per lerp (the four-lane path below does the same, so
+            // both give the same values).
+            let (txv, tyv) = (Vec3A::splat(tx), Vec3A::splat(ty));
+            let a = (t1 - t0).mul_add(txv, t0);
+            let b = (b1 - b0).mul_add(txv, b0);
+            (b - a).mul_add(tyv, a)
         }
     }
 
@@ -289,9 +292,10 @@ impl Plane {
                 let (t0, t1) = (*d.get_unchecked(b), *d.get_unchecked(b + 1));
                 let b0 = *d.get_unchecked(b + self.stride);
                 let b1 = *d.get_unchecked(b + self.stride + 1);
-                let a = t0 + (t1 - t0) * tx[i];
-                let c = b0 + (b1 - b0) * tx[i];
-                a + (c - a) * ty[i]
+                let (txv, tyv) = (Vec3A::splat(tx[i]), Vec3A::splat(ty[i]));
+                let a = (t1 - t0).mul_add(txv, t0);
+                let c = (b1 - b0).mul_add(txv, b0);
+                (c - a).mul_add(tyv, a)
             }
         };
         [lane(0), lane(1), lane(2), lane(3)]

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# speculum and the llvmpipe reference on the benchmark scenes, side by side: ROUNDS rounds,
+# each timing every scene with both renderers one after the other (the machine is noisy, so
+# only what ran in the same minutes is compared), then the median over rounds of each median.
+# Usage: bench/side_by_side.sh [ROUNDS] [FRAMES]   (after ../shared/bench/setup.sh and
+#        cargo build --release)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROUNDS=${1:-3}
+FRAMES=${2:-20}
+PY=${BENCH_VENV:-$HOME/.cache/speculum-bench/venv}/bin/python
+REF=${BENCH_DIR:-../shared/bench}
+BIN=${SPECULUM:-target/release/speculum}
+out=$(mktemp)
+for round in $(seq "$ROUNDS"); do
+  for s in boxes envsphere spheremap refract mirror mirrors2; do
+    if [ "$s" = boxes ]; then
+      ref=$(LP_NUM_THREADS=2 "$PY" bench/lit_boxes_reference.py --bench-dir "$REF" --frames "$FRAMES" | tail -1)
+    else
+      ref=$(LP_NUM_THREADS=2 "$PY" "$REF/gl_reference.py" --scene "$s" --bench "$FRAMES" --warmup 3 --json /dev/null \
+        | grep -o 'median *[0-9.]*' | grep -o '[0-9.]*$' | sed 's/^/median_ms=/')
+    fi
+    ours=$("$BIN" bench "scenes/bench/$s.toml" --size 1920x1080 --threads 2 --frames "$FRAMES" | tail -1)
+    echo "$s ${ref#median_ms=} ${ours#median_ms=}" >> "$out"
+  done
+done
+python3 - "$out" <<'PY'
+import sys, statistics
+rows = {}
+for line in open(sys.argv[1]):
+    s, ref, ours = line.split()
+    rows.setdefault(s, []).append((float(ref), float(ours)))
+print("| scene | llvmpipe (ms) | speculum (ms) | speed vs llvmpipe |")
+print("|---|---:|---:|---:|")
+for s, v in rows.items():
+    ref = statistics.median(r for r, _ in v)
+    ours = statistics.median(o for _, o in v)
+    print(f"| {s} | {ref:.1f} | {ours:.1f} | {ref / ours:.2f}x |")
+PY
+rm -f "$out"
