@@ -244,6 +244,8 @@ pub(crate) fn resolve_depth_stencil(
 pub(crate) struct ColorConfig {
     pub blend: Blend,
     pub mask: BVec4A,
+    /// No blending and every channel written: colours are simply stored.
+    pub plain: bool,
 }
 
 /// Blends and writes the colours of the pixels of `mask` (block layout as above).
@@ -303,6 +305,7 @@ pub(crate) fn resolve_color(
         ColorConfig {
             blend: blend.unwrap_or(Blend::ALPHA_OVER),
             mask: BVec4A::new(mask.r, mask.g, mask.b, mask.a),
+            plain: blend.is_none() && !masked,
         },
     ))
 }
@@ -464,6 +467,9 @@ fn raster_block<S: Shader>(
 
     let colors = &mut *scratch;
     let mut kept = 0u64;
+    // A shader that cannot discard, drawn without blending or masks: its quads are stored
+    // as shaded, with no block of colours to assemble and copy.
+    let direct = early && stages.color.as_ref().is_some_and(|(_, c)| c.plain);
 
     // An affine triangle's varyings are linear in screen space: a shader may take the whole
     // block at once from its corner value and per-pixel steps.
@@ -509,6 +515,15 @@ fn raster_block<S: Shader>(
             );
             let (out, k) = q;
             let p0 = p0 as usize;
+            if direct {
+                // Straight into the tile, each pixel kept or not without a branch.
+                let at = base + 2 * qy as usize * STRIDE + 2 * qx as usize;
+                for (i, off) in [0, 1, STRIDE, STRIDE + 1].into_iter().enumerate() {
+                    let dst = &mut tile.color[at + off];
+                    *dst = Vec4::select(BVec4A::splat(qmask & (1 << i) != 0), out[i], *dst);
+                }
+                continue;
+            }
             colors[p0] = out[0];
             colors[p0 + 1] = out[1];
             colors[p0 + 8] = out[2];
@@ -526,6 +541,7 @@ fn raster_block<S: Shader>(
         live = (stages.depth_stencil)(&stages.ds_config, tile.depth, tile.stencil, base, &z, live);
     }
     if live != 0
+        && !direct
         && let Some((f, cfg)) = &stages.color
     {
         f(cfg, tile.color, base, colors, live);
