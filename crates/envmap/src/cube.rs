@@ -29,6 +29,7 @@ use rayon::prelude::*;
 
 use crate::environment::{Environment, Filter, lod_from_jacobian};
 use crate::error::{EnvMapError, Result};
+use crate::lanes::Vec3x4;
 use crate::texture::{Border, Plane, border_ring, mip_sizes, v3};
 
 /// One face of a cube map, in GL order (the discriminant is the GL face index).
@@ -413,10 +414,8 @@ impl CubeMap {
     /// (the same rules as [`cube_coords`]: ties pick z over y over x), then the texel fetches
     /// per lane.
     #[inline]
-    fn sample4_level0(&self, d: &[Vec3; 4]) -> [Vec3; 4] {
-        let x = Vec4::new(d[0].x, d[1].x, d[2].x, d[3].x);
-        let y = Vec4::new(d[0].y, d[1].y, d[2].y, d[3].y);
-        let z = Vec4::new(d[0].z, d[1].z, d[2].z, d[3].z);
+    fn sample4_level0(&self, d: &Vec3x4) -> [Vec3A; 4] {
+        let (x, y, z) = (d.x, d.y, d.z);
         let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
         let zmaj = az.cmpge(ax) & az.cmpge(ay);
         let ymaj = !zmaj & ay.cmpge(ax);
@@ -457,9 +456,7 @@ impl CubeMap {
                 _ => (az, -x, -y),
             };
             let half = Vec4::splat(0.5) / ma;
-            return p0[face]
-                .bilinear_padded4(texel(sc, half), texel(tc, half))
-                .map(v3);
+            return p0[face].bilinear_padded4(texel(sc, half), texel(tc, half));
         }
         // The OpenGL table: +z (x, −y), −z (−x, −y), +y (x, z), −y (x, −z), +x (−z, −y),
         // −x (z, −y).
@@ -483,7 +480,7 @@ impl CubeMap {
                 1 - usize::from(xpos.test(i))
             }
         };
-        let lane = |i: usize| v3(p0[face(i)].bilinear_padded(fx[i], fy[i]));
+        let lane = |i: usize| p0[face(i)].bilinear_padded(fx[i], fy[i]);
         [lane(0), lane(1), lane(2), lane(3)]
     }
 
@@ -504,7 +501,7 @@ impl Environment for CubeMap {
     }
 
     #[inline]
-    fn sample4(&self, dirs: &[Vec3; 4]) -> [Vec3; 4] {
+    fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
         self.sample4_level0(dirs)
     }
 

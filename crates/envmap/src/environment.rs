@@ -1,6 +1,8 @@
 //! The one interface every environment implements: radiance by direction.
 
-use glam::{Mat3, Vec3};
+use glam::{Mat3, Vec3, Vec3A};
+
+use crate::lanes::Vec3x4;
 
 /// How a texture lookup combines texels.
 ///
@@ -61,10 +63,11 @@ pub trait Environment: Send + Sync {
     }
 
     /// Four [`Environment::sample`] lookups at once, e.g. the 2x2 quad a rasterizer shades
-    /// together: the same values as four calls, in one virtual call, and projections may
-    /// compute the four in SIMD lanes.
-    fn sample4(&self, dirs: &[Vec3; 4]) -> [Vec3; 4] {
-        dirs.map(|d| self.sample(d))
+    /// together: the same values as four calls, in one virtual call. The directions come in
+    /// SIMD lanes, as a shader computes them, and projections compute the four in those
+    /// lanes; the colours come back one per lane, ready to store (`w` unspecified).
+    fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
+        dirs.to_array().map(|d| Vec3A::from(self.sample(d)))
     }
 }
 
@@ -86,7 +89,7 @@ impl<E: Environment + ?Sized> Environment for &E {
         (**self).levels()
     }
     #[inline]
-    fn sample4(&self, dirs: &[Vec3; 4]) -> [Vec3; 4] {
+    fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
         (**self).sample4(dirs)
     }
 }
@@ -109,7 +112,7 @@ impl<E: Environment + ?Sized> Environment for Box<E> {
         (**self).levels()
     }
     #[inline]
-    fn sample4(&self, dirs: &[Vec3; 4]) -> [Vec3; 4] {
+    fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
         (**self).sample4(dirs)
     }
 }
@@ -159,8 +162,8 @@ impl<E: Environment> Environment for Transformed<E> {
         self.inner.levels()
     }
     #[inline]
-    fn sample4(&self, dirs: &[Vec3; 4]) -> [Vec3; 4] {
-        self.inner.sample4(&dirs.map(|d| self.matrix * d))
+    fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
+        self.inner.sample4(&dirs.transform(&self.matrix))
     }
 }
 

@@ -25,6 +25,7 @@ mod equirect;
 mod error;
 mod fast;
 pub mod io;
+pub mod lanes;
 mod layout;
 pub mod math;
 pub mod metrics;

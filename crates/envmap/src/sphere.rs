@@ -21,6 +21,7 @@ use image::Rgb32FImage;
 
 use crate::environment::{Environment, Filter, lod_from_jacobian, normalized_derivative};
 use crate::error::{EnvMapError, Result};
+use crate::lanes::Vec3x4;
 use crate::texture::{Border, Mips, Plane, v3};
 
 /// The sphere-map `(u, v)` of an eye-space unit direction (v up). At the singular
@@ -235,14 +236,10 @@ impl Environment for SphereMap {
     }
 
     #[inline]
-    fn sample4(&self, d: &[Vec3; 4]) -> [Vec3; 4] {
+    fn sample4(&self, d: &Vec3x4) -> [Vec3A; 4] {
         // `uv` and the bilinear lookup of level 0 in SIMD lanes: the same operations in the
         // same order as `sample`, so the same values.
-        let (x, y, z) = (
-            Vec4::new(d[0].x, d[1].x, d[2].x, d[3].x),
-            Vec4::new(d[0].y, d[1].y, d[2].y, d[3].y),
-            Vec4::new(d[0].z, d[1].z, d[2].z, d[3].z),
-        );
+        let (x, y, z) = (d.x, d.y, d.z);
         let m = &self.view;
         let rx = m.x_axis.x * x + m.y_axis.x * y + m.z_axis.x * z;
         let ry = m.x_axis.y * x + m.y_axis.y * y + m.z_axis.y * z;
@@ -264,7 +261,6 @@ impl Environment for SphereMap {
         let n = p.w as f32;
         let clamp = |c: Vec4, hi: f32| (c * n).max(Vec4::ZERO).min(Vec4::splat(hi)) + 0.5;
         p.bilinear_padded4(clamp(u, p.w as f32), clamp(img_y, p.h as f32))
-            .map(v3)
     }
 
     #[inline]

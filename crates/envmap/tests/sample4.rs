@@ -1,6 +1,7 @@
 //! `sample4` (four lookups at once, SIMD lanes where a projection has them) returns exactly
 //! the values of four `sample` calls, for every face, the edges, ties and bad directions.
 
+use envmap::lanes::Vec3x4;
 use envmap::{CubeMap, Environment, SphereMap};
 use glam::Vec3;
 
@@ -67,11 +68,11 @@ fn check(env: &dyn Environment) {
     }
     for quad in dirs.chunks_exact(4) {
         let q = [quad[0], quad[1], quad[2], quad[3]];
-        let four = env.sample4(&q);
+        let four = env.sample4(&Vec3x4::from_array(q));
         for k in 0..4 {
             let one = env.sample(q[k]);
             assert_eq!(
-                four[k].to_array().map(f32::to_bits),
+                Vec3::from(four[k]).to_array().map(f32::to_bits),
                 one.to_array().map(f32::to_bits),
                 "direction {}: sample4 {} vs sample {}",
                 q[k],

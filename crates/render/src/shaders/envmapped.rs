@@ -3,12 +3,12 @@
 //! `scene::optics`), computed per pixel (correct) or per vertex and interpolated (the
 //! lecture's "Linear" artefact).
 
+use envmap::lanes::Vec3x4;
 use envmap::{Environment, Filter, sphere_direction, sphere_uv};
-use glam::{Mat3, Vec3, Vec4};
+use glam::{Mat3, Vec3, Vec3A, Vec4};
 use raster::{ClipVertex, Fragment, Quad, Shader};
 use scene::{Mesh, optics};
 
-use super::lanes::Vec3x4;
 use super::{ModelUniforms, ViewUniforms};
 
 /// What an env-mapped surface does with light.
@@ -75,20 +75,48 @@ struct Lookup {
     f: f32,
 }
 
+/// [`Lookup`] for the four pixels of a quad, in SIMD lanes, as the environment takes them.
+#[derive(Clone, Copy, Debug)]
+struct Lookup4 {
+    r: Vec3x4,
+    t: [Vec3x4; 3],
+    f: Vec4,
+}
+
+impl Lookup4 {
+    /// Four lookups into lanes.
+    #[inline(always)]
+    fn from_lookups(l: [Lookup; 4]) -> Self {
+        Lookup4 {
+            r: Vec3x4::from_array(l.map(|l| l.r)),
+            t: std::array::from_fn(|k| Vec3x4::from_array(l.map(|l| l.t[k]))),
+            f: Vec4::from_array(l.map(|l| l.f)),
+        }
+    }
+
+    /// Back to one lookup per pixel.
+    #[inline(always)]
+    fn to_lookups(self) -> [Lookup; 4] {
+        let r = self.r.to_array();
+        let t = self.t.map(|t| t.to_array());
+        let f = self.f.to_array();
+        std::array::from_fn(|i| Lookup {
+            r: r[i],
+            t: [t[0][i], t[1][i], t[2][i]],
+            f: f[i],
+        })
+    }
+}
+
 impl EnvMappedShader<'_> {
     /// [`EnvMappedShader::lookup`] for the four pixels of a quad at once, in SIMD lanes: the
     /// same formulas, for chrome and single-interface glass (two-interface glass goes
     /// pixel by pixel).
     #[inline(always)]
-    fn lookup4(&self, p: [Vec3; 4], n: [Vec3; 4]) -> [Lookup; 4] {
+    fn lookup4(&self, p: [Vec3; 4], n: [Vec3; 4]) -> Lookup4 {
         let exit = matches!(self.optics, Optics::Refract { exit: Some(_), .. });
         if exit {
-            return [
-                self.lookup(p[0], n[0]),
-                self.lookup(p[1], n[1]),
-                self.lookup(p[2], n[2]),
-                self.lookup(p[3], n[3]),
-            ];
+            return Lookup4::from_lookups(std::array::from_fn(|i| self.lookup(p[i], n[i])));
         }
         let n = Vec3x4::from_array(n).normalize_or(Vec3::Y);
         let to_eye = (Vec3x4::splat(self.view.eye) - Vec3x4::from_array(p)).normalize_or(Vec3::Z);
@@ -98,21 +126,18 @@ impl EnvMappedShader<'_> {
         let identity = self.env_from_world == Mat3::IDENTITY;
         let back = |v: Vec3x4| {
             if identity {
-                v.to_array()
+                v
             } else {
-                v.transform(&self.env_from_world).to_array()
+                v.transform(&self.env_from_world)
             }
         };
         let r4 = back(r);
         match self.optics {
-            Optics::Reflect { .. } => {
-                let at = |i: usize| Lookup {
-                    r: r4[i],
-                    t: [Vec3::ZERO; 3],
-                    f: 1.0,
-                };
-                [at(0), at(1), at(2), at(3)]
-            }
+            Optics::Reflect { .. } => Lookup4 {
+                r: r4,
+                t: [r4; 3],
+                f: Vec4::ONE,
+            },
             Optics::Refract {
                 ior,
                 dispersive,
@@ -134,31 +159,20 @@ impl EnvMappedShader<'_> {
                     back(Vec3x4::select(radicand.cmplt(Vec4::ZERO), r, t))
                 };
                 let t = if dispersive {
-                    let (tr, tg, tb) = (channel(ior.x), channel(ior.y), channel(ior.z));
-                    [
-                        [tr[0], tg[0], tb[0]],
-                        [tr[1], tg[1], tb[1]],
-                        [tr[2], tg[2], tb[2]],
-                        [tr[3], tg[3], tb[3]],
-                    ]
+                    [channel(ior.x), channel(ior.y), channel(ior.z)]
                 } else {
-                    channel(ior.y).map(|t| [t; 3])
+                    [channel(ior.y); 3]
                 };
                 let f = if fresnel {
                     // Schlick: F0 + (1 − F0)(1 − cos θ)^5.
                     let f0 = optics::schlick_f0(1.0, ior.y);
                     let m = Vec4::ONE - cos.min(Vec4::ONE);
                     let m2 = m * m;
-                    (Vec4::splat(f0) + (1.0 - f0) * m2 * m2 * m).to_array()
+                    Vec4::splat(f0) + (1.0 - f0) * m2 * m2 * m
                 } else {
-                    [0.0; 4]
+                    Vec4::ZERO
                 };
-                let at = |i: usize| Lookup {
-                    r: r4[i],
-                    t: t[i],
-                    f: f[i],
-                };
-                [at(0), at(1), at(2), at(3)]
+                Lookup4 { r: r4, t, f }
             }
         }
     }
@@ -300,30 +314,40 @@ impl EnvMappedShader<'_> {
     /// Shades a quad from the lookup directions at its four pixels (helpers too): their
     /// differences are the footprint the mip level is chosen from.
     #[inline(always)]
-    fn shade_quad(&self, l: &[Lookup; 4], mask: u8, out: &mut [Vec4; 4]) -> u8 {
+    fn shade_quad(&self, l: &Lookup4, mask: u8, out: &mut [Vec4; 4]) -> u8 {
         if self.env.levels() == 1 {
-            // No mip levels, so no footprint: the four lookups of each kind in one call.
+            // No mip levels, so no footprint: the four lookups of each kind in one call,
+            // straight from the lanes they were computed in.
             let env = self.env;
-            let reflected = |l: &[Lookup; 4]| env.sample4(&[l[0].r, l[1].r, l[2].r, l[3].r]);
-            let colors: [Vec3; 4] = match self.optics {
-                Optics::Reflect { tint } => reflected(l).map(|c| tint * c),
+            let colors: [Vec3A; 4] = match self.optics {
+                Optics::Reflect { tint } => {
+                    let tint = Vec3A::from(tint);
+                    env.sample4(&l.r).map(|c| tint * c)
+                }
                 Optics::Refract {
                     tint, dispersive, ..
                 } => {
-                    let through =
-                        |k: usize| env.sample4(&[l[0].t[k], l[1].t[k], l[2].t[k], l[3].t[k]]);
                     let t = if dispersive {
-                        let (r, g, b) = (through(0), through(1), through(2));
-                        std::array::from_fn(|i| Vec3::new(r[i].x, g[i].y, b[i].z))
+                        let (r, g, b) = (
+                            env.sample4(&l.t[0]),
+                            env.sample4(&l.t[1]),
+                            env.sample4(&l.t[2]),
+                        );
+                        std::array::from_fn(|i| Vec3A::new(r[i].x, g[i].y, b[i].z))
                     } else {
-                        through(1)
+                        env.sample4(&l.t[1])
                     };
-                    let r = if l.iter().any(|l| l.f > 0.0) {
-                        reflected(l)
+                    let tint = Vec3A::from(tint);
+                    let f = l.f.to_array();
+                    if l.f.cmpgt(Vec4::ZERO).any() {
+                        let r = env.sample4(&l.r);
+                        std::array::from_fn(|i| {
+                            let fi = Vec3A::splat(f[i]);
+                            (tint * t[i]).mul_add(Vec3A::ONE - fi, r[i] * fi)
+                        })
                     } else {
-                        [Vec3::ZERO; 4]
-                    };
-                    std::array::from_fn(|i| tint * t[i] * (1.0 - l[i].f) + r[i] * l[i].f)
+                        t.map(|t| tint * t)
+                    }
                 }
             };
             for (slot, c) in out.iter_mut().zip(colors) {
@@ -331,6 +355,7 @@ impl EnvMappedShader<'_> {
             }
             return mask;
         }
+        let l = l.to_lookups();
         let diff = |a: &Lookup, b: &Lookup| Lookup {
             r: a.r - b.r,
             t: std::array::from_fn(|k| a.t[k] - b.t[k]),
@@ -377,7 +402,8 @@ impl Shader for PerPixel<'_> {
     fn fragment(&self, f: &Fragment<Self::Varyings>) -> Option<Vec4> {
         let mut out = [Vec4::ZERO; 4];
         let l = self.0.lookup(f.varyings.0, f.varyings.1);
-        self.0.shade_quad(&[l; 4], 1, &mut out);
+        self.0
+            .shade_quad(&Lookup4::from_lookups([l; 4]), 1, &mut out);
         Some(out[0])
     }
 
@@ -418,19 +444,15 @@ impl Shader for PerVertex<'_> {
     fn fragment(&self, f: &Fragment<Self::Varyings>) -> Option<Vec4> {
         let mut out = [Vec4::ZERO; 4];
         let l = self.lookup_at(&f.varyings);
-        self.0.shade_quad(&[l; 4], 1, &mut out);
+        self.0
+            .shade_quad(&Lookup4::from_lookups([l; 4]), 1, &mut out);
         Some(out[0])
     }
 
     #[inline]
     fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
         let v = &quad.varyings;
-        let l = [
-            self.lookup_at(&v[0]),
-            self.lookup_at(&v[1]),
-            self.lookup_at(&v[2]),
-            self.lookup_at(&v[3]),
-        ];
+        let l = Lookup4::from_lookups(std::array::from_fn(|i| self.lookup_at(&v[i])));
         self.0.shade_quad(&l, quad.mask, out)
     }
 }

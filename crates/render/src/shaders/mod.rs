@@ -3,7 +3,6 @@
 
 mod envmapped;
 mod flat;
-pub mod lanes;
 mod phong;
 mod sky;
 

@@ -1,6 +1,7 @@
 //! The background: the environment seen along each pixel's view ray, drawn as a full-screen
 //! triangle at the far plane (bench/SCENES.md, "The sky").
 
+use envmap::lanes::Vec3x4;
 use envmap::{Environment, Filter};
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use raster::{Block, ClipVertex, Fragment, Quad, Shader};
@@ -59,9 +60,7 @@ impl Shader for SkyShader<'_> {
             let start = block.origin + dy * r as f32;
             for (h, half) in row.chunks_exact_mut(4).enumerate() {
                 let d0 = start + dx * (4 * h) as f32;
-                let c = self
-                    .env
-                    .sample4(&[d0, d0 + dx, d0 + 2.0 * dx, d0 + 3.0 * dx]);
+                let c = self.env.sample4(&Vec3x4::ramp(d0, dx));
                 for (slot, c) in half.iter_mut().zip(c) {
                     *slot = c.extend(1.0);
                 }
@@ -87,7 +86,7 @@ impl Shader for SkyShader<'_> {
             }
         } else {
             // All four at once (helpers too: cheaper than skipping them in SIMD lanes).
-            let c = self.env.sample4(d);
+            let c = self.env.sample4(&Vec3x4::from_array(*d));
             for (slot, c) in out.iter_mut().zip(c) {
                 *slot = c.extend(1.0);
             }

@@ -1,5 +1,7 @@
 //! Four 3-vectors in SIMD lanes (structure of arrays), for shading a 2x2 quad's pixels at
-//! once: what a GPU's shader core does, on SSE/AVX through glam's `Vec4`.
+//! once: what a GPU's shader core does, on SSE/AVX through glam's `Vec4`. Shaders compute
+//! their lookup directions in these lanes and [`crate::Environment::sample4`] takes them as
+//! they are, so no lane is moved between the two.
 
 use glam::{BVec4A, Mat3, Vec3, Vec4};
 
@@ -32,6 +34,17 @@ impl Vec3x4 {
             x: Vec4::splat(v.x),
             y: Vec4::splat(v.y),
             z: Vec4::splat(v.z),
+        }
+    }
+
+    /// `origin + k · step` in lane `k` (0..4): four pixels along a row of a linear field.
+    #[inline(always)]
+    pub fn ramp(origin: Vec3, step: Vec3) -> Self {
+        let k = Vec4::new(0.0, 1.0, 2.0, 3.0);
+        Vec3x4 {
+            x: k * step.x + origin.x,
+            y: k * step.y + origin.y,
+            z: k * step.z + origin.z,
         }
     }
 
