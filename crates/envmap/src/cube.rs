@@ -180,6 +180,16 @@ pub struct CubeMap {
 impl CubeMap {
     /// A black cube map with faces of `size` x `size`.
     pub fn new(size: u32) -> Result<Self> {
+        Self::with_planes(size, Plane::new)
+    }
+
+    /// A cube map of `size` whose level 0, borders included, the caller overwrites
+    /// entirely: its texels are left unspecified (see [`Plane::for_overwrite`]).
+    pub(crate) fn for_overwrite(size: u32) -> Result<Self> {
+        Self::with_planes(size, Plane::for_overwrite)
+    }
+
+    fn with_planes(size: u32, make: fn(usize, usize) -> Plane) -> Result<Self> {
         if size == 0 {
             return Err(EnvMapError::InvalidArgument(
                 "cube map faces must be at least 1x1".into(),
@@ -188,7 +198,7 @@ impl CubeMap {
         let n = size as usize;
         // Allocated in parallel: a recycled heap block is zeroed by `calloc` in the calling
         // thread, ~17 MB a face at 1024², which would otherwise be serial time.
-        let planes: Vec<Plane> = (0..6).into_par_iter().map(|_| Plane::new(n, n)).collect();
+        let planes: Vec<Plane> = (0..6).into_par_iter().map(|_| make(n, n)).collect();
         let planes: [Plane; 6] = planes
             .try_into()
             .unwrap_or_else(|_| unreachable!("six planes were made"));

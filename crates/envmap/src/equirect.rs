@@ -66,16 +66,23 @@ impl Equirect {
 
     /// A black panorama.
     pub fn new(width: u32, height: u32) -> Result<Self> {
+        Self::with_plane(width, height, Plane::new)
+    }
+
+    /// A panorama whose level 0, borders included, the caller overwrites entirely: its
+    /// texels are left unspecified (see [`Plane::for_overwrite`]).
+    pub(crate) fn for_overwrite(width: u32, height: u32) -> Result<Self> {
+        Self::with_plane(width, height, Plane::for_overwrite)
+    }
+
+    fn with_plane(width: u32, height: u32, make: fn(usize, usize) -> Plane) -> Result<Self> {
         if width == 0 || height == 0 {
             return Err(EnvMapError::InvalidArgument(
                 "an equirectangular image must be at least 1x1".into(),
             ));
         }
         Ok(Self {
-            mips: Mips::new(
-                Plane::new(width as usize, height as usize),
-                Border::Equirect,
-            ),
+            mips: Mips::new(make(width as usize, height as usize), Border::Equirect),
         })
     }
 

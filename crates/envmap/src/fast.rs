@@ -30,7 +30,7 @@ pub(crate) fn cube_from_equirect(
     size: u32,
     progress: &dyn Progress,
 ) -> Result<CubeMap> {
-    let mut cube = CubeMap::new(size)?;
+    let mut cube = CubeMap::for_overwrite(size)?;
     fill_cube_from_equirect(&mut cube, eq, progress);
     Ok(cube)
 }
@@ -130,7 +130,7 @@ pub(crate) fn equirect_from_cube(
     height: u32,
     progress: &dyn Progress,
 ) -> Result<Equirect> {
-    let mut eq = Equirect::new(width, height)?;
+    let mut eq = Equirect::for_overwrite(width, height)?;
     fill_equirect_from_cube(&mut eq, cube, progress);
     Ok(eq)
 }
@@ -247,5 +247,37 @@ mod tests {
             .map(|(x, y)| (x - y).abs())
             .fold(0.0f32, f32::max);
         assert!(worst < 1e-3, "equirect: max difference {worst}");
+    }
+
+    #[test]
+    fn reused_buffers_leave_no_trace_of_the_map_they_held() {
+        // Large enough that dropped planes are kept and handed to the next conversion of the
+        // same size; every texel, borders included, must come from the new source.
+        use crate::metrics::fibonacci_direction;
+        use glam::Vec3;
+        let src = Equirect::from_fn(1024, 512, |d| BenchChecker.sample(d)).unwrap();
+        let first = CubeMap::from_equirect(&src, 512).unwrap();
+        let first_back = Equirect::from_cube(&first, 1024, 512).unwrap();
+        for _ in 0..2 {
+            // Maps of the same sizes, every texel (borders too) 7, dropped: kept for reuse.
+            drop(CubeMap::from_fn(512, |_| Vec3::splat(7.0)).unwrap());
+            drop(Equirect::from_fn(1024, 512, |_| Vec3::splat(7.0)).unwrap());
+            let cube = CubeMap::from_equirect(&src, 512).unwrap();
+            let back = Equirect::from_cube(&cube, 1024, 512).unwrap();
+            for k in 0..20_000 {
+                // Directions through every face, edge and corner region, and the poles.
+                let d = fibonacci_direction(k, 20_000);
+                for (a, b) in [
+                    (cube.sample(d), first.sample(d)),
+                    (back.sample(d), first_back.sample(d)),
+                ] {
+                    assert_eq!(
+                        a.to_array().map(f32::to_bits),
+                        b.to_array().map(f32::to_bits),
+                        "at {d}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -123,6 +123,20 @@ impl Plane {
         }
     }
 
+    /// An image whose every texel, border included, the caller writes before any is read:
+    /// its texels are left as they come, black or the values of a dropped plane of the same
+    /// size (see [`recycled_texels`]).
+    pub(crate) fn for_overwrite(w: usize, h: usize) -> Self {
+        let stride = w + 2;
+        let n = stride * (h + 2);
+        Self {
+            w,
+            h,
+            stride,
+            data: recycled_texels(n).unwrap_or_else(|| zeroed_texels(n)),
+        }
+    }
+
     /// From an image (row 0 at the top), borders by `border`.
     pub(crate) fn from_image(img: &Rgb32FImage, border: Border) -> Self {
         let (w, h) = (img.width() as usize, img.height() as usize);
@@ -408,6 +422,49 @@ impl Plane {
         }
         (s / (self.w * self.h) as f64).as_vec3()
     }
+}
+
+impl Drop for Plane {
+    fn drop(&mut self) {
+        recycle(std::mem::take(&mut self.data));
+    }
+}
+
+/// Texel buffers of dropped large planes, kept for the next plane of the same size made by
+/// [`Plane::for_overwrite`]. A fresh 100 MB cube map costs a third of a conversion's time in
+/// page faults and the kernel zeroing its pages; converting again (a batch of files, a
+/// dynamic environment rebuilt each frame) then reuses the pages instead.
+static RECYCLED: std::sync::Mutex<Vec<Vec<Vec3A>>> = std::sync::Mutex::new(Vec::new());
+
+/// Buffers below this many texels (4 MiB) go back to the allocator: it serves them well.
+const RECYCLE_MIN_TEXELS: usize = 1 << 18;
+
+/// At most this many texels (256 MiB) are kept; the oldest buffers are freed first.
+const RECYCLE_MAX_TEXELS: usize = 1 << 24;
+
+/// Keeps a large buffer for reuse (or frees it).
+fn recycle(data: Vec<Vec3A>) {
+    if data.len() < RECYCLE_MIN_TEXELS || data.len() > RECYCLE_MAX_TEXELS {
+        return;
+    }
+    let Ok(mut pool) = RECYCLED.lock() else {
+        return;
+    };
+    pool.push(data);
+    let mut total: usize = pool.iter().map(Vec::len).sum();
+    while total > RECYCLE_MAX_TEXELS {
+        total -= pool.remove(0).len();
+    }
+}
+
+/// A kept buffer of exactly `n` texels, if there is one.
+fn recycled_texels(n: usize) -> Option<Vec<Vec3A>> {
+    if n < RECYCLE_MIN_TEXELS {
+        return None;
+    }
+    let mut pool = RECYCLED.lock().ok()?;
+    let k = pool.iter().rposition(|d| d.len() == n)?;
+    Some(pool.swap_remove(k))
 }
 
 /// `n` zero texels from zeroed memory. `vec![Vec3A::ZERO; n]` would write every texel (Vec3A
