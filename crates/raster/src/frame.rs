@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use crate::clip::ClipSet;
 use crate::error::RasterError;
-use crate::framebuffer::{Framebuffer, TILE, TileTarget};
+use crate::framebuffer::{Framebuffer, TILE, TILE_PIXELS, TileTarget};
 use crate::rasterize::{
     DepthStencilConfig, Stages, raster_triangle, resolve_color, resolve_depth_stencil,
 };
@@ -323,11 +323,9 @@ impl<'a> Frame<'a> {
         }
         let commands = std::mem::take(&mut self.commands);
         let mut tiles = self.fb.tile_targets();
-        tiles.par_iter_mut().for_each(|tile| {
-            for c in &commands {
-                c.run(tile);
-            }
-        });
+        tiles
+            .par_iter_mut()
+            .for_each_init(LocalTile::new, |local, tile| local.run(&commands, tile));
     }
 
     /// The framebuffer as of the last flush.
@@ -345,6 +343,85 @@ impl<'a> Frame<'a> {
         self.flush();
         self.stats
     }
+}
+
+/// One worker's copy of the tile it is running: the commands run on it, where it stays in
+/// the core's cache, and it is written back once at the end. A frame's first command is
+/// nearly always a clear, and then the tile's old contents are never read: the framebuffer
+/// (33 MB of colour at 1080p) is only streamed out, not also fetched from memory first.
+struct LocalTile {
+    color: Vec<Vec4>,
+    depth: Vec<f32>,
+    stencil: Vec<u8>,
+}
+
+impl LocalTile {
+    fn new() -> Self {
+        LocalTile {
+            color: vec![Vec4::ZERO; TILE_PIXELS],
+            depth: vec![0.0; TILE_PIXELS],
+            stencil: vec![0; TILE_PIXELS],
+        }
+    }
+
+    /// Runs `commands` on `tile` through this copy.
+    fn run(&mut self, commands: &[Command<'_>], tile: &mut TileTarget<'_>) {
+        // What the leading clear sets needs no copying in.
+        let (mut color, mut depth, mut stencil) = (true, true, true);
+        if let Some(Command::Clear {
+            color: c,
+            depth: d,
+            stencil: s,
+        }) = commands.first()
+        {
+            (color, depth, stencil) = (c.is_none(), d.is_none(), s.is_none());
+        }
+        if color {
+            self.color.copy_from_slice(tile.color);
+        }
+        if depth {
+            self.depth.copy_from_slice(tile.depth);
+        }
+        if stencil {
+            self.stencil.copy_from_slice(tile.stencil);
+        }
+        let mut local = TileTarget {
+            index: tile.index,
+            x0: tile.x0,
+            y0: tile.y0,
+            x1: tile.x1,
+            y1: tile.y1,
+            color: &mut self.color,
+            depth: &mut self.depth,
+            stencil: &mut self.stencil,
+        };
+        for c in commands {
+            c.run(&mut local);
+        }
+        stream_copy(tile.color, &self.color);
+        tile.depth.copy_from_slice(&self.depth);
+        tile.stencil.copy_from_slice(&self.stencil);
+    }
+}
+
+/// `dst = src` with non-temporal stores: the framebuffer's lines are written without first
+/// being read into the cache.
+fn stream_copy(dst: &mut [Vec4], src: &[Vec4]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{__m128, _mm_sfence, _mm_stream_ps};
+        for (d, s) in dst.iter_mut().zip(src) {
+            // SAFETY: `d` is a valid, exclusively borrowed Vec4: 16 bytes, 16-byte aligned
+            // (glam's SSE Vec4 is an __m128), as `_mm_stream_ps` requires; SSE is part of
+            // x86_64.
+            unsafe { _mm_stream_ps((d as *mut Vec4).cast::<f32>(), __m128::from(*s)) };
+        }
+        // SAFETY: a store fence has no preconditions. It orders the streaming stores before
+        // whatever reads the framebuffer after the parallel loop joins.
+        unsafe { _mm_sfence() };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    dst.copy_from_slice(src);
 }
 
 /// Assembles, clips and sets up one indexed triangle.
