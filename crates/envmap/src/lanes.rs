@@ -48,6 +48,17 @@ impl Vec3x4 {
         }
     }
 
+    /// `base + d1 · w1 + d2 · w2` per lane: barycentric interpolation, the operations in the
+    /// order `Vec3` arithmetic does them, so the lanes equal the four `Vec3` results.
+    #[inline(always)]
+    pub fn interpolate(base: Vec3, d1: Vec3, w1: Vec4, d2: Vec3, w2: Vec4) -> Self {
+        Vec3x4 {
+            x: Vec4::splat(base.x) + Vec4::splat(d1.x) * w1 + Vec4::splat(d2.x) * w2,
+            y: Vec4::splat(base.y) + Vec4::splat(d1.y) * w1 + Vec4::splat(d2.y) * w2,
+            z: Vec4::splat(base.z) + Vec4::splat(d1.z) * w1 + Vec4::splat(d2.z) * w2,
+        }
+    }
+
     /// Back to four vectors.
     #[inline(always)]
     pub fn to_array(self) -> [Vec3; 4] {
@@ -127,6 +138,38 @@ impl std::ops::Sub for Vec3x4 {
             x: self.x - o.x,
             y: self.y - o.y,
             z: self.z - o.z,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolate_equals_vec3_arithmetic_bit_for_bit() {
+        // Shaders rely on it: a quad interpolated in lanes must equal the rasterizer's
+        // per-pixel `base + d1 * w1 + d2 * w2`.
+        let mut seed = 0x2545_f491_u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            (seed as f32 / u32::MAX as f32 - 0.5) * 37.0
+        };
+        for _ in 0..2000 {
+            let v = |next: &mut dyn FnMut() -> f32| Vec3::new(next(), next(), next());
+            let (base, d1, d2) = (v(&mut next), v(&mut next), v(&mut next));
+            let w1 = Vec4::new(next(), next(), next(), next());
+            let w2 = Vec4::new(next(), next(), next(), next());
+            let lanes = Vec3x4::interpolate(base, d1, w1, d2, w2).to_array();
+            for i in 0..4 {
+                let one = base + d1 * w1[i] + d2 * w2[i];
+                assert_eq!(
+                    lanes[i].to_array().map(f32::to_bits),
+                    one.to_array().map(f32::to_bits)
+                );
+            }
         }
     }
 }

@@ -25,7 +25,7 @@ mod state;
 pub use error::RasterError;
 pub use frame::{Frame, FrameStats};
 pub use framebuffer::{Framebuffer, MAX_PIXELS, MAX_SIDE, TILE, check_size};
-pub use shader::{Block, ClipVertex, Fragment, Quad, Shader, Varyings, vec3_at};
+pub use shader::{Block, ClipVertex, Fragment, Quad, QuadWeights, Shader, Varyings, vec3_at};
 pub use state::{
     Blend, BlendFactor, ClipPlane, ColorMask, CompareFunc, CullMode, DepthState, DrawState,
     MAX_CLIP_PLANES, Rect, StencilOp, StencilState, Viewport, Winding,

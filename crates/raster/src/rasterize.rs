@@ -11,7 +11,7 @@ use glam::{BVec4A, Vec4};
 
 use crate::framebuffer::{TILE, TileTarget};
 use crate::setup::Triangle;
-use crate::shader::{Block, Quad, Shader, Varyings};
+use crate::shader::{Block, Quad, QuadWeights, Shader, Varyings};
 use crate::state::{Blend, ColorMask, CompareFunc, StencilState};
 
 /// Side of the blocks pixels are processed in; a block's coverage is one `u64`.
@@ -576,6 +576,7 @@ fn shade_quad<S: Shader>(
         let inv = Vec4::ONE / (q0 + q1 + q2);
         (q1 * inv, q2 * inv)
     };
+    let (w1, w2) = (b1, b2);
     let (b1, b2) = (b1.to_array(), b2.to_array());
     let at = |i: usize| tri.v0.combine(tri.d1, b1[i], tri.d2, b2[i]);
     let varyings: [S::Varyings; 4] = [at(0), at(1), at(2), at(3)];
@@ -586,6 +587,13 @@ fn shade_quad<S: Shader>(
         y: qy,
         depth: [z[p0], z[p0 + 1], z[p0 + 8], z[p0 + 9]],
         front_facing: tri.front_facing,
+        weights: QuadWeights {
+            base: tri.v0,
+            d1: tri.d1,
+            d2: tri.d2,
+            w1,
+            w2,
+        },
     };
     let mut out = [Vec4::ZERO; 4];
     let kept = stages.shader.fragment_quad(&quad, &mut out) & mask;

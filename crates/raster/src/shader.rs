@@ -166,6 +166,26 @@ pub struct Quad<V> {
     pub depth: [f32; 4],
     /// Whether the triangle is front-facing.
     pub front_facing: bool,
+    /// How `varyings` were interpolated, for shaders that work in SIMD lanes.
+    pub weights: QuadWeights<V>,
+}
+
+/// The interpolation behind a [`Quad`]'s varyings: pixel `i` has
+/// `base.combine(d1, w1[i], d2, w2[i])`, exactly (the same operations in the same order), so
+/// a shader may evaluate it a component at a time, the four pixels in the lanes of one
+/// register, instead of reading `varyings` and regrouping them.
+#[derive(Clone, Copy, Debug)]
+pub struct QuadWeights<V> {
+    /// The varyings at the triangle's first vertex.
+    pub base: V,
+    /// Second vertex minus first.
+    pub d1: V,
+    /// Third vertex minus first.
+    pub d2: V,
+    /// Weight of `d1` at each pixel (perspective-correct barycentric).
+    pub w1: Vec4,
+    /// Weight of `d2` at each pixel.
+    pub w2: Vec4,
 }
 
 impl<V: Varyings> Quad<V> {

@@ -113,13 +113,14 @@ impl EnvMappedShader<'_> {
     /// same formulas, for chrome and single-interface glass (two-interface glass goes
     /// pixel by pixel).
     #[inline(always)]
-    fn lookup4(&self, p: [Vec3; 4], n: [Vec3; 4]) -> Lookup4 {
+    fn lookup4(&self, p: Vec3x4, n: Vec3x4) -> Lookup4 {
         let exit = matches!(self.optics, Optics::Refract { exit: Some(_), .. });
         if exit {
+            let (p, n) = (p.to_array(), n.to_array());
             return Lookup4::from_lookups(std::array::from_fn(|i| self.lookup(p[i], n[i])));
         }
-        let n = Vec3x4::from_array(n).normalize_or(Vec3::Y);
-        let to_eye = (Vec3x4::splat(self.view.eye) - Vec3x4::from_array(p)).normalize_or(Vec3::Z);
+        let n = n.normalize_or(Vec3::Y);
+        let to_eye = (Vec3x4::splat(self.view.eye) - p).normalize_or(Vec3::Z);
         let ndi = n.dot(to_eye);
         // R = 2N(N·I) − I
         let r = n.mix(ndi * 2.0, to_eye, Vec4::NEG_ONE);
@@ -409,11 +410,11 @@ impl Shader for PerPixel<'_> {
 
     #[inline]
     fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
-        let v = &quad.varyings;
-        let l = self.0.lookup4(
-            [v[0].0, v[1].0, v[2].0, v[3].0],
-            [v[0].1, v[1].1, v[2].1, v[3].1],
-        );
+        // Position and normal interpolated straight into lanes.
+        let w = &quad.weights;
+        let p = Vec3x4::interpolate(w.base.0, w.d1.0, w.w1, w.d2.0, w.w2);
+        let n = Vec3x4::interpolate(w.base.1, w.d1.1, w.w1, w.d2.1, w.w2);
+        let l = self.0.lookup4(p, n);
         self.0.shade_quad(&l, quad.mask, out)
     }
 }
