@@ -85,13 +85,26 @@ impl Phong {
         let x = r_dot_v.max(0.0);
         let n = self.shininess;
         if (0.0..=1024.0).contains(&n) && n.fract() == 0.0 {
-            x.powi(n as i32)
+            // Binary exponentiation, inline: `powi` with an exponent known only at run time
+            // is a call into the compiler's runtime library, per pixel.
+            let mut e = n as u32;
+            let (mut base, mut acc) = (x, if e & 1 != 0 { x } else { 1.0 });
+            e >>= 1;
+            while e != 0 {
+                base *= base;
+                if e & 1 != 0 {
+                    acc *= base;
+                }
+                e >>= 1;
+            }
+            acc
         } else {
             x.powf(n)
         }
     }
 
     /// The diffuse colour `kd` at a point in object space.
+    #[inline]
     pub fn diffuse_at(&self, object_point: Vec3) -> Vec3 {
         self.checker
             .as_ref()
@@ -123,6 +136,7 @@ impl Default for Checker {
 
 impl Checker {
     /// The checker's colour at a point in object space.
+    #[inline]
     pub fn color_at(&self, p: Vec3) -> Vec3 {
         let cell = (p.x / self.size).floor() + (p.z / self.size).floor();
         if cell.rem_euclid(2.0) == 0.0 {
@@ -246,5 +260,30 @@ impl Glass {
     /// Schlick's `F0` for light arriving from vacuum, per channel.
     pub fn f0(&self) -> Vec3 {
         self.ior.rgb().map(|n| optics::schlick_f0(1.0, n))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specular_lobe_matches_powf() {
+        for n in [0.0f32, 1.0, 2.0, 5.0, 32.0, 64.0, 100.0, 1024.0, 12.5] {
+            let m = Phong {
+                shininess: n,
+                ..Phong::default()
+            };
+            for k in 0..=200 {
+                let x = k as f32 / 200.0;
+                let (got, want) = (m.specular_lobe(x), x.powf(n));
+                assert!(
+                    (got - want).abs() <= 5e-5 * want.max(1e-30) + 1e-30,
+                    "{x}^{n}: {got} vs {want}"
+                );
+            }
+            // Negative R·V gives no highlight (0^0 = 1 is GL's pow too).
+            assert_eq!(m.specular_lobe(-0.5), 0.0f32.powf(n));
+        }
     }
 }
