@@ -22,6 +22,38 @@ pub(crate) struct Plane {
     data: Vec<Vec3A>,
 }
 
+/// The bilinear blend of the 2x2 texels at `p` (top left), `p + 1`, `p + stride` and
+/// `p + stride + 1` with weights `tx` across and `ty` down: down first, then across, one fused
+/// multiply-add each. With AVX the two texels of a row are one 32-byte load and both columns
+/// blend down in one instruction.
+///
+/// # Safety
+/// The four texels must lie inside one allocation.
+#[inline(always)]
+unsafe fn blend_2x2(p: *const Vec3A, stride: usize, tx: f32, ty: f32) -> Vec3A {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
+    // SAFETY: the caller guarantees texels p, p + 1, p + stride, p + stride + 1 are in
+    // bounds: each row's pair is 32 contiguous bytes; AVX and FMA are enabled at compile time.
+    unsafe {
+        use std::arch::x86_64::*;
+        let top = _mm256_loadu_ps(p.cast::<f32>());
+        let bottom = _mm256_loadu_ps(p.add(stride).cast::<f32>());
+        let down = _mm256_fmadd_ps(_mm256_sub_ps(bottom, top), _mm256_set1_ps(ty), top);
+        let (left, right) = (_mm256_castps256_ps128(down), _mm256_extractf128_ps::<1>(down));
+        Vec3A::from(_mm_fmadd_ps(_mm_sub_ps(right, left), _mm_set1_ps(tx), left))
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma")))]
+    // SAFETY: as above.
+    unsafe {
+        let (t0, t1) = (*p, *p.add(1));
+        let (b0, b1) = (*p.add(stride), *p.add(stride + 1));
+        let tyv = Vec3A::splat(ty);
+        let left = (b0 - t0).mul_add(tyv, t0);
+        let right = (b1 - t1).mul_add(tyv, t1);
+        (right - left).mul_add(Vec3A::splat(tx), left)
+    }
+}
+
 /// Truncation of four floats known to lie in [0, 2^31): the floor for them. Two instructions
 /// on x86-64 (glam's `floor` emulates SSE4.1's rounding with a fix-up sequence).
 #[inline(always)]
@@ -264,16 +296,8 @@ impl Plane {
             let (tx, ty) = (fx - ix as f32, fy - iy as f32);
             let base = iy as usize * self.stride + ix as usize;
             debug_assert!(base + self.stride + 1 < self.data.len());
-            let d = &self.data;
-            let (t0, t1) = (*d.get_unchecked(base), *d.get_unchecked(base + 1));
-            let b0 = *d.get_unchecked(base + self.stride);
-            let b1 = *d.get_unchecked(base + self.stride + 1);
-            // One fused multiply-add per lerp (the four-lane path below does the same, so
-            // both give the same values).
-            let (txv, tyv) = (Vec3A::splat(tx), Vec3A::splat(ty));
-            let a = (t1 - t0).mul_add(txv, t0);
-            let b = (b1 - b0).mul_add(txv, b0);
-            (b - a).mul_add(tyv, a)
+            // The four-lane path below blends the same way, so both give the same values.
+            blend_2x2(self.data.as_ptr().add(base), self.stride, tx, ty)
         }
     }
 
@@ -302,14 +326,7 @@ impl Plane {
             unsafe {
                 let b: usize = base[i].to_int_unchecked::<i32>() as usize;
                 debug_assert!(b + self.stride + 1 < self.data.len());
-                let d = &self.data;
-                let (t0, t1) = (*d.get_unchecked(b), *d.get_unchecked(b + 1));
-                let b0 = *d.get_unchecked(b + self.stride);
-                let b1 = *d.get_unchecked(b + self.stride + 1);
-                let (txv, tyv) = (Vec3A::splat(tx[i]), Vec3A::splat(ty[i]));
-                let a = (t1 - t0).mul_add(txv, t0);
-                let c = (b1 - b0).mul_add(txv, b0);
-                (c - a).mul_add(tyv, a)
+                blend_2x2(self.data.as_ptr().add(b), self.stride, tx[i], ty[i])
             }
         };
         [lane(0), lane(1), lane(2), lane(3)]
