@@ -41,8 +41,14 @@ fn main() {
         let eq = Equirect::from_fn(w, h, |d| env.sample(d)).expect("panorama");
         let (mut t_e2c, mut t_c2e, mut r_e2c, mut r_c2e) = (vec![], vec![], vec![], vec![]);
         let (mut cpu_e2c, mut cpu_c2e) = (0.0, 0.0);
+        // The first conversions of the process: fresh memory, page faults included (later
+        // ones reuse the pages of the maps they replace).
+        let t = Instant::now();
         let mut cube = CubeMap::from_equirect(&eq, n).expect("cube");
+        let first_e2c = t.elapsed().as_secs_f64();
+        let t = Instant::now();
         let mut back = Equirect::from_cube(&cube, w, h).expect("panorama");
+        let first_c2e = t.elapsed().as_secs_f64();
         for _ in 0..runs {
             let (t, c) = (Instant::now(), cpu_seconds().unwrap_or(0.0));
             cube = CubeMap::from_equirect(&eq, n).expect("cube");
@@ -71,11 +77,13 @@ fn main() {
         let e2c_db = psnr(&flat(&cube), &flat(&exact), 1.0);
         let rt_db = psnr(back.to_image().as_raw(), eq.to_image().as_raw(), 1.0);
         println!(
-            "{name:>6}: e2c median {:.1} ms (CPU {:.0} ms), c2e median {:.1} ms (CPU {:.0} ms) (into allocated maps: {:.1}, {:.1}); e2c vs analytic at GL texel centres {e2c_db:.2} dB, round trip c2e(e2c(E)) vs E {rt_db:.2} dB",
+            "{name:>6}: e2c median {:.1} ms (CPU {:.0} ms), c2e median {:.1} ms (CPU {:.0} ms) (first calls: {:.1}, {:.1}; into allocated maps: {:.1}, {:.1}); e2c vs analytic at GL texel centres {e2c_db:.2} dB, round trip c2e(e2c(E)) vs E {rt_db:.2} dB",
             1e3 * median(t_e2c),
             1e3 * cpu_e2c / runs as f64,
             1e3 * median(t_c2e),
             1e3 * cpu_c2e / runs as f64,
+            1e3 * first_e2c,
+            1e3 * first_c2e,
             1e3 * median(r_e2c),
             1e3 * median(r_c2e)
         );
