@@ -39,7 +39,10 @@ unsafe fn blend_2x2(p: *const Vec3A, stride: usize, tx: f32, ty: f32) -> Vec3A {
         let top = _mm256_loadu_ps(p.cast::<f32>());
         let bottom = _mm256_loadu_ps(p.add(stride).cast::<f32>());
         let down = _mm256_fmadd_ps(_mm256_sub_ps(bottom, top), _mm256_set1_ps(ty), top);
-        let (left, right) = (_mm256_castps256_ps128(down), _mm256_extractf128_ps::<1>(down));
+        let (left, right) = (
+            _mm256_castps256_ps128(down),
+            _mm256_extractf128_ps::<1>(down),
+        );
         Vec3A::from(_mm_fmadd_ps(_mm_sub_ps(right, left), _mm_set1_ps(tx), left))
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma")))]

@@ -101,6 +101,8 @@ pub fn ior_presets() -> Vec<IorPreset> {
 pub struct Settings {
     /// The env-map projection (`None`: as loaded).
     pub projection: Option<Projection>,
+    /// Its resolution as a cube face edge (`None`: the renderer's default).
+    pub projection_size: Option<u32>,
     /// Env-map coordinates per pixel or per vertex.
     pub interp: EnvmapInterp,
     /// The planar-mirror algorithm.
@@ -118,6 +120,7 @@ impl Settings {
     pub fn from_scene(scene: &Scene) -> Settings {
         Settings {
             projection: None,
+            projection_size: None,
             interp: scene.settings.envmap_interp,
             mirrors: scene.settings.mirrors,
             mirror_depth: scene
@@ -133,6 +136,7 @@ impl Settings {
     pub fn frame_options(&self) -> render::FrameOptions {
         render::FrameOptions {
             projection: self.projection,
+            projection_size: self.projection_size,
             envmap_interp: Some(self.interp),
             mirrors: Some(self.mirrors),
             mirror_depth: Some(self.mirror_depth),

@@ -59,6 +59,67 @@ pub struct TechniqueArgs {
     /// Where env-map coordinates are computed.
     #[arg(long, value_enum, value_name = "WHERE")]
     pub envmap_interp: Option<InterpArg>,
+    /// Hold the scene's environment in this projection (resampled once from its source; a
+    /// sphere map is re-made for each view), to compare projections.
+    #[arg(long, value_enum, value_name = "PROJECTION")]
+    pub projection: Option<ProjectionArg>,
+    /// Resolution of that projection as a cube map's face edge; the other projections get
+    /// the equivalent size [default: 512].
+    #[arg(long, value_name = "N", requires = "projection",
+          value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub projection_size: Option<u32>,
+    /// Give every glass material this index of refraction: a number (1.33) or a name
+    /// (vacuum, air, water, glass, plastic, diamond).
+    #[arg(long, value_name = "IOR", value_parser = parse_ior)]
+    pub ior: Option<IorChoice>,
+}
+
+/// `--projection` values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum ProjectionArg {
+    /// The environment as the scene loads it.
+    AsLoaded,
+    /// Cube map.
+    Cube,
+    /// Equirectangular.
+    Equirect,
+    /// Sphere map, re-made for each view.
+    Sphere,
+    /// Octahedral.
+    Octahedral,
+    /// Dual paraboloid.
+    Paraboloid,
+}
+
+/// An `--ior` value: an index, with the seed's name when it has one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IorChoice {
+    /// The name (`diamond`), or `custom` for a number.
+    pub name: &'static str,
+    /// The index.
+    pub value: f32,
+}
+
+/// Parses `--ior`: a name from the seed's table or a finite number of at least 1.
+fn parse_ior(s: &str) -> Result<IorChoice, String> {
+    let key = s.trim().to_ascii_lowercase();
+    if let Some(&(name, value)) = scene::optics::IOR_TABLE.iter().find(|(n, _)| *n == key) {
+        return Ok(IorChoice { name, value });
+    }
+    let names: Vec<&str> = scene::optics::IOR_TABLE.iter().map(|(n, _)| *n).collect();
+    match key.parse::<f32>() {
+        Ok(value) if value.is_finite() && value >= 1.0 => Ok(IorChoice {
+            name: "custom",
+            value,
+        }),
+        Ok(_) => Err(format!(
+            "an index of refraction must be a finite number of at least 1 (vacuum), got {s}"
+        )),
+        Err(_) => Err(format!(
+            "{s:?} is neither a number nor one of {}",
+            names.join(", ")
+        )),
+    }
 }
 
 /// `--mirrors` values.
@@ -92,6 +153,16 @@ impl TechniqueArgs {
                 InterpArg::Pixel => scene::EnvmapInterp::Pixel,
                 InterpArg::Vertex => scene::EnvmapInterp::Vertex,
             }),
+            projection: self.projection.and_then(|p| match p {
+                ProjectionArg::AsLoaded => None,
+                ProjectionArg::Cube => Some(envmap::Projection::Cube),
+                ProjectionArg::Equirect => Some(envmap::Projection::Equirect),
+                ProjectionArg::Sphere => Some(envmap::Projection::Sphere),
+                ProjectionArg::Octahedral => Some(envmap::Projection::Octahedral),
+                ProjectionArg::Paraboloid => Some(envmap::Projection::Paraboloid),
+            }),
+            projection_size: self.projection_size,
+            ior: self.ior.map(|i| scene::Ior::Scalar(i.value)),
             ..FrameOptions::default()
         }
     }

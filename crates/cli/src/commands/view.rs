@@ -14,14 +14,10 @@ pub struct Args {
     /// Window size, WIDTHxHEIGHT (default: the scene's, else 1280x720).
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
+    /// Also the starting point of the keys: p cycles the projection, n the index of
+    /// refraction.
     #[command(flatten)]
     pub technique: super::render::TechniqueArgs,
-    /// Env-map projection to start with (key p cycles).
-    #[arg(long, value_enum, value_name = "PROJECTION")]
-    pub projection: Option<ProjectionArg>,
-    /// Give every glass material this named index of refraction (key n cycles).
-    #[arg(long, value_enum, value_name = "NAME")]
-    pub ior: Option<IorArg>,
     /// Buffer to show to start with (key b cycles).
     #[arg(long, value_enum, value_name = "BUFFER", default_value = "color")]
     pub show: ShowArg,
@@ -40,42 +36,6 @@ pub struct Args {
     /// Write the last frame shown to this PNG when the window closes.
     #[arg(long, value_name = "FILE")]
     pub screenshot: Option<PathBuf>,
-}
-
-/// `--projection` values.
-#[derive(clap::ValueEnum, Clone, Copy, Debug)]
-pub enum ProjectionArg {
-    /// The environment as the scene loads it.
-    AsLoaded,
-    /// Cube map.
-    Cube,
-    /// Equirectangular.
-    Equirect,
-    /// Sphere map, re-made for each view.
-    Sphere,
-    /// Octahedral.
-    Octahedral,
-    /// Dual paraboloid.
-    Paraboloid,
-}
-
-/// `--ior` values: the seed's named indices.
-#[derive(clap::ValueEnum, Clone, Copy, Debug)]
-pub enum IorArg {
-    /// Each material's own.
-    Scene,
-    /// 1.0.
-    Vacuum,
-    /// 1.0003.
-    Air,
-    /// 1.3333.
-    Water,
-    /// 1.5.
-    Glass,
-    /// 1.5.
-    Plastic,
-    /// 2.417.
-    Diamond,
 }
 
 /// `--show` values.
@@ -119,28 +79,11 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(i) = technique.envmap_interp {
         settings.interp = i;
     }
-    settings.projection = args.projection.and_then(|p| match p {
-        ProjectionArg::AsLoaded => None,
-        ProjectionArg::Cube => Some(envmap::Projection::Cube),
-        ProjectionArg::Equirect => Some(envmap::Projection::Equirect),
-        ProjectionArg::Sphere => Some(envmap::Projection::Sphere),
-        ProjectionArg::Octahedral => Some(envmap::Projection::Octahedral),
-        ProjectionArg::Paraboloid => Some(envmap::Projection::Paraboloid),
-    });
-    settings.ior = args.ior.and_then(|i| {
-        let name = match i {
-            IorArg::Scene => return None,
-            IorArg::Vacuum => "vacuum",
-            IorArg::Air => "air",
-            IorArg::Water => "water",
-            IorArg::Glass => "glass",
-            IorArg::Plastic => "plastic",
-            IorArg::Diamond => "diamond",
-        };
-        scene::optics::IOR_TABLE
-            .iter()
-            .find(|(n, _)| *n == name)
-            .map(|&(name, value)| viewer::IorPreset { name, value })
+    settings.projection = technique.projection;
+    settings.projection_size = technique.projection_size;
+    settings.ior = args.technique.ior.map(|i| viewer::IorPreset {
+        name: i.name,
+        value: i.value,
     });
     settings.shown = match args.show {
         ShowArg::Color => viewer::Shown::Color,

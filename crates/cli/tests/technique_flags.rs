@@ -1,0 +1,92 @@
+//! The technique flags every rendering command shares take effect: `--ior` by name or number,
+//! `--projection` resampling the environment, and bad values refused clearly.
+
+mod common;
+
+use std::path::Path;
+
+use common::{load, ok, psnr, speculum};
+
+const GLASS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/glass.toml");
+
+fn render(scene: &str, out: &Path, extra: &[&str]) -> image::RgbImage {
+    let mut c = speculum();
+    c.args(["render", scene, "--size", "160x90", "-o"])
+        .arg(out)
+        .args(extra);
+    ok(c);
+    load(out)
+}
+
+#[test]
+fn ior_by_name_equals_ior_by_number_and_changes_only_the_glass() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = render(GLASS, &dir.path().join("scene.png"), &[]);
+    let named = render(GLASS, &dir.path().join("named.png"), &["--ior", "diamond"]);
+    let number = render(GLASS, &dir.path().join("number.png"), &["--ior", "2.417"]);
+    assert_eq!(named, number, "--ior diamond and --ior 2.417 differ");
+    // The scene's glass is 1.5, 1.333 and a dispersive diamond: forcing 2.417 changes the
+    // glass objects' pixels, and nothing of the background around them.
+    let changed = scene
+        .pixels()
+        .zip(named.pixels())
+        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 8))
+        .count();
+    let share = changed as f64 / (160.0 * 90.0);
+    assert!(
+        (0.05..0.5).contains(&share),
+        "{:.1} % of the pixels changed",
+        100.0 * share
+    );
+    for (x, y) in [(2, 2), (157, 2), (2, 87), (157, 87), (80, 2)] {
+        assert_eq!(
+            scene.get_pixel(x, y),
+            named.get_pixel(x, y),
+            "background at {x},{y}"
+        );
+    }
+}
+
+#[test]
+fn projection_flag_resamples_the_same_environment() {
+    let dir = tempfile::tempdir().unwrap();
+    let loaded = render(GLASS, &dir.path().join("loaded.png"), &[]);
+    // (Not the sphere map: the background looks away from the viewer, into the map's rim,
+    // where it is coarsest; the render crate's tests compare it on chrome.)
+    for projection in ["cube", "octahedral", "paraboloid"] {
+        let other = render(
+            GLASS,
+            &dir.path().join(format!("{projection}.png")),
+            &["--projection", projection, "--projection-size", "256"],
+        );
+        let (db, max) = psnr(&loaded, &other);
+        // The same panorama held in another projection: close (resampled once more), and
+        // not identical (the flag took effect).
+        assert!(db > 30.0, "{projection}: {db:.1} dB against the loaded map");
+        assert!(max > 0, "{projection}: identical to the loaded map");
+    }
+}
+
+#[test]
+fn bad_technique_values_are_refused_with_the_reason() {
+    for (args, expect) in [
+        (&["--ior", "0.5"][..], "at least 1"),
+        (&["--ior", "glas"][..], "neither a number nor one of vacuum"),
+        (&["--ior", "NaN"][..], "finite"),
+        (
+            &["--projection", "mercator"][..],
+            "invalid value 'mercator'",
+        ),
+        (&["--projection-size", "64"][..], "--projection"),
+    ] {
+        let out = speculum()
+            .args(["render", GLASS, "-o", "/nonexistent/never.png"])
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
