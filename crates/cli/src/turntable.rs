@@ -148,23 +148,11 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
             })?
         }
         Output::Gif(path) => {
-            // Encoded in memory frame by frame (each quantized as it comes, so only the
-            // small encoded file is kept), then written atomically.
-            let mut bytes = Vec::new();
-            let median = {
-                let mut encoder =
-                    image::codecs::gif::GifEncoder::new_with_speed(&mut bytes, GIF_SPEED);
-                encoder.set_repeat(image::codecs::gif::Repeat::Infinite)?;
-                let delay = image::Delay::from_numer_denom_ms(job.delay_ms, 1);
-                render_frames(renderer, options, job, |i, img| {
-                    let rgb = envmap::io::encode_srgb8(img, 0.0);
-                    let rgba = image::DynamicImage::ImageRgb8(rgb).into_rgba8();
-                    encoder
-                        .encode_frame(image::Frame::from_parts(rgba, 0, 0, delay))
-                        .with_context(|| format!("frame {i}: cannot encode GIF"))
-                })?
-                // The encoder writes the GIF trailer when dropped here.
-            };
+            // Encoded in memory (only the small encoded file is kept), then written
+            // atomically.
+            let mut gif = GifWriter::new(job)?;
+            let median = render_frames(renderer, options, job, |i, img| gif.push(i, img))?;
+            let bytes = gif.finish()?;
             envmap::io::write_atomic(path, |f| {
                 use std::io::Write;
                 f.write_all(&bytes)
@@ -196,6 +184,79 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
         ms(median)
     );
     Ok(())
+}
+
+/// An animated GIF being encoded: frames are collected in small batches, each batch's
+/// palettes (NeuQuant, the costly part: several times a frame's render time at 640x360) are
+/// computed in parallel, and the frames written in order.
+struct GifWriter {
+    encoder: gif::Encoder<Vec<u8>>,
+    width: u16,
+    height: u16,
+    /// Hundredths of a second.
+    delay: u16,
+    batch: Vec<(u32, image::RgbImage)>,
+    batch_len: usize,
+}
+
+impl GifWriter {
+    fn new(job: &Job) -> Result<Self> {
+        let dim = |v: u32, what: &str| {
+            u16::try_from(v).map_err(|_| {
+                anyhow::anyhow!("a GIF is at most 65535 pixels {what}; got {v} (use PNG frames)")
+            })
+        };
+        let (width, height) = (dim(job.size.width, "wide")?, dim(job.size.height, "high")?);
+        let mut encoder =
+            gif::Encoder::new(Vec::new(), width, height, &[]).context("cannot start the GIF")?;
+        encoder
+            .set_repeat(gif::Repeat::Infinite)
+            .context("cannot start the GIF")?;
+        Ok(GifWriter {
+            encoder,
+            width,
+            height,
+            delay: u16::try_from(job.delay_ms / 10).unwrap_or(u16::MAX),
+            batch: Vec::new(),
+            batch_len: 2 * rayon::current_num_threads(),
+        })
+    }
+
+    /// Adds frame `i` (linear colour).
+    fn push(&mut self, i: u32, img: &image::Rgb32FImage) -> Result<()> {
+        self.batch.push((i, envmap::io::encode_srgb8(img, 0.0)));
+        if self.batch.len() >= self.batch_len {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        use rayon::prelude::*;
+        let (w, h, delay) = (self.width, self.height, self.delay);
+        let frames: Vec<(u32, gif::Frame<'static>)> = self
+            .batch
+            .par_iter()
+            .map(|(i, rgb)| {
+                let mut f = gif::Frame::from_rgb_speed(w, h, rgb.as_raw(), GIF_SPEED);
+                f.delay = delay;
+                (*i, f)
+            })
+            .collect();
+        self.batch.clear();
+        for (i, f) in &frames {
+            self.encoder
+                .write_frame(f)
+                .with_context(|| format!("frame {i}: cannot encode GIF"))?;
+        }
+        Ok(())
+    }
+
+    /// The whole file, trailer included.
+    fn finish(mut self) -> Result<Vec<u8>> {
+        self.flush()?;
+        self.encoder.into_inner().context("cannot finish the GIF")
+    }
 }
 
 /// Renders each frame of the slice and hands it to `emit`; returns the median render time.

@@ -166,12 +166,28 @@ fn gif_has_every_frame_looping_with_the_delay() {
         .position(|w| w == b"NETSCAPE2.0")
         .expect("loop extension");
     assert_eq!(&bytes[at + 11..at + 15], &[3, 1, 0, 0]);
-    // The first frame is frame 0 up to the palette's quantization.
+    // Frame i is PNG frame i up to the palette's quantization, and closer to it than to any
+    // other frame: the frames, quantized in parallel batches, come out in order.
     let dir = tmp.path().join("frames");
-    turntable(5, &["--frames", "0..1"], &dir);
-    let first = image::DynamicImage::ImageRgba8(frames[0].buffer().clone()).to_rgb8();
-    let (p, _) = psnr(&first, &load(&dir.join("frame_0000.png")));
-    assert!(p >= 28.0, "GIF frame 0 vs PNG frame 0: {p:.1} dB");
+    turntable(5, &[], &dir);
+    let pngs: Vec<_> = (0..5)
+        .map(|i| load(&dir.join(format!("frame_{i:04}.png"))))
+        .collect();
+    for (i, f) in frames.iter().enumerate() {
+        let shown = image::DynamicImage::ImageRgba8(f.buffer().clone()).to_rgb8();
+        let db: Vec<f64> = pngs.iter().map(|png| psnr(&shown, png).0).collect();
+        assert!(
+            db[i] >= 28.0,
+            "GIF frame {i} vs PNG frame {i}: {:.1} dB",
+            db[i]
+        );
+        for (j, d) in db.iter().enumerate() {
+            assert!(
+                j == i || *d < db[i],
+                "GIF frame {i} looks like PNG frame {j}: {db:?}"
+            );
+        }
+    }
     // A GIF of a slice holds only the slice.
     let part = tmp.path().join("part.gif");
     turntable(5, &["--frames", "1..3"], &part);
