@@ -8,7 +8,9 @@
 //! algorithms built on them (mirrors, above all) can be inspected pass by pass.
 //!
 //! Work is split into 64x64 tiles executed in parallel with rayon; within a tile, commands
-//! run in submission order, so an image is bit-identical whatever the thread count.
+//! run in submission order, so an image is bit-identical whatever the thread count. Each
+//! worker runs a tile in its own copy, which stays in the core's cache, and streams it back
+//! to the framebuffer once; a frame that begins with a clear never reads the old contents.
 //!
 //! Conventions: clip space is glam's right-handed perspective with depth in `[0, 1]`; pixel
 //! centres are at `+0.5`; image row 0 is the top (NDC y = +1).
