@@ -30,7 +30,7 @@ use rayon::prelude::*;
 use crate::environment::{Environment, Filter, lod_from_jacobian};
 use crate::error::{EnvMapError, Result};
 use crate::lanes::Vec3x4;
-use crate::texture::{Border, Plane, border_ring, mip_sizes, v3};
+use crate::texture::{Border, Plane, border_ring, check_map_size, mip_sizes, v3};
 
 /// One face of a cube map, in GL order (the discriminant is the GL face index).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -195,6 +195,7 @@ impl CubeMap {
                 "cube map faces must be at least 1x1".into(),
             ));
         }
+        check_map_size("a cube map", size, size, 6)?;
         let n = size as usize;
         // Allocated in parallel: a recycled heap block is zeroed by `calloc` in the calling
         // thread, ~17 MB a face at 1024², which would otherwise be serial time.

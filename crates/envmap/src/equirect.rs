@@ -22,7 +22,7 @@ use image::Rgb32FImage;
 use crate::environment::{Environment, Filter, lod_from_jacobian};
 use crate::error::{EnvMapError, Result};
 use crate::math::atan2;
-use crate::texture::{Border, Mips, Plane, v3};
+use crate::texture::{Border, Mips, Plane, check_map_size, v3};
 
 /// `(u, v)` in `[0, 1]²` of a direction (need not be unit length).
 #[inline]
@@ -81,6 +81,7 @@ impl Equirect {
                 "an equirectangular image must be at least 1x1".into(),
             ));
         }
+        check_map_size("an equirectangular map", width, height, 1)?;
         Ok(Self {
             mips: Mips::new(make(width as usize, height as usize), Border::Equirect),
         })

@@ -46,6 +46,7 @@ pub use octahedral::{Octahedral, octahedral_direction, octahedral_uv};
 pub use paraboloid::{DualParaboloid, paraboloid_direction, paraboloid_uv};
 pub use progress::{CountProgress, NoProgress, Progress};
 pub use sphere::{SphereMap, sphere_direction, sphere_uv, view_rotation};
+pub use texture::MAX_MAP_TEXELS;
 
 #[cfg(test)]
 mod testutil {

@@ -20,7 +20,7 @@ use image::Rgb32FImage;
 
 use crate::environment::{Environment, Filter, lod_from_jacobian};
 use crate::error::{EnvMapError, Result};
-use crate::texture::{Border, Mips, Plane, v3};
+use crate::texture::{Border, Mips, Plane, check_map_size, v3};
 
 #[inline]
 fn sign(x: f32) -> f32 {
@@ -90,6 +90,7 @@ impl Octahedral {
                 "an octahedral map must be at least 1x1".into(),
             ));
         }
+        check_map_size("an octahedral map", size, size, 1)?;
         let n = size as usize;
         let mut plane = Plane::new(n, n);
         let inv = 1.0 / size as f32;

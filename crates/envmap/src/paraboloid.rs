@@ -25,7 +25,7 @@ use image::Rgb32FImage;
 
 use crate::environment::{Environment, Filter, lod_from_jacobian, normalized_derivative};
 use crate::error::{EnvMapError, Result};
-use crate::texture::{Border, Plane, border_ring, mip_sizes, v3};
+use crate::texture::{Border, Plane, border_ring, check_map_size, mip_sizes, v3};
 
 /// Which hemisphere a direction looks up and its `(u, v)` in that square (v down).
 /// `true` is the front (−z) hemisphere, the left square.
@@ -99,6 +99,7 @@ impl DualParaboloid {
                 "a dual-paraboloid map must be at least 1x1 per hemisphere".into(),
             ));
         }
+        check_map_size("a dual-paraboloid map", size, size, 2)?;
         let n = size as usize;
         let inv = 1.0 / size as f32;
         opts.progress.start(2 * n as u64 * n as u64);

@@ -22,7 +22,7 @@ use image::Rgb32FImage;
 use crate::environment::{Environment, Filter, lod_from_jacobian, normalized_derivative};
 use crate::error::{EnvMapError, Result};
 use crate::lanes::Vec3x4;
-use crate::texture::{Border, Mips, Plane, v3};
+use crate::texture::{Border, Mips, Plane, check_map_size, v3};
 
 /// The sphere-map `(u, v)` of an eye-space unit direction (v up). At the singular
 /// direction (0, 0, −1) it returns a point on the rim.
@@ -121,6 +121,7 @@ impl SphereMap {
                 "a sphere map must be at least 1x1".into(),
             ));
         }
+        check_map_size("a sphere map", size, size, 1)?;
         let n = size as usize;
         let mut plane = Plane::new(n, n);
         let view_t = view.transpose();

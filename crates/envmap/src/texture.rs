@@ -444,6 +444,30 @@ impl Plane {
     }
 }
 
+/// The most texels one map may hold, borders included: 2^29, 8 GiB of 16-byte texels (a
+/// 16384x8192 panorama is 2^27, a cube of 8192² faces 3·2^27). A larger size is refused with
+/// an error before anything is allocated, instead of exhausting memory.
+pub const MAX_MAP_TEXELS: u64 = 1 << 29;
+
+/// Refuses a map of `planes` planes of `w` x `h` texels that would exceed [`MAX_MAP_TEXELS`].
+pub(crate) fn check_map_size(what: &str, w: u32, h: u32, planes: u32) -> crate::Result<()> {
+    let texels = (u64::from(w) + 2) * (u64::from(h) + 2) * u64::from(planes);
+    if texels > MAX_MAP_TEXELS {
+        let gib = |t: u64| (t * 16) as f64 / f64::from(1u32 << 30);
+        return Err(crate::EnvMapError::InvalidArgument(format!(
+            "{what} of {w}x{h} texels{} would need {:.1} GiB; the limit is {:.0} GiB",
+            if planes > 1 {
+                format!(" x {planes}")
+            } else {
+                String::new()
+            },
+            gib(texels),
+            gib(MAX_MAP_TEXELS)
+        )));
+    }
+    Ok(())
+}
+
 impl Drop for Plane {
     fn drop(&mut self) {
         recycle(std::mem::take(&mut self.data));

@@ -212,3 +212,54 @@ fn failed_writes_leave_no_output_and_keep_what_was_there() {
     .unwrap_err();
     assert!(matches!(e, EnvMapError::InvalidArgument(_)));
 }
+
+#[test]
+fn absurd_sizes_are_refused_before_anything_is_allocated() {
+    use envmap::{CubeMap, DualParaboloid, Equirect, Octahedral, SphereMap};
+    let env = DirectionColor;
+    let huge = 200_000;
+    let errors = [
+        CubeMap::new(huge).map(|_| ()),
+        Equirect::new(2 * huge, huge).map(|_| ()),
+        SphereMap::from_env(&env, huge, glam::Mat3::IDENTITY).map(|_| ()),
+        Octahedral::from_env(&env, huge).map(|_| ()),
+        DualParaboloid::from_env(&env, huge).map(|_| ()),
+    ];
+    for (e, what) in errors.into_iter().zip([
+        "a cube map",
+        "an equirectangular map",
+        "a sphere map",
+        "an octahedral map",
+        "a dual-paraboloid map",
+    ]) {
+        let msg = e.expect_err(what).to_string();
+        assert!(
+            msg.contains(what) && msg.contains("GiB") && msg.contains("limit"),
+            "{what}: {msg}"
+        );
+    }
+    // Writers too, in every layout, OpenEXR's own convention included; and nothing written.
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, layout) in [
+        ("cross.exr", Layout::HCross),
+        ("pano.exr", Layout::Equirect),
+        ("pano.hdr", Layout::Equirect),
+        ("ball.png", Layout::Sphere),
+    ] {
+        let path = tmp.path().join(name);
+        let r = write_envmap(
+            &env,
+            &path,
+            layout,
+            huge,
+            &ConvertOptions::bilinear(),
+            &SaveOptions::default(),
+        );
+        let msg = r.map(|_| ()).expect_err(name).to_string();
+        assert!(msg.contains("GiB"), "{name}: {msg}");
+        assert!(!path.exists(), "{name} was written");
+    }
+    // The largest sizes that fit are not refused by the check (a 1024² cube, say).
+    assert!(CubeMap::new(1024).is_ok());
+    assert!(envmap::MAX_MAP_TEXELS >= 6 * 8194 * 8194);
+}

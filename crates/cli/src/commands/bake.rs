@@ -28,7 +28,7 @@ pub struct Args {
     #[arg(long, value_name = "NAME", conflicts_with = "at")]
     pub object: Option<String>,
     /// Face edge in texels of the rendered cube.
-    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=8192))]
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub size: u32,
     /// Output: an image file (format from the extension) or, for `--to faces`, a folder.
     #[arg(short, long)]

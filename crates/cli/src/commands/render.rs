@@ -66,7 +66,7 @@ pub struct TechniqueArgs {
     /// Resolution of that projection as a cube map's face edge; the other projections get
     /// the equivalent size [default: 512].
     #[arg(long, value_name = "N", requires = "projection",
-          value_parser = clap::value_parser!(u32).range(1..=16384))]
+          value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub projection_size: Option<u32>,
     /// Give every glass material this index of refraction: a number (1.33) or a name
     /// (vacuum, air, water, glass, plastic, diamond).

@@ -427,9 +427,11 @@ fn write_openexr(
 ) -> Result<Written> {
     let (img, attr) = if layout == Layout::Equirect {
         let (w, h) = (size, size.div_ceil(2));
+        crate::texture::check_map_size("an equirectangular map", w, h, 1)?;
         conv.progress.start(w as u64 * h as u64);
         (ExrLatLong::render(src, w, h, conv), ExrEnvmap::LatLong)
     } else {
+        crate::texture::check_map_size("a cube map", size, size, 6)?;
         conv.progress.start(6 * size as u64 * size as u64);
         (ExrCube::render(src, size, conv), ExrEnvmap::Cube)
     };
