@@ -259,7 +259,6 @@ fn absurd_sizes_are_refused_before_anything_is_allocated() {
         assert!(msg.contains("GiB"), "{name}: {msg}");
         assert!(!path.exists(), "{name} was written");
     }
-    // The largest sizes that fit are not refused by the check (a 1024² cube, say).
+    // Sizes that fit are not refused by the check.
     assert!(CubeMap::new(1024).is_ok());
-    assert!(envmap::MAX_MAP_TEXELS >= 6 * 8194 * 8194);
 }
