@@ -13,7 +13,9 @@ use scene::{
 
 use crate::RenderError;
 use crate::environment::SceneEnvironment;
-use crate::mirrors::{PassLog, draw_reflect_first, draw_stencil};
+use crate::mirrors::{
+    MAX_REFLECTED_WORLDS, PassLog, count_worlds, draw_reflect_first, draw_stencil,
+};
 use crate::shaders::{Coordinates, ViewUniforms};
 use crate::world::{FrameContext, MirrorTransform, ObjectEnv, draw_world, lights};
 
@@ -367,6 +369,14 @@ impl<'s> Renderer<'s> {
         if algorithm == MirrorAlgorithm::ReflectFirst && !self.scene.mirrors.is_empty() {
             draw_reflect_first(&mut frame, &ctx, &self.mirror_meshes, log)?;
         } else {
+            if count_worlds(&ctx, &real, 0, depth, None, MAX_REFLECTED_WORLDS).is_none() {
+                return Err(RenderError::Unsupported(format!(
+                    "the mirrors at mirror depth {depth} would draw more than \
+                     {MAX_REFLECTED_WORLDS} reflected worlds (mirrors that see each other \
+                     multiply them at every level): lower the mirror depth (--mirror-depth \
+                     or mirror_depth in [settings])"
+                )));
+            }
             let world_lights = lights(self.scene, &real);
             draw_world(&mut frame, &ctx, &world_lights, &real, None)?;
             log.pass(&mut frame, "world");

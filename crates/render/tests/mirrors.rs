@@ -421,3 +421,109 @@ fn chrome_on_a_mirror_floor_shows_in_it_and_the_mirror_in_its_cube_map() {
         "the mirror does not show in the cube map ({changed} texels)"
     );
 }
+
+/// Four mirrors as the walls of a room around the camera, all facing in: each sees the
+/// other three, so the reflected worlds multiply by three at every level.
+fn mirror_room(depth: u32, extra: &str) -> scene::Scene {
+    let wall = |name: &str, c: [f32; 3], u: [f32; 3]| {
+        format!(
+            r#"[[mirror]]
+            name = "{name}"
+            quad = {{ center = {c:?}, u = {u:?}, v = [0.0, 1.0, 0.0] }}"#
+        )
+    };
+    // u × v is the normal: each wall's normal points into the room.
+    let walls = [
+        wall("north", [0.0, 1.0, -3.0], [3.0, 0.0, 0.0]),
+        wall("south", [0.0, 1.0, 3.0], [-3.0, 0.0, 0.0]),
+        wall("east", [3.0, 1.0, 0.0], [0.0, 0.0, 3.0]),
+        wall("west", [-3.0, 1.0, 0.0], [0.0, 0.0, -3.0]),
+    ]
+    .join("\n");
+    scene(&format!(
+        r#"
+        [camera]
+        eye = [0.5, 1.2, 1.0]
+        target = [0.0, 1.0, -3.0]
+        fov_y = 60
+        [environment]
+        procedural = "sky"
+        [[object]]
+        name = "ball"
+        mesh = {{ primitive = "uv-sphere", segments = 24, rings = 12 }}
+        translate = [0.0, 1.0, -1.0]
+        scale = 0.4
+        material = {{ type = "phong", color = [0.85, 0.2, 0.15] }}
+        {walls}
+        {extra}
+        [settings]
+        mirror_depth = {depth}
+        "#
+    ))
+}
+
+/// The reflected worlds a render of `s` draws at mirror depth `depth` (from its pass log).
+fn reflected_worlds(s: &scene::Scene, depth: u32) -> usize {
+    let renderer = Renderer::new(s).unwrap();
+    let mut fb = Framebuffer::new(64, 48).unwrap();
+    let mut n = 0;
+    let options = FrameOptions {
+        mirror_depth: Some(depth),
+        ..FrameOptions::default()
+    };
+    renderer
+        .render_passes(&mut fb, &s.camera, &options, &mut |name, _| {
+            n += usize::from(name.ends_with("-reflected-world"));
+        })
+        .unwrap();
+    n
+}
+
+#[test]
+fn mirrors_that_see_each_other_multiply_and_are_bounded_by_a_clear_error() {
+    let room = mirror_room(3, "");
+    // From inside the room the eye sees all four walls; in each wall's world two or three
+    // of the others turn their front to the eye (the wall behind the eye, seen twice
+    // reflected, may face away), so every level has two to three times the worlds of the
+    // one before.
+    let counts: Vec<usize> = (1..=4).map(|d| reflected_worlds(&room, d)).collect();
+    assert_eq!(counts[0], 4, "{counts:?}");
+    for d in 1..counts.len() {
+        let (new, before) = (
+            counts[d] - counts[d - 1],
+            counts[d - 1] - if d >= 2 { counts[d - 2] } else { 0 },
+        );
+        assert!(
+            2 * before <= new && new <= 3 * before,
+            "level {}: {new} new worlds after {before}: {counts:?}",
+            d + 1
+        );
+    }
+    // So at depth 255 there would be more than 2^255: refused before anything is drawn,
+    // with what to do about it.
+    let deep = mirror_room(255, "");
+    let mut fb = Framebuffer::new(64, 48).unwrap();
+    let err = Renderer::new(&deep)
+        .unwrap()
+        .render(&mut fb, &deep.camera, &FrameOptions::default())
+        .expect_err("depth 255 in a mirror room");
+    let msg = err.to_string();
+    assert!(
+        msg.contains(&render::mirrors::MAX_REFLECTED_WORLDS.to_string())
+            && msg.contains("lower the mirror depth"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn each_mirror_opens_a_world_only_where_it_faces_the_eye() {
+    // A fifth, small mirror inside the room, turned to the north wall (away from the
+    // camera): the real world culls it, so it adds no world at level 1, and it adds worlds
+    // further down only where a wall shows its front.
+    let away = r#"[[mirror]]
+        name = "turned away"
+        quad = { center = [1.5, 1.0, -2.0], u = [-0.5, 0.0, 0.0], v = [0.0, 0.5, 0.0] }"#;
+    let (plain, with) = (mirror_room(3, ""), mirror_room(3, away));
+    assert_eq!(reflected_worlds(&with, 1), reflected_worlds(&plain, 1));
+    assert!(reflected_worlds(&with, 2) > reflected_worlds(&plain, 2));
+}

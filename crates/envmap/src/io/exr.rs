@@ -89,6 +89,10 @@ pub fn read_exr(path: &Path) -> Result<(Rgb32FImage, ExrMeta)> {
     read_exr_bytes(&bytes, path)
 }
 
+/// The most pixels an OpenEXR file may have (2^28: a 32768x8192 panorama, 3 GiB as RGB
+/// floats).
+const MAX_EXR_PIXELS: u64 = 1 << 28;
+
 /// [`read_exr`] of a file's bytes already in memory; `path` names it in errors.
 pub fn read_exr_bytes(bytes: &[u8], path: &Path) -> Result<(Rgb32FImage, ExrMeta)> {
     let open = || -> Result<BufReader<std::io::Cursor<&[u8]>>> {
@@ -100,6 +104,20 @@ pub fn read_exr_bytes(bytes: &[u8], path: &Path) -> Result<(Rgb32FImage, ExrMeta
         .headers
         .first()
         .ok_or_else(|| EnvMapError::decode(path, "no image layer"))?;
+    // The header states the size; a small (or hostile) file may claim a huge one, and the
+    // decoder would allocate it before reading a single pixel.
+    let size = header.layer_size;
+    if size.area() as u64 > MAX_EXR_PIXELS {
+        return Err(EnvMapError::decode(
+            path,
+            format!(
+                "the header claims {}x{} pixels, more than the {MAX_EXR_PIXELS} this reader \
+                 accepts",
+                size.width(),
+                size.height()
+            ),
+        ));
+    }
     let codec = header.compression;
     if !decoder_has(codec) {
         return Err(EnvMapError::UnsupportedCompression {

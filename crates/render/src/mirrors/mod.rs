@@ -19,7 +19,8 @@ use crate::shaders::FlatShader;
 use crate::world::{FrameContext, MirrorTransform, mesh_state};
 
 pub(crate) use reflect_first::draw_reflect_first;
-pub(crate) use stencil::draw_stencil;
+pub use stencil::MAX_REFLECTED_WORLDS;
+pub(crate) use stencil::{count_worlds, draw_stencil};
 
 /// What is told about each pass: its name and the framebuffer after it.
 pub type PassSink<'a> = &'a mut dyn FnMut(&str, &Framebuffer);

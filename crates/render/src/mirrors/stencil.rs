@@ -11,6 +11,55 @@ use super::{PassLog, draw_mirror, mirror_state, reflected, stencil_equal};
 use crate::RenderError;
 use crate::world::{FrameContext, MirrorTransform, draw_world, lights};
 
+/// The most reflected worlds one frame may draw. Every mirror facing the eye in a world
+/// opens another world, so mirrors that see each other multiply: four walls of a mirror box
+/// make 4·3^(d−1) worlds at depth d. Beyond this the frame is refused rather than left to run
+/// for hours.
+pub const MAX_REFLECTED_WORLDS: usize = 4096;
+
+/// Whether mirror `m`, as it appears in world `xf`, turns its reflecting side to the eye.
+/// Mirrors are drawn with back faces culled, so one that does not marks no pixel and
+/// everything recorded for it would draw nothing: skipping it changes no pixel.
+fn faces_eye(ctx: &FrameContext<'_>, xf: &MirrorTransform, m: &scene::Mirror) -> bool {
+    // The plane (n, −n·p) in this world: plane · X⁻¹ as a row vector, as `reflected` has it.
+    let plane_here = xf.x.inverse().transpose() * m.plane();
+    plane_here.dot(ctx.view.eye.extend(1.0)) > 0.0
+}
+
+/// How many worlds [`draw_stencil`] would draw into the world `xf` at `level`, counting
+/// each mirror drawn (reflected or opaque at the cut), or `None` once past `budget`.
+pub(crate) fn count_worlds(
+    ctx: &FrameContext<'_>,
+    xf: &MirrorTransform,
+    level: u8,
+    max_level: u8,
+    came_from: Option<usize>,
+    budget: usize,
+) -> Option<usize> {
+    let mut n = 0usize;
+    for (i, m) in ctx.scene.mirrors.iter().enumerate() {
+        if came_from == Some(i) || !faces_eye(ctx, xf, m) {
+            continue;
+        }
+        n += 1;
+        if level < max_level {
+            let inner = reflected(xf, m);
+            n += count_worlds(
+                ctx,
+                &inner,
+                level + 1,
+                max_level,
+                Some(i),
+                budget - n.min(budget),
+            )?;
+        }
+        if n > budget {
+            return None;
+        }
+    }
+    Some(n)
+}
+
 /// Records the mirrors of the world `xf` whose pixels have stencil `level`, up to recursion
 /// depth `max_level` (mirrors at the cut are drawn opaque). `came_from` is the mirror this
 /// world is seen through: it cannot see itself.
@@ -27,7 +76,7 @@ pub(crate) fn draw_stencil<'a>(
 ) -> Result<(), RenderError> {
     let depth_less = DepthState::LESS;
     for (i, m) in ctx.scene.mirrors.iter().enumerate() {
-        if came_from == Some(i) {
+        if came_from == Some(i) || !faces_eye(ctx, xf, m) {
             continue;
         }
         let mesh = &meshes[i];

@@ -331,15 +331,36 @@ fn fit_matrix(fit: Option<f32>, bounds: crate::mesh::Aabb) -> Mat4 {
     }
 }
 
+/// The most vertices a built-in primitive may have (a 2048 x 2048 grid): far beyond any
+/// smooth-looking sphere, well below what exhausts memory.
+const MAX_PRIMITIVE_VERTICES: u64 = 1 << 22;
+
 fn read_primitive(t: &Table, name: &str) -> Result<Mesh> {
     let radius = |default: f32| t.opt("radius", default, |v| v.positive());
     let segments = |default: u32| t.opt("segments", default, |v| v.u32_in(3, 65536));
+    // Each count alone is bounded; their product is the vertex count, bounded too.
+    let grid = |a: u32, b: u32, keys: [&str; 2]| -> Result<()> {
+        let vertices = (u64::from(a) + 1) * (u64::from(b) + 1);
+        if vertices > MAX_PRIMITIVE_VERTICES {
+            // One of the two was given (their defaults are small): point at it.
+            let v = match keys.iter().find_map(|k| t.get(k)) {
+                Some(v) => v,
+                None => t.require(keys[0], None)?,
+            };
+            return Err(v.invalid(format!(
+                "{a} {} x {b} {} makes {vertices} vertices; at most {MAX_PRIMITIVE_VERTICES} \
+                 are allowed",
+                keys[0], keys[1]
+            )));
+        }
+        Ok(())
+    };
     Ok(match name {
-        "uv-sphere" => primitives::uv_sphere(
-            radius(1.0)?,
-            segments(64)?,
-            t.opt("rings", 32, |v| v.u32_in(2, 65536))?,
-        ),
+        "uv-sphere" => {
+            let (seg, rings) = (segments(64)?, t.opt("rings", 32, |v| v.u32_in(2, 65536))?);
+            grid(seg, rings, ["segments", "rings"])?;
+            primitives::uv_sphere(radius(1.0)?, seg, rings)
+        }
         "icosphere" => {
             primitives::icosphere(radius(1.0)?, t.opt("subdivisions", 3, |v| v.u32_in(0, 8))?)
         }
@@ -375,12 +396,16 @@ fn read_primitive(t: &Table, name: &str) -> Result<Mesh> {
             })?
         }
         "disc" => primitives::disc(radius(1.0)?, segments(64)?),
-        "torus" => primitives::torus(
-            t.opt("major_radius", 1.0, |v| v.positive())?,
-            t.opt("minor_radius", 0.25, |v| v.positive())?,
-            segments(48)?,
-            t.opt("sides", 24, |v| v.u32_in(3, 65536))?,
-        ),
+        "torus" => {
+            let (seg, sides) = (segments(48)?, t.opt("sides", 24, |v| v.u32_in(3, 65536))?);
+            grid(seg, sides, ["segments", "sides"])?;
+            primitives::torus(
+                t.opt("major_radius", 1.0, |v| v.positive())?,
+                t.opt("minor_radius", 0.25, |v| v.positive())?,
+                seg,
+                sides,
+            )
+        }
         "cylinder" => primitives::cylinder(
             radius(1.0)?,
             t.opt("height", 2.0, |v| v.positive())?,

@@ -48,6 +48,39 @@ pub fn load(path: &Path, normals: Normals) -> Result<Vec<GltfPrimitive>, MeshErr
     from_slice(&bytes, path.parent(), normals)
 }
 
+/// The most node instances a scene's hierarchy may place.
+const MAX_NODE_INSTANCES: usize = 100_000;
+
+/// Parses and validates a glTF document. The gltf crate's validation indexes a primitive's
+/// `POSITION` accessor before checking that it exists (and panics on a bad index), so that
+/// index is checked first, on the unvalidated document.
+fn parse(bytes: &[u8]) -> Result<gltf::Gltf, MeshError> {
+    let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(e.to_string()))?;
+    let json = raw.document.as_json();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &prim.attributes {
+                if index.value() >= json.accessors.len() {
+                    return Err(err(format!(
+                        "meshes[{m}].primitives[{p}].attributes.{}: accessor {} does not exist \
+                         (the file has {})",
+                        match semantic {
+                            gltf::json::validation::Checked::Valid(s) => s.to_string(),
+                            gltf::json::validation::Checked::Invalid => "?".into(),
+                        },
+                        index.value(),
+                        json.accessors.len()
+                    )));
+                }
+            }
+        }
+    }
+    let blob = raw.blob;
+    let document =
+        gltf::Document::from_json(raw.document.into_json()).map_err(|e| err(e.to_string()))?;
+    Ok(gltf::Gltf { document, blob })
+}
+
 /// Reads glTF JSON or GLB bytes. `base_dir` resolves external buffer files (`None`: only
 /// embedded buffers are allowed).
 pub fn from_slice(
@@ -55,7 +88,7 @@ pub fn from_slice(
     base_dir: Option<&Path>,
     normals: Normals,
 ) -> Result<Vec<GltfPrimitive>, MeshError> {
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| err(e.to_string()))?;
+    let gltf = parse(bytes)?;
     for ext in gltf.extensions_required() {
         if !matches!(ext, "KHR_materials_ior" | "KHR_materials_transmission") {
             return Err(err(format!("required extension `{ext}` is not supported")));
@@ -71,9 +104,19 @@ pub fn from_slice(
             // one, so depth is bounded.
             let mut stack: Vec<(gltf::Node, Mat4, usize)> =
                 scene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+            // A node listed as a child several times is instanced each time, so a small file
+            // can describe exponentially many instances: bound the total as well.
+            let mut visits = 0usize;
             while let Some((node, parent, depth)) = stack.pop() {
                 if depth > 256 {
                     return Err(err("node hierarchy deeper than 256 (a cycle?)"));
+                }
+                visits += 1;
+                if visits > MAX_NODE_INSTANCES {
+                    return Err(err(format!(
+                        "the node hierarchy places more than {MAX_NODE_INSTANCES} node \
+                         instances (nodes shared as children multiply)"
+                    )));
                 }
                 let local = Mat4::from_cols_array_2d(&node.transform().matrix());
                 let world = parent * local;
