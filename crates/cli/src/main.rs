@@ -16,9 +16,10 @@ use clap::{Parser, Subcommand};
 #[derive(Parser)]
 #[command(name = "speculum", version, about, long_about = None, propagate_version = true)]
 struct Cli {
-    /// Worker threads for rendering (default: all cores).
-    #[arg(long, global = true, value_name = "N")]
-    threads: Option<usize>,
+    /// Worker threads for rendering, 1 to 1024 (default: all cores).
+    #[arg(long, global = true, value_name = "N",
+          value_parser = clap::value_parser!(u16).range(1..=1024))]
+    threads: Option<u16>,
 
     #[command(subcommand)]
     command: Command,
@@ -69,11 +70,10 @@ fn main() -> ExitCode {
 }
 
 /// Sets the size of rayon's global pool, which every library uses for its parallel work.
-fn configure_threads(threads: Option<usize>) -> anyhow::Result<()> {
+fn configure_threads(threads: Option<u16>) -> anyhow::Result<()> {
     if let Some(n) = threads {
-        anyhow::ensure!(n >= 1, "--threads must be at least 1");
         rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
+            .num_threads(usize::from(n))
             .build_global()?;
     }
     Ok(())

@@ -90,3 +90,55 @@ fn bad_technique_values_are_refused_with_the_reason() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn absurd_counts_and_values_are_refused_before_any_work() {
+    for (args, expect) in [
+        (&["--threads", "100000", "render"][..], "1..=1024"),
+        (
+            &["render", "--turntable", "4294967295", "-o", "/tmp/never/"][..],
+            "1..=1000000",
+        ),
+        (&["bench", "--frames", "4294967295"][..], "1..=100000"),
+        (&["bench", "--warmup", "4294967295"][..], "0..=10000"),
+        (
+            &[
+                "bake",
+                "--at",
+                "0,1,0",
+                "--size",
+                "8192",
+                "-o",
+                "/tmp/never.exr",
+            ][..],
+            "1..=4096",
+        ),
+        (
+            &["convert", "in.hdr", "out.exr", "--exposure", "nan"][..],
+            "from -64 to 64",
+        ),
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_speculum"))
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn an_unwritable_output_names_the_output_not_a_temporary_file() {
+    let out = speculum()
+        .args(["render", "--size", "16x12", "-o", "/nonexistent-dir/x.png"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("/nonexistent-dir/x.png") && err.contains("cannot create a file in"),
+        "{err}"
+    );
+    assert!(!err.contains(".tmp"), "{err}");
+}

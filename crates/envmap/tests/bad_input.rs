@@ -262,3 +262,37 @@ fn absurd_sizes_are_refused_before_anything_is_allocated() {
     // Sizes that fit are not refused by the check.
     assert!(CubeMap::new(1024).is_ok());
 }
+
+#[test]
+fn an_openexr_header_claiming_a_huge_image_is_refused_before_decoding() {
+    // An 8 KB file (a small OpenEXR image whose data window was edited) claiming
+    // 100000 x 100000 pixels: the decoder would allocate 120 GB for it.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/claims_100000x100000.exr");
+    let m = message(load_envmap(&path, None, None));
+    assert!(
+        m.contains("claims_100000x100000.exr") && m.contains("100000x100000 pixels"),
+        "{m}"
+    );
+    let e = envmap::io::load_image(&path)
+        .expect_err("huge header")
+        .to_string();
+    assert!(e.contains("100000x100000"), "{e}");
+}
+
+#[cfg(unix)]
+#[test]
+fn devices_are_not_read_as_maps() {
+    // `/dev/zero` would be read until memory runs out.
+    let e = match load_envmap(Path::new("/dev/zero"), Some(Layout::Equirect), None) {
+        Ok(_) => panic!("/dev/zero loaded"),
+        Err(e) => e,
+    };
+    let reason = std::error::Error::source(&e).map(|s| s.to_string());
+    assert!(e.to_string().contains("/dev/zero"), "{e}");
+    assert!(
+        reason
+            .as_deref()
+            .is_some_and(|r| r.contains("not a regular file")),
+        "{e}: {reason:?}"
+    );
+}

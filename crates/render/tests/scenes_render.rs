@@ -46,3 +46,9 @@ fn every_scene_renders() {
         );
     }
 }
+
+#[test]
+fn the_scene_formats_size_limit_is_the_rasterizers() {
+    // A scene file's `size` is refused when the framebuffer would be: the limits agree.
+    assert_eq!(scene::settings::MAX_IMAGE_PIXELS, raster::MAX_PIXELS);
+}

@@ -87,6 +87,24 @@ impl SceneError {
         let line = self.0.location.line?;
         let col = self.0.location.column.unwrap_or(1);
         let gutter = line.to_string().len();
+        // A long line (a generated polygon, say) is shown as a window around the column.
+        const WIDTH: usize = 100;
+        let chars: Vec<char> = text.chars().collect();
+        let (text, col) = if chars.len() > WIDTH {
+            let start = col
+                .saturating_sub(1 + WIDTH / 4)
+                .min(chars.len().saturating_sub(WIDTH));
+            let end = (start + WIDTH).min(chars.len());
+            let head = if start > 0 { "…" } else { "" };
+            let tail = if end < chars.len() { "…" } else { "" };
+            let window: String = chars[start..end].iter().collect();
+            (
+                format!("{head}{window}{tail}"),
+                col - start + head.chars().count(),
+            )
+        } else {
+            (text.clone(), col)
+        };
         Some(format!(
             "{line} | {text}\n{:gutter$} | {:>col$}",
             "",

@@ -50,6 +50,10 @@ pub struct Settings {
     pub trace_depth: u32,
 }
 
+/// The most pixels [`Settings::size`] may have: the rasterizer's limit (`raster::MAX_PIXELS`,
+/// which a render test checks this equals).
+pub const MAX_IMAGE_PIXELS: u64 = 8192 * 8192;
+
 /// The largest [`Settings::mirror_depth`]: the stencil is 8 bits.
 pub const MAX_MIRROR_DEPTH: u32 = 255;
 

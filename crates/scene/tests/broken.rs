@@ -369,7 +369,7 @@ fn every_file_of_the_corpus_is_tested_and_fails() {
         }
     }
     assert_eq!(
-        count, 36,
+        count, 40,
         "update the tests above when adding to the corpus"
     );
 }
@@ -426,4 +426,69 @@ fn no_input_panics() {
         errors > runs / 4,
         "mutations mostly break the file ({errors} of {runs})"
     );
+}
+
+#[test]
+fn hostile_sizes_and_files_are_refused_with_their_reason() {
+    // A glTF primitive naming an accessor the file lacks (the gltf crate's own validation
+    // would index it and panic).
+    expect_error(
+        "gltf-bad-accessor.toml",
+        3,
+        17,
+        &["POSITION", "accessor 5 does not exist"],
+    );
+    // Forty nodes each listing the next twice: 2^40 instances from a 1 KB file.
+    expect_error(
+        "gltf-node-blowup.toml",
+        3,
+        17,
+        &["more than 100000 node instances"],
+    );
+    // Each count within its range, the product not.
+    expect_error(
+        "primitive-too-fine.toml",
+        3,
+        46,
+        &["segments", "2500100001 vertices", "at most 4194304"],
+    );
+    expect_error(
+        "size-too-many-pixels.toml",
+        2,
+        8,
+        &["268435456 pixels", "8192x8192"],
+    );
+    // A mirror polygon with too many vertices, shown as a window of its long line.
+    let ring: Vec<String> = (0..1500)
+        .map(|k| {
+            let a = std::f32::consts::TAU * k as f32 / 1500.0;
+            format!("[{}, {}, -2.0]", a.cos(), a.sin())
+        })
+        .collect();
+    let text = format!("[[mirror]]\npolygon = [{}]\n", ring.join(", "));
+    let err = scene::from_str(&text, "ring.toml", Path::new(".")).expect_err("1500 vertices");
+    assert!(
+        err.to_string()
+            .contains("1500 vertices; a mirror polygon has at most 1024"),
+        "{err}"
+    );
+    let excerpt = err.excerpt().unwrap();
+    assert!(
+        excerpt.lines().all(|l| l.chars().count() < 120),
+        "{excerpt}"
+    );
+    assert_eq!(
+        excerpt.lines().nth(1).unwrap().find('^'),
+        Some(14),
+        "{excerpt}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn devices_and_folders_are_not_read_as_scene_files() {
+    for path in ["/dev/zero", "/"] {
+        let err = scene::load(Path::new(path)).expect_err(path).to_string();
+        assert!(err.contains("not a regular file"), "{path}: {err}");
+    }
 }

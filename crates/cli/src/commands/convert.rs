@@ -39,7 +39,8 @@ pub struct Args {
         long,
         value_name = "EV",
         default_value_t = 0.0,
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        value_parser = parse_exposure
     )]
     pub exposure: f32,
     /// Direction the camera of a sphere map looks along (world space; default 0,0,-1).
@@ -228,5 +229,17 @@ impl Progress for ProgressBar {
         if let Some(b) = &self.bar {
             b.inc(n);
         }
+    }
+}
+
+/// Parses `--exposure`: a finite number of stops within ±64 (2^64 already turns any HDR
+/// value into infinity or zero).
+fn parse_exposure(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(ev) if ev.is_finite() && ev.abs() <= 64.0 => Ok(ev),
+        Ok(_) => Err(format!(
+            "an exposure is a number of stops from -64 to 64, got {s}"
+        )),
+        Err(_) => Err(format!("{s:?} is not a number")),
     }
 }

@@ -31,7 +31,7 @@ pub struct Args {
     /// Render N frames orbiting the camera's target, a full turn (frame i turned by
     /// 360°·i/N about the camera's up axis): numbered PNGs frame_0000.png .. into the -o
     /// folder, or an animated GIF when -o ends in .gif.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..),
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1_000_000),
           conflicts_with_all = ["buffers", "passes"])]
     pub turntable: Option<u32>,
     /// Only these turntable frames: A..B is half-open (A to B-1), A..=B inclusive, A.. to

@@ -85,7 +85,8 @@ fn decoder_has(c: Compression) -> bool {
 /// attributes. Every error names the file; a compression the decoder lacks is an
 /// [`EnvMapError::UnsupportedCompression`] naming the codec.
 pub fn read_exr(path: &Path) -> Result<(Rgb32FImage, ExrMeta)> {
-    let bytes = std::fs::read(path).map_err(|e| EnvMapError::io(path, e))?;
+    let bytes =
+        super::read_file(path, super::MAX_FILE_BYTES).map_err(|e| EnvMapError::io(path, e))?;
     read_exr_bytes(&bytes, path)
 }
 

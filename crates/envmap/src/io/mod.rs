@@ -117,6 +117,29 @@ pub struct ImageMeta {
     pub exr: Option<exr::ExrMeta>,
 }
 
+/// Reads a whole regular file of at most `limit` bytes. A device, pipe or folder is refused
+/// (`fs::read` of `/dev/zero` would read until memory runs out), and so is a larger file.
+pub fn read_file(path: &std::path::Path, limit: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::{Error, ErrorKind};
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            "not a regular file (a folder, device or pipe)",
+        ));
+    }
+    if meta.len() > limit {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            format!("{} bytes, more than the {limit} read", meta.len()),
+        ));
+    }
+    std::fs::read(path)
+}
+
+/// The largest image or environment-map file read: 4 GiB.
+pub const MAX_FILE_BYTES: u64 = 4 << 30;
+
 /// Loads an image as linear f32 RGB (sRGB-decoded if 8- or 16-bit; alpha dropped).
 pub fn load_image(path: impl AsRef<Path>) -> Result<Rgb32FImage> {
     load_image_meta(path.as_ref()).map(|(img, _)| img)
@@ -124,7 +147,7 @@ pub fn load_image(path: impl AsRef<Path>) -> Result<Rgb32FImage> {
 
 /// [`load_image`] plus the format and, for OpenEXR, the attributes.
 pub fn load_image_meta(path: &Path) -> Result<(Rgb32FImage, ImageMeta)> {
-    let bytes = std::fs::read(path).map_err(|e| EnvMapError::io(path, e))?;
+    let bytes = read_file(path, MAX_FILE_BYTES).map_err(|e| EnvMapError::io(path, e))?;
     decode_image_meta(&bytes, path)
 }
 
@@ -326,7 +349,14 @@ fn temp_beside(path: &Path) -> Result<tempfile::NamedTempFile> {
         .prefix(&format!(".{name}."))
         .suffix(".tmp")
         .tempfile_in(&dir)
-        .map_err(|e| EnvMapError::io(path, e))
+        .map_err(|e| {
+            // tempfile's message names the temporary file, which the user never asked for:
+            // say which folder refused, with the operating system's reason.
+            let full = e.to_string();
+            let reason = full.split(" at path ").next().unwrap_or(&full);
+            let message = format!("cannot create a file in {}: {reason}", dir.display());
+            EnvMapError::io(path, std::io::Error::new(e.kind(), message))
+        })
 }
 
 fn finish_atomic(

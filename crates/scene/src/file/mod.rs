@@ -33,17 +33,23 @@ const TOP_KEYS: [&str; 6] = [
 /// Reads and checks a scene file. Relative paths in it resolve against its folder.
 pub fn load(path: &Path) -> std::result::Result<Scene, SceneError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| {
-        SceneError::new(
-            Location {
-                file: file.clone(),
-                line: None,
-                column: None,
-                source_line: None,
-            },
-            ErrorKind::Read { source },
-        )
-    })?;
+    // A scene file is text of a few kilobytes; 64 MiB leaves room for generated ones.
+    let text = crate::mesh::read_file(path, 64 << 20)
+        .and_then(|b| {
+            String::from_utf8(b)
+                .map_err(|_| std::io::Error::new(std::io::ErrorKind::InvalidData, "not UTF-8 text"))
+        })
+        .map_err(|source| {
+            SceneError::new(
+                Location {
+                    file: file.clone(),
+                    line: None,
+                    column: None,
+                    source_line: None,
+                },
+                ErrorKind::Read { source },
+            )
+        })?;
     let base = path
         .parent()
         .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
@@ -117,6 +123,9 @@ pub fn parse(text: &str, name: &str, base_dir: &Path) -> std::result::Result<Sce
         source: None,
     })
 }
+
+/// The most vertices a mirror polygon may have.
+const MAX_MIRROR_VERTICES: usize = 1024;
 
 /// A top-level table written `[name]` (not `[[name]]`).
 fn single_table<'a, 's>(v: &Value<'a, 's>, ctx: &str) -> Result<Table<'a, 's>> {
@@ -351,7 +360,7 @@ fn read_bake(t: &Table) -> Result<EnvironmentBake> {
                 ],
             )
         })?,
-        size: t.opt("size", 512, |v| v.u32_in(1, 16384))?,
+        size: t.opt("size", 512, |v| v.u32_in(1, 8192))?,
         quantize: t.opt("quantize", None, |v| v.u32_in(1, 16).map(Some))?,
     })
 }
@@ -493,6 +502,14 @@ fn read_mirror(t: &Table, index: usize) -> Result<Mirror> {
         }
         (None, Some(p)) => {
             let items = p.array("an array of vertices [[x, y, z], ...]")?;
+            // The checks compare vertices pairwise; a mirror is a flat convex polygon, and a
+            // few hundred vertices already make it a smooth disc.
+            if items.len() > MAX_MIRROR_VERTICES {
+                return Err(p.invalid(format!(
+                    "{} vertices; a mirror polygon has at most {MAX_MIRROR_VERTICES}",
+                    items.len()
+                )));
+            }
             let mut vertices = Vec::with_capacity(items.len());
             for item in &items {
                 vertices.push(item.vec3()?);
@@ -567,10 +584,15 @@ fn read_settings(t: &Table) -> Result<Settings> {
             if items.len() != 2 {
                 return Err(v.wrong("[width, height] in pixels"));
             }
-            Ok(Some((
-                items[0].u32_in(1, 16384)?,
-                items[1].u32_in(1, 16384)?,
-            )))
+            let (w, h) = (items[0].u32_in(1, 16384)?, items[1].u32_in(1, 16384)?);
+            if u64::from(w) * u64::from(h) > crate::settings::MAX_IMAGE_PIXELS {
+                return Err(v.invalid(format!(
+                    "{w}x{h} is {} pixels; the rasterizer takes at most {} (8192x8192)",
+                    u64::from(w) * u64::from(h),
+                    crate::settings::MAX_IMAGE_PIXELS
+                )));
+            }
+            Ok(Some((w, h)))
         })?,
         shadows: t.opt("shadows", d.shadows, |v| v.bool())?,
         trace_depth: t.opt("trace_depth", d.trace_depth, |v| v.u32_in(0, 64))?,

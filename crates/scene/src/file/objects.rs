@@ -669,7 +669,7 @@ fn read_object_environment(v: &Value, camera: &Camera) -> Result<ObjectEnvironme
         "dynamic" => {
             t.check_applicable(&["kind", "size", "refresh"], &owner)?;
             Ok(ObjectEnvironment::DynamicCube {
-                size: t.opt("size", 256, |v| v.u32_in(1, 8192))?,
+                size: t.opt("size", 256, |v| v.u32_in(1, 4096))?,
                 refresh: t.opt("refresh", true, |v| v.bool())?,
             })
         }
@@ -711,7 +711,7 @@ fn read_object_environment(v: &Value, camera: &Camera) -> Result<ObjectEnvironme
             };
             Ok(ObjectEnvironment::SphereMap(SphereMapSource::Baked {
                 view,
-                size: t.opt("size", 512, |v| v.u32_in(1, 16384))?,
+                size: t.opt("size", 512, |v| v.u32_in(1, 4096))?,
                 quantize: t.opt("quantize", None, |v| v.u32_in(1, 16).map(Some))?,
             }))
         }

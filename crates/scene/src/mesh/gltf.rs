@@ -41,10 +41,11 @@ fn err(message: impl Into<String>) -> MeshError {
 
 /// Reads a `.gltf` or `.glb` file; external buffers resolve against its folder.
 pub fn load(path: &Path, normals: Normals) -> Result<Vec<GltfPrimitive>, MeshError> {
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes =
+        super::read_file(path, super::MAX_MESH_FILE_BYTES).map_err(|source| MeshError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     from_slice(&bytes, path.parent(), normals)
 }
 
@@ -166,7 +167,8 @@ fn read_buffers(gltf: &gltf::Gltf, base_dir: Option<&Path>) -> Result<Vec<Vec<u8
                         ))
                     })?;
                     let path = dir.join(percent_decode(uri));
-                    std::fs::read(&path).map_err(|source| MeshError::Io { path, source })?
+                    super::read_file(&path, super::MAX_MESH_FILE_BYTES)
+                        .map_err(|source| MeshError::Io { path, source })?
                 }
             }
         };

@@ -9,6 +9,29 @@ pub mod normals;
 pub mod obj;
 pub mod primitives;
 
+/// The largest mesh or buffer file read: 4 GiB.
+pub(crate) const MAX_MESH_FILE_BYTES: u64 = 4 << 30;
+
+/// Reads a whole regular file of at most `limit` bytes. A device, pipe or folder is refused
+/// (`fs::read` of `/dev/zero` would read until memory runs out), and so is a larger file.
+pub(crate) fn read_file(path: &std::path::Path, limit: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::{Error, ErrorKind};
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            "not a regular file (a folder, device or pipe)",
+        ));
+    }
+    if meta.len() > limit {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            format!("{} bytes, more than the {limit} read", meta.len()),
+        ));
+    }
+    std::fs::read(path)
+}
+
 use std::collections::HashMap;
 
 use glam::{Mat4, Vec2, Vec3};

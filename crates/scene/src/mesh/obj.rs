@@ -28,10 +28,11 @@ pub enum Normals {
 
 /// Reads an OBJ file.
 pub fn load(path: &Path, normals: Normals) -> Result<Mesh, MeshError> {
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes =
+        super::read_file(path, super::MAX_MESH_FILE_BYTES).map_err(|source| MeshError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let text = String::from_utf8_lossy(&bytes);
     parse_str(&text, normals)
 }
