@@ -484,6 +484,27 @@ fn hostile_sizes_and_files_are_refused_with_their_reason() {
     );
 }
 
+#[test]
+fn numbers_beyond_what_32_bit_floats_compute_with_say_so() {
+    // Finite, but 1e30 squared overflows and 1e-300 is 0 in f32: both would surface later
+    // as a misleading "same point" or "zero length".
+    for (text, written) in [
+        ("[camera]\neye = [1e30, 1, 5]\n", "1e30"),
+        ("[camera]\nnear = 1e-300\n", "1e-300"),
+        (
+            "[[object]]\nmesh = { primitive = \"box\" }\nscale = 1e200\n",
+            "1e200",
+        ),
+    ] {
+        let err = scene::from_str(text, "big.toml", Path::new(".")).expect_err(text);
+        let msg = err.to_string();
+        assert!(
+            msg.contains(written) && msg.contains("between 1e-15 and 1e15"),
+            "{text}: {msg}"
+        );
+    }
+}
+
 #[cfg(unix)]
 #[test]
 fn devices_and_folders_are_not_read_as_scene_files() {

@@ -16,6 +16,12 @@ use toml::de::{DeTable, DeValue};
 
 use crate::error::{ErrorKind, Location, SceneError};
 
+/// The largest magnitude a number in a scene file may have.
+const MAX_MAGNITUDE: f64 = 1e15;
+
+/// The smallest non-zero magnitude a number in a scene file may have.
+const MIN_MAGNITUDE: f64 = 1e-15;
+
 /// The document being read: its text, its name for messages and its folder for paths.
 pub(crate) struct Doc<'s> {
     pub src: &'s str,
@@ -314,7 +320,7 @@ impl<'a, 's> Value<'a, 's> {
         matches!(self.v.get_ref(), DeValue::Array(_))
     }
 
-    /// A finite number (TOML integer or float).
+    /// A finite number (TOML integer or float) of a magnitude the renderer can compute with.
     pub fn f32(&self) -> Result<f32> {
         let x = match self.v.get_ref() {
             DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
@@ -326,15 +332,23 @@ impl<'a, 's> Value<'a, 's> {
             }
             _ => return Err(self.wrong("a number")),
         };
-        let x32 = x as f32;
-        if !x32.is_finite() {
+        let written = || self.doc.src.get(self.span()).unwrap_or("?").to_owned();
+        if !x.is_finite() {
             return Err(self.error(ErrorKind::NotFinite {
                 key: self.key.clone(),
                 context: self.ctx.clone(),
-                value: self.doc.src.get(self.span()).unwrap_or("?").to_owned(),
+                value: written(),
             }));
         }
-        Ok(x32)
+        // Everything is computed in 32-bit floats: far outside this range a value overflows
+        // or vanishes in the first product, and the errors it causes later would mislead.
+        if x.abs() > MAX_MAGNITUDE || (x != 0.0 && x.abs() < MIN_MAGNITUDE) {
+            return Err(self.out_of_range(
+                written(),
+                "0 or a magnitude between 1e-15 and 1e15 (the renderer computes in 32-bit floats)",
+            ));
+        }
+        Ok(x as f32)
     }
 
     /// A finite number satisfying `ok`, described by `expected` otherwise.
