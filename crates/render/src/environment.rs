@@ -41,16 +41,18 @@ pub struct SceneEnvironment {
 }
 
 /// The scene crate's layout names in the envmap crate's terms.
-fn layout(l: EnvLayout) -> Option<Layout> {
-    Some(match l {
+fn layout(l: EnvLayout) -> Layout {
+    match l {
         EnvLayout::Equirect => Layout::Equirect,
         EnvLayout::CubeFaces => Layout::Faces,
         EnvLayout::CubeCrossHorizontal => Layout::HCross,
         EnvLayout::CubeCrossVertical => Layout::VCross,
         EnvLayout::CubeStrip => Layout::VStrip,
+        EnvLayout::CubeStripHorizontal => Layout::HStrip,
         EnvLayout::SphereMap => Layout::Sphere,
-        EnvLayout::Angular => return None,
-    })
+        EnvLayout::Octahedral => Layout::Octahedral,
+        EnvLayout::Paraboloid => Layout::Paraboloid,
+    }
 }
 
 /// `round((2^bits − 1) c) / (2^bits − 1)` per channel after clamping to [0, 1], as a unorm
@@ -82,24 +84,14 @@ impl SceneEnvironment {
             }
             EnvironmentSource::Color(c) => Arc::new(envmap::procedural::Constant(*c)),
             EnvironmentSource::File { path, layout: l } => {
-                let from = match l {
-                    Some(l) => Some(layout(*l).ok_or_else(|| {
-                        RenderError::Unsupported(format!(
-                            "{}: layout {} is not supported by the renderer",
-                            path.display(),
-                            l.name()
-                        ))
-                    })?),
-                    None => None,
-                };
-                let mut loaded = envmap::io::load_envmap(path, from, None)?.map;
+                let mut loaded = envmap::io::load_envmap(path, l.map(layout), None)?.map;
                 loaded.build_mips();
                 shared(loaded)
             }
             EnvironmentSource::Builtin(b) => {
                 let name = std::path::Path::new(b.file_name);
                 let mut loaded =
-                    envmap::io::load_envmap_bytes(b.bytes, name, layout(b.layout), None)?.map;
+                    envmap::io::load_envmap_bytes(b.bytes, name, Some(layout(b.layout)), None)?.map;
                 loaded.build_mips();
                 shared(loaded)
             }

@@ -99,22 +99,28 @@ pub enum EnvLayout {
     CubeCrossVertical,
     /// Six faces stacked top to bottom +X −X +Y −Y +Z −Z, 1:6 (OpenEXR's cube convention).
     CubeStrip,
+    /// Six faces side by side +X −X +Y −Y +Z −Z, 6:1.
+    CubeStripHorizontal,
     /// A sphere map (mirror-ball image, GL_SPHERE_MAP convention).
     SphereMap,
-    /// Debevec's angular map (light probe).
-    Angular,
+    /// An octahedral map, square.
+    Octahedral,
+    /// A dual-paraboloid map, 2:1 (front hemisphere left, back right).
+    Paraboloid,
 }
 
 impl EnvLayout {
     /// The names scene files use, with their layouts.
-    pub const NAMES: [(&'static str, EnvLayout); 7] = [
+    pub const NAMES: [(&'static str, EnvLayout); 9] = [
         ("equirect", EnvLayout::Equirect),
         ("cube-faces", EnvLayout::CubeFaces),
         ("cube-cross", EnvLayout::CubeCrossHorizontal),
         ("cube-cross-vertical", EnvLayout::CubeCrossVertical),
         ("cube-strip", EnvLayout::CubeStrip),
+        ("cube-strip-horizontal", EnvLayout::CubeStripHorizontal),
         ("sphere-map", EnvLayout::SphereMap),
-        ("angular", EnvLayout::Angular),
+        ("octahedral", EnvLayout::Octahedral),
+        ("paraboloid", EnvLayout::Paraboloid),
     ];
 
     /// The layout's name in scene files.
