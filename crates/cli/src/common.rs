@@ -64,6 +64,13 @@ pub fn frame_size(arg: Option<Size>, scene: &scene::Scene) -> Result<Size> {
 
 /// Writes an 8-bit image as PNG (bytes as given, no colour conversion), atomically.
 pub fn save_png8(path: &Path, img: &RgbImage) -> Result<()> {
+    // PNG bytes under another extension would surprise whoever opens the file.
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    anyhow::ensure!(
+        ext.as_deref() == Some("png"),
+        "{}: this image is written as PNG; name it with .png",
+        path.display()
+    );
     let mut bytes = Vec::new();
     img.write_to(
         &mut std::io::Cursor::new(&mut bytes),

@@ -65,7 +65,7 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(out) = &args.output {
         let map = ErrorMap::of_rgb8(&a8, &b8)?;
         save_png8(out, &map.heatmap(args.scale))
-            .with_context(|| format!("cannot write the heatmap {}", out.display()))?;
+            .context("cannot write the heatmap")?;
         println!(
             "heatmap: {} (inferno, 0 to {} linear)",
             out.display(),

@@ -53,6 +53,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 || "the built-in default scene".to_owned(),
                 |p| p.display().to_string(),
             );
+            // What the file names is read too: the environment image is decoded and every
+            // fixed environment built, as rendering would, so "ok" means it renders.
+            render::Renderer::new(&s).map_err(|e| anyhow!("{name}: {e}"))?;
             println!("{name}: ok");
             print!("{}", s.summary());
             Ok(())
