@@ -101,7 +101,7 @@ pub enum EnvMapError {
     },
     /// The layout could not be inferred from the image's aspect ratio.
     #[error(
-        "{path}: cannot tell the layout of a {width}x{height} image from its aspect ratio; name it with --from ({known})"
+        "{path}: cannot tell the layout of a {width}x{height} image from its aspect ratio; name it with `--from` on the command line ({known}) or `layout` in a scene file"
     )]
     UnknownAspect {
         /// The file.
