@@ -65,7 +65,9 @@ pub fn frame_size(arg: Option<Size>, scene: &scene::Scene) -> Result<Size> {
 /// Writes an 8-bit image as PNG (bytes as given, no colour conversion), atomically.
 pub fn save_png8(path: &Path, img: &RgbImage) -> Result<()> {
     // PNG bytes under another extension would surprise whoever opens the file.
-    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
     anyhow::ensure!(
         ext.as_deref() == Some("png"),
         "{}: this image is written as PNG; name it with .png",

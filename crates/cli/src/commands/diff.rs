@@ -64,8 +64,7 @@ pub fn run(args: Args) -> Result<()> {
     print!("{}", describe(&m));
     if let Some(out) = &args.output {
         let map = ErrorMap::of_rgb8(&a8, &b8)?;
-        save_png8(out, &map.heatmap(args.scale))
-            .context("cannot write the heatmap")?;
+        save_png8(out, &map.heatmap(args.scale)).context("cannot write the heatmap")?;
         println!(
             "heatmap: {} (inferno, 0 to {} linear)",
             out.display(),
