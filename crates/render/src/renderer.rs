@@ -107,8 +107,19 @@ impl<'s> Renderer<'s> {
                     ObjectEnvironment::SphereMap(SphereMapSource::File { path }) => {
                         let c = &scene.camera;
                         let view = view_rotation(c.eye, c.target, c.up)?;
-                        let img = envmap::io::load_image(path)?;
-                        let mut map = SphereMap::from_image(&img, view)?;
+                        // Loaded as the converter loads a mirror-ball photo (the circle
+                        // inscribed in the image), with errors naming the file.
+                        let loaded = envmap::io::load_envmap(
+                            path,
+                            Some(envmap::Layout::Sphere),
+                            Some(view),
+                        )?;
+                        let envmap::EnvMapImage::Sphere(mut map) = loaded.map else {
+                            return Err(RenderError::Unsupported(format!(
+                                "{}: not loaded as a sphere map",
+                                path.display()
+                            )));
+                        };
                         map.build_mips();
                         EnvPlan::Fixed(sphere_env(map))
                     }

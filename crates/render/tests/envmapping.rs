@@ -314,3 +314,52 @@ fn every_projection_gives_the_same_chrome_sphere() {
         assert!(p >= 40.0, "{projection:?}: {p:.1} dB");
     }
 }
+
+#[test]
+fn a_sphere_map_file_equals_the_sphere_map_baked_for_the_same_view() {
+    // The converter writes a sphere map of the analytic environment for the camera's view;
+    // an object reading that file must look like one whose sphere map the renderer bakes for
+    // the camera itself (the file is Radiance HDR: about 1 % per channel). The camera looks
+    // from the side and above, far from the identity view, so a wrong view would show.
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("probe.hdr");
+    let (eye, target) = (Vec3::new(2.5, 1.5, 1.5), Vec3::ZERO);
+    let view = envmap::view_rotation(target - eye, Vec3::Y).unwrap();
+    envmap::io::write_envmap(
+        &envmap::procedural::DirectionColor,
+        &file,
+        envmap::Layout::Sphere,
+        256,
+        &envmap::ConvertOptions {
+            view,
+            ..envmap::ConvertOptions::bilinear()
+        },
+        &envmap::io::SaveOptions::default(),
+    )
+    .unwrap();
+    let with = |env: String| {
+        let s = scene(&format!(
+            r#"
+            [camera]
+            eye = [{}, {}, {}]
+            target = [0.0, 0.0, 0.0]
+            fov_y = 45
+            [environment]
+            procedural = "directions"
+            [[object]]
+            mesh = {{ primitive = "uv-sphere", segments = 128, rings = 64 }}
+            material = {{ type = "mirror", shading = "sphere-map" }}
+            environment = {env}
+            "#,
+            eye.x, eye.y, eye.z
+        ));
+        render(&s, W, H, &FrameOptions::default())
+    };
+    let baked = with(r#"{ kind = "sphere-map", view = "camera", size = 256 }"#.to_owned());
+    let from_file = with(format!(
+        "{{ kind = \"sphere-map\", file = {:?} }}",
+        file.display().to_string()
+    ));
+    let db = psnr(&baked, &from_file, &|_, _| true);
+    assert!(db > 40.0, "file against baked sphere map: {db:.1} dB");
+}
