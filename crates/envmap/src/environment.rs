@@ -71,51 +71,35 @@ pub trait Environment: Send + Sync {
     }
 }
 
-impl<E: Environment + ?Sized> Environment for &E {
-    #[inline]
-    fn sample(&self, dir: Vec3) -> Vec3 {
-        (**self).sample(dir)
-    }
-    #[inline]
-    fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
-        (**self).sample_lod(dir, filter, lod)
-    }
-    #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
-        (**self).lod(dir, ddx, ddy)
-    }
-    #[inline]
-    fn levels(&self) -> u32 {
-        (**self).levels()
-    }
-    #[inline]
-    fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
-        (**self).sample4(dirs)
-    }
+/// Environments behind a reference or a box are environments, every method forwarded.
+macro_rules! forward_environment {
+    ($($pointer:ty),*) => {$(
+        impl<E: Environment + ?Sized> Environment for $pointer {
+            #[inline]
+            fn sample(&self, dir: Vec3) -> Vec3 {
+                (**self).sample(dir)
+            }
+            #[inline]
+            fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
+                (**self).sample_lod(dir, filter, lod)
+            }
+            #[inline]
+            fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+                (**self).lod(dir, ddx, ddy)
+            }
+            #[inline]
+            fn levels(&self) -> u32 {
+                (**self).levels()
+            }
+            #[inline]
+            fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
+                (**self).sample4(dirs)
+            }
+        }
+    )*};
 }
 
-impl<E: Environment + ?Sized> Environment for Box<E> {
-    #[inline]
-    fn sample(&self, dir: Vec3) -> Vec3 {
-        (**self).sample(dir)
-    }
-    #[inline]
-    fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
-        (**self).sample_lod(dir, filter, lod)
-    }
-    #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
-        (**self).lod(dir, ddx, ddy)
-    }
-    #[inline]
-    fn levels(&self) -> u32 {
-        (**self).levels()
-    }
-    #[inline]
-    fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
-        (**self).sample4(dirs)
-    }
-}
+forward_environment!(&E, Box<E>);
 
 /// An environment seen through a linear map of directions: `sample(d) = inner.sample(M d)`.
 ///

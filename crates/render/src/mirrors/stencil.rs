@@ -17,13 +17,23 @@ use crate::world::{FrameContext, MirrorTransform, draw_world, lights};
 /// for hours.
 pub const MAX_REFLECTED_WORLDS: usize = 4096;
 
-/// Whether mirror `m`, as it appears in world `xf`, turns its reflecting side to the eye.
-/// Mirrors are drawn with back faces culled, so one that does not marks no pixel and
+/// The mirrors of world `xf` that can show anything: all but `came_from` (the mirror this
+/// world is seen through, which cannot see itself) that turn their reflecting side to the
+/// eye. Mirrors are drawn with back faces culled, so one turned away marks no pixel and
 /// everything recorded for it would draw nothing: skipping it changes no pixel.
-fn faces_eye(ctx: &FrameContext<'_>, xf: &MirrorTransform, m: &scene::Mirror) -> bool {
-    // The plane (n, −n·p) in this world: plane · X⁻¹ as a row vector, as `reflected` has it.
-    let plane_here = xf.x.inverse().transpose() * m.plane();
-    plane_here.dot(ctx.view.eye.extend(1.0)) > 0.0
+fn seen_mirrors<'s>(
+    ctx: &'s FrameContext<'_>,
+    xf: &MirrorTransform,
+    came_from: Option<usize>,
+) -> impl Iterator<Item = (usize, &'s scene::Mirror)> {
+    // A plane (n, −n·p) in this world is plane · X⁻¹ as a row vector, as `reflected` has it.
+    let to_here = xf.x.inverse().transpose();
+    let eye = ctx.view.eye.extend(1.0);
+    ctx.scene
+        .mirrors
+        .iter()
+        .enumerate()
+        .filter(move |&(i, m)| came_from != Some(i) && (to_here * m.plane()).dot(eye) > 0.0)
 }
 
 /// How many worlds [`draw_stencil`] would draw into the world `xf` at `level`, counting
@@ -37,10 +47,7 @@ pub(crate) fn count_worlds(
     budget: usize,
 ) -> Option<usize> {
     let mut n = 0usize;
-    for (i, m) in ctx.scene.mirrors.iter().enumerate() {
-        if came_from == Some(i) || !faces_eye(ctx, xf, m) {
-            continue;
-        }
+    for (i, m) in seen_mirrors(ctx, xf, came_from) {
         n += 1;
         if level < max_level {
             let inner = reflected(xf, m);
@@ -61,8 +68,7 @@ pub(crate) fn count_worlds(
 }
 
 /// Records the mirrors of the world `xf` whose pixels have stencil `level`, up to recursion
-/// depth `max_level` (mirrors at the cut are drawn opaque). `came_from` is the mirror this
-/// world is seen through: it cannot see itself.
+/// depth `max_level` (mirrors at the cut are drawn opaque); see [`seen_mirrors`] for which.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn draw_stencil<'a>(
     frame: &mut raster::Frame<'a>,
@@ -75,10 +81,7 @@ pub(crate) fn draw_stencil<'a>(
     log: &mut PassLog<'_>,
 ) -> Result<(), RenderError> {
     let depth_less = DepthState::LESS;
-    for (i, m) in ctx.scene.mirrors.iter().enumerate() {
-        if came_from == Some(i) || !faces_eye(ctx, xf, m) {
-            continue;
-        }
+    for (i, m) in seen_mirrors(ctx, xf, came_from) {
         let mesh = &meshes[i];
         let name = &m.name;
         if level == max_level {

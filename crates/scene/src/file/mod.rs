@@ -34,7 +34,7 @@ const TOP_KEYS: [&str; 6] = [
 pub fn load(path: &Path) -> std::result::Result<Scene, SceneError> {
     let file = path.display().to_string();
     // A scene file is text of a few kilobytes; 64 MiB leaves room for generated ones.
-    let text = crate::mesh::read_file(path, 64 << 20)
+    let text = envmap::io::read_file(path, 64 << 20)
         .and_then(|b| {
             String::from_utf8(b)
                 .map_err(|_| std::io::Error::new(std::io::ErrorKind::InvalidData, "not UTF-8 text"))

@@ -12,25 +12,8 @@ pub mod primitives;
 /// The largest mesh or buffer file read: 4 GiB.
 pub(crate) const MAX_MESH_FILE_BYTES: u64 = 4 << 30;
 
-/// Reads a whole regular file of at most `limit` bytes. A device, pipe or folder is refused
-/// (`fs::read` of `/dev/zero` would read until memory runs out), and so is a larger file.
-pub(crate) fn read_file(path: &std::path::Path, limit: u64) -> std::io::Result<Vec<u8>> {
-    use std::io::{Error, ErrorKind};
-    let meta = std::fs::metadata(path)?;
-    if !meta.is_file() {
-        return Err(Error::new(
-            ErrorKind::InvalidInput,
-            "not a regular file (a folder, device or pipe)",
-        ));
-    }
-    if meta.len() > limit {
-        return Err(Error::new(
-            ErrorKind::InvalidInput,
-            format!("{} bytes, more than the {limit} read", meta.len()),
-        ));
-    }
-    std::fs::read(path)
-}
+/// Reads a whole mesh or buffer file (regular files only: see [`envmap::io::read_file`]).
+pub(crate) use envmap::io::read_file;
 
 use std::collections::HashMap;
 
