@@ -27,10 +27,15 @@ use image::Rgb32FImage;
 
 use rayon::prelude::*;
 
-use crate::environment::{Environment, Filter, lod_from_jacobian};
+use crate::environment::{Environment, lod_from_jacobian};
 use crate::error::{EnvMapError, Result};
+use crate::filter::Filter;
 use crate::lanes::Vec3x4;
-use crate::texture::{Border, Plane, border_ring, check_map_size, mip_sizes, v3};
+use crate::progress::{NoProgress, Progress};
+use crate::resample::{ConvertOptions, fill_plane};
+use crate::texture::{
+    Border, BorderedImage, border_ring, check_map_size, mip_sizes, sample_levels, to_vec3,
+};
 
 /// One face of a cube map, in GL order (the discriminant is the GL face index).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -174,22 +179,22 @@ pub type FaceImage = Rgb32FImage;
 #[derive(Clone, Debug)]
 pub struct CubeMap {
     /// `levels[l][face]`: level `l` of each face, ring-bordered from its neighbours.
-    levels: Vec<[Plane; 6]>,
+    levels: Vec<[BorderedImage; 6]>,
 }
 
 impl CubeMap {
     /// A black cube map with faces of `size` x `size`.
     pub fn new(size: u32) -> Result<Self> {
-        Self::with_planes(size, Plane::new)
+        Self::with_planes(size, BorderedImage::new)
     }
 
     /// A cube map of `size` whose level 0, borders included, the caller overwrites
-    /// entirely: its texels are left unspecified (see [`Plane::for_overwrite`]).
+    /// entirely: its texels are left unspecified (see [`BorderedImage::for_overwrite`]).
     pub(crate) fn for_overwrite(size: u32) -> Result<Self> {
-        Self::with_planes(size, Plane::for_overwrite)
+        Self::with_planes(size, BorderedImage::for_overwrite)
     }
 
-    fn with_planes(size: u32, make: fn(usize, usize) -> Plane) -> Result<Self> {
+    fn with_planes(size: u32, make: fn(usize, usize) -> BorderedImage) -> Result<Self> {
         if size == 0 {
             return Err(EnvMapError::InvalidArgument(
                 "cube map faces must be at least 1x1".into(),
@@ -199,8 +204,8 @@ impl CubeMap {
         let n = size as usize;
         // Allocated in parallel: a recycled heap block is zeroed by `calloc` in the calling
         // thread, ~17 MB a face at 1024², which would otherwise be serial time.
-        let planes: Vec<Plane> = (0..6).into_par_iter().map(|_| make(n, n)).collect();
-        let planes: [Plane; 6] = planes
+        let planes: Vec<BorderedImage> = (0..6).into_par_iter().map(|_| make(n, n)).collect();
+        let planes: [BorderedImage; 6] = planes
             .try_into()
             .unwrap_or_else(|_| unreachable!("six planes were made"));
         Ok(Self {
@@ -222,7 +227,7 @@ impl CubeMap {
                 )));
             }
         }
-        let planes = std::array::from_fn(|k| Plane::from_image(&faces[k], Border::External));
+        let planes = std::array::from_fn(|k| BorderedImage::from_image(&faces[k], Border::External));
         let mut cube = Self {
             levels: vec![planes],
         };
@@ -240,7 +245,7 @@ impl CubeMap {
                 let d = face.direction((i as f32 + 0.5) * inv, (j as f32 + 0.5) * inv);
                 Vec3A::from(f(d))
             },
-            &crate::NoProgress,
+            &NoProgress,
         );
         Ok(cube)
     }
@@ -248,20 +253,20 @@ impl CubeMap {
     /// Resamples any environment onto a cube map with `size` x `size` faces: one bilinear
     /// lookup at every texel centre. See [`crate::convert()`] for area filtering.
     pub fn from_env(env: &dyn Environment, size: u32) -> Result<Self> {
-        Self::from_env_with(env, size, &crate::ConvertOptions::bilinear())
+        Self::from_env_with(env, size, &ConvertOptions::bilinear())
     }
 
     /// Resamples any environment onto a cube map with the given sampling options.
     pub fn from_env_with(
         env: &dyn Environment,
         size: u32,
-        opts: &crate::ConvertOptions<'_>,
+        opts: &ConvertOptions<'_>,
     ) -> Result<Self> {
         let mut cube = Self::new(size)?;
         let inv = 1.0 / size as f32;
         opts.progress.start(6 * size as u64 * size as u64);
         for face in Face::ALL {
-            crate::convert::fill_plane(
+            fill_plane(
                 &mut cube.levels[0][face.index()],
                 env,
                 |x, y| face.direction(x * inv, y * inv),
@@ -272,27 +277,13 @@ impl CubeMap {
         Ok(cube)
     }
 
-    /// A cube map of `size` from a panorama, one bilinear lookup per texel centre, by a
-    /// specialized path (trigonometry per row and column, tiled for memory locality; several
-    /// times faster than [`CubeMap::from_env`], same values).
-    pub fn from_equirect(eq: &crate::Equirect, size: u32) -> Result<Self> {
-        crate::fast::cube_from_equirect(eq, size, &crate::NoProgress)
-    }
-
-    /// Overwrites this map (keeping its size, dropping its mips) with a resampling of a
-    /// panorama, as [`CubeMap::from_equirect`] but into memory already allocated: a renderer
-    /// updating a map every frame saves the allocation and its page faults.
-    pub fn resample_equirect(&mut self, eq: &crate::Equirect) {
-        crate::fast::fill_cube_from_equirect(self, eq, &crate::NoProgress);
-    }
-
     /// Level-0 plane of `face`, for the specialized conversions.
-    pub(crate) fn level0_face(&self, face: Face) -> &Plane {
+    pub(crate) fn level0_face(&self, face: Face) -> &BorderedImage {
         &self.levels[0][face.index()]
     }
 
     /// Mutable level-0 plane of `face`; call [`CubeMap::finish_level0`] after writing.
-    pub(crate) fn level0_face_mut(&mut self, face: Face) -> &mut Plane {
+    pub(crate) fn level0_face_mut(&mut self, face: Face) -> &mut BorderedImage {
         self.levels.truncate(1);
         &mut self.levels[0][face.index()]
     }
@@ -307,7 +298,7 @@ impl CubeMap {
     pub(crate) fn fill_level0(
         &mut self,
         f: impl Fn(Face, usize, usize) -> Vec3A + Sync,
-        progress: &dyn crate::Progress,
+        progress: &dyn Progress,
     ) {
         self.levels.truncate(1);
         for face in Face::ALL {
@@ -323,7 +314,7 @@ impl CubeMap {
 
     /// Level-0 texel `(i, j)` (column, row) of `face`.
     pub fn texel(&self, face: Face, i: u32, j: u32) -> Vec3 {
-        v3(self.levels[0][face.index()].get(i as usize, j as usize))
+        to_vec3(self.levels[0][face.index()].get(i as usize, j as usize))
     }
 
     /// One face of level 0 as an image (row 0 = t = 0).
@@ -334,11 +325,6 @@ impl CubeMap {
     /// The six faces of level 0 in GL order.
     pub fn faces(&self) -> [FaceImage; 6] {
         std::array::from_fn(|k| self.face_image(Face::from_index(k)))
-    }
-
-    /// One face of mip level `level` as an image.
-    pub fn level_face_image(&self, level: usize, face: Face) -> Option<FaceImage> {
-        self.levels.get(level).map(|l| l[face.index()].to_image())
     }
 
     /// The unit direction through continuous texel coordinates `(x, y)` of `face` at level
@@ -361,7 +347,7 @@ impl CubeMap {
         let n = self.levels[0][0].w;
         for (k, &(m, _)) in mip_sizes(n, n).iter().enumerate().skip(1) {
             let prev = &self.levels[k - 1];
-            let next: [Plane; 6] =
+            let next: [BorderedImage; 6] =
                 std::array::from_fn(|f| prev[f].downsample(m, m, Border::External));
             self.levels.push(next);
             self.fill_borders(k);
@@ -438,10 +424,8 @@ impl CubeMap {
         );
         let p0 = &self.levels[0];
         let n = p0[0].w as f32;
-        let texel = |c: Vec4, half: Vec4| {
-            // Clamped as `Plane::bilinear` does (NaN goes to 0).
-            ((c * half + 0.5) * n).max(Vec4::ZERO).min(Vec4::splat(n)) + 0.5
-        };
+        // Continuous texel coordinates; the lookups clamp them.
+        let texel = |c: Vec4, half: Vec4| (c * half + 0.5) * n;
         // The four pixels of a quad nearly always look into one face: then the face's own
         // coordinates need no per-lane selection and the fetches share one plane.
         let (zm, ym) = (zmaj.bitmask(), ymaj.bitmask());
@@ -467,7 +451,7 @@ impl CubeMap {
                 _ => (az, -x, -y),
             };
             let half = Vec4::splat(0.5) / ma;
-            return p0[face].bilinear_padded4(texel(sc, half), texel(tc, half));
+            return p0[face].bilinear4(texel(sc, half), texel(tc, half));
         }
         // The OpenGL table: +z (x, −y), −z (−x, −y), +y (x, z), −y (x, −z), +x (−z, −y),
         // −x (z, −y).
@@ -491,7 +475,7 @@ impl CubeMap {
                 1 - usize::from(xpos.test(i))
             }
         };
-        let lane = |i: usize| p0[face(i)].bilinear_padded(fx[i], fy[i]);
+        let lane = |i: usize| p0[face(i)].bilinear(fx[i], fy[i]);
         [lane(0), lane(1), lane(2), lane(3)]
     }
 
@@ -508,7 +492,7 @@ impl Environment for CubeMap {
     #[inline]
     fn sample(&self, dir: Vec3) -> Vec3 {
         let (face, s, t) = cube_coords(dir);
-        v3(self.bilinear_at(0, face, s, t))
+        to_vec3(self.bilinear_at(0, face, s, t))
     }
 
     #[inline]
@@ -519,32 +503,14 @@ impl Environment for CubeMap {
     #[inline]
     fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
         let (face, s, t) = cube_coords(dir);
-        let last = (self.levels.len() - 1) as f32;
-        let lod = if lod.is_nan() {
-            0.0
-        } else {
-            lod.clamp(0.0, last)
-        };
-        let v = match filter {
-            Filter::Nearest => {
-                let p = &self.levels[(lod + 0.5) as usize][face.index()];
-                let n = p.w as f32;
-                p.nearest(s * n, t * n)
-            }
-            Filter::Bilinear => self.bilinear_at((lod + 0.5) as usize, face, s, t),
-            Filter::Trilinear => {
-                let l0 = lod as usize as f32; // lod >= 0: truncation is floor
-                let frac = lod - l0;
-                let a = self.bilinear_at(l0 as usize, face, s, t);
-                if frac == 0.0 {
-                    a
-                } else {
-                    let b = self.bilinear_at(l0 as usize + 1, face, s, t);
-                    a + (b - a) * frac
-                }
-            }
-        };
-        v3(v)
+        let f = face.index();
+        to_vec3(sample_levels(
+            self.levels.len(),
+            |l| &self.levels[l][f],
+            (s, t),
+            filter,
+            lod,
+        ))
     }
 
     #[inline]
@@ -582,7 +548,7 @@ mod tests {
     }
 
     /// The GL table, written out independently of `FACE_AXES`: for each face, the direction
-    /// at (sc, tc) as the spec's inverse (SCENES.md's table).
+    /// at (sc, tc) as the spec's inverse (the table of `docs/conventions.md`).
     fn spec_direction(face: Face, sc: f32, tc: f32) -> Vec3 {
         match face {
             Face::PosX => Vec3::new(1.0, -tc, -sc),

@@ -2,29 +2,13 @@
 
 use glam::{Mat3, Vec3, Vec3A};
 
+use crate::filter::Filter;
 use crate::lanes::Vec3x4;
-
-/// How a texture lookup combines texels.
-///
-/// The names follow OpenGL's minification filters: `Nearest` is `NEAREST_MIPMAP_NEAREST`,
-/// `Bilinear` is `LINEAR_MIPMAP_NEAREST` and `Trilinear` is `LINEAR_MIPMAP_LINEAR`. With a
-/// level of detail of 0 (or a map without mip levels) the first two are the plain `NEAREST`
-/// and `LINEAR` lookups of level 0.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Filter {
-    /// The texel whose area contains the lookup point, in the level nearest the LOD.
-    Nearest,
-    /// Bilinear between the four texels around the point, in the level nearest the LOD.
-    #[default]
-    Bilinear,
-    /// Bilinear in the two levels around the LOD, blended linearly between them.
-    Trilinear,
-}
 
 /// Radiance arriving from a direction at infinity: an environment map, in any projection,
 /// or a procedural sky.
 ///
-/// Directions are in world space (right-handed, +y up, see `DESIGN.md`) and need not be unit
+/// Directions are in world space (right-handed, +y up, see `docs/conventions.md`) and need not be unit
 /// length: every implementation normalizes where its formula needs it. Colours are linear
 /// RGB. A zero or non-finite direction returns some finite colour of the map, never panics.
 ///

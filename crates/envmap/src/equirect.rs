@@ -1,6 +1,6 @@
 //! Equirectangular (latitude-longitude) panoramas in this project's convention.
 //!
-//! `DESIGN.md`: direction (x, y, z) -> `u = 1/2 + atan2(x, −z)/(2π)`, `v = acos(y/|d|)/π`,
+//! `docs/conventions.md`: direction (x, y, z) -> `u = 1/2 + atan2(x, −z)/(2π)`, `v = acos(y/|d|)/π`,
 //! `v` down the image (row 0 is the zenith, the last row the nadir). The middle of the
 //! panorama looks straight ahead of the default camera (−z), +x is a quarter to the right of
 //! it, and the left and right edges meet behind (+z). Texel `(i, j)` of a W x H image has its
@@ -19,10 +19,13 @@ use std::f32::consts::{PI, TAU};
 use glam::{Vec2, Vec3, Vec3A};
 use image::Rgb32FImage;
 
-use crate::environment::{Environment, Filter, lod_from_jacobian};
+use crate::environment::{Environment, lod_from_jacobian};
 use crate::error::{EnvMapError, Result};
+use crate::image_map::{ImageMap, ImageProjection};
 use crate::math::atan2;
-use crate::texture::{Border, Mips, Plane, check_map_size, v3};
+use crate::progress::NoProgress;
+use crate::resample::{ConvertOptions, Sampling, fill_plane};
+use crate::texture::{Border, BorderedImage, Mips, check_map_size};
 
 /// `(u, v)` in `[0, 1]²` of a direction (need not be unit length).
 #[inline]
@@ -45,196 +48,26 @@ pub fn equirect_direction(u: f32, v: f32) -> Vec3 {
     Vec3::new(st * sl, ct, -st * cl)
 }
 
+/// The equirectangular projection (this module's formulas), as an [`ImageProjection`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LatLong;
+
 /// An equirectangular panorama, W x H (any size; 2:1 is usual), with an optional mip chain.
-#[derive(Clone, Debug)]
-pub struct Equirect {
-    mips: Mips,
-}
+pub type Equirect = ImageMap<LatLong>;
 
-impl Equirect {
-    /// From an image in this project's convention (row 0 = zenith, centre = −z).
-    pub fn from_image(img: &Rgb32FImage) -> Result<Self> {
-        if img.width() == 0 || img.height() == 0 {
-            return Err(EnvMapError::InvalidArgument(
-                "empty equirectangular image".into(),
-            ));
-        }
-        Ok(Self {
-            mips: Mips::new(Plane::from_image(img, Border::Equirect), Border::Equirect),
-        })
-    }
-
-    /// A black panorama.
-    pub fn new(width: u32, height: u32) -> Result<Self> {
-        Self::with_plane(width, height, Plane::new)
-    }
-
-    /// A panorama whose level 0, borders included, the caller overwrites entirely: its
-    /// texels are left unspecified (see [`Plane::for_overwrite`]).
-    pub(crate) fn for_overwrite(width: u32, height: u32) -> Result<Self> {
-        Self::with_plane(width, height, Plane::for_overwrite)
-    }
-
-    fn with_plane(width: u32, height: u32, make: fn(usize, usize) -> Plane) -> Result<Self> {
-        if width == 0 || height == 0 {
-            return Err(EnvMapError::InvalidArgument(
-                "an equirectangular image must be at least 1x1".into(),
-            ));
-        }
-        check_map_size("an equirectangular map", width, height, 1)?;
-        Ok(Self {
-            mips: Mips::new(make(width as usize, height as usize), Border::Equirect),
-        })
-    }
-
-    /// Builds a panorama by calling `f` with the unit direction through every texel centre.
-    pub fn from_fn(width: u32, height: u32, f: impl Fn(Vec3) -> Vec3 + Sync) -> Result<Self> {
-        let mut e = Self::new(width, height)?;
-        let (w, h) = (width as f32, height as f32);
-        e.fill_level0(
-            |i, j| {
-                Vec3A::from(f(equirect_direction(
-                    (i as f32 + 0.5) / w,
-                    (j as f32 + 0.5) / h,
-                )))
-            },
-            &crate::NoProgress,
-        );
-        Ok(e)
-    }
-
-    /// Resamples any environment onto a `width` x `height` panorama (one bilinear lookup per
-    /// texel centre). See [`crate::convert()`] for area filtering.
-    pub fn from_env(env: &dyn Environment, width: u32, height: u32) -> Result<Self> {
-        Self::from_env_with(env, width, height, &crate::ConvertOptions::bilinear())
-    }
-
-    /// Resamples any environment with the given options.
-    ///
-    /// The per-texel direction uses per-column and per-row sines and cosines computed once
-    /// (no trigonometry per texel).
-    pub fn from_env_with(
-        env: &dyn Environment,
-        width: u32,
-        height: u32,
-        opts: &crate::ConvertOptions<'_>,
-    ) -> Result<Self> {
-        let mut e = Self::new(width, height)?;
-        let (w, h) = (width as f32, height as f32);
-        opts.progress.start(width as u64 * height as u64);
-        let cols: Vec<(f32, f32)> = (0..width)
-            .map(|i| ((((i as f32 + 0.5) / w) - 0.5) * TAU).sin_cos())
-            .collect();
-        let rows: Vec<(f32, f32)> = (0..height)
-            .map(|j| (((j as f32 + 0.5) / h) * PI).sin_cos())
-            .collect();
-        let plane = &mut e.mips.levels[0];
-        if opts.sampling == crate::Sampling::Bilinear {
-            // The hot path of panorama output: directions from the tables.
-            plane.fill(
-                |i, j| {
-                    let (sl, cl) = cols[i];
-                    let (st, ct) = rows[j];
-                    Vec3A::from(env.sample(Vec3::new(st * sl, ct, -st * cl)))
-                },
-                opts.progress,
-            );
-        } else {
-            crate::convert::fill_plane(plane, env, |x, y| equirect_direction(x / w, y / h), opts);
-        }
-        plane.fill_border(Border::Equirect);
-        Ok(e)
-    }
-
-    /// A `width` x `height` panorama from a cube map, one bilinear lookup per texel centre,
-    /// by the specialized path (several times faster than [`Equirect::from_env`], same
-    /// values).
-    pub fn from_cube(cube: &crate::CubeMap, width: u32, height: u32) -> Result<Self> {
-        crate::fast::equirect_from_cube(cube, width, height, &crate::NoProgress)
-    }
-
-    /// Overwrites this panorama (keeping its size, dropping its mips) with a resampling of a
-    /// cube map, as [`Equirect::from_cube`] but into memory already allocated.
-    pub fn resample_cube(&mut self, cube: &crate::CubeMap) {
-        crate::fast::fill_equirect_from_cube(self, cube, &crate::NoProgress);
-    }
-
-    /// Level 0, for the specialized conversions.
-    pub(crate) fn base_plane(&self) -> &Plane {
-        self.mips.base()
-    }
-
-    /// Mutable level 0; call [`Equirect::finish_level0`] after writing.
-    pub(crate) fn base_plane_mut(&mut self) -> &mut Plane {
-        self.mips.levels.truncate(1);
-        &mut self.mips.levels[0]
-    }
-
-    /// Rebuilds level 0's border after its texels were written.
-    pub(crate) fn finish_level0(&mut self) {
-        self.mips.levels.truncate(1);
-        self.mips.levels[0].fill_border(Border::Equirect);
-    }
-
-    fn fill_level0(&mut self, f: impl Fn(usize, usize) -> Vec3A + Sync, p: &dyn crate::Progress) {
-        self.mips.levels.truncate(1);
-        let plane = &mut self.mips.levels[0];
-        plane.fill(f, p);
-        plane.fill_border(Border::Equirect);
-    }
-
-    /// Width in texels (level 0).
-    pub fn width(&self) -> u32 {
-        self.mips.base().w as u32
-    }
-
-    /// Height in texels (level 0).
-    pub fn height(&self) -> u32 {
-        self.mips.base().h as u32
-    }
-
-    /// Level 0 as an image.
-    pub fn to_image(&self) -> Rgb32FImage {
-        self.mips.base().to_image()
-    }
-
-    /// Level-0 texel `(i, j)`.
-    pub fn texel(&self, i: u32, j: u32) -> Vec3 {
-        v3(self.mips.base().get(i as usize, j as usize))
-    }
-
-    /// Builds the mip chain down to 1x1 (box filter; wrap and pole borders per level).
-    pub fn build_mips(&mut self) {
-        self.mips.build(|_| {});
-    }
-
-    /// The unit direction through continuous level-0 texel coordinates `(x, y)`.
-    pub fn texel_direction(&self, x: f32, y: f32) -> Vec3 {
-        equirect_direction(x / self.width() as f32, y / self.height() as f32)
-    }
-
-    /// The continuous level-0 texel coordinates a direction looks up.
-    pub fn direction_to_texel(&self, dir: Vec3) -> (f32, f32) {
-        let (u, v) = equirect_uv(dir);
-        (u * self.width() as f32, v * self.height() as f32)
-    }
-}
-
-impl Environment for Equirect {
+impl ImageProjection for LatLong {
     #[inline]
-    fn sample(&self, dir: Vec3) -> Vec3 {
-        let (u, v) = equirect_uv(dir);
-        let p = self.mips.base();
-        v3(p.bilinear(u * p.w as f32, v * p.h as f32))
+    fn uv(&self, dir: Vec3) -> (f32, f32) {
+        equirect_uv(dir)
     }
 
     #[inline]
-    fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
-        v3(self.mips.sample(equirect_uv(dir), filter, lod))
+    fn direction(&self, u: f32, v: f32) -> Vec3 {
+        equirect_direction(u, v)
     }
 
     #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, w: f32, hh: f32) -> f32 {
         // u = 1/2 + atan2(x, −z)/2π:  du = (x dz − z dx) / (2π (x² + z²))
         // v = atan2(h, y)/π, h = √(x² + z²):  dv = (y dh − h dy) / (π (h² + y²)),
         // dh = (x dx + z dz)/h. Both are homogeneous of degree 0, so d need not be unit.
@@ -249,7 +82,6 @@ impl Environment for Equirect {
         let h = h2.sqrt();
         let r2 = h2 + y * y;
         let sin_theta = h / r2.sqrt();
-        let (w, hh) = (self.width() as f32, self.height() as f32);
         let jac = |d: Vec3| {
             let du = (x * d.z - z * d.x) / (TAU * h2);
             let dh = (x * d.x + z * d.z) / h;
@@ -258,9 +90,110 @@ impl Environment for Equirect {
         };
         lod_from_jacobian(jac(ddx), jac(ddy))
     }
+}
 
-    fn levels(&self) -> u32 {
-        self.mips.levels.len() as u32
+impl Equirect {
+    /// From an image in this project's convention (row 0 = zenith, centre = −z).
+    pub fn from_image(img: &Rgb32FImage) -> Result<Self> {
+        if img.width() == 0 || img.height() == 0 {
+            return Err(EnvMapError::InvalidArgument(
+                "empty equirectangular image".into(),
+            ));
+        }
+        Ok(Self::with_level0(BorderedImage::from_image(
+            img,
+            Border::Equirect,
+        )))
+    }
+
+    fn with_level0(plane: BorderedImage) -> Self {
+        Self::from_mips(Mips::new(plane, Border::Equirect), LatLong)
+    }
+
+    /// A black panorama.
+    pub fn new(width: u32, height: u32) -> Result<Self> {
+        Self::with_plane(width, height, BorderedImage::new)
+    }
+
+    /// A panorama whose level 0, borders included, the caller overwrites entirely: its
+    /// texels are left unspecified (see [`BorderedImage::for_overwrite`]).
+    pub(crate) fn for_overwrite(width: u32, height: u32) -> Result<Self> {
+        Self::with_plane(width, height, BorderedImage::for_overwrite)
+    }
+
+    fn with_plane(
+        width: u32,
+        height: u32,
+        make: fn(usize, usize) -> BorderedImage,
+    ) -> Result<Self> {
+        if width == 0 || height == 0 {
+            return Err(EnvMapError::InvalidArgument(
+                "an equirectangular image must be at least 1x1".into(),
+            ));
+        }
+        check_map_size("an equirectangular map", width, height, 1)?;
+        Ok(Self::with_level0(make(width as usize, height as usize)))
+    }
+
+    /// Builds a panorama by calling `f` with the unit direction through every texel centre.
+    pub fn from_fn(width: u32, height: u32, f: impl Fn(Vec3) -> Vec3 + Sync) -> Result<Self> {
+        let mut e = Self::new(width, height)?;
+        let (w, h) = (width as f32, height as f32);
+        let plane = e.base_plane_mut();
+        plane.fill(
+            |i, j| {
+                Vec3A::from(f(equirect_direction(
+                    (i as f32 + 0.5) / w,
+                    (j as f32 + 0.5) / h,
+                )))
+            },
+            &NoProgress,
+        );
+        e.finish_level0();
+        Ok(e)
+    }
+
+    /// Resamples any environment onto a `width` x `height` panorama (one bilinear lookup per
+    /// texel centre). See [`crate::convert()`] for area filtering.
+    pub fn from_env(env: &dyn Environment, width: u32, height: u32) -> Result<Self> {
+        Self::from_env_with(env, width, height, &ConvertOptions::bilinear())
+    }
+
+    /// Resamples any environment with the given options.
+    ///
+    /// The per-texel direction uses per-column and per-row sines and cosines computed once
+    /// (no trigonometry per texel).
+    pub fn from_env_with(
+        env: &dyn Environment,
+        width: u32,
+        height: u32,
+        opts: &ConvertOptions<'_>,
+    ) -> Result<Self> {
+        let mut e = Self::new(width, height)?;
+        let (w, h) = (width as f32, height as f32);
+        opts.progress.start(width as u64 * height as u64);
+        let cols: Vec<(f32, f32)> = (0..width)
+            .map(|i| ((((i as f32 + 0.5) / w) - 0.5) * TAU).sin_cos())
+            .collect();
+        let rows: Vec<(f32, f32)> = (0..height)
+            .map(|j| (((j as f32 + 0.5) / h) * PI).sin_cos())
+            .collect();
+        let plane = e.base_plane_mut();
+        if opts.sampling == Sampling::Bilinear {
+            // The hot path of panorama output: directions from the tables.
+            plane.fill(
+                |i, j| {
+                    let (sl, cl) = cols[i];
+                    let (st, ct) = rows[j];
+                    Vec3A::from(env.sample(Vec3::new(st * sl, ct, -st * cl)))
+                },
+                opts.progress,
+            );
+        } else {
+            fill_plane(plane, env, |x, y| equirect_direction(x / w, y / h), opts);
+        }
+        e.finish_level0();
+        Ok(e)
     }
 }
 

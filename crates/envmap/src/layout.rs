@@ -22,21 +22,7 @@ use image::Rgb32FImage;
 
 use crate::cube::{Face, FaceImage};
 use crate::error::{EnvMapError, Result};
-
-/// The projection of a map, independent of how it is packed into files.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Projection {
-    /// Six faces of a cube ([`crate::CubeMap`]).
-    Cube,
-    /// Latitude-longitude ([`crate::Equirect`]).
-    Equirect,
-    /// Mirror ball for one view ([`crate::SphereMap`]).
-    Sphere,
-    /// Unfolded octahedron ([`crate::Octahedral`]).
-    Octahedral,
-    /// Two paraboloids ([`crate::DualParaboloid`]).
-    Paraboloid,
-}
+use crate::projection::Projection;
 
 /// A file layout: a projection plus, for cube maps, a packing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -18,9 +18,11 @@
 use glam::{Vec2, Vec3};
 use image::Rgb32FImage;
 
-use crate::environment::{Environment, Filter, lod_from_jacobian};
+use crate::environment::{Environment, lod_from_jacobian};
 use crate::error::{EnvMapError, Result};
-use crate::texture::{Border, Mips, Plane, check_map_size, v3};
+use crate::image_map::{ImageMap, ImageProjection};
+use crate::resample::{ConvertOptions, fill_plane};
+use crate::texture::{Border, BorderedImage, Mips, check_map_size};
 
 #[inline]
 fn sign(x: f32) -> f32 {
@@ -50,10 +52,42 @@ pub fn octahedral_direction(u: f32, v: f32) -> Vec3 {
     Vec3::new(px, y, pz).normalize()
 }
 
+/// The octahedral projection (this module's formulas), as an [`ImageProjection`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Octahedron;
+
 /// A square octahedral environment map with an optional mip chain.
-#[derive(Clone, Debug)]
-pub struct Octahedral {
-    mips: Mips,
+pub type Octahedral = ImageMap<Octahedron>;
+
+impl ImageProjection for Octahedron {
+    #[inline]
+    fn uv(&self, dir: Vec3) -> (f32, f32) {
+        octahedral_uv(dir)
+    }
+
+    #[inline]
+    fn direction(&self, u: f32, v: f32) -> Vec3 {
+        octahedral_direction(u, v)
+    }
+
+    #[inline]
+    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, n: f32, _height: f32) -> f32 {
+        // p = d/|d|₁ (homogeneous of degree 0): dp = (dd − p (sgn(d)·dd)) / |d|₁, then the
+        // fold's derivative for the lower hemisphere.
+        let sg = Vec3::new(sign(dir.x), sign(dir.y), sign(dir.z));
+        let l1 = dir.abs().element_sum().max(1e-30);
+        let p = dir / l1;
+        let jac = |dd: Vec3| {
+            let dp = (dd - p * sg.dot(dd)) / l1;
+            let (dx, dz) = if dir.y < 0.0 {
+                (-sg.x * sg.z * dp.z, -sg.z * sg.x * dp.x)
+            } else {
+                (dp.x, dp.z)
+            };
+            Vec2::new(dx, dz) * (0.5 * n)
+        };
+        lod_from_jacobian(jac(ddx), jac(ddy))
+    }
 }
 
 impl Octahedral {
@@ -66,24 +100,26 @@ impl Octahedral {
                 img.height()
             )));
         }
-        Ok(Self {
-            mips: Mips::new(
-                Plane::from_image(img, Border::Octahedral),
-                Border::Octahedral,
-            ),
-        })
+        Ok(Self::with_level0(BorderedImage::from_image(
+            img,
+            Border::Octahedral,
+        )))
+    }
+
+    fn with_level0(plane: BorderedImage) -> Self {
+        Self::from_mips(Mips::new(plane, Border::Octahedral), Octahedron)
     }
 
     /// Resamples any environment onto a `size` x `size` octahedral map.
     pub fn from_env(env: &dyn Environment, size: u32) -> Result<Self> {
-        Self::from_env_with(env, size, &crate::ConvertOptions::bilinear())
+        Self::from_env_with(env, size, &ConvertOptions::bilinear())
     }
 
     /// [`Octahedral::from_env`] with sampling options.
     pub fn from_env_with(
         env: &dyn Environment,
         size: u32,
-        opts: &crate::ConvertOptions<'_>,
+        opts: &ConvertOptions<'_>,
     ) -> Result<Self> {
         if size == 0 {
             return Err(EnvMapError::InvalidArgument(
@@ -92,86 +128,22 @@ impl Octahedral {
         }
         check_map_size("an octahedral map", size, size, 1)?;
         let n = size as usize;
-        let mut plane = Plane::new(n, n);
+        let mut plane = BorderedImage::new(n, n);
         let inv = 1.0 / size as f32;
         opts.progress.start(n as u64 * n as u64);
-        crate::convert::fill_plane(
+        fill_plane(
             &mut plane,
             env,
             |x, y| octahedral_direction(x * inv, y * inv),
             opts,
         );
         plane.fill_border(Border::Octahedral);
-        Ok(Self {
-            mips: Mips::new(plane, Border::Octahedral),
-        })
+        Ok(Self::with_level0(plane))
     }
 
     /// Edge length in texels (level 0).
     pub fn size(&self) -> u32 {
-        self.mips.base().w as u32
-    }
-
-    /// Level 0 as an image.
-    pub fn to_image(&self) -> Rgb32FImage {
-        self.mips.base().to_image()
-    }
-
-    /// Builds the mip chain down to 1x1.
-    pub fn build_mips(&mut self) {
-        self.mips.build(|_| {});
-    }
-
-    /// The unit direction through continuous level-0 texel coordinates.
-    pub fn texel_direction(&self, x: f32, y: f32) -> Vec3 {
-        let n = self.size() as f32;
-        octahedral_direction(x / n, y / n)
-    }
-
-    /// The continuous level-0 texel coordinates a direction looks up.
-    pub fn direction_to_texel(&self, dir: Vec3) -> (f32, f32) {
-        let (u, v) = octahedral_uv(dir);
-        let n = self.size() as f32;
-        (u * n, v * n)
-    }
-}
-
-impl Environment for Octahedral {
-    #[inline]
-    fn sample(&self, dir: Vec3) -> Vec3 {
-        let (u, v) = octahedral_uv(dir);
-        let p = self.mips.base();
-        let n = p.w as f32;
-        v3(p.bilinear(u * n, v * n))
-    }
-
-    #[inline]
-    fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
-        v3(self.mips.sample(octahedral_uv(dir), filter, lod))
-    }
-
-    #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
-        // p = d/|d|₁ (homogeneous of degree 0): dp = (dd − p (sgn(d)·dd)) / |d|₁, then the
-        // fold's derivative for the lower hemisphere.
-        let sg = Vec3::new(sign(dir.x), sign(dir.y), sign(dir.z));
-        let l1 = dir.abs().element_sum().max(1e-30);
-        let p = dir / l1;
-        let n = self.size() as f32;
-        let jac = |dd: Vec3| {
-            let dp = (dd - p * sg.dot(dd)) / l1;
-            let (dx, dz) = if dir.y < 0.0 {
-                (-sg.x * sg.z * dp.z, -sg.z * sg.x * dp.x)
-            } else {
-                (dp.x, dp.z)
-            };
-            Vec2::new(dx, dz) * (0.5 * n)
-        };
-        lod_from_jacobian(jac(ddx), jac(ddy))
-    }
-
-    fn levels(&self) -> u32 {
-        self.mips.levels.len() as u32
+        self.width()
     }
 }
 

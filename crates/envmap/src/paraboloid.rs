@@ -23,9 +23,13 @@
 use glam::{Vec2, Vec3, Vec3A};
 use image::Rgb32FImage;
 
-use crate::environment::{Environment, Filter, lod_from_jacobian, normalized_derivative};
+use crate::environment::{Environment, lod_from_jacobian, normalized_derivative};
 use crate::error::{EnvMapError, Result};
-use crate::texture::{Border, Plane, border_ring, check_map_size, mip_sizes, v3};
+use crate::filter::Filter;
+use crate::resample::{ConvertOptions, fill_plane};
+use crate::texture::{
+    Border, BorderedImage, border_ring, check_map_size, mip_sizes, sample_levels, to_vec3,
+};
 
 /// Which hemisphere a direction looks up and its `(u, v)` in that square (v down).
 /// `true` is the front (−z) hemisphere, the left square.
@@ -59,7 +63,7 @@ pub fn paraboloid_direction(front: bool, u: f32, v: f32) -> Vec3 {
 #[derive(Clone, Debug)]
 pub struct DualParaboloid {
     /// `levels[l] = [front, back]`.
-    levels: Vec<[Plane; 2]>,
+    levels: Vec<[BorderedImage; 2]>,
 }
 
 impl DualParaboloid {
@@ -74,7 +78,7 @@ impl DualParaboloid {
         }
         let half = |x0: u32| {
             let sub = image::imageops::crop_imm(img, x0, 0, h, h).to_image();
-            Plane::from_image(&sub, Border::External)
+            BorderedImage::from_image(&sub, Border::External)
         };
         let mut m = Self {
             levels: vec![[half(0), half(h)]],
@@ -85,14 +89,14 @@ impl DualParaboloid {
 
     /// Resamples any environment onto a dual-paraboloid map with `size` x `size` squares.
     pub fn from_env(env: &dyn Environment, size: u32) -> Result<Self> {
-        Self::from_env_with(env, size, &crate::ConvertOptions::bilinear())
+        Self::from_env_with(env, size, &ConvertOptions::bilinear())
     }
 
     /// [`DualParaboloid::from_env`] with sampling options.
     pub fn from_env_with(
         env: &dyn Environment,
         size: u32,
-        opts: &crate::ConvertOptions<'_>,
+        opts: &ConvertOptions<'_>,
     ) -> Result<Self> {
         if size == 0 {
             return Err(EnvMapError::InvalidArgument(
@@ -103,10 +107,10 @@ impl DualParaboloid {
         let n = size as usize;
         let inv = 1.0 / size as f32;
         opts.progress.start(2 * n as u64 * n as u64);
-        let mut planes = [Plane::new(n, n), Plane::new(n, n)];
+        let mut planes = [BorderedImage::new(n, n), BorderedImage::new(n, n)];
         for (k, p) in planes.iter_mut().enumerate() {
             let front = k == 0;
-            crate::convert::fill_plane(
+            fill_plane(
                 p,
                 env,
                 |x, y| paraboloid_direction(front, x * inv, y * inv),
@@ -227,37 +231,20 @@ impl Environment for DualParaboloid {
     #[inline]
     fn sample(&self, dir: Vec3) -> Vec3 {
         let (front, u, v) = paraboloid_uv(dir);
-        v3(self.bilinear_at(0, front, u, v))
+        to_vec3(self.bilinear_at(0, front, u, v))
     }
 
     #[inline]
     fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
         let (front, u, v) = paraboloid_uv(dir);
-        let last = (self.levels.len() - 1) as f32;
-        let lod = if lod.is_nan() {
-            0.0
-        } else {
-            lod.clamp(0.0, last)
-        };
-        let out = match filter {
-            Filter::Nearest => {
-                let p = &self.levels[(lod + 0.5) as usize][if front { 0 } else { 1 }];
-                let n = p.w as f32;
-                p.nearest(u * n, v * n)
-            }
-            Filter::Bilinear => self.bilinear_at((lod + 0.5) as usize, front, u, v),
-            Filter::Trilinear => {
-                let l0 = lod as usize as f32; // lod >= 0: truncation is floor
-                let t = lod - l0;
-                let a = self.bilinear_at(l0 as usize, front, u, v);
-                if t == 0.0 {
-                    a
-                } else {
-                    a + (self.bilinear_at(l0 as usize + 1, front, u, v) - a) * t
-                }
-            }
-        };
-        v3(out)
+        let k = if front { 0 } else { 1 };
+        to_vec3(sample_levels(
+            self.levels.len(),
+            |l| &self.levels[l][k],
+            (u, v),
+            filter,
+            lod,
+        ))
     }
 
     #[inline]

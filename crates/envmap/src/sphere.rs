@@ -7,7 +7,7 @@
 //! singular direction R = (0, 0, −1), straight through the ball away from the viewer.
 //!
 //! The inverse, used to make a sphere map from another environment (the lecture's "mapping
-//! a cubic environment map onto a sphere") is the one `bench/SCENES.md` gives: the disc point
+//! a cubic environment map onto a sphere") is the one `docs/conventions.md` gives: the disc point
 //! (nx, ny) = (2u − 1, 2v − 1) is the ball's normal N = (nx, ny, √(1 − nx² − ny²)) and
 //! R = 2 nz N − (0, 0, 1) = (2nz nx, 2nz ny, 2nz² − 1). Texels outside the disc are given the
 //! rim value (their point is scaled onto the unit circle), so bilinear filtering at the rim
@@ -19,10 +19,12 @@
 use glam::{Mat3, Vec2, Vec3, Vec3A, Vec4};
 use image::Rgb32FImage;
 
-use crate::environment::{Environment, Filter, lod_from_jacobian, normalized_derivative};
+use crate::environment::{Environment, lod_from_jacobian, normalized_derivative};
 use crate::error::{EnvMapError, Result};
+use crate::image_map::{ImageMap, ImageProjection};
 use crate::lanes::Vec3x4;
-use crate::texture::{Border, Mips, Plane, check_map_size, v3};
+use crate::resample::{ConvertOptions, fill_plane};
+use crate::texture::{Border, BorderedImage, Mips, check_map_size};
 
 /// The sphere-map `(u, v)` of an eye-space unit direction (v up). At the singular
 /// direction (0, 0, −1) it returns a point on the rim.
@@ -70,12 +72,81 @@ pub fn view_rotation(forward: Vec3, up: Vec3) -> Result<Mat3> {
     Ok(Mat3::from_cols(s, u, -f).transpose())
 }
 
-/// A square sphere map for one view.
-#[derive(Clone, Debug)]
-pub struct SphereMap {
-    mips: Mips,
+/// The sphere-map projection for one view (this module's formulas, with image rows
+/// running down), as an [`ImageProjection`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SphereView {
+    /// World to eye.
     view: Mat3,
+    /// Eye to world.
     view_t: Mat3,
+}
+
+impl SphereView {
+    /// The projection for a camera with world-to-eye rotation `view`.
+    pub fn new(view: Mat3) -> Self {
+        Self {
+            view,
+            view_t: view.transpose(),
+        }
+    }
+}
+
+/// A square sphere map for one view.
+pub type SphereMap = ImageMap<SphereView>;
+
+impl ImageProjection for SphereView {
+    /// Image `(u, y)` in `[0, 1]` (y down) of a world direction.
+    #[inline]
+    fn uv(&self, dir: Vec3) -> (f32, f32) {
+        let r = (self.view * dir).normalize_or_zero();
+        let (u, v) = sphere_uv(r);
+        (u, 1.0 - v)
+    }
+
+    #[inline]
+    fn direction(&self, u: f32, y: f32) -> Vec3 {
+        self.view_t * sphere_direction(u, 1.0 - y)
+    }
+
+    #[inline]
+    fn uv4(&self, d: &Vec3x4) -> Option<(Vec4, Vec4)> {
+        // `uv` in SIMD lanes: the same operations in the same order, so the same values.
+        let (x, y, z) = (d.x, d.y, d.z);
+        let m = &self.view;
+        let rx = m.x_axis.x * x + m.y_axis.x * y + m.z_axis.x * z;
+        let ry = m.x_axis.y * x + m.y_axis.y * y + m.z_axis.y * z;
+        let rz = m.x_axis.z * x + m.y_axis.z * y + m.z_axis.z * z;
+        // glam's normalize_or_zero: 1/length when finite and positive, else the zero vector.
+        let rcp = Vec4::ONE / (rx * rx + ry * ry + rz * rz).sqrt();
+        let ok = rcp.is_finite_mask() & rcp.cmpgt(Vec4::ZERO);
+        let pick = |v: Vec4| Vec4::select(ok, v * rcp, Vec4::ZERO);
+        let (rx, ry, rz) = (pick(rx), pick(ry), pick(rz));
+        // sphere_uv, with its singular rim direction mapped to (1, 0.5).
+        let zp = rz + 1.0;
+        let m2 = rx * rx + ry * ry + zp * zp;
+        let rim = m2.cmplt(Vec4::splat(1e-24));
+        let k = Vec4::splat(0.5) / m2.sqrt();
+        let u = Vec4::select(rim, Vec4::ONE, rx * k + 0.5);
+        let v = Vec4::select(rim, Vec4::splat(0.5), ry * k + 0.5);
+        Some((u, Vec4::ONE - v))
+    }
+
+    #[inline]
+    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, n: f32, _height: f32) -> f32 {
+        // u = Rx/(2m) + 1/2 with p = (Rx, Ry, Rz + 1), m = |p|:
+        // du = (dRx m − Rx dm)/(2m²), dm = p·dR/m; image y = 1 − v.
+        let (r, drx) = normalized_derivative(self.view * dir, self.view * ddx);
+        let (_, dry) = normalized_derivative(self.view * dir, self.view * ddy);
+        let p = Vec3::new(r.x, r.y, r.z + 1.0);
+        let m = p.length().max(1e-12);
+        let jac = |dr: Vec3| {
+            let dm = p.dot(dr) / m;
+            let k = n / (2.0 * m * m);
+            Vec2::new((dr.x * m - r.x * dm) * k, -(dr.y * m - r.y * dm) * k)
+        };
+        lod_from_jacobian(jac(drx), jac(dry))
+    }
 }
 
 impl SphereMap {
@@ -89,24 +160,20 @@ impl SphereMap {
                 img.height()
             )));
         }
-        let mut plane = Plane::from_image(img, Border::Clamp);
+        let mut plane = BorderedImage::from_image(img, Border::Clamp);
         rim_fill(&mut plane);
         Ok(Self::with_plane(plane, view))
     }
 
-    fn with_plane(plane: Plane, view: Mat3) -> Self {
-        Self {
-            mips: Mips::new(plane, Border::Clamp),
-            view,
-            view_t: view.transpose(),
-        }
+    fn with_plane(plane: BorderedImage, view: Mat3) -> Self {
+        Self::from_mips(Mips::new(plane, Border::Clamp), SphereView::new(view))
     }
 
     /// Makes a `size` x `size` sphere map of `env` as seen by a camera with world-to-eye
     /// rotation `view` (see [`view_rotation`]): one bilinear lookup per texel centre, in
     /// parallel. The renderer regenerates its per-view sphere map with this every frame.
     pub fn from_env(env: &dyn Environment, size: u32, view: Mat3) -> Result<Self> {
-        Self::from_env_with(env, size, view, &crate::ConvertOptions::bilinear())
+        Self::from_env_with(env, size, view, &ConvertOptions::bilinear())
     }
 
     /// [`SphereMap::from_env`] with sampling options (area filtering for downsizing).
@@ -114,7 +181,7 @@ impl SphereMap {
         env: &dyn Environment,
         size: u32,
         view: Mat3,
-        opts: &crate::ConvertOptions<'_>,
+        opts: &ConvertOptions<'_>,
     ) -> Result<Self> {
         if size == 0 {
             return Err(EnvMapError::InvalidArgument(
@@ -123,11 +190,11 @@ impl SphereMap {
         }
         check_map_size("a sphere map", size, size, 1)?;
         let n = size as usize;
-        let mut plane = Plane::new(n, n);
+        let mut plane = BorderedImage::new(n, n);
         let view_t = view.transpose();
         let inv = 1.0 / size as f32;
         opts.progress.start(n as u64 * n as u64);
-        crate::convert::fill_plane(
+        fill_plane(
             &mut plane,
             env,
             |x, y| view_t * sphere_direction(x * inv, 1.0 - y * inv),
@@ -139,54 +206,18 @@ impl SphereMap {
 
     /// The world-to-eye rotation the map was made for.
     pub fn view(&self) -> Mat3 {
-        self.view
+        self.projection.view
     }
 
     /// Edge length in texels (level 0).
     pub fn size(&self) -> u32 {
-        self.mips.base().w as u32
-    }
-
-    /// Level 0 as an image (row 0 = v = 1).
-    pub fn to_image(&self) -> Rgb32FImage {
-        self.mips.base().to_image()
-    }
-
-    /// Level-0 texel `(i, j)`.
-    pub fn texel(&self, i: u32, j: u32) -> Vec3 {
-        v3(self.mips.base().get(i as usize, j as usize))
-    }
-
-    /// Builds the mip chain down to 1x1.
-    pub fn build_mips(&mut self) {
-        self.mips.build(|_| {});
-    }
-
-    /// The world-space unit direction through continuous level-0 texel coordinates.
-    pub fn texel_direction(&self, x: f32, y: f32) -> Vec3 {
-        let n = self.size() as f32;
-        self.view_t * sphere_direction(x / n, 1.0 - y / n)
-    }
-
-    /// The continuous level-0 texel coordinates a world direction looks up.
-    pub fn direction_to_texel(&self, dir: Vec3) -> (f32, f32) {
-        let (u, v) = self.uv(dir);
-        let n = self.size() as f32;
-        (u * n, v * n)
-    }
-
-    /// Image `(u, y)` in `[0, 1]` (y down) of a world direction.
-    #[inline]
-    fn uv(&self, dir: Vec3) -> (f32, f32) {
-        let r = (self.view * dir).normalize_or_zero();
-        let (u, v) = sphere_uv(r);
-        (u, 1.0 - v)
+        self.width()
     }
 }
 
 /// Texels whose centre lies outside the disc get the value of the disc's rim point of the
 /// same angle: the rim is one direction, so they all get the mean of the rim texels.
-fn rim_fill(plane: &mut Plane) {
+fn rim_fill(plane: &mut BorderedImage) {
     let n = plane.w;
     let c = n as f32 / 2.0;
     let inside = |i: usize, j: usize| {
@@ -225,70 +256,6 @@ fn rim_fill(plane: &mut Plane) {
         }
     }
     plane.fill_border(Border::Clamp);
-}
-
-impl Environment for SphereMap {
-    #[inline]
-    fn sample(&self, dir: Vec3) -> Vec3 {
-        let (u, y) = self.uv(dir);
-        let p = self.mips.base();
-        let n = p.w as f32;
-        v3(p.bilinear(u * n, y * n))
-    }
-
-    #[inline]
-    fn sample4(&self, d: &Vec3x4) -> [Vec3A; 4] {
-        // `uv` and the bilinear lookup of level 0 in SIMD lanes: the same operations in the
-        // same order as `sample`, so the same values.
-        let (x, y, z) = (d.x, d.y, d.z);
-        let m = &self.view;
-        let rx = m.x_axis.x * x + m.y_axis.x * y + m.z_axis.x * z;
-        let ry = m.x_axis.y * x + m.y_axis.y * y + m.z_axis.y * z;
-        let rz = m.x_axis.z * x + m.y_axis.z * y + m.z_axis.z * z;
-        // glam's normalize_or_zero: 1/length when finite and positive, else the zero vector.
-        let rcp = Vec4::ONE / (rx * rx + ry * ry + rz * rz).sqrt();
-        let ok = rcp.is_finite_mask() & rcp.cmpgt(Vec4::ZERO);
-        let pick = |v: Vec4| Vec4::select(ok, v * rcp, Vec4::ZERO);
-        let (rx, ry, rz) = (pick(rx), pick(ry), pick(rz));
-        // sphere_uv, with its singular rim direction mapped to (1, 0.5).
-        let zp = rz + 1.0;
-        let m2 = rx * rx + ry * ry + zp * zp;
-        let rim = m2.cmplt(Vec4::splat(1e-24));
-        let k = Vec4::splat(0.5) / m2.sqrt();
-        let u = Vec4::select(rim, Vec4::ONE, rx * k + 0.5);
-        let v = Vec4::select(rim, Vec4::splat(0.5), ry * k + 0.5);
-        let img_y = Vec4::ONE - v;
-        let p = self.mips.base();
-        let n = p.w as f32;
-        let clamp = |c: Vec4, hi: f32| (c * n).max(Vec4::ZERO).min(Vec4::splat(hi)) + 0.5;
-        p.bilinear_padded4(clamp(u, p.w as f32), clamp(img_y, p.h as f32))
-    }
-
-    #[inline]
-    fn sample_lod(&self, dir: Vec3, filter: Filter, lod: f32) -> Vec3 {
-        v3(self.mips.sample(self.uv(dir), filter, lod))
-    }
-
-    #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
-        // u = Rx/(2m) + 1/2 with p = (Rx, Ry, Rz + 1), m = |p|:
-        // du = (dRx m − Rx dm)/(2m²), dm = p·dR/m; image y = 1 − v.
-        let (r, drx) = normalized_derivative(self.view * dir, self.view * ddx);
-        let (_, dry) = normalized_derivative(self.view * dir, self.view * ddy);
-        let p = Vec3::new(r.x, r.y, r.z + 1.0);
-        let m = p.length().max(1e-12);
-        let n = self.size() as f32;
-        let jac = |dr: Vec3| {
-            let dm = p.dot(dr) / m;
-            let k = n / (2.0 * m * m);
-            Vec2::new((dr.x * m - r.x * dm) * k, -(dr.y * m - r.y * dm) * k)
-        };
-        lod_from_jacobian(jac(drx), jac(dry))
-    }
-
-    fn levels(&self) -> u32 {
-        self.mips.levels.len() as u32
-    }
 }
 
 #[cfg(test)]

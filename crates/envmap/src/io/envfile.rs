@@ -8,7 +8,8 @@ use image::Rgb32FImage;
 
 use super::exr::{ExrCube, ExrEnvmap, ExrLatLong, LAYOUT_ATTRIBUTE, VIEW_ATTRIBUTE};
 use super::{Format, SaveOptions, encode_file, load_image, load_image_meta, save_image_as};
-use crate::convert::{ConvertOptions, EnvMapImage, convert};
+use crate::convert::{EnvMapImage, convert};
+use crate::resample::ConvertOptions;
 use crate::cube::{CubeMap, Face, FaceImage};
 use crate::environment::Environment;
 use crate::equirect::Equirect;

@@ -30,7 +30,7 @@ use image::Rgb32FImage;
 use crate::environment::Environment;
 use crate::error::{EnvMapError, Result};
 use crate::math::atan2;
-use crate::texture::{Border, Plane, v3};
+use crate::texture::{Border, BorderedImage, to_vec3};
 
 /// The OpenEXR `envmap` attribute.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -268,14 +268,14 @@ pub(crate) fn write_exr(
 /// An OpenEXR latlong image looked up by OpenEXR's own formulas.
 #[derive(Clone, Debug)]
 pub struct ExrLatLong {
-    plane: Plane,
+    plane: BorderedImage,
 }
 
 impl ExrLatLong {
     /// Wraps an image in OpenEXR's latlong convention.
     pub fn new(img: &Rgb32FImage) -> Self {
         Self {
-            plane: Plane::from_image(img, Border::Clamp),
+            plane: BorderedImage::from_image(img, Border::Clamp),
         }
     }
 
@@ -293,10 +293,10 @@ impl ExrLatLong {
         env: &dyn Environment,
         width: u32,
         height: u32,
-        opts: &crate::ConvertOptions<'_>,
+        opts: &crate::resample::ConvertOptions<'_>,
     ) -> Rgb32FImage {
-        let mut p = Plane::new(width as usize, height as usize);
-        crate::convert::fill_plane(
+        let mut p = BorderedImage::new(width as usize, height as usize);
+        crate::resample::fill_plane(
             &mut p,
             env,
             |x, y| Self::pixel_direction(width, height, x - 0.5, y - 0.5),
@@ -314,15 +314,15 @@ impl Environment for ExrLatLong {
         let lat = atan2(dir.y, hz);
         let px = (lon / -TAU + 0.5) * (w - 1.0);
         let py = (lat / -PI + 0.5) * (h - 1.0);
-        // Pixel centres are at integers here, at i + 0.5 in `Plane`.
-        v3(self.plane.bilinear(px + 0.5, py + 0.5))
+        // Pixel centres are at integers here, at i + 0.5 in `BorderedImage`.
+        to_vec3(self.plane.bilinear(px + 0.5, py + 0.5))
     }
 }
 
 /// An OpenEXR cube image (N x 6N) looked up by OpenEXR's own formulas.
 #[derive(Clone, Debug)]
 pub struct ExrCube {
-    faces: [Plane; 6],
+    faces: [BorderedImage; 6],
 }
 
 impl ExrCube {
@@ -339,7 +339,7 @@ impl ExrCube {
         Ok(Self {
             faces: std::array::from_fn(|k| {
                 let sub = image::imageops::crop_imm(img, 0, k as u32 * n, n, n).to_image();
-                Plane::from_image(&sub, Border::Clamp)
+                BorderedImage::from_image(&sub, Border::Clamp)
             }),
         })
     }
@@ -360,11 +360,11 @@ impl ExrCube {
     }
 
     /// Renders any environment into an N x 6N image in OpenEXR's cube convention.
-    pub fn render(env: &dyn Environment, n: u32, opts: &crate::ConvertOptions<'_>) -> Rgb32FImage {
+    pub fn render(env: &dyn Environment, n: u32, opts: &crate::resample::ConvertOptions<'_>) -> Rgb32FImage {
         let mut out = Rgb32FImage::new(n, 6 * n);
         for face in 0..6 {
-            let mut p = Plane::new(n as usize, n as usize);
-            crate::convert::fill_plane(
+            let mut p = BorderedImage::new(n as usize, n as usize);
+            crate::resample::fill_plane(
                 &mut p,
                 env,
                 |x, y| Self::pixel_direction(n, face, x - 0.5, y - 0.5),
@@ -407,7 +407,7 @@ impl Environment for ExrCube {
         let (c, r) = ((cc + 1.0) * 0.5 * k, (rr + 1.0) * 0.5 * k);
         // Edge pixels of adjacent faces are the same directions, so clamping inside the
         // face is already seamless.
-        v3(p.bilinear(c + 0.5, r + 0.5))
+        to_vec3(p.bilinear(c + 0.5, r + 0.5))
     }
 }
 

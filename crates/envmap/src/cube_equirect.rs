@@ -1,5 +1,7 @@
-//! Specialized equirect <-> cube resampling (bilinear, one lookup per texel centre), the
-//! conversions the benchmark times against py360convert.
+//! The equirect <-> cube fast paths: specialized bilinear resampling (one lookup per texel
+//! centre) between a panorama and a cube map, the conversions the benchmark times against
+//! py360convert. [`CubeMap::from_equirect`], [`Equirect::from_cube`] and the `resample_*`
+//! methods live here, above both projections, so neither projection depends on the other.
 //!
 //! Both are the generic conversion with the direction of every output texel split into
 //! per-row and per-column factors, so the trigonometry is done once per row or column:
@@ -10,7 +12,7 @@
 //!   is a product of a row factor (cot θ or tan θ) and a column factor (of sin λ, cos λ), so
 //!   a texel costs a multiply, a compare and the bilinear fetch.
 //!
-//! The results equal [`crate::CubeMap::from_env`] / [`crate::Equirect::from_env`] to within
+//! The results equal [`CubeMap::from_env`] / [`Equirect::from_env`] to within
 //! f32 rounding (tested).
 
 use std::f32::consts::{PI, TAU};
@@ -22,7 +24,39 @@ use crate::cube::{CubeMap, Face};
 use crate::equirect::Equirect;
 use crate::error::Result;
 use crate::math::{atan_unit, atan2};
-use crate::progress::Progress;
+use crate::progress::{NoProgress, Progress};
+use crate::texture::BorderedImage;
+
+impl CubeMap {
+    /// A cube map of `size` from a panorama, one bilinear lookup per texel centre, by a
+    /// specialized path (trigonometry per row and column, tiled for memory locality; several
+    /// times faster than [`CubeMap::from_env`], same values).
+    pub fn from_equirect(eq: &Equirect, size: u32) -> Result<Self> {
+        cube_from_equirect(eq, size, &NoProgress)
+    }
+
+    /// Overwrites this map (keeping its size, dropping its mips) with a resampling of a
+    /// panorama, as [`CubeMap::from_equirect`] but into memory already allocated: a renderer
+    /// updating a map every frame saves the allocation and its page faults.
+    pub fn resample_equirect(&mut self, eq: &Equirect) {
+        fill_cube_from_equirect(self, eq, &NoProgress);
+    }
+}
+
+impl Equirect {
+    /// A `width` x `height` panorama from a cube map, one bilinear lookup per texel centre,
+    /// by the specialized path (several times faster than [`Equirect::from_env`], same
+    /// values).
+    pub fn from_cube(cube: &CubeMap, width: u32, height: u32) -> Result<Self> {
+        equirect_from_cube(cube, width, height, &NoProgress)
+    }
+
+    /// Overwrites this panorama (keeping its size, dropping its mips) with a resampling of a
+    /// cube map, as [`Equirect::from_cube`] but into memory already allocated.
+    pub fn resample_cube(&mut self, cube: &CubeMap) {
+        fill_equirect_from_cube(self, cube, &NoProgress);
+    }
+}
 
 /// A cube map of `size` from a panorama: one bilinear lookup per texel centre.
 pub(crate) fn cube_from_equirect(
@@ -42,7 +76,7 @@ pub(crate) fn cube_from_equirect(
 const TILE: usize = 64;
 
 /// Overwrites level 0 of `cube` (dropping its mips) from a panorama.
-pub(crate) fn fill_cube_from_equirect(cube: &mut CubeMap, eq: &Equirect, progress: &dyn Progress) {
+fn fill_cube_from_equirect(cube: &mut CubeMap, eq: &Equirect, progress: &dyn Progress) {
     let n = cube.size() as usize;
     let src = eq.base_plane();
     let (w, h) = (src.w as f32, src.h as f32);
@@ -80,7 +114,6 @@ pub(crate) fn fill_cube_from_equirect(cube: &mut CubeMap, eq: &Equirect, progres
                             band.stream(r, i0, &out[..m]);
                         }
                     }
-                    band.fence();
                     progress.advance((band.rows() * n) as u64);
                 },
             );
@@ -114,7 +147,6 @@ pub(crate) fn fill_cube_from_equirect(cube: &mut CubeMap, eq: &Equirect, progres
                             band.stream(r, i0, &out[..m]);
                         }
                     }
-                    band.fence();
                     progress.advance((band.rows() * n) as u64);
                 },
             );
@@ -136,10 +168,10 @@ pub(crate) fn equirect_from_cube(
 }
 
 /// Overwrites level 0 of `eq` (dropping its mips) from a cube map.
-pub(crate) fn fill_equirect_from_cube(eq: &mut Equirect, cube: &CubeMap, progress: &dyn Progress) {
+fn fill_equirect_from_cube(eq: &mut Equirect, cube: &CubeMap, progress: &dyn Progress) {
     let (width, height) = (eq.width(), eq.height());
     let n = cube.size() as f32;
-    let faces: [&crate::texture::Plane; 6] =
+    let faces: [&BorderedImage; 6] =
         std::array::from_fn(|k| cube.level0_face(Face::from_index(k)));
     progress.start(width as u64 * height as u64);
     // Per column (longitude λ, d = (sin θ sin λ, cos θ, −sin θ cos λ)): the side face, its
@@ -211,7 +243,6 @@ pub(crate) fn fill_equirect_from_cube(eq: &mut Equirect, cube: &CubeMap, progres
                     band.stream(r, i0, &out[..i1 - i0]);
                 }
             }
-            band.fence();
             progress.advance((band.rows() * wu) as u64);
         },
     );
@@ -247,37 +278,5 @@ mod tests {
             .map(|(x, y)| (x - y).abs())
             .fold(0.0f32, f32::max);
         assert!(worst < 1e-3, "equirect: max difference {worst}");
-    }
-
-    #[test]
-    fn reused_buffers_leave_no_trace_of_the_map_they_held() {
-        // Large enough that dropped planes are kept and handed to the next conversion of the
-        // same size; every texel, borders included, must come from the new source.
-        use crate::metrics::fibonacci_direction;
-        use glam::Vec3;
-        let src = Equirect::from_fn(1024, 512, |d| BenchChecker.sample(d)).unwrap();
-        let first = CubeMap::from_equirect(&src, 512).unwrap();
-        let first_back = Equirect::from_cube(&first, 1024, 512).unwrap();
-        for _ in 0..2 {
-            // Maps of the same sizes, every texel (borders too) 7, dropped: kept for reuse.
-            drop(CubeMap::from_fn(512, |_| Vec3::splat(7.0)).unwrap());
-            drop(Equirect::from_fn(1024, 512, |_| Vec3::splat(7.0)).unwrap());
-            let cube = CubeMap::from_equirect(&src, 512).unwrap();
-            let back = Equirect::from_cube(&cube, 1024, 512).unwrap();
-            for k in 0..20_000 {
-                // Directions through every face, edge and corner region, and the poles.
-                let d = fibonacci_direction(k, 20_000);
-                for (a, b) in [
-                    (cube.sample(d), first.sample(d)),
-                    (back.sample(d), first_back.sample(d)),
-                ] {
-                    assert_eq!(
-                        a.to_array().map(f32::to_bits),
-                        b.to_array().map(f32::to_bits),
-                        "at {d}"
-                    );
-                }
-            }
-        }
     }
 }

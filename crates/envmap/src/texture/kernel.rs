@@ -1,0 +1,263 @@
+//! The per-texel kernels, where the time of every lookup and conversion goes: bilinear
+//! fetches without bounds checks, and streaming (non-temporal) stores of output rows.
+//!
+//! The lookups are safe functions that clamp their coordinates themselves: the clamp is the
+//! same two instructions the callers used to do before calling an unchecked fetch, so keeping
+//! it inside costs nothing and no caller can get it wrong. NaN coordinates clamp to 0 by
+//! documented semantics (`f32::max` returns the other operand; x86's `MAXPS` returns its
+//! second operand), not by an accident of argument order.
+
+use glam::{Vec3A, Vec4};
+use rayon::prelude::*;
+
+use super::image::BorderedImage;
+
+/// The bilinear blend of the 2x2 texels at `p` (top left), `p + 1`, `p + stride` and
+/// `p + stride + 1` with weights `tx` across and `ty` down: down first, then across, one fused
+/// multiply-add each. With AVX the two texels of a row are one 32-byte load and both columns
+/// blend down in one instruction.
+///
+/// # Safety
+/// The four texels must lie inside one allocation.
+#[inline(always)]
+unsafe fn blend_2x2(p: *const Vec3A, stride: usize, tx: f32, ty: f32) -> Vec3A {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
+    // SAFETY: the caller guarantees texels p, p + 1, p + stride, p + stride + 1 are in
+    // bounds: each row's pair is 32 contiguous bytes; AVX and FMA are enabled at compile time.
+    unsafe {
+        use std::arch::x86_64::*;
+        let top = _mm256_loadu_ps(p.cast::<f32>());
+        let bottom = _mm256_loadu_ps(p.add(stride).cast::<f32>());
+        let down = _mm256_fmadd_ps(_mm256_sub_ps(bottom, top), _mm256_set1_ps(ty), top);
+        let (left, right) = (
+            _mm256_castps256_ps128(down),
+            _mm256_extractf128_ps::<1>(down),
+        );
+        Vec3A::from(_mm_fmadd_ps(_mm_sub_ps(right, left), _mm_set1_ps(tx), left))
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma")))]
+    // SAFETY: as above.
+    unsafe {
+        let (t0, t1) = (*p, *p.add(1));
+        let (b0, b1) = (*p.add(stride), *p.add(stride + 1));
+        let tyv = Vec3A::splat(ty);
+        let left = (b0 - t0).mul_add(tyv, t0);
+        let right = (b1 - t1).mul_add(tyv, t1);
+        (right - left).mul_add(Vec3A::splat(tx), left)
+    }
+}
+
+/// Truncation of four floats known to lie in [0, 2^31): the floor for them. Two instructions
+/// on x86-64 (glam's `floor` emulates SSE4.1's rounding with a fix-up sequence).
+#[inline(always)]
+fn trunc_positive(v: Vec4) -> Vec4 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{__m128, _mm_cvtepi32_ps, _mm_cvttps_epi32};
+        // SAFETY: SSE2 is part of x86-64; glam's Vec4 is an __m128 on this target.
+        unsafe {
+            let m: __m128 = v.into();
+            _mm_cvtepi32_ps(_mm_cvttps_epi32(m)).into()
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        v.trunc()
+    }
+}
+
+/// `clamp(v, 0, hi)` per lane, NaN lanes to 0.
+#[inline(always)]
+fn clamp_lanes(v: Vec4, hi: f32) -> Vec4 {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE is part of x86-64. MAXPS returns its second operand (here 0) where either
+    // operand is NaN (Intel SDM, MAXPS), which is what turns NaN lanes into 0.
+    let lo: Vec4 = unsafe {
+        use std::arch::x86_64::{_mm_max_ps, _mm_setzero_ps};
+        _mm_max_ps(v.into(), _mm_setzero_ps()).into()
+    };
+    // `cmpge` is false for NaN, so NaN lanes select 0.
+    #[cfg(not(target_arch = "x86_64"))]
+    let lo = Vec4::select(v.cmpge(Vec4::ZERO), v, Vec4::ZERO);
+    lo.min(Vec4::splat(hi))
+}
+
+impl BorderedImage {
+    /// Bilinear lookup at continuous texel coordinates `(x, y)`: texel `(i, j)` covers
+    /// `[i, i+1) x [j, j+1)` and its centre is `(i + 0.5, j + 0.5)`. Coordinates are clamped
+    /// to `[0, w] x [0, h]` (NaN to 0); beyond the centres of the edge texels the border ring
+    /// supplies the far texel.
+    #[inline]
+    pub(crate) fn bilinear(&self, x: f32, y: f32) -> Vec3A {
+        // In padded coordinates the centre of interior texel i sits at i + 1.5, so the
+        // left texel of the 2x2 block is floor(x + 0.5) and lies in [0, w]. `f32::max`
+        // returns 0 for a NaN `x` (it returns the operand that is not NaN).
+        let fx = x.max(0.0).min(self.w as f32) + 0.5;
+        let fy = y.max(0.0).min(self.h as f32) + 0.5;
+        // SAFETY: fx, fy were just clamped to [0.5, w + 0.5] and [0.5, h + 0.5].
+        unsafe { self.bilinear_padded(fx, fy) }
+    }
+
+    /// [`BorderedImage::bilinear`] at four points at once: the clamping, integer parts,
+    /// fractions and storage offsets are computed in SIMD lanes, only the fetches and the
+    /// blends per lane. The same values as four calls of `bilinear`.
+    #[inline(always)]
+    pub(crate) fn bilinear4(&self, x: Vec4, y: Vec4) -> [Vec3A; 4] {
+        let fx = clamp_lanes(x, self.w as f32) + 0.5;
+        let fy = clamp_lanes(y, self.h as f32) + 0.5;
+        // Offsets are exact in f32 below 2^24 texels (faces up to 4094²); larger images take
+        // the lane-by-lane path.
+        if self.data.len() >= 1 << 24 {
+            let (fx, fy) = (fx.to_array(), fy.to_array());
+            // SAFETY: every lane was clamped to [0.5, w + 0.5] x [0.5, h + 0.5] above.
+            return [0, 1, 2, 3].map(|i| unsafe { self.bilinear_padded(fx[i], fy[i]) });
+        }
+        let (ix, iy) = (trunc_positive(fx), trunc_positive(fy));
+        let (tx, ty) = ((fx - ix).to_array(), (fy - iy).to_array());
+        let base = (iy * self.stride as u32 as f32 + ix).to_array();
+        let lane = |i: usize| {
+            // SAFETY: as in `bilinear_padded`: fx, fy were clamped to [0.5, w + 0.5] and
+            // [0.5, h + 0.5] above, so base is a whole number (exact below 2^24) with the
+            // 2x2 block at it inside the padded data.
+            unsafe {
+                let b: usize = base[i].to_int_unchecked::<i32>() as usize;
+                debug_assert!(b + self.stride + 1 < self.data.len());
+                blend_2x2(self.data.as_ptr().add(b), self.stride, tx[i], ty[i])
+            }
+        };
+        [lane(0), lane(1), lane(2), lane(3)]
+    }
+
+    /// The bilinear blend at padded coordinates `(fx, fy)`, without bounds checks.
+    ///
+    /// # Safety
+    /// `fx` must lie in `[0.5, w + 0.5]` and `fy` in `[0.5, h + 0.5]` (so neither is NaN).
+    #[inline(always)]
+    unsafe fn bilinear_padded(&self, fx: f32, fy: f32) -> Vec3A {
+        debug_assert!(
+            (0.5..=self.w as f32 + 0.5).contains(&fx) && (0.5..=self.h as f32 + 0.5).contains(&fy),
+            "({fx}, {fy}) outside the clamped range of a {}x{} image",
+            self.w,
+            self.h
+        );
+        // SAFETY: with fx, fy in range (the caller's promise) the truncations are in range
+        // for i32 and are floors, ix <= w and iy <= h, and the 2x2 block at padded (ix, iy)
+        // lies inside the (w + 2) x (h + 2) padded data (the invariant of BorderedImage).
+        // This is the innermost loop of every environment lookup: the checked versions cost
+        // more than the arithmetic.
+        unsafe {
+            let ix: i32 = fx.to_int_unchecked();
+            let iy: i32 = fy.to_int_unchecked();
+            let (tx, ty) = (fx - ix as f32, fy - iy as f32);
+            let base = iy as usize * self.stride + ix as usize;
+            debug_assert!(base + self.stride + 1 < self.data.len());
+            // The four-lane path blends the same way, so both give the same values.
+            blend_2x2(self.data.as_ptr().add(base), self.stride, tx, ty)
+        }
+    }
+
+    /// The interior in parallel bands of `rows` rows (the last may be shorter), for work
+    /// that walks each band in column strips to keep its reads local.
+    pub(crate) fn bands_mut(&mut self, rows: usize) -> impl ParallelIterator<Item = Band<'_>> + '_ {
+        let (w, h, stride) = (self.w, self.h, self.stride);
+        let interior = &mut self.data[stride..stride * (h + 1)];
+        interior
+            .par_chunks_mut(stride * rows.max(1))
+            .enumerate()
+            .map(move |(k, data)| Band {
+                j0: k * rows.max(1),
+                w,
+                stride,
+                data,
+            })
+    }
+}
+
+/// Some consecutive interior rows of a [`BorderedImage`], from
+/// [`BorderedImage::bands_mut`]. Dropping it orders its streamed stores before anything
+/// the thread does next.
+pub(crate) struct Band<'a> {
+    /// Index of the band's first row.
+    pub(crate) j0: usize,
+    w: usize,
+    stride: usize,
+    data: &'a mut [Vec3A],
+}
+
+impl Band<'_> {
+    /// Number of rows.
+    pub(crate) fn rows(&self) -> usize {
+        self.data.len() / self.stride
+    }
+
+    /// Writes `values` to interior texels `i0..` of row `r` with non-temporal stores where
+    /// the CPU has them: output that is not read again soon then goes straight to memory
+    /// without first reading each destination cache line in (half the memory traffic of a
+    /// write-only stream). The band's `Drop` fences them.
+    #[inline]
+    pub(crate) fn stream(&mut self, r: usize, i0: usize, values: &[Vec3A]) {
+        let start = r * self.stride + 1;
+        let dst = &mut self.data[start..start + self.w][i0..i0 + values.len()];
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{__m128, _mm_stream_ps};
+            for (d, v) in dst.iter_mut().zip(values) {
+                // SAFETY: `d` is a valid, exclusively borrowed Vec3A, which is 16-byte
+                // aligned and 16 bytes long (an __m128), as `_mm_stream_ps` requires; SSE is
+                // part of every x86_64 target.
+                unsafe { _mm_stream_ps((d as *mut Vec3A).cast::<f32>(), __m128::from(*v)) };
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        dst.copy_from_slice(values);
+    }
+}
+
+impl Drop for Band<'_> {
+    /// Orders this thread's [`Band::stream`] stores before anything it does next, so the
+    /// texels are visible to whoever joins the parallel loop: non-temporal stores are not
+    /// ordered by the usual x86 rules, and rayon's join only orders ordinary memory accesses.
+    #[inline]
+    fn drop(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: a store fence has no preconditions; SSE is part of every x86_64 target.
+        unsafe {
+            std::arch::x86_64::_mm_sfence()
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::border::Border;
+    use super::*;
+
+    #[test]
+    fn bilinear_hits_texel_centres_and_interpolates_between() {
+        let mut p = BorderedImage::new(4, 3);
+        for j in 0..3 {
+            for i in 0..4 {
+                p.set(i, j, Vec3A::splat((10 * j + i) as f32));
+            }
+        }
+        p.fill_border(Border::Clamp);
+        assert_eq!(p.bilinear(1.5, 2.5).x, 21.0);
+        assert!((p.bilinear(2.0, 1.5).x - 11.5).abs() < 1e-6);
+        assert!((p.bilinear(1.5, 1.0).x - 6.0).abs() < 1e-6);
+        // Beyond the edge centres it clamps, and NaN or huge inputs stay in range.
+        assert_eq!(p.bilinear(0.0, 0.0).x, 0.0);
+        assert_eq!(p.bilinear(4.0, 3.0).x, 23.0);
+        assert_eq!(p.bilinear(f32::NAN, 1e30).x, 20.0);
+        assert_eq!(p.nearest(3.99, 0.2).x, 3.0);
+        // The four-lane lookup gives the same values, NaN and out-of-range lanes included.
+        let xs = Vec4::new(1.5, f32::NAN, -7.0, 2.25);
+        let ys = Vec4::new(2.5, 1e30, f32::NAN, 0.75);
+        let four = p.bilinear4(xs, ys);
+        for (i, v) in four.iter().enumerate() {
+            let one = p.bilinear(xs[i], ys[i]);
+            assert_eq!(v.to_array(), one.to_array(), "lane {i}");
+        }
+        assert_eq!(four[1].x, 20.0);
+        assert_eq!(four[2].x, 0.0);
+    }
+}
