@@ -14,7 +14,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 fn conversion(c: &mut Criterion) {
-    // The analytic environment of SCENES.md, as py360convert's benchmark input is.
+    // The analytic environment of docs/bench-scenes.md, as py360convert's benchmark input is.
     let eq = Equirect::from_fn(4096, 2048, |d| BenchChecker.sample(d)).expect("panorama");
     let cube = CubeMap::from_equirect(&eq, 1024).expect("cube");
     let mut g = c.benchmark_group("equirect4096_cube1024");

@@ -151,17 +151,11 @@ pub fn convert_image(
     if opts.sampling == Sampling::Bilinear && size > 0 {
         match (src, to) {
             (EnvMapImage::Equirect(eq), Projection::Cube) => {
-                return cube_from_equirect(eq, size, opts.progress)
-                    .map(EnvMapImage::Cube);
+                return cube_from_equirect(eq, size, opts.progress).map(EnvMapImage::Cube);
             }
             (EnvMapImage::Cube(cube), Projection::Equirect) => {
-                return equirect_from_cube(
-                    cube,
-                    size,
-                    size.div_ceil(2),
-                    opts.progress,
-                )
-                .map(EnvMapImage::Equirect);
+                return equirect_from_cube(cube, size, size.div_ceil(2), opts.progress)
+                    .map(EnvMapImage::Equirect);
             }
             _ => {}
         }

@@ -227,7 +227,8 @@ impl CubeMap {
                 )));
             }
         }
-        let planes = std::array::from_fn(|k| BorderedImage::from_image(&faces[k], Border::External));
+        let planes =
+            std::array::from_fn(|k| BorderedImage::from_image(&faces[k], Border::External));
         let mut cube = Self {
             levels: vec![planes],
         };

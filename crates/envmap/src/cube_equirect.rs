@@ -171,8 +171,7 @@ pub(crate) fn equirect_from_cube(
 fn fill_equirect_from_cube(eq: &mut Equirect, cube: &CubeMap, progress: &dyn Progress) {
     let (width, height) = (eq.width(), eq.height());
     let n = cube.size() as f32;
-    let faces: [&BorderedImage; 6] =
-        std::array::from_fn(|k| cube.level0_face(Face::from_index(k)));
+    let faces: [&BorderedImage; 6] = std::array::from_fn(|k| cube.level0_face(Face::from_index(k)));
     progress.start(width as u64 * height as u64);
     // Per column (longitude λ, d = (sin θ sin λ, cos θ, −sin θ cos λ)): the side face, its
     // s, the factor k = 1/max(|sin λ|, |cos λ|) with y/|ma| = cot θ · k, and sin λ, cos λ.

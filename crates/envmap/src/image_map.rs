@@ -134,8 +134,7 @@ impl<P: ImageProjection> Environment for ImageMap<P> {
     #[inline]
     fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
         let p = self.mips.base();
-        self.projection
-            .lod(dir, ddx, ddy, p.w as f32, p.h as f32)
+        self.projection.lod(dir, ddx, ddy, p.w as f32, p.h as f32)
     }
 
     fn levels(&self) -> u32 {

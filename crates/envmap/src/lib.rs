@@ -30,9 +30,9 @@
 //! 8. `cube_equirect`: the equirect <-> cube fast paths;
 //! 9. `convert`: [`EnvMapImage`], [`convert()`], [`convert_image`];
 //! 10. `layout`: [`Layout`], [`LAYOUT_NAMES`], cross and strip packing;
-//! 11. [`io`]: files;
-//! 12. [`procedural`]: the analytic environments and the benchmark's bakes;
-//! 13. [`metrics`]: error measures over environments.
+//! 11. [`io`], files;
+//! 12. [`procedural`], the analytic environments and the benchmark's bakes;
+//! 13. [`metrics`], error measures over environments.
 //!
 //! Conventions are those of `docs/conventions.md`; the crate README documents them, the
 //! layouts and what was found about the real data's orientation.

@@ -1,6 +1,6 @@
 //! Procedural environments: the benchmark's analytic environment, a plain sky, and two
 //! test fields; plus the exact 8-bit bakes of the benchmark environment that
-//! `bench/SCENES.md` defines, so the renderer can reproduce the benchmark images.
+//! `docs/bench-scenes.md` defines, so the renderer can reproduce the benchmark images.
 
 use glam::{DMat3, DVec3, Mat3, Vec3};
 use image::RgbImage;
@@ -10,7 +10,7 @@ use crate::environment::Environment;
 use crate::error::Result;
 use crate::sphere::SphereMap;
 
-/// The benchmark's analytic environment `env(d)` of `bench/SCENES.md` (and
+/// The benchmark's analytic environment `env(d)` of `docs/bench-scenes.md` (and
 /// `gl_reference.env_color`): a sky/ground gradient with a 12 x 6 latitude-longitude checker
 /// whose odd cells are tinted by the direction (+x reddish, +y greenish, +z bluish):
 ///
@@ -22,13 +22,13 @@ use crate::sphere::SphereMap;
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BenchChecker;
 
-/// `SKY_HORIZON` of `SCENES.md`.
+/// `SKY_HORIZON` of `docs/bench-scenes.md`.
 pub const SKY_HORIZON: [f64; 3] = [0.80, 0.87, 1.00];
-/// `SKY_ZENITH` of `SCENES.md`.
+/// `SKY_ZENITH` of `docs/bench-scenes.md`.
 pub const SKY_ZENITH: [f64; 3] = [0.15, 0.35, 0.80];
-/// `GROUND_HORIZON` of `SCENES.md`.
+/// `GROUND_HORIZON` of `docs/bench-scenes.md`.
 pub const GROUND_HORIZON: [f64; 3] = [0.50, 0.45, 0.38];
-/// `GROUND_NADIR` of `SCENES.md`.
+/// `GROUND_NADIR` of `docs/bench-scenes.md`.
 pub const GROUND_NADIR: [f64; 3] = [0.18, 0.14, 0.10];
 
 impl BenchChecker {
@@ -144,7 +144,7 @@ fn to_u8(c: DVec3) -> [u8; 3] {
     [q(c.x), q(c.y), q(c.z)]
 }
 
-/// The benchmark cube map faces exactly as `bench/SCENES.md` bakes them, in GL order: texel
+/// The benchmark cube map faces exactly as `docs/bench-scenes.md` bakes them, in GL order: texel
 /// `(i, j)` is `round(255 env(normalize(dir)))` at `s = (i + 0.5)/n`, `t = (j + 0.5)/n`,
 /// stored as plain linear bytes (not sRGB), row 0 = t = 0.
 pub fn bench_cube_faces_u8(size: u32) -> [RgbImage; 6] {
@@ -160,7 +160,7 @@ pub fn bench_cube_faces_u8(size: u32) -> [RgbImage; 6] {
 }
 
 /// [`bench_cube_faces_u8`] as a [`CubeMap`] (each byte b as the linear value b/255), the
-/// texture the benchmark's GL reference samples. `SCENES.md` uses size 512.
+/// texture the benchmark's GL reference samples. `docs/bench-scenes.md` uses size 512.
 pub fn bench_cube_map(size: u32) -> Result<CubeMap> {
     CubeMap::from_faces(bench_cube_faces_u8(size).map(|f| crate::io::u8_linear_to_f32(&f)))
 }
@@ -178,7 +178,7 @@ pub fn bench_sphere_view_f64() -> DMat3 {
     DMat3::from_cols(s, u, -f).transpose()
 }
 
-/// The benchmark sphere map exactly as `SCENES.md` bakes it, as a normal picture (row 0 is
+/// The benchmark sphere map exactly as `docs/bench-scenes.md` bakes it, as a normal picture (row 0 is
 /// t = 1): texel `(i, j)` has `nx = 2s − 1`, `ny = 2t − 1` (scaled onto the unit circle when
 /// outside it), `R_eye = (2nz nx, 2nz ny, 2nz² − 1)`, and the value
 /// `round(255 env(normalize(Vᵀ R_eye)))`, plain linear bytes.
@@ -207,7 +207,7 @@ pub fn bench_sphere_map_u8(size: u32) -> RgbImage {
 }
 
 /// [`bench_sphere_map_u8`] as a [`SphereMap`] (bytes as linear values), with the sphere
-/// camera's view. `SCENES.md` uses size 512.
+/// camera's view. `docs/bench-scenes.md` uses size 512.
 pub fn bench_sphere_map(size: u32) -> Result<SphereMap> {
     let img = crate::io::u8_linear_to_f32(&bench_sphere_map_u8(size));
     let view: Mat3 = bench_sphere_view_f64().as_mat3();

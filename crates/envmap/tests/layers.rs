@@ -149,7 +149,10 @@ fn every_module_uses_only_lower_layers() {
     // Every source file was found and placed (a new module must be given a layer).
     assert!(modules.len() >= 25, "found only {:?}", modules.keys());
     let bad = violations(&modules);
-    assert!(bad.is_empty(), "imports into the same or a higher layer: {bad:#?}");
+    assert!(
+        bad.is_empty(),
+        "imports into the same or a higher layer: {bad:#?}"
+    );
 }
 
 #[test]

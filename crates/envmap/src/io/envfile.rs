@@ -9,7 +9,6 @@ use image::Rgb32FImage;
 use super::exr::{ExrCube, ExrEnvmap, ExrLatLong, LAYOUT_ATTRIBUTE, VIEW_ATTRIBUTE};
 use super::{Format, SaveOptions, encode_file, load_image, load_image_meta, save_image_as};
 use crate::convert::{EnvMapImage, convert};
-use crate::resample::ConvertOptions;
 use crate::cube::{CubeMap, Face, FaceImage};
 use crate::environment::Environment;
 use crate::equirect::Equirect;
@@ -17,6 +16,7 @@ use crate::error::{EnvMapError, Result};
 use crate::layout::{LAYOUT_NAMES, Layout, pack_cube, unpack_cube};
 use crate::octahedral::Octahedral;
 use crate::paraboloid::DualParaboloid;
+use crate::resample::ConvertOptions;
 use crate::sphere::SphereMap;
 
 /// The naming schemes of six face files in a folder. All map to GL faces unchanged (no

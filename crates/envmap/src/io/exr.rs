@@ -360,7 +360,11 @@ impl ExrCube {
     }
 
     /// Renders any environment into an N x 6N image in OpenEXR's cube convention.
-    pub fn render(env: &dyn Environment, n: u32, opts: &crate::resample::ConvertOptions<'_>) -> Rgb32FImage {
+    pub fn render(
+        env: &dyn Environment,
+        n: u32,
+        opts: &crate::resample::ConvertOptions<'_>,
+    ) -> Rgb32FImage {
         let mut out = Rgb32FImage::new(n, 6 * n);
         for face in 0..6 {
             let mut p = BorderedImage::new(n as usize, n as usize);

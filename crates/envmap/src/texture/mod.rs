@@ -19,8 +19,8 @@ pub(crate) mod image;
 pub(crate) mod kernel;
 pub(crate) mod mips;
 
-pub use alloc::{MAX_MAP_TEXELS, reused_texel_buffers};
 pub(crate) use alloc::check_map_size;
+pub use alloc::{MAX_MAP_TEXELS, reused_texel_buffers};
 pub(crate) use border::{Border, border_ring};
 pub(crate) use image::{BorderedImage, to_vec3};
 pub(crate) use mips::{Mips, mip_sizes, sample_levels};
