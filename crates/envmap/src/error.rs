@@ -111,7 +111,7 @@ pub enum EnvMapError {
         /// The image's height.
         height: u32,
         /// The layouts there are.
-        known: &'static str,
+        known: String,
     },
     /// A layout name that is not one of ours.
     #[error("unknown layout {name:?} (known layouts: {known})")]
@@ -119,7 +119,7 @@ pub enum EnvMapError {
         /// The name given.
         name: String,
         /// The layouts there are.
-        known: &'static str,
+        known: String,
     },
     /// An argument outside its domain (a zero size, a zero view direction, ...).
     #[error("{0}")]

@@ -16,3 +16,25 @@ pub enum Filter {
     /// Bilinear in the two levels around the LOD, blended linearly between them.
     Trilinear,
 }
+
+impl vocab::Vocabulary for Filter {
+    const CONCEPT: &'static str = "filter";
+    const ALL: &'static [Self] = &[Filter::Nearest, Filter::Bilinear, Filter::Trilinear];
+
+    fn name(self) -> &'static str {
+        match self {
+            Filter::Nearest => "nearest",
+            Filter::Bilinear => "bilinear",
+            Filter::Trilinear => "trilinear",
+        }
+    }
+
+    fn description(self) -> &'static str {
+        match self {
+            Filter::Nearest => "the nearest texel of the nearest mip level",
+            Filter::Bilinear => "bilinear in the nearest mip level",
+            Filter::Trilinear => "bilinear in the two nearest mip levels, blended",
+        }
+    }
+}
+vocab::display_and_from_str!(Filter);

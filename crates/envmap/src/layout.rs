@@ -16,7 +16,6 @@
 //! turned by 180° to stay seamless (the DirectX/AMD CubeMapGen vertical-cross convention).
 //! Unused cells of a cross are black.
 
-use std::fmt;
 
 use image::Rgb32FImage;
 
@@ -47,9 +46,54 @@ pub enum Layout {
     Paraboloid,
 }
 
-/// The layout names, as the CLI and errors print them.
-pub const LAYOUT_NAMES: &str =
-    "faces, hcross, vcross, hstrip, vstrip, equirect, sphere, octahedral, paraboloid";
+impl vocab::Vocabulary for Layout {
+    const CONCEPT: &'static str = "layout";
+    const ALL: &'static [Self] = &Layout::ALL;
+
+    fn name(self) -> &'static str {
+        match self {
+            Layout::Faces => "faces",
+            Layout::HCross => "hcross",
+            Layout::VCross => "vcross",
+            Layout::HStrip => "hstrip",
+            Layout::VStrip => "vstrip",
+            Layout::Equirect => "equirect",
+            Layout::Sphere => "sphere",
+            Layout::Octahedral => "octahedral",
+            Layout::Paraboloid => "paraboloid",
+        }
+    }
+
+    fn aliases(self) -> &'static [&'static str] {
+        // The longer names scene files used before there was one list.
+        match self {
+            Layout::Faces => &["cube-faces"],
+            Layout::HCross => &["cube-cross", "cube-cross-horizontal"],
+            Layout::VCross => &["cube-cross-vertical"],
+            Layout::HStrip => &["cube-strip-horizontal"],
+            Layout::VStrip => &["cube-strip", "cube-strip-vertical"],
+            Layout::Equirect => &["latlong", "lat-long", "equirectangular"],
+            Layout::Sphere => &["sphere-map", "spheremap", "mirrorball", "mirror-ball"],
+            Layout::Octahedral => &["octahedron"],
+            Layout::Paraboloid => &["dual-paraboloid", "dualparaboloid"],
+        }
+    }
+
+    fn description(self) -> &'static str {
+        match self {
+            Layout::Faces => "six face files in a folder (px nx py ny pz nz, posx.., right left ..)",
+            Layout::HCross => "cube faces in a horizontal cross, 4:3",
+            Layout::VCross => "cube faces in a vertical cross, 3:4 (-Z turned 180°)",
+            Layout::HStrip => "cube faces side by side +X -X +Y -Y +Z -Z, 6:1",
+            Layout::VStrip => "cube faces stacked +X -X +Y -Y +Z -Z, 1:6 (OpenEXR's cube)",
+            Layout::Equirect => "latitude-longitude panorama, 2:1",
+            Layout::Sphere => "sphere map (mirror ball) for one view, square",
+            Layout::Octahedral => "octahedral map, square",
+            Layout::Paraboloid => "dual paraboloid, front hemisphere left, back right, 2:1",
+        }
+    }
+}
+vocab::display_and_from_str!(Layout);
 
 impl Layout {
     /// Every layout.
@@ -65,38 +109,17 @@ impl Layout {
         Layout::Paraboloid,
     ];
 
-    /// The CLI name.
+    /// The layout's name (its [`vocab::Vocabulary`] name).
     pub fn name(self) -> &'static str {
-        match self {
-            Layout::Faces => "faces",
-            Layout::HCross => "hcross",
-            Layout::VCross => "vcross",
-            Layout::HStrip => "hstrip",
-            Layout::VStrip => "vstrip",
-            Layout::Equirect => "equirect",
-            Layout::Sphere => "sphere",
-            Layout::Octahedral => "octahedral",
-            Layout::Paraboloid => "paraboloid",
-        }
+        vocab::Vocabulary::name(self)
     }
 
-    /// Parses a CLI name (case-insensitive; `latlong` is accepted for `equirect`).
+    /// Parses a layout name or alias (case-insensitive), as every front end does.
     pub fn parse(name: &str) -> Result<Layout> {
-        let n = name.trim().to_ascii_lowercase();
-        let alias = match n.as_str() {
-            "latlong" | "lat-long" | "equirectangular" => "equirect",
-            "spheremap" | "mirrorball" => "sphere",
-            "octahedron" => "octahedral",
-            "dual-paraboloid" | "dualparaboloid" => "paraboloid",
-            other => other,
-        };
-        Layout::ALL
-            .into_iter()
-            .find(|l| l.name() == alias)
-            .ok_or_else(|| EnvMapError::UnknownLayout {
-                name: name.to_string(),
-                known: LAYOUT_NAMES,
-            })
+        <Layout as vocab::Vocabulary>::from_name(name).map_err(|_| EnvMapError::UnknownLayout {
+            name: name.to_string(),
+            known: vocab::names::<Layout>(),
+        })
     }
 
     /// The projection this layout stores.
@@ -160,12 +183,6 @@ impl Layout {
             Layout::Sphere | Layout::Octahedral => "square",
             Layout::Faces => "six square faces of one size",
         }
-    }
-}
-
-impl fmt::Display for Layout {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
     }
 }
 

@@ -29,7 +29,7 @@
 //! 7. the projections: `cube`, `equirect`, `sphere`, `octahedral`, `paraboloid`;
 //! 8. `cube_equirect`: the equirect <-> cube fast paths;
 //! 9. `convert`: [`EnvMapImage`], [`convert()`], [`convert_image`];
-//! 10. `layout`: [`Layout`], [`LAYOUT_NAMES`], cross and strip packing;
+//! 10. `layout`: [`Layout`] (its names from the one [`vocab`] list), cross and strip packing;
 //! 11. [`io`], files;
 //! 12. [`procedural`], the analytic environments and the benchmark's bakes;
 //! 13. [`metrics`], error measures over environments.
@@ -66,7 +66,7 @@ pub use equirect::{Equirect, LatLong, equirect_direction, equirect_uv};
 pub use error::{EnvMapError, Result};
 pub use filter::Filter;
 pub use image_map::{ImageMap, ImageProjection};
-pub use layout::{LAYOUT_NAMES, Layout, pack_cube, unpack_cube};
+pub use layout::{Layout, pack_cube, unpack_cube};
 pub use octahedral::{Octahedral, Octahedron, octahedral_direction, octahedral_uv};
 pub use paraboloid::{DualParaboloid, paraboloid_direction, paraboloid_uv};
 pub use progress::{CountProgress, NoProgress, Progress};

@@ -25,6 +25,28 @@ pub enum Sampling {
     Area,
 }
 
+impl vocab::Vocabulary for Sampling {
+    const CONCEPT: &'static str = "resampling filter";
+    const ALL: &'static [Self] = &[Sampling::Area, Sampling::Bilinear, Sampling::Nearest];
+
+    fn name(self) -> &'static str {
+        match self {
+            Sampling::Nearest => "nearest",
+            Sampling::Bilinear => "bilinear",
+            Sampling::Area => "area",
+        }
+    }
+
+    fn description(self) -> &'static str {
+        match self {
+            Sampling::Nearest => "one nearest-texel lookup per output texel",
+            Sampling::Bilinear => "one bilinear lookup per output texel",
+            Sampling::Area => "filtered over each output texel's area (no aliasing when downsizing)",
+        }
+    }
+}
+vocab::display_and_from_str!(Sampling);
+
 /// Options of a conversion.
 #[derive(Clone, Copy)]
 pub struct ConvertOptions<'a> {

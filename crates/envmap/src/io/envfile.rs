@@ -13,7 +13,7 @@ use crate::cube::{CubeMap, Face, FaceImage};
 use crate::environment::Environment;
 use crate::equirect::Equirect;
 use crate::error::{EnvMapError, Result};
-use crate::layout::{LAYOUT_NAMES, Layout, pack_cube, unpack_cube};
+use crate::layout::{Layout, pack_cube, unpack_cube};
 use crate::octahedral::Octahedral;
 use crate::paraboloid::DualParaboloid;
 use crate::resample::ConvertOptions;
@@ -224,7 +224,7 @@ fn envmap_from_image(
                     path: path.to_path_buf(),
                     width: w,
                     height: h,
-                    known: LAYOUT_NAMES,
+                    known: vocab::names::<Layout>(),
                 })?,
             },
         },
