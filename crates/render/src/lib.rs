@@ -3,7 +3,6 @@
 //! planar-mirror algorithms, with every pass's buffers inspectable.
 
 mod cubemap;
-mod environment;
 mod error;
 pub mod mirrors;
 mod output;
@@ -12,8 +11,9 @@ pub mod shaders;
 mod world;
 
 pub use cubemap::FACE_VIEWS;
-pub use environment::SceneEnvironment;
 pub use error::RenderError;
 pub use output::{color_image, depth_image, stencil_color, stencil_image};
 pub use renderer::{FrameOptions, Renderer};
+/// The scene's environment, loaded (it lives in the scene crate, which the ray tracer shares).
+pub use scene::SceneEnvironment;
 pub use world::{FrameContext, MirrorTransform, ObjectEnv};

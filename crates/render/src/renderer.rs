@@ -8,11 +8,10 @@ use glam::{Mat3, Vec3};
 use raster::{Frame, FrameStats, Framebuffer};
 use scene::{
     Camera, EnvmapInterp, Material, Mesh, MirrorAlgorithm, MirrorShading, ObjectEnvironment, Scene,
-    SphereMapSource, SphereMapView,
+    SceneEnvironment, SphereMapSource, SphereMapView,
 };
 
 use crate::RenderError;
-use crate::environment::SceneEnvironment;
 use crate::mirrors::{
     MAX_REFLECTED_WORLDS, PassLog, count_worlds, draw_reflect_first, draw_stencil,
 };
@@ -107,20 +106,7 @@ impl<'s> Renderer<'s> {
                     ObjectEnvironment::SphereMap(SphereMapSource::File { path }) => {
                         let c = &scene.camera;
                         let view = view_rotation(c.eye, c.target, c.up)?;
-                        // Loaded as the converter loads a mirror-ball photo (the circle
-                        // inscribed in the image), with errors naming the file.
-                        let loaded = envmap::io::load_envmap(
-                            path,
-                            Some(envmap::Layout::Sphere),
-                            Some(view),
-                        )?;
-                        let envmap::EnvMapImage::Sphere(mut map) = loaded.map else {
-                            return Err(RenderError::Unsupported(format!(
-                                "{}: not loaded as a sphere map",
-                                path.display()
-                            )));
-                        };
-                        map.build_mips();
+                        let map = scene::scene_environment::load_sphere_map(path, view)?;
                         EnvPlan::Fixed(sphere_env(map))
                     }
                     ObjectEnvironment::SphereMap(SphereMapSource::Baked {
@@ -207,7 +193,7 @@ impl<'s> Renderer<'s> {
         let env = match map {
             envmap::EnvMapImage::Sphere(m) => sphere_env(m),
             other => ObjectEnv {
-                env: crate::environment::shared(other),
+                env: scene::scene_environment::shared(other),
                 coordinates: Coordinates::Direction,
             },
         };

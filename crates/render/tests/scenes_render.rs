@@ -51,6 +51,24 @@ fn every_scene_renders() {
 fn the_scene_formats_size_limit_is_the_rasterizers() {
     // A scene file's `size` is refused when the framebuffer would be: the limits agree.
     assert_eq!(scene::settings::MAX_IMAGE_PIXELS, raster::MAX_PIXELS);
+    // And the tracer's check (the scene crate's) refuses what the rasterizer refuses, in the
+    // same words.
+    assert_eq!(scene::settings::MAX_IMAGE_SIDE, raster::MAX_SIDE);
+    for (w, h) in [
+        (0, 10),
+        (10, 0),
+        (16385, 1),
+        (1, 16385),
+        (16384, 4097),
+        (8192, 8193),
+        (16384, 4096),
+        (8192, 8192),
+        (1, 1),
+    ] {
+        let ours = scene::check_image_size(w, h).map_err(|e| e.to_string());
+        let raster = raster::check_size(w, h).map_err(|e| e.to_string());
+        assert_eq!(ours, raster, "{w}x{h}");
+    }
 }
 
 #[test]

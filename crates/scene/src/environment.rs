@@ -2,21 +2,23 @@
 //! the `envmap` crate reads), the built-in HDRI, a procedural sky, or one colour; and which
 //! environment each env-mapped object reflects (the scene's, a dynamic cube map, a sphere map).
 //!
-//! The render crate decodes files with the `envmap` crate; the procedural environments are
-//! plain functions of direction (evaluated by the envmap crate), so the rasterizer, the baker
-//! and the tracer evaluate exactly the same world.
+//! [`crate::SceneEnvironment`] decodes files with the `envmap` crate; the procedural
+//! environments are plain functions of direction (evaluated by the envmap crate), so the
+//! rasterizer, the baker and the tracer evaluate exactly the same world.
 
 use std::path::PathBuf;
 
 use glam::{Quat, Vec3};
 
-/// The scene's environment: the sky drawn behind everything and the world that chrome and
-/// glass reflect and refract (unless an object has its own, see [`ObjectEnvironment`]).
+/// The scene's environment as the scene file describes it: the sky drawn behind everything
+/// and the world that chrome and glass reflect and refract (unless an object has its own, see
+/// [`ObjectEnvironment`]). Named a spec so that it is not confused with the sampling trait
+/// `envmap::Environment`; [`crate::SceneEnvironment`] is this spec loaded, ready to sample.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Environment {
+pub struct EnvironmentSpec {
     /// Where its radiance comes from.
     pub source: EnvironmentSource,
-    /// Exposure in stops: radiance is multiplied by `2^exposure` ([`Environment::scale`]).
+    /// Exposure in stops: radiance is multiplied by `2^exposure` ([`EnvironmentSpec::scale`]).
     pub exposure: f32,
     /// Rotates the environment in the world: the radiance arriving from world direction `d`
     /// is the map's radiance in direction `rotation.inverse() * d`.
@@ -26,9 +28,13 @@ pub struct Environment {
     pub bake: Option<EnvironmentBake>,
 }
 
-impl Default for Environment {
+/// The old name, crate-private, for the scene-file reader (being split elsewhere) until it is
+/// renamed there; never public, so `scene::Environment` no longer collides with the trait.
+pub(crate) use EnvironmentSpec as Environment;
+
+impl Default for EnvironmentSpec {
     fn default() -> Self {
-        Environment {
+        EnvironmentSpec {
             source: EnvironmentSource::Procedural(Procedural::Sky),
             exposure: 0.0,
             rotation: Quat::IDENTITY,
@@ -37,7 +43,7 @@ impl Default for Environment {
     }
 }
 
-impl Environment {
+impl EnvironmentSpec {
     /// The radiance multiplier `2^exposure`.
     pub fn scale(&self) -> f32 {
         self.exposure.exp2()
@@ -132,7 +138,7 @@ impl EnvLayout {
     }
 }
 
-/// An analytic environment. The render crate evaluates it with the `envmap` crate's
+/// An analytic environment. [`crate::SceneEnvironment`] evaluates it with the `envmap` crate's
 /// `procedural` module (one implementation for the rasterizer, the baker and the tracer).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Procedural {

@@ -3,9 +3,11 @@
 //! (`docs/scene-format.md`), with built-in primitives, Wavefront OBJ and glTF meshes, and a
 //! built-in default scene.
 //!
-//! This crate describes; it does not rasterize, trace or decode images. Environment maps are
-//! named (a resolved path, the embedded HDRI's bytes, or a procedural function) for the render
-//! crate to decode with the envmap crate. It depends on no other speculum crate.
+//! This crate describes; it does not rasterize or trace. Environment maps are named (a
+//! resolved path, the embedded HDRI's bytes, or a procedural function) and loaded here with
+//! the envmap crate ([`SceneEnvironment`]), so that the rasterizer and the ray tracer sample
+//! the same world without one depending on the other. It depends on no other speculum crate
+//! but envmap.
 //!
 //! ```
 //! let scene = scene::from_str(
@@ -39,6 +41,7 @@ pub mod mesh;
 pub mod mirror;
 pub mod object;
 pub mod optics;
+pub mod scene_environment;
 pub mod settings;
 mod summary;
 
@@ -47,7 +50,7 @@ use std::path::{Path, PathBuf};
 pub use camera::{Camera, CameraAnimation};
 pub use default::{DEFAULT_SCENE_TOML, default_scene};
 pub use environment::{
-    BakeLayout, BuiltinEnvironment, EnvLayout, Environment, EnvironmentBake, EnvironmentSource,
+    BakeLayout, BuiltinEnvironment, EnvLayout, EnvironmentBake, EnvironmentSource, EnvironmentSpec,
     ObjectEnvironment, Procedural, SphereMapSource, SphereMapView,
 };
 pub use error::{ErrorKind, Location, MeshError, SceneError};
@@ -58,7 +61,8 @@ pub use material::{
 pub use mesh::{Aabb, Mesh};
 pub use mirror::Mirror;
 pub use object::Object;
-pub use settings::{EnvmapInterp, MirrorAlgorithm, Settings};
+pub use scene_environment::SceneEnvironment;
+pub use settings::{EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size};
 
 /// Everything to render: a camera, the environment at infinity, lights, objects and planar
 /// mirrors, and settings.
@@ -67,7 +71,7 @@ pub struct Scene {
     /// The camera.
     pub camera: Camera,
     /// The world at infinity (sky and what chrome and glass see).
-    pub environment: Environment,
+    pub environment: EnvironmentSpec,
     /// Lights for the Phong materials.
     pub lights: Vec<Light>,
     /// The objects, in file order (a glTF file gives one object per primitive).

@@ -50,9 +50,41 @@ pub struct Settings {
     pub trace_depth: u32,
 }
 
-/// The most pixels [`Settings::size`] may have: the rasterizer's limit (`raster::MAX_PIXELS`,
-/// which a render test checks this equals).
+/// The most pixels an image may have ([`Settings::size`], a render, a trace): the
+/// rasterizer's limit (`raster::MAX_PIXELS`, which a render test checks this equals).
 pub const MAX_IMAGE_PIXELS: u64 = 8192 * 8192;
+
+/// The longest side an image may have: the rasterizer's limit (`raster::MAX_SIDE`, which a
+/// render test checks this equals).
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+/// An image size outside [`check_image_size`]'s limits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "invalid framebuffer size {width}x{height}: each side must be 1..={MAX_IMAGE_SIDE} and the \
+     total at most {MAX_IMAGE_PIXELS} pixels"
+)]
+pub struct ImageSizeError {
+    /// Requested width.
+    pub width: u32,
+    /// Requested height.
+    pub height: u32,
+}
+
+/// Checks an image size against the limits every renderer shares (the rasterizer's
+/// framebuffer limits, with the same message as `raster::check_size`), before anything is
+/// allocated: each side 1 to [`MAX_IMAGE_SIDE`], at most [`MAX_IMAGE_PIXELS`] in all.
+pub fn check_image_size(width: u32, height: u32) -> Result<(), ImageSizeError> {
+    if width == 0
+        || height == 0
+        || width > MAX_IMAGE_SIDE
+        || height > MAX_IMAGE_SIDE
+        || u64::from(width) * u64::from(height) > MAX_IMAGE_PIXELS
+    {
+        return Err(ImageSizeError { width, height });
+    }
+    Ok(())
+}
 
 /// The largest [`Settings::mirror_depth`]: the stencil is 8 bits.
 pub const MAX_MIRROR_DEPTH: u32 = 255;

@@ -279,7 +279,7 @@ fn mirror_polygons_are_checked() {
 
 #[test]
 fn environment_rotation_and_exposure() {
-    let env = scene::Environment {
+    let env = scene::EnvironmentSpec {
         rotation: glam::Quat::from_mat3(&euler_xyz_degrees(Vec3::new(0.0, 90.0, 0.0))),
         exposure: -1.0,
         ..Default::default()

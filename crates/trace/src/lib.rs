@@ -4,7 +4,7 @@
 //! A Whitted-style tracer ([`shade`]) over the same scene files, the same camera (pixel
 //! centres, near and far planes), the same triangle meshes with interpolated vertex normals,
 //! the same lights and Phong model, the same optics (`scene::optics`) and the same
-//! environment (`render::SceneEnvironment`, baked as the rasterizer samples it): so a
+//! environment (`scene::SceneEnvironment`, baked as the rasterizer samples it): so a
 //! difference between a rasterized and a traced image is the technique's approximation, not
 //! an accident of implementation. What it does exactly that the rasterizer approximates:
 //! chrome reflects the other objects and itself, glass refracts in and out again (total
@@ -30,8 +30,8 @@ pub mod intersect;
 mod path;
 pub mod progress;
 pub mod ray;
-pub mod scene;
 pub mod shade;
+pub mod world;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -45,18 +45,18 @@ use rayon::prelude::*;
 pub use crate::camera::CameraRays;
 pub use crate::path::{Census, Event, Path, PathVertex, Surface};
 pub use crate::ray::Ray;
-pub use crate::scene::TraceScene;
 use crate::shade::{Integrator, PathState};
+pub use crate::world::TraceScene;
 
 /// What can go wrong preparing or tracing a scene.
 #[derive(Debug, thiserror::Error)]
 pub enum TraceError {
     /// The scene's environment could not be loaded.
     #[error(transparent)]
-    Environment(#[from] render::RenderError),
-    /// The image size is not supported (the rasterizer's limits).
+    Environment(#[from] envmap::EnvMapError),
+    /// The image size is not supported (the limits every renderer shares).
     #[error(transparent)]
-    Size(#[from] raster::RasterError),
+    Size(#[from] ::scene::ImageSizeError),
     /// An option is out of range.
     #[error("{0}")]
     Option(String),
@@ -112,9 +112,9 @@ pub struct Tracer {
 
 impl Tracer {
     /// Prepares `scene`: loads its environment as the rasterizer does
-    /// (`render::SceneEnvironment`) and builds the BVH.
+    /// (`scene::SceneEnvironment`) and builds the BVH.
     pub fn new(scene: &::scene::Scene) -> Result<Tracer, TraceError> {
-        let env = render::SceneEnvironment::load(&scene.environment)?;
+        let env = ::scene::SceneEnvironment::load(&scene.environment)?;
         Ok(Tracer::with_environment(scene, Arc::new(env)))
     }
 
@@ -181,7 +181,7 @@ impl Tracer {
         options: &TraceOptions,
         progress: &dyn progress::Progress,
     ) -> Result<Traced, TraceError> {
-        raster::check_size(width, height)?;
+        ::scene::check_image_size(width, height)?;
         if options.spp == 0 || options.spp > MAX_SPP {
             return Err(TraceError::Option(format!(
                 "samples per pixel must be between 1 and {MAX_SPP}, got {}",

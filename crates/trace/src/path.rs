@@ -9,8 +9,8 @@ use scene::{Material, optics};
 
 use crate::Tracer;
 use crate::ray::Ray;
-use crate::scene::SceneHit;
 use crate::shade::{interface, keep_above, spawn};
+use crate::world::SceneHit;
 
 /// What a ray meets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -27,7 +27,7 @@ use glam::Vec3;
 use scene::{Glass, Material, Phong, optics};
 
 use crate::ray::Ray;
-use crate::scene::{SceneHit, SurfaceHit, TraceScene};
+use crate::world::{SceneHit, SurfaceHit, TraceScene};
 
 /// Branches whose weight in the pixel (the product of the Fresnel, tint and mirror factors
 /// along the path) falls below this return the environment along their direction instead of

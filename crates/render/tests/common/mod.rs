@@ -1,4 +1,5 @@
-//! Helpers of the render tests: scenes from text, rendering, image metrics.
+//! Helpers of the render tests: scenes from text, rendering and tracing, image metrics (the
+//! compare crate's, on the pixels of a mask).
 #![allow(dead_code)]
 
 use std::path::Path;
@@ -22,6 +23,44 @@ pub fn render(scene: &scene::Scene, w: u32, h: u32, options: &FrameOptions) -> R
     render::color_image(&fb)
 }
 
+/// Rasterizes a scene at `w` × `h` with bilinear environment lookups (the tracer samples
+/// the finest level bilinearly).
+pub fn rasterize(scene: &scene::Scene, w: u32, h: u32) -> Rgb32FImage {
+    let options = FrameOptions {
+        filter: Some(envmap::Filter::Bilinear),
+        ..FrameOptions::default()
+    };
+    render(scene, w, h, &options)
+}
+
+/// The ray tracer for `scene`.
+pub fn tracer(scene: &scene::Scene) -> trace::Tracer {
+    trace::Tracer::new(scene).expect("tracer")
+}
+
+/// Traces a scene at `w` × `h` with default options (one sample at each pixel centre).
+pub fn trace(scene: &scene::Scene, w: u32, h: u32) -> Rgb32FImage {
+    tracer(scene)
+        .render(
+            &scene.camera,
+            w,
+            h,
+            &trace::TraceOptions::default(),
+            &trace::progress::NoProgress,
+        )
+        .expect("trace")
+        .image
+}
+
+/// Writes an image to the folder SPECULUM_TEST_IMAGES names, when it is set, for looking at.
+pub fn dump(name: &str, img: &Rgb32FImage) {
+    if let Some(dir) = std::env::var_os("SPECULUM_TEST_IMAGES") {
+        let dir = Path::new(&dir);
+        std::fs::create_dir_all(dir).ok();
+        envmap::io::save_image(dir.join(name), img).expect("save");
+    }
+}
+
 /// The unit ray from the eye through the centre of pixel `(x, y)`.
 pub fn pixel_ray(camera: &scene::Camera, w: u32, h: u32, x: u32, y: u32) -> Vec3 {
     let inv = camera.view_projection(w as f32 / h as f32).inverse();
@@ -40,33 +79,32 @@ pub fn hit_sphere(o: Vec3, d: Vec3, c: Vec3, r: f32) -> Option<Vec3> {
     (disc >= 0.0).then(|| o + d * (-b - disc.sqrt()))
 }
 
-/// PSNR (dB, peak 1) between two linear images over the pixels where `mask` is true.
-pub fn psnr(a: &Rgb32FImage, b: &Rgb32FImage, mask: &dyn Fn(u32, u32) -> bool) -> f64 {
-    let (mut sum, mut n) = (0.0f64, 0usize);
-    for (x, y, pa) in a.enumerate_pixels() {
-        if !mask(x, y) {
-            continue;
-        }
-        let pb = b.get_pixel(x, y);
-        for k in 0..3 {
-            sum += f64::from(pa[k] - pb[k]).powi(2);
-        }
-        n += 3;
-    }
-    assert!(n > 0, "empty mask");
-    10.0 * (n as f64 / sum.max(1e-30)).log10()
-}
-
-/// Largest channel difference over the pixels where `mask` is true.
-pub fn max_error(a: &Rgb32FImage, b: &Rgb32FImage, mask: &dyn Fn(u32, u32) -> bool) -> f32 {
-    let mut m = 0.0f32;
+/// The channels of `a` and `b` at the pixels where `mask` is true, in pixel order.
+fn masked(
+    a: &Rgb32FImage,
+    b: &Rgb32FImage,
+    mask: &dyn Fn(u32, u32) -> bool,
+) -> (Vec<f32>, Vec<f32>) {
+    let (mut va, mut vb) = (Vec::new(), Vec::new());
     for (x, y, pa) in a.enumerate_pixels() {
         if mask(x, y) {
-            let pb = b.get_pixel(x, y);
-            for k in 0..3 {
-                m = m.max((pa[k] - pb[k]).abs());
-            }
+            va.extend_from_slice(&pa.0);
+            vb.extend_from_slice(&b.get_pixel(x, y).0);
         }
     }
-    m
+    (va, vb)
+}
+
+/// PSNR (dB, peak 1) between two linear images over the pixels where `mask` is true
+/// ([`compare::psnr`] on their linear values).
+pub fn psnr(a: &Rgb32FImage, b: &Rgb32FImage, mask: &dyn Fn(u32, u32) -> bool) -> f64 {
+    let (va, vb) = masked(a, b, mask);
+    assert!(!va.is_empty(), "empty mask");
+    compare::psnr(&va, &vb, 1.0)
+}
+
+/// Largest channel difference over the pixels where `mask` is true ([`compare::max_abs`]).
+pub fn max_error(a: &Rgb32FImage, b: &Rgb32FImage, mask: &dyn Fn(u32, u32) -> bool) -> f32 {
+    let (va, vb) = masked(a, b, mask);
+    compare::max_abs(&va, &vb) as f32
 }

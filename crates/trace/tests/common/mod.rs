@@ -31,21 +31,6 @@ pub fn trace_with(scene: &Scene, w: u32, h: u32, options: &TraceOptions) -> Rgb3
         .image
 }
 
-/// Rasterizes a scene at `w` × `h` with bilinear environment lookups (the tracer samples
-/// the finest level bilinearly).
-pub fn rasterize(scene: &Scene, w: u32, h: u32) -> Rgb32FImage {
-    let renderer = render::Renderer::new(scene).expect("renderer");
-    let mut fb = raster::Framebuffer::new(w, h).expect("framebuffer");
-    let options = render::FrameOptions {
-        filter: Some(envmap::Filter::Bilinear),
-        ..render::FrameOptions::default()
-    };
-    renderer
-        .render(&mut fb, &scene.camera, &options)
-        .expect("render");
-    render::color_image(&fb)
-}
-
 /// Writes an image to the temp folder when SPECULUM_TEST_IMAGES is set, for looking at.
 pub fn dump(name: &str, img: &Rgb32FImage) {
     if let Some(dir) = std::env::var_os("SPECULUM_TEST_IMAGES") {

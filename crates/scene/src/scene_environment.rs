@@ -1,18 +1,22 @@
-//! Turns the scene's description of the world at infinity into something to sample: a
-//! decoded (and optionally baked) environment map or a procedural sky, with its exposure and
-//! rotation applied.
+//! The scene's environment loaded: its description ([`crate::EnvironmentSpec`]) turned into
+//! something to sample — a decoded (and optionally baked) environment map or a procedural
+//! sky, with its exposure and rotation applied — and sphere-map files loaded. It lives here,
+//! below both the rasterizer and the ray tracer, so that the tracer's reference does not load
+//! its world through the code it checks.
 
+use std::path::Path;
 use std::sync::Arc;
 
-use envmap::{CubeMap, EnvMapImage, Environment, Equirect, Filter, Layout, SphereMap};
+use envmap::{CubeMap, EnvMapError, EnvMapImage, Environment, Equirect, Filter, Layout, SphereMap};
 use glam::{Mat3, Vec3};
-use scene::{BakeLayout, EnvLayout, EnvironmentBake, EnvironmentSource, Procedural};
 
-use crate::RenderError;
+use crate::{
+    BakeLayout, EnvLayout, EnvironmentBake, EnvironmentSource, EnvironmentSpec, Procedural,
+};
 
 /// A decoded map as a shared sampler, without a wrapper: the per-pixel call goes straight
 /// to the projection's own code.
-pub(crate) fn shared(map: EnvMapImage) -> Arc<dyn Environment> {
+pub fn shared(map: EnvMapImage) -> Arc<dyn Environment> {
     match map {
         EnvMapImage::Cube(m) => Arc::new(m),
         EnvMapImage::Equirect(m) => Arc::new(m),
@@ -20,6 +24,21 @@ pub(crate) fn shared(map: EnvMapImage) -> Arc<dyn Environment> {
         EnvMapImage::Octahedral(m) => Arc::new(m),
         EnvMapImage::Paraboloid(m) => Arc::new(m),
     }
+}
+
+/// Loads a sphere-map file (an object's own map) for the view whose world-to-eye rotation is
+/// `view`, as the converter loads a mirror-ball photo (the circle inscribed in the image),
+/// with errors naming the file; builds its mip levels.
+pub fn load_sphere_map(path: &Path, view: Mat3) -> Result<SphereMap, EnvMapError> {
+    let loaded = envmap::io::load_envmap(path, Some(Layout::Sphere), Some(view))?;
+    let EnvMapImage::Sphere(mut map) = loaded.map else {
+        return Err(EnvMapError::InvalidArgument(format!(
+            "{}: not loaded as a sphere map",
+            path.display()
+        )));
+    };
+    map.build_mips();
+    Ok(map)
 }
 
 /// The scene's environment, ready to sample: the source, rotated and scaled by its exposure.
@@ -69,7 +88,7 @@ fn quantize(c: Vec3, bits: Option<u32>) -> Vec3 {
 
 impl SceneEnvironment {
     /// Loads (or builds) the environment a scene describes; builds mip levels for filtering.
-    pub fn load(desc: &scene::Environment) -> Result<Self, RenderError> {
+    pub fn load(desc: &EnvironmentSpec) -> Result<Self, EnvMapError> {
         let mut bench = false;
         let source: Arc<dyn Environment> = match &desc.source {
             EnvironmentSource::Procedural(Procedural::BenchChecker) => {
@@ -118,7 +137,7 @@ impl SceneEnvironment {
         source: &dyn Environment,
         bench: bool,
         bake: &EnvironmentBake,
-    ) -> Result<EnvMapImage, RenderError> {
+    ) -> Result<EnvMapImage, EnvMapError> {
         Ok(match bake.layout {
             BakeLayout::Cube if bench && bake.quantize == Some(8) => {
                 // Bit-exact with the reference's texture (f64 maths, round half to even).
@@ -158,7 +177,7 @@ impl SceneEnvironment {
         size: u32,
         view: Mat3,
         bits: Option<u32>,
-    ) -> Result<SphereMap, RenderError> {
+    ) -> Result<SphereMap, EnvMapError> {
         if self.bench && bits == Some(8) && self.rotation == Mat3::IDENTITY && self.scale == 1.0 {
             let bench_view = envmap::procedural::bench_sphere_view_f64().as_mat3();
             if (bench_view - view).abs_diff_eq(Mat3::ZERO, 1e-6) {
