@@ -1,7 +1,6 @@
 //! What several subcommands share: reading a scene (or the built-in one), parsing sizes,
 //! writing images without ever leaving a half-written file.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
@@ -79,13 +78,7 @@ pub fn save_png8(path: &Path, img: &RgbImage) -> Result<()> {
         image::ImageFormat::Png,
     )
     .with_context(|| format!("{}: cannot encode PNG", path.display()))?;
-    envmap::io::write_atomic(path, |f| {
-        f.write_all(&bytes)
-            .map_err(|source| envmap::EnvMapError::Io {
-                path: path.to_path_buf(),
-                source,
-            })
-    })?;
+    envmap::io::write_file_atomic(path, &bytes)?;
     Ok(())
 }
 

@@ -153,14 +153,7 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
             let mut gif = GifWriter::new(job)?;
             let median = render_frames(renderer, options, job, |i, img| gif.push(i, img))?;
             let bytes = gif.finish()?;
-            envmap::io::write_atomic(path, |f| {
-                use std::io::Write;
-                f.write_all(&bytes)
-                    .map_err(|source| envmap::EnvMapError::Io {
-                        path: path.to_path_buf(),
-                        source,
-                    })
-            })?;
+            envmap::io::write_file_atomic(path, &bytes)?;
             median
         }
     };

@@ -4,6 +4,10 @@
 //!   exceeds a threshold, over a whole image or over a [mask](Metrics::of_rgb8_masked).
 //! - [`ErrorMap`]: the per-pixel error, and its [heatmap](ErrorMap::heatmap) through the
 //!   perceptual [`colormap::inferno`] colormap.
+//! - [`SurfaceReport`]: a rasterized image against the trace surface by surface, and what
+//!   environment mapping misses in the scene (`speculum compare`'s report).
+//! - [`psnr`], [`mse`], [`max_abs`] of plain value buffers and [`env_error`] of an
+//!   environment: the project's one implementation of these figures, which every test uses.
 //!
 //! **Every metric is computed on sRGB-encoded 8-bit values scaled to [0, 1]**, i.e. on what
 //! the PNG files hold: linear images ([`image::Rgb32FImage`], as the renderers produce them)
@@ -18,7 +22,11 @@ pub mod colormap;
 mod error;
 mod heatmap;
 mod metrics;
+mod report;
+mod values;
 
 pub use error::CompareError;
 pub use heatmap::{DEFAULT_HEATMAP_SCALE, ErrorMap};
 pub use metrics::{DEFAULT_THRESHOLD, Metrics, srgb8};
+pub use report::{EnvMapped, MirrorNote, SurfaceReport, SurfaceRow, Technique};
+pub use values::{Value, env_error, max_abs, mse, psnr};

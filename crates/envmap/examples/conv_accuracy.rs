@@ -6,7 +6,7 @@
 
 use std::time::Instant;
 
-use envmap::metrics::psnr;
+use compare::psnr;
 use envmap::procedural::{BenchChecker, DirectionColor};
 use envmap::{CubeMap, Environment, Equirect, Face};
 

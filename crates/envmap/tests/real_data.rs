@@ -3,8 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
+use compare::psnr;
 use envmap::io::load_envmap;
-use envmap::metrics::{fibonacci_direction, psnr};
+use envmap::metrics::fibonacci_direction;
 use envmap::{ConvertOptions, CubeMap, EnvMapImage, Environment, Equirect, Layout, Transformed};
 use glam::{Mat3, Vec3};
 
@@ -278,7 +279,7 @@ fn openexr_latlong_and_cube_written_by_us_read_back_the_same() {
         assert!(w.openexr_convention);
         let back = load_envmap(&path, None, None).unwrap();
         assert!(back.openexr_convention && back.layout == layout);
-        let (p, max) = envmap::metrics::env_error(back.map.as_env(), &env, 20_000);
+        let (p, max) = compare::env_error(back.map.as_env(), &env, 20_000);
         eprintln!("{name}: written in OpenEXR's convention and read back: {p:.1} dB, max {max:.4}");
         assert!(p > 50.0 && max < 0.02, "{name}: {p} dB, max {max}");
     }

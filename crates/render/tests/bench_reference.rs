@@ -41,16 +41,17 @@ fn psnr_against_reference(name: &str) -> f64 {
     .unwrap()
     .to_rgb8();
     assert_eq!(reference.dimensions(), ours.dimensions());
-    let mut sum = 0.0;
-    for (a, b) in ours.pixels().zip(reference.pixels()) {
-        for k in 0..3 {
-            let ours = (srgb(f64::from(a[k])) * 255.0).round() / 255.0;
-            let theirs = srgb(f64::from(b[k]) / 255.0);
-            sum += (ours - theirs).powi(2);
-        }
-    }
-    let mse = sum / (3.0 * 1920.0 * 1080.0);
-    let psnr = 10.0 * (1.0 / mse).log10();
+    let ours: Vec<f64> = ours
+        .as_raw()
+        .iter()
+        .map(|&a| (srgb(f64::from(a)) * 255.0).round() / 255.0)
+        .collect();
+    let theirs: Vec<f64> = reference
+        .as_raw()
+        .iter()
+        .map(|&b| srgb(f64::from(b) / 255.0))
+        .collect();
+    let psnr = compare::psnr(&ours, &theirs, 1.0);
     println!("{name}: {psnr:.2} dB against llvmpipe");
     psnr
 }

@@ -212,15 +212,7 @@ impl App<'_, '_> {
             image::ImageFormat::Png,
         )
         .map_err(|e| fail(e.to_string()))?;
-        envmap::io::write_atomic(&path, |f| {
-            use std::io::Write;
-            f.write_all(&bytes)
-                .map_err(|source| envmap::EnvMapError::Io {
-                    path: path.clone(),
-                    source,
-                })
-        })
-        .map_err(|e| fail(e.to_string()))?;
+        envmap::io::write_file_atomic(&path, &bytes).map_err(|e| fail(e.to_string()))?;
         self.report.screenshot = Some((path, (w, h), source));
         Ok(())
     }

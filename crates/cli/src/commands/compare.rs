@@ -1,16 +1,17 @@
 //! `speculum compare`: rasterize and ray-trace the same scene, write both, their heatmap and
-//! a report of what environment mapping gets wrong in it, measured.
+//! a report of what environment mapping gets wrong in it, measured (by the compare crate's
+//! [`SurfaceReport`]; this prints it).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use compare::{DEFAULT_HEATMAP_SCALE, DEFAULT_THRESHOLD, ErrorMap, Metrics};
+use compare::{DEFAULT_HEATMAP_SCALE, DEFAULT_THRESHOLD, ErrorMap, Metrics, SurfaceReport};
 use raster::Framebuffer;
 use render::{FrameOptions, Renderer};
-use scene::{Interfaces, Material, MirrorAlgorithm, MirrorShading, ObjectEnvironment, Scene};
-use trace::{Census, Surface, TraceOptions, Tracer};
+use scene::Scene;
+use trace::{TraceOptions, Tracer};
 
 use super::trace::RowProgress;
 use crate::common::{Size, ensure_dir, load_scene, save_png8};
@@ -170,50 +171,11 @@ pub fn run(args: Args) -> Result<()> {
         report,
         "Per surface (the pixels whose centre sees it first in the trace):"
     )?;
-    let mut rows: Vec<(String, Surface)> = scene
-        .objects
-        .iter()
-        .enumerate()
-        .map(|(i, o)| {
-            (
-                format!("{} ({})", o.name, kind(&o.material)),
-                Surface::Object(i),
-            )
-        })
-        .collect();
-    rows.extend(
-        scene
-            .mirrors
-            .iter()
-            .enumerate()
-            .map(|(j, m)| (format!("{} (planar mirror)", m.name), Surface::Mirror(j))),
-    );
-    rows.push(("environment (background)".to_string(), Surface::Environment));
-    let width = rows.iter().map(|r| r.0.chars().count()).max().unwrap_or(0);
-    for (label, surface) in &rows {
-        let mask = census.mask(*surface);
-        let n = census.pixels(*surface);
-        if n == 0 {
-            writeln!(report, "  {label:<width$}  not visible")?;
-            continue;
-        }
-        let m = Metrics::of_rgb8_masked(&r8, &t8, &mask, args.threshold)?;
-        writeln!(
-            report,
-            "  {label:<width$}  {n:>7} px  PSNR {:>9}  mean error {:.4}  over {}: {:>5.1}%",
-            if m.psnr.is_infinite() {
-                "inf".to_string()
-            } else {
-                format!("{:.2} dB", m.psnr)
-            },
-            map.mean(Some(&mask))?,
-            args.threshold,
-            100.0 * m.over_threshold
-        )?;
-    }
+    let surfaces = SurfaceReport::new(&scene, &census, &r8, &t8, &map, args.threshold)?;
+    write!(report, "{}", surfaces.table())?;
     writeln!(report)?;
     writeln!(report, "What environment mapping misses here:")?;
-    report.push_str(&misses(&scene, &census));
+    write!(report, "{}", surfaces.misses())?;
     writeln!(report)?;
     writeln!(
         report,
@@ -225,12 +187,8 @@ pub fn run(args: Args) -> Result<()> {
         args.scale
     )?;
     let report_path = dir.join("report.txt");
-    envmap::io::write_atomic(&report_path, |f| {
-        use std::io::Write;
-        f.write_all(report.as_bytes())
-            .map_err(|e| envmap::EnvMapError::io(&report_path, e))
-    })
-    .with_context(|| format!("cannot write {}", report_path.display()))?;
+    envmap::io::write_file_atomic(&report_path, report.as_bytes())
+        .with_context(|| format!("cannot write {}", report_path.display()))?;
     print!("{report}");
     println!("wrote {}", dir.display());
     Ok(())
@@ -251,145 +209,4 @@ fn file_name(p: &Path) -> String {
         || p.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     )
-}
-
-fn kind(m: &Material) -> &'static str {
-    match m {
-        Material::Phong(_) => "lit",
-        Material::Mirror(m) if m.shading == MirrorShading::SphereMap => "chrome, sphere map",
-        Material::Mirror(_) => "chrome",
-        Material::Glass(_) => "glass",
-    }
-}
-
-/// Names what a census surface is.
-fn surface_name(scene: &Scene, s: Surface, me: usize) -> String {
-    match s {
-        Surface::Environment => "the environment".to_string(),
-        Surface::Object(i) if i == me => "itself".to_string(),
-        Surface::Object(i) => scene.objects[i].name.clone(),
-        Surface::Mirror(j) => format!("{} (planar mirror)", scene.mirrors[j].name),
-    }
-}
-
-/// The report's explanation: per env-mapped object, what its traced reflection or refraction
-/// contains that its environment map cannot.
-fn misses(scene: &Scene, census: &Census) -> String {
-    let mut out = String::new();
-    let mut any = false;
-    for (i, object) in scene.objects.iter().enumerate() {
-        if !object.material.uses_environment() {
-            continue;
-        }
-        any = true;
-        let pixels = census.pixels(Surface::Object(i));
-        let name = &object.name;
-        if pixels == 0 {
-            let _ = writeln!(out, "- {name}: not visible from this camera.");
-            continue;
-        }
-        let seen = census.seen_by(i);
-        let total: u32 = seen.iter().map(|s| s.1).sum();
-        let near: Vec<String> = seen
-            .iter()
-            .filter(|s| s.0 != Surface::Environment)
-            .map(|&(s, n)| {
-                format!(
-                    "{} {:.1}%",
-                    surface_name(scene, s, i),
-                    100.0 * n as f64 / total.max(1) as f64
-                )
-            })
-            .collect();
-        let near_share = seen
-            .iter()
-            .filter(|s| s.0 != Surface::Environment)
-            .map(|s| s.1)
-            .sum::<u32>() as f64
-            / total.max(1) as f64;
-        let self_share = seen
-            .iter()
-            .find(|s| s.0 == Surface::Object(i))
-            .map_or(0.0, |s| s.1 as f64 / total.max(1) as f64);
-        let verb = match object.material {
-            Material::Glass(_) => "show through it",
-            _ => "reflect",
-        };
-        let what = match (&object.material, &object.environment) {
-            (Material::Glass(g), _) => format!(
-                "glass; the rasterizer refracts {} and looks the environment up along the \
-                 refracted ray, the trace refracts in and out again (Fresnel and total internal \
-                 reflection at both interfaces), so what is seen through it is shifted and \
-                 inverted differently",
-                if g.interfaces == Interfaces::Single {
-                    "once (the lecture's single interface)"
-                } else {
-                    "twice through its bounding sphere"
-                }
-            ),
-            (_, ObjectEnvironment::DynamicCube { .. }) => "chrome with a dynamic cube map: the \
-                 map holds the other objects, but seen from the object's centre, not from each \
-                 surface point (parallax), and never the object itself"
-                .to_string(),
-            (_, ObjectEnvironment::SphereMap(_)) => "chrome with a sphere map, right only for \
-                 the view it was made for"
-                .to_string(),
-            _ => "chrome, env-mapped: the map is the world at infinity, so nearby objects and \
-                  the object itself are missing from its reflection"
-                .to_string(),
-        };
-        let _ = writeln!(out, "- {name} ({pixels} px): {what}.");
-        if near.is_empty() {
-            let _ = writeln!(
-                out,
-                "  In the trace all of its pixels {verb} the environment only: here the map \
-                 is right but for parallax-free lookups and the refraction model."
-            );
-        } else {
-            let _ = writeln!(
-                out,
-                "  In the trace {:.1}% of its pixels {verb} something nearer than the \
-                 environment: {}.",
-                100.0 * near_share,
-                near.join(", ")
-            );
-        }
-        if self_share > 0.0 {
-            let _ = writeln!(
-                out,
-                "  {:.1}% see the object itself (self-reflection), which no environment map \
-                 can show.",
-                100.0 * self_share
-            );
-        }
-    }
-    if !scene.mirrors.is_empty() {
-        if scene.settings.mirrors == MirrorAlgorithm::ReflectFirst {
-            let _ = writeln!(
-                out,
-                "- planar mirrors ({}), drawn reflect-first (z-buffer only): the reflected world \
-                 leaks outside the mirror wherever nothing real is drawn over it, and no mirror \
-                 shows another; the trace shows the exact reflection (what the stencil \
-                 algorithm draws).",
-                scene.mirrors.len()
-            );
-        } else {
-            let _ = writeln!(
-                out,
-                "- planar mirrors ({}): the stencil algorithm reflects the scene exactly (to \
-                 mirror depth {}), as the trace does; differences there are the env-mapped \
-                 objects seen in them.",
-                scene.mirrors.len(),
-                scene.settings.mirror_depth
-            );
-        }
-    }
-    if !any {
-        let _ = writeln!(
-            out,
-            "- nothing is env-mapped here: remaining differences are rasterization (pixel \
-             coverage at edges) and the trace's shadows if enabled."
-        );
-    }
-    out
 }

@@ -47,21 +47,10 @@ pub fn load(path: &Path) -> image::RgbImage {
 }
 
 /// Peak signal-to-noise ratio of two 8-bit images of one size, in dB (infinite when equal),
-/// and the largest channel difference.
+/// and the largest channel difference ([`compare::psnr`] and [`compare::max_abs`] of their
+/// bytes, peak 255).
 pub fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> (f64, u8) {
     assert_eq!(a.dimensions(), b.dimensions(), "image sizes differ");
-    let mut se = 0.0f64;
-    let mut max = 0u8;
-    for (x, y) in a.as_raw().iter().zip(b.as_raw()) {
-        let d = x.abs_diff(*y);
-        max = max.max(d);
-        se += (d as f64).powi(2);
-    }
-    let mse = se / a.as_raw().len() as f64;
-    let p = if mse == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * (255.0f64 * 255.0 / mse).log10()
-    };
-    (p, max)
+    let (a, b) = (a.as_raw(), b.as_raw());
+    (compare::psnr(a, b, 255.0), compare::max_abs(a, b) as u8)
 }

@@ -335,6 +335,14 @@ pub fn write_atomic(path: &Path, write: impl FnOnce(&mut File) -> Result<()>) ->
     finish_atomic(path, tmp, write)
 }
 
+/// Writes `bytes` to `path` atomically ([`write_atomic`]): the one way the project writes an
+/// already-encoded file (a PNG, a GIF, a report).
+pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic(path, |f| {
+        f.write_all(bytes).map_err(|e| EnvMapError::io(path, e))
+    })
+}
+
 /// A temporary file in `path`'s folder.
 fn temp_beside(path: &Path) -> Result<tempfile::NamedTempFile> {
     let dir = match path.parent() {
