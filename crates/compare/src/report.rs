@@ -154,7 +154,7 @@ impl SurfaceReport {
             .filter(|(_, o)| o.material.uses_environment())
             .map(|(i, _)| env_mapped(scene, census, i))
             .collect();
-        let mirrors = (!scene.mirrors.is_empty()).then(|| MirrorNote {
+        let mirrors = (!scene.mirrors.is_empty()).then_some(MirrorNote {
             count: scene.mirrors.len(),
             algorithm: scene.settings.mirrors,
             depth: scene.settings.mirror_depth,

@@ -181,13 +181,13 @@ impl SceneEnvironment {
         if self.bench && bits == Some(8) && self.rotation == Mat3::IDENTITY && self.scale == 1.0 {
             let bench_view = envmap::procedural::bench_sphere_view_f64().as_mat3();
             if (bench_view - view).abs_diff_eq(Mat3::ZERO, 1e-6) {
-                return Ok(envmap::procedural::bench_sphere_map(size)?);
+                return envmap::procedural::bench_sphere_map(size);
             }
         }
         let src = &*self.source;
         let (rot, scale) = (self.rotation, self.scale);
         let f = FnEnv(|d: Vec3| quantize(src.sample(rot * d) * scale, bits));
-        Ok(SphereMap::from_env(&f, size, view)?)
+        SphereMap::from_env(&f, size, view)
     }
 }
 
