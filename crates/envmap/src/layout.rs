@@ -16,7 +16,6 @@
 //! turned by 180° to stay seamless (the DirectX/AMD CubeMapGen vertical-cross convention).
 //! Unused cells of a cross are black.
 
-
 use image::Rgb32FImage;
 
 use crate::cube::{Face, FaceImage};
@@ -81,7 +80,9 @@ impl vocab::Vocabulary for Layout {
 
     fn description(self) -> &'static str {
         match self {
-            Layout::Faces => "six face files in a folder (px nx py ny pz nz, posx.., right left ..)",
+            Layout::Faces => {
+                "six face files in a folder (px nx py ny pz nz, posx.., right left ..)"
+            }
             Layout::HCross => "cube faces in a horizontal cross, 4:3",
             Layout::VCross => "cube faces in a vertical cross, 3:4 (-Z turned 180°)",
             Layout::HStrip => "cube faces side by side +X -X +Y -Y +Z -Z, 6:1",

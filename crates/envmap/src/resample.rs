@@ -41,7 +41,9 @@ impl vocab::Vocabulary for Sampling {
         match self {
             Sampling::Nearest => "one nearest-texel lookup per output texel",
             Sampling::Bilinear => "one bilinear lookup per output texel",
-            Sampling::Area => "filtered over each output texel's area (no aliasing when downsizing)",
+            Sampling::Area => {
+                "filtered over each output texel's area (no aliasing when downsizing)"
+            }
         }
     }
 }
