@@ -217,7 +217,8 @@ pub enum ErrorKind {
         /// The closest choice, when one is close.
         suggestion: Option<String>,
     },
-    /// A known key that does not apply here (`rings` on a box, `ior` on a Phong material).
+    /// A key that the table's kind does not take (`rings` on a box, `ior` on a Phong
+    /// material).
     #[error("key `{key}` does not apply to {owner} in {context} (its keys: {allowed})",
         allowed = allowed.join(", "))]
     KeyNotApplicable {

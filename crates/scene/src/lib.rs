@@ -5,7 +5,8 @@
 //!
 //! This crate describes; it does not rasterize, trace or decode images. Environment maps are
 //! named (a resolved path, the embedded HDRI's bytes, or a procedural function) for the render
-//! crate to decode with the envmap crate. It depends on no other speculum crate.
+//! crate to decode with the envmap crate. Of the other speculum crates it depends on envmap
+//! only, to read files as the rest of the project does (`envmap::io::read_file`).
 //!
 //! ```
 //! let scene = scene::from_str(
@@ -24,7 +25,7 @@
 //! # Ok::<(), scene::SceneError>(())
 //! ```
 //!
-//! Conventions (DESIGN.md): right-handed world, +y up, the camera looks down −z; linear RGB;
+//! Conventions (docs/conventions.md): right-handed world, +y up, the camera looks down −z; linear RGB;
 //! front faces counter-clockwise; column vectors (`p' = M p`).
 
 pub mod builtin;

@@ -497,3 +497,80 @@ trace_depth = 3
         "{e}"
     );
 }
+
+#[test]
+fn name_is_a_string_in_every_section() {
+    let s = parse(
+        "[[light]]\nname = \"sun\"\ntype = \"directional\"\ndirection = [0, 1, 0]\n\n[[object]]\nname = \"ball\"\nmesh = { primitive = \"box\" }\n\n[[mirror]]\nname = \"wall\"\nquad = { u = [1, 0, 0], v = [0, 1, 0] }\n",
+    );
+    assert_eq!(s.objects[0].name, "ball");
+    assert_eq!(s.mirrors[0].name, "wall");
+    assert_eq!(s.lights.len(), 1);
+    for (section, rest) in [
+        ("light", "type = \"directional\"\ndirection = [0, 1, 0]\n"),
+        ("object", "mesh = { primitive = \"box\" }\n"),
+        ("mirror", "quad = { u = [1, 0, 0], v = [0, 1, 0] }\n"),
+    ] {
+        let e = parse_err(&format!("[[{section}]]\nname = 5\n{rest}"));
+        assert!(
+            matches!(e.kind(), ErrorKind::WrongType { key, expected, found, .. }
+                if key == "name" && expected == "a string" && found == "the integer 5"),
+            "{section}: {e}"
+        );
+        assert_eq!((e.line(), e.column()), (Some(2), Some(8)), "{section}: {e}");
+        assert!(
+            e.to_string().contains(&format!(
+                "key `name` in [[{section}]] #1: expected a string"
+            )),
+            "{section}: {e}"
+        );
+    }
+}
+
+#[test]
+fn unknown_keys_list_the_keys_the_table_reads() {
+    // The keys listed are those the reader takes, in the order the format documents them.
+    let e = parse_err("[camera]\nfov = 45\n");
+    match e.kind() {
+        ErrorKind::UnknownKey {
+            key,
+            expected,
+            suggestion,
+            ..
+        } => {
+            assert_eq!(key, "fov");
+            assert_eq!(suggestion.as_deref(), Some("fov_y"));
+            assert_eq!(
+                expected,
+                &["eye", "target", "up", "fov_y", "near", "far", "animation"]
+            );
+        }
+        k => panic!("{k:?}"),
+    }
+    let e = parse_err("[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\nshadow = true\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::KeyNotApplicable { key, allowed, .. }
+            if key == "shadow"
+                && allowed == &["name", "type", "position", "color", "intensity", "attenuation"]),
+        "{e}"
+    );
+    // A misspelt required key is reported as the misspelling, not as the key missing.
+    let e = parse_err("[[object]]\nmesh2 = { primitive = \"box\" }\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::UnknownKey { key, suggestion: Some(s), .. }
+            if key == "mesh2" && s == "mesh"),
+        "{e}"
+    );
+    let e = parse_err("[[object]]\nmesh = { primitiv = \"box\" }\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::UnknownKey { key, suggestion: Some(s), .. }
+            if key == "primitiv" && s == "primitive"),
+        "{e}"
+    );
+    // Unknown keys come before the values of the table are checked further.
+    let e = parse_err("[camera]\neye = [0, 0, 0]\ntarget = [0, 0, 0]\ntraget = [1, 0, 0]\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::UnknownKey { key, .. } if key == "traget"),
+        "{e}"
+    );
+}

@@ -5,8 +5,10 @@
 //! The scene format is read by hand rather than with `#[derive(Deserialize)]`: serde's
 //! messages for a wrong type do not name the key, and its untagged / internally tagged enums
 //! (a mesh is a primitive or a file, a rotation is angles or an axis) lose every span inside
-//! them. Here each table lists its keys ([`Table::check_keys`]) and unknown keys are errors.
+//! them. Here each table records the keys its reader takes, and [`Table::finish`] reports
+//! every other key as unknown: a key is named once, where it is read.
 
+use std::cell::RefCell;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -74,12 +76,33 @@ impl Doc<'_> {
 }
 
 /// A table being read, with the words that name it in messages (`[camera]`,
-/// `` `mesh` of [[object]] #2 ``).
+/// `` `mesh` of [[object]] #2 ``), and the keys its reader has taken so far, in the order
+/// taken: those are the keys the table knows, listed when another key is refused.
 pub(crate) struct Table<'a, 's> {
     pub doc: &'a Doc<'s>,
     pub map: &'a DeTable<'s>,
     pub span: Range<usize>,
     pub ctx: String,
+    taken: RefCell<Vec<String>>,
+}
+
+/// A key a reader needs, taken (so [`Table::finish`] knows it) before its absence is
+/// reported: [`Wanted::get`] after the table is finished reports an unknown key first.
+pub(crate) struct Wanted<'t, 'a, 's> {
+    table: &'t Table<'a, 's>,
+    key: String,
+    hint: Option<String>,
+}
+
+impl<'a, 's> Wanted<'_, 'a, 's> {
+    /// The value, or a missing-key error (a misspelling of the key, when one is written,
+    /// is reported as an unknown key suggesting it).
+    pub fn get(self) -> Result<Value<'a, 's>> {
+        match self.table.map.get(self.key.as_str()) {
+            Some(v) => Ok(self.table.value(&self.key, v)),
+            None => Err(self.table.missing(&self.key, self.hint.as_deref())),
+        }
+    }
 }
 
 /// A value being read, with its key and table for messages.
@@ -139,6 +162,39 @@ pub(crate) fn describe(v: &DeValue) -> String {
 }
 
 impl<'a, 's> Table<'a, 's> {
+    /// A table with no key taken yet.
+    pub fn new(doc: &'a Doc<'s>, map: &'a DeTable<'s>, span: Range<usize>, ctx: String) -> Self {
+        Table {
+            doc,
+            map,
+            span,
+            ctx,
+            taken: RefCell::new(Vec::new()),
+        }
+    }
+
+    /// Records that the reader takes `key` (whether or not it is written).
+    fn take(&self, key: &str) {
+        let mut taken = self.taken.borrow_mut();
+        if !taken.iter().any(|k| k == key) {
+            taken.push(key.to_owned());
+        }
+    }
+
+    /// The keys taken so far, in the order taken.
+    fn taken(&self) -> Vec<String> {
+        self.taken.borrow().clone()
+    }
+
+    fn value(&self, key: &str, v: &'a Spanned<DeValue<'s>>) -> Value<'a, 's> {
+        Value {
+            doc: self.doc,
+            v,
+            key: key.to_owned(),
+            ctx: self.ctx.clone(),
+        }
+    }
+
     /// The keys in the order they appear in the file, with their spans.
     pub fn keys(&self) -> Vec<(&'a str, Range<usize>)> {
         let mut keys: Vec<_> = self
@@ -150,81 +206,125 @@ impl<'a, 's> Table<'a, 's> {
         keys
     }
 
-    /// Fails on the first key (in file order) not in `allowed`.
-    pub fn check_keys(&self, allowed: &[&str]) -> Result<()> {
-        self.check_keys_listing(allowed, allowed)
+    /// The first key (in file order) the reader did not take.
+    fn first_untaken(&self) -> Option<(&'a str, Range<usize>)> {
+        let taken = self.taken.borrow();
+        self.keys()
+            .into_iter()
+            .find(|(k, _)| !taken.iter().any(|t| t == k))
     }
 
-    /// Fails on the first key (in file order) not in `known`, listing (and suggesting from)
-    /// `listed`: the keys that apply here, when the table's kind is already known.
-    pub fn check_keys_listing(&self, known: &[&str], listed: &[&str]) -> Result<()> {
-        for (key, span) in self.keys() {
-            if !known.contains(&key) {
-                return Err(self.doc.error(
-                    &span,
-                    ErrorKind::UnknownKey {
-                        key: key.to_owned(),
-                        context: self.ctx.clone(),
-                        expected: listed.iter().map(|s| s.to_string()).collect(),
-                        suggestion: suggest(key, listed).or_else(|| suggest(key, known)),
-                    },
-                ));
-            }
+    /// Ends reading: fails on the first key (in file order) the reader did not take,
+    /// listing (and suggesting from) the keys it took.
+    pub fn finish(&self) -> Result<()> {
+        match self.first_untaken() {
+            Some((key, span)) => Err(self.unknown_key(key, &span)),
+            None => Ok(()),
         }
-        Ok(())
     }
 
-    /// Fails on the first key (in file order) that is in `all` but not in `applicable`:
-    /// a key of the format that does not apply to `owner` (a `rings` on a box).
-    pub fn check_applicable(&self, applicable: &[&str], owner: &str) -> Result<()> {
-        for (key, span) in self.keys() {
-            if !applicable.contains(&key) {
-                return Err(self.doc.error(
-                    &span,
-                    ErrorKind::KeyNotApplicable {
-                        key: key.to_owned(),
-                        owner: owner.to_owned(),
-                        context: self.ctx.clone(),
-                        allowed: applicable.iter().map(|s| s.to_string()).collect(),
-                    },
-                ));
-            }
+    /// [`Table::finish`] for a table whose kind (`owner`: a primitive, a material type, ...)
+    /// decides its keys: a key the reader did not take is a misspelling when it is close to
+    /// one taken, and otherwise a key that does not apply to this kind.
+    pub fn finish_kind(&self, owner: &str) -> Result<()> {
+        let Some((key, span)) = self.first_untaken() else {
+            return Ok(());
+        };
+        let taken = self.taken();
+        let names: Vec<&str> = taken.iter().map(String::as_str).collect();
+        if suggest(key, &names).is_some() {
+            return Err(self.unknown_key(key, &span));
         }
-        Ok(())
+        Err(self.doc.error(
+            &span,
+            ErrorKind::KeyNotApplicable {
+                key: key.to_owned(),
+                owner: owner.to_owned(),
+                context: self.ctx.clone(),
+                allowed: taken,
+            },
+        ))
     }
 
-    /// The span of a key, when present.
+    fn unknown_key(&self, key: &str, span: &Range<usize>) -> SceneError {
+        let taken = self.taken();
+        let names: Vec<&str> = taken.iter().map(String::as_str).collect();
+        self.doc.error(
+            span,
+            ErrorKind::UnknownKey {
+                key: key.to_owned(),
+                context: self.ctx.clone(),
+                suggestion: suggest(key, &names),
+                expected: taken,
+            },
+        )
+    }
+
+    /// The error for a required key that is absent (the key is taken); an untaken key
+    /// spelled like it is reported instead, as its misspelling.
+    pub fn missing(&self, key: &str, hint: Option<&str>) -> SceneError {
+        self.take(key);
+        let misspelt = self.keys().into_iter().find(|(k, _)| {
+            !self.taken.borrow().iter().any(|t| t == k) && suggest(k, &[key]).is_some()
+        });
+        if let Some((k, span)) = misspelt {
+            return self.unknown_key(k, &span);
+        }
+        self.doc.error(
+            &self.span,
+            ErrorKind::MissingKey {
+                key: key.to_owned(),
+                context: self.ctx.clone(),
+                hint: hint.map(str::to_owned),
+            },
+        )
+    }
+
+    /// The span of a key, when present (the key is taken).
     pub fn key_span(&self, key: &str) -> Option<Range<usize>> {
+        self.take(key);
         self.map.get_key_value(key).map(|(k, _)| k.span())
     }
 
-    /// Whether a key is present.
+    /// Whether a key is present (the key is taken).
     pub fn has(&self, key: &str) -> bool {
+        self.take(key);
         self.map.contains_key(key)
     }
 
-    /// A key's value, when present.
+    /// A key's value, when present (the key is taken).
     pub fn get(&self, key: &str) -> Option<Value<'a, 's>> {
-        self.map.get(key).map(|v| Value {
-            doc: self.doc,
-            v,
-            key: key.to_owned(),
-            ctx: self.ctx.clone(),
-        })
+        self.take(key);
+        self.peek(key)
     }
 
-    /// A key that must be present.
+    /// A key's value without taking it: a key that excludes the one being read, reported
+    /// as a conflict when both are written.
+    pub fn peek(&self, key: &str) -> Option<Value<'a, 's>> {
+        self.map.get(key).map(|v| self.value(key, v))
+    }
+
+    /// A key that must be present (the key is taken).
     pub fn require(&self, key: &str, hint: Option<&str>) -> Result<Value<'a, 's>> {
-        self.get(key).ok_or_else(|| {
-            self.doc.error(
-                &self.span,
-                ErrorKind::MissingKey {
-                    key: key.to_owned(),
-                    context: self.ctx.clone(),
-                    hint: hint.map(str::to_owned),
-                },
-            )
-        })
+        self.want(key, hint).get()
+    }
+
+    /// Takes a key that must be present, to be read after [`Table::finish`].
+    pub fn want<'t>(&'t self, key: &str, hint: Option<&str>) -> Wanted<'t, 'a, 's> {
+        self.take(key);
+        Wanted {
+            table: self,
+            key: key.to_owned(),
+            hint: hint.map(str::to_owned),
+        }
+    }
+
+    /// The text a key's value is written as (the key is not taken).
+    pub fn written(&self, key: &str) -> &'s str {
+        self.map
+            .get(key)
+            .and_then(|v| self.doc.src.get(v.span()))
+            .unwrap_or("")
     }
 
     /// An error naming this table.
@@ -493,12 +593,7 @@ impl<'a, 's> Value<'a, 's> {
     /// A table with the given name for messages.
     pub fn table_named(&self, ctx: String) -> Result<Table<'a, 's>> {
         match self.v.get_ref() {
-            DeValue::Table(t) => Ok(Table {
-                doc: self.doc,
-                map: t,
-                span: self.v.span(),
-                ctx,
-            }),
+            DeValue::Table(t) => Ok(Table::new(self.doc, t, self.v.span(), ctx)),
             _ => Err(self.wrong("a table")),
         }
     }

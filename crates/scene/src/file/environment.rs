@@ -1,0 +1,123 @@
+//! `[environment]`: the world at infinity (a file, a built-in image, a procedural sky or a
+//! colour), its exposure and rotation, and the optional bake into a texture.
+
+use glam::Quat;
+
+use super::reader::{Result, Table, Value};
+use super::transform::read_rotation;
+use crate::builtin;
+use crate::environment::{
+    BakeLayout, BuiltinEnvironment, EnvLayout, Environment, EnvironmentBake, EnvironmentSource,
+    Procedural,
+};
+use crate::error::ErrorKind;
+
+/// The `[environment]` table.
+pub(super) fn read(t: &Table) -> Result<Environment> {
+    // In file order, so a conflict points at the second one written.
+    let mut sources: Vec<&str> = ["file", "builtin", "procedural", "color"]
+        .into_iter()
+        .filter(|k| t.has(k))
+        .collect();
+    sources.sort_by_key(|k| t.key_span(k).map_or(0, |s| s.start));
+    let layout = t.get("layout");
+    let exposure = t.get("exposure");
+    let rotate = t.get("rotate");
+    let bake = t.get("bake");
+    t.finish()?;
+    if sources.len() > 1 {
+        let span = t.key_span(sources[1]).unwrap_or(t.span.clone());
+        return Err(t.doc.error(
+            &span,
+            ErrorKind::Conflict {
+                context: t.ctx.clone(),
+                message: format!(
+                    "`{}` and `{}` both say what the environment is; keep one",
+                    sources[0], sources[1]
+                ),
+            },
+        ));
+    }
+    let Some(&kind) = sources.first() else {
+        return Err(t.error(ErrorKind::MissingKey {
+            key: "file".to_owned(),
+            context: t.ctx.clone(),
+            hint: Some("give one of `file`, `builtin`, `procedural` or `color`".to_owned()),
+        }));
+    };
+    let v = t.get(kind).expect("present");
+    let source = match kind {
+        "file" => {
+            let path = t.doc.resolve(v.str()?);
+            if !path.exists() {
+                return Err(v.error(ErrorKind::EnvironmentFileMissing {
+                    key: "file".to_owned(),
+                    context: t.ctx.clone(),
+                    path,
+                }));
+            }
+            let layout = layout.as_ref().map(read_layout).transpose()?;
+            EnvironmentSource::File { path, layout }
+        }
+        "builtin" => {
+            let names: Vec<(&str, BuiltinEnvironment)> =
+                builtin::ENVIRONMENTS.iter().map(|e| (e.name, *e)).collect();
+            EnvironmentSource::Builtin(v.choice("built-in environment", &names)?)
+        }
+        "procedural" => {
+            EnvironmentSource::Procedural(v.choice("procedural environment", &Procedural::NAMES)?)
+        }
+        _ => EnvironmentSource::Color(v.color()?),
+    };
+    if !matches!(source, EnvironmentSource::File { .. })
+        && let Some(span) = t.key_span("layout")
+    {
+        return Err(t.doc.error(
+            &span,
+            ErrorKind::KeyNotApplicable {
+                key: "layout".to_owned(),
+                owner: "an environment that is not a file".to_owned(),
+                context: t.ctx.clone(),
+                allowed: vec!["file".into(), "layout".into()],
+            },
+        ));
+    }
+    let exposure = exposure.map_or(Ok(0.0), |v| v.f32())?;
+    let rotation = rotate.map_or(Ok(Quat::IDENTITY), |v| {
+        read_rotation(&v).map(|m| Quat::from_mat3(&m))
+    })?;
+    let bake = bake.map(|v| read_bake(&v.table()?)).transpose()?;
+    Ok(Environment {
+        source,
+        exposure,
+        rotation,
+        bake,
+    })
+}
+
+/// The `layout` of an environment file, by name.
+fn read_layout(v: &Value) -> Result<EnvLayout> {
+    v.choice("layout", &EnvLayout::NAMES)
+}
+
+/// The `layout` of a bake, by name.
+fn read_bake_layout(v: &Value) -> Result<BakeLayout> {
+    v.choice(
+        "bake layout",
+        &[
+            ("cube", BakeLayout::Cube),
+            ("equirect", BakeLayout::Equirect),
+        ],
+    )
+}
+
+/// `bake = { layout, size, quantize }`.
+fn read_bake(t: &Table) -> Result<EnvironmentBake> {
+    let bake = EnvironmentBake {
+        layout: t.opt("layout", BakeLayout::Cube, read_bake_layout)?,
+        size: t.opt("size", 512, |v| v.u32_in(1, 8192))?,
+        quantize: t.opt("quantize", None, |v| v.u32_in(1, 16).map(Some))?,
+    };
+    t.finish()?;
+    Ok(bake)
+}

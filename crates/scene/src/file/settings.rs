@@ -1,0 +1,64 @@
+//! `[settings]`: rendering choices (the mirror algorithm and depth, env-map interpolation,
+//! background, image size, ray-tracer options).
+
+use super::reader::{Result, Table, Value};
+use crate::settings::{
+    EnvmapInterp, MAX_IMAGE_PIXELS, MAX_MIRROR_DEPTH, MirrorAlgorithm, Settings,
+};
+
+/// The `[settings]` table.
+pub(super) fn read(t: &Table) -> Result<Settings> {
+    let d = Settings::default();
+    let settings = Settings {
+        mirrors: t.opt("mirrors", d.mirrors, read_mirror_algorithm)?,
+        mirror_depth: t.opt("mirror_depth", d.mirror_depth, |v| {
+            v.u32_in(0, MAX_MIRROR_DEPTH)
+        })?,
+        envmap_interp: t.opt("envmap_interp", d.envmap_interp, read_envmap_interp)?,
+        background: t.opt("background", d.background, |v| v.bool())?,
+        background_color: t.opt("background_color", d.background_color, |v| v.color())?,
+        size: t.opt("size", d.size, |v| read_size(v).map(Some))?,
+        shadows: t.opt("shadows", d.shadows, |v| v.bool())?,
+        trace_depth: t.opt("trace_depth", d.trace_depth, |v| v.u32_in(0, 64))?,
+    };
+    t.finish()?;
+    Ok(settings)
+}
+
+/// The planar-mirror algorithm, by name.
+fn read_mirror_algorithm(v: &Value) -> Result<MirrorAlgorithm> {
+    v.choice(
+        "mirror algorithm",
+        &[
+            ("stencil", MirrorAlgorithm::Stencil),
+            ("reflect-first", MirrorAlgorithm::ReflectFirst),
+        ],
+    )
+}
+
+/// Where env-map coordinates are computed, by name.
+fn read_envmap_interp(v: &Value) -> Result<EnvmapInterp> {
+    v.choice(
+        "interpolation",
+        &[
+            ("pixel", EnvmapInterp::Pixel),
+            ("vertex", EnvmapInterp::Vertex),
+        ],
+    )
+}
+
+/// `size = [width, height]`, within what the rasterizer takes.
+fn read_size(v: &Value) -> Result<(u32, u32)> {
+    let items = v.array("[width, height] in pixels")?;
+    if items.len() != 2 {
+        return Err(v.wrong("[width, height] in pixels"));
+    }
+    let (w, h) = (items[0].u32_in(1, 16384)?, items[1].u32_in(1, 16384)?);
+    if u64::from(w) * u64::from(h) > MAX_IMAGE_PIXELS {
+        return Err(v.invalid(format!(
+            "{w}x{h} is {} pixels; the rasterizer takes at most {MAX_IMAGE_PIXELS} (8192x8192)",
+            u64::from(w) * u64::from(h),
+        )));
+    }
+    Ok((w, h))
+}
