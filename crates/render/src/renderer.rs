@@ -7,14 +7,14 @@ use envmap::{CubeMap, Filter, Projection, SphereMap};
 use glam::{Mat3, Vec3};
 use raster::{Frame, FrameStats, Framebuffer};
 use scene::{
-    Camera, EnvmapInterp, Material, Mesh, MirrorAlgorithm, MirrorShading, ObjectEnvironment, Scene,
-    SphereMapSource, SphereMapView,
+    Camera, EnvmapInterp, Mesh, MirrorAlgorithm, ObjectEnvironment, Scene, SphereMapSource,
+    SphereMapView,
 };
 
 use crate::RenderError;
 use crate::environment::SceneEnvironment;
 use crate::mirrors::{
-    MAX_REFLECTED_WORLDS, PassLog, count_worlds, draw_reflect_first, draw_stencil,
+    MAX_REFLECTED_WORLDS, MirrorPasses, PassLog, count_worlds, draw_reflect_first, draw_stencil,
 };
 use crate::shaders::{Coordinates, ViewUniforms};
 use crate::world::{FrameContext, MirrorTransform, ObjectEnv, draw_world, lights};
@@ -87,22 +87,12 @@ impl<'s> Renderer<'s> {
         let env = SceneEnvironment::load(&scene.environment)?;
         let mut plans = Vec::with_capacity(scene.objects.len());
         for object in &scene.objects {
-            let wants_sphere = matches!(
-                &object.material,
-                Material::Mirror(m) if m.shading == MirrorShading::SphereMap
-            );
             let plan = if !object.material.uses_environment() {
                 EnvPlan::None
             } else {
+                // A sphere-map surface always has a sphere map here: the scene loader gives
+                // one without a map of its own a map baked for the scene camera.
                 match &object.environment {
-                    ObjectEnvironment::Scene if wants_sphere => {
-                        // A sphere-map surface with no map of its own: one made for the
-                        // scene's camera.
-                        let c = &scene.camera;
-                        let view = view_rotation(c.eye, c.target, c.up)?;
-                        let map = env.sphere_map(512, view, None)?;
-                        EnvPlan::Fixed(sphere_env(map))
-                    }
                     ObjectEnvironment::Scene => EnvPlan::Scene,
                     ObjectEnvironment::SphereMap(SphereMapSource::File { path }) => {
                         let c = &scene.camera;
@@ -377,8 +367,14 @@ impl<'s> Renderer<'s> {
             Some(0),
         );
         let real = MirrorTransform::IDENTITY;
+        let mut passes = MirrorPasses {
+            ctx: &ctx,
+            meshes: &self.mirror_meshes,
+            max_depth: depth,
+            log,
+        };
         if algorithm == MirrorAlgorithm::ReflectFirst && !self.scene.mirrors.is_empty() {
-            draw_reflect_first(&mut frame, &ctx, &self.mirror_meshes, log)?;
+            draw_reflect_first(&mut frame, &mut passes)?;
         } else {
             if count_worlds(&ctx, &real, 0, depth, None, MAX_REFLECTED_WORLDS).is_none() {
                 return Err(RenderError::Unsupported(format!(
@@ -390,17 +386,8 @@ impl<'s> Renderer<'s> {
             }
             let world_lights = lights(self.scene, &real);
             draw_world(&mut frame, &ctx, &world_lights, &real, None)?;
-            log.pass(&mut frame, "world");
-            draw_stencil(
-                &mut frame,
-                &ctx,
-                &self.mirror_meshes,
-                &real,
-                0,
-                depth,
-                None,
-                log,
-            )?;
+            passes.log.pass(&mut frame, "world");
+            draw_stencil(&mut frame, &mut passes)?;
         }
         Ok(frame.finish())
     }

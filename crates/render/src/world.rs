@@ -1,7 +1,7 @@
 //! Drawing the world (the objects, then the sky) as seen directly or through a chain of
 //! mirrors: the mirror transform `X` moves every object and light, flips the winding when it
-//! is a reflection, and maps environment lookups back (bench/SCENES.md, "When a world is
-//! drawn through a mirror transform X").
+//! is a reflection, and maps environment lookups back (docs/conventions.md, the mirror
+//! matrix).
 
 use std::sync::Arc;
 
@@ -51,8 +51,8 @@ pub struct FrameContext<'a> {
 /// mirror, the plane (in final world coordinates) points must be in front of to be drawn.
 #[derive(Clone, Copy, Debug)]
 pub struct MirrorTransform {
-    /// Product of reflection matrices (identity for the real world).
-    pub x: Mat4,
+    /// The product `X` of the mirrors' reflection matrices (identity for the real world).
+    pub reflection: Mat4,
     /// Keep points where `plane · (p, 1) >= 0`.
     pub clip: Option<Vec4>,
 }
@@ -60,32 +60,39 @@ pub struct MirrorTransform {
 impl MirrorTransform {
     /// The real world.
     pub const IDENTITY: MirrorTransform = MirrorTransform {
-        x: Mat4::IDENTITY,
+        reflection: Mat4::IDENTITY,
         clip: None,
     };
 
     /// Whether the transform reflects (an odd number of mirrors): the winding flips.
     pub fn is_reflection(&self) -> bool {
-        Mat3::from_mat4(self.x).determinant() < 0.0
+        front_face(self.reflection) == Winding::Clockwise
     }
 }
 
-/// The draw state of the world's meshes under a mirror transform and stencil test.
+/// The winding of front faces for a mesh drawn with `model`: every reflection in it (a mirror
+/// in the chain, a negative scale) flips the winding; what counts is the sign of the whole
+/// determinant.
+pub(crate) fn front_face(model: Mat4) -> Winding {
+    if Mat3::from_mat4(model).determinant() < 0.0 {
+        Winding::Clockwise
+    } else {
+        Winding::CounterClockwise
+    }
+}
+
+/// The draw state of the world's meshes under a mirror transform and stencil test; each draw
+/// sets its own [`front_face`].
 pub(crate) fn mesh_state(
     ctx: &FrameContext<'_>,
-    xf: &MirrorTransform,
+    world: &MirrorTransform,
     stencil: Option<StencilState>,
 ) -> DrawState {
     DrawState {
         depth: DepthState::LESS,
         stencil,
         cull: CullMode::Back,
-        front_face: if xf.is_reflection() {
-            Winding::Clockwise
-        } else {
-            Winding::CounterClockwise
-        },
-        clip_planes: xf
+        clip_planes: world
             .clip
             .map(|p| vec![ClipPlane::from_world(p, ctx.view.view_proj)])
             .unwrap_or_default(),
@@ -93,30 +100,24 @@ pub(crate) fn mesh_state(
     }
 }
 
-/// Records the objects of the world seen through `xf`, then the sky (when the scene draws
+/// Records the objects of the world seen through `world`, then the sky (when the scene draws
 /// its background), all limited by `stencil`.
 pub(crate) fn draw_world<'a>(
     frame: &mut Frame<'a>,
     ctx: &'a FrameContext<'a>,
     lights: &Lights,
-    xf: &MirrorTransform,
+    world: &MirrorTransform,
     stencil: Option<StencilState>,
 ) -> Result<(), RenderError> {
-    let base_state = mesh_state(ctx, xf, stencil);
-    let env_from_world = Mat3::from_mat4(xf.x).transpose();
+    let base_state = mesh_state(ctx, world, stencil);
+    let env_from_world = Mat3::from_mat4(world.reflection).transpose();
     for (index, object) in ctx.scene.objects.iter().enumerate() {
         if ctx.hidden == Some(index) {
             continue;
         }
-        let model_matrix = xf.x * object.transform;
-        // Winding flips with every reflection in the chain and in the object's own
-        // transform (a negative scale): what counts is the sign of the whole determinant.
+        let model_matrix = world.reflection * object.transform;
         let state = DrawState {
-            front_face: if Mat3::from_mat4(model_matrix).determinant() < 0.0 {
-                Winding::Clockwise
-            } else {
-                Winding::CounterClockwise
-            },
+            front_face: front_face(model_matrix),
             ..base_state.clone()
         };
         let model = ModelUniforms::new(model_matrix);
@@ -144,7 +145,7 @@ pub(crate) fn draw_world<'a>(
                     scene::Interfaces::Single => None,
                     scene::Interfaces::Double => {
                         let b = object.world_bounds();
-                        let c = xf.x.transform_point3(b.center());
+                        let c = world.reflection.transform_point3(b.center());
                         Some((c, 0.5 * b.size().max_element()))
                     }
                 },
@@ -172,7 +173,7 @@ pub(crate) fn draw_world<'a>(
         }
     }
     if ctx.scene.settings.background {
-        draw_sky(frame, ctx, xf, stencil)?;
+        draw_sky(frame, ctx, world, stencil)?;
     } else if stencil.is_some() {
         // A world seen in a mirror has the background colour behind it, as the real world
         // has from the clear: without this the real world drawn earlier would show through.
@@ -199,7 +200,7 @@ pub(crate) fn draw_world<'a>(
 pub(crate) fn draw_sky<'a>(
     frame: &mut Frame<'a>,
     ctx: &'a FrameContext<'a>,
-    xf: &MirrorTransform,
+    world: &MirrorTransform,
     stencil: Option<StencilState>,
 ) -> Result<(), RenderError> {
     let state = DrawState {
@@ -216,7 +217,7 @@ pub(crate) fn draw_sky<'a>(
             inv_view_proj: ctx.inv_view_proj,
             eye: ctx.view.eye,
             env: ctx.sky,
-            env_from_world: Mat3::from_mat4(xf.x).transpose(),
+            env_from_world: Mat3::from_mat4(world.reflection).transpose(),
             filter: ctx.filter,
         },
         3,
@@ -225,11 +226,11 @@ pub(crate) fn draw_sky<'a>(
     Ok(())
 }
 
-/// The scene's lights as shaders see them through `xf`.
-pub(crate) fn lights(scene: &Scene, xf: &MirrorTransform) -> Lights {
+/// The scene's lights as shaders see them through `world`.
+pub(crate) fn lights(scene: &Scene, world: &MirrorTransform) -> Lights {
     scene
         .lights
         .iter()
-        .map(|l| ShaderLight::from_scene(l, xf.x))
+        .map(|l| ShaderLight::from_scene(l, world.reflection))
         .collect()
 }

@@ -5,7 +5,7 @@
 //! A mirror's reflected world is the world drawn with the reflection matrix
 //! `M = T(p) R(n) S(1,1,−1) R(n)^−1 T(−p) = [I − 2nnᵀ | 2(p·n)n]` (the seed, "Reflecting
 //! Objects"), front faces flipped (det M = −1), and a user clip plane at the mirror so that
-//! nothing behind it is reflected.
+//! nothing behind it is reflected. Both algorithms take a [`MirrorPasses`].
 
 mod reflect_first;
 mod stencil;
@@ -16,11 +16,24 @@ use scene::Mirror;
 
 use crate::RenderError;
 use crate::shaders::FlatShader;
-use crate::world::{FrameContext, MirrorTransform, mesh_state};
+use crate::world::{FrameContext, MirrorTransform, front_face, mesh_state};
 
 pub(crate) use reflect_first::draw_reflect_first;
 pub use stencil::MAX_REFLECTED_WORLDS;
 pub(crate) use stencil::{count_worlds, draw_stencil};
+
+/// What both mirror algorithms draw with: the frame's shared state, the mirrors' meshes (by
+/// index of `ctx.scene.mirrors`), the recursion depth and the pass log.
+pub(crate) struct MirrorPasses<'a, 'l, 'p> {
+    /// What every pass of the frame shares.
+    pub ctx: &'a FrameContext<'a>,
+    /// Each mirror's polygon as a triangle fan.
+    pub meshes: &'a [scene::Mesh],
+    /// Reflections of reflections drawn (the stencil algorithm; reflect-first draws one).
+    pub max_depth: u8,
+    /// Receives the framebuffer after each pass.
+    pub log: &'l mut PassLog<'p>,
+}
 
 /// What is told about each pass: its name and the framebuffer after it.
 pub type PassSink<'a> = &'a mut dyn FnMut(&str, &Framebuffer);
@@ -69,40 +82,40 @@ impl<'a> PassLog<'a> {
     }
 }
 
-/// The mirror transform of the world seen in mirror `m` from the world `xf`: `X · M_m`, clipped
-/// to what lies behind `m` as it appears in `xf`'s world.
-pub(crate) fn reflected(xf: &MirrorTransform, m: &Mirror) -> MirrorTransform {
+/// The mirror transform of the world seen in mirror `m` from the world `world`: `X · M_m`, clipped
+/// to what lies behind `m` as it appears in `world`'s world.
+pub(crate) fn reflected(world: &MirrorTransform, m: &Mirror) -> MirrorTransform {
     // The mirror's plane (n, −n·p) in the current world: plane · X⁻¹ as a row vector.
-    let plane_here = xf.x.inverse().transpose() * m.plane();
+    let plane_here = world.reflection.inverse().transpose() * m.plane();
     MirrorTransform {
-        x: xf.x * m.reflection_matrix(),
+        reflection: world.reflection * m.reflection_matrix(),
         // Keep points behind the mirror (the reflected world lies there).
         clip: Some(-plane_here),
     }
 }
 
-/// Records a draw of a mirror (its `mesh`) as it appears in world `xf`, flat-coloured, with `state`.
+/// Records a draw of a mirror (its `mesh`) as it appears in world `world`, flat-coloured, with `state`.
 pub(crate) fn draw_mirror<'a>(
     frame: &mut Frame<'a>,
     ctx: &'a FrameContext<'a>,
     mesh: &'a scene::Mesh,
-    xf: &MirrorTransform,
+    world: &MirrorTransform,
     state: &DrawState,
     color: Vec4,
 ) -> Result<(), RenderError> {
     let shader = FlatShader {
         positions: &mesh.positions,
-        view_proj: ctx.view.view_proj * xf.x,
+        view_proj: ctx.view.view_proj * world.reflection,
         color,
     };
     frame.draw(state, shader, mesh.positions.len() as u32, &mesh.triangles)?;
     Ok(())
 }
 
-/// Front faces of mirrors in world `xf`, the depth test `Less`: the base of every mirror pass.
+/// Front faces of mirrors in world `world`, the depth test `Less`: the base of every mirror pass.
 pub(crate) fn mirror_state(
     ctx: &FrameContext<'_>,
-    xf: &MirrorTransform,
+    world: &MirrorTransform,
     stencil: Option<StencilState>,
     depth: DepthState,
     color_mask: ColorMask,
@@ -113,7 +126,9 @@ pub(crate) fn mirror_state(
         // Mirrors are drawn in their own world's coordinates: no clip plane (their world's
         // clip is what produced them).
         clip_planes: Vec::new(),
-        ..mesh_state(ctx, xf, stencil)
+        // The mirror's polygon is drawn with the world's transform as its model matrix.
+        front_face: front_face(world.reflection),
+        ..mesh_state(ctx, world, stencil)
     }
 }
 

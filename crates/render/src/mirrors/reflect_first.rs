@@ -8,18 +8,19 @@
 use glam::Vec4;
 use raster::{ColorMask, DepthState};
 
-use super::{PassLog, draw_mirror, mirror_state, reflected};
+use super::{MirrorPasses, draw_mirror, mirror_state, reflected};
 use crate::RenderError;
-use crate::world::{FrameContext, MirrorTransform, draw_world, lights};
+use crate::world::{MirrorTransform, draw_world, lights};
 
 /// Records the three passes for every mirror of the scene (pass 1 for all mirrors, then pass
-/// 2 for all, then the real world).
+/// 2 for all, then the real world). The depth is always one: a mirror cannot be seen in
+/// another.
 pub(crate) fn draw_reflect_first<'a>(
     frame: &mut raster::Frame<'a>,
-    ctx: &'a FrameContext<'a>,
-    meshes: &'a [scene::Mesh],
-    log: &mut PassLog<'_>,
+    passes: &mut MirrorPasses<'a, '_, '_>,
 ) -> Result<(), RenderError> {
+    let (ctx, meshes) = (passes.ctx, passes.meshes);
+    let log = &mut *passes.log;
     let real = MirrorTransform::IDENTITY;
     for m in &ctx.scene.mirrors {
         let inner = reflected(&real, m);
