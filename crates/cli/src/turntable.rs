@@ -112,12 +112,6 @@ pub fn frame_name(i: u32, n: u32) -> String {
     format!("frame_{i:0digits$}.png")
 }
 
-/// The camera of frame `i` of `n`: the scene's camera orbited about the vertical axis
-/// (its `up`) through the target by `2 pi i / n`; frame 0 is the scene's camera.
-pub fn frame_camera(camera: &Camera, i: u32, n: u32) -> Camera {
-    camera.turntable_frame(i, n)
-}
-
 /// A turntable job.
 pub struct Job {
     /// Frames in a full turn.
@@ -272,7 +266,7 @@ fn render_frames(
     let mut times = Vec::with_capacity(job.range.len());
     for i in job.range.clone() {
         let t = Instant::now();
-        renderer.render(&mut fb, &frame_camera(camera, i, job.frames), options)?;
+        renderer.render(&mut fb, &camera.turntable_frame(i, job.frames), options)?;
         times.push(t.elapsed());
         emit(i, &render::color_image(&fb))?;
         bar.inc(1);
@@ -368,7 +362,7 @@ mod tests {
     fn first_frame_is_the_scene_camera_and_last_is_one_step_short_of_a_turn() {
         let cam = scene::default_scene().camera;
         let n = 24;
-        assert_eq!(frame_camera(&cam, 0, n), cam);
+        assert_eq!(cam.turntable_frame(0, n), cam);
         // The last frame: the eye turned by 2 pi (n-1)/n about the vertical through the
         // target, computed here independently of Camera::orbit.
         let a = std::f32::consts::TAU * (n - 1) as f32 / n as f32;
@@ -379,7 +373,7 @@ mod tests {
                 o.y,
                 -o.x * a.sin() + o.z * a.cos(),
             );
-        let last = frame_camera(&cam, n - 1, n);
+        let last = cam.turntable_frame(n - 1, n);
         assert!(
             (last.eye - expect).abs().max_element() < 1e-5,
             "{:?} vs {expect:?}",
@@ -388,11 +382,11 @@ mod tests {
         assert_eq!(last.target, cam.target);
         assert_eq!(last.up, cam.up);
         // One more step would close the turn.
-        let full = frame_camera(&cam, n, n);
+        let full = cam.turntable_frame(n, n);
         assert!((full.eye - cam.eye).abs().max_element() < 1e-5);
         // Every frame keeps the distance to the target and the height.
         for i in 0..n {
-            let c = frame_camera(&cam, i, n);
+            let c = cam.turntable_frame(i, n);
             assert!(((c.eye - c.target).length() - o.length()).abs() < 1e-5);
             assert!((c.eye.y - cam.eye.y).abs() < 1e-5);
         }

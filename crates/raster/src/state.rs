@@ -109,18 +109,6 @@ pub enum StencilOp {
 }
 
 impl StencilOp {
-    /// All eight operations.
-    pub const ALL: [StencilOp; 8] = [
-        StencilOp::Keep,
-        StencilOp::Zero,
-        StencilOp::Replace,
-        StencilOp::IncrClamp,
-        StencilOp::DecrClamp,
-        StencilOp::Invert,
-        StencilOp::IncrWrap,
-        StencilOp::DecrWrap,
-    ];
-
     /// The new value for `stored`, before the write mask is applied.
     #[inline(always)]
     pub fn apply(self, stored: u8, reference: u8) -> u8 {
@@ -342,16 +330,6 @@ pub enum Winding {
     Clockwise,
 }
 
-impl Winding {
-    /// The other winding.
-    pub fn flipped(self) -> Winding {
-        match self {
-            Winding::CounterClockwise => Winding::Clockwise,
-            Winding::Clockwise => Winding::CounterClockwise,
-        }
-    }
-}
-
 /// A rectangle of pixels, `x` to the right and `y` down from the top-left corner.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Rect {
@@ -376,7 +354,7 @@ impl Rect {
         }
     }
 
-    /// The intersection as half-open bounds `(x0, y0, x1, y1)`.
+    /// The rectangle as half-open bounds `(x0, y0, x1, y1)`.
     pub(crate) fn bounds(self) -> (u32, u32, u32, u32) {
         (
             self.x,

@@ -1,21 +1,26 @@
 //! `viewer`: a window onto a scene, drawn live by the software rasterizer, to explore
 //! reflections by moving around.
 //!
-//! - [`state`]: the settings and the orbit camera as a pure state machine (keys, drags and
-//!   wheel steps in; [`Effect`]s, frame options and cameras out), tested without a window.
+//! - [`view_state`]: the viewer as a pure state machine (keys, drags and wheel steps in;
+//!   [`Effect`]s, frame options and cameras out), tested without a window, dispatching to
+//!   [`techniques`] (what the keys switch) and [`orbit_camera`] (orbit, pan, zoom).
 //! - [`keys`]: the key table, read both by the dispatcher and by the `?` help.
 //! - [`present`]: framebuffer to window pixels (sRGB colour, depth, stencil) and back.
 //! - `window`: winit + softbuffer, the only code that touches a window; [`run`] opens it.
 
 pub mod keys;
+pub mod orbit_camera;
 pub mod present;
-pub mod state;
+pub mod techniques;
+pub mod view_state;
 mod window;
 
 use std::path::PathBuf;
 
 pub use keys::{Action, Key, help_text};
-pub use state::{Button, Drag, Effect, IorPreset, OrbitCamera, Settings, Shown, ViewState};
+pub use orbit_camera::OrbitCamera;
+pub use techniques::{IorPreset, Shown, Techniques};
+pub use view_state::{Button, Drag, Effect, ViewState};
 
 /// What can go wrong in the viewer.
 #[derive(Debug, thiserror::Error)]
@@ -64,8 +69,8 @@ pub struct ViewerOptions {
     pub name: String,
     /// The window's inner size in pixels (the window manager may change it).
     pub size: (u32, u32),
-    /// The settings to start with (`None`: the scene's).
-    pub settings: Option<Settings>,
+    /// The techniques to start with (`None`: the scene's settings).
+    pub techniques: Option<Techniques>,
     /// Render scale while dragging, in (0, 1] (1: always full resolution).
     pub drag_scale: f32,
     /// Frames per turn of the turntable spin (`t`).
@@ -86,7 +91,7 @@ impl Default for ViewerOptions {
         ViewerOptions {
             name: "scene".into(),
             size: (1280, 720),
-            settings: None,
+            techniques: None,
             drag_scale: 0.5,
             spin_frames: 120,
             spin: false,
@@ -197,8 +202,8 @@ pub fn run(scene: &scene::Scene, options: &ViewerOptions) -> Result<ViewerReport
     check_display()?;
     let renderer = render::Renderer::new(scene)?;
     let mut state = ViewState::new(scene);
-    if let Some(s) = &options.settings {
-        state.settings = s.clone();
+    if let Some(s) = &options.techniques {
+        state.techniques = s.clone();
     }
     state.drag_scale = options.drag_scale;
     state.spin_frames = options.spin_frames.max(1);

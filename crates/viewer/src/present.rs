@@ -7,7 +7,7 @@ use image::RgbImage;
 use raster::Framebuffer;
 use rayon::prelude::*;
 
-use crate::state::Shown;
+use crate::techniques::Shown;
 
 /// `0x00RRGGBB`, softbuffer's pixel format.
 #[inline]

@@ -19,7 +19,7 @@ use winit::keyboard::{Key as WKey, NamedKey};
 use winit::window::{Window, WindowId};
 
 use crate::present::{blit_scaled, framebuffer_pixels, pixels_to_rgb};
-use crate::state::{Button, Effect, ViewState};
+use crate::view_state::{Button, Effect, ViewState};
 use crate::{
     FrameTiming, Key, ScreenshotSource, ViewerError, ViewerOptions, ViewerReport, help_text,
 };
@@ -143,7 +143,7 @@ impl App<'_, '_> {
         let t0 = Instant::now();
         self.renderer.render(fb, &camera, &frame_options)?;
         let t1 = Instant::now();
-        framebuffer_pixels(fb, self.state.settings.shown, &mut self.pixels);
+        framebuffer_pixels(fb, self.state.techniques.shown, &mut self.pixels);
         surface.resize(nw, nh)?;
         let mut buffer = surface.buffer_mut()?;
         blit_scaled(&self.pixels, rw, rh, &mut buffer, w, h);
@@ -260,10 +260,10 @@ impl ApplicationHandler for App<'_, '_> {
                     return;
                 }
                 if let Some(key) = map_key(&event) {
-                    let before = self.state.settings.clone();
+                    let before = self.state.techniques.clone();
                     let effect = self.state.on_key(key);
-                    if self.options.echo_settings && self.state.settings != before {
-                        println!("{}", self.state.settings.describe());
+                    if self.options.echo_settings && self.state.techniques != before {
+                        println!("{}", self.state.techniques.describe());
                     }
                     self.apply(event_loop, effect);
                 }

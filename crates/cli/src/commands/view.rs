@@ -68,7 +68,7 @@ pub fn run(args: Args) -> Result<()> {
             n.to_string_lossy().into_owned()
         });
 
-    let mut settings = viewer::Settings::from_scene(&scene);
+    let mut settings = viewer::Techniques::from_scene(&scene);
     let technique = args.technique.frame_options();
     if let Some(m) = technique.mirrors {
         settings.mirrors = m;
@@ -94,7 +94,7 @@ pub fn run(args: Args) -> Result<()> {
     let options = viewer::ViewerOptions {
         name,
         size: (size.width, size.height),
-        settings: Some(settings),
+        techniques: Some(settings),
         drag_scale: args.drag_scale,
         spin_frames: args.turntable.unwrap_or(120),
         spin: args.turntable.is_some(),

@@ -1,13 +1,13 @@
-//! The viewer as a pure state machine: the technique settings and the camera controller.
-//! Input goes in as [`Key`]s, button changes, cursor positions and wheel steps; out come an
-//! [`Effect`], the [`render::FrameOptions`] and the [`scene::Camera`] of the next frame.
-//! Nothing here touches a window, so all of it is unit-tested.
+//! The viewer as a pure state machine: input goes in as [`Key`]s, button changes, cursor
+//! positions and wheel steps, dispatched to the [`Techniques`] and the [`OrbitCamera`]; out
+//! come an [`Effect`], the [`render::FrameOptions`] and the [`scene::Camera`] of the next
+//! frame. Nothing here touches a window, so all of it is unit-tested.
 
-use envmap::Projection;
-use glam::{Quat, Vec3};
 use scene::{Camera, EnvmapInterp, MirrorAlgorithm, Scene};
 
 use crate::keys::{Action, KEY_ORBIT_DEGREES, Key, action_for};
+use crate::orbit_camera::{ORBIT_RADIANS_PER_PIXEL, OrbitCamera};
+use crate::techniques::{PROJECTIONS, Techniques, ior_presets};
 
 /// What the window should do after an input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,270 +20,6 @@ pub enum Effect {
     Help,
     /// Close the window.
     Quit,
-}
-
-/// The buffer the window shows.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Shown {
-    /// The colour buffer, sRGB-encoded.
-    #[default]
-    Color,
-    /// The depth buffer (near white, far black).
-    Depth,
-    /// The stencil buffer, a colour per level.
-    Stencil,
-}
-
-impl Shown {
-    /// The name the title bar shows.
-    pub fn name(self) -> &'static str {
-        match self {
-            Shown::Color => "colour",
-            Shown::Depth => "depth",
-            Shown::Stencil => "stencil",
-        }
-    }
-
-    fn next(self) -> Shown {
-        match self {
-            Shown::Color => Shown::Depth,
-            Shown::Depth => Shown::Stencil,
-            Shown::Stencil => Shown::Color,
-        }
-    }
-}
-
-/// The env-map projections `p` cycles through; `None` samples the environment as loaded.
-pub const PROJECTIONS: [Option<Projection>; 6] = [
-    None,
-    Some(Projection::Cube),
-    Some(Projection::Equirect),
-    Some(Projection::Sphere),
-    Some(Projection::Octahedral),
-    Some(Projection::Paraboloid),
-];
-
-/// The name of a projection choice, as the title bar and `--projection` spell it.
-pub fn projection_name(p: Option<Projection>) -> &'static str {
-    match p {
-        None => "as loaded",
-        Some(Projection::Cube) => "cube",
-        Some(Projection::Equirect) => "equirect",
-        Some(Projection::Sphere) => "sphere",
-        Some(Projection::Octahedral) => "octahedral",
-        Some(Projection::Paraboloid) => "paraboloid",
-    }
-}
-
-/// A named index of refraction from the seed's table.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct IorPreset {
-    /// Its name (`glass`).
-    pub name: &'static str,
-    /// Its index.
-    pub value: f32,
-}
-
-/// The IOR presets `n` cycles through after the scene's own: [`scene::optics::IOR_TABLE`]
-/// without repeated values (plastic is glass's 1.5, and would look like nothing changed).
-pub fn ior_presets() -> Vec<IorPreset> {
-    let mut out: Vec<IorPreset> = Vec::new();
-    for &(name, value) in &scene::optics::IOR_TABLE {
-        if !out.iter().any(|p| p.value == value) {
-            out.push(IorPreset { name, value });
-        }
-    }
-    out
-}
-
-/// The technique settings the keys change.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Settings {
-    /// The env-map projection (`None`: as loaded).
-    pub projection: Option<Projection>,
-    /// Its resolution as a cube face edge (`None`: the renderer's default).
-    pub projection_size: Option<u32>,
-    /// Env-map coordinates per pixel or per vertex.
-    pub interp: EnvmapInterp,
-    /// The planar-mirror algorithm.
-    pub mirrors: MirrorAlgorithm,
-    /// Mirror recursion depth, 0 ..= 255.
-    pub mirror_depth: u32,
-    /// Every glass material's index, or `None` for each material's own.
-    pub ior: Option<IorPreset>,
-    /// The buffer shown.
-    pub shown: Shown,
-}
-
-impl Settings {
-    /// The scene's own settings, the environment as loaded, colour shown.
-    pub fn from_scene(scene: &Scene) -> Settings {
-        Settings {
-            projection: None,
-            projection_size: None,
-            interp: scene.settings.envmap_interp,
-            mirrors: scene.settings.mirrors,
-            mirror_depth: scene
-                .settings
-                .mirror_depth
-                .min(scene::settings::MAX_MIRROR_DEPTH),
-            ior: None,
-            shown: Shown::Color,
-        }
-    }
-
-    /// The frame options that draw these settings.
-    pub fn frame_options(&self) -> render::FrameOptions {
-        render::FrameOptions {
-            projection: self.projection,
-            projection_size: self.projection_size,
-            envmap_interp: Some(self.interp),
-            mirrors: Some(self.mirrors),
-            mirror_depth: Some(self.mirror_depth),
-            ior: self.ior.map(|p| scene::Ior::Scalar(p.value)),
-            ..render::FrameOptions::default()
-        }
-    }
-
-    /// The settings as the title bar lists them: `cube, per-pixel, stencil depth 3, IOR
-    /// glass, colour`.
-    pub fn describe(&self) -> String {
-        let interp = match self.interp {
-            EnvmapInterp::Pixel => "per-pixel",
-            EnvmapInterp::Vertex => "per-vertex",
-        };
-        let mirrors = match self.mirrors {
-            MirrorAlgorithm::Stencil => "stencil",
-            MirrorAlgorithm::ReflectFirst => "reflect-first",
-        };
-        let ior = self.ior.map_or("scene's", |p| p.name);
-        format!(
-            "{}, {interp}, {mirrors} depth {}, IOR {ior}, {}",
-            projection_name(self.projection),
-            self.mirror_depth,
-            self.shown.name()
-        )
-    }
-}
-
-/// Radians of orbit per pixel dragged.
-pub const ORBIT_RADIANS_PER_PIXEL: f32 = 0.01;
-/// Distance factor per wheel step (one line): 10 % closer.
-pub const ZOOM_PER_STEP: f32 = 0.9;
-/// The eye stays this far from the horizon of the target (degrees), so the view never
-/// looks straight along `up`, where a look-at camera has no defined orientation.
-pub const MAX_ELEVATION_DEGREES: f32 = 89.0;
-
-/// An orbit camera: the eye turns about the target (left drag), target and eye move together
-/// (pan), the eye moves along the view line (zoom). It edits a [`scene::Camera`] in place,
-/// so the untouched camera is exactly the scene's.
-#[derive(Clone, Debug, PartialEq)]
-pub struct OrbitCamera {
-    home: Camera,
-    camera: Camera,
-}
-
-impl OrbitCamera {
-    /// A controller starting at (and resetting to) `home`.
-    pub fn new(home: Camera) -> OrbitCamera {
-        OrbitCamera {
-            camera: home.clone(),
-            home,
-        }
-    }
-
-    /// The current camera.
-    pub fn camera(&self) -> &Camera {
-        &self.camera
-    }
-
-    /// The camera it resets to.
-    pub fn home(&self) -> &Camera {
-        &self.home
-    }
-
-    /// Back to the scene's camera.
-    pub fn reset(&mut self) {
-        self.camera = self.home.clone();
-    }
-
-    /// Replaces the current camera (a turntable position frozen by the user).
-    pub fn set(&mut self, camera: Camera) {
-        self.camera = camera;
-    }
-
-    /// Distance from the eye to the target.
-    pub fn distance(&self) -> f32 {
-        (self.camera.eye - self.camera.target).length()
-    }
-
-    /// The eye's angle above the plane through the target perpendicular to `up`, in radians.
-    pub fn elevation(&self) -> f32 {
-        let up = self.camera.up.normalize_or(Vec3::Y);
-        let o = (self.camera.eye - self.camera.target).normalize_or_zero();
-        o.dot(up).clamp(-1.0, 1.0).asin()
-    }
-
-    /// Turns the eye about the target: `yaw` about `up` (positive: counter-clockwise seen
-    /// from above, as [`Camera::orbit`]), then `pitch` up (positive raises the eye), the
-    /// elevation clamped to ±[`MAX_ELEVATION_DEGREES`].
-    pub fn orbit(&mut self, yaw: f32, pitch: f32) {
-        if yaw != 0.0 {
-            self.camera = self.camera.orbit(yaw);
-        }
-        if pitch != 0.0 {
-            let limit = MAX_ELEVATION_DEGREES.to_radians();
-            let now = self.elevation();
-            let delta = (now + pitch).clamp(-limit, limit) - now;
-            let up = self.camera.up.normalize_or(Vec3::Y);
-            let offset = self.camera.eye - self.camera.target;
-            // o x up turns o toward up for a positive angle (right-handed).
-            let axis = offset
-                .cross(up)
-                .try_normalize()
-                .unwrap_or_else(|| up.any_orthonormal_vector());
-            self.camera.eye = self.camera.target + Quat::from_axis_angle(axis, delta) * offset;
-        }
-    }
-
-    /// Moves eye and target together by `(dx, dy)` pixels of a view `viewport_height`
-    /// pixels tall, so that points at the target's depth follow the cursor: right and down
-    /// on the screen move the scene right and down.
-    pub fn pan(&mut self, dx: f32, dy: f32, viewport_height: f32) {
-        let c = &self.camera;
-        let forward = c.forward();
-        let Some(right) = forward.cross(c.up).try_normalize() else {
-            return;
-        };
-        let screen_up = right.cross(forward);
-        let world_per_pixel = 2.0 * self.distance() * (c.fov_y_degrees.to_radians() * 0.5).tan()
-            / viewport_height.max(1.0);
-        let shift = (-dx * right + dy * screen_up) * world_per_pixel;
-        self.camera.eye += shift;
-        self.camera.target += shift;
-    }
-
-    /// The range of eye-to-target distances zoom keeps to: not through the near plane nor
-    /// the target, not beyond half the far plane, and within 1/50 .. 50 times the scene's.
-    pub fn distance_range(&self) -> (f32, f32) {
-        let home = (self.home.eye - self.home.target).length().max(1e-6);
-        let lo = (0.02 * home).max(2.0 * self.home.near);
-        let hi = (50.0 * home).min(0.5 * self.home.far).max(lo);
-        (lo, hi)
-    }
-
-    /// Moves the eye along the view line: `steps` > 0 closer (×[`ZOOM_PER_STEP`] per step),
-    /// < 0 farther, clamped to [`OrbitCamera::distance_range`].
-    pub fn zoom(&mut self, steps: f32) {
-        let d = self.distance();
-        if d <= 0.0 || !steps.is_finite() {
-            return;
-        }
-        let (lo, hi) = self.distance_range();
-        let new = (d * ZOOM_PER_STEP.powf(steps)).clamp(lo, hi);
-        let c = &mut self.camera;
-        c.eye = c.target + (c.eye - c.target) * (new / d);
-    }
 }
 
 /// A mouse button.
@@ -318,11 +54,11 @@ pub struct Spin {
     pub frame: u32,
 }
 
-/// The whole viewer state: settings, camera, spin and the drag in progress.
+/// The whole viewer state: techniques, camera, spin and the drag in progress.
 #[derive(Clone, Debug)]
 pub struct ViewState {
-    /// The technique settings.
-    pub settings: Settings,
+    /// The technique choices.
+    pub techniques: Techniques,
     /// The camera controller.
     pub camera: OrbitCamera,
     /// The turntable spin, when on.
@@ -344,7 +80,7 @@ impl ViewState {
     /// while dragging.
     pub fn new(scene: &Scene) -> ViewState {
         ViewState {
-            settings: Settings::from_scene(scene),
+            techniques: Techniques::from_scene(scene),
             camera: OrbitCamera::new(scene.camera.clone()),
             spin: None,
             spin_frames: 120,
@@ -367,7 +103,7 @@ impl ViewState {
 
     /// The frame options of the next frame.
     pub fn frame_options(&self) -> render::FrameOptions {
-        self.settings.frame_options()
+        self.techniques.frame_options()
     }
 
     /// Starts spinning from the current camera, `frames` frames per turn (at least 1).
@@ -442,7 +178,7 @@ impl ViewState {
             return Effect::None;
         };
         let step = KEY_ORBIT_DEGREES.to_radians();
-        let s = &mut self.settings;
+        let s = &mut self.techniques;
         match action {
             Action::CycleProjection => {
                 let i = PROJECTIONS.iter().position(|p| *p == s.projection);
@@ -601,7 +337,7 @@ impl ViewState {
             t.push_str(&format!(" — {ms:.1} ms"));
         }
         t.push_str(" — ");
-        t.push_str(&self.settings.describe());
+        t.push_str(&self.techniques.describe());
         if render_scale < 1.0 {
             t.push_str(&format!(" — {:.0} % resolution", render_scale * 100.0));
         }
@@ -614,7 +350,12 @@ impl ViewState {
 
 #[cfg(test)]
 mod tests {
+    use envmap::Projection;
+    use glam::Vec3;
+
     use super::*;
+    use crate::orbit_camera::MAX_ELEVATION_DEGREES;
+    use crate::techniques::Shown;
 
     fn scene() -> Scene {
         scene::default_scene()
@@ -643,16 +384,16 @@ mod tests {
         assert_eq!(o.mirror_depth, Some(sc.settings.mirror_depth));
         assert_eq!(o.envmap_interp, Some(sc.settings.envmap_interp));
         assert_eq!(o.ior, None);
-        assert_eq!(s.settings.shown, Shown::Color);
+        assert_eq!(s.techniques.shown, Shown::Color);
     }
 
     #[test]
     fn p_cycles_every_projection_and_wraps() {
         let mut s = state();
-        let mut seen = vec![s.settings.projection];
+        let mut seen = vec![s.techniques.projection];
         for _ in 0..PROJECTIONS.len() {
             assert_eq!(s.on_key(Key::Char('p')), Effect::Redraw);
-            seen.push(s.settings.projection);
+            seen.push(s.techniques.projection);
         }
         assert_eq!(&seen[..6], &PROJECTIONS[..]);
         assert_eq!(seen[6], None, "wraps back to as loaded");
@@ -679,21 +420,21 @@ mod tests {
     #[test]
     fn mirror_depth_steps_clamps_and_takes_digits() {
         let mut s = state();
-        assert_eq!(s.settings.mirror_depth, 3);
+        assert_eq!(s.techniques.mirror_depth, 3);
         assert_eq!(s.on_key(Key::Char('+')), Effect::Redraw);
         s.on_key(Key::Char('='));
-        assert_eq!(s.settings.mirror_depth, 5);
+        assert_eq!(s.techniques.mirror_depth, 5);
         s.on_key(Key::Char('0'));
-        assert_eq!(s.settings.mirror_depth, 0);
+        assert_eq!(s.techniques.mirror_depth, 0);
         assert_eq!(s.on_key(Key::Char('-')), Effect::None, "no depth below 0");
-        assert_eq!(s.settings.mirror_depth, 0);
+        assert_eq!(s.techniques.mirror_depth, 0);
         assert_eq!(s.on_key(Key::Char('0')), Effect::None, "unchanged");
         s.on_key(Key::Char('8'));
         assert_eq!(s.frame_options().mirror_depth, Some(8));
         for _ in 0..300 {
             s.on_key(Key::Char('+'));
         }
-        assert_eq!(s.settings.mirror_depth, 255, "the 8-bit stencil's limit");
+        assert_eq!(s.techniques.mirror_depth, 255, "the 8-bit stencil's limit");
         assert_eq!(s.on_key(Key::Char('+')), Effect::None);
     }
 
@@ -703,7 +444,7 @@ mod tests {
         let mut names = vec![];
         for _ in 0..6 {
             s.on_key(Key::Char('n'));
-            names.push(s.settings.ior.map(|p| p.name));
+            names.push(s.techniques.ior.map(|p| p.name));
         }
         assert_eq!(
             names,
@@ -728,7 +469,7 @@ mod tests {
         let mut shown = vec![];
         for _ in 0..3 {
             s.on_key(Key::Char('b'));
-            shown.push(s.settings.shown);
+            shown.push(s.techniques.shown);
         }
         assert_eq!(shown, [Shown::Depth, Shown::Stencil, Shown::Color]);
     }

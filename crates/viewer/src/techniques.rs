@@ -1,0 +1,151 @@
+//! The rendering techniques the viewer's keys switch between: env-map projection and
+//! interpolation, mirror algorithm and depth, index of refraction, and the buffer shown.
+
+use envmap::Projection;
+use scene::{EnvmapInterp, MirrorAlgorithm, Scene};
+
+/// The buffer the window shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Shown {
+    /// The colour buffer, sRGB-encoded.
+    #[default]
+    Color,
+    /// The depth buffer (near white, far black).
+    Depth,
+    /// The stencil buffer, a colour per level.
+    Stencil,
+}
+
+impl Shown {
+    /// The name the title bar shows.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shown::Color => "colour",
+            Shown::Depth => "depth",
+            Shown::Stencil => "stencil",
+        }
+    }
+
+    /// The buffer `b` shows next.
+    pub(crate) fn next(self) -> Shown {
+        match self {
+            Shown::Color => Shown::Depth,
+            Shown::Depth => Shown::Stencil,
+            Shown::Stencil => Shown::Color,
+        }
+    }
+}
+
+/// The env-map projections `p` cycles through; `None` samples the environment as loaded.
+pub const PROJECTIONS: [Option<Projection>; 6] = [
+    None,
+    Some(Projection::Cube),
+    Some(Projection::Equirect),
+    Some(Projection::Sphere),
+    Some(Projection::Octahedral),
+    Some(Projection::Paraboloid),
+];
+
+/// The name of a projection choice, as the title bar and `--projection` spell it.
+pub fn projection_name(p: Option<Projection>) -> &'static str {
+    match p {
+        None => "as loaded",
+        Some(Projection::Cube) => "cube",
+        Some(Projection::Equirect) => "equirect",
+        Some(Projection::Sphere) => "sphere",
+        Some(Projection::Octahedral) => "octahedral",
+        Some(Projection::Paraboloid) => "paraboloid",
+    }
+}
+
+/// A named index of refraction from the seed's table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IorPreset {
+    /// Its name (`glass`).
+    pub name: &'static str,
+    /// Its index.
+    pub value: f32,
+}
+
+/// The IOR presets `n` cycles through after the scene's own: [`scene::optics::IOR_TABLE`]
+/// without repeated values (plastic is glass's 1.5, and would look like nothing changed).
+pub fn ior_presets() -> Vec<IorPreset> {
+    let mut out: Vec<IorPreset> = Vec::new();
+    for &(name, value) in &scene::optics::IOR_TABLE {
+        if !out.iter().any(|p| p.value == value) {
+            out.push(IorPreset { name, value });
+        }
+    }
+    out
+}
+
+/// The technique choices the keys change (not the scene's `[settings]`, which they start
+/// from).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Techniques {
+    /// The env-map projection (`None`: as loaded).
+    pub projection: Option<Projection>,
+    /// Its resolution as a cube face edge (`None`: the renderer's default).
+    pub projection_size: Option<u32>,
+    /// Env-map coordinates per pixel or per vertex.
+    pub interp: EnvmapInterp,
+    /// The planar-mirror algorithm.
+    pub mirrors: MirrorAlgorithm,
+    /// Mirror recursion depth, 0 ..= 255.
+    pub mirror_depth: u32,
+    /// Every glass material's index, or `None` for each material's own.
+    pub ior: Option<IorPreset>,
+    /// The buffer shown.
+    pub shown: Shown,
+}
+
+impl Techniques {
+    /// The scene's own settings, the environment as loaded, colour shown.
+    pub fn from_scene(scene: &Scene) -> Techniques {
+        Techniques {
+            projection: None,
+            projection_size: None,
+            interp: scene.settings.envmap_interp,
+            mirrors: scene.settings.mirrors,
+            mirror_depth: scene
+                .settings
+                .mirror_depth
+                .min(scene::settings::MAX_MIRROR_DEPTH),
+            ior: None,
+            shown: Shown::Color,
+        }
+    }
+
+    /// The frame options that draw these choices.
+    pub fn frame_options(&self) -> render::FrameOptions {
+        render::FrameOptions {
+            projection: self.projection,
+            projection_size: self.projection_size,
+            envmap_interp: Some(self.interp),
+            mirrors: Some(self.mirrors),
+            mirror_depth: Some(self.mirror_depth),
+            ior: self.ior.map(|p| scene::Ior::Scalar(p.value)),
+            ..render::FrameOptions::default()
+        }
+    }
+
+    /// The choices as the title bar lists them: `cube, per-pixel, stencil depth 3, IOR
+    /// glass, colour`.
+    pub fn describe(&self) -> String {
+        let interp = match self.interp {
+            EnvmapInterp::Pixel => "per-pixel",
+            EnvmapInterp::Vertex => "per-vertex",
+        };
+        let mirrors = match self.mirrors {
+            MirrorAlgorithm::Stencil => "stencil",
+            MirrorAlgorithm::ReflectFirst => "reflect-first",
+        };
+        let ior = self.ior.map_or("scene's", |p| p.name);
+        format!(
+            "{}, {interp}, {mirrors} depth {}, IOR {ior}, {}",
+            projection_name(self.projection),
+            self.mirror_depth,
+            self.shown.name()
+        )
+    }
+}
