@@ -10,7 +10,6 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail, ensure};
 use raster::Framebuffer;
 use render::{FrameOptions, Renderer};
-use scene::Camera;
 
 use crate::common::{Size, ensure_dir, ms};
 
