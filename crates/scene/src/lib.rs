@@ -6,8 +6,8 @@
 //! This crate describes; it does not rasterize or trace. Environment maps are named (a
 //! resolved path, the embedded HDRI's bytes, or a procedural function) and loaded here with
 //! the envmap crate ([`SceneEnvironment`]), so that the rasterizer and the ray tracer sample
-//! the same world without one depending on the other. It depends on no other speculum crate
-//! but envmap.
+//! the same world without one depending on the other. Of the other speculum crates it
+//! depends on envmap and on vocab (the one list of names per concept) only.
 //!
 //! ```
 //! let scene = scene::from_str(
@@ -26,7 +26,7 @@
 //! # Ok::<(), scene::SceneError>(())
 //! ```
 //!
-//! Conventions (DESIGN.md): right-handed world, +y up, the camera looks down −z; linear RGB;
+//! Conventions (docs/conventions.md): right-handed world, +y up, the camera looks down −z; linear RGB;
 //! front faces counter-clockwise; column vectors (`p' = M p`).
 
 pub mod builtin;
