@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """llvmpipe timing of the lit-geometry workload: the three Phong boxes of the benchmark's
-`mirror` scene (bench/SCENES.md, scene d) and the cube-map sky behind them, without the
+`mirror` scene (docs/bench-scenes.md, scene d) and the cube-map sky behind them, without the
 mirror and without the env-mapped sphere, drawn exactly as the reference renderer draws its
 worlds. speculum renders the same frame from `scenes/bench/boxes.toml`.
 

@@ -6,6 +6,7 @@
 mod commands;
 mod common;
 mod turntable;
+mod vocab_arg;
 
 use std::process::ExitCode;
 

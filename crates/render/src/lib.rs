@@ -13,7 +13,7 @@ mod world;
 pub use cubemap::FACE_VIEWS;
 pub use error::RenderError;
 pub use output::{color_image, depth_image, stencil_color, stencil_image};
-pub use renderer::{FrameOptions, Renderer};
+pub use renderer::{EnvProjection, FrameOptions, Renderer};
 /// The scene's environment, loaded (it lives in the scene crate, which the ray tracer shares).
 pub use scene::SceneEnvironment;
 pub use world::{FrameContext, MirrorTransform, ObjectEnv};

@@ -7,8 +7,8 @@ use envmap::{CubeMap, Filter, Projection, SphereMap};
 use glam::{Mat3, Vec3};
 use raster::{Frame, FrameStats, Framebuffer};
 use scene::{
-    Camera, EnvmapInterp, Material, Mesh, MirrorAlgorithm, MirrorShading, ObjectEnvironment, Scene,
-    SceneEnvironment, SphereMapSource, SphereMapView,
+    Camera, EnvmapInterp, Mesh, MirrorAlgorithm, ObjectEnvironment, Scene, SceneEnvironment,
+    SphereMapSource, SphereMapView,
 };
 
 use crate::RenderError;
@@ -38,6 +38,44 @@ pub struct FrameOptions {
     /// Give every glass material this index of refraction instead of its own.
     pub ior: Option<scene::Ior>,
 }
+
+/// The projection a frame holds the scene's environment in: as loaded, or resampled into
+/// one of the envmap crate's projections ([`FrameOptions::projection`]). Its names are
+/// `as-loaded` and the projections' own, so `--projection`, the viewer's key and every help
+/// text list the same values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EnvProjection(pub Option<Projection>);
+
+impl vocab::Vocabulary for EnvProjection {
+    const CONCEPT: &'static str = "projection";
+    const ALL: &'static [Self] = &{
+        // `as-loaded`, then every projection of the envmap crate's list.
+        let mut all = [EnvProjection(None); Projection::ALL.len() + 1];
+        let mut i = 0;
+        while i < Projection::ALL.len() {
+            all[i + 1] = EnvProjection(Some(Projection::ALL[i]));
+            i += 1;
+        }
+        all
+    };
+
+    fn name(self) -> &'static str {
+        self.0.map_or("as-loaded", vocab::Vocabulary::name)
+    }
+
+    fn aliases(self) -> &'static [&'static str] {
+        self.0
+            .map_or(&["loaded", "source"], vocab::Vocabulary::aliases)
+    }
+
+    fn description(self) -> &'static str {
+        self.0.map_or(
+            "the environment as the scene loads it",
+            vocab::Vocabulary::description,
+        )
+    }
+}
+vocab::display_and_from_str!(EnvProjection);
 
 /// How an object's environment is obtained.
 enum EnvPlan {
@@ -359,21 +397,27 @@ impl<'s> Renderer<'s> {
             max_depth: depth,
             log,
         };
-        if algorithm == MirrorAlgorithm::ReflectFirst && !self.scene.mirrors.is_empty() {
-            draw_reflect_first(&mut frame, &mut passes)?;
-        } else {
-            if count_worlds(&ctx, &real, 0, depth, None, MAX_REFLECTED_WORLDS).is_none() {
-                return Err(RenderError::Unsupported(format!(
-                    "the mirrors at mirror depth {depth} would draw more than \
+        // One arm per algorithm of scene::MirrorAlgorithm's list: a new algorithm is added here
+        // (and in crate::mirrors); every front end takes its name from that list.
+        match algorithm {
+            MirrorAlgorithm::ReflectFirst if !self.scene.mirrors.is_empty() => {
+                draw_reflect_first(&mut frame, &mut passes)?;
+            }
+            // Without mirrors the reflected-first frame is the plain world, as stencil's is.
+            MirrorAlgorithm::ReflectFirst | MirrorAlgorithm::Stencil => {
+                if count_worlds(&ctx, &real, 0, depth, None, MAX_REFLECTED_WORLDS).is_none() {
+                    return Err(RenderError::Unsupported(format!(
+                        "the mirrors at mirror depth {depth} would draw more than \
                      {MAX_REFLECTED_WORLDS} reflected worlds (mirrors that see each other \
                      multiply them at every level): lower the mirror depth (--mirror-depth \
                      or mirror_depth in [settings])"
-                )));
+                    )));
+                }
+                let world_lights = lights(self.scene, &real);
+                draw_world(&mut frame, &ctx, &world_lights, &real, None)?;
+                passes.log.pass(&mut frame, "world");
+                draw_stencil(&mut frame, &mut passes)?;
             }
-            let world_lights = lights(self.scene, &real);
-            draw_world(&mut frame, &ctx, &world_lights, &real, None)?;
-            passes.log.pass(&mut frame, "world");
-            draw_stencil(&mut frame, &mut passes)?;
         }
         Ok(frame.finish())
     }

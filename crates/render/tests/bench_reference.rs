@@ -1,4 +1,4 @@
-//! The benchmark scenes of bench/SCENES.md, as `scenes/bench/*.toml`, rendered at 1920x1080,
+//! The benchmark scenes of docs/bench-scenes.md, as `scenes/bench/*.toml`, rendered at 1920x1080,
 //! against the images of the OpenGL reference (Mesa llvmpipe) in `tests/data/gl_reference`.
 //!
 //! Both renderers rasterize the same geometry with the same formulas, so they may differ only

@@ -12,7 +12,7 @@ use trace::{Surface, TraceOptions};
 const W: u32 = 160;
 const H: u32 = 120;
 
-/// The benchmark's env-sphere view (bench/SCENES.md scenes a–c) with a chrome UV sphere of
+/// The benchmark's env-sphere view (docs/bench-scenes.md scenes a–c) with a chrome UV sphere of
 /// `segments` × `rings` at the origin, under `environment`.
 fn chrome_scene(segments: u32, environment: &str, extra: &str) -> scene::Scene {
     common::scene(&format!(

@@ -1,7 +1,8 @@
 //! Data compiled into the binary (from `assets/`, see its README for sources and licences):
 //! the Utah teapot and a small CC0 HDRI, so the default scene needs no files.
 
-use crate::environment::{BuiltinEnvironment, EnvLayout};
+use crate::environment::BuiltinEnvironment;
+use envmap::Layout;
 
 /// The Utah teapot as OBJ text (public domain; `assets/teapot.obj`).
 pub const TEAPOT_OBJ: &str = include_str!("../../../assets/teapot.obj");
@@ -12,7 +13,7 @@ pub const STUDIO: BuiltinEnvironment = BuiltinEnvironment {
     name: "studio",
     file_name: "studio_512x256_zip.exr",
     bytes: include_bytes!("../../../assets/studio_512x256_zip.exr"),
-    layout: EnvLayout::Equirect,
+    layout: Layout::Equirect,
     credit: "Poly Haven studio_small_03 by Greg Zaal, CC0 1.0",
 };
 

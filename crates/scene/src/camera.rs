@@ -1,6 +1,6 @@
 //! The camera: a perspective look-at camera, and an orbit around its target for turntables.
 //!
-//! Conventions (DESIGN.md): right-handed world, +y up, the camera looks down its −z axis;
+//! Conventions (docs/conventions.md): right-handed world, +y up, the camera looks down its −z axis;
 //! glam's right-handed look-at and [0, 1]-depth perspective (`Mat4::look_at_rh` and
 //! `Mat4::perspective_rh` before glam 0.34), which equal `gluLookAt` and `gluPerspective` up
 //! to the depth range.

@@ -8,6 +8,7 @@
 
 use std::path::PathBuf;
 
+use envmap::Layout;
 use glam::{Quat, Vec3};
 
 /// The scene's environment as the scene file describes it: the sky drawn behind everything
@@ -27,10 +28,6 @@ pub struct EnvironmentSpec {
     /// sample the source directly when `None`.
     pub bake: Option<EnvironmentBake>,
 }
-
-/// The old name, crate-private, for the scene-file reader (being split elsewhere) until it is
-/// renamed there; never public, so `scene::Environment` no longer collides with the trait.
-pub(crate) use EnvironmentSpec as Environment;
 
 impl Default for EnvironmentSpec {
     fn default() -> Self {
@@ -58,14 +55,14 @@ impl EnvironmentSpec {
 /// Where an environment's radiance comes from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum EnvironmentSource {
-    /// An image file (or, for [`EnvLayout::CubeFaces`], a folder of six faces), its path
+    /// An image file (or, for [`Layout::Faces`], a folder of six faces), its path
     /// resolved against the scene file's folder.
     File {
         /// The resolved path.
         path: PathBuf,
         /// The layout, when the file says it; `None` lets the envmap crate infer it (aspect
         /// ratio, OpenEXR `envmap` attribute).
-        layout: Option<EnvLayout>,
+        layout: Option<Layout>,
     },
     /// An image compiled into the binary (see [`BuiltinEnvironment`]).
     Builtin(BuiltinEnvironment),
@@ -86,56 +83,9 @@ pub struct BuiltinEnvironment {
     /// The file's bytes.
     pub bytes: &'static [u8],
     /// Its layout.
-    pub layout: EnvLayout,
+    pub layout: Layout,
     /// Where it comes from and its licence.
     pub credit: &'static str,
-}
-
-/// How an environment image is laid out.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum EnvLayout {
-    /// Equirectangular (lat-long) panorama, 2:1, DESIGN.md's convention.
-    Equirect,
-    /// Six face images in a folder (`posx`, `negx`, `posy`, `negy`, `posz`, `negz`), OpenGL
-    /// orientation.
-    CubeFaces,
-    /// Horizontal cross, 4:3.
-    CubeCrossHorizontal,
-    /// Vertical cross, 3:4.
-    CubeCrossVertical,
-    /// Six faces stacked top to bottom +X −X +Y −Y +Z −Z, 1:6 (OpenEXR's cube convention).
-    CubeStrip,
-    /// Six faces side by side +X −X +Y −Y +Z −Z, 6:1.
-    CubeStripHorizontal,
-    /// A sphere map (mirror-ball image, GL_SPHERE_MAP convention).
-    SphereMap,
-    /// An octahedral map, square.
-    Octahedral,
-    /// A dual-paraboloid map, 2:1 (front hemisphere left, back right).
-    Paraboloid,
-}
-
-impl EnvLayout {
-    /// The names scene files use, with their layouts.
-    pub const NAMES: [(&'static str, EnvLayout); 9] = [
-        ("equirect", EnvLayout::Equirect),
-        ("cube-faces", EnvLayout::CubeFaces),
-        ("cube-cross", EnvLayout::CubeCrossHorizontal),
-        ("cube-cross-vertical", EnvLayout::CubeCrossVertical),
-        ("cube-strip", EnvLayout::CubeStrip),
-        ("cube-strip-horizontal", EnvLayout::CubeStripHorizontal),
-        ("sphere-map", EnvLayout::SphereMap),
-        ("octahedral", EnvLayout::Octahedral),
-        ("paraboloid", EnvLayout::Paraboloid),
-    ];
-
-    /// The layout's name in scene files.
-    pub fn name(self) -> &'static str {
-        Self::NAMES
-            .iter()
-            .find(|(_, l)| *l == self)
-            .map_or("?", |(n, _)| n)
-    }
 }
 
 /// An analytic environment. [`crate::SceneEnvironment`] evaluates it with the `envmap` crate's
@@ -144,7 +94,7 @@ impl EnvLayout {
 pub enum Procedural {
     /// A clear-day sky: zenith blue blending to a bright horizon, a brown ground below.
     Sky,
-    /// `bench/SCENES.md`'s analytic environment `env(d)`: sky and ground gradients with a
+    /// The benchmark scenes' analytic environment (`docs/bench-scenes.md`) `env(d)`: sky and ground gradients with a
     /// 12 x 6 lat-long checker whose odd cells carry the direction's colour.
     BenchChecker,
     /// `0.5 + 0.5 d` for the unit direction `d`: smooth, no edges, a different colour in
@@ -153,23 +103,33 @@ pub enum Procedural {
     Directions,
 }
 
-impl Procedural {
-    /// The names scene files use.
-    pub const NAMES: [(&'static str, Procedural); 3] = [
-        ("sky", Procedural::Sky),
-        ("bench-checker", Procedural::BenchChecker),
-        ("directions", Procedural::Directions),
+impl vocab::Vocabulary for Procedural {
+    const CONCEPT: &'static str = "procedural environment";
+    const ALL: &'static [Self] = &[
+        Procedural::Sky,
+        Procedural::BenchChecker,
+        Procedural::Directions,
     ];
 
-    /// The name in scene files.
-    pub fn name(self) -> &'static str {
+    fn name(self) -> &'static str {
         match self {
             Procedural::Sky => "sky",
             Procedural::BenchChecker => "bench-checker",
             Procedural::Directions => "directions",
         }
     }
+
+    fn description(self) -> &'static str {
+        match self {
+            Procedural::Sky => "a clear-day sky over a brown ground",
+            Procedural::BenchChecker => {
+                "the benchmark scenes' analytic sky with a lat-long checker (docs/bench-scenes.md)"
+            }
+            Procedural::Directions => "0.5 + 0.5·d for each direction d: smooth, no edges",
+        }
+    }
 }
+vocab::display_and_from_str!(Procedural);
 
 /// Baking an environment into a texture, quantized like a GPU texture would be.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -191,6 +151,26 @@ pub enum BakeLayout {
     /// An equirectangular panorama of `2 size x size`.
     Equirect,
 }
+
+impl vocab::Vocabulary for BakeLayout {
+    const CONCEPT: &'static str = "bake layout";
+    const ALL: &'static [Self] = &[BakeLayout::Cube, BakeLayout::Equirect];
+
+    fn name(self) -> &'static str {
+        match self {
+            BakeLayout::Cube => "cube",
+            BakeLayout::Equirect => "equirect",
+        }
+    }
+
+    fn description(self) -> &'static str {
+        match self {
+            BakeLayout::Cube => "a cube map, texel centres at (i + 0.5)/size",
+            BakeLayout::Equirect => "an equirectangular panorama of 2·size x size",
+        }
+    }
+}
+vocab::display_and_from_str!(BakeLayout);
 
 /// Which environment an env-mapped (mirror or glass) object looks up.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -219,7 +199,7 @@ pub enum SphereMapSource {
         path: PathBuf,
     },
     /// Baked from the scene environment's source (the analytic function itself for a
-    /// procedural one, as `bench/SCENES.md` does: texel `(i, j)` has `nx = 2s − 1`,
+    /// procedural one, as `docs/bench-scenes.md` does: texel `(i, j)` has `nx = 2s − 1`,
     /// `ny = 2t − 1` scaled onto the unit disc outside it, `R_eye = (2 nz nx, 2 nz ny,
     /// 2 nz² − 1)`, `R_world = transpose(mat3(V)) R_eye`).
     Baked {

@@ -50,7 +50,7 @@ use std::path::{Path, PathBuf};
 pub use camera::{Camera, CameraAnimation};
 pub use default::{DEFAULT_SCENE_TOML, default_scene};
 pub use environment::{
-    BakeLayout, BuiltinEnvironment, EnvLayout, EnvironmentBake, EnvironmentSource, EnvironmentSpec,
+    BakeLayout, BuiltinEnvironment, EnvironmentBake, EnvironmentSource, EnvironmentSpec,
     ObjectEnvironment, Procedural, SphereMapSource, SphereMapView,
 };
 pub use error::{ErrorKind, Location, MeshError, SceneError};

@@ -43,7 +43,7 @@ impl Material {
     }
 }
 
-/// The Phong model, as `bench/SCENES.md` evaluates it per pixel in world space, summed over
+/// The Phong model, as `docs/bench-scenes.md` evaluates it per pixel in world space, summed over
 /// the lights (colour `c_l`, direction `L` toward the light, `V` toward the eye, `N` the unit
 /// normal):
 ///
@@ -113,7 +113,7 @@ impl Phong {
 }
 
 /// A checker on the object-space x, z coordinates (a floor pattern):
-/// `(floor(x / size) + floor(z / size)) mod 2 == 0 ? color_a : color_b` (`bench/SCENES.md`).
+/// `(floor(x / size) + floor(z / size)) mod 2 == 0 ? color_a : color_b` (`docs/bench-scenes.md`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Checker {
     /// Edge length of a square cell, in object units (1).
@@ -221,7 +221,7 @@ impl Ior {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Interfaces {
     /// The lecture's refractive env mapping: refract once at the front surface and look the
-    /// environment up along `T` (the ray "does not exit", as `bench/SCENES.md` refract does).
+    /// environment up along `T` (the ray "does not exit", as `docs/bench-scenes.md` refract does).
     #[default]
     Single,
     /// Refract in and out again (through a second surface: the back of the object, found by

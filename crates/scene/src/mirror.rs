@@ -9,7 +9,7 @@ use crate::mesh::Mesh;
 /// distance between two of its vertices): 1e-4, a tenth of a millimetre on a metre.
 pub const PLANARITY_TOLERANCE: f32 = 1e-4;
 
-/// The benchmark's mirror tint (`bench/SCENES.md`).
+/// The benchmark's mirror tint (`docs/bench-scenes.md`).
 pub const DEFAULT_TINT: Vec3 = Vec3::new(0.75, 0.80, 0.85);
 /// The benchmark's tint opacity: `out = 0.2 tint + 0.8 reflection`.
 pub const DEFAULT_TINT_ALPHA: f32 = 0.2;
@@ -30,7 +30,7 @@ pub struct Mirror {
     /// Tint blended over the reflection (0.75, 0.80, 0.85).
     pub tint: Vec3,
     /// Tint opacity `a`: `out = a tint + (1 − a) reflection` (0.2; the blend
-    /// `SRC_ALPHA, ONE_MINUS_SRC_ALPHA` of `bench/SCENES.md`).
+    /// `SRC_ALPHA, ONE_MINUS_SRC_ALPHA` of `docs/bench-scenes.md`).
     pub tint_alpha: f32,
     /// The mirror's colour where the recursion stops (depth reached): (0.25, 0.27, 0.30).
     pub opaque_color: Vec3,
@@ -84,7 +84,7 @@ impl Mirror {
         })
     }
 
-    /// `Quad(c, u, v)` of `bench/SCENES.md`: vertices `c−u−v, c+u−v, c+u+v, c−u+v`, normal
+    /// `Quad(c, u, v)` of `docs/bench-scenes.md`: vertices `c−u−v, c+u−v, c+u+v, c−u+v`, normal
     /// exactly `normalize(u × v)` (the reflecting side), centre `c`.
     pub fn quad(
         name: impl Into<String>,
@@ -105,7 +105,7 @@ impl Mirror {
     }
 
     /// The reflection about the mirror's plane, `M = [I − 2nnᵀ | 2(p·n)n]`, equal to the
-    /// lecture's `T(p) R(n) S(1,1,−1) R(n)⁻¹ T(−p)` (DESIGN.md). `det M = −1`.
+    /// lecture's `T(p) R(n) S(1,1,−1) R(n)⁻¹ T(−p)` (docs/conventions.md). `det M = −1`.
     pub fn reflection_matrix(&self) -> Mat4 {
         let n = self.normal;
         let d = 2.0 * self.center.dot(n);
@@ -124,7 +124,7 @@ impl Mirror {
 
     /// The polygon as a mesh: a fan (0, i, i+1), counter-clockwise seen from the reflecting
     /// side, every normal the mirror's (for a quad, the triangles (0,1,2), (0,2,3) of
-    /// `bench/SCENES.md`).
+    /// `docs/bench-scenes.md`).
     pub fn to_mesh(&self) -> Mesh {
         let n = self.polygon.len() as u32;
         Mesh {

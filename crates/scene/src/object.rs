@@ -44,7 +44,7 @@ impl Object {
 /// Rotation from Euler angles in degrees, about the fixed world axes x first, then y, then z:
 /// `R = Rz(z) · Ry(y) · Rx(x)` with the right-handed `Rx`, `Ry`, `Rz` (positive angles turn
 /// counter-clockwise looking down the axis toward the origin;
-/// `Ry(a) = [[cos a, 0, sin a], [0, 1, 0], [−sin a, 0, cos a]]` as in `bench/SCENES.md`).
+/// `Ry(a) = [[cos a, 0, sin a], [0, 1, 0], [−sin a, 0, cos a]]` as in `docs/bench-scenes.md`).
 /// Computed in f64 and rounded once, as the benchmark's reference builds its matrices.
 pub fn euler_xyz_degrees(degrees: Vec3) -> Mat3 {
     let r = degrees.as_dvec3() * (std::f64::consts::PI / 180.0);

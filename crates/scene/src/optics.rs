@@ -1,7 +1,7 @@
 //! The optics of the lecture (`seed/`), shared by the rasterizer's shaders and the tracer so
 //! both compute exactly the same directions and weights.
 //!
-//! Vector conventions (DESIGN.md): `N` is the unit normal; in [`reflect`] `I` points from the
+//! Vector conventions (docs/conventions.md): `N` is the unit normal; in [`reflect`] `I` points from the
 //! surface TOWARD the eye, as in the seed; in [`refract`] and [`reflect_incident`] `i` is the
 //! incident direction, travelling TOWARD the surface (GLSL's convention).
 

@@ -10,9 +10,7 @@ use std::sync::Arc;
 use envmap::{CubeMap, EnvMapError, EnvMapImage, Environment, Equirect, Filter, Layout, SphereMap};
 use glam::{Mat3, Vec3};
 
-use crate::{
-    BakeLayout, EnvLayout, EnvironmentBake, EnvironmentSource, EnvironmentSpec, Procedural,
-};
+use crate::{BakeLayout, EnvironmentBake, EnvironmentSource, EnvironmentSpec, Procedural};
 
 /// A decoded map as a shared sampler, without a wrapper: the per-pixel call goes straight
 /// to the projection's own code.
@@ -59,21 +57,6 @@ pub struct SceneEnvironment {
     bench: bool,
 }
 
-/// The scene crate's layout names in the envmap crate's terms.
-fn layout(l: EnvLayout) -> Layout {
-    match l {
-        EnvLayout::Equirect => Layout::Equirect,
-        EnvLayout::CubeFaces => Layout::Faces,
-        EnvLayout::CubeCrossHorizontal => Layout::HCross,
-        EnvLayout::CubeCrossVertical => Layout::VCross,
-        EnvLayout::CubeStrip => Layout::VStrip,
-        EnvLayout::CubeStripHorizontal => Layout::HStrip,
-        EnvLayout::SphereMap => Layout::Sphere,
-        EnvLayout::Octahedral => Layout::Octahedral,
-        EnvLayout::Paraboloid => Layout::Paraboloid,
-    }
-}
-
 /// `round((2^bits − 1) c) / (2^bits − 1)` per channel after clamping to [0, 1], as a unorm
 /// texture stores it.
 fn quantize(c: Vec3, bits: Option<u32>) -> Vec3 {
@@ -103,14 +86,14 @@ impl SceneEnvironment {
             }
             EnvironmentSource::Color(c) => Arc::new(envmap::procedural::Constant(*c)),
             EnvironmentSource::File { path, layout: l } => {
-                let mut loaded = envmap::io::load_envmap(path, l.map(layout), None)?.map;
+                let mut loaded = envmap::io::load_envmap(path, *l, None)?.map;
                 loaded.build_mips();
                 shared(loaded)
             }
             EnvironmentSource::Builtin(b) => {
                 let name = std::path::Path::new(b.file_name);
                 let mut loaded =
-                    envmap::io::load_envmap_bytes(b.bytes, name, Some(layout(b.layout)), None)?.map;
+                    envmap::io::load_envmap_bytes(b.bytes, name, Some(b.layout), None)?.map;
                 loaded.build_mips();
                 shared(loaded)
             }

@@ -25,6 +25,57 @@ pub enum EnvmapInterp {
     Vertex,
 }
 
+impl vocab::Vocabulary for MirrorAlgorithm {
+    const CONCEPT: &'static str = "mirror algorithm";
+    const ALL: &'static [Self] = &[MirrorAlgorithm::Stencil, MirrorAlgorithm::ReflectFirst];
+
+    fn name(self) -> &'static str {
+        match self {
+            MirrorAlgorithm::Stencil => "stencil",
+            MirrorAlgorithm::ReflectFirst => "reflect-first",
+        }
+    }
+
+    fn description(self) -> &'static str {
+        match self {
+            MirrorAlgorithm::Stencil => {
+                "normal first, then each mirror through the stencil buffer (several and recursive)"
+            }
+            MirrorAlgorithm::ReflectFirst => {
+                "reflected world first, z-buffer only (the lecture's failing method)"
+            }
+        }
+    }
+}
+vocab::display_and_from_str!(MirrorAlgorithm);
+
+impl vocab::Vocabulary for EnvmapInterp {
+    const CONCEPT: &'static str = "env-map interpolation";
+    const ALL: &'static [Self] = &[EnvmapInterp::Pixel, EnvmapInterp::Vertex];
+
+    fn name(self) -> &'static str {
+        match self {
+            EnvmapInterp::Pixel => "pixel",
+            EnvmapInterp::Vertex => "vertex",
+        }
+    }
+
+    fn aliases(self) -> &'static [&'static str] {
+        match self {
+            EnvmapInterp::Pixel => &["per-pixel"],
+            EnvmapInterp::Vertex => &["per-vertex"],
+        }
+    }
+
+    fn description(self) -> &'static str {
+        match self {
+            EnvmapInterp::Pixel => "per pixel (correct)",
+            EnvmapInterp::Vertex => "per vertex, interpolated (the lecture's artefact)",
+        }
+    }
+}
+vocab::display_and_from_str!(EnvmapInterp);
+
 /// Rendering settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {

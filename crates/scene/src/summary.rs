@@ -106,7 +106,7 @@ pub(crate) fn summary(s: &Scene) -> String {
         EnvironmentSource::Builtin(b) => {
             format!("built-in \"{}\" ({}; {})", b.name, b.file_name, b.credit)
         }
-        EnvironmentSource::Procedural(p) => format!("procedural \"{}\"", p.name()),
+        EnvironmentSource::Procedural(p) => format!("procedural \"{p}\""),
         EnvironmentSource::Color(col) => format!("colour {}", v(*col)),
     };
     let _ = writeln!(

@@ -2,12 +2,14 @@
 
 use std::path::Path;
 
+use envmap::Layout;
 use glam::{Mat4, Vec3};
 use scene::{
-    Attenuation, BakeLayout, EnvLayout, EnvironmentSource, EnvmapInterp, ErrorKind, Light,
-    Material, MirrorAlgorithm, MirrorShading, ObjectEnvironment, Procedural, Scene,
-    SphereMapSource, SphereMapView,
+    Attenuation, BakeLayout, EnvironmentSource, EnvmapInterp, ErrorKind, Light, Material,
+    MirrorAlgorithm, MirrorShading, ObjectEnvironment, Procedural, Scene, SphereMapSource,
+    SphereMapView,
 };
+use vocab::Vocabulary;
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data");
 
@@ -68,7 +70,7 @@ fn environment_sources_and_options() {
     match &s.environment.source {
         EnvironmentSource::File { path, layout } => {
             assert_eq!(path, &Path::new(DATA).join("hdri/studio_512x256_zip.exr"));
-            assert_eq!(*layout, Some(EnvLayout::Equirect));
+            assert_eq!(*layout, Some(Layout::Equirect));
         }
         e => panic!("{e:?}"),
     }
@@ -94,16 +96,25 @@ fn environment_sources_and_options() {
     );
     assert!(matches!(s.environment.source, EnvironmentSource::Builtin(b) if b.name == "studio"));
     assert!(close(s.environment.rotation * Vec3::Z, -Vec3::Z));
-    // Every layout name parses.
-    for (name, layout) in EnvLayout::NAMES {
-        let s = parse(&format!(
-            "[environment]\nfile = \"hdri\"\nlayout = \"{name}\"\n"
-        ));
-        assert!(
-            matches!(s.environment.source, EnvironmentSource::File { layout: Some(l), .. } if l == layout)
-        );
-        assert_eq!(layout.name(), name);
+    // Every layout name and alias of the envmap crate's one list parses, to its layout: the
+    // same words `convert --to` and `bake --to` take.
+    for &layout in <Layout as Vocabulary>::ALL {
+        for name in std::iter::once(layout.name()).chain(layout.aliases().iter().copied()) {
+            let s = parse(&format!(
+                "[environment]\nfile = \"hdri\"\nlayout = \"{name}\"\n"
+            ));
+            assert!(
+                matches!(s.environment.source, EnvironmentSource::File { layout: Some(l), .. } if l == layout),
+                "{name}"
+            );
+        }
     }
+    let e = parse_err("[environment]\nfile = \"hdri\"\nlayout = \"cubemap\"\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::UnknownName { expected, .. }
+            if expected.join(", ") == vocab::names::<Layout>()),
+        "{e}"
+    );
     let e = parse_err("[environment]\nprocedural = \"sky\"\nlayout = \"equirect\"\n");
     assert!(
         matches!(e.kind(), ErrorKind::KeyNotApplicable { key, .. } if key == "layout"),

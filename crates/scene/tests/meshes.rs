@@ -1,5 +1,5 @@
 //! Meshes: the real meshes of `data/` load with the counts and bounding boxes of its README;
-//! the primitives are built exactly as `bench/SCENES.md` says, closed where they should be,
+//! the primitives are built exactly as `docs/bench-scenes.md` says, closed where they should be,
 //! wound outward, with unit normals that agree with their faces.
 
 use std::collections::HashMap;

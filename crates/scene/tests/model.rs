@@ -78,7 +78,7 @@ fn orbit_turns_the_eye_about_the_up_axis_through_the_target() {
 
 #[test]
 fn rotations_follow_the_documented_order() {
-    // Ry(a) = [[cos a, 0, sin a], [0, 1, 0], [−sin a, 0, cos a]] (bench/SCENES.md), row-major.
+    // Ry(a) = [[cos a, 0, sin a], [0, 1, 0], [−sin a, 0, cos a]] (docs/bench-scenes.md), row-major.
     let a = 20f32.to_radians();
     let ry = Mat3::from_cols_array_2d(&[
         [a.cos(), 0.0, -a.sin()],

@@ -184,7 +184,7 @@ fn glsl_refract_equals_the_seed_formula() {
 
 #[test]
 fn schlick_fresnel_against_the_exact_equations() {
-    // F0 = ((n1 − n2)/(n1 + n2))²: 0.04 for glass (bench/SCENES.md refract), 0.0204 for water.
+    // F0 = ((n1 − n2)/(n1 + n2))²: 0.04 for glass (docs/bench-scenes.md refract), 0.0204 for water.
     assert!((schlick_f0(1.0, 1.5) - 0.04).abs() < 1e-7);
     assert!((schlick_f0(1.0, 1.3333) - 0.020405).abs() < 1e-5);
     assert!((schlick_f0(1.0, 2.417) - 0.17196).abs() < 1e-4);

@@ -1,5 +1,5 @@
 //! Every scene under `scenes/` loads and validates; the benchmark scenes carry exactly the
-//! numbers of `bench/SCENES.md`; the default scene parses and prints as a usable file.
+//! numbers of `docs/bench-scenes.md`; the default scene parses and prints as a usable file.
 
 use std::path::{Path, PathBuf};
 
@@ -154,7 +154,7 @@ fn technique_scenes_say_what_they_demonstrate() {
     match &sm.environment.source {
         EnvironmentSource::File { path, layout } => {
             assert!(path.is_dir(), "cube faces folder {}", path.display());
-            assert_eq!(*layout, Some(scene::EnvLayout::CubeFaces));
+            assert_eq!(*layout, Some(envmap::Layout::Faces));
         }
         s => panic!("{s:?}"),
     }

@@ -2,7 +2,7 @@
 //!
 //! The rasterizer projects with `view_proj = camera.view_projection(W / H)`, puts pixel
 //! centres at +0.5 and row 0 at the top, and draws the sky along
-//! `normalize(inverse(view_proj) · (ndc_x, ndc_y, 1, 1) − eye)` (bench/SCENES.md, "The sky").
+//! `normalize(inverse(view_proj) · (ndc_x, ndc_y, 1, 1) − eye)` (docs/bench-scenes.md, "The sky").
 //! A camera ray through the continuous pixel position (x, y) is that same direction, with
 //! `ndc_x = 2x / W − 1`, `ndc_y = 1 − 2y / H`; it starts at the near plane and ends at the
 //! far plane, as the rasterizer clips there.

@@ -4,7 +4,7 @@
 //!
 //! Every formula is the rasterizer's, so that a comparison measures only what environment
 //! mapping approximates:
-//! - Phong exactly as bench/SCENES.md (the `render` crate's `PhongShader`), with `V` toward
+//! - Phong exactly as docs/bench-scenes.md (the `render` crate's `PhongShader`), with `V` toward
 //!   where the ray came from (the eye, or through planar mirrors the mirrored eye, which is
 //!   what the stencil algorithm's mirrored world shades with).
 //! - Chrome: `tint · L(R)`, `R = 2N(N·I) − I` (`scene::optics::reflect`).
@@ -180,7 +180,7 @@ impl Integrator<'_> {
         }
     }
 
-    /// Phong shading at a hit, as bench/SCENES.md, with shadow rays when enabled.
+    /// Phong shading at a hit, as docs/bench-scenes.md, with shadow rays when enabled.
     fn phong(&self, ray: &Ray, hit: &SurfaceHit, m: &Phong, rays: &mut u64) -> Vec3 {
         let p = hit.point;
         let n = hit.shading_normal;

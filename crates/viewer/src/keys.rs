@@ -32,7 +32,7 @@ pub enum Key {
 /// What a key does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Action {
-    /// Next env-map projection (as loaded, cube, equirect, sphere, octahedral, paraboloid).
+    /// Next env-map projection (as loaded, then each of the envmap crate's projections).
     CycleProjection,
     /// Env-map coordinates per pixel / per vertex.
     ToggleInterp,
@@ -110,7 +110,7 @@ pub const BINDINGS: &[Binding] = &[
         &[C('p')],
         "p",
         Action::CycleProjection,
-        "env-map projection: as loaded, cube, equirect, sphere, octahedral, paraboloid",
+        "env-map projection: as-loaded, then each projection `--projection` takes",
     ),
     bind(
         &[C('i')],

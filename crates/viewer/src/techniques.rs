@@ -2,6 +2,7 @@
 //! interpolation, mirror algorithm and depth, index of refraction, and the buffer shown.
 
 use envmap::Projection;
+use render::EnvProjection;
 use scene::{EnvmapInterp, MirrorAlgorithm, Scene};
 
 /// The buffer the window shows.
@@ -33,28 +34,6 @@ impl Shown {
             Shown::Depth => Shown::Stencil,
             Shown::Stencil => Shown::Color,
         }
-    }
-}
-
-/// The env-map projections `p` cycles through; `None` samples the environment as loaded.
-pub const PROJECTIONS: [Option<Projection>; 6] = [
-    None,
-    Some(Projection::Cube),
-    Some(Projection::Equirect),
-    Some(Projection::Sphere),
-    Some(Projection::Octahedral),
-    Some(Projection::Paraboloid),
-];
-
-/// The name of a projection choice, as the title bar and `--projection` spell it.
-pub fn projection_name(p: Option<Projection>) -> &'static str {
-    match p {
-        None => "as loaded",
-        Some(Projection::Cube) => "cube",
-        Some(Projection::Equirect) => "equirect",
-        Some(Projection::Sphere) => "sphere",
-        Some(Projection::Octahedral) => "octahedral",
-        Some(Projection::Paraboloid) => "paraboloid",
     }
 }
 
@@ -132,18 +111,13 @@ impl Techniques {
     /// The choices as the title bar lists them: `cube, per-pixel, stencil depth 3, IOR
     /// glass, colour`.
     pub fn describe(&self) -> String {
-        let interp = match self.interp {
-            EnvmapInterp::Pixel => "per-pixel",
-            EnvmapInterp::Vertex => "per-vertex",
-        };
-        let mirrors = match self.mirrors {
-            MirrorAlgorithm::Stencil => "stencil",
-            MirrorAlgorithm::ReflectFirst => "reflect-first",
-        };
+        // The names `--projection`, `--envmap-interp` and `--mirrors` take.
         let ior = self.ior.map_or("scene's", |p| p.name);
         format!(
-            "{}, {interp}, {mirrors} depth {}, IOR {ior}, {}",
-            projection_name(self.projection),
+            "{}, per-{}, {} depth {}, IOR {ior}, {}",
+            EnvProjection(self.projection),
+            self.interp,
+            self.mirrors,
             self.mirror_depth,
             self.shown.name()
         )

@@ -3,11 +3,13 @@
 //! come an [`Effect`], the [`render::FrameOptions`] and the [`scene::Camera`] of the next
 //! frame. Nothing here touches a window, so all of it is unit-tested.
 
-use scene::{Camera, EnvmapInterp, MirrorAlgorithm, Scene};
+use render::EnvProjection;
+use scene::{Camera, Scene};
+use vocab::Vocabulary;
 
 use crate::keys::{Action, KEY_ORBIT_DEGREES, Key, action_for};
 use crate::orbit_camera::{ORBIT_RADIANS_PER_PIXEL, OrbitCamera};
-use crate::techniques::{PROJECTIONS, Techniques, ior_presets};
+use crate::techniques::{Techniques, ior_presets};
 
 /// What the window should do after an input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -181,20 +183,13 @@ impl ViewState {
         let s = &mut self.techniques;
         match action {
             Action::CycleProjection => {
-                let i = PROJECTIONS.iter().position(|p| *p == s.projection);
-                s.projection = PROJECTIONS[i.map_or(0, |i| (i + 1) % PROJECTIONS.len())];
+                s.projection = EnvProjection(s.projection).next().0;
             }
             Action::ToggleInterp => {
-                s.interp = match s.interp {
-                    EnvmapInterp::Pixel => EnvmapInterp::Vertex,
-                    EnvmapInterp::Vertex => EnvmapInterp::Pixel,
-                };
+                s.interp = s.interp.next();
             }
             Action::ToggleMirrors => {
-                s.mirrors = match s.mirrors {
-                    MirrorAlgorithm::Stencil => MirrorAlgorithm::ReflectFirst,
-                    MirrorAlgorithm::ReflectFirst => MirrorAlgorithm::Stencil,
-                };
+                s.mirrors = s.mirrors.next();
             }
             Action::DepthUp => {
                 if s.mirror_depth >= scene::settings::MAX_MIRROR_DEPTH {
@@ -352,6 +347,7 @@ impl ViewState {
 mod tests {
     use envmap::Projection;
     use glam::Vec3;
+    use scene::{EnvmapInterp, MirrorAlgorithm};
 
     use super::*;
     use crate::orbit_camera::MAX_ELEVATION_DEGREES;
@@ -391,11 +387,16 @@ mod tests {
     fn p_cycles_every_projection_and_wraps() {
         let mut s = state();
         let mut seen = vec![s.techniques.projection];
-        for _ in 0..PROJECTIONS.len() {
+        let all: Vec<Option<envmap::Projection>> = <EnvProjection as Vocabulary>::ALL
+            .iter()
+            .map(|p| p.0)
+            .collect();
+        assert_eq!(all.len(), 6, "as loaded and five projections");
+        for _ in 0..all.len() {
             assert_eq!(s.on_key(Key::Char('p')), Effect::Redraw);
             seen.push(s.techniques.projection);
         }
-        assert_eq!(&seen[..6], &PROJECTIONS[..]);
+        assert_eq!(&seen[..6], &all[..]);
         assert_eq!(seen[6], None, "wraps back to as loaded");
         s.on_key(Key::Char('p'));
         assert_eq!(s.frame_options().projection, Some(Projection::Cube));

@@ -33,10 +33,9 @@ pub struct Args {
     /// Output: an image file (format from the extension) or, for `--to faces`, a folder.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Layout of the output: faces, hcross, vcross, hstrip, vstrip, equirect, sphere,
-    /// octahedral, paraboloid [default: faces for a folder, else hcross].
-    #[arg(long, value_name = "LAYOUT")]
-    pub to: Option<String>,
+    /// Layout of the output [default: faces for a folder, else hcross].
+    #[arg(long, value_name = "LAYOUT", value_parser = crate::vocab_arg::names::<Layout>())]
+    pub to: Option<Layout>,
 }
 
 /// `X,Y,Z` as a point.
@@ -72,8 +71,8 @@ pub fn run(args: Args) -> Result<()> {
         }
         (None, None) => anyhow::bail!("say where to bake from: --at X,Y,Z or --object NAME"),
     };
-    let layout = match &args.to {
-        Some(name) => Layout::parse(name)?,
+    let layout = match args.to {
+        Some(layout) => layout,
         None if args.output.extension().is_none() => Layout::Faces,
         None => Layout::HCross,
     };

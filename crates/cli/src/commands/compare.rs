@@ -39,40 +39,11 @@ pub struct Args {
     /// The rasterizer's environment filtering: trilinear (the default) is what `speculum
     /// render` draws; the tracer point-samples the finest level bilinearly, so with mip levels
     /// (image environments) small bright features differ a little by filtering alone.
-    #[arg(long, value_enum, default_value_t = FilterArg::Trilinear)]
-    pub filter: FilterArg,
+    #[arg(long, default_value = "trilinear", value_parser = crate::vocab_arg::names::<envmap::Filter>())]
+    pub filter: envmap::Filter,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
-}
-
-/// Environment filtering of the rasterized image.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum FilterArg {
-    /// Nearest texel.
-    Nearest,
-    /// Bilinear in the mip level nearest the footprint (GL's LINEAR_MIPMAP_NEAREST).
-    Bilinear,
-    /// Trilinear between mip levels, as `speculum render` does.
-    Trilinear,
-}
-
-impl FilterArg {
-    fn name(self) -> &'static str {
-        match self {
-            FilterArg::Nearest => "nearest",
-            FilterArg::Bilinear => "bilinear",
-            FilterArg::Trilinear => "trilinear",
-        }
-    }
-
-    fn filter(self) -> envmap::Filter {
-        match self {
-            FilterArg::Nearest => envmap::Filter::Nearest,
-            FilterArg::Bilinear => envmap::Filter::Bilinear,
-            FilterArg::Trilinear => envmap::Filter::Trilinear,
-        }
-    }
 }
 
 /// Runs the subcommand.
@@ -100,7 +71,7 @@ pub fn run(args: Args) -> Result<()> {
     let renderer = Renderer::new(&scene)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
     let frame = FrameOptions {
-        filter: Some(args.filter.filter()),
+        filter: Some(args.filter),
         ..FrameOptions::default()
     };
     renderer.render(&mut fb, &scene.camera, &frame)?;
@@ -145,7 +116,7 @@ pub fn run(args: Args) -> Result<()> {
         report,
         "size {size}; raster: {} environment lookups; trace: 1 sample per pixel centre, \
          max depth {}, mirror depth {}, shadows {}",
-        args.filter.name(),
+        args.filter,
         args.max_depth.unwrap_or(settings.trace_depth),
         settings.mirror_depth,
         if settings.shadows { "on" } else { "off" }

@@ -8,6 +8,8 @@ use envmap::io::{FaceNames, Format, SaveOptions};
 use envmap::{ConvertOptions, Environment, Layout, Progress, Sampling, Transformed};
 use glam::{Mat3, Vec3};
 
+use crate::vocab_arg::names;
+
 /// Arguments of `speculum convert`.
 #[derive(clap::Args)]
 #[command(
@@ -26,11 +28,11 @@ pub struct Args {
     /// Output: an image file (format from its extension) or, for `--to faces`, a folder.
     pub output: PathBuf,
     /// Layout of the input [default: OpenEXR `envmap` attribute, else the aspect ratio].
-    #[arg(long, value_name = "LAYOUT")]
-    pub from: Option<String>,
+    #[arg(long, value_name = "LAYOUT", value_parser = names::<Layout>())]
+    pub from: Option<Layout>,
     /// Layout of the output [default: `faces` for a folder, else the input's layout].
-    #[arg(long, value_name = "LAYOUT")]
-    pub to: Option<String>,
+    #[arg(long, value_name = "LAYOUT", value_parser = names::<Layout>())]
+    pub to: Option<Layout>,
     /// Output size (see below) [default: the input's resolution].
     #[arg(long, value_name = "N")]
     pub size: Option<u32>,
@@ -49,8 +51,8 @@ pub struct Args {
     pub view: Option<String>,
     /// How the input is resampled: `area` filters over each output texel (no aliasing when
     /// downsizing), `bilinear` and `nearest` take one lookup per texel.
-    #[arg(long, value_name = "FILTER", default_value = "area")]
-    pub filter: String,
+    #[arg(long, value_name = "FILTER", default_value = "area", value_parser = names::<Sampling>())]
+    pub filter: Sampling,
     /// File names of a `faces` output: px (px nx ..), posx (posx negx ..) or right
     /// (right left top bottom front back).
     #[arg(long, value_name = "SCHEME", default_value = "px")]
@@ -70,13 +72,8 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let start = Instant::now();
-    let from = args.from.as_deref().map(Layout::parse).transpose()?;
-    let sampling = match args.filter.to_ascii_lowercase().as_str() {
-        "area" => Sampling::Area,
-        "bilinear" => Sampling::Bilinear,
-        "nearest" => Sampling::Nearest,
-        other => anyhow::bail!("unknown filter {other:?} (use area, bilinear or nearest)"),
-    };
+    let from = args.from;
+    let sampling = args.filter;
     let face_names = FaceNames::parse(&args.face_names).with_context(|| {
         format!(
             "unknown face-name scheme {:?} (use px, posx or right)",
@@ -97,8 +94,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .unwrap_or(Mat3::IDENTITY);
 
     let mut loaded = envmap::io::load_envmap(&args.input, from, args.view.as_ref().map(|_| view))?;
-    let to = match args.to.as_deref() {
-        Some(name) => Layout::parse(name)?,
+    let to = match args.to {
+        Some(layout) => layout,
         None if args.output.extension().is_none() || args.output.is_dir() => Layout::Faces,
         None if loaded.layout == Layout::Faces => Layout::HCross,
         None => loaded.layout,

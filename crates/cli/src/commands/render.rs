@@ -5,10 +5,12 @@ use std::time::Instant;
 
 use anyhow::Result;
 use raster::Framebuffer;
-use render::{FrameOptions, Renderer};
+use render::{EnvProjection, FrameOptions, Renderer};
+use scene::{EnvmapInterp, MirrorAlgorithm};
 
 use crate::common::{Size, ensure_dir, frame_size, load_scene, ms, save_png8};
 use crate::turntable;
+use crate::vocab_arg::names;
 
 /// Arguments of `speculum render`.
 #[derive(clap::Args)]
@@ -51,18 +53,18 @@ pub struct Args {
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct TechniqueArgs {
     /// Planar-mirror algorithm.
-    #[arg(long, value_enum, value_name = "ALGORITHM")]
-    pub mirrors: Option<MirrorsArg>,
+    #[arg(long, value_name = "ALGORITHM", value_parser = names::<MirrorAlgorithm>())]
+    pub mirrors: Option<MirrorAlgorithm>,
     /// Mirror recursion depth (0 draws mirrors as plain surfaces; at most 255).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=255))]
     pub mirror_depth: Option<u32>,
     /// Where env-map coordinates are computed.
-    #[arg(long, value_enum, value_name = "WHERE")]
-    pub envmap_interp: Option<InterpArg>,
+    #[arg(long, value_name = "WHERE", value_parser = names::<EnvmapInterp>())]
+    pub envmap_interp: Option<EnvmapInterp>,
     /// Hold the scene's environment in this projection (resampled once from its source; a
     /// sphere map is re-made for each view), to compare projections.
-    #[arg(long, value_enum, value_name = "PROJECTION")]
-    pub projection: Option<ProjectionArg>,
+    #[arg(long, value_name = "PROJECTION", value_parser = names::<EnvProjection>())]
+    pub projection: Option<EnvProjection>,
     /// Resolution of that projection as a cube map's face edge; the other projections get
     /// the equivalent size [default: 512].
     #[arg(long, value_name = "N", requires = "projection",
@@ -72,23 +74,6 @@ pub struct TechniqueArgs {
     /// (vacuum, air, water, glass, plastic, diamond).
     #[arg(long, value_name = "IOR", value_parser = parse_ior)]
     pub ior: Option<IorChoice>,
-}
-
-/// `--projection` values.
-#[derive(clap::ValueEnum, Clone, Copy, Debug)]
-pub enum ProjectionArg {
-    /// The environment as the scene loads it.
-    AsLoaded,
-    /// Cube map.
-    Cube,
-    /// Equirectangular.
-    Equirect,
-    /// Sphere map, re-made for each view.
-    Sphere,
-    /// Octahedral.
-    Octahedral,
-    /// Dual paraboloid.
-    Paraboloid,
 }
 
 /// An `--ior` value: an index, with the seed's name when it has one.
@@ -122,45 +107,14 @@ fn parse_ior(s: &str) -> Result<IorChoice, String> {
     }
 }
 
-/// `--mirrors` values.
-#[derive(clap::ValueEnum, Clone, Copy, Debug)]
-pub enum MirrorsArg {
-    /// Normal first, then each mirror through the stencil buffer (several and recursive).
-    Stencil,
-    /// Reflected world first, z-buffer only (the lecture's failing method).
-    ReflectFirst,
-}
-
-/// `--envmap-interp` values.
-#[derive(clap::ValueEnum, Clone, Copy, Debug)]
-pub enum InterpArg {
-    /// Per pixel (correct).
-    Pixel,
-    /// Per vertex, interpolated (the lecture's artefact).
-    Vertex,
-}
-
 impl TechniqueArgs {
     /// The frame options these choices make.
     pub fn frame_options(&self) -> FrameOptions {
         FrameOptions {
-            mirrors: self.mirrors.map(|m| match m {
-                MirrorsArg::Stencil => scene::MirrorAlgorithm::Stencil,
-                MirrorsArg::ReflectFirst => scene::MirrorAlgorithm::ReflectFirst,
-            }),
+            mirrors: self.mirrors,
             mirror_depth: self.mirror_depth,
-            envmap_interp: self.envmap_interp.map(|i| match i {
-                InterpArg::Pixel => scene::EnvmapInterp::Pixel,
-                InterpArg::Vertex => scene::EnvmapInterp::Vertex,
-            }),
-            projection: self.projection.and_then(|p| match p {
-                ProjectionArg::AsLoaded => None,
-                ProjectionArg::Cube => Some(envmap::Projection::Cube),
-                ProjectionArg::Equirect => Some(envmap::Projection::Equirect),
-                ProjectionArg::Sphere => Some(envmap::Projection::Sphere),
-                ProjectionArg::Octahedral => Some(envmap::Projection::Octahedral),
-                ProjectionArg::Paraboloid => Some(envmap::Projection::Paraboloid),
-            }),
+            envmap_interp: self.envmap_interp,
+            projection: self.projection.and_then(|p| p.0),
             projection_size: self.projection_size,
             ior: self.ior.map(|i| scene::Ior::Scalar(i.value)),
             ..FrameOptions::default()

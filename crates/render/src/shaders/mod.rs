@@ -28,7 +28,7 @@ pub enum ShaderLight {
 
 impl ShaderLight {
     /// The scene's light seen through the mirror transform `x`: the light is part of the
-    /// mirrored world (bench/SCENES.md: `mat3(X) L`).
+    /// mirrored world (docs/bench-scenes.md: `mat3(X) L`).
     pub fn from_scene(light: &Light, x: Mat4) -> Self {
         match light {
             Light::Directional { direction, color } => {

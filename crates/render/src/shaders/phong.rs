@@ -1,4 +1,4 @@
-//! Per-pixel Phong lighting in world space, as bench/SCENES.md defines it.
+//! Per-pixel Phong lighting in world space, as docs/bench-scenes.md defines it.
 
 use glam::{Vec3, Vec4};
 use raster::{ClipVertex, Fragment, Shader};
@@ -7,7 +7,7 @@ use scene::{Mesh, Phong};
 use super::{Lights, ModelUniforms, ViewUniforms};
 
 /// Phong-lit mesh: `kd (ambient + Σ c max(N·L, 0)) + ks Σ c max(R·V, 0)^n`, with
-/// `R = reflect(−L, N)` and no specular where `N·L <= 0` (bench/SCENES.md, "Phong").
+/// `R = reflect(−L, N)` and no specular where `N·L <= 0` (docs/bench-scenes.md, "Phong").
 pub struct PhongShader<'a> {
     /// The mesh drawn.
     pub mesh: &'a Mesh,

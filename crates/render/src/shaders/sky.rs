@@ -1,5 +1,5 @@
 //! The background: the environment seen along each pixel's view ray, drawn as a full-screen
-//! triangle at the far plane (bench/SCENES.md, "The sky").
+//! triangle at the far plane (docs/bench-scenes.md, "The sky").
 
 use envmap::lanes::Vec3x4;
 use envmap::{Environment, Filter};
@@ -9,7 +9,7 @@ use raster::{Block, ClipVertex, Fragment, Quad, Shader};
 use super::fullscreen_corner;
 
 /// The sky: `env(transpose(mat3(X)) · d)` with `d` the ray from the eye through the pixel,
-/// so a mirrored world sees the sky mirrored back (bench/SCENES.md).
+/// so a mirrored world sees the sky mirrored back (docs/bench-scenes.md).
 pub struct SkyShader<'a> {
     /// Inverse of projection times view.
     pub inv_view_proj: Mat4,

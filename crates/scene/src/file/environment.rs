@@ -7,13 +7,12 @@ use super::reader::{Result, Table, Value};
 use super::transform::read_rotation;
 use crate::builtin;
 use crate::environment::{
-    BakeLayout, BuiltinEnvironment, EnvLayout, Environment, EnvironmentBake, EnvironmentSource,
-    Procedural,
+    BakeLayout, BuiltinEnvironment, EnvironmentBake, EnvironmentSource, EnvironmentSpec,
 };
 use crate::error::ErrorKind;
 
 /// The `[environment]` table.
-pub(super) fn read(t: &Table) -> Result<Environment> {
+pub(super) fn read(t: &Table) -> Result<EnvironmentSpec> {
     // In file order, so a conflict points at the second one written.
     let mut sources: Vec<&str> = ["file", "builtin", "procedural", "color"]
         .into_iter()
@@ -56,7 +55,7 @@ pub(super) fn read(t: &Table) -> Result<Environment> {
                     path,
                 }));
             }
-            let layout = layout.as_ref().map(read_layout).transpose()?;
+            let layout = layout.as_ref().map(Value::vocab).transpose()?;
             EnvironmentSource::File { path, layout }
         }
         "builtin" => {
@@ -64,9 +63,7 @@ pub(super) fn read(t: &Table) -> Result<Environment> {
                 builtin::ENVIRONMENTS.iter().map(|e| (e.name, *e)).collect();
             EnvironmentSource::Builtin(v.choice("built-in environment", &names)?)
         }
-        "procedural" => {
-            EnvironmentSource::Procedural(v.choice("procedural environment", &Procedural::NAMES)?)
-        }
+        "procedural" => EnvironmentSource::Procedural(v.vocab()?),
         _ => EnvironmentSource::Color(v.color()?),
     };
     if !matches!(source, EnvironmentSource::File { .. })
@@ -87,7 +84,7 @@ pub(super) fn read(t: &Table) -> Result<Environment> {
         read_rotation(&v).map(|m| Quat::from_mat3(&m))
     })?;
     let bake = bake.map(|v| read_bake(&v.table()?)).transpose()?;
-    Ok(Environment {
+    Ok(EnvironmentSpec {
         source,
         exposure,
         rotation,
@@ -95,26 +92,10 @@ pub(super) fn read(t: &Table) -> Result<Environment> {
     })
 }
 
-/// The `layout` of an environment file, by name.
-fn read_layout(v: &Value) -> Result<EnvLayout> {
-    v.choice("layout", &EnvLayout::NAMES)
-}
-
-/// The `layout` of a bake, by name.
-fn read_bake_layout(v: &Value) -> Result<BakeLayout> {
-    v.choice(
-        "bake layout",
-        &[
-            ("cube", BakeLayout::Cube),
-            ("equirect", BakeLayout::Equirect),
-        ],
-    )
-}
-
 /// `bake = { layout, size, quantize }`.
 fn read_bake(t: &Table) -> Result<EnvironmentBake> {
     let bake = EnvironmentBake {
-        layout: t.opt("layout", BakeLayout::Cube, read_bake_layout)?,
+        layout: t.opt("layout", BakeLayout::Cube, Value::vocab)?,
         size: t.opt("size", 512, |v| v.u32_in(1, 8192))?,
         quantize: t.opt("quantize", None, |v| v.u32_in(1, 16).map(Some))?,
     };

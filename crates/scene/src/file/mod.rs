@@ -21,7 +21,7 @@ use toml::de::{DeTable, DeValue};
 
 use crate::Scene;
 use crate::camera::Camera;
-use crate::environment::Environment;
+use crate::environment::EnvironmentSpec;
 use crate::error::{ErrorKind, Location, SceneError};
 use crate::settings::Settings;
 use reader::{Doc, Result, Table, Value};
@@ -92,7 +92,7 @@ pub fn parse(text: &str, name: &str, base_dir: &Path) -> std::result::Result<Sce
     };
     let environment = match environment {
         Some(v) => environment::read(&single_table(&v, "[environment]")?)?,
-        None => Environment::default(),
+        None => EnvironmentSpec::default(),
     };
     let settings = match settings {
         Some(v) => settings::read(&single_table(&v, "[settings]")?)?,

@@ -525,6 +525,27 @@ impl<'a, 's> Value<'a, 's> {
             })
     }
 
+    /// A value of a vocabulary ([`vocab::Vocabulary`]): its name or an alias, as every
+    /// command-line flag of the same concept accepts; an unknown name is reported with the
+    /// vocabulary's names.
+    pub fn vocab<T: vocab::Vocabulary>(&self) -> Result<T> {
+        let names: Vec<&str> = T::ALL.iter().map(|v| v.name()).collect();
+        let s = match self.v.get_ref() {
+            DeValue::String(s) => s.as_ref(),
+            _ => return Err(self.wrong(&format!("a string, one of: {}", names.join(", ")))),
+        };
+        T::from_name(s).map_err(|_| {
+            self.error(ErrorKind::UnknownName {
+                key: self.key.clone(),
+                context: self.ctx.clone(),
+                what: T::CONCEPT.to_owned(),
+                value: s.to_owned(),
+                expected: names.iter().map(|s| s.to_string()).collect(),
+                suggestion: suggest(s, &names),
+            })
+        })
+    }
+
     /// An array's elements.
     pub fn array(&self, expected: &str) -> Result<Vec<Value<'a, 's>>> {
         match self.v.get_ref() {

@@ -2,19 +2,17 @@
 //! background, image size, ray-tracer options).
 
 use super::reader::{Result, Table, Value};
-use crate::settings::{
-    EnvmapInterp, MAX_IMAGE_PIXELS, MAX_MIRROR_DEPTH, MirrorAlgorithm, Settings,
-};
+use crate::settings::{MAX_IMAGE_PIXELS, MAX_MIRROR_DEPTH, Settings};
 
 /// The `[settings]` table.
 pub(super) fn read(t: &Table) -> Result<Settings> {
     let d = Settings::default();
     let settings = Settings {
-        mirrors: t.opt("mirrors", d.mirrors, read_mirror_algorithm)?,
+        mirrors: t.opt("mirrors", d.mirrors, Value::vocab)?,
         mirror_depth: t.opt("mirror_depth", d.mirror_depth, |v| {
             v.u32_in(0, MAX_MIRROR_DEPTH)
         })?,
-        envmap_interp: t.opt("envmap_interp", d.envmap_interp, read_envmap_interp)?,
+        envmap_interp: t.opt("envmap_interp", d.envmap_interp, Value::vocab)?,
         background: t.opt("background", d.background, |v| v.bool())?,
         background_color: t.opt("background_color", d.background_color, |v| v.color())?,
         size: t.opt("size", d.size, |v| read_size(v).map(Some))?,
@@ -23,28 +21,6 @@ pub(super) fn read(t: &Table) -> Result<Settings> {
     };
     t.finish()?;
     Ok(settings)
-}
-
-/// The planar-mirror algorithm, by name.
-fn read_mirror_algorithm(v: &Value) -> Result<MirrorAlgorithm> {
-    v.choice(
-        "mirror algorithm",
-        &[
-            ("stencil", MirrorAlgorithm::Stencil),
-            ("reflect-first", MirrorAlgorithm::ReflectFirst),
-        ],
-    )
-}
-
-/// Where env-map coordinates are computed, by name.
-fn read_envmap_interp(v: &Value) -> Result<EnvmapInterp> {
-    v.choice(
-        "interpolation",
-        &[
-            ("pixel", EnvmapInterp::Pixel),
-            ("vertex", EnvmapInterp::Vertex),
-        ],
-    )
 }
 
 /// `size = [width, height]`, within what the rasterizer takes.

@@ -1,4 +1,4 @@
-//! Built-in meshes, built exactly: the UV sphere, box and quad follow `bench/SCENES.md`
+//! Built-in meshes, built exactly: the UV sphere, box and quad follow `docs/bench-scenes.md`
 //! vertex for vertex and triangle for triangle, so the benchmark scenes are the same meshes
 //! as the OpenGL reference renders.
 //!
@@ -29,7 +29,7 @@ fn build(
 }
 
 /// UV sphere of `radius` with `segments` (longitude, at least 3) and `rings` (latitude, at
-/// least 2), as `bench/SCENES.md` defines it: vertex `(i = 0..=rings, j = 0..=segments)` is
+/// least 2), as `docs/bench-scenes.md` defines it: vertex `(i = 0..=rings, j = 0..=segments)` is
 /// number `i * (segments + 1) + j`, at `theta = pi i / rings`, `phi = 2 pi j / segments`,
 /// position `r (sin theta sin phi, cos theta, sin theta cos phi)`, normal `position / r`; the
 /// seam is duplicated. Each quad gives `(v[i][j], v[i+1][j], v[i+1][j+1])` and
@@ -153,7 +153,7 @@ pub fn icosphere(radius: f32, subdivisions: u32) -> Mesh {
 }
 
 /// Box of `size` centred at the origin; `size = (1, 1, 1)` is the unit cube `[-0.5, 0.5]³` of
-/// `bench/SCENES.md` exactly: for axis x, y, z and sign +, −, a face of 4 vertices
+/// `docs/bench-scenes.md` exactly: for axis x, y, z and sign +, −, a face of 4 vertices
 /// `c + a u + b v` for `(a, b)` = (−1,−1), (1,−1), (1,1), (−1,1), where `n` is the face
 /// normal, `u` is half the next axis, `v = n × u` and `c = n / 2`; triangles (0,1,2), (0,2,3)
 /// of each face. 24 vertices, 12 triangles, face normals, counter-clockwise outside.
@@ -183,12 +183,12 @@ pub fn cuboid(size: Vec3) -> Mesh {
     build(positions, normals, uvs, triangles)
 }
 
-/// The unit cube `[-0.5, 0.5]³` of `bench/SCENES.md` (see [`cuboid`]).
+/// The unit cube `[-0.5, 0.5]³` of `docs/bench-scenes.md` (see [`cuboid`]).
 pub fn unit_box() -> Mesh {
     cuboid(Vec3::ONE)
 }
 
-/// `Quad(c, u, v)` of `bench/SCENES.md`: vertices `c−u−v, c+u−v, c+u+v, c−u+v`, normal
+/// `Quad(c, u, v)` of `docs/bench-scenes.md`: vertices `c−u−v, c+u−v, c+u+v, c−u+v`, normal
 /// `normalize(u × v)`, triangles (0,1,2), (0,2,3): counter-clockwise seen from the normal's
 /// side. Texture coordinates (0,0), (1,0), (1,1), (0,1). Returns `None` when `u × v` is zero
 /// (parallel or zero edges) or not finite.
