@@ -3,6 +3,11 @@
 //! of any projection ([`EnvMapImage`]), taking the equirect <-> cube fast paths where they
 //! apply.
 
+use std::sync::Arc;
+
+use glam::Mat3;
+use image::Rgb32FImage;
+
 use crate::cube::CubeMap;
 use crate::cube_equirect::{cube_from_equirect, equirect_from_cube};
 use crate::environment::Environment;
@@ -83,6 +88,73 @@ impl EnvMapImage {
             EnvMapImage::Sphere(m) => (m.size(), m.size()),
             EnvMapImage::Octahedral(m) => (m.size(), m.size()),
             EnvMapImage::Paraboloid(m) => (2 * m.size(), m.size()),
+        }
+    }
+
+    /// As a shared sampler, without a wrapper: the per-pixel call goes straight to the
+    /// projection's own code.
+    pub fn into_shared(self) -> Arc<dyn Environment> {
+        match self {
+            EnvMapImage::Cube(m) => Arc::new(m),
+            EnvMapImage::Equirect(m) => Arc::new(m),
+            EnvMapImage::Sphere(m) => Arc::new(m),
+            EnvMapImage::Octahedral(m) => Arc::new(m),
+            EnvMapImage::Paraboloid(m) => Arc::new(m),
+        }
+    }
+
+    /// Whether a `width` x `height` image can hold a map of `projection` stored as one image
+    /// (every projection but the cube, whose faces a layout packs): equirect about 2:1 (real
+    /// panoramas are not always exact), octahedral square, paraboloid 2:1, a sphere map any
+    /// shape (the circle inscribed in the image is the ball).
+    pub fn single_image_fits(projection: Projection, width: u32, height: u32) -> bool {
+        let (w, h) = (u64::from(width), u64::from(height));
+        match projection {
+            Projection::Cube => false,
+            Projection::Equirect => h > 0 && ((w as f64 / h as f64) - 2.0).abs() <= 0.02,
+            Projection::Sphere => w > 0 && h > 0,
+            Projection::Octahedral => w == h,
+            Projection::Paraboloid => w == 2 * h,
+        }
+    }
+
+    /// The map of `projection` held in one image `img` (see
+    /// [`EnvMapImage::single_image_fits`]); `view` is the world-to-eye rotation a sphere map
+    /// was made for. What a file reader calls for every projection but the cube.
+    pub fn from_single_image(projection: Projection, img: Rgb32FImage, view: Mat3) -> Result<Self> {
+        Ok(match projection {
+            Projection::Cube => {
+                return Err(EnvMapError::InvalidArgument(
+                    "a cube map is six faces, not one image: unpack its layout first".into(),
+                ));
+            }
+            Projection::Equirect => EnvMapImage::Equirect(Equirect::from_image(&img)?),
+            Projection::Sphere => {
+                // A mirror-ball photo: the circle inscribed in the image, i.e. the centred
+                // square of the shorter side.
+                let (w, h) = img.dimensions();
+                let s = w.min(h);
+                let square = if w == h {
+                    img
+                } else {
+                    image::imageops::crop_imm(&img, (w - s) / 2, (h - s) / 2, s, s).to_image()
+                };
+                EnvMapImage::Sphere(SphereMap::from_image(&square, view)?)
+            }
+            Projection::Octahedral => EnvMapImage::Octahedral(Octahedral::from_image(&img)?),
+            Projection::Paraboloid => EnvMapImage::Paraboloid(DualParaboloid::from_image(&img)?),
+        })
+    }
+
+    /// The map as one image, with the view a sphere map was made for; `None` for a cube map
+    /// (its layout packs the faces).
+    pub fn single_image(&self) -> Option<(Rgb32FImage, Option<Mat3>)> {
+        match self {
+            EnvMapImage::Cube(_) => None,
+            EnvMapImage::Equirect(m) => Some((m.to_image(), None)),
+            EnvMapImage::Sphere(m) => Some((m.to_image(), Some(m.view()))),
+            EnvMapImage::Octahedral(m) => Some((m.to_image(), None)),
+            EnvMapImage::Paraboloid(m) => Some((m.to_image(), None)),
         }
     }
 

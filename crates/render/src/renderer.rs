@@ -221,7 +221,7 @@ impl<'s> Renderer<'s> {
         let env = match map {
             envmap::EnvMapImage::Sphere(m) => sphere_env(m),
             other => ObjectEnv {
-                env: scene::scene_environment::shared(other),
+                env: other.into_shared(),
                 coordinates: Coordinates::Direction,
             },
         };

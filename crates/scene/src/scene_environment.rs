@@ -12,18 +12,6 @@ use glam::{Mat3, Vec3};
 
 use crate::{BakeLayout, EnvironmentBake, EnvironmentSource, EnvironmentSpec, Procedural};
 
-/// A decoded map as a shared sampler, without a wrapper: the per-pixel call goes straight
-/// to the projection's own code.
-pub fn shared(map: EnvMapImage) -> Arc<dyn Environment> {
-    match map {
-        EnvMapImage::Cube(m) => Arc::new(m),
-        EnvMapImage::Equirect(m) => Arc::new(m),
-        EnvMapImage::Sphere(m) => Arc::new(m),
-        EnvMapImage::Octahedral(m) => Arc::new(m),
-        EnvMapImage::Paraboloid(m) => Arc::new(m),
-    }
-}
-
 /// Loads a sphere-map file (an object's own map) for the view whose world-to-eye rotation is
 /// `view`, as the converter loads a mirror-ball photo (the circle inscribed in the image),
 /// with errors naming the file; builds its mip levels.
@@ -88,19 +76,19 @@ impl SceneEnvironment {
             EnvironmentSource::File { path, layout: l } => {
                 let mut loaded = envmap::io::load_envmap(path, *l, None)?.map;
                 loaded.build_mips();
-                shared(loaded)
+                loaded.into_shared()
             }
             EnvironmentSource::Builtin(b) => {
                 let name = std::path::Path::new(b.file_name);
                 let mut loaded =
                     envmap::io::load_envmap_bytes(b.bytes, name, Some(b.layout), None)?.map;
                 loaded.build_mips();
-                shared(loaded)
+                loaded.into_shared()
             }
         };
         let inner = match &desc.bake {
             None => source.clone(),
-            Some(bake) => shared(Self::bake(&*source, bench, bake)?),
+            Some(bake) => Self::bake(&*source, bench, bake)?.into_shared(),
         };
         let rotation = Mat3::from_quat(desc.rotation.inverse());
         let scale = desc.scale();

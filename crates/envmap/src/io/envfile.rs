@@ -14,10 +14,8 @@ use crate::environment::Environment;
 use crate::equirect::Equirect;
 use crate::error::{EnvMapError, Result};
 use crate::layout::{Layout, pack_cube, unpack_cube};
-use crate::octahedral::Octahedral;
-use crate::paraboloid::DualParaboloid;
+use crate::projection::Projection;
 use crate::resample::ConvertOptions;
-use crate::sphere::SphereMap;
 
 /// The naming schemes of six face files in a folder. All map to GL faces unchanged (no
 /// flips): the file's first row is t = 0.
@@ -258,43 +256,23 @@ fn envmap_from_image(
             EnvMapImage::Cube(CubeMap::from_env_with(&src, w, &exact)?)
         }
         Layout::HCross | Layout::HStrip | Layout::VCross => unreachable!("not OpenEXR layouts"),
-        Layout::Equirect => {
-            // Real panoramas are not always exactly 2:1; anything near it is still one.
-            if ((w as f64 / h as f64) - 2.0).abs() > 0.02 {
+        Layout::Equirect if openexr => {
+            if !EnvMapImage::single_image_fits(Projection::Equirect, w, h) {
                 return Err(bad_aspect());
             }
-            if openexr {
-                let src = ExrLatLong::new(&img);
-                EnvMapImage::Equirect(Equirect::from_env_with(&src, w, h, &exact)?)
-            } else {
-                EnvMapImage::Equirect(Equirect::from_image(&img).map_err(wrap)?)
-            }
+            let src = ExrLatLong::new(&img);
+            EnvMapImage::Equirect(Equirect::from_env_with(&src, w, h, &exact)?)
         }
-        Layout::Sphere => {
-            // A mirror-ball photo: the circle inscribed in the image, i.e. the centred
-            // square of the shorter side.
-            let s = w.min(h);
-            let sq = if w == h {
-                img
-            } else {
-                image::imageops::crop_imm(&img, (w - s) / 2, (h - s) / 2, s, s).to_image()
-            };
+        // Every single-image projection: its own shape rule and reader.
+        single => {
+            let projection = single.projection();
+            if !EnvMapImage::single_image_fits(projection, w, h) {
+                return Err(bad_aspect());
+            }
             let view = view
                 .or_else(|| exr.view.as_deref().and_then(parse_view))
                 .unwrap_or(Mat3::IDENTITY);
-            EnvMapImage::Sphere(SphereMap::from_image(&sq, view).map_err(wrap)?)
-        }
-        Layout::Octahedral => {
-            if w != h {
-                return Err(bad_aspect());
-            }
-            EnvMapImage::Octahedral(Octahedral::from_image(&img).map_err(wrap)?)
-        }
-        Layout::Paraboloid => {
-            if w != 2 * h {
-                return Err(bad_aspect());
-            }
-            EnvMapImage::Paraboloid(DualParaboloid::from_image(&img).map_err(wrap)?)
+            EnvMapImage::from_single_image(projection, img, view).map_err(wrap)?
         }
     };
     Ok(LoadedEnvMap {
@@ -407,14 +385,16 @@ pub fn save_envmap(
             }
             one(&pack_cube(&faces, layout)?, &tag(layout))
         }
-        EnvMapImage::Equirect(e) => one(&e.to_image(), &tag(layout)),
-        EnvMapImage::Sphere(s) => {
+        single => {
+            let (img, view) = single
+                .single_image()
+                .expect("only a cube map has no single image");
             let mut t = tag(layout);
-            t.push((VIEW_ATTRIBUTE, format_view(s.view())));
-            one(&s.to_image(), &t)
+            if let Some(view) = view {
+                t.push((VIEW_ATTRIBUTE, format_view(view)));
+            }
+            one(&img, &t)
         }
-        EnvMapImage::Octahedral(o) => one(&o.to_image(), &tag(layout)),
-        EnvMapImage::Paraboloid(p) => one(&p.to_image(), &tag(layout)),
     }
 }
 
