@@ -13,9 +13,8 @@ use crate::vocab_arg::names;
 /// Arguments of `speculum convert`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Layouts: faces (a folder of six face files px nx py ny pz nz, \
-posx.. or right/left/top/bottom/front/back), hcross (4:3), vcross (3:4), hstrip (6:1), \
-vstrip (1:6), equirect (2:1), sphere (mirror ball), octahedral, paraboloid (2:1).\n\
+    after_help = "Layouts: see --from and --to (`--help`); every name has the aliases scene files \
+accept (cube-cross for hcross, sphere-map for sphere, latlong for equirect, ...).\n\
 --size is the cube face edge, the panorama width, the sphere/octahedral edge, or one \
 paraboloid hemisphere's edge. Default: about the input's resolution.\n\
 Examples:\n  speculum convert data/cubemaps/humus_bridge2 bridge.hdr --to equirect\n  \
