@@ -53,7 +53,8 @@ fn projection_flag_resamples_the_same_environment() {
     let loaded = render(GLASS, &dir.path().join("loaded.png"), &[]);
     // (Not the sphere map: the background looks away from the viewer, into the map's rim,
     // where it is coarsest; the render crate's tests compare it on chrome.)
-    for projection in ["cube", "octahedral", "paraboloid"] {
+    // Measured 38.52, 33.15 and 39.86 dB: each bound allows about 1.4x today's squared error.
+    for (projection, at_least) in [("cube", 37.0), ("octahedral", 31.5), ("paraboloid", 38.5)] {
         let other = render(
             GLASS,
             &dir.path().join(format!("{projection}.png")),
@@ -62,7 +63,11 @@ fn projection_flag_resamples_the_same_environment() {
         let (db, max) = psnr(&loaded, &other);
         // The same panorama held in another projection: close (resampled once more), and
         // not identical (the flag took effect).
-        assert!(db > 30.0, "{projection}: {db:.1} dB against the loaded map");
+        println!("{projection}: {db:.2} dB against the loaded map, max {max}");
+        assert!(
+            db > at_least,
+            "{projection}: {db:.1} dB against the loaded map"
+        );
         assert!(max > 0, "{projection}: identical to the loaded map");
     }
 }

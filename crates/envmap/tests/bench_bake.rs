@@ -87,6 +87,8 @@ fn baked_maps_sample_back_the_analytic_environment() {
             within += 1;
         }
     }
+    eprintln!("cube bake: {within} of {n} lookups within 2/255 of the environment");
+    // measured 3931 of 4000 (98.3 %); 97 % allows 1.3 % fewer
     assert!(within as f64 / n as f64 > 0.97, "{within} of {n}");
     let sphere = envmap::procedural::bench_sphere_map(512).unwrap();
     let v = sphere.view();
@@ -105,5 +107,7 @@ fn baked_maps_sample_back_the_analytic_environment() {
             within += 1;
         }
     }
-    assert!(within as f64 / tried as f64 > 0.9, "{within} of {tried}");
+    eprintln!("sphere map bake: {within} of {tried} lookups within 2/255 of the environment");
+    // measured 2860 of 3000 (95.3 %); 93 % allows 2.4 % fewer
+    assert!(within as f64 / tried as f64 > 0.93, "{within} of {tried}");
 }

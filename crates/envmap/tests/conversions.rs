@@ -96,9 +96,19 @@ fn every_layout_to_every_layout_matches_the_analytic_environment() {
             // Two resamplings of 0.5 + 0.5 d at ~64-texel faces: bilinear interpolation of a
             // unit vector's components errs by ~(texel angle)²/8 ≈ 1e-4 per step, plus the
             // area filter's averaging where texels are coarser (octahedral edges, paraboloid
-            // rims, the sphere map's outer ring), measured at up to 0.0062 max, 0.0003 rms.
+            // rims, the sphere map's outer ring). The error is the destination's: the bounds
+            // allow about 1.3x the worst max and rms measured into each (0.0014 / 0.00015
+            // into a cube, up to 0.0062 / 0.00017 into the paraboloid).
+            let (max_bound, rms_bound) = match to {
+                Layout::Faces | Layout::HCross | Layout::VCross | Layout::HStrip => (0.0018, 2e-4),
+                Layout::VStrip => (0.0022, 2.2e-4),
+                Layout::Equirect => (0.002, 2e-4),
+                Layout::Sphere => (0.0025, 3.4e-4),
+                Layout::Octahedral => (0.006, 3.1e-4),
+                Layout::Paraboloid => (0.008, 2.2e-4),
+            };
             assert!(
-                max < 0.01 && rms < 0.001,
+                max < max_bound && rms < rms_bound,
                 "{from} -> {to}: max {max}, rms {rms}\n{report}"
             );
         }
@@ -133,7 +143,8 @@ fn every_projection_round_trips_texel_directions() {
     eprintln!(
         "direction -> texel -> direction, max error (cube, equirect, sphere, octahedral, paraboloid): {worst:?}"
     );
-    for (w, tol) in worst.iter().zip([1e-5, 2e-6, 2e-3, 2e-6, 2e-6]) {
+    // measured 1.5e-7, 5.6e-7, 1.07e-5, 3.9e-7 and 3.8e-7: each bound allows about 1.4x
+    for (w, tol) in worst.iter().zip([2e-7, 8e-7, 1.5e-5, 5.5e-7, 5.5e-7]) {
         assert!(*w < tol, "{worst:?}");
     }
 }
@@ -201,7 +212,8 @@ fn area_filtering_removes_aliasing_when_downsizing() {
         "16² faces from a 2048x1024 checker: rms error vs box-filtered truth: single lookup {:.4}, area {:.4}",
         rms[0], rms[1]
     );
-    assert!(rms[1] < 0.5 * rms[0] && rms[1] < 0.02, "{rms:?}");
+    // measured 0.0043 (area) against 0.0676; 0.006 allows 1.4x today's area error
+    assert!(rms[1] < 0.5 * rms[0] && rms[1] < 0.006, "{rms:?}");
 }
 
 #[test]

@@ -70,7 +70,8 @@ fn humus_cube_to_equirect_and_back_keeps_40_db() {
     let back = CubeMap::from_env_with(&eq, 1024, &opts).unwrap();
     let p = psnr(&display(&cube_raw(&back)), &display(&cube_raw(&cube)), 1.0);
     eprintln!("humus cube -> equirect 4096x2048 -> cube 1024: {p:.2} dB (sRGB domain)");
-    assert!(p >= 40.0, "round trip PSNR {p:.2} dB");
+    // measured 42.41 dB; 41 dB allows 1.38x the squared error of today's round trip
+    assert!(p >= 41.0, "round trip PSNR {p:.2} dB");
 }
 
 #[test]
@@ -124,8 +125,9 @@ fn stage_cube_and_latlong_agree_through_our_lookups_and_a_mirror_breaks_them() {
     eprintln!(
         "StageEnv cube vs latlong: median rel. diff {same:.4}; z mirrored {dz:.3}, x mirrored {dx:.3}"
     );
-    // The data README measured 0.9% (same) against 62% and 68% (mirrored).
-    assert!(same < 0.03, "cube and latlong disagree: {same}");
+    // The data README measured 0.9% (same) against 62% and 68% (mirrored); we measure 0.44%,
+    // and 0.6% allows 1.4x that.
+    assert!(same < 0.006, "cube and latlong disagree: {same}");
     assert!(
         dz > 0.3 && dx > 0.3,
         "a mirrored lookup should disagree: {dz}, {dx}"
@@ -230,8 +232,9 @@ fn dwab_files_decode_to_the_same_halves_as_their_zip_copies() {
             "{name}: DWAB vs ZIP: {differing} of {n} samples differ, worst by {:.2}%",
             100.0 * worst
         );
+        // measured 107 and 94 samples, worst 0.88% and 0.26%; 140 and 1.2% allow 1.3x and 1.4x
         assert!(
-            differing * 1000 < n && worst < 0.02,
+            differing <= 140 && worst < 0.012,
             "{name}: {differing} differ, worst {worst}"
         );
     }
@@ -272,7 +275,10 @@ fn openexr_latlong_and_cube_written_by_us_read_back_the_same() {
     let env = envmap::procedural::DirectionColor;
     let dir = tempfile::tempdir().unwrap();
     let opts = ConvertOptions::bilinear();
-    for (layout, name) in [(Layout::Equirect, "ll.exr"), (Layout::VStrip, "cube.exr")] {
+    for (layout, name, at_least, at_most) in [
+        (Layout::Equirect, "ll.exr", 85.0, 1.5e-4),
+        (Layout::VStrip, "cube.exr", 100.5, 5e-4),
+    ] {
         let path = dir.path().join(name);
         let w =
             envmap::io::write_envmap(&env, &path, layout, 256, &opts, &Default::default()).unwrap();
@@ -280,8 +286,12 @@ fn openexr_latlong_and_cube_written_by_us_read_back_the_same() {
         let back = load_envmap(&path, None, None).unwrap();
         assert!(back.openexr_convention && back.layout == layout);
         let (p, max) = compare::env_error(back.map.as_env(), &env, 20_000);
-        eprintln!("{name}: written in OpenEXR's convention and read back: {p:.1} dB, max {max:.4}");
-        assert!(p > 50.0 && max < 0.02, "{name}: {p} dB, max {max}");
+        eprintln!(
+            "{name}: written in OpenEXR's convention and read back: {p:.1} dB, max {max:.2e}"
+        );
+        // measured 86.4 dB, max 1.19e-4 (ll.exr) and 102.2 dB, max 3.56e-4 (cube.exr): each
+        // bound allows about 1.3-1.4x today's squared error and largest error
+        assert!(p > at_least && max < at_most, "{name}: {p} dB, max {max}");
     }
 }
 

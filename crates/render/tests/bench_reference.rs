@@ -2,8 +2,8 @@
 //! against the images of the OpenGL reference (Mesa llvmpipe) in `tests/data/gl_reference`.
 //!
 //! Both renderers rasterize the same geometry with the same formulas, so they may differ only
-//! along edges (sub-pixel coverage) and by texture-filtering rounding: 35 dB is the issue's
-//! bar; the images match to about 56-58 dB (printed).
+//! along edges (sub-pixel coverage) and by texture-filtering rounding. The images match to
+//! 56-58.5 dB (printed); each test requires about 1.5 dB less than its scene measures.
 
 use std::path::PathBuf;
 
@@ -58,25 +58,30 @@ fn psnr_against_reference(name: &str) -> f64 {
 
 #[test]
 fn envsphere_matches_llvmpipe() {
-    assert!(psnr_against_reference("envsphere") >= 35.0);
+    // measured 58.45 dB; 57 dB allows 1.40x the squared error of today's render
+    assert!(psnr_against_reference("envsphere") >= 57.0);
 }
 
 #[test]
 fn spheremap_matches_llvmpipe() {
-    assert!(psnr_against_reference("spheremap") >= 35.0);
+    // measured 58.13 dB; 56.5 dB allows 1.46x the squared error of today's render
+    assert!(psnr_against_reference("spheremap") >= 56.5);
 }
 
 #[test]
 fn refract_matches_llvmpipe() {
-    assert!(psnr_against_reference("refract") >= 35.0);
+    // measured 57.82 dB; 56.5 dB allows 1.36x the squared error of today's render
+    assert!(psnr_against_reference("refract") >= 56.5);
 }
 
 #[test]
 fn mirror_matches_llvmpipe() {
-    assert!(psnr_against_reference("mirror") >= 35.0);
+    // measured 57.00 dB; 55.5 dB allows 1.41x the squared error of today's render
+    assert!(psnr_against_reference("mirror") >= 55.5);
 }
 
 #[test]
 fn mirrors2_matches_llvmpipe() {
-    assert!(psnr_against_reference("mirrors2") >= 35.0);
+    // measured 55.94 dB; 54.5 dB allows 1.39x the squared error of today's render
+    assert!(psnr_against_reference("mirrors2") >= 54.5);
 }

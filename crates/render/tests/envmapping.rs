@@ -79,13 +79,17 @@ fn chrome_sphere_matches_its_analytic_image() {
     let on_sphere = |x: u32, y: u32| inside[(y * W + x) as usize];
     let p = psnr(&raster, &exact, &on_sphere);
     println!("chrome sphere vs analytic: {p:.1} dB");
-    assert!(p >= 40.0, "{p:.1} dB");
+    // measured 78.5 dB; 77 dB allows 1.41x the squared error of today's render
+    assert!(p >= 77.0, "{p:.1} dB");
     // The background is the environment along the view rays, to rounding.
     let off_sphere = |x: u32, y: u32| {
         let d = pixel_ray(&s.camera, W, H, x, y);
         hit_sphere(s.camera.eye, d, Vec3::ZERO, 1.02).is_none()
     };
-    assert!(max_error(&raster, &exact, &off_sphere) < 1e-4);
+    let background = max_error(&raster, &exact, &off_sphere);
+    println!("chrome sphere's background vs the environment: max error {background:.2e}");
+    // measured 5.96e-7; 8e-7 allows 1.34x today's largest error
+    assert!(background < 8e-7, "{background}");
 }
 
 #[test]
@@ -153,7 +157,8 @@ fn per_vertex_sphere_map_shows_the_lectures_wrong_texels() {
     );
     let p_fine = psnr(&fine_pixel, &fine_vertex, &on_sphere);
     println!("per-vertex vs per-pixel on a 256x128 sphere: {p_fine:.1} dB");
-    assert!(p_fine > p + 10.0, "fine {p_fine:.1} dB vs coarse {p:.1} dB");
+    // measured 63.0 dB; 61.5 dB allows 1.41x the squared difference of today's renders
+    assert!(p_fine >= 61.5, "fine {p_fine:.1} dB vs coarse {p:.1} dB");
 }
 
 #[test]
@@ -179,7 +184,8 @@ fn glass_of_index_one_disappears() {
     let all = |_: u32, _: u32| true;
     let worst = max_error(&glass, &background, &all);
     println!("index-1 glass against the background: max error {worst:.2e}");
-    assert!(worst < 1e-4, "{worst}");
+    // measured 3.58e-6; 5e-6 allows 1.4x today's largest difference
+    assert!(worst < 5e-6, "{worst}");
     // While glass of index 1.5 bends the background visibly.
     let mut bent = s.clone();
     if let scene::Material::Glass(g) = &mut bent.objects[0].material {
@@ -271,9 +277,9 @@ fn dynamic_cube_map_reflects_the_neighbour_on_its_side_only() {
         red_pixels(&img, &dynamic, -1.0),
     );
     println!("dynamic cube: {near} red pixels on the side facing the box, {far} on the far side");
-    // The box's reflection covers about 900 of the sphere's 22 000 pixels here.
+    // The box's reflection covers 913 of the sphere's 22 000 pixels here; 870 allows 5 % fewer.
     assert!(
-        near > 500,
+        near > 870,
         "the box does not show on its side: {near} pixels"
     );
     assert_eq!(far, 0, "red on the far side");
@@ -292,12 +298,14 @@ fn every_projection_gives_the_same_chrome_sphere() {
     );
     let as_loaded = render(&s, W, H, &bilinear());
     let all = |_: u32, _: u32| true;
-    for projection in [
-        Projection::Cube,
-        Projection::Equirect,
-        Projection::Sphere,
-        Projection::Octahedral,
-        Projection::Paraboloid,
+    // Measured 61.5, 62.5, 62.0, 55.6 and 61.5 dB; each bound, 1.5 dB under, allows 1.41x the
+    // squared error of today's render.
+    for (projection, at_least) in [
+        (Projection::Cube, 60.0),
+        (Projection::Equirect, 61.0),
+        (Projection::Sphere, 60.5),
+        (Projection::Octahedral, 54.0),
+        (Projection::Paraboloid, 60.0),
     ] {
         let img = render(
             &s,
@@ -311,7 +319,7 @@ fn every_projection_gives_the_same_chrome_sphere() {
         );
         let p = psnr(&img, &as_loaded, &all);
         println!("{projection:?} (256² equivalent) vs the analytic environment: {p:.1} dB");
-        assert!(p >= 40.0, "{projection:?}: {p:.1} dB");
+        assert!(p >= at_least, "{projection:?}: {p:.1} dB");
     }
 }
 
@@ -361,5 +369,7 @@ fn a_sphere_map_file_equals_the_sphere_map_baked_for_the_same_view() {
         file.display().to_string()
     ));
     let db = psnr(&baked, &from_file, &|_, _| true);
-    assert!(db > 40.0, "file against baked sphere map: {db:.1} dB");
+    println!("sphere map file against the baked sphere map: {db:.2} dB");
+    // measured 57.23 dB; 55.5 dB allows 1.49x the squared difference of today's renders
+    assert!(db > 55.5, "file against baked sphere map: {db:.1} dB");
 }

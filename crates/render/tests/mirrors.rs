@@ -221,7 +221,9 @@ fn reflect_first_leaks_outside_the_mirror_and_stencil_does_not() {
     // Everything else outside the mirror is the real world, as it should be.
     let elsewhere = |x: u32, y: u32| outside(x, y) && plain.get_pixel(x, y).0 != [0.0; 3];
     let overdrawn = differing(&leaky, &plain, &elsewhere);
-    assert!(overdrawn < 50, "{overdrawn} real pixels changed");
+    println!("reflect-first: {overdrawn} real pixels outside the mirror changed");
+    // measured 0: the bound allows none
+    assert_eq!(overdrawn, 0, "{overdrawn} real pixels changed");
 }
 
 /// Renders with every pass recorded: (name, colour, stencil) after each.
@@ -334,7 +336,9 @@ fn mirror_depth_zero_draws_mirrors_as_plain_surfaces() {
             n += 1;
         }
     }
-    assert!(n > 4000, "only {n} pixels show the mirror's opaque colour");
+    println!("mirror depth 0: {n} pixels show the mirror's opaque colour");
+    // measured 8179; 8000 allows 2 % fewer
+    assert!(n > 8000, "only {n} pixels show the mirror's opaque colour");
 }
 
 #[test]

@@ -6,7 +6,8 @@
 //! the environment as environment mapping does, so the two may differ only by rasterization:
 //! pixel centres on or next to an edge, where one covers and the other does not. Those
 //! pixels are left out (any pixel whose traced 3x3 neighbourhood spans more than 0.02 in
-//! some channel), and over the rest the images must agree to 35 dB.
+//! some channel), and over the rest the images must agree to within 2 dB of what they measure
+//! (86-96 dB, printed).
 
 mod common;
 
@@ -80,7 +81,8 @@ fn a_single_mirror_matches_the_tracer() {
     ))
     .unwrap();
     assert_eq!(s.mirrors.len(), 1);
-    assert!(compare("single mirror", &s).psnr >= 35.0);
+    // measured 86.0 dB; 84 dB allows 1.58x the squared error of today's render
+    assert!(compare("single mirror", &s).psnr >= 84.0);
 }
 
 #[test]
@@ -124,7 +126,8 @@ fn two_mirrors_at_an_angle_match_the_tracer() {
         mirror_depth = 3
         "#,
     );
-    assert!(compare("two mirrors at 90°", &s).psnr >= 35.0);
+    // measured 95.7 dB; 94 dB allows 1.48x the squared error of today's render
+    assert!(compare("two mirrors at 90°", &s).psnr >= 94.0);
 }
 
 #[test]
@@ -135,5 +138,6 @@ fn two_facing_mirrors_four_deep_match_the_tracer() {
     ))
     .unwrap();
     s.settings.mirror_depth = 4;
-    assert!(compare("facing mirrors, depth 4", &s).psnr >= 35.0);
+    // measured 96.0 dB; 94 dB allows 1.58x the squared error of today's render
+    assert!(compare("facing mirrors, depth 4", &s).psnr >= 94.0);
 }

@@ -132,6 +132,10 @@ fn every_environment_layout_name_loads_that_layout() {
         }
         // (The camera looks toward +z, near the centre of the sphere map made for the default
         // view along −z; toward −z its rim would be far coarser.)
-        assert!(worst < 0.02, "{name}: largest error {worst}");
+        println!("{name}: largest error {worst:.4}");
+        // measured 0.0091 for the octahedral map and at most 0.0040 for the others: each
+        // bound allows 1.3x
+        let bound = if name == "octahedral" { 0.012 } else { 0.0052 };
+        assert!(worst < bound, "{name}: largest error {worst}");
     }
 }

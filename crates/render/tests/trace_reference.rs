@@ -43,9 +43,9 @@ fn rasterized_and_traced_diffuse_scenes_agree() {
     // snaps vertices to 1/256 px and breaks edge ties by the top-left rule, so a centre within
     // a hair of an edge (a silhouette, or a checker edge through the pixel) may land on the
     // other side; and the interpolated attributes round differently (screen-space
-    // perspective-correct interpolation against ray barycentrics). 40 dB allows about 1
-    // pixel in 400 off by the whole range, or every pixel off by 1 %: far more than those
-    // edge pixels, far less than any shading difference (a wrong light, normal or checker).
+    // perspective-correct interpolation against ray barycentrics). Today no pixel is off by
+    // more than 0.0039 and the images agree to 82.7 dB; any shading difference (a wrong
+    // light, normal or checker) is far more.
     let scene = common::scene(
         r#"
         [camera]
@@ -92,8 +92,10 @@ fn rasterized_and_traced_diffuse_scenes_agree() {
     common::dump("diffuse_trace.png", &traced);
     let m = Metrics::of_linear(&raster, &traced, 0.05).unwrap();
     println!("diffuse scene, raster vs trace: {m}");
-    assert!(m.psnr >= 40.0, "{m}");
-    assert!(m.over_threshold < 0.005, "{m}");
+    // measured 82.72 dB; 81 dB allows 1.49x the squared error of today's render
+    assert!(m.psnr >= 81.0, "{m}");
+    // measured 0 of 19 200 pixels over 0.05; the bound allows none
+    assert!(m.over_threshold == 0.0, "{m}");
 }
 
 #[test]
@@ -111,12 +113,14 @@ fn rasterized_env_mapped_chrome_matches_the_trace_under_an_environment_at_infini
     common::dump("chrome_trace.png", &traced);
     let m = Metrics::of_linear(&raster, &traced, 0.05).unwrap();
     println!("chrome sphere alone, raster vs trace: {m}");
-    assert!(m.psnr >= 38.0, "{m}");
+    // measured 81.11 dB; 79.5 dB allows 1.45x the squared error of today's render
+    assert!(m.psnr >= 79.5, "{m}");
     let census = common::tracer(&scene).census(&scene.camera, W, H);
     let mask = census.mask(Surface::Object(0));
     let s = Metrics::of_linear_masked(&raster, &traced, &mask, 0.05).unwrap();
     println!("  over the sphere: {s}");
-    assert!(s.psnr >= 32.0, "{s}");
+    // measured 76.65 dB; 75 dB allows 1.46x the squared error of today's render
+    assert!(s.psnr >= 75.0, "{s}");
 }
 
 #[test]
@@ -169,7 +173,8 @@ fn a_box_beside_the_sphere_shows_in_the_traced_reflection_but_not_in_the_env_map
         near_over > 0.10,
         "the box should show in the near half: {near_over}"
     );
-    assert!(far_over < 0.01, "the far half should agree: {far_over}");
+    // measured 0.0 %; 0.1 % allows about 3 of the far half's 3 400 pixels over 0.05
+    assert!(far_over < 0.001, "the far half should agree: {far_over}");
     assert!(near_mean > 10.0 * far_mean.max(1e-3));
     // The census says why: part of the sphere's reflection is the box.
     let seen = census.seen_by(0);
@@ -209,5 +214,6 @@ fn a_box_beside_the_sphere_shows_in_the_traced_reflection_but_not_in_the_env_map
         .image;
     let m = Metrics::of_linear_masked(&raster, &env_only, &sphere, 0.05).unwrap();
     println!("  trace at depth 0 vs raster over the sphere: {m}");
-    assert!(m.psnr >= 38.0, "{m}");
+    // measured 69.10 dB; 67.5 dB allows 1.45x the squared error of today's render
+    assert!(m.psnr >= 67.5, "{m}");
 }

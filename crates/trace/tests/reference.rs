@@ -63,8 +63,8 @@ fn analytic_sphere(scene: &scene::Scene, env: &dyn Environment) -> Rgb32FImage {
 fn a_mirror_sphere_under_an_environment_at_infinity_matches_its_analytic_image() {
     // The triangle mesh (128 × 64, the benchmark's) with interpolated normals against the
     // exact sphere: the mesh's silhouette is within 0.02 px of the circle and its normals
-    // within a few thousandths of a radian, so the pictures agree to far better than 40 dB
-    // on a smooth environment.
+    // within a few thousandths of a radian, so the pictures agree closely on a smooth
+    // environment.
     let scene = chrome_scene(128, r#"procedural = "sky""#, "");
     let tracer = Tracer::with_environment(&scene, Arc::new(DirectionColor));
     let traced = tracer
@@ -76,5 +76,6 @@ fn a_mirror_sphere_under_an_environment_at_infinity_matches_its_analytic_image()
     common::dump("analytic_exact.png", &exact);
     let m = Metrics::of_linear(&traced, &exact, 0.05).unwrap();
     println!("mirror sphere, mesh vs analytic: {m}");
-    assert!(m.psnr >= 40.0, "{m}");
+    // measured 62.80 dB; 61 dB allows 1.51x the squared error of today's trace
+    assert!(m.psnr >= 61.0, "{m}");
 }
