@@ -29,4 +29,4 @@ pub use error::CompareError;
 pub use heatmap::{DEFAULT_HEATMAP_SCALE, ErrorMap};
 pub use metrics::{DEFAULT_THRESHOLD, Metrics, srgb8};
 pub use report::{EnvMapped, MirrorNote, SurfaceReport, SurfaceRow, Technique};
-pub use values::{Value, env_error, max_abs, mse, psnr};
+pub use values::{Value, env_error, max_abs, mse, psnr, save_for_inspection};

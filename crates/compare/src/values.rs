@@ -91,6 +91,18 @@ pub fn env_error(env: &dyn Environment, reference: &dyn Environment, n: usize) -
     (psnr(&a, &b, 1.0), worst)
 }
 
+/// Writes `img` as `name` into the folder the `SPECULUM_TEST_IMAGES` environment variable
+/// names, when it is set, so that a test's images can be looked at; does nothing otherwise.
+/// What every crate's image tests call.
+pub fn save_for_inspection(name: &str, img: &image::Rgb32FImage) {
+    if let Some(dir) = std::env::var_os("SPECULUM_TEST_IMAGES") {
+        let dir = std::path::Path::new(&dir);
+        // Best effort: a test must not fail because its picture could not be kept.
+        let _ = std::fs::create_dir_all(dir);
+        let _ = envmap::io::save_image(dir.join(name), img);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

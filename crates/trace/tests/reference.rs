@@ -19,27 +19,15 @@ const W: u32 = 160;
 const H: u32 = 120;
 
 /// The benchmark's env-sphere view (docs/bench-scenes.md scenes a–c) with a chrome UV sphere of
-/// `segments` × `rings` at the origin, under `environment`.
+/// `segments` × `segments / 2` at the origin, under `environment`, plus `extra` objects.
 fn chrome_scene(segments: u32, environment: &str, extra: &str) -> scene::Scene {
-    common::scene(&format!(
-        r#"
-        [camera]
-        eye = [0, 0.6, 3.2]
-        target = [0, 0, 0]
-        fov_y = 45
-        [environment]
-        {environment}
-        [[light]]
-        type = "directional"
-        direction = [-0.4, 1.0, 0.6]
-        [[object]]
-        name = "chrome"
-        mesh = {{ primitive = "uv-sphere", segments = {segments}, rings = {} }}
-        material = {{ type = "mirror" }}
-        {extra}
-        "#,
-        segments / 2
-    ))
+    common::scene(
+        &include_str!("data/chrome-sphere.toml")
+            .replace("SEGMENTS", &segments.to_string())
+            .replace("RINGS", &(segments / 2).to_string())
+            .replace("ENVIRONMENT", environment)
+            .replace("EXTRA", extra),
+    )
 }
 
 /// The exact image of a mirror sphere (centre 0, radius 1) under `env`: per pixel centre, the

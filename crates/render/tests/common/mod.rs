@@ -54,11 +54,7 @@ pub fn trace(scene: &scene::Scene, w: u32, h: u32) -> Rgb32FImage {
 
 /// Writes an image to the folder SPECULUM_TEST_IMAGES names, when it is set, for looking at.
 pub fn dump(name: &str, img: &Rgb32FImage) {
-    if let Some(dir) = std::env::var_os("SPECULUM_TEST_IMAGES") {
-        let dir = Path::new(&dir);
-        std::fs::create_dir_all(dir).ok();
-        envmap::io::save_image(dir.join(name), img).expect("save");
-    }
+    compare::save_for_inspection(name, img);
 }
 
 /// The unit ray from the eye through the centre of pixel `(x, y)`.

@@ -33,9 +33,5 @@ pub fn trace_with(scene: &Scene, w: u32, h: u32, options: &TraceOptions) -> Rgb3
 
 /// Writes an image to the temp folder when SPECULUM_TEST_IMAGES is set, for looking at.
 pub fn dump(name: &str, img: &Rgb32FImage) {
-    if let Some(dir) = std::env::var_os("SPECULUM_TEST_IMAGES") {
-        let dir = Path::new(&dir);
-        std::fs::create_dir_all(dir).ok();
-        envmap::io::save_image(dir.join(name), img).expect("save");
-    }
+    compare::save_for_inspection(name, img);
 }
