@@ -21,4 +21,21 @@ pub enum RasterError {
     /// More user clip planes than the pipeline supports.
     #[error("{0} user clip planes given, at most {max} are supported", max = crate::MAX_CLIP_PLANES)]
     TooManyClipPlanes(usize),
+    /// A draw whose triangles, summed over the tiles their bounding boxes touch, exceed what
+    /// one draw may bin (a mesh of many large triangles at a large size).
+    #[error(
+        "a draw of {triangles} triangles touches {entries} triangle-tile pairs over {tiles} \
+         tiles, more than the {max} one draw may bin: render at a smaller size or with fewer \
+         overlapping large triangles"
+    )]
+    TooManyBinEntries {
+        /// Triangles of the draw after clipping and culling.
+        triangles: u64,
+        /// Their triangle-tile pairs.
+        entries: u64,
+        /// Tiles of the framebuffer.
+        tiles: u64,
+        /// The most pairs one draw may bin ([`crate::MAX_BIN_ENTRIES`]).
+        max: u64,
+    },
 }

@@ -50,6 +50,13 @@ impl std::ops::AddAssign for FrameStats {
     }
 }
 
+/// The most triangle-tile pairs one draw may bin, and the most a frame holds before it runs
+/// what it has recorded: 2^27 entries of 4 bytes, 512 MiB. Each pair is up to a tile of
+/// pixels to rasterize, so a draw near this bound is already hours of work; the bound keeps
+/// a mesh of many screen-sized triangles (a few hundred thousand at 8192x8192) from asking
+/// for many GB, and keeps every count of the bins within `u32`.
+pub const MAX_BIN_ENTRIES: u64 = 1 << 27;
+
 /// A recorded draw, type-erased over its shader.
 trait TileJob: Sync {
     fn run(&self, tile: &mut TileTarget<'_>);
@@ -169,6 +176,11 @@ pub struct Frame<'a> {
     fb: &'a mut Framebuffer,
     commands: Vec<Command<'a>>,
     stats: FrameStats,
+    /// Bin entries held by the recorded draws.
+    pending_entries: u64,
+    /// When recorded draws hold more entries than this, they are run before the next one is
+    /// recorded ([`MAX_BIN_ENTRIES`]; smaller in tests).
+    entry_budget: u64,
 }
 
 impl<'a> Frame<'a> {
@@ -178,6 +190,8 @@ impl<'a> Frame<'a> {
             fb,
             commands: Vec::new(),
             stats: FrameStats::default(),
+            pending_entries: 0,
+            entry_budget: MAX_BIN_ENTRIES,
         }
     }
 
@@ -208,6 +222,10 @@ impl<'a> Frame<'a> {
     /// runs the vertex stage on `vertex_count` vertices,
     /// clips, culls and sets up the triangles and bins them into tiles. Triangles with an
     /// index out of range or a non-finite position are skipped (and counted in the stats).
+    ///
+    /// A draw whose triangles touch more than [`MAX_BIN_ENTRIES`] triangle-tile pairs is
+    /// refused ([`RasterError::TooManyBinEntries`]) before its bins are allocated; when the
+    /// draws recorded so far hold that many, they are run first (the image is the same).
     pub fn draw<S: Shader + 'a>(
         &mut self,
         state: &DrawState,
@@ -274,7 +292,23 @@ impl<'a> Frame<'a> {
             return Ok(());
         }
 
-        let bins = bin(&tris, self.fb.tiles());
+        let tiles = self.fb.tiles();
+        let entries = bin_entries(&tris);
+        if entries > MAX_BIN_ENTRIES {
+            return Err(RasterError::TooManyBinEntries {
+                triangles: tris.len() as u64,
+                entries,
+                tiles: u64::from(tiles.0) * u64::from(tiles.1),
+                max: MAX_BIN_ENTRIES,
+            });
+        }
+        // Commands run per tile in submission order, so running the recorded ones now draws
+        // the same image; it bounds what the frame's bins hold at once.
+        if self.pending_entries + entries > self.entry_budget {
+            self.flush();
+        }
+        self.pending_entries += entries;
+        let bins = bin(&tris, tiles, entries);
         let (depth_func, depth_write) = (state.depth.func, state.depth.write);
         let stencil = state.stencil;
         let stages = Stages {
@@ -322,6 +356,7 @@ impl<'a> Frame<'a> {
             return;
         }
         let commands = std::mem::take(&mut self.commands);
+        self.pending_entries = 0;
         let mut tiles = self.fb.tile_targets();
         tiles
             .par_iter_mut()
@@ -465,17 +500,32 @@ fn assemble<V: crate::Varyings>(
     }
 }
 
+/// The tiles a triangle's bounding box touches: first and last column and row.
+fn tile_range<V>(t: &Triangle<V>) -> (u32, u32, u32, u32) {
+    (
+        t.x0 / TILE,
+        t.y0 / TILE,
+        (t.x1 - 1) / TILE,
+        (t.y1 - 1) / TILE,
+    )
+}
+
+/// How many triangle-tile pairs [`bin`] will store, counted wide so that no sum wraps.
+fn bin_entries<V>(tris: &[Triangle<V>]) -> u64 {
+    tris.iter()
+        .map(|t| {
+            let (tx0, ty0, tx1, ty1) = tile_range(t);
+            u64::from(tx1 - tx0 + 1) * u64::from(ty1 - ty0 + 1)
+        })
+        .sum()
+}
+
 /// Sorts triangles into the tiles their bounding boxes touch, keeping submission order.
-fn bin<V>(tris: &[Triangle<V>], (tiles_x, tiles_y): (u32, u32)) -> Bins {
-    let n = (tiles_x * tiles_y) as usize;
-    let range = |t: &Triangle<V>| {
-        (
-            t.x0 / TILE,
-            t.y0 / TILE,
-            (t.x1 - 1) / TILE,
-            (t.y1 - 1) / TILE,
-        )
-    };
+/// `entries` is [`bin_entries`], at most [`MAX_BIN_ENTRIES`], so every count fits a `u32`.
+fn bin<V>(tris: &[Triangle<V>], (tiles_x, tiles_y): (u32, u32), entries: u64) -> Bins {
+    debug_assert!(entries <= MAX_BIN_ENTRIES);
+    let n = tiles_x as usize * tiles_y as usize;
+    let range = tile_range::<V>;
     let mut offsets = vec![0u32; n + 1];
     for t in tris {
         let (tx0, ty0, tx1, ty1) = range(t);
@@ -489,6 +539,7 @@ fn bin<V>(tris: &[Triangle<V>], (tiles_x, tiles_y): (u32, u32)) -> Bins {
         offsets[i + 1] += offsets[i];
     }
     let mut cursor = offsets.clone();
+    debug_assert_eq!(u64::from(offsets[n]), entries);
     let mut items = vec![0u32; offsets[n] as usize];
     for (i, t) in tris.iter().enumerate() {
         let (tx0, ty0, tx1, ty1) = range(t);
@@ -501,4 +552,72 @@ fn bin<V>(tris: &[Triangle<V>], (tiles_x, tiles_y): (u32, u32)) -> Bins {
         }
     }
     Bins { offsets, items }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shader::Fragment;
+    use crate::state::Blend;
+
+    /// Overlapping translucent triangles, clip-space positions given directly.
+    struct Tris(Vec<Vec4>);
+
+    impl Shader for Tris {
+        type Varyings = Vec4;
+        fn vertex(&self, i: u32) -> ClipVertex<Vec4> {
+            let p = self.0[i as usize];
+            let c = Vec4::new(0.1 * (i % 7) as f32, 0.3, 0.05 * (i % 11) as f32, 0.5);
+            ClipVertex {
+                position: p,
+                varyings: c,
+            }
+        }
+        fn fragment(&self, f: &Fragment<Vec4>) -> Option<Vec4> {
+            Some(f.varyings)
+        }
+    }
+
+    fn render(entry_budget: u64) -> Vec<Vec4> {
+        let mut fb = Framebuffer::new(200, 130).unwrap();
+        let mut frame = Frame::new(&mut fb);
+        frame.entry_budget = entry_budget;
+        frame.clear(Some(Vec4::ZERO), Some(1.0), Some(0));
+        let state = DrawState {
+            blend: Some(Blend::ALPHA_OVER),
+            ..DrawState::default()
+        };
+        for k in 0..6 {
+            let o = k as f32 * 0.2 - 0.6;
+            let pos = vec![
+                Vec4::new(-0.9 + o, -0.8, 0.5, 1.0),
+                Vec4::new(0.7 + o, -0.5, 0.5, 1.0),
+                Vec4::new(o, 0.9, 0.5, 1.0),
+                Vec4::new(-1.0, 0.2 - o, 0.4, 1.0),
+                Vec4::new(1.0, 0.1, 0.4, 1.0),
+                Vec4::new(0.2, 1.0 + o, 0.4, 1.0),
+            ];
+            frame
+                .draw(&state, Tris(pos), 6, &[[0, 1, 2], [3, 4, 5]])
+                .unwrap();
+        }
+        frame.finish();
+        (0..130)
+            .flat_map(|y| (0..200).map(move |x| (x, y)))
+            .map(|(x, y)| fb.color(x, y))
+            .collect()
+    }
+
+    #[test]
+    fn running_recorded_draws_early_draws_the_same_image() {
+        let whole = render(MAX_BIN_ENTRIES);
+        // A budget of one entry runs every draw before the next is recorded.
+        let early = render(1);
+        assert_eq!(whole, early);
+        assert_ne!(
+            whole[130 / 2 * 200 + 100],
+            Vec4::ZERO,
+            "something was drawn"
+        );
+    }
 }

@@ -93,3 +93,47 @@ fn huge_coordinates_do_not_overflow() {
     frame.finish();
     assert!(fb.color_buffer().iter().all(|&c| c == Vec4::ONE));
 }
+
+#[test]
+fn a_draw_binning_too_many_triangle_tile_pairs_is_refused() {
+    // 2048x2048 is 32x32 = 1024 tiles; one more full-screen triangle than the bound allows.
+    // Before the bound, the tile counts wrapped in u32 for enough of them at 8192x8192, and
+    // fewer asked for one bin entry per triangle and tile (gigabytes).
+    let (w, h) = (2048, 2048);
+    let n = raster::MAX_BIN_ENTRIES / 1024 + 1;
+    let shader = Colored::flat(fullscreen(0.5), Vec4::ONE);
+    let tris = vec![[0u32, 1, 2]; n as usize];
+    // Drawn after the refused draw: the frame goes on.
+    let small = Colored::flat(
+        vec![
+            at(0.0, 8.0, 0.5, w, h),
+            at(8.0, 8.0, 0.5, w, h),
+            at(0.0, 0.0, 0.5, w, h),
+        ],
+        Vec4::ONE,
+    );
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    let mut frame = Frame::new(&mut fb);
+    let err = frame
+        .draw(&DrawState::default(), &shader, 3, &tris)
+        .expect_err("refused before binning");
+    assert_eq!(
+        err,
+        RasterError::TooManyBinEntries {
+            triangles: n,
+            entries: n * 1024,
+            tiles: 1024,
+            max: raster::MAX_BIN_ENTRIES,
+        }
+    );
+    assert!(
+        err.to_string().contains("134218752 triangle-tile pairs"),
+        "{err}"
+    );
+    frame
+        .draw(&DrawState::default(), &small, 3, &list(3))
+        .unwrap();
+    frame.finish();
+    assert_eq!(fb.color(1, 6), Vec4::ONE);
+    assert_eq!(fb.color(100, 100), Vec4::ZERO);
+}
