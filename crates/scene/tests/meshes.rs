@@ -485,3 +485,51 @@ fn obj_reader_handles_normals_uvs_polygons_and_bad_input() {
         assert!(r.is_err(), "{what}: {r:?}");
     }
 }
+
+#[test]
+fn obj_face_indices_are_checked_before_use() {
+    let head = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nvn 0 0 1\n";
+    // 6148914691236517206 * 3 wraps to 2 in usize: the face read another normal.
+    for (face, want) in [
+        (
+            "f 1//6148914691236517207 2//1 3//1",
+            "line 7: face corner `1//6148914691236517207` refers to normal \
+             6148914691236517207, but the file declares 2",
+        ),
+        (
+            "f 0 1 2",
+            "line 7: face corner `0` refers to position 0, but the file declares 3",
+        ),
+        (
+            "f 1/2 2/1 3/1",
+            "line 7: face corner `1/2` refers to texture coordinate 2, but the file declares 1",
+        ),
+        (
+            "f -4 -2 -1",
+            "line 7: face corner `-4` refers to position -4, but 3 are declared before it",
+        ),
+        (
+            "f 1 2 9223372036854775807",
+            "line 7: face corner `9223372036854775807` refers to position 9223372036854775807",
+        ),
+    ] {
+        let text = format!("{head}{face}\n");
+        match obj::parse_str(&text, Normals::Auto) {
+            Ok(m) => panic!("{face}: loaded {} triangles", m.triangle_count()),
+            Err(MeshError::Obj { message }) => {
+                assert!(message.starts_with(want), "{face}: {message}");
+                assert!(
+                    message.ends_with(
+                        "OBJ indices count from 1, negative ones back from the last one declared"
+                    ),
+                    "{message}"
+                );
+            }
+            Err(e) => panic!("{face}: {e:?}"),
+        }
+    }
+    // Relative indices in range still load.
+    let m = obj::parse_str(&format!("{head}f -3//1 -2//2 -1//1\n"), Normals::Auto)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((m.vertex_count(), m.triangle_count()), (3, 1));
+}

@@ -37,8 +37,70 @@ pub fn load(path: &Path, normals: Normals) -> Result<Mesh, MeshError> {
     parse_str(&text, normals)
 }
 
+/// Checks every face corner's `v/vt/vn` indices against what the file declares, before
+/// `tobj` sees them: it multiplies an index by 3 unchecked, so a huge one wraps around to a
+/// small one and the face silently reads some other normal. OBJ indices start at 1; a
+/// negative one counts back from the last element declared so far.
+fn check_face_indices(text: &str) -> Result<(), MeshError> {
+    const KINDS: [&str; 3] = ["position", "texture coordinate", "normal"];
+    // Positive indices may name elements declared later in the file, as tobj allows.
+    let mut total = [0u64; 3];
+    for line in text.lines() {
+        match line.split_whitespace().next() {
+            Some("v") => total[0] += 1,
+            Some("vt") => total[1] += 1,
+            Some("vn") => total[2] += 1,
+            _ => {}
+        }
+    }
+    let mut so_far = [0u64; 3];
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => so_far[0] += 1,
+            Some("vt") => so_far[1] += 1,
+            Some("vn") => so_far[2] += 1,
+            Some("f") => {
+                for corner in words {
+                    for (k, part) in corner.split('/').take(3).enumerate() {
+                        if part.is_empty() {
+                            continue;
+                        }
+                        // What is not a number at all is tobj's to report.
+                        let Ok(i) = part.parse::<i64>() else { continue };
+                        let ok = match i {
+                            0 => false,
+                            1.. => i.unsigned_abs() <= total[k],
+                            _ => i.unsigned_abs() <= so_far[k],
+                        };
+                        if !ok {
+                            let have = if i < 0 {
+                                format!("{} are declared before it", so_far[k])
+                            } else {
+                                format!("the file declares {}", total[k])
+                            };
+                            return Err(MeshError::Obj {
+                                message: format!(
+                                    "line {}: face corner `{corner}` refers to {} {i}, but \
+                                     {have}; OBJ indices count from 1, negative ones back \
+                                     from the last one declared",
+                                    n + 1,
+                                    KINDS[k],
+                                ),
+                            });
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// Parses OBJ text.
 pub fn parse_str(text: &str, normals: Normals) -> Result<Mesh, MeshError> {
+    check_face_indices(text)?;
     let options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
