@@ -365,3 +365,211 @@ fn broken_gltf_is_an_error_not_a_panic() {
     );
     assert_eq!((e.line(), e.column()), (Some(2), Some(17)));
 }
+
+/// One triangle's buffer, 52 bytes: three positions (view 0), one u32 sparse index (view 1)
+/// and one sparse position (view 2).
+fn triangle_bytes() -> Vec<u8> {
+    let mut buf = Vec::new();
+    for c in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        buf.extend(c.to_le_bytes());
+    }
+    buf.extend(0u32.to_le_bytes());
+    for c in [0.5f32, 0.5, 0.0] {
+        buf.extend(c.to_le_bytes());
+    }
+    buf
+}
+
+/// A glTF of [`triangle_bytes`]: `accessor` is accessor 0 (POSITION), `node` the fields of
+/// the mesh node besides `"mesh": 0`, `uri` the buffer (`None`: a data URI).
+fn triangle(accessor: &str, node: &str, uri: Option<&str>) -> String {
+    let uri = uri.map_or_else(
+        || {
+            format!(
+                "data:application/octet-stream;base64,{}",
+                base64(&triangle_bytes())
+            )
+        },
+        str::to_owned,
+    );
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+  "nodes": [{{"mesh": 0{node}}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
+  "buffers": [{{"uri": "{uri}", "byteLength": 52}}],
+  "bufferViews": [{{"buffer": 0, "byteLength": 36}},
+                  {{"buffer": 0, "byteOffset": 36, "byteLength": 4}},
+                  {{"buffer": 0, "byteOffset": 40, "byteLength": 12}}],
+  "accessors": [{accessor}]}}"#
+    )
+}
+
+const GOOD_POSITIONS: &str = r#"{"bufferView": 0, "componentType": 5126, "count": 3,
+  "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}"#;
+
+/// A POSITION accessor with `count` and, after it, `rest` (a view or a sparse block).
+fn positions(count: u64, rest: &str) -> String {
+    format!(
+        r#"{{"componentType": 5126, "count": {count}, "type": "VEC3",
+  "min": [0, 0, 0], "max": [1, 1, 0]{rest}}}"#
+    )
+}
+
+fn gltf_error(json: &str) -> String {
+    match gltf::from_slice(json.as_bytes(), None, Normals::Auto) {
+        Ok(p) => panic!("loaded {} primitives from {json}", p.len()),
+        Err(MeshError::Gltf { message }) => message,
+        Err(e) => panic!("{e:?}"),
+    }
+}
+
+#[test]
+fn accessor_counts_are_bounded_by_what_the_file_holds() {
+    let prims = gltf::from_slice(
+        triangle(GOOD_POSITIONS, "", None).as_bytes(),
+        None,
+        Normals::Auto,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(prims[0].mesh.vertex_count(), 3);
+
+    let sparse = r#", "sparse": {"count": 1, "indices": {"bufferView": 1, "componentType": 5125},
+  "values": {"bufferView": 2}}"#;
+    // Sparse without a view: nothing in the file holds the zeros, so the count is capped
+    // (5e9 allocated 60 GB before). Just over the cap keeps a regression cheap.
+    for count in [(1u64 << 22) + 1, 5_000_000_000] {
+        let m = gltf_error(&triangle(&positions(count, sparse), "", None));
+        assert_eq!(
+            m,
+            format!(
+                "POSITION accessor 0: count {count} without a bufferView is more than the \
+                 4194304 elements supported (nothing in the file holds them)"
+            )
+        );
+    }
+    // With a view, a count near 2^62 wrapped the reader's end offset to a few vertices.
+    let big = (1u64 << 62) + 3;
+    let m = gltf_error(&triangle(&positions(big, r#", "bufferView": 0"#), "", None));
+    assert_eq!(
+        m,
+        format!(
+            "POSITION accessor 0: {big} elements of 12 bytes (stride 12, from offset 0) do not \
+             fit in the 36 bytes of bufferViews[0]"
+        )
+    );
+    let m = gltf_error(&triangle(&positions(4, r#", "bufferView": 0"#), "", None));
+    assert!(m.contains("4 elements of 12 bytes"), "{m}");
+    // Sparse counts: zero, more than the accessor, more than their views hold.
+    for (n, want) in [
+        (0, "sparse count 0 must be 1..=3"),
+        (4, "sparse count 4 must be 1..=3"),
+        (2, "sparse indices: 2 elements of 4 bytes"),
+    ] {
+        let s = sparse.replace(r#""count": 1"#, &format!(r#""count": {n}"#));
+        let m = gltf_error(&triangle(
+            &positions(3, &format!(r#", "bufferView": 0{s}"#)),
+            "",
+            None,
+        ));
+        assert!(m.contains(want), "{n}: {m}");
+    }
+    // A view that does not fit its buffer.
+    let json = triangle(GOOD_POSITIONS, "", None).replace(
+        r#""byteOffset": 40, "byteLength": 12"#,
+        r#""byteOffset": 18446744073709551000, "byteLength": 12"#,
+    );
+    let m = gltf_error(&json.replace(r#""bufferView": 0,"#, r#""bufferView": 2,"#));
+    assert!(
+        m.contains("bufferViews[2] (offset 18446744073709551000, length 12) does not fit in its buffer of 52 bytes"),
+        "{m}"
+    );
+}
+
+#[test]
+fn node_transforms_that_are_not_invertible_are_refused() {
+    for (node, want) in [
+        (
+            r#", "name": "flat", "matrix": [0,0,0,0, 0,0,0,0, 0,0,0,0, 0,0,0,0]"#,
+            "nodes[0] (`flat`): its matrix is not invertible (determinant 0)",
+        ),
+        (
+            r#", "scale": [1, 0, 1]"#,
+            "nodes[0]: its translation / rotation / scale is not invertible (determinant 0)",
+        ),
+        (
+            r#", "matrix": [1e39,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]"#,
+            "nodes[0]: its matrix is not finite",
+        ),
+    ] {
+        let m = gltf_error(&triangle(GOOD_POSITIONS, node, None));
+        assert!(m.starts_with(want), "{node}: {m}");
+        assert!(m.ends_with("give it an invertible transform (no zero scale) or remove the node"));
+    }
+    // An ordinary matrix still loads, placed by it.
+    let prims = gltf::from_slice(
+        triangle(
+            GOOD_POSITIONS,
+            r#", "matrix": [2,0,0,0, 0,2,0,0, 0,0,2,0, 1,0,0,1]"#,
+            None,
+        )
+        .as_bytes(),
+        None,
+        Normals::Auto,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        prims[0].transform.transform_point3(Vec3::X),
+        Vec3::new(3.0, 0.0, 0.0)
+    );
+}
+
+#[test]
+fn buffer_uris_resolve_inside_the_model_folder() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let models = dir.path().join("models");
+    std::fs::create_dir_all(models.join("sub")).expect("mkdir");
+    let buf = triangle_bytes();
+    std::fs::write(dir.path().join("outside.bin"), &buf).expect("write");
+    std::fs::write(models.join("inside.bin"), &buf).expect("write");
+    let load = |uri: &str| {
+        let file = models.join("m.gltf");
+        std::fs::write(&file, triangle(GOOD_POSITIONS, "", Some(uri))).expect("write gltf");
+        gltf::load(&file, Normals::Auto)
+    };
+    for uri in [
+        "inside.bin",
+        "sub/../inside.bin",
+        "./inside.bin",
+        "in%73ide.bin",
+    ] {
+        let prims = load(uri).unwrap_or_else(|e| panic!("{uri}: {e}"));
+        assert_eq!(prims[0].mesh.vertex_count(), 3, "{uri}");
+    }
+    let absolute = dir.path().join("outside.bin").display().to_string();
+    for (uri, why) in [
+        ("../outside.bin", "leads out of the model's folder"),
+        ("%2e%2e/outside.bin", "leads out of the model's folder"),
+        ("sub/../../outside.bin", "leads out of the model's folder"),
+        (absolute.as_str(), "is an absolute path"),
+        ("%2Ftmp%2Fx.bin", "is an absolute path"),
+        (
+            "file:///etc/passwd",
+            "has the scheme `file:`, which is not read",
+        ),
+    ] {
+        let m = match load(uri) {
+            Ok(_) => panic!("{uri}: read"),
+            Err(MeshError::Gltf { message }) => message,
+            Err(e) => panic!("{uri}: {e:?}"),
+        };
+        assert_eq!(
+            m,
+            format!(
+                "{}: buffers[0] URI `{uri}` {why}; a model's files must lie in the folder of \
+                 its glTF file (`{}`) or below it: copy the file there and name it relatively",
+                models.join("m.gltf").display(),
+                models.display()
+            )
+        );
+    }
+}

@@ -46,7 +46,7 @@ pub fn load(path: &Path, normals: Normals) -> Result<Vec<GltfPrimitive>, MeshErr
             path: path.to_path_buf(),
             source,
         })?;
-    from_slice(&bytes, path.parent(), normals)
+    read(&bytes, Some(path), path.parent(), normals)
 }
 
 /// The most node instances a scene's hierarchy may place.
@@ -89,13 +89,23 @@ pub fn from_slice(
     base_dir: Option<&Path>,
     normals: Normals,
 ) -> Result<Vec<GltfPrimitive>, MeshError> {
+    read(bytes, None, base_dir, normals)
+}
+
+/// [`from_slice`], with the file's path (when there is one) for messages.
+fn read(
+    bytes: &[u8],
+    file: Option<&Path>,
+    base_dir: Option<&Path>,
+    normals: Normals,
+) -> Result<Vec<GltfPrimitive>, MeshError> {
     let gltf = parse(bytes)?;
     for ext in gltf.extensions_required() {
         if !matches!(ext, "KHR_materials_ior" | "KHR_materials_transmission") {
             return Err(err(format!("required extension `{ext}` is not supported")));
         }
     }
-    let buffers = read_buffers(&gltf, base_dir)?;
+    let buffers = read_buffers(&gltf, file, base_dir)?;
 
     let mut out = Vec::new();
     let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
@@ -121,6 +131,7 @@ pub fn from_slice(
                 }
                 let local = Mat4::from_cols_array_2d(&node.transform().matrix());
                 let world = parent * local;
+                check_transform(&node, local, world)?;
                 if let Some(mesh) = node.mesh() {
                     let node_name = node
                         .name()
@@ -143,7 +154,99 @@ pub fn from_slice(
     Ok(out)
 }
 
-fn read_buffers(gltf: &gltf::Gltf, base_dir: Option<&Path>) -> Result<Vec<Vec<u8>>, MeshError> {
+/// Refuses a node whose transform cannot place a mesh: not finite, or not invertible (a
+/// matrix of zeros, a zero scale), which would flatten it and leave its normals undefined.
+fn check_transform(node: &gltf::Node, local: Mat4, world: Mat4) -> Result<(), MeshError> {
+    let invertible = |m: Mat4| {
+        let det = m.determinant();
+        m.is_finite() && det.is_finite() && det != 0.0 && m.inverse().is_finite()
+    };
+    if invertible(local) && invertible(world) {
+        return Ok(());
+    }
+    let name = node
+        .name()
+        .map_or_else(String::new, |n| format!(" (`{n}`)"));
+    let form = match node.transform() {
+        gltf::scene::Transform::Matrix { .. } => "matrix",
+        gltf::scene::Transform::Decomposed { .. } => "translation / rotation / scale",
+    };
+    let what = if !local.is_finite() {
+        "is not finite".to_owned()
+    } else if invertible(local) {
+        "combined with its parents' is not invertible".to_owned()
+    } else {
+        format!("is not invertible (determinant {})", local.determinant())
+    };
+    Err(err(format!(
+        "nodes[{}]{name}: its {form} {what}; give it an invertible transform (no zero \
+         scale) or remove the node",
+        node.index()
+    )))
+}
+
+/// Resolves an external buffer's URI inside `dir`, the glTF file's folder: a model's files
+/// must lie in its folder or below it, so a URI that is absolute, has a scheme, or climbs
+/// out with `..` (also percent-encoded, `%2e%2e`) is refused rather than read.
+fn resolve_uri(
+    dir: &Path,
+    uri: &str,
+    what: &str,
+    file: Option<&Path>,
+) -> Result<std::path::PathBuf, MeshError> {
+    use std::path::Component;
+    let refuse = |why: &str| {
+        let file = file.map_or_else(String::new, |f| format!("{}: ", f.display()));
+        let folder = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        err(format!(
+            "{file}{what} URI `{uri}` {why}; a model's files must lie in the folder of its \
+             glTF file (`{}`) or below it: copy the file there and name it relatively",
+            folder.display()
+        ))
+    };
+    // RFC 3986 scheme: a letter, then letters, digits, `+`, `-` or `.`, then `:`.
+    if let Some((scheme, _)) = uri.split_once(':')
+        && scheme.starts_with(|c: char| c.is_ascii_alphabetic())
+        && scheme
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '+' | '-' | '.'))
+    {
+        return Err(refuse(&format!(
+            "has the scheme `{scheme}:`, which is not read"
+        )));
+    }
+    let decoded = percent_decode(uri);
+    let relative = Path::new(&decoded);
+    let mut depth = 0usize;
+    for c in relative.components() {
+        match c {
+            Component::Normal(_) => depth += 1,
+            Component::CurDir => {}
+            Component::ParentDir => {
+                depth = depth
+                    .checked_sub(1)
+                    .ok_or_else(|| refuse("leads out of the model's folder"))?;
+            }
+            Component::RootDir | Component::Prefix(_) => {
+                return Err(refuse("is an absolute path"));
+            }
+        }
+    }
+    if depth == 0 {
+        return Err(refuse("names no file"));
+    }
+    Ok(dir.join(relative))
+}
+
+fn read_buffers(
+    gltf: &gltf::Gltf,
+    file: Option<&Path>,
+    base_dir: Option<&Path>,
+) -> Result<Vec<Vec<u8>>, MeshError> {
     let mut buffers = Vec::new();
     for buffer in gltf.buffers() {
         let data = match buffer.source() {
@@ -166,7 +269,8 @@ fn read_buffers(gltf: &gltf::Gltf, base_dir: Option<&Path>) -> Result<Vec<Vec<u8
                             "external buffer `{uri}` without a folder to resolve it"
                         ))
                     })?;
-                    let path = dir.join(percent_decode(uri));
+                    let what = format!("buffers[{}]", buffer.index());
+                    let path = resolve_uri(dir, uri, &what, file)?;
                     super::read_file(&path, super::MAX_MESH_FILE_BYTES)
                         .map_err(|source| MeshError::Io { path, source })?
                 }
@@ -218,6 +322,94 @@ fn check_accessor(
             "{what} accessor {} is an unnormalized integer type",
             accessor.index()
         )));
+    }
+    check_accessor_bounds(accessor, what)
+}
+
+/// The most elements of an accessor without a buffer view (a sparse one: zeros but for its
+/// substitutions), whose count no data in the file bounds: as many as a built-in primitive
+/// may have vertices.
+const MAX_VIEWLESS_COUNT: u64 = 1 << 22;
+
+/// Checks that an accessor's count is what the file can hold, before anything is allocated
+/// for it: its elements must lie inside its buffer view, and the view inside its buffer (the
+/// `gltf` reader computes these ends unchecked, so a huge count wraps around to a few
+/// elements), sparse indices and values inside theirs; without a view, the count is bounded by
+/// [`MAX_VIEWLESS_COUNT`].
+fn check_accessor_bounds(accessor: &gltf::Accessor, what: &str) -> Result<(), MeshError> {
+    let here = |why: String| err(format!("{what} accessor {}: {why}", accessor.index()));
+    let count = accessor.count() as u64;
+    let elem = accessor.size() as u64;
+    match accessor.view() {
+        Some(view) => fits_view(&view, accessor.offset(), count, elem).map_err(here)?,
+        None if count > MAX_VIEWLESS_COUNT => {
+            return Err(here(format!(
+                "count {count} without a bufferView is more than the {MAX_VIEWLESS_COUNT} \
+                 elements supported (nothing in the file holds them)"
+            )));
+        }
+        None => {}
+    }
+    // The reader counts a sparse accessor's elements in a u32, and our indices are u32.
+    if count > u64::from(u32::MAX) {
+        return Err(here(format!(
+            "count {count} is more than the {} elements supported",
+            u32::MAX
+        )));
+    }
+    if let Some(sparse) = accessor.sparse() {
+        let n = sparse.count() as u64;
+        if n == 0 || n > count {
+            return Err(here(format!(
+                "sparse count {n} must be 1..={count} (the accessor's count)"
+            )));
+        }
+        let indices = sparse.indices();
+        fits_view(
+            &indices.view(),
+            indices.offset(),
+            n,
+            indices.index_type().size() as u64,
+        )
+        .map_err(|why| here(format!("sparse indices: {why}")))?;
+        let values = sparse.values();
+        fits_view(&values.view(), values.offset(), n, elem)
+            .map_err(|why| here(format!("sparse values: {why}")))?;
+    }
+    Ok(())
+}
+
+/// Whether `count >= 1` elements of `elem` bytes from `offset` fit in `view` (at its stride),
+/// and the view in its buffer, counted in u64 with checks so that nothing wraps.
+fn fits_view(
+    view: &gltf::buffer::View,
+    offset: usize,
+    count: u64,
+    elem: u64,
+) -> Result<(), String> {
+    let buffer_len = view.buffer().length() as u64;
+    let view_end = (view.offset() as u64).checked_add(view.length() as u64);
+    if view_end.is_none_or(|end| end > buffer_len) {
+        return Err(format!(
+            "bufferViews[{}] (offset {}, length {}) does not fit in its buffer of {buffer_len} \
+             bytes",
+            view.index(),
+            view.offset(),
+            view.length()
+        ));
+    }
+    let stride = view.stride().map_or(elem, |s| s as u64);
+    let need = (count.saturating_sub(1))
+        .checked_mul(stride)
+        .and_then(|n| n.checked_add(offset as u64))
+        .and_then(|n| n.checked_add(elem));
+    if need.is_none_or(|n| n > view.length() as u64) {
+        return Err(format!(
+            "{count} elements of {elem} bytes (stride {stride}, from offset {offset}) do not fit \
+             in the {} bytes of bufferViews[{}]",
+            view.length(),
+            view.index()
+        ));
     }
     Ok(())
 }
