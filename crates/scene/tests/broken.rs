@@ -142,7 +142,16 @@ fn missing_files_name_the_resolved_path() {
     assert!(
         matches!(e.kind(), ErrorKind::EnvironmentFileMissing { path, .. } if path == &broken("hdri/nowhere.exr"))
     );
-    let e = expect_error("broken-obj.toml", 3, 17, &["invalid OBJ", "out of bounds"]);
+    let e = expect_error(
+        "broken-obj.toml",
+        3,
+        17,
+        &[
+            "invalid OBJ",
+            "line 4",
+            "refers to position 7, but the file declares 3",
+        ],
+    );
     assert!(matches!(
         e.kind(),
         ErrorKind::Mesh {
