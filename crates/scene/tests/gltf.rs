@@ -486,24 +486,33 @@ fn accessor_counts_are_bounded_by_what_the_file_holds() {
 }
 
 #[test]
-fn node_transforms_that_are_not_invertible_are_refused() {
-    for (node, want) in [
-        (
-            r#", "name": "flat", "matrix": [0,0,0,0, 0,0,0,0, 0,0,0,0, 0,0,0,0]"#,
-            "nodes[0] (`flat`): its matrix is not invertible (determinant 0)",
-        ),
-        (
-            r#", "scale": [1, 0, 1]"#,
-            "nodes[0]: its translation / rotation / scale is not invertible (determinant 0)",
-        ),
-        (
-            r#", "matrix": [1e39,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]"#,
-            "nodes[0]: its matrix is not finite",
-        ),
+fn node_transforms_that_are_not_finite_are_refused_and_zero_scale_hides() {
+    let m = gltf_error(&triangle(
+        GOOD_POSITIONS,
+        r#", "matrix": [1e39,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]"#,
+        None,
+    ));
+    assert!(m.starts_with("nodes[0]: its matrix is not finite"), "{m}");
+    assert!(
+        m.ends_with("give it finite numbers or remove the node"),
+        "{m}"
+    );
+    // A zero matrix or a zero scale is glTF's way to hide a node: it is left out, not drawn
+    // as a degenerate mesh (here the file's only node, so nothing is left to draw).
+    for node in [
+        r#", "name": "flat", "matrix": [0,0,0,0, 0,0,0,0, 0,0,0,0, 0,0,0,0]"#,
+        r#", "scale": [1, 0, 1]"#,
     ] {
-        let m = gltf_error(&triangle(GOOD_POSITIONS, node, None));
-        assert!(m.starts_with(want), "{node}: {m}");
-        assert!(m.ends_with("give it an invertible transform (no zero scale) or remove the node"));
+        let loaded = gltf::from_slice(
+            triangle(GOOD_POSITIONS, node, None).as_bytes(),
+            None,
+            Normals::Auto,
+        );
+        let e = loaded.err().unwrap_or_else(|| panic!("{node}: loaded"));
+        assert!(
+            e.to_string().ends_with("the file has no triangle meshes"),
+            "{node}: {e}"
+        );
     }
     // An ordinary matrix still loads, placed by it.
     let prims = gltf::from_slice(

@@ -131,7 +131,11 @@ fn read(
                 }
                 let local = Mat4::from_cols_array_2d(&node.transform().matrix());
                 let world = parent * local;
-                check_transform(&node, local, world)?;
+                if !check_transform(&node, local, world)? {
+                    // Scaled to nothing (glTF's way to hide a node): it and its children
+                    // cover no pixel, so they are left out.
+                    continue;
+                }
                 if let Some(mesh) = node.mesh() {
                     let node_name = node
                         .name()
@@ -156,13 +160,15 @@ fn read(
 
 /// Refuses a node whose transform cannot place a mesh: not finite, or not invertible (a
 /// matrix of zeros, a zero scale), which would flatten it and leave its normals undefined.
-fn check_transform(node: &gltf::Node, local: Mat4, world: Mat4) -> Result<(), MeshError> {
-    let invertible = |m: Mat4| {
-        let det = m.determinant();
-        m.is_finite() && det.is_finite() && det != 0.0 && m.inverse().is_finite()
-    };
-    if invertible(local) && invertible(world) {
-        return Ok(());
+fn check_transform(node: &gltf::Node, local: Mat4, world: Mat4) -> Result<bool, MeshError> {
+    if local.is_finite() && world.is_finite() {
+        // A finite transform that is not invertible (a zero scale) hides the node: glTF
+        // allows it, and it draws nothing.
+        let invertible = |m: Mat4| {
+            let det = m.determinant();
+            det.is_finite() && det != 0.0 && m.inverse().is_finite()
+        };
+        return Ok(invertible(local) && invertible(world));
     }
     let name = node
         .name()
@@ -171,16 +177,13 @@ fn check_transform(node: &gltf::Node, local: Mat4, world: Mat4) -> Result<(), Me
         gltf::scene::Transform::Matrix { .. } => "matrix",
         gltf::scene::Transform::Decomposed { .. } => "translation / rotation / scale",
     };
-    let what = if !local.is_finite() {
-        "is not finite".to_owned()
-    } else if invertible(local) {
-        "combined with its parents' is not invertible".to_owned()
+    let what = if local.is_finite() {
+        "combined with its parents' is not finite"
     } else {
-        format!("is not invertible (determinant {})", local.determinant())
+        "is not finite"
     };
     Err(err(format!(
-        "nodes[{}]{name}: its {form} {what}; give it an invertible transform (no zero \
-         scale) or remove the node",
+        "nodes[{}]{name}: its {form} {what}; give it finite numbers or remove the node",
         node.index()
     )))
 }
