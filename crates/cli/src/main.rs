@@ -5,6 +5,7 @@
 
 mod commands;
 mod common;
+mod out;
 mod turntable;
 mod vocab_arg;
 
@@ -49,7 +50,22 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Help, the version, or a usage error: clap's own text, written without panicking.
+        Err(e) => {
+            let written = e
+                .print()
+                .and_then(|()| std::io::Write::flush(&mut std::io::stdout()));
+            return match written {
+                Err(err) if err.kind() != std::io::ErrorKind::BrokenPipe && !e.use_stderr() => {
+                    out::errln!("error: cannot write to standard output: {err}");
+                    ExitCode::FAILURE
+                }
+                _ => ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2)),
+            };
+        }
+    };
     let result = configure_threads(cli.threads).and_then(|()| match cli.command {
         Command::Render(args) => commands::render::run(args),
         Command::Bench(args) => commands::bench::run(args),
@@ -63,8 +79,16 @@ fn main() -> ExitCode {
     });
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // A reader that closed the pipe wants no more output: nothing went wrong.
+        Err(err)
+            if err
+                .downcast_ref::<out::StdoutError>()
+                .is_some_and(out::StdoutError::is_closed_pipe) =>
+        {
+            ExitCode::SUCCESS
+        }
         Err(err) => {
-            eprintln!("error: {err:#}");
+            out::errln!("error: {err:#}");
             ExitCode::FAILURE
         }
     }

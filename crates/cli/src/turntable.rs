@@ -3,6 +3,7 @@
 //! renders a slice of them (names keep the global frame index) and a large job can be split
 //! across machines.
 
+use crate::out::outln;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -159,7 +160,7 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
         ),
         Output::Gif(path) => path.display().to_string(),
     };
-    println!(
+    outln!(
         "wrote {} frames ({}..{} of {}, {}) to {what} in {} (median frame {})",
         job.range.len(),
         job.range.start,
@@ -168,7 +169,7 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
         job.size,
         secs(start.elapsed()),
         ms(median)
-    );
+    )?;
     Ok(())
 }
 

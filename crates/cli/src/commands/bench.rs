@@ -1,5 +1,6 @@
 //! `speculum bench`: render a scene repeatedly and report milliseconds per frame.
 
+use crate::out::outln;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -53,18 +54,18 @@ pub fn run(args: Args) -> Result<()> {
         .scene
         .as_ref()
         .map_or("default scene".to_string(), |p| p.display().to_string());
-    println!(
+    outln!(
         "{name} at {size}, {} threads: {} frames after {} warm-up",
         rayon::current_num_threads(),
         args.frames,
         args.warmup
-    );
-    println!(
+    )?;
+    outln!(
         "min {:.2} ms, median {:.2} ms, max {:.2} ms per frame",
         times[0],
         median,
         times[times.len() - 1]
-    );
-    println!("median_ms={median:.3}");
+    )?;
+    outln!("median_ms={median:.3}")?;
     Ok(())
 }

@@ -2,6 +2,7 @@
 //! a report of what environment mapping gets wrong in it, measured (by the compare crate's
 //! [`SurfaceReport`]; this prints it).
 
+use crate::out::{out, outln};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -160,8 +161,8 @@ pub fn run(args: Args) -> Result<()> {
     let report_path = dir.join("report.txt");
     envmap::io::write_file_atomic(&report_path, report.as_bytes())
         .with_context(|| format!("cannot write {}", report_path.display()))?;
-    print!("{report}");
-    println!("wrote {}", dir.display());
+    out!("{report}")?;
+    outln!("wrote {}", dir.display())?;
     Ok(())
 }
 

@@ -1,5 +1,6 @@
 //! `speculum diff`: how different two images are, in numbers and as a heatmap.
 
+use crate::out::{out, outln};
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
@@ -54,22 +55,22 @@ pub fn run(args: Args) -> Result<()> {
     // Both are compared as their 8-bit sRGB encodings (what PNGs hold; see the compare crate).
     let (a8, b8) = (compare::srgb8(&a), compare::srgb8(&b));
     let m = Metrics::of_rgb8(&a8, &b8, args.threshold)?;
-    println!(
+    outln!(
         "{} vs {} ({}x{})",
         args.a.display(),
         args.b.display(),
         a.width(),
         a.height()
-    );
-    print!("{}", describe(&m));
+    )?;
+    out!("{}", describe(&m))?;
     if let Some(out) = &args.output {
         let map = ErrorMap::of_rgb8(&a8, &b8)?;
         save_png8(out, &map.heatmap(args.scale)).context("cannot write the heatmap")?;
-        println!(
+        outln!(
             "heatmap: {} (inferno, 0 to {} linear)",
             out.display(),
             args.scale
-        );
+        )?;
     }
     Ok(())
 }

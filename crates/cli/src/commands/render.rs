@@ -1,5 +1,6 @@
 //! `speculum render`: rasterize a scene to a PNG.
 
+use crate::out::outln;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -162,27 +163,27 @@ pub fn run(args: Args) -> Result<()> {
             if let Some(e) = failure {
                 return Err(e);
             }
-            println!(
+            outln!(
                 "wrote {written} passes (colour, depth, stencil) into {}",
                 dir.display()
-            );
+            )?;
         }
     }
     let frame_time = t.elapsed();
     envmap::io::save_image(&output, &render::color_image(&fb))?;
-    println!(
+    outln!(
         "wrote {} ({size}) in {} (frame {})",
         output.display(),
         ms(start.elapsed()),
         ms(frame_time)
-    );
+    )?;
     if let Some(dir) = args.buffers {
         let dir = ensure_dir(&dir)?;
         let depth = dir.join("depth.png");
         let stencil = dir.join("stencil.png");
         save_png8(&depth, &render::depth_image(&fb))?;
         save_png8(&stencil, &render::stencil_image(&fb))?;
-        println!("wrote {} and {}", depth.display(), stencil.display());
+        outln!("wrote {} and {}", depth.display(), stencil.display())?;
     }
     Ok(())
 }

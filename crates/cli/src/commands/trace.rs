@@ -1,5 +1,6 @@
 //! `speculum trace`: ray-trace a scene, the exact reference for the rasterized techniques.
 
+use crate::out::outln;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -55,7 +56,7 @@ pub fn run(args: Args) -> Result<()> {
     envmap::io::save_image(&args.output, &traced.image)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let secs = traced.elapsed.as_secs_f64();
-    println!(
+    outln!(
         "wrote {} ({size}, {} spp) in {:.2} s total: traced in {secs:.2} s, {:.1} M rays \
          ({:.1} M rays/s), {} triangles (BVH built in {:.1} ms)",
         args.output.display(),
@@ -65,7 +66,7 @@ pub fn run(args: Args) -> Result<()> {
         traced.rays as f64 / 1e6 / secs.max(1e-9),
         tracer.scene().triangle_count(),
         tracer.build_time().as_secs_f64() * 1e3,
-    );
+    )?;
     Ok(())
 }
 

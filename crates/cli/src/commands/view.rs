@@ -1,5 +1,6 @@
 //! `speculum view`: explore a scene in a window (the `viewer` crate does the work).
 
+use crate::out::outln;
 use std::path::PathBuf;
 
 use anyhow::Result;
@@ -103,20 +104,20 @@ pub fn run(args: Args) -> Result<()> {
         echo_settings: true,
     };
     if options.frames.is_none() {
-        println!("speculum view: press ? in the window for the keys");
+        outln!("speculum view: press ? in the window for the keys")?;
     }
     let report = viewer::run(&scene, &options)?;
     for at in report.sizes() {
         if let Some((render, present)) = report.median_at(at) {
             let n = report.frames.iter().filter(|f| f.size == at).count();
-            println!(
+            outln!(
                 "{n} frames at {}x{} on {} threads: median render {}, present {}",
                 at.0,
                 at.1,
                 rayon::current_num_threads(),
                 ms(std::time::Duration::from_secs_f64(render / 1e3)),
                 ms(std::time::Duration::from_secs_f64(present / 1e3)),
-            );
+            )?;
         }
     }
     if let Some((path, (w, h), source)) = &report.screenshot {
@@ -124,7 +125,7 @@ pub fn run(args: Args) -> Result<()> {
             viewer::ScreenshotSource::Window => "read back from the window",
             viewer::ScreenshotSource::Presented => "as presented",
         };
-        println!("wrote {} ({w}x{h}, {from})", path.display());
+        outln!("wrote {} ({w}x{h}, {from})", path.display())?;
     }
     Ok(())
 }
