@@ -10,6 +10,30 @@
 use std::fmt;
 use std::path::PathBuf;
 
+/// The most characters of a name, key or value that a message shows.
+pub const MAX_SHOWN_CHARS: usize = 80;
+
+/// `text` as a message shows it: control characters (escape sequences, bells, line breaks)
+/// written as escapes (`\u{1b}`), and cut after [`MAX_SHOWN_CHARS`] characters with the
+/// length of the rest, so that a name from a file can neither drive the terminal nor flood
+/// it.
+pub fn printable(text: &str) -> String {
+    let mut s = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == MAX_SHOWN_CHARS {
+            let rest = text.len() - text.char_indices().nth(i).map_or(text.len(), |(b, _)| b);
+            s.push_str(&format!("… ({rest} more bytes)"));
+            break;
+        }
+        if c.is_control() {
+            s.extend(c.escape_default());
+        } else {
+            s.push(c);
+        }
+    }
+    s
+}
+
 /// Where in a scene file an error is.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Location {
@@ -105,6 +129,21 @@ impl SceneError {
         } else {
             (text.clone(), col)
         };
+        // Control characters are shown escaped, and the caret moves by what they became.
+        let mut shown = String::new();
+        let mut caret = col;
+        for (i, c) in text.chars().enumerate() {
+            if c.is_control() && c != '\t' {
+                let escaped: String = c.escape_default().collect();
+                if i + 1 < col {
+                    caret += escaped.chars().count() - 1;
+                }
+                shown.push_str(&escaped);
+            } else {
+                shown.push(c);
+            }
+        }
+        let (text, col) = (shown, caret);
         Some(format!(
             "{line} | {text}\n{:gutter$} | {:>col$}",
             "",
@@ -134,7 +173,7 @@ pub enum ErrorKind {
         message: String,
     },
     /// A key the format does not know (often a typo).
-    #[error("unknown key `{key}` in {context}{suggestion} (expected one of: {expected})",
+    #[error("unknown key `{}` in {context}{suggestion} (expected one of: {expected})", printable(key),
         suggestion = suggestion.as_ref().map(|s| format!(", did you mean `{s}`?")).unwrap_or_default(),
         expected = expected.join(", "))]
     UnknownKey {
@@ -170,7 +209,10 @@ pub enum ErrorKind {
         found: String,
     },
     /// NaN or infinity where a finite number is needed.
-    #[error("key `{key}` in {context}: {value} is not a finite number")]
+    #[error(
+        "key `{key}` in {context}: {} is not a finite number",
+        printable(value)
+    )]
     NotFinite {
         /// The key.
         key: String,
@@ -188,7 +230,10 @@ pub enum ErrorKind {
         context: String,
     },
     /// A number outside its allowed range (negative fov, near <= 0, zero segments, ...).
-    #[error("key `{key}` in {context}: {value} is out of range: {expected}")]
+    #[error(
+        "key `{key}` in {context}: {} is out of range: {expected}",
+        printable(value)
+    )]
     OutOfRange {
         /// The key.
         key: String,
@@ -200,7 +245,7 @@ pub enum ErrorKind {
         expected: String,
     },
     /// A name that is not one of the choices (primitive, material type, IOR name, layout, ...).
-    #[error("key `{key}` in {context}: unknown {what} `{value}`{suggestion} (expected one of: {expected})",
+    #[error("key `{key}` in {context}: unknown {what} `{}`{suggestion} (expected one of: {expected})", printable(value),
         suggestion = suggestion.as_ref().map(|s| format!(", did you mean `{s}`?")).unwrap_or_default(),
         expected = expected.join(", "))]
     UnknownName {
@@ -219,7 +264,7 @@ pub enum ErrorKind {
     },
     /// A key that the table's kind does not take (`rings` on a box, `ior` on a Phong
     /// material).
-    #[error("key `{key}` does not apply to {owner} in {context} (its keys: {allowed})",
+    #[error("key `{}` does not apply to {owner} in {context} (its keys: {allowed})", printable(key),
         allowed = allowed.join(", "))]
     KeyNotApplicable {
         /// The key.
@@ -248,6 +293,35 @@ pub enum ErrorKind {
         context: String,
         /// The resolved path.
         path: PathBuf,
+    },
+    /// A path that names something other than the file the key wants: a folder, a device,
+    /// a pipe (`what` says which, `wanted` what was wanted and how to give it).
+    #[error("key `{key}` in {context}: {} is {what}, not {wanted}", path.display())]
+    NotAFile {
+        /// The key.
+        key: String,
+        /// Its table.
+        context: String,
+        /// The resolved path.
+        path: PathBuf,
+        /// What it is (`a folder`, `a character device`, ...).
+        what: String,
+        /// What the key wants, and what to write instead.
+        wanted: String,
+    },
+    /// A mesh file whose extension names no mesh format (the format is told by it).
+    #[error("key `{key}` in {context}: {} {}; name it .obj, .gltf or .glb for its format (OBJ, glTF or binary glTF)",
+        path.display(),
+        if extension.is_empty() { "has no extension".to_owned() } else { format!("has the extension `.{}`, which is no mesh format", printable(extension)) })]
+    UnknownMeshFormat {
+        /// The key.
+        key: String,
+        /// Its table.
+        context: String,
+        /// The resolved path.
+        path: PathBuf,
+        /// Its extension, empty when it has none.
+        extension: String,
     },
     /// A mesh file that exists but could not be read, or a mesh that fails validation.
     #[error("key `{key}` in {context}: {source}")]

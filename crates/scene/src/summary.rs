@@ -139,7 +139,7 @@ pub(crate) fn summary(s: &Scene) -> String {
         let _ = writeln!(
             o,
             "  {}: {} vertices, {} triangles{}; {}{}; world bounds {} .. {}",
-            obj.name,
+            crate::error::printable(&obj.name),
             obj.mesh.vertex_count(),
             obj.mesh.triangle_count(),
             if obj.mesh.degenerate_dropped > 0 {
@@ -176,7 +176,7 @@ pub(crate) fn summary(s: &Scene) -> String {
         let _ = writeln!(
             o,
             "  {}: {} vertices, normal {}, area {:.4}, tint {} at {}",
-            m.name,
+            crate::error::printable(&m.name),
             m.polygon.len(),
             v(m.normal),
             m.area(),

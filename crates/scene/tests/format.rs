@@ -263,7 +263,7 @@ mesh = { primitive = "box", size = [1, 2, 3], normals = "smooth" }
     );
     let e = parse_err("[[object]]\nmesh = { file = \"hdri/LICENSE.CC0-1.0\" }\n");
     assert!(
-        matches!(e.kind(), ErrorKind::UnknownName { what, .. } if what == "mesh format"),
+        matches!(e.kind(), ErrorKind::UnknownMeshFormat { extension, .. } if extension == "0"),
         "{e}"
     );
     let e = parse_err("[[object]]\nmesh = { primitive = \"box\", file = \"meshes/bunny.obj\" }\n");

@@ -1,6 +1,7 @@
 //! `speculum bake`: render a scene's cube map from a point (the lecture's "cube map
 //! generation": six 90° views) and write it in any layout `speculum convert` writes.
 
+use crate::out::outln;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -76,6 +77,7 @@ pub fn run(args: Args) -> Result<()> {
         None if args.output.extension().is_none() => Layout::Faces,
         None => Layout::HCross,
     };
+    super::convert::check_faces_target(&args.output, layout)?;
     let renderer = Renderer::new(&scene)?;
     let cube = renderer.bake_cube(at, args.size, hidden, &render::FrameOptions::default())?;
     let size = envmap::equivalent_size(args.size, layout.projection());
@@ -87,7 +89,7 @@ pub fn run(args: Args) -> Result<()> {
         &ConvertOptions::default(),
         &SaveOptions::default(),
     )?;
-    println!(
+    outln!(
         "baked a {0}x{0} cube map at ({1}, {2}, {3}) into {4} ({layout}, {5} file{6}) in {7}",
         args.size,
         at.x,
@@ -97,6 +99,6 @@ pub fn run(args: Args) -> Result<()> {
         written.files.len(),
         if written.files.len() == 1 { "" } else { "s" },
         ms(start.elapsed())
-    );
+    )?;
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! `speculum convert`: a thin front over `envmap`'s loading, conversion and writing.
 
+use crate::out::outln;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -128,6 +129,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         loaded.map.as_env()
     };
+    check_faces_target(&args.output, to)?;
     let written = envmap::io::write_envmap(src, &args.output, to, size, &conv, &save)?;
     bar.finish();
 
@@ -146,13 +148,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 format!("{w}x{h}")
             }
         };
-        println!(
+        outln!(
             "read  {} ({}{}, {dims}) in {:.2} s",
             args.input.display(),
             loaded.layout,
             convention(loaded.openexr_convention),
             loaded_in.as_secs_f64()
-        );
+        )?;
         let (w, h) = (written.width, written.height);
         let what = if to == Layout::Faces {
             format!("6 faces {w}x{h}")
@@ -163,11 +165,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             [one] => one.display().to_string(),
             _ => args.output.display().to_string(),
         };
-        println!(
+        outln!(
             "wrote {target} ({to}{}, {what}) in {:.2} s total",
             convention(written.openexr_convention),
             start.elapsed().as_secs_f64()
-        );
+        )?;
     }
     Ok(())
 }
@@ -239,4 +241,21 @@ fn parse_exposure(s: &str) -> Result<f32, String> {
         )),
         Err(_) => Err(format!("{s:?} is not a number")),
     }
+}
+
+/// Refuses a `faces` output onto something that is not a folder before any work is done:
+/// six files go into a folder, and the operating system's "File exists" would not say so.
+pub(crate) fn check_faces_target(output: &std::path::Path, to: Layout) -> anyhow::Result<()> {
+    if to == Layout::Faces
+        && let Ok(meta) = std::fs::metadata(output)
+        && !meta.is_dir()
+    {
+        anyhow::bail!(
+            "{}: exists and is not a folder; the faces layout writes six files into a \
+             folder: name a new or existing folder, or give a file layout with --to \
+             (e.g. --to hcross)",
+            output.display()
+        );
+    }
+    Ok(())
 }

@@ -1,9 +1,10 @@
 //! `speculum scene`: print the built-in default scene, or load and check a scene file and
 //! summarize it. A thin front over the `scene` crate.
 
+use crate::out::{out, outln};
 use std::path::PathBuf;
 
-use anyhow::anyhow;
+use anyhow::{Context, anyhow};
 
 /// Arguments of `speculum scene`.
 #[derive(clap::Args)]
@@ -36,7 +37,7 @@ enum Command {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.print_default {
-        print!("{}", scene::DEFAULT_SCENE_TOML);
+        out!("{}", scene::DEFAULT_SCENE_TOML)?;
         return Ok(());
     }
     let file = match args.command {
@@ -55,9 +56,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
             // What the file names is read too: the environment image is decoded and every
             // fixed environment built, as rendering would, so "ok" means it renders.
-            render::Renderer::new(&s).map_err(|e| anyhow!("{name}: {e}"))?;
-            println!("{name}: ok");
-            print!("{}", s.summary());
+            // The whole chain: "cannot access" alone does not say why.
+            render::Renderer::new(&s).with_context(|| name.clone())?;
+            outln!("{name}: ok")?;
+            out!("{}", s.summary())?;
             Ok(())
         }
         // The error names file:line:column and the key; the excerpt shows the line.

@@ -116,6 +116,27 @@ pub fn read_faces(dir: &Path) -> Result<[FaceImage; 6]> {
                 }
             ),
         })?;
+        // Two files of one face (`px.png` and `px.jpg`): either could be meant, and reading
+        // one would blame another face's size; say which and let the user keep one.
+        let same: Vec<String> = files
+            .iter()
+            .filter(|(s, _)| s == stem)
+            .map(|(_, p)| {
+                p.file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect();
+        if same.len() > 1 {
+            return Err(EnvMapError::InvalidArgument(format!(
+                "{}: {} files for the {} face ({}); keep one and move or rename the others",
+                dir.display(),
+                same.len(),
+                face.axis_name(),
+                same.join(", ")
+            )));
+        }
         paths.push(path);
     }
     let mut faces: Vec<FaceImage> = Vec::with_capacity(6);

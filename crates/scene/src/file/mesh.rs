@@ -96,7 +96,16 @@ impl MeshCache {
         let path = t.doc.resolve(f.str()?);
         let (normals, fit) = read_normals_and_fit(t)?;
         t.finish_kind("a mesh file")?;
-        if !path.is_file() {
+        if let Some(what) = crate::mesh::non_file_kind(&path) {
+            return Err(f.error(ErrorKind::NotAFile {
+                key: "file".to_owned(),
+                context: t.ctx.clone(),
+                path,
+                what: what.to_owned(),
+                wanted: "a mesh file: name an .obj, .gltf or .glb file".to_owned(),
+            }));
+        }
+        if !path.exists() {
             return Err(f.error(ErrorKind::MeshFileMissing {
                 key: "file".to_owned(),
                 context: t.ctx.clone(),
@@ -142,13 +151,11 @@ impl MeshCache {
                 self.gltf.insert(key, prims.clone());
                 Ok((MeshSource::Gltf(prims), fit))
             }
-            _ => Err(f.error(ErrorKind::UnknownName {
+            _ => Err(f.error(ErrorKind::UnknownMeshFormat {
                 key: "file".to_owned(),
                 context: t.ctx.clone(),
-                what: "mesh format".to_owned(),
-                value: format!(".{ext}"),
-                expected: vec![".obj".into(), ".gltf".into(), ".glb".into()],
-                suggestion: None,
+                path,
+                extension: ext,
             })),
         }
     }

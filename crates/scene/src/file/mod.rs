@@ -146,7 +146,7 @@ fn array_of_tables<'a, 's>(top: &Table<'a, 's>, key: &str) -> Result<Vec<Table<'
         // ([`read_name`]); until then the table is named by position only.
         let name = map.get("name").and_then(|n| n.get_ref().as_str());
         let ctx = match name {
-            Some(n) => format!("[[{key}]] #{} (\"{n}\")", i + 1),
+            Some(n) => format!("[[{key}]] #{} (\"{}\")", i + 1, crate::error::printable(n)),
             None => format!("[[{key}]] #{}", i + 1),
         };
         out.push(Table::new(top.doc, map, item.span(), ctx));

@@ -16,7 +16,7 @@ use glam::{Vec2, Vec3};
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-use crate::error::{ErrorKind, Location, SceneError};
+use crate::error::{ErrorKind, Location, SceneError, printable};
 
 /// The largest magnitude a number in a scene file may have.
 const MAX_MAGNITUDE: f64 = 1e15;
@@ -129,8 +129,15 @@ fn edit_distance(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
+/// The longest word [`suggest`] compares: the edit distance costs the product of the two
+/// lengths, and a word this long is no misspelling of a key or a name.
+const MAX_SUGGEST_CHARS: usize = 64;
+
 /// The closest of `options` to `word`, when it is close (at most a third of its letters off).
 pub(crate) fn suggest(word: &str, options: &[&str]) -> Option<String> {
+    if word.chars().nth(MAX_SUGGEST_CHARS).is_some() {
+        return None;
+    }
     let lower = word.to_lowercase();
     options
         .iter()
@@ -147,7 +154,7 @@ pub(crate) fn suggest(word: &str, options: &[&str]) -> Option<String> {
 /// How a TOML value's type is described in messages.
 pub(crate) fn describe(v: &DeValue) -> String {
     match v {
-        DeValue::String(s) => format!("the string \"{s}\""),
+        DeValue::String(s) => format!("the string \"{}\"", printable(s)),
         DeValue::Integer(i) => format!("the integer {i}"),
         DeValue::Float(f) => format!("the number {f}"),
         DeValue::Boolean(b) => format!("the boolean {b}"),

@@ -21,6 +21,38 @@ use glam::{Mat4, Vec2, Vec3};
 
 use crate::error::MeshError;
 
+/// What a path names when it is not a regular file: `a folder`, `a named pipe (fifo)`,
+/// `a character device` (`/dev/zero`), `a block device`, `a socket`; `None` for a regular
+/// file, or for a path that cannot be looked at (whose error the read then reports).
+/// Symbolic links are followed.
+pub fn non_file_kind(path: &std::path::Path) -> Option<&'static str> {
+    let meta = std::fs::metadata(path).ok()?;
+    let kind = meta.file_type();
+    if kind.is_file() {
+        return None;
+    }
+    if kind.is_dir() {
+        return Some("a folder");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if kind.is_fifo() {
+            return Some("a named pipe (fifo)");
+        }
+        if kind.is_char_device() {
+            return Some("a character device");
+        }
+        if kind.is_block_device() {
+            return Some("a block device");
+        }
+        if kind.is_socket() {
+            return Some("a socket");
+        }
+    }
+    Some("not a regular file")
+}
+
 /// How far a normal's length may be from 1 and still count as unit length. Generous enough
 /// for normals read from files with 6 decimals, strict enough to catch unnormalized ones.
 pub const UNIT_NORMAL_TOLERANCE: f32 = 1e-3;

@@ -1,0 +1,188 @@
+//! What the binary says about hostile or mistaken input: escape sequences and huge names come
+//! out escaped and cut, and a path that names the wrong kind of thing says what it is and
+//! what to give instead.
+
+mod common;
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use common::{fails, ok, speculum};
+
+fn scene_check(dir: &Path, toml: &str) -> std::process::Command {
+    let path = dir.join("s.toml");
+    std::fs::write(&path, toml).unwrap();
+    let mut c = speculum();
+    c.args(["scene", "check"]).arg(path).current_dir(dir);
+    c
+}
+
+#[test]
+fn escape_sequences_in_names_are_shown_escaped() {
+    let dir = tempfile::tempdir().unwrap();
+    let named = "[[object]]\nname = \"a\\u001b[2Jb\\u0007\"\nmesh = { primitive = \"box\" }\n";
+    let stdout = ok(scene_check(dir.path(), named));
+    assert!(
+        !stdout.contains('\u{1b}') && !stdout.contains('\u{7}'),
+        "{stdout:?}"
+    );
+    assert!(
+        stdout.contains("  a\\u{1b}[2Jb\\u{7}: 24 vertices"),
+        "{stdout}"
+    );
+
+    let stderr = fails(scene_check(dir.path(), &format!("{named}colour = 1\n")));
+    assert!(
+        stderr.contains("unknown key `colour` in [[object]] #1 (\"a\\u{1b}[2Jb\\u{7}\")"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains('\u{1b}'), "{stderr:?}");
+
+    // An escape in an unknown key, and in the excerpt of its line.
+    let stderr = fails(scene_check(dir.path(), "[camera]\n\"k\\u001bx\" = 1\n"));
+    assert!(stderr.contains("unknown key `k\\u{1b}x`"), "{stderr}");
+    assert!(stderr.contains("2 | \"k\\u001bx\" = 1"), "{stderr}");
+    assert!(!stderr.contains('\u{1b}'), "{stderr:?}");
+}
+
+#[test]
+fn a_huge_unknown_key_is_cut_and_answered_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let key = "x".repeat(4_000_000);
+    let start = Instant::now();
+    let stderr = fails(scene_check(dir.path(), &format!("[camera]\n{key} = 1\n")));
+    // The suggestion search once compared every character with every known key.
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "{:?}",
+        start.elapsed()
+    );
+    assert!(stderr.len() < 2000, "{} bytes of error", stderr.len());
+    assert!(
+        stderr.contains(&format!(
+            "unknown key `{}… (3999920 more bytes)` in [camera]",
+            "x".repeat(80)
+        )),
+        "{stderr}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn a_mesh_or_map_that_is_not_a_file_says_what_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("folder")).unwrap();
+    let fifo = dir.path().join("fifo");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let cases = [
+        ("folder", "/folder is a folder, not a mesh file"),
+        ("fifo", "/fifo is a named pipe (fifo), not a mesh file"),
+        (
+            "/dev/zero",
+            "/dev/zero is a character device, not a mesh file",
+        ),
+        ("/dev/urandom", "/dev/urandom is a character device"),
+    ];
+    for (file, says) in cases {
+        let stderr = fails(scene_check(
+            dir.path(),
+            &format!("[[object]]\nmesh = {{ file = \"{file}\" }}\n"),
+        ));
+        assert!(
+            stderr.contains("s.toml:2:17: key `file` in `mesh` of [[object]] #1: ")
+                && stderr.contains(says),
+            "{file}: {stderr}"
+        );
+        assert!(
+            stderr.contains("name an .obj, .gltf or .glb file"),
+            "{stderr}"
+        );
+    }
+
+    let stderr = fails(scene_check(
+        dir.path(),
+        "[[object]]\nmesh = { primitive = \"box\" }\nmaterial = { type = \"mirror\", shading = \"sphere-map\" }\nenvironment = { kind = \"sphere-map\", file = \"folder\" }\n",
+    ));
+    assert!(
+        stderr.contains("/folder is a folder, not a sphere-map image: name a .png"),
+        "{stderr}"
+    );
+
+    let stderr = fails(scene_check(
+        dir.path(),
+        "[environment]\nfile = \"/dev/zero\"\n",
+    ));
+    assert!(
+        stderr.contains(
+            "s.toml:2:8: key `file` in [environment]: /dev/zero is a character device, not an environment map"
+        ),
+        "{stderr}"
+    );
+
+    let stderr = fails(scene_check(
+        dir.path(),
+        "[[object]]\nmesh = { file = \"/etc/passwd\" }\n",
+    ));
+    assert!(
+        stderr.contains("/etc/passwd has no extension; name it .obj, .gltf or .glb"),
+        "{stderr}"
+    );
+}
+
+/// Six solid faces of `size` as PNGs in `dir`.
+fn write_faces(dir: &Path, size: u32) {
+    std::fs::create_dir_all(dir).unwrap();
+    for stem in ["px", "nx", "py", "ny", "pz", "nz"] {
+        image::RgbImage::from_pixel(size, size, image::Rgb([90, 120, 200]))
+            .save(dir.join(format!("{stem}.png")))
+            .unwrap();
+    }
+}
+
+#[test]
+fn two_files_of_one_face_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let faces = dir.path().join("faces");
+    write_faces(&faces, 8);
+    image::RgbImage::from_pixel(4, 4, image::Rgb([0, 0, 0]))
+        .save(faces.join("px.jpg"))
+        .unwrap();
+    let mut c = speculum();
+    c.arg("convert")
+        .arg(&faces)
+        .arg(dir.path().join("out.png"))
+        .arg("--quiet");
+    let stderr = fails(c);
+    assert!(
+        stderr.contains("2 files for the +X face (px.jpg, px.png); keep one"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn faces_onto_a_file_says_to_name_a_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let faces = dir.path().join("faces");
+    write_faces(&faces, 8);
+    let target = dir.path().join("taken");
+    std::fs::write(&target, b"keep me").unwrap();
+    let mut c = speculum();
+    c.arg("convert")
+        .arg(&faces)
+        .arg(&target)
+        .args(["--to", "faces", "--quiet"]);
+    let stderr = fails(c);
+    assert!(
+        stderr.contains(
+            "exists and is not a folder; the faces layout writes six files into a folder"
+        ),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&target).unwrap(), b"keep me");
+}
