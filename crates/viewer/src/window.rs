@@ -221,7 +221,7 @@ impl App<'_, '_> {
         match effect {
             Effect::None => {}
             Effect::Redraw => self.request_redraw(),
-            Effect::Help => print!("{}", help_text()),
+            Effect::Help => say(&help_text()),
             Effect::Quit => event_loop.exit(),
         }
     }
@@ -255,7 +255,7 @@ impl ApplicationHandler for App<'_, '_> {
                     let before = self.state.techniques.clone();
                     let effect = self.state.on_key(key);
                     if self.options.echo_settings && self.state.techniques != before {
-                        println!("{}", self.state.techniques.describe());
+                        say(&format!("{}\n", self.state.techniques.describe()));
                     }
                     self.apply(event_loop, effect);
                 }
@@ -329,4 +329,12 @@ fn map_key(event: &KeyEvent) -> Option<Key> {
         }),
         _ => None,
     }
+}
+
+/// Prints to the terminal the viewer was started from; a closed or full stdout is no reason to
+/// stop exploring (and must not panic), so a failed write is dropped.
+fn say(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|()| out.flush());
 }
