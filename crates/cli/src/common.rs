@@ -63,6 +63,13 @@ pub fn frame_size(arg: Option<Size>, scene: &scene::Scene) -> Result<Size> {
 
 /// Writes an 8-bit image as PNG (bytes as given, no colour conversion), atomically.
 pub fn save_png8(path: &Path, img: &RgbImage) -> Result<()> {
+    let bytes = encode_png8(path, img)?;
+    envmap::io::write_file_atomic(path, &bytes)?;
+    Ok(())
+}
+
+/// The PNG file [`save_png8`] writes, as bytes (for an [`envmap::io::FileSet`]).
+pub fn encode_png8(path: &Path, img: &RgbImage) -> Result<Vec<u8>> {
     // PNG bytes under another extension would surprise whoever opens the file.
     let ext = path
         .extension()
@@ -78,7 +85,13 @@ pub fn save_png8(path: &Path, img: &RgbImage) -> Result<()> {
         image::ImageFormat::Png,
     )
     .with_context(|| format!("{}: cannot encode PNG", path.display()))?;
-    envmap::io::write_file_atomic(path, &bytes)?;
+    Ok(bytes)
+}
+
+/// Checks where a set of outputs will go before the work that makes them (a folder or a
+/// device among them is refused now rather than after a long render).
+pub fn check_outputs(paths: &[PathBuf]) -> Result<()> {
+    envmap::io::FileSet::check_all(paths.iter().map(PathBuf::as_path))?;
     Ok(())
 }
 

@@ -50,6 +50,8 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // An interrupted write leaves no temporary file behind.
+    envmap::io::remove_temporaries_on_signal();
     let result = configure_threads(cli.threads).and_then(|()| match cli.command {
         Command::Render(args) => commands::render::run(args),
         Command::Bench(args) => commands::bench::run(args),

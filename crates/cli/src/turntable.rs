@@ -135,12 +135,22 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
     let median = match &job.output {
         Output::Folder(dir) => {
             ensure_dir(dir)?;
+            // Frames are written as they are rendered (each atomically): a long turntable
+            // keeps what it finished, and slices fill one folder. Every destination is
+            // checked first, so a folder or device among them fails before the first frame.
+            let paths: Vec<PathBuf> = job
+                .range
+                .clone()
+                .map(|i| dir.join(frame_name(i, job.frames)))
+                .collect();
+            crate::common::check_outputs(&paths)?;
             render_frames(renderer, options, job, |i, img| {
                 let path = dir.join(frame_name(i, job.frames));
                 Ok(envmap::io::save_image(&path, img)?)
             })?
         }
         Output::Gif(path) => {
+            envmap::io::check_destination(path)?;
             // Encoded in memory (only the small encoded file is kept), then written
             // atomically.
             let mut gif = GifWriter::new(job)?;

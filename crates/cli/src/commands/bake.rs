@@ -76,6 +76,10 @@ pub fn run(args: Args) -> Result<()> {
         None if args.output.extension().is_none() => Layout::Faces,
         None => Layout::HCross,
     };
+    if layout != Layout::Faces {
+        // A bad destination fails before the bake rather than after it.
+        envmap::io::check_destination(&args.output)?;
+    }
     let renderer = Renderer::new(&scene)?;
     let cube = renderer.bake_cube(at, args.size, hidden, &render::FrameOptions::default())?;
     let size = envmap::equivalent_size(args.size, layout.projection());

@@ -14,7 +14,7 @@ use scene::Scene;
 use trace::{TraceOptions, Tracer};
 
 use super::trace::RowProgress;
-use crate::common::{Size, ensure_dir, load_scene, save_png8};
+use crate::common::{Size, check_outputs, encode_png8, ensure_dir, load_scene};
 
 /// Arguments of `speculum compare`.
 #[derive(clap::Args)]
@@ -64,6 +64,13 @@ pub fn run(args: Args) -> Result<()> {
         None => default_size(&scene)?,
     };
     let dir = ensure_dir(&args.output)?;
+    let paths = [
+        dir.join("raster.png"),
+        dir.join("trace.png"),
+        dir.join("diff.png"),
+    ];
+    let report_path = dir.join("report.txt");
+    check_outputs(&[paths.to_vec(), vec![report_path.clone()]].concat())?;
 
     // Both pictures are point-sampled at the pixel centres: the trace with 1 sample per
     // pixel, so the comparison is pixel for pixel.
@@ -93,15 +100,6 @@ pub fn run(args: Args) -> Result<()> {
     let (r8, t8) = (compare::srgb8(&raster), compare::srgb8(&traced.image));
     let whole = Metrics::of_rgb8(&r8, &t8, args.threshold)?;
     let map = ErrorMap::of_rgb8(&r8, &t8)?;
-
-    let paths = [
-        dir.join("raster.png"),
-        dir.join("trace.png"),
-        dir.join("diff.png"),
-    ];
-    save_png8(&paths[0], &r8)?;
-    save_png8(&paths[1], &t8)?;
-    save_png8(&paths[2], &map.heatmap(args.scale))?;
 
     let mut report = String::new();
     let name = args
@@ -157,9 +155,14 @@ pub fn run(args: Args) -> Result<()> {
         file_name(&paths[2]),
         args.scale
     )?;
-    let report_path = dir.join("report.txt");
-    envmap::io::write_file_atomic(&report_path, report.as_bytes())
+    // The four files all or none: a failure leaves an earlier comparison's files as they were.
+    let mut set = envmap::io::FileSet::new();
+    for (path, img) in paths.iter().zip([&r8, &t8, &map.heatmap(args.scale)]) {
+        set.add_bytes(path, &encode_png8(path, img)?)?;
+    }
+    set.add_bytes(&report_path, report.as_bytes())
         .with_context(|| format!("cannot write {}", report_path.display()))?;
+    set.commit()?;
     print!("{report}");
     println!("wrote {}", dir.display());
     Ok(())

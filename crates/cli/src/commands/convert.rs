@@ -94,6 +94,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .unwrap_or(Mat3::IDENTITY);
 
     let mut loaded = envmap::io::load_envmap(&args.input, from, args.view.as_ref().map(|_| view))?;
+    if loaded.clamped > 0 && !args.quiet {
+        eprintln!(
+            "warning: {}: {} negative or non-finite values set to 0 (radiance cannot be negative)",
+            args.input.display(),
+            loaded.clamped
+        );
+    }
     let to = match args.to {
         Some(layout) => layout,
         None if args.output.extension().is_none() || args.output.is_dir() => Layout::Faces,

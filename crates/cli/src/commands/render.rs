@@ -8,7 +8,7 @@ use raster::Framebuffer;
 use render::{EnvProjection, FrameOptions, Renderer};
 use scene::{EnvmapInterp, MirrorAlgorithm};
 
-use crate::common::{Size, ensure_dir, frame_size, load_scene, ms, save_png8};
+use crate::common::{Size, check_outputs, encode_png8, ensure_dir, frame_size, load_scene, ms};
 use crate::turntable;
 use crate::vocab_arg::names;
 
@@ -141,65 +141,94 @@ pub fn run(args: Args) -> Result<()> {
         let renderer = Renderer::new(&scene)?;
         return turntable::render(&renderer, &options, &job);
     }
-    let renderer = Renderer::new(&scene)?;
     let output = args.output.unwrap_or_else(|| PathBuf::from("render.png"));
+    // The picture, its buffers and its passes are one set, written all or none; the
+    // destinations are checked (and the folders made) before the render.
+    envmap::io::Format::from_path(&output)?;
+    let mut destinations = vec![output.clone()];
+    let buffers = match &args.buffers {
+        Some(dir) => {
+            let dir = ensure_dir(dir)?;
+            let files = [dir.join("depth.png"), dir.join("stencil.png")];
+            destinations.extend(files.iter().cloned());
+            Some(files)
+        }
+        None => None,
+    };
+    check_outputs(&destinations)?;
+    let passes_dir = args.passes.as_deref().map(ensure_dir).transpose()?;
+    let renderer = Renderer::new(&scene)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
+    let mut set = envmap::io::FileSet::new();
+    let mut passes = 0;
     let t = Instant::now();
-    match &args.passes {
+    match &passes_dir {
         None => {
             renderer.render(&mut fb, &scene.camera, &options)?;
         }
         Some(dir) => {
-            let dir = ensure_dir(dir)?;
             let mut failure = None;
-            let mut written = 0;
             renderer.render_passes(&mut fb, &scene.camera, &options, &mut |name, fb| {
                 if failure.is_none() {
-                    failure = write_buffers(&dir, name, fb).err();
-                    written += 1;
+                    failure = stage_buffers(&mut set, dir, name, fb).err();
+                    passes += 1;
                 }
             })?;
             if let Some(e) = failure {
                 return Err(e);
             }
-            println!(
-                "wrote {written} passes (colour, depth, stencil) into {}",
-                dir.display()
-            );
         }
     }
     let frame_time = t.elapsed();
-    envmap::io::save_image(&output, &render::color_image(&fb))?;
+    let color = envmap::io::encode_image(
+        &output,
+        &render::color_image(&fb),
+        &envmap::io::SaveOptions::default(),
+    )?;
+    set.add_bytes(&output, &color)?;
+    if let Some([depth, stencil]) = &buffers {
+        set.add_bytes(depth, &encode_png8(depth, &render::depth_image(&fb))?)?;
+        set.add_bytes(stencil, &encode_png8(stencil, &render::stencil_image(&fb))?)?;
+    }
+    set.commit()?;
+    if let Some(dir) = &passes_dir {
+        println!(
+            "wrote {passes} passes (colour, depth, stencil) into {}",
+            dir.display()
+        );
+    }
     println!(
         "wrote {} ({size}) in {} (frame {})",
         output.display(),
         ms(start.elapsed()),
         ms(frame_time)
     );
-    if let Some(dir) = args.buffers {
-        let dir = ensure_dir(&dir)?;
-        let depth = dir.join("depth.png");
-        let stencil = dir.join("stencil.png");
-        save_png8(&depth, &render::depth_image(&fb))?;
-        save_png8(&stencil, &render::stencil_image(&fb))?;
+    if let Some([depth, stencil]) = &buffers {
         println!("wrote {} and {}", depth.display(), stencil.display());
     }
     Ok(())
 }
 
-/// Writes `NAME-color.png`, `NAME-depth.png` and `NAME-stencil.png` into `dir`.
-fn write_buffers(dir: &std::path::Path, name: &str, fb: &Framebuffer) -> Result<()> {
-    envmap::io::save_image(
-        dir.join(format!("{name}-color.png")),
+/// Adds `NAME-color.png`, `NAME-depth.png` and `NAME-stencil.png` in `dir` to the set.
+fn stage_buffers(
+    set: &mut envmap::io::FileSet,
+    dir: &std::path::Path,
+    name: &str,
+    fb: &Framebuffer,
+) -> Result<()> {
+    let color = dir.join(format!("{name}-color.png"));
+    let bytes = envmap::io::encode_image(
+        &color,
         &render::color_image(fb),
+        &envmap::io::SaveOptions::default(),
     )?;
-    save_png8(
-        &dir.join(format!("{name}-depth.png")),
-        &render::depth_image(fb),
-    )?;
-    save_png8(
-        &dir.join(format!("{name}-stencil.png")),
-        &render::stencil_image(fb),
+    set.add_bytes(&color, &bytes)?;
+    let depth = dir.join(format!("{name}-depth.png"));
+    set.add_bytes(&depth, &encode_png8(&depth, &render::depth_image(fb))?)?;
+    let stencil = dir.join(format!("{name}-stencil.png"));
+    set.add_bytes(
+        &stencil,
+        &encode_png8(&stencil, &render::stencil_image(fb))?,
     )?;
     Ok(())
 }

@@ -65,7 +65,13 @@ pub fn face_file_candidates(face: Face) -> Vec<String> {
 
 /// Reads the six faces of a folder in any naming scheme (case-insensitive names, any of our
 /// formats). Errors name the folder and the missing face, or the offending face file.
+/// Negative and non-finite values are set to 0 ([`super::clamp_radiance`]).
 pub fn read_faces(dir: &Path) -> Result<[FaceImage; 6]> {
+    read_faces_counted(dir).map(|(faces, _)| faces)
+}
+
+/// [`read_faces`] and the number of values it set to 0.
+fn read_faces_counted(dir: &Path) -> Result<([FaceImage; 6], u64)> {
     let entries = std::fs::read_dir(dir).map_err(|e| EnvMapError::io(dir, e))?;
     let mut files: Vec<(String, PathBuf)> = Vec::new();
     for entry in entries {
@@ -141,9 +147,13 @@ pub fn read_faces(dir: &Path) -> Result<[FaceImage; 6]> {
         }
         faces.push(img);
     }
-    Ok(faces
-        .try_into()
-        .unwrap_or_else(|_| unreachable!("six faces were pushed")))
+    let clamped = faces.iter_mut().map(super::clamp_radiance).sum();
+    Ok((
+        faces
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("six faces were pushed")),
+        clamped,
+    ))
 }
 
 /// A map read from disk.
@@ -155,6 +165,11 @@ pub struct LoadedEnvMap {
     pub layout: Layout,
     /// Whether the file was in OpenEXR's `envmap` convention (and so resampled).
     pub openexr_convention: bool,
+    /// How many values (colour channels of texels) were negative, NaN or infinite in the
+    /// file and were set to 0: radiance is never negative, and one such value spreads
+    /// through every filter into black or coloured speckles. A program reading a user's
+    /// file should say so when this is not 0.
+    pub clamped: u64,
 }
 
 /// Reads an environment map: a folder of faces, or one image whose layout is `from`, else
@@ -169,12 +184,13 @@ pub fn load_envmap(path: &Path, from: Option<Layout>, view: Option<Mat3>) -> Res
                 path.display()
             )));
         }
-        let faces = read_faces(path)?;
+        let (faces, clamped) = read_faces_counted(path)?;
         let cube = CubeMap::from_faces(faces).map_err(|e| EnvMapError::decode(path, e))?;
         return Ok(LoadedEnvMap {
             map: EnvMapImage::Cube(cube),
             layout: Layout::Faces,
             openexr_convention: false,
+            clamped,
         });
     }
     let (img, meta) = load_image_meta(path)?;
@@ -201,14 +217,15 @@ pub fn load_envmap_bytes(
 }
 
 /// The map in one decoded image, its layout from `from`, else OpenEXR's attribute, else our
-/// tag, else the aspect ratio.
+/// tag, else the aspect ratio; negative and non-finite values set to 0.
 fn envmap_from_image(
-    img: image::Rgb32FImage,
+    mut img: image::Rgb32FImage,
     meta: super::ImageMeta,
     path: &Path,
     from: Option<Layout>,
     view: Option<Mat3>,
 ) -> Result<LoadedEnvMap> {
+    let clamped = super::clamp_radiance(&mut img);
     let exr = meta.exr.unwrap_or_default();
     let (w, h) = img.dimensions();
     let layout = match from {
@@ -279,6 +296,7 @@ fn envmap_from_image(
         map,
         layout,
         openexr_convention: openexr,
+        clamped,
     })
 }
 
@@ -365,17 +383,12 @@ pub fn save_envmap(
             if layout == Layout::Faces {
                 std::fs::create_dir_all(path).map_err(|e| EnvMapError::io(path, e))?;
                 let mut files = Vec::with_capacity(6);
-                for face in Face::ALL {
-                    let p = path.join(format!(
-                        "{}.{}",
-                        opts.face_names.stems()[face.index()],
-                        opts.face_format.extension()
-                    ));
+                for (face, p) in Face::ALL.into_iter().zip(face_paths(path, opts)) {
                     let bytes = encode_file(&p, &faces[face.index()], opts.face_format, opts)?;
                     files.push((p, bytes));
                 }
-                let names: Vec<PathBuf> = files.iter().map(|f| f.0.clone()).collect();
-                super::write_all_atomic(files)?;
+                // All six or none: a bad destination fails before any face replaces an old one.
+                let names = super::write_all_atomic(&files)?;
                 return Ok(Written {
                     files: names,
                     width: cube.size(),
@@ -396,6 +409,20 @@ pub fn save_envmap(
             one(&img, &t)
         }
     }
+}
+
+/// The six files of a face folder at `path`, in GL face order.
+fn face_paths(path: &Path, opts: &SaveOptions) -> Vec<PathBuf> {
+    Face::ALL
+        .into_iter()
+        .map(|face| {
+            path.join(format!(
+                "{}.{}",
+                opts.face_names.stems()[face.index()],
+                opts.face_format.extension()
+            ))
+        })
+        .collect()
 }
 
 fn write_openexr(
@@ -435,9 +462,12 @@ pub fn write_envmap(
     conv: &ConvertOptions<'_>,
     opts: &SaveOptions,
 ) -> Result<Written> {
+    // Fail on a bad extension or destination before the (possibly long) conversion.
     if layout != Layout::Faces {
-        // Fail on a bad extension before the (possibly long) conversion.
         Format::from_path(path)?;
+        super::check_destination(path)?;
+    } else if path.is_dir() {
+        super::FileSet::check_all(face_paths(path, opts).iter().map(PathBuf::as_path))?;
     }
     if size == 0 {
         return Err(EnvMapError::InvalidArgument(

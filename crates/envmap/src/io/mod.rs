@@ -4,9 +4,10 @@
 //!   and OpenEXR. 8-bit (and 16-bit PNG) data is sRGB-decoded on reading and encoded on
 //!   writing (exactly rounded); `.hdr` and `.exr` are linear. The format is taken from the
 //!   file's contents on reading and from its extension on writing.
-//! - [`write_atomic`]: every file is written to a temporary file in the same folder and
-//!   renamed over the target only when complete, so a failed or interrupted write never
-//!   leaves a half-written file.
+//! - [`write_atomic`] / [`FileSet`]: every file is written to a temporary file in the same
+//!   folder and renamed over the target only when complete (a set of files only when all
+//!   are), so a failed or interrupted write never leaves a half-written file or a partial
+//!   set; folders and devices are refused, symlinks written through (see [`write`]).
 //! - [`load_envmap`] / [`save_envmap`] / [`write_envmap`]: environment maps in every
 //!   [`crate::Layout`], honouring OpenEXR's `envmap` attribute (see [`exr`]).
 //!
@@ -15,15 +16,19 @@
 mod envfile;
 pub mod exr;
 pub mod srgb;
+pub mod write;
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use image::{ImageEncoder, Rgb32FImage, RgbImage};
 use rayon::prelude::*;
 
 use crate::error::{EnvMapError, Result};
+
+pub use write::{
+    FileSet, check_destination, remove_temporaries_on_signal, write_all_atomic, write_atomic,
+    write_file_atomic,
+};
 
 pub use envfile::{
     FaceNames, LoadedEnvMap, Written, face_file_candidates, load_envmap, load_envmap_bytes,
@@ -238,6 +243,24 @@ fn to_linear(img: image::DynamicImage) -> Rgb32FImage {
     }
 }
 
+/// Sets every negative, NaN or infinite value of a map to 0 and returns how many there were.
+/// Radiance is never negative; real files hold such values from lossy compression or a
+/// resize with a sharpening filter, and each spreads through filtering into black or
+/// coloured speckles.
+pub fn clamp_radiance(img: &mut Rgb32FImage) -> u64 {
+    let raw: &mut [f32] = img;
+    raw.par_iter_mut()
+        .map(|v| {
+            if v.is_finite() && *v >= 0.0 {
+                0
+            } else {
+                *v = 0.0;
+                1
+            }
+        })
+        .sum()
+}
+
 /// An 8-bit image whose bytes are *linear* values (b/255), as the benchmark's textures are.
 pub fn u8_linear_to_f32(img: &RgbImage) -> Rgb32FImage {
     let raw = img.as_raw().iter().map(|&b| b as f32 / 255.0).collect();
@@ -276,9 +299,14 @@ pub(crate) fn save_image_as(
     tags: &[(&str, String)],
 ) -> Result<()> {
     let encoded = encode_to_memory(path, img, format, opts, envmap, tags)?;
-    write_atomic(path, |f| {
-        f.write_all(&encoded).map_err(|e| EnvMapError::io(path, e))
-    })
+    write_file_atomic(path, &encoded)
+}
+
+/// The bytes [`save_image_with`] would write to `path` (format from its extension), for a
+/// [`FileSet`] of several images written all-or-nothing.
+pub fn encode_image(path: &Path, img: &Rgb32FImage, opts: &SaveOptions) -> Result<Vec<u8>> {
+    let format = Format::from_path(path)?;
+    encode_to_memory(path, img, format, opts, None, &[])
 }
 
 /// Encodes an image into the bytes of a file (so that nothing touches the disk until the
@@ -327,95 +355,7 @@ fn encode_to_memory(
     Ok(buf.into_inner())
 }
 
-/// Writes `path` atomically: `write` fills a temporary file in the same folder, which is
-/// renamed onto `path` only if `write` succeeds; on failure the temporary file is removed
-/// and any existing `path` is left untouched.
-pub fn write_atomic(path: &Path, write: impl FnOnce(&mut File) -> Result<()>) -> Result<()> {
-    let tmp = temp_beside(path)?;
-    finish_atomic(path, tmp, write)
-}
-
-/// Writes `bytes` to `path` atomically ([`write_atomic`]): the one way the project writes an
-/// already-encoded file (a PNG, a GIF, a report).
-pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    write_atomic(path, |f| {
-        f.write_all(bytes).map_err(|e| EnvMapError::io(path, e))
-    })
-}
-
-/// A temporary file in `path`'s folder.
-fn temp_beside(path: &Path) -> Result<tempfile::NamedTempFile> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
-        .tempfile_in(&dir)
-        .map_err(|e| {
-            // tempfile's message names the temporary file, which the user never asked for:
-            // say which folder refused, with the operating system's reason.
-            let full = e.to_string();
-            let reason = full.split(" at path ").next().unwrap_or(&full);
-            let message = format!("cannot create a file in {}: {reason}", dir.display());
-            EnvMapError::io(path, std::io::Error::new(e.kind(), message))
-        })
-}
-
-fn finish_atomic(
-    path: &Path,
-    mut tmp: tempfile::NamedTempFile,
-    write: impl FnOnce(&mut File) -> Result<()>,
-) -> Result<()> {
-    write(tmp.as_file_mut())?;
-    tmp.as_file_mut()
-        .flush()
-        .map_err(|e| EnvMapError::io(path, e))?;
-    // A temporary file is private (0600); the result should be an ordinary file, readable
-    // like any other the user creates (or keep the mode of the file it replaces).
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        let mode = std::fs::metadata(path)
-            .map(|m| m.permissions().mode())
-            .unwrap_or(0o644);
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(mode))
-            .map_err(|e| EnvMapError::io(path, e))?;
-    }
-    tmp.persist(path)
-        .map_err(|e| EnvMapError::io(path, e.error))?;
-    Ok(())
-}
-
-/// Writes several files all-or-nothing as far as a file system allows: every file is first
-/// written completely to a temporary file beside it, and only when all succeeded are they
-/// renamed into place (each rename atomic).
-pub(crate) fn write_all_atomic(files: Vec<(PathBuf, Vec<u8>)>) -> Result<()> {
-    let mut staged = Vec::with_capacity(files.len());
-    for (path, bytes) in files {
-        let mut tmp = temp_beside(&path)?;
-        {
-            let mut w = BufWriter::new(tmp.as_file_mut());
-            w.write_all(&bytes)
-                .and_then(|()| w.flush())
-                .map_err(|e| EnvMapError::io(&path, e))?;
-        }
-        staged.push((path, tmp));
-    }
-    for (path, tmp) in staged {
-        tmp.persist(&path)
-            .map_err(|e| EnvMapError::io(&path, e.error))?;
-    }
-    Ok(())
-}
-
-/// Encodes an image for [`write_all_atomic`].
+/// Encodes an image in an explicit format for [`write_all_atomic`].
 pub(crate) fn encode_file(
     path: &Path,
     img: &Rgb32FImage,
