@@ -114,7 +114,7 @@ fn render_with_passes_writes_no_pass_when_the_picture_cannot_be_written() {
         .arg(&passes);
     ok(c);
     let n = names(&passes);
-    assert!(n.len() >= 3 && n.len() % 3 == 0, "{n:?}");
+    assert!(n.len() >= 3 && n.len().is_multiple_of(3), "{n:?}");
     assert!(n.iter().all(|f| !f.ends_with(".tmp")), "{n:?}");
 }
 

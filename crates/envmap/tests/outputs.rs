@@ -275,7 +275,7 @@ fn negative_and_non_finite_radiance_is_clamped_on_reading() {
     std::fs::create_dir(&faces).unwrap();
     for (i, n) in ["px", "nx", "py", "ny", "pz", "nz"].iter().enumerate() {
         let mut f = Rgb32FImage::from_pixel(2, 2, image::Rgb([0.5, 0.5, 0.5]));
-        if i % 2 == 0 {
+        if i.is_multiple_of(2) {
             f.put_pixel(1, 1, image::Rgb([0.5, -1.0, 0.5]));
         }
         envmap::io::save_image(faces.join(format!("{n}.exr")), &f).unwrap();
