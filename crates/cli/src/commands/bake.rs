@@ -78,6 +78,10 @@ pub fn run(args: Args) -> Result<()> {
         None => Layout::HCross,
     };
     super::convert::check_faces_target(&args.output, layout)?;
+    if layout != Layout::Faces {
+        // A bad destination fails before the bake rather than after it.
+        envmap::io::check_destination(&args.output)?;
+    }
     let renderer = Renderer::new(&scene)?;
     let cube = renderer.bake_cube(at, args.size, hidden, &render::FrameOptions::default())?;
     let size = envmap::equivalent_size(args.size, layout.projection());
