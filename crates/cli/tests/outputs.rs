@@ -5,17 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{fails, ok, speculum};
-
-/// The names in a folder, sorted.
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
+use common::{fails, names, ok, speculum};
 
 /// A small horizontal-cross cube map (8x8 faces) as a PNG.
 fn cross(path: &Path) {

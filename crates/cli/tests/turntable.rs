@@ -5,18 +5,9 @@ mod common;
 
 use std::path::Path;
 
-use common::{fails, load, ok, psnr, speculum};
+use common::{fails, load, names, ok, psnr, speculum};
 
 const SIZE: &str = "64x48";
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 fn turntable(n: u32, extra: &[&str], out: &Path) -> String {
     let mut c = speculum();

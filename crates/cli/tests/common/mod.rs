@@ -54,3 +54,13 @@ pub fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> (f64, u8) {
     let (a, b) = (a.as_raw(), b.as_raw());
     (compare::psnr(a, b, 255.0), compare::max_abs(a, b) as u8)
 }
+
+/// The names in a folder, sorted.
+pub fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}

@@ -49,17 +49,12 @@ pub(super) fn read(t: &Table) -> Result<EnvironmentSpec> {
         "file" => {
             let path = t.doc.resolve(v.str()?);
             // A folder is a cube map's six faces; a device or a pipe is nothing to read.
-            if let Some(what) = crate::mesh::non_file_kind(&path)
-                && what != "a folder"
-            {
-                return Err(v.error(ErrorKind::NotAFile {
-                    key: "file".to_owned(),
-                    context: t.ctx.clone(),
-                    path,
-                    what: what.to_owned(),
-                    wanted: "an environment map: name an image file (.png, .jpg, .hdr, .exr) or a folder of six faces".to_owned(),
-                }));
-            }
+            v.require_file(
+                &path,
+                "an environment map: name an image file (.png, .jpg, .hdr, .exr) or a folder \
+                 of six faces",
+                true,
+            )?;
             if !path.exists() {
                 return Err(v.error(ErrorKind::EnvironmentFileMissing {
                     key: "file".to_owned(),

@@ -96,15 +96,11 @@ impl MeshCache {
         let path = t.doc.resolve(f.str()?);
         let (normals, fit) = read_normals_and_fit(t)?;
         t.finish_kind("a mesh file")?;
-        if let Some(what) = crate::mesh::non_file_kind(&path) {
-            return Err(f.error(ErrorKind::NotAFile {
-                key: "file".to_owned(),
-                context: t.ctx.clone(),
-                path,
-                what: what.to_owned(),
-                wanted: "a mesh file: name an .obj, .gltf or .glb file".to_owned(),
-            }));
-        }
+        f.require_file(
+            &path,
+            "a mesh file: name an .obj, .gltf or .glb file",
+            false,
+        )?;
         if !path.exists() {
             return Err(f.error(ErrorKind::MeshFileMissing {
                 key: "file".to_owned(),

@@ -63,16 +63,11 @@ pub(super) fn read(v: &Value, camera: &Camera) -> Result<ObjectEnvironment> {
                 let f = t.get("file").expect("present");
                 t.finish_kind("a sphere map from a file")?;
                 let path = t.doc.resolve(f.str()?);
-                if let Some(what) = crate::mesh::non_file_kind(&path) {
-                    return Err(f.error(ErrorKind::NotAFile {
-                        key: "file".to_owned(),
-                        context: t.ctx.clone(),
-                        path,
-                        what: what.to_owned(),
-                        wanted: "a sphere-map image: name a .png, .jpg, .hdr or .exr file"
-                            .to_owned(),
-                    }));
-                }
+                f.require_file(
+                    &path,
+                    "a sphere-map image: name a .png, .jpg, .hdr or .exr file",
+                    false,
+                )?;
                 if !path.exists() {
                     return Err(f.error(ErrorKind::EnvironmentFileMissing {
                         key: "file".to_owned(),

@@ -532,6 +532,23 @@ impl<'a, 's> Value<'a, 's> {
             })
     }
 
+    /// Refuses `path` (this value, resolved) when it is a folder (unless `folder_ok`), a
+    /// pipe, a device or a socket, saying what it is and `wanted`: what the key takes.
+    pub fn require_file(&self, path: &Path, wanted: &str, folder_ok: bool) -> Result<()> {
+        match crate::mesh::non_file_kind(path) {
+            Some(what) if !(folder_ok && what == "a folder") => {
+                Err(self.error(ErrorKind::NotAFile {
+                    key: self.key.clone(),
+                    context: self.ctx.clone(),
+                    path: path.to_path_buf(),
+                    what: what.to_owned(),
+                    wanted: wanted.to_owned(),
+                }))
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// A value of a vocabulary ([`vocab::Vocabulary`]): its name or an alias, as every
     /// command-line flag of the same concept accepts; an unknown name is reported with the
     /// vocabulary's names.
