@@ -14,6 +14,7 @@ use crate::environment::Environment;
 use crate::equirect::Equirect;
 use crate::error::{EnvMapError, Result};
 use crate::octahedral::Octahedral;
+use crate::openexr::{ExrCube, ExrLatLong};
 use crate::paraboloid::DualParaboloid;
 use crate::projection::Projection;
 use crate::resample::{ConvertOptions, Sampling};
@@ -32,6 +33,10 @@ pub enum EnvMapImage {
     Octahedral(Octahedral),
     /// A dual-paraboloid map.
     Paraboloid(DualParaboloid),
+    /// A panorama in OpenEXR's latlong convention, sampled by its own formulas.
+    ExrLatLong(ExrLatLong),
+    /// A cube map in OpenEXR's convention, sampled by its own formulas.
+    ExrCube(ExrCube),
 }
 
 impl EnvMapImage {
@@ -43,14 +48,21 @@ impl EnvMapImage {
             EnvMapImage::Sphere(m) => m,
             EnvMapImage::Octahedral(m) => m,
             EnvMapImage::Paraboloid(m) => m,
+            EnvMapImage::ExrLatLong(m) => m,
+            EnvMapImage::ExrCube(m) => m,
         }
+    }
+
+    /// Whether it is in one of OpenEXR's conventions (read from such a file).
+    pub fn is_openexr(&self) -> bool {
+        matches!(self, EnvMapImage::ExrLatLong(_) | EnvMapImage::ExrCube(_))
     }
 
     /// Its projection.
     pub fn projection(&self) -> Projection {
         match self {
-            EnvMapImage::Cube(_) => Projection::Cube,
-            EnvMapImage::Equirect(_) => Projection::Equirect,
+            EnvMapImage::Cube(_) | EnvMapImage::ExrCube(_) => Projection::Cube,
+            EnvMapImage::Equirect(_) | EnvMapImage::ExrLatLong(_) => Projection::Equirect,
             EnvMapImage::Sphere(_) => Projection::Sphere,
             EnvMapImage::Octahedral(_) => Projection::Octahedral,
             EnvMapImage::Paraboloid(_) => Projection::Paraboloid,
@@ -65,6 +77,8 @@ impl EnvMapImage {
             EnvMapImage::Sphere(m) => m.build_mips(),
             EnvMapImage::Octahedral(m) => m.build_mips(),
             EnvMapImage::Paraboloid(m) => m.build_mips(),
+            EnvMapImage::ExrLatLong(m) => m.build_mips(),
+            EnvMapImage::ExrCube(m) => m.build_mips(),
         }
     }
 
@@ -76,11 +90,13 @@ impl EnvMapImage {
             EnvMapImage::Sphere(m) => m.size(),
             EnvMapImage::Octahedral(m) => m.size(),
             EnvMapImage::Paraboloid(m) => m.size(),
+            EnvMapImage::ExrLatLong(m) => m.width(),
+            EnvMapImage::ExrCube(m) => m.size(),
         }
     }
 
     /// Width and height of the whole image in its natural single-image layout (a cube
-    /// map's as a horizontal cross).
+    /// map's as a horizontal cross, an OpenEXR cube's as its N x 6N strip).
     pub fn dimensions(&self) -> (u32, u32) {
         match self {
             EnvMapImage::Cube(m) => (4 * m.size(), 3 * m.size()),
@@ -88,6 +104,8 @@ impl EnvMapImage {
             EnvMapImage::Sphere(m) => (m.size(), m.size()),
             EnvMapImage::Octahedral(m) => (m.size(), m.size()),
             EnvMapImage::Paraboloid(m) => (2 * m.size(), m.size()),
+            EnvMapImage::ExrLatLong(m) => (m.width(), m.height()),
+            EnvMapImage::ExrCube(m) => (m.size(), 6 * m.size()),
         }
     }
 
@@ -100,20 +118,22 @@ impl EnvMapImage {
             EnvMapImage::Sphere(m) => Arc::new(m),
             EnvMapImage::Octahedral(m) => Arc::new(m),
             EnvMapImage::Paraboloid(m) => Arc::new(m),
+            EnvMapImage::ExrLatLong(m) => Arc::new(m),
+            EnvMapImage::ExrCube(m) => Arc::new(m),
         }
     }
 
     /// Whether a `width` x `height` image can hold a map of `projection` stored as one image
     /// (every projection but the cube, whose faces a layout packs): equirect about 2:1 (real
-    /// panoramas are not always exact), octahedral square, paraboloid 2:1, a sphere map any
-    /// shape (the circle inscribed in the image is the ball).
+    /// panoramas are not always exact), octahedral and sphere maps square (the circle
+    /// inscribed in a sphere map's image is the ball; a mirror-ball photo is cropped to that
+    /// square first, when asked: see [`crate::io::LoadOptions::crop`]), paraboloid 2:1.
     pub fn single_image_fits(projection: Projection, width: u32, height: u32) -> bool {
         let (w, h) = (u64::from(width), u64::from(height));
         match projection {
             Projection::Cube => false,
             Projection::Equirect => h > 0 && ((w as f64 / h as f64) - 2.0).abs() <= 0.02,
-            Projection::Sphere => w > 0 && h > 0,
-            Projection::Octahedral => w == h,
+            Projection::Sphere | Projection::Octahedral => w == h && w > 0,
             Projection::Paraboloid => w == 2 * h,
         }
     }
@@ -129,25 +149,14 @@ impl EnvMapImage {
                 ));
             }
             Projection::Equirect => EnvMapImage::Equirect(Equirect::from_image(&img)?),
-            Projection::Sphere => {
-                // A mirror-ball photo: the circle inscribed in the image, i.e. the centred
-                // square of the shorter side.
-                let (w, h) = img.dimensions();
-                let s = w.min(h);
-                let square = if w == h {
-                    img
-                } else {
-                    image::imageops::crop_imm(&img, (w - s) / 2, (h - s) / 2, s, s).to_image()
-                };
-                EnvMapImage::Sphere(SphereMap::from_image(&square, view)?)
-            }
+            Projection::Sphere => EnvMapImage::Sphere(SphereMap::from_image(&img, view)?),
             Projection::Octahedral => EnvMapImage::Octahedral(Octahedral::from_image(&img)?),
             Projection::Paraboloid => EnvMapImage::Paraboloid(DualParaboloid::from_image(&img)?),
         })
     }
 
-    /// The map as one image, with the view a sphere map was made for; `None` for a cube map
-    /// (its layout packs the faces).
+    /// The map as one image in its own convention (OpenEXR's for the OpenEXR maps), with the
+    /// view a sphere map was made for; `None` for a GL cube map (its layout packs the faces).
     pub fn single_image(&self) -> Option<(Rgb32FImage, Option<Mat3>)> {
         match self {
             EnvMapImage::Cube(_) => None,
@@ -155,24 +164,41 @@ impl EnvMapImage {
             EnvMapImage::Sphere(m) => Some((m.to_image(), Some(m.view()))),
             EnvMapImage::Octahedral(m) => Some((m.to_image(), None)),
             EnvMapImage::Paraboloid(m) => Some((m.to_image(), None)),
+            EnvMapImage::ExrLatLong(m) => Some((m.to_image(), None)),
+            EnvMapImage::ExrCube(m) => Some((m.to_image(), None)),
         }
     }
 
-    /// The face edge of a cube map of about the same resolution.
+    /// The face edge of a cube map that keeps this map's resolution where it is coarsest:
+    /// a face-centre texel subtends 2/n radians, a panorama's equator texel 2π/W, so a
+    /// panorama of width W needs n = ⌈W/π⌉ (n = W/4 would be 1.27x coarser); a sphere,
+    /// octahedral or paraboloid map of edge s, n = ⌈s/2⌉.
     pub fn cube_equivalent(&self) -> u32 {
         let s = self.size();
         match self.projection() {
             Projection::Cube => s,
-            Projection::Equirect => s.div_ceil(4),
+            Projection::Equirect => (f64::from(s) / std::f64::consts::PI).ceil() as u32,
             Projection::Sphere | Projection::Octahedral | Projection::Paraboloid => s.div_ceil(2),
+        }
+    }
+
+    /// The size parameter of [`convert()`] into `to` that keeps this map's resolution: its
+    /// own size for its own projection, else [`equivalent_size`] of
+    /// [`EnvMapImage::cube_equivalent`].
+    pub fn size_keeping_resolution(&self, to: Projection) -> u32 {
+        if to == self.projection() {
+            self.size()
+        } else {
+            equivalent_size(self.cube_equivalent(), to)
         }
     }
 }
 
-/// The size parameter of a `to` map with about the resolution of a cube map with faces of
-/// `cube_size`: the same angle per texel at the centre of a face and at the equator of a
-/// panorama (equirect width 4n, hence height 2n), at the centre of a sphere map (2n: its
-/// centre has 4/size radians per texel), and of octahedral and paraboloid maps (2n).
+/// The size parameter of a `to` map at least as fine as a cube map with faces of
+/// `cube_size` at their centres (2/n radians a texel): a panorama of width 4n (π/(2n) at
+/// the equator; πn would be equal, 4n keeps a round number and the finer face corners
+/// better), a sphere map of 2n (its centre has 4/size radians a texel), octahedral and
+/// paraboloid maps of 2n.
 pub fn equivalent_size(cube_size: u32, to: Projection) -> u32 {
     match to {
         Projection::Cube => cube_size,

@@ -99,6 +99,20 @@ pub enum EnvMapError {
         /// The image's height.
         height: u32,
     },
+    /// A sphere-map image that is not square, read without asking for the crop.
+    #[error(
+        "{path}: a sphere map is a square image (the ball's circle inscribed in it), but this one is {width}x{height}; crop it to its centred {side}x{side} square (`speculum convert --crop` does, and says so)"
+    )]
+    NonSquareSphere {
+        /// The file.
+        path: PathBuf,
+        /// The image's width.
+        width: u32,
+        /// The image's height.
+        height: u32,
+        /// The shorter side: the edge of the centred square.
+        side: u32,
+    },
     /// The layout could not be inferred from the image's aspect ratio.
     #[error(
         "{path}: cannot tell the layout of a {width}x{height} image from its aspect ratio; name it with `--from` on the command line ({known}) or `layout` in a scene file"

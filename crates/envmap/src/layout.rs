@@ -33,7 +33,7 @@ pub enum Layout {
     VCross,
     /// Six faces side by side, 6:1.
     HStrip,
-    /// Six faces stacked, 1:6 (also OpenEXR's cube layout, see [`crate::io`]).
+    /// Six GL faces stacked, 1:6.
     VStrip,
     /// Equirectangular, 2:1.
     Equirect,
@@ -43,6 +43,12 @@ pub enum Layout {
     Octahedral,
     /// Dual paraboloid, 2:1 (front square left, back right).
     Paraboloid,
+    /// OpenEXR's latlong convention ([`crate::ExrLatLong`]): centre +z, pixel centres on
+    /// the seam and the poles, about 2:1.
+    OpenExrLatLong,
+    /// OpenEXR's cube convention ([`crate::ExrCube`]): N x 6N, right-handed faces, pixel
+    /// centres on the cube's edges.
+    OpenExrCube,
 }
 
 impl vocab::Vocabulary for Layout {
@@ -60,6 +66,8 @@ impl vocab::Vocabulary for Layout {
             Layout::Sphere => "sphere",
             Layout::Octahedral => "octahedral",
             Layout::Paraboloid => "paraboloid",
+            Layout::OpenExrLatLong => "openexr-latlong",
+            Layout::OpenExrCube => "openexr-cube",
         }
     }
 
@@ -75,6 +83,8 @@ impl vocab::Vocabulary for Layout {
             Layout::Sphere => &["sphere-map", "spheremap", "mirrorball", "mirror-ball"],
             Layout::Octahedral => &["octahedron"],
             Layout::Paraboloid => &["dual-paraboloid", "dualparaboloid"],
+            Layout::OpenExrLatLong => &["exr-latlong", "openexr-equirect"],
+            Layout::OpenExrCube => &["exr-cube"],
         }
     }
 
@@ -86,11 +96,17 @@ impl vocab::Vocabulary for Layout {
             Layout::HCross => "cube faces in a horizontal cross, 4:3",
             Layout::VCross => "cube faces in a vertical cross, 3:4 (-Z turned 180°)",
             Layout::HStrip => "cube faces side by side +X -X +Y -Y +Z -Z, 6:1",
-            Layout::VStrip => "cube faces stacked +X -X +Y -Y +Z -Z, 1:6 (OpenEXR's cube)",
-            Layout::Equirect => "latitude-longitude panorama, 2:1",
+            Layout::VStrip => "cube faces stacked +X -X +Y -Y +Z -Z, 1:6",
+            Layout::Equirect => "latitude-longitude panorama, 2:1, centre -z",
             Layout::Sphere => "sphere map (mirror ball) for one view, square",
             Layout::Octahedral => "octahedral map, square",
             Layout::Paraboloid => "dual paraboloid, front hemisphere left, back right, 2:1",
+            Layout::OpenExrLatLong => {
+                "OpenEXR's latlong, 2:1, centre +z, pixel centres on the seam and poles"
+            }
+            Layout::OpenExrCube => {
+                "OpenEXR's cube, faces stacked +X -X +Y -Y +Z -Z, 1:6, right-handed views"
+            }
         }
     }
 }
@@ -98,7 +114,7 @@ vocab::display_and_from_str!(Layout);
 
 impl Layout {
     /// Every layout.
-    pub const ALL: [Layout; 9] = [
+    pub const ALL: [Layout; 11] = [
         Layout::Faces,
         Layout::HCross,
         Layout::VCross,
@@ -108,6 +124,8 @@ impl Layout {
         Layout::Sphere,
         Layout::Octahedral,
         Layout::Paraboloid,
+        Layout::OpenExrLatLong,
+        Layout::OpenExrCube,
     ];
 
     /// The layout's name (its [`vocab::Vocabulary`] name).
@@ -126,19 +144,49 @@ impl Layout {
     /// The projection this layout stores.
     pub fn projection(self) -> Projection {
         match self {
-            Layout::Faces | Layout::HCross | Layout::VCross | Layout::HStrip | Layout::VStrip => {
-                Projection::Cube
-            }
-            Layout::Equirect => Projection::Equirect,
+            Layout::Faces
+            | Layout::HCross
+            | Layout::VCross
+            | Layout::HStrip
+            | Layout::VStrip
+            | Layout::OpenExrCube => Projection::Cube,
+            Layout::Equirect | Layout::OpenExrLatLong => Projection::Equirect,
             Layout::Sphere => Projection::Sphere,
             Layout::Octahedral => Projection::Octahedral,
             Layout::Paraboloid => Projection::Paraboloid,
         }
     }
 
+    /// Whether this is one of OpenEXR's conventions (sampled by OpenEXR's formulas, and
+    /// written with the `envmap` attribute into an `.exr` file).
+    pub fn is_openexr(self) -> bool {
+        matches!(self, Layout::OpenExrLatLong | Layout::OpenExrCube)
+    }
+
+    /// The layout in OpenEXR's convention that stores what this one does (the attribute of
+    /// a file read as this layout): `equirect` is OpenEXR's latlong, `vstrip` its cube.
+    pub fn openexr_counterpart(self) -> Option<Layout> {
+        match self {
+            Layout::Equirect | Layout::OpenExrLatLong => Some(Layout::OpenExrLatLong),
+            Layout::VStrip | Layout::OpenExrCube => Some(Layout::OpenExrCube),
+            _ => None,
+        }
+    }
+
+    /// This project's layout of the same projection and packing as an OpenEXR one
+    /// (`equirect`, `vstrip`); every other layout is its own.
+    pub fn speculum_counterpart(self) -> Layout {
+        match self {
+            Layout::OpenExrLatLong => Layout::Equirect,
+            Layout::OpenExrCube => Layout::VStrip,
+            other => other,
+        }
+    }
+
     /// The layout a single image of `width` x `height` most likely holds: 4:3 hcross,
     /// 3:4 vcross, 6:1 hstrip, 1:6 vstrip, 2:1 equirect, 1:1 sphere. Octahedral (also
-    /// square) and paraboloid (also 2:1) maps need `--from` (or our EXR tag).
+    /// square) and paraboloid (also 2:1) maps need `--from` (or our EXR tag), and so do
+    /// OpenEXR's conventions in a file without the `envmap` attribute.
     pub fn detect(width: u32, height: u32) -> Option<Layout> {
         let (w, h) = (width as u64, height as u64);
         if w == 0 || h == 0 {
@@ -179,8 +227,8 @@ impl Layout {
             Layout::HCross => "4:3 (4 faces wide, 3 high)",
             Layout::VCross => "3:4 (3 faces wide, 4 high)",
             Layout::HStrip => "6:1 (6 faces side by side)",
-            Layout::VStrip => "1:6 (6 faces stacked)",
-            Layout::Equirect | Layout::Paraboloid => "2:1",
+            Layout::VStrip | Layout::OpenExrCube => "1:6 (6 faces stacked)",
+            Layout::Equirect | Layout::Paraboloid | Layout::OpenExrLatLong => "2:1",
             Layout::Sphere | Layout::Octahedral => "square",
             Layout::Faces => "six square faces of one size",
         }

@@ -8,7 +8,9 @@
 //!   (the lecture's mirror ball, for one view), [`Equirect`] (lat-long, centre −z),
 //!   [`Octahedral`] and [`DualParaboloid`]. Each maps direction <-> texel both ways and is
 //!   built from any environment with `from_env`. The three that store one image are one
-//!   generic type, [`ImageMap`], with their formulas as an [`ImageProjection`].
+//!   generic type, [`ImageMap`], with their formulas as an [`ImageProjection`]. OpenEXR's
+//!   latlong and cube conventions are maps too, [`ExrLatLong`] and [`ExrCube`], sampled by
+//!   OpenEXR's own formulas (a file in them is read without resampling).
 //! - [`convert()`] / [`EnvMapImage`]: any projection to any other, area-filtered when
 //!   downsizing; [`Layout`] packs cube faces into crosses and strips.
 //! - [`procedural`]: the benchmark's analytic environment and its exact 8-bit bakes, and a
@@ -27,7 +29,8 @@
 //! 5. `projection`: the [`Projection`] enum;
 //! 6. `image_map`: [`ImageMap`], the single-image map type;
 //! 7. the projections: `cube`, `equirect`, `sphere`, `octahedral`, `paraboloid`;
-//! 8. `cube_equirect`: the equirect <-> cube fast paths;
+//! 8. `cube_equirect`: the equirect <-> cube fast paths; `openexr`: OpenEXR's latlong and
+//!    cube conventions as maps ([`ExrLatLong`], [`ExrCube`]), sampled by their own formulas;
 //! 9. `convert`: [`EnvMapImage`], [`convert()`], [`convert_image`];
 //! 10. `layout`: [`Layout`] (its names from the one [`vocab`] list), cross and strip packing;
 //! 11. [`io`], files;
@@ -51,6 +54,7 @@ mod layout;
 pub mod math;
 pub mod metrics;
 mod octahedral;
+mod openexr;
 mod paraboloid;
 pub mod procedural;
 mod progress;
@@ -68,6 +72,7 @@ pub use filter::Filter;
 pub use image_map::{ImageMap, ImageProjection};
 pub use layout::{Layout, pack_cube, unpack_cube};
 pub use octahedral::{Octahedral, Octahedron, octahedral_direction, octahedral_uv};
+pub use openexr::{ExrCube, ExrLatLong, OpenExrLatLong};
 pub use paraboloid::{DualParaboloid, paraboloid_direction, paraboloid_uv};
 pub use progress::{CountProgress, NoProgress, Progress};
 pub use projection::Projection;

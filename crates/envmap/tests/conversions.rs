@@ -98,11 +98,18 @@ fn every_layout_to_every_layout_matches_the_analytic_environment() {
             // area filter's averaging where texels are coarser (octahedral edges, paraboloid
             // rims, the sphere map's outer ring). The error is the destination's: the bounds
             // allow about 1.3x the worst max and rms measured into each (0.0014 / 0.00015
-            // into a cube, up to 0.0062 / 0.00017 into the paraboloid).
+            // into a GL cube, 0.0013 / 0.00014 into OpenEXR's, 0.0020 / 0.00014 into a
+            // panorama, 0.0025 / 0.00015 into OpenEXR's latlong, up to 0.0062 / 0.00017 into
+            // the paraboloid).
             let (max_bound, rms_bound) = match to {
-                Layout::Faces | Layout::HCross | Layout::VCross | Layout::HStrip => (0.0018, 2e-4),
-                Layout::VStrip => (0.0022, 2.2e-4),
-                Layout::Equirect => (0.002, 2e-4),
+                Layout::Faces
+                | Layout::HCross
+                | Layout::VCross
+                | Layout::HStrip
+                | Layout::VStrip
+                | Layout::OpenExrCube => (0.0018, 2e-4),
+                Layout::Equirect => (0.0027, 2e-4),
+                Layout::OpenExrLatLong => (0.0033, 2e-4),
                 Layout::Sphere => (0.0025, 3.4e-4),
                 Layout::Octahedral => (0.006, 3.1e-4),
                 Layout::Paraboloid => (0.008, 2.2e-4),

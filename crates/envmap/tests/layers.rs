@@ -15,7 +15,7 @@ const LAYERS: &[&[&str]] = &[
     &["projection"],
     &["image_map"],
     &["cube", "equirect", "sphere", "octahedral", "paraboloid"],
-    &["cube_equirect"],
+    &["cube_equirect", "openexr"],
     &["convert"],
     &["layout"],
     &["io"],

@@ -107,12 +107,12 @@ fn stage_cube_and_latlong_agree_through_our_lookups_and_a_mirror_breaks_them() {
     let cube = load("openexr_envmaps/StageEnvCube.exr");
     let latlong = load("openexr_envmaps/StageEnvLatLong.exr");
     assert!(
-        matches!(cube, EnvMapImage::Cube(_)),
-        "envmap=cube loads as a cube map"
+        matches!(cube, EnvMapImage::ExrCube(_)),
+        "envmap=cube loads as OpenEXR's cube map"
     );
     assert!(
-        matches!(latlong, EnvMapImage::Equirect(_)),
-        "envmap=latlong as a panorama"
+        matches!(latlong, EnvMapImage::ExrLatLong(_)),
+        "envmap=latlong as OpenEXR's panorama"
     );
     let (c, l) = (cube.as_env(), latlong.as_env());
     let same = median_relative_difference(c, l, 4000);
@@ -276,8 +276,8 @@ fn openexr_latlong_and_cube_written_by_us_read_back_the_same() {
     let dir = tempfile::tempdir().unwrap();
     let opts = ConvertOptions::bilinear();
     for (layout, name, at_least, at_most) in [
-        (Layout::Equirect, "ll.exr", 85.0, 1.5e-4),
-        (Layout::VStrip, "cube.exr", 100.5, 5e-4),
+        (Layout::OpenExrLatLong, "ll.exr", 85.0, 1.5e-4),
+        (Layout::OpenExrCube, "cube.exr", 100.5, 5e-4),
     ] {
         let path = dir.path().join(name);
         let w =
@@ -298,10 +298,14 @@ fn openexr_latlong_and_cube_written_by_us_read_back_the_same() {
 #[test]
 fn equirect_aspect_is_checked_and_layouts_are_detected() {
     let l = load_envmap(&data("openexr_envmaps/StageEnvLatLong.exr"), None, None).unwrap();
-    assert_eq!(l.layout, Layout::Equirect);
+    assert_eq!(l.layout, Layout::OpenExrLatLong);
     assert!(l.openexr_convention);
     let l = load_envmap(&data("openexr_envmaps/WavyLinesCube.exr"), None, None).unwrap();
-    assert_eq!(l.layout, Layout::VStrip);
+    assert_eq!(l.layout, Layout::OpenExrCube);
+    // Our name of the same packing keeps the convention the attribute states.
+    let named = data("openexr_envmaps/WavyLinesCube.exr");
+    let l = load_envmap(&named, Some(Layout::VStrip), None).unwrap();
+    assert_eq!(l.layout, Layout::OpenExrCube);
     // WavyLinesSphere is a square picture, not an envmap: detected as a sphere map.
     let l = load_envmap(&data("openexr_envmaps/WavyLinesSphere.exr"), None, None).unwrap();
     assert_eq!(l.layout, Layout::Sphere);
@@ -309,4 +313,107 @@ fn equirect_aspect_is_checked_and_layouts_are_detected() {
     let e = load_envmap(&data("hdri/studio.hdr"), Some(Layout::HCross), None).unwrap_err();
     let msg = e.to_string();
     assert!(msg.contains("studio.hdr") && msg.contains("4:3"), "{msg}");
+}
+
+/// `speculum diff`'s PSNR of two linear images: their 8-bit sRGB encodings, peak 255.
+fn srgb8_psnr(a: &image::Rgb32FImage, b: &image::Rgb32FImage) -> f64 {
+    psnr(
+        compare::srgb8(a).as_raw(),
+        compare::srgb8(b).as_raw(),
+        255.0,
+    )
+}
+
+/// The pixels of a file as stored (negative values set to 0, as reading a map does).
+fn pixels(rel: &str) -> image::Rgb32FImage {
+    let mut img = envmap::io::load_image(&data(rel)).unwrap();
+    img.pixels_mut()
+        .for_each(|p| p.0 = p.0.map(|v| if v.is_finite() { v.max(0.0) } else { 0.0 }));
+    img
+}
+
+#[test]
+fn openexr_maps_are_read_without_resampling_and_converted_in_one_lookup() {
+    // Read and written back in their own convention: the very pixels.
+    let dir = tempfile::tempdir().unwrap();
+    for (rel, layout) in [
+        ("openexr_envmaps/StageEnvCube.exr", Layout::OpenExrCube),
+        (
+            "openexr_envmaps/StageEnvLatLong.exr",
+            Layout::OpenExrLatLong,
+        ),
+    ] {
+        let map = load(rel);
+        let out = dir.path().join("copy.exr");
+        envmap::io::save_envmap(&out, &map, layout, &Default::default()).unwrap();
+        assert_eq!(envmap::io::load_image(&out).unwrap(), pixels(rel), "{rel}");
+    }
+    // Each into the other's convention, one bilinear lookup per pixel, against the shipped
+    // file of the same stage: before, reading resampled into our grid first (31.44 dB and
+    // 37.25 dB), now the conversion is the one direct lookup.
+    let opts = ConvertOptions::bilinear();
+    let cube = load("openexr_envmaps/StageEnvCube.exr");
+    let latlong = load("openexr_envmaps/StageEnvLatLong.exr");
+    let ll = envmap::ExrLatLong::render(cube.as_env(), 1000, 500, &opts);
+    let c = envmap::ExrCube::render(latlong.as_env(), 256, &opts);
+    let p_ll = srgb8_psnr(&ll, &pixels("openexr_envmaps/StageEnvLatLong.exr"));
+    let p_c = srgb8_psnr(&c, &pixels("openexr_envmaps/StageEnvCube.exr"));
+    eprintln!("StageEnv cube -> latlong {p_ll:.2} dB, latlong -> cube {p_c:.2} dB");
+    // measured 33.27 dB and 41.74 dB (`speculum diff` agrees)
+    assert!(p_ll > 33.0 && p_c > 41.5, "{p_ll} dB, {p_c} dB");
+}
+
+#[test]
+fn an_exr_intermediate_is_a_hdr_intermediate_to_within_rounding() {
+    // studio.hdr -> panorama file -> read -> cube, through an .exr and through an .hdr.
+    let dir = tempfile::tempdir().unwrap();
+    let opts = ConvertOptions::bilinear();
+    // Resampled to 1000 columns, so that its values are not already RGBE's.
+    let src = envmap::convert(
+        load("hdri/studio.hdr").as_env(),
+        envmap::Projection::Equirect,
+        1000,
+        &opts,
+    )
+    .unwrap();
+    let n = src.size_keeping_resolution(envmap::Projection::Cube);
+    let cube_of = |map: &EnvMapImage| {
+        let EnvMapImage::Cube(c) =
+            envmap::convert(map.as_env(), envmap::Projection::Cube, n, &opts).unwrap()
+        else {
+            unreachable!("a cube was asked for")
+        };
+        cube_raw(&c)
+    };
+    let direct = cube_of(&src);
+    let via = |name: &str| {
+        let path = dir.path().join(name);
+        envmap::io::save_envmap(&path, &src, Layout::Equirect, &Default::default()).unwrap();
+        cube_of(&load_envmap(&path, None, None).unwrap().map)
+    };
+    let (exr, hdr) = (via("studio.exr"), via("studio.hdr"));
+    // The writer stores f32: the .exr intermediate is exact.
+    assert_eq!(exr, direct, "an .exr intermediate changed the round trip");
+    // RGBE keeps 8 bits of mantissa m for the largest channel of a texel (128 <= m < 256)
+    // and the `image` crate's encoder truncates: each value is off by less than one step,
+    // 2^-7 of that channel, 2^-8 on average; a bilinear blend of four such texels stays
+    // within both. Against the largest channel of each output texel:
+    let (mut worst, mut sum) = (0.0f64, 0.0f64);
+    for (a, b) in exr.chunks_exact(3).zip(hdr.chunks_exact(3)) {
+        let m = a.iter().fold(0.0f32, |m, &v| m.max(v));
+        if m <= 0.0 {
+            continue;
+        }
+        let e = a
+            .iter()
+            .zip(b)
+            .fold(0.0f32, |e, (&x, &y)| e.max((x - y).abs()));
+        worst = worst.max(f64::from(e / m));
+        sum += f64::from(e / m);
+    }
+    let mean = sum / (exr.len() / 3) as f64;
+    eprintln!("exr vs hdr intermediate: worst {worst:.2e}, mean {mean:.2e} of the texel's peak");
+    // measured worst 7.70e-3 (2^-7 = 7.81e-3), mean 3.71e-3 (2^-8 = 3.91e-3)
+    assert!(mean < 2.0f64.powi(-8), "mean relative difference {mean}");
+    assert!(worst < 2.0f64.powi(-7), "worst relative difference {worst}");
 }

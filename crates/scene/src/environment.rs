@@ -9,7 +9,7 @@
 use std::path::PathBuf;
 
 use envmap::Layout;
-use glam::{Quat, Vec3};
+use glam::{Mat3, Quat, Vec3};
 
 /// The scene's environment as the scene file describes it: the sky drawn behind everything
 /// and the world that chrome and glass reflect and refract (unless an object has its own, see
@@ -48,8 +48,22 @@ impl EnvironmentSpec {
 
     /// The direction to look up in the source for world direction `d`.
     pub fn source_direction(&self, d: Vec3) -> Vec3 {
-        self.rotation.inverse() * d
+        source_lookup(self.rotation) * d
     }
+}
+
+/// [`EnvironmentSpec::rotation`] of `rotate = [x, y, z]`: Euler angles in degrees about the
+/// fixed world axes, x first, then y, then z, as an object's `rotate`
+/// ([`crate::object::euler_xyz_degrees`]; docs/scene-format.md, "Transform"). `speculum
+/// convert --rotate x,y,z` means the same.
+pub fn rotation_from_degrees(xyz: Vec3) -> Quat {
+    Quat::from_mat3(&crate::object::euler_xyz_degrees(xyz))
+}
+
+/// The matrix taking a world direction to the direction looked up in the source of an
+/// environment turned by `rotation`: `rotation⁻¹`.
+pub fn source_lookup(rotation: Quat) -> Mat3 {
+    Mat3::from_quat(rotation.inverse())
 }
 
 /// Where an environment's radiance comes from.

@@ -90,7 +90,7 @@ impl SceneEnvironment {
             None => source.clone(),
             Some(bake) => Self::bake(&*source, bench, bake)?.into_shared(),
         };
-        let rotation = Mat3::from_quat(desc.rotation.inverse());
+        let rotation = crate::environment::source_lookup(desc.rotation);
         let scale = desc.scale();
         Ok(SceneEnvironment {
             source,

@@ -15,12 +15,22 @@ use crate::vocab_arg::names;
 #[derive(clap::Args)]
 #[command(
     after_help = "Layouts: see --from and --to (`--help`); every name has the aliases scene files \
-accept (cube-cross for hcross, sphere-map for sphere, latlong for equirect, ...).\n\
+accept (cube-cross for hcross, sphere-map for sphere, latlong for equirect, ...). \
+openexr-latlong and openexr-cube are OpenEXR's conventions (centre +z, pixel centres on the \
+seams): an .exr file with OpenEXR's envmap attribute is read in them and sampled through \
+their own formulas (never resampled on reading); other files in them need --from.\n\
 --size is the cube face edge, the panorama width, the sphere/octahedral edge, or one \
-paraboloid hemisphere's edge. Default: about the input's resolution.\n\
+paraboloid hemisphere's edge. Default: the input's resolution kept: the same size in the \
+same projection; a W-wide panorama into a cube of ceil(W/pi) faces (a face-centre texel \
+then spans the panorama's equator texel); a cube of n into a 4n panorama and 2n sphere, \
+octahedral and paraboloid maps; those of edge s into a cube of ceil(s/2). Into its own \
+layout at its own size with no --rotate, --mirror-x or new --view the map is copied, not \
+resampled.\n\
 Examples:\n  speculum convert data/cubemaps/humus_bridge2 bridge.hdr --to equirect\n  \
 speculum convert data/hdri/studio.hdr faces/ --size 256\n  \
-speculum convert data/hdri/sunset.hdr ball.png --to sphere --view 1,0,0 --exposure -1"
+speculum convert data/hdri/sunset.hdr ball.png --to sphere --view 1,0,0 --exposure -1\n  \
+speculum convert data/hdri/studio.hdr turned.hdr --rotate 0,90,0\n  \
+speculum convert data/openexr_envmaps/StageEnvCube.exr stage.exr --to openexr-latlong"
 )]
 pub struct Args {
     /// Input: an image file (PNG, JPEG, .hdr, .exr) or a folder of six face files.
@@ -28,12 +38,15 @@ pub struct Args {
     /// Output: an image file (format from its extension) or, for `--to faces`, a folder.
     pub output: PathBuf,
     /// Layout of the input [default: OpenEXR `envmap` attribute, else the aspect ratio].
+    /// A file with the attribute stays in OpenEXR's convention under `equirect` or `vstrip`;
+    /// a PNG, JPEG or .hdr in OpenEXR's convention needs `openexr-latlong` or `openexr-cube`.
     #[arg(long, value_name = "LAYOUT", value_parser = names::<Layout>())]
     pub from: Option<Layout>,
-    /// Layout of the output [default: `faces` for a folder, else the input's layout].
+    /// Layout of the output [default: `faces` for a folder, else the input's layout, whose
+    /// OpenEXR convention is kept only into an .exr file (elsewhere: equirect or vstrip)].
     #[arg(long, value_name = "LAYOUT", value_parser = names::<Layout>())]
     pub to: Option<Layout>,
-    /// Output size (see below) [default: the input's resolution].
+    /// Output size (see below) [default: keeps the input's resolution].
     #[arg(long, value_name = "N")]
     pub size: Option<u32>,
     /// Exposure in stops: values are scaled by 2^EV before writing.
@@ -64,6 +77,15 @@ pub struct Args {
     /// that reads the right way round in speculum's right-handed world, or back.
     #[arg(long)]
     pub mirror_x: bool,
+    /// Turn the environment by Euler angles in degrees about the fixed world axes, x first,
+    /// then y, then z: exactly a scene's `[environment] rotate = [X, Y, Z]` (0,90,0 turns
+    /// +z toward +x). Part of the one resampling; after --mirror-x.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_rotate)]
+    pub rotate: Option<Vec3>,
+    /// Cut a sphere-map input that is not square (a mirror-ball photo) to its centred
+    /// square; without it such an input is refused.
+    #[arg(long)]
+    pub crop: bool,
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
@@ -93,7 +115,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .transpose()?
         .unwrap_or(Mat3::IDENTITY);
 
-    let mut loaded = envmap::io::load_envmap(&args.input, from, args.view.as_ref().map(|_| view))?;
+    let load = envmap::io::LoadOptions {
+        from,
+        view: args.view.as_ref().map(|_| view),
+        crop: args.crop,
+    };
+    let mut loaded = envmap::io::load_envmap_with(&args.input, &load)?;
+    anyhow::ensure!(
+        !args.crop || loaded.map.projection() == envmap::Projection::Sphere,
+        "{}: --crop cuts a sphere-map input to its centred square, but this was read as {}; \
+         drop --crop (or name the layout with --from sphere)",
+        args.input.display(),
+        loaded.layout
+    );
+    if let Some((w, h)) = loaded.cropped_from
+        && !args.quiet
+    {
+        let (s, _) = loaded.map.dimensions();
+        errln!(
+            "note: {}: {w}x{h} cropped to its centred {s}x{s} square (--crop)",
+            args.input.display()
+        );
+    }
     if loaded.clamped > 0 && !args.quiet {
         errln!(
             "warning: {}: {} negative or non-finite values set to 0 (radiance cannot be negative)",
@@ -105,13 +148,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(layout) => layout,
         None if args.output.extension().is_none() || args.output.is_dir() => Layout::Faces,
         None if loaded.layout == Layout::Faces => Layout::HCross,
+        None if loaded.layout.is_openexr() && !is_exr(&args.output) => {
+            loaded.layout.speculum_counterpart()
+        }
         None => loaded.layout,
     };
     let size = args
         .size
-        .unwrap_or_else(|| envmap::equivalent_size(loaded.map.cube_equivalent(), to.projection()));
+        .unwrap_or_else(|| loaded.map.size_keeping_resolution(to.projection()));
+    let turn = args.rotate.map(|xyz| {
+        scene::environment::source_lookup(scene::environment::rotation_from_degrees(xyz))
+    });
+    // Into its own projection and convention at its own size, untransformed: the texels
+    // are the answer, and resampling them would only blur.
+    let copy = turn.is_none()
+        && !args.mirror_x
+        && to.projection() == loaded.map.projection()
+        && to.is_openexr() == loaded.map.is_openexr()
+        && size == loaded.map.size()
+        && (to.projection() != envmap::Projection::Sphere || args.view.is_none());
     let loaded_in = start.elapsed();
-    if sampling == Sampling::Area {
+    if sampling == Sampling::Area && !copy {
         loaded.map.build_mips();
     }
 
@@ -128,15 +185,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         face_format,
         ..SaveOptions::default()
     };
-    let mirrored;
-    let src: &dyn Environment = if args.mirror_x {
-        mirrored = Transformed::mirror_x(loaded.map.as_env());
-        &mirrored
+    // One matrix for the one resampling: mirror the map in its own frame, then turn it in
+    // the world (output direction d looks up mirror · turn⁻¹ · d).
+    let mirror = if args.mirror_x {
+        Mat3::from_diagonal(Vec3::new(-1.0, 1.0, 1.0))
     } else {
+        Mat3::IDENTITY
+    };
+    let matrix = mirror * turn.unwrap_or(Mat3::IDENTITY);
+    let transformed;
+    let src: &dyn Environment = if matrix == Mat3::IDENTITY {
         loaded.map.as_env()
+    } else {
+        transformed = Transformed::new(loaded.map.as_env(), matrix);
+        &transformed
     };
     check_faces_target(&args.output, to)?;
-    let written = envmap::io::write_envmap(src, &args.output, to, size, &conv, &save)?;
+    let written = if copy {
+        envmap::io::save_envmap(&args.output, &loaded.map, to, &save)?
+    } else {
+        envmap::io::write_envmap(src, &args.output, to, size, &conv, &save)?
+    };
     bar.finish();
 
     if !args.quiet {
@@ -149,6 +218,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         };
         let dims = match &loaded.map {
             envmap::EnvMapImage::Cube(c) => format!("6 faces {0}x{0}", c.size()),
+            envmap::EnvMapImage::ExrCube(c) => format!("6 faces {0}x{0}", c.size()),
             other => {
                 let (w, h) = other.dimensions();
                 format!("{w}x{h}")
@@ -178,6 +248,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// Whether `path` names an OpenEXR file (by its extension, as the writer picks formats).
+fn is_exr(path: &std::path::Path) -> bool {
+    Format::from_path(path).ok() == Some(Format::Exr)
+}
+
+/// Parses `--rotate`: three finite angles in degrees, `x,y,z`.
+fn parse_rotate(s: &str) -> Result<Vec3, String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("{s:?}: expected three angles in degrees x,y,z (e.g. 0,90,0)"))?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|a| a.is_finite()) => Ok(Vec3::new(x, y, z)),
+        _ => Err(format!(
+            "{s:?}: expected three finite angles in degrees x,y,z (e.g. 0,90,0)"
+        )),
+    }
 }
 
 /// `x,y,z` -> the world-to-eye rotation of a camera looking that way (up +y).

@@ -6,14 +6,14 @@ use std::path::{Path, PathBuf};
 use glam::Mat3;
 use image::Rgb32FImage;
 
-use super::exr::{ExrCube, ExrEnvmap, ExrLatLong, LAYOUT_ATTRIBUTE, VIEW_ATTRIBUTE};
+use super::exr::{ExrEnvmap, LAYOUT_ATTRIBUTE, VIEW_ATTRIBUTE};
 use super::{Format, SaveOptions, encode_file, load_image, load_image_meta, save_image_as};
 use crate::convert::{EnvMapImage, convert};
 use crate::cube::{CubeMap, Face, FaceImage};
 use crate::environment::Environment;
-use crate::equirect::Equirect;
 use crate::error::{EnvMapError, Result};
 use crate::layout::{Layout, pack_cube, unpack_cube};
+use crate::openexr::{ExrCube, ExrLatLong};
 use crate::projection::Projection;
 use crate::resample::ConvertOptions;
 
@@ -180,25 +180,57 @@ fn read_faces_counted(dir: &Path) -> Result<([FaceImage; 6], u64)> {
 /// A map read from disk.
 #[derive(Clone, Debug)]
 pub struct LoadedEnvMap {
-    /// The map, in our conventions.
+    /// The map: in our conventions, or, for a file in OpenEXR's, that map as it is
+    /// ([`EnvMapImage::ExrLatLong`], [`EnvMapImage::ExrCube`]), never resampled.
     pub map: EnvMapImage,
     /// The layout it was read as.
     pub layout: Layout,
-    /// Whether the file was in OpenEXR's `envmap` convention (and so resampled).
+    /// Whether the file was in OpenEXR's `envmap` convention.
     pub openexr_convention: bool,
     /// How many values (colour channels of texels) were negative, NaN or infinite in the
     /// file and were set to 0: radiance is never negative, and one such value spreads
     /// through every filter into black or coloured speckles. A program reading a user's
     /// file should say so when this is not 0.
     pub clamped: u64,
+    /// The image's size before it was cropped to its centred square, when it was (a
+    /// mirror-ball photo read with [`LoadOptions::crop`]).
+    pub cropped_from: Option<(u32, u32)>,
+}
+
+/// How [`load_envmap_with`] reads a map.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LoadOptions {
+    /// The layout (default: OpenEXR's `envmap` attribute, else our EXR layout tag, else
+    /// the aspect ratio). A file with the `envmap` attribute named as the layout of our own
+    /// that stores the same (`equirect` for a latlong, `vstrip` for a cube) is still read
+    /// in OpenEXR's convention, which the attribute says it is in.
+    pub from: Option<Layout>,
+    /// The world-to-eye rotation a sphere map was made for (default: the EXR tag, else
+    /// looking along −z).
+    pub view: Option<Mat3>,
+    /// Cut a sphere-map image that is not square to its centred square (the circle
+    /// inscribed in the image is the ball); without it such an image is an error.
+    pub crop: bool,
 }
 
 /// Reads an environment map: a folder of faces, or one image whose layout is `from`, else
 /// OpenEXR's `envmap` attribute, else our EXR layout tag, else the aspect ratio. `view` is
 /// the world-to-eye rotation a sphere map was made for (default: the EXR tag, else looking
-/// along −z).
+/// along −z). See [`load_envmap_with`].
 pub fn load_envmap(path: &Path, from: Option<Layout>, view: Option<Mat3>) -> Result<LoadedEnvMap> {
-    if path.is_dir() || from == Some(Layout::Faces) {
+    load_envmap_with(
+        path,
+        &LoadOptions {
+            from,
+            view,
+            crop: false,
+        },
+    )
+}
+
+/// Reads an environment map as `opts` says.
+pub fn load_envmap_with(path: &Path, opts: &LoadOptions) -> Result<LoadedEnvMap> {
+    if path.is_dir() || opts.from == Some(Layout::Faces) {
         if !path.is_dir() {
             return Err(EnvMapError::InvalidArgument(format!(
                 "{}: layout `faces` needs a folder of six face files",
@@ -212,10 +244,11 @@ pub fn load_envmap(path: &Path, from: Option<Layout>, view: Option<Mat3>) -> Res
             layout: Layout::Faces,
             openexr_convention: false,
             clamped,
+            cropped_from: None,
         });
     }
     let (img, meta) = load_image_meta(path)?;
-    envmap_from_image(img, meta, path, from, view)
+    envmap_from_image(img, meta, path, opts)
 }
 
 /// [`load_envmap`] of one image file's bytes already in memory (a map compiled into a
@@ -234,41 +267,48 @@ pub fn load_envmap_bytes(
         )));
     }
     let (img, meta) = super::decode_image_meta(bytes, name)?;
-    envmap_from_image(img, meta, name, from, view)
+    let opts = LoadOptions {
+        from,
+        view,
+        crop: false,
+    };
+    envmap_from_image(img, meta, name, &opts)
 }
 
-/// The map in one decoded image, its layout from `from`, else OpenEXR's attribute, else our
-/// tag, else the aspect ratio; negative and non-finite values set to 0.
+/// The map in one decoded image, its layout from `opts.from`, else OpenEXR's attribute,
+/// else our tag, else the aspect ratio; negative and non-finite values set to 0.
 fn envmap_from_image(
     mut img: image::Rgb32FImage,
     meta: super::ImageMeta,
     path: &Path,
-    from: Option<Layout>,
-    view: Option<Mat3>,
+    opts: &LoadOptions,
 ) -> Result<LoadedEnvMap> {
     let clamped = super::clamp_radiance(&mut img);
     let exr = meta.exr.unwrap_or_default();
     let (w, h) = img.dimensions();
-    let layout = match from {
+    let attribute = exr.envmap.map(|e| match e {
+        ExrEnvmap::LatLong => Layout::OpenExrLatLong,
+        ExrEnvmap::Cube => Layout::OpenExrCube,
+    });
+    let layout = match opts.from {
         Some(l) => l,
-        None => match exr.envmap {
-            Some(ExrEnvmap::LatLong) => Layout::Equirect,
-            Some(ExrEnvmap::Cube) => Layout::VStrip,
-            None => match &exr.layout {
-                Some(tag) => Layout::parse(tag)?,
-                None => Layout::detect(w, h).ok_or_else(|| EnvMapError::UnknownAspect {
-                    path: path.to_path_buf(),
-                    width: w,
-                    height: h,
-                    known: vocab::names::<Layout>(),
-                })?,
-            },
+        None => match (attribute, &exr.layout) {
+            (Some(l), _) => l,
+            (None, Some(tag)) => Layout::parse(tag)?,
+            (None, None) => Layout::detect(w, h).ok_or_else(|| EnvMapError::UnknownAspect {
+                path: path.to_path_buf(),
+                width: w,
+                height: h,
+                known: vocab::names::<Layout>(),
+            })?,
         },
     };
-    let openexr = matches!(
-        (exr.envmap, layout),
-        (Some(ExrEnvmap::LatLong), Layout::Equirect) | (Some(ExrEnvmap::Cube), Layout::VStrip)
-    );
+    // The attribute says which convention the pixels are in; a layout of ours that stores
+    // the same thing only names the packing.
+    let layout = match attribute {
+        Some(a) if layout.openexr_counterpart() == Some(a) => a,
+        _ => layout,
+    };
     let bad_aspect = || EnvMapError::BadAspect {
         path: path.to_path_buf(),
         layout: layout.name(),
@@ -280,34 +320,49 @@ fn envmap_from_image(
         EnvMapError::InvalidArgument(m) => EnvMapError::decode(path, m),
         other => other,
     };
-    let exact = ConvertOptions::bilinear();
+    let mut cropped_from = None;
     let map = match layout {
         Layout::Faces => unreachable!("handled above"),
-        Layout::HCross | Layout::HStrip | Layout::VCross | Layout::VStrip if !openexr => {
+        Layout::HCross | Layout::HStrip | Layout::VCross | Layout::VStrip => {
             EnvMapImage::Cube(CubeMap::from_faces(unpack_cube(&img, layout, path)?).map_err(wrap)?)
         }
-        Layout::VStrip => {
+        Layout::OpenExrCube => {
             if h != 6 * w {
                 return Err(bad_aspect());
             }
-            let src = ExrCube::new(&img).map_err(wrap)?;
-            EnvMapImage::Cube(CubeMap::from_env_with(&src, w, &exact)?)
+            EnvMapImage::ExrCube(ExrCube::from_openexr_image(&img).map_err(wrap)?)
         }
-        Layout::HCross | Layout::HStrip | Layout::VCross => unreachable!("not OpenEXR layouts"),
-        Layout::Equirect if openexr => {
+        Layout::OpenExrLatLong => {
             if !EnvMapImage::single_image_fits(Projection::Equirect, w, h) {
                 return Err(bad_aspect());
             }
-            let src = ExrLatLong::new(&img);
-            EnvMapImage::Equirect(Equirect::from_env_with(&src, w, h, &exact)?)
+            EnvMapImage::ExrLatLong(ExrLatLong::from_openexr_image(&img).map_err(wrap)?)
         }
         // Every single-image projection: its own shape rule and reader.
         single => {
             let projection = single.projection();
+            if projection == Projection::Sphere && w != h && w > 0 && h > 0 {
+                // A mirror-ball photo is often wider than the ball; cutting it is a choice
+                // the caller makes, never a silent one.
+                let side = w.min(h);
+                if !opts.crop {
+                    return Err(EnvMapError::NonSquareSphere {
+                        path: path.to_path_buf(),
+                        width: w,
+                        height: h,
+                        side,
+                    });
+                }
+                img = image::imageops::crop_imm(&img, (w - side) / 2, (h - side) / 2, side, side)
+                    .to_image();
+                cropped_from = Some((w, h));
+            }
+            let (w, h) = img.dimensions();
             if !EnvMapImage::single_image_fits(projection, w, h) {
                 return Err(bad_aspect());
             }
-            let view = view
+            let view = opts
+                .view
                 .or_else(|| exr.view.as_deref().and_then(parse_view))
                 .unwrap_or(Mat3::IDENTITY);
             EnvMapImage::from_single_image(projection, img, view).map_err(wrap)?
@@ -316,8 +371,9 @@ fn envmap_from_image(
     Ok(LoadedEnvMap {
         map,
         layout,
-        openexr_convention: openexr,
+        openexr_convention: layout.is_openexr(),
         clamped,
+        cropped_from,
     })
 }
 
@@ -353,17 +409,12 @@ pub struct Written {
     pub openexr_convention: bool,
 }
 
-/// Whether writing `layout` to `path` uses OpenEXR's `envmap` convention: `.exr` files in
-/// the layouts OpenEXR defines (latlong = our `equirect`, cube = our `vstrip`).
-fn openexr_output(path: &Path, layout: Layout) -> bool {
-    matches!(layout, Layout::Equirect | Layout::VStrip)
-        && Format::from_path(path).ok() == Some(Format::Exr)
-}
-
 /// Saves an existing map in `layout` (which must store the map's projection): a folder of
 /// faces (created if needed) for [`Layout::Faces`], else one image whose format is taken
-/// from the extension. `.exr` panoramas and vertical strips are written in OpenEXR's
-/// `envmap` convention with the attribute set (so resampled once).
+/// from the extension. The pixels are the map's own, copied, where the layout's convention
+/// is the map's (ours, or OpenEXR's for an OpenEXR map); across conventions the map is
+/// resampled once (bilinear) at the layout's pixel directions. OpenEXR's layouts carry the
+/// `envmap` attribute in an `.exr` file.
 pub fn save_envmap(
     path: &Path,
     map: &EnvMapImage,
@@ -377,8 +428,8 @@ pub fn save_envmap(
             map.projection()
         )));
     }
-    if openexr_output(path, layout) {
-        return write_openexr(
+    if layout.is_openexr() != map.is_openexr() {
+        return write_envmap(
             map.as_env(),
             path,
             layout,
@@ -387,14 +438,14 @@ pub fn save_envmap(
             opts,
         );
     }
-    let one = |img: &Rgb32FImage, tags: &[(&str, String)]| -> Result<Written> {
+    let one = |img: &Rgb32FImage, attr: Option<ExrEnvmap>, tags: &[(&str, String)]| {
         let format = Format::from_path(path)?;
-        save_image_as(path, img, format, opts, None, tags)?;
+        save_image_as(path, img, format, opts, attr, tags)?;
         Ok(Written {
             files: vec![path.to_path_buf()],
             width: img.width(),
             height: img.height(),
-            openexr_convention: false,
+            openexr_convention: attr.is_some(),
         })
     };
     let tag = |l: Layout| vec![(LAYOUT_ATTRIBUTE, l.name().to_string())];
@@ -417,18 +468,30 @@ pub fn save_envmap(
                     openexr_convention: false,
                 });
             }
-            one(&pack_cube(&faces, layout)?, &tag(layout))
+            one(&pack_cube(&faces, layout)?, None, &tag(layout))
         }
         single => {
             let (img, view) = single
                 .single_image()
-                .expect("only a cube map has no single image");
+                .expect("only a GL cube map has no single image");
+            if layout.is_openexr() {
+                return one(&img, Some(openexr_attribute(layout)), &[]);
+            }
             let mut t = tag(layout);
             if let Some(view) = view {
                 t.push((VIEW_ATTRIBUTE, format_view(view)));
             }
-            one(&img, &t)
+            one(&img, None, &t)
         }
+    }
+}
+
+/// The `envmap` attribute of one of OpenEXR's layouts.
+fn openexr_attribute(layout: Layout) -> ExrEnvmap {
+    if layout == Layout::OpenExrCube {
+        ExrEnvmap::Cube
+    } else {
+        ExrEnvmap::LatLong
     }
 }
 
@@ -446,6 +509,8 @@ fn face_paths(path: &Path, opts: &SaveOptions) -> Vec<PathBuf> {
         .collect()
 }
 
+/// Renders `src` at the pixel directions of one of OpenEXR's layouts and writes it (with the
+/// `envmap` attribute into an `.exr` file).
 fn write_openexr(
     src: &dyn Environment,
     path: &Path,
@@ -454,17 +519,25 @@ fn write_openexr(
     conv: &ConvertOptions<'_>,
     opts: &SaveOptions,
 ) -> Result<Written> {
-    let (img, attr) = if layout == Layout::Equirect {
+    let img = if layout == Layout::OpenExrLatLong {
         let (w, h) = (size, size.div_ceil(2));
         crate::texture::check_map_size("an equirectangular map", w, h, 1)?;
         conv.progress.start(w as u64 * h as u64);
-        (ExrLatLong::render(src, w, h, conv), ExrEnvmap::LatLong)
+        ExrLatLong::render(src, w, h, conv)
     } else {
         crate::texture::check_map_size("a cube map", size, size, 6)?;
         conv.progress.start(6 * size as u64 * size as u64);
-        (ExrCube::render(src, size, conv), ExrEnvmap::Cube)
+        ExrCube::render(src, size, conv)
     };
-    save_image_as(path, &img, Format::Exr, opts, Some(attr), &[])?;
+    let format = Format::from_path(path)?;
+    save_image_as(
+        path,
+        &img,
+        format,
+        opts,
+        Some(openexr_attribute(layout)),
+        &[],
+    )?;
     Ok(Written {
         files: vec![path.to_path_buf()],
         width: img.width(),
@@ -474,7 +547,7 @@ fn write_openexr(
 }
 
 /// Converts `src` into `layout` at `size` (see [`convert()`]) and writes it, in one
-/// resampling: OpenEXR-convention outputs are rendered straight from `src`.
+/// resampling: outputs in OpenEXR's conventions are rendered straight from `src`.
 pub fn write_envmap(
     src: &dyn Environment,
     path: &Path,
@@ -495,7 +568,7 @@ pub fn write_envmap(
             "the output size must be at least 1".into(),
         ));
     }
-    if openexr_output(path, layout) {
+    if layout.is_openexr() {
         return write_openexr(src, path, layout, size, conv, opts);
     }
     let map = convert(src, layout.projection(), size, conv)?;

@@ -9,7 +9,7 @@
 //!   are), so a failed or interrupted write never leaves a half-written file or a partial
 //!   set; folders and devices are refused, symlinks written through (see [`write`]).
 //! - [`load_envmap`] / [`save_envmap`] / [`write_envmap`]: environment maps in every
-//!   [`crate::Layout`], honouring OpenEXR's `envmap` attribute (see [`exr`]).
+//!   [`crate::Layout`], OpenEXR's `envmap` conventions included (see [`exr`]).
 //!
 //! Every error is an [`EnvMapError`] naming the file.
 
@@ -31,8 +31,8 @@ pub use write::{
 };
 
 pub use envfile::{
-    FaceNames, LoadedEnvMap, Written, face_file_candidates, load_envmap, load_envmap_bytes,
-    read_faces, save_envmap, write_envmap,
+    FaceNames, LoadOptions, LoadedEnvMap, Written, face_file_candidates, load_envmap,
+    load_envmap_bytes, load_envmap_with, read_faces, save_envmap, write_envmap,
 };
 
 /// An image file format.
