@@ -7,8 +7,8 @@
 //! centre at `u = (i + 0.5)/W`, `v = (j + 0.5)/H`.
 //!
 //! This is three.js's and Poly Haven's picture turned so that its centre faces −z; OpenEXR's
-//! `LatLongMap` differs (centre +z, and pixel centres on the edges), and [`crate::io`]
-//! converts on reading and writing `.exr` files that carry the `envmap` attribute.
+//! `LatLongMap` differs (centre +z, and pixel centres on the edges): a map in that
+//! convention is a [`crate::ExrLatLong`], sampled by OpenEXR's own formulas.
 //!
 //! Lookups wrap horizontally and, above the first (below the last) row, continue across
 //! the pole half a turn round, so bilinear filtering has no seam at the ±π meridian and no

@@ -276,8 +276,8 @@ fn openexr_latlong_and_cube_written_by_us_read_back_the_same() {
     let dir = tempfile::tempdir().unwrap();
     let opts = ConvertOptions::bilinear();
     for (layout, name, at_least, at_most) in [
-        (Layout::OpenExrLatLong, "ll.exr", 85.0, 1.5e-4),
-        (Layout::OpenExrCube, "cube.exr", 100.5, 5e-4),
+        (Layout::OpenExrLatLong, "ll.exr", 90.0, 1.0e-4),
+        (Layout::OpenExrCube, "cube.exr", 112.0, 1.0e-5),
     ] {
         let path = dir.path().join(name);
         let w =
@@ -289,8 +289,9 @@ fn openexr_latlong_and_cube_written_by_us_read_back_the_same() {
         eprintln!(
             "{name}: written in OpenEXR's convention and read back: {p:.1} dB, max {max:.2e}"
         );
-        // measured 86.4 dB, max 1.19e-4 (ll.exr) and 102.2 dB, max 3.56e-4 (cube.exr): each
-        // bound allows about 1.3-1.4x today's squared error and largest error
+        // measured 91.4 dB, max 7.6e-5 (ll.exr) and 113.2 dB, max 7.7e-6 (cube.exr), read
+        // through OpenEXR's formulas (resampled into ours on reading they were 86.4 and 102.2
+        // dB): each bound allows about 1.3-1.4x today's squared error and largest error
         assert!(p > at_least && max < at_most, "{name}: {p} dB, max {max}");
     }
 }
@@ -326,7 +327,7 @@ fn srgb8_psnr(a: &image::Rgb32FImage, b: &image::Rgb32FImage) -> f64 {
 
 /// The pixels of a file as stored (negative values set to 0, as reading a map does).
 fn pixels(rel: &str) -> image::Rgb32FImage {
-    let mut img = envmap::io::load_image(&data(rel)).unwrap();
+    let mut img = envmap::io::load_image(data(rel)).unwrap();
     img.pixels_mut()
         .for_each(|p| p.0 = p.0.map(|v| if v.is_finite() { v.max(0.0) } else { 0.0 }));
     img

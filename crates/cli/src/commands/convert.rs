@@ -20,12 +20,13 @@ openexr-latlong and openexr-cube are OpenEXR's conventions (centre +z, pixel cen
 seams): an .exr file with OpenEXR's envmap attribute is read in them and sampled through \
 their own formulas (never resampled on reading); other files in them need --from.\n\
 --size is the cube face edge, the panorama width, the sphere/octahedral edge, or one \
-paraboloid hemisphere's edge. Default: the input's resolution kept: the same size in the \
-same projection; a W-wide panorama into a cube of ceil(W/pi) faces (a face-centre texel \
-then spans the panorama's equator texel); a cube of n into a 4n panorama and 2n sphere, \
-octahedral and paraboloid maps; those of edge s into a cube of ceil(s/2). Into its own \
-layout at its own size with no --rotate, --mirror-x or new --view the map is copied, not \
-resampled.\n\
+paraboloid hemisphere's edge. Default: the input's resolution kept: the same size into the \
+same projection; otherwise through the cube face edge n of equal resolution, ceil(W/pi) for a \
+W-wide panorama (a face-centre texel then spans the panorama's equator texel) and ceil(s/2) \
+for a sphere, octahedral or paraboloid map of edge s, which becomes a 4n panorama or a 2n \
+sphere, octahedral or paraboloid map. Into its own projection and convention at its own size \
+(any cube packing into any other), with no --rotate, --mirror-x or new --view, the map is \
+copied, not resampled.\n\
 Examples:\n  speculum convert data/cubemaps/humus_bridge2 bridge.hdr --to equirect\n  \
 speculum convert data/hdri/studio.hdr faces/ --size 256\n  \
 speculum convert data/hdri/sunset.hdr ball.png --to sphere --view 1,0,0 --exposure -1\n  \
