@@ -106,3 +106,17 @@ pub fn ensure_dir(dir: &Path) -> Result<PathBuf> {
 pub fn ms(d: std::time::Duration) -> String {
     format!("{:.1} ms", d.as_secs_f64() * 1e3)
 }
+
+/// Three finite numbers written `x,y,z` (spaces allowed around each), or `None`: the
+/// `X,Y,Z` values of `bake --at` and `convert --rotate`, each command saying what it wants.
+pub fn parse_xyz(s: &str) -> Option<glam::Vec3> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|c| c.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .ok()?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Some(glam::Vec3::new(x, y, z)),
+        _ => None,
+    }
+}

@@ -71,6 +71,21 @@ fn rotating_90_degrees_about_y_is_the_analytic_remap() {
         worst_wrong > 0.45,
         "the opposite turn matches within {worst_wrong}"
     );
+
+    // Two angles are not a rotation: refused, saying what is wanted, and nothing written.
+    let bad = dir.path().join("bad.exr");
+    let run = speculum()
+        .args(["convert", "--rotate", "0,90"])
+        .arg(&src)
+        .arg(&bad)
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        !run.status.success() && said.contains("three finite angles"),
+        "{said}"
+    );
+    assert!(!bad.exists());
 }
 
 /// A scene whose environment is `env` turned by `rotate` (a TOML array, or nothing), seen

@@ -41,15 +41,8 @@ pub struct Args {
 
 /// `X,Y,Z` as a point.
 fn parse_point(s: &str) -> Result<Vec3, String> {
-    let v: Vec<f32> = s
-        .split(',')
-        .map(|c| c.trim().parse::<f32>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| format!("expected X,Y,Z numbers, got {s:?}"))?;
-    match v[..] {
-        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vec3::new(x, y, z)),
-        _ => Err(format!("expected three finite numbers X,Y,Z, got {s:?}")),
-    }
+    crate::common::parse_xyz(s)
+        .ok_or_else(|| format!("expected three finite numbers X,Y,Z, got {s:?}"))
 }
 
 /// Runs the subcommand.

@@ -258,17 +258,9 @@ fn is_exr(path: &std::path::Path) -> bool {
 
 /// Parses `--rotate`: three finite angles in degrees, `x,y,z`.
 fn parse_rotate(s: &str) -> Result<Vec3, String> {
-    let v: Vec<f32> = s
-        .split(',')
-        .map(|t| t.trim().parse::<f32>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| format!("{s:?}: expected three angles in degrees x,y,z (e.g. 0,90,0)"))?;
-    match v[..] {
-        [x, y, z] if v.iter().all(|a| a.is_finite()) => Ok(Vec3::new(x, y, z)),
-        _ => Err(format!(
-            "{s:?}: expected three finite angles in degrees x,y,z (e.g. 0,90,0)"
-        )),
-    }
+    crate::common::parse_xyz(s).ok_or_else(|| {
+        format!("{s:?}: expected three finite angles in degrees x,y,z (e.g. 0,90,0)")
+    })
 }
 
 /// `x,y,z` -> the world-to-eye rotation of a camera looking that way (up +y).
