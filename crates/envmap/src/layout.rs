@@ -105,7 +105,7 @@ impl vocab::Vocabulary for Layout {
                 "OpenEXR's latlong, 2:1, centre +z, pixel centres on the seam and poles"
             }
             Layout::OpenExrCube => {
-                "OpenEXR's cube, faces stacked +X -X +Y -Y +Z -Z, 1:6, right-handed views"
+                "OpenEXR's cube, faces stacked +X -X +Y -Y +Z -Z, 1:6, right-handed"
             }
         }
     }
