@@ -23,6 +23,14 @@ struct Cli {
           value_parser = clap::value_parser!(u16).range(1..=1024))]
     threads: Option<u16>,
 
+    /// The most memory one job may take, e.g. 8G or 512M (K, M, G, T: powers of 1024).
+    /// Default: 3/4 of the memory this process can have (the machine's, its container's
+    /// limit, or half of `ulimit -v`, whichever is least). A job is estimated before it
+    /// allocates — meshes, maps, bakes, framebuffers, decoded images — and refused, with the
+    /// estimate and the limit, when it would exceed this.
+    #[arg(long, global = true, value_name = "SIZE")]
+    memory_limit: Option<budget::Bytes>,
+
     #[command(subcommand)]
     command: Command,
 }
@@ -68,6 +76,9 @@ fn main() -> ExitCode {
     };
     // An interrupted write leaves no temporary file behind.
     envmap::io::remove_temporaries_on_signal();
+    if let Some(limit) = cli.memory_limit {
+        budget::set_limit(limit.0);
+    }
     let result = configure_threads(cli.threads).and_then(|()| match cli.command {
         Command::Render(args) => commands::render::run(args),
         Command::Bench(args) => commands::bench::run(args),

@@ -181,6 +181,18 @@ pub fn equivalent_size(cube_size: u32, to: Projection) -> u32 {
     }
 }
 
+/// The texels of a `to` map of size parameter `size` (as [`convert`] reads it), for memory
+/// estimates made before converting.
+pub fn texel_count(to: Projection, size: u32) -> u64 {
+    let s = u64::from(size);
+    match to {
+        Projection::Cube => 6 * s * s,
+        Projection::Equirect => s * s.div_ceil(2),
+        Projection::Sphere | Projection::Octahedral => s * s,
+        Projection::Paraboloid => 2 * s * s,
+    }
+}
+
 /// Resamples `src` into projection `to`. `size` is the face edge of a cube map, the width
 /// of a panorama (its height is half, rounded up), the edge of a sphere or octahedral map,
 /// or the edge of one hemisphere of a dual-paraboloid map (the image is twice as wide).

@@ -124,6 +124,10 @@ pub enum EnvMapError {
     /// An argument outside its domain (a zero size, a zero view direction, ...).
     #[error("{0}")]
     InvalidArgument(String),
+    /// Decoding or making a map would take more memory than the job's limit
+    /// ([`budget::limit`]); the error says how much, the limit, and what to do.
+    #[error("{0}")]
+    Memory(#[from] budget::OverBudget),
 }
 
 impl EnvMapError {

@@ -59,7 +59,7 @@ mod resample;
 mod sphere;
 mod texture;
 
-pub use convert::{EnvMapImage, convert, convert_image, equivalent_size};
+pub use convert::{EnvMapImage, convert, convert_image, equivalent_size, texel_count};
 pub use cube::{CubeMap, Face, FaceImage, cube_coords, cube_coords_f64};
 pub use environment::{Environment, Transformed};
 pub use equirect::{Equirect, LatLong, equirect_direction, equirect_uv};

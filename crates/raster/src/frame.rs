@@ -57,6 +57,24 @@ impl std::ops::AddAssign for FrameStats {
 /// for many GB, and keeps every count of the bins within `u32`.
 pub const MAX_BIN_ENTRIES: u64 = 1 << 27;
 
+/// When the draws recorded but not yet run hold more than this many bytes of set-up
+/// triangles and bins, they are run before the next draw is recorded (the image is the same:
+/// commands run per tile in submission order). Without it a frame of many heavy meshes keeps
+/// every triangle of every draw until it finishes: forty 8M-triangle meshes would hold 90 GB.
+pub const MAX_PENDING_BYTES: u64 = 512 << 20;
+
+/// The most memory one draw of `vertices` vertices and `triangles` triangles with varyings
+/// `V` takes while it is recorded: the shaded vertices, the set-up triangles twice (the
+/// parallel chunks and their concatenation) and the bins (one entry per triangle and tile it
+/// touches, at least one per triangle). For memory estimates made before drawing.
+pub fn draw_bytes<V: crate::shader::Varyings>(vertices: u64, triangles: u64) -> u64 {
+    let vertex = std::mem::size_of::<(ClipVertex<V>, u32)>() as u64;
+    let triangle = std::mem::size_of::<Triangle<V>>() as u64;
+    vertices
+        .saturating_mul(vertex)
+        .saturating_add(triangles.saturating_mul(2 * triangle + 4))
+}
+
 /// A recorded draw, type-erased over its shader.
 trait TileJob: Sync {
     fn run(&self, tile: &mut TileTarget<'_>);
@@ -181,6 +199,11 @@ pub struct Frame<'a> {
     /// When recorded draws hold more entries than this, they are run before the next one is
     /// recorded ([`MAX_BIN_ENTRIES`]; smaller in tests).
     entry_budget: u64,
+    /// Bytes of triangles and bins held by the recorded draws.
+    pending_bytes: u64,
+    /// When recorded draws hold more bytes than this, they are run before the next one is
+    /// recorded ([`MAX_PENDING_BYTES`]; smaller in tests).
+    byte_budget: u64,
 }
 
 impl<'a> Frame<'a> {
@@ -192,6 +215,8 @@ impl<'a> Frame<'a> {
             stats: FrameStats::default(),
             pending_entries: 0,
             entry_budget: MAX_BIN_ENTRIES,
+            pending_bytes: 0,
+            byte_budget: MAX_PENDING_BYTES,
         }
     }
 
@@ -304,10 +329,15 @@ impl<'a> Frame<'a> {
         }
         // Commands run per tile in submission order, so running the recorded ones now draws
         // the same image; it bounds what the frame's bins hold at once.
-        if self.pending_entries + entries > self.entry_budget {
+        let bytes =
+            (tris.len() * std::mem::size_of::<Triangle<S::Varyings>>()) as u64 + 4 * entries;
+        if self.pending_entries + entries > self.entry_budget
+            || self.pending_bytes + bytes > self.byte_budget
+        {
             self.flush();
         }
         self.pending_entries += entries;
+        self.pending_bytes += bytes;
         let bins = bin(&tris, tiles, entries);
         let (depth_func, depth_write) = (state.depth.func, state.depth.write);
         let stencil = state.stencil;
@@ -357,6 +387,7 @@ impl<'a> Frame<'a> {
         }
         let commands = std::mem::take(&mut self.commands);
         self.pending_entries = 0;
+        self.pending_bytes = 0;
         let mut tiles = self.fb.tile_targets();
         tiles
             .par_iter_mut()
@@ -578,10 +609,11 @@ mod tests {
         }
     }
 
-    fn render(entry_budget: u64) -> Vec<Vec4> {
+    fn render(entry_budget: u64, byte_budget: u64) -> Vec<Vec4> {
         let mut fb = Framebuffer::new(200, 130).unwrap();
         let mut frame = Frame::new(&mut fb);
         frame.entry_budget = entry_budget;
+        frame.byte_budget = byte_budget;
         frame.clear(Some(Vec4::ZERO), Some(1.0), Some(0));
         let state = DrawState {
             blend: Some(Blend::ALPHA_OVER),
@@ -610,10 +642,10 @@ mod tests {
 
     #[test]
     fn running_recorded_draws_early_draws_the_same_image() {
-        let whole = render(MAX_BIN_ENTRIES);
-        // A budget of one entry runs every draw before the next is recorded.
-        let early = render(1);
-        assert_eq!(whole, early);
+        let whole = render(MAX_BIN_ENTRIES, MAX_PENDING_BYTES);
+        // A budget of one entry, or of one byte, runs every draw before the next is recorded.
+        assert_eq!(whole, render(1, MAX_PENDING_BYTES));
+        assert_eq!(whole, render(MAX_BIN_ENTRIES, 1));
         assert_ne!(
             whole[130 / 2 * 200 + 100],
             Vec4::ZERO,

@@ -25,7 +25,7 @@ mod shader;
 mod state;
 
 pub use error::RasterError;
-pub use frame::{Frame, FrameStats, MAX_BIN_ENTRIES};
+pub use frame::{Frame, FrameStats, MAX_BIN_ENTRIES, MAX_PENDING_BYTES, draw_bytes};
 pub use framebuffer::{Framebuffer, MAX_PIXELS, MAX_SIDE, TILE, check_size};
 pub use shader::{Block, ClipVertex, Fragment, Quad, QuadWeights, Shader, Varyings, vec3_at};
 pub use state::{

@@ -9,6 +9,9 @@ pub enum RenderError {
     /// An environment map could not be loaded.
     #[error(transparent)]
     Envmap(#[from] envmap::EnvMapError),
+    /// The job would take more memory than its limit.
+    #[error(transparent)]
+    Memory(#[from] budget::OverBudget),
     /// Something the scene asks for that this renderer cannot do.
     #[error("{0}")]
     Unsupported(String),

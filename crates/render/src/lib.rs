@@ -4,6 +4,7 @@
 
 mod cubemap;
 mod error;
+pub mod memory;
 pub mod mirrors;
 mod output;
 mod renderer;

@@ -37,6 +37,7 @@ pub mod error;
 mod file;
 pub mod light;
 pub mod material;
+pub mod memory;
 pub mod mesh;
 pub mod mirror;
 pub mod object;

@@ -582,3 +582,53 @@ fn buffer_uris_resolve_inside_the_model_folder() {
         );
     }
 }
+
+#[test]
+fn a_mesh_placed_by_many_nodes_is_decoded_once() {
+    // 400 nodes placing one mesh (a file of many instances): one decoded mesh, shared.
+    let (buf, nv, ni) = box_buffer();
+    let uri = format!("data:application/octet-stream;base64,{}", base64(&buf));
+    let nodes: Vec<String> = (0..400)
+        .map(|i| format!(r#"{{"mesh": 0, "translation": [{}, 0, 0]}}"#, 3 * i))
+        .collect();
+    let node_list: Vec<String> = (0..400).map(|i| i.to_string()).collect();
+    let doc = format!(
+        r#"{{
+  "asset": {{"version": "2.0"}},
+  "scene": 0,
+  "scenes": [{{"nodes": [{}]}}],
+  "nodes": [{}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}}],
+  "buffers": [{{"uri": "{uri}", "byteLength": {}}}],
+  "bufferViews": [
+    {{"buffer": 0, "byteOffset": 0, "byteLength": {}}},
+    {{"buffer": 0, "byteOffset": {}, "byteLength": {}}}
+  ],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": {nv}, "type": "VEC3",
+      "min": [-0.5, -0.5, -0.5], "max": [0.5, 0.5, 0.5]}},
+    {{"bufferView": 1, "componentType": 5123, "count": {ni}, "type": "SCALAR"}}
+  ]
+}}"#,
+        node_list.join(", "),
+        nodes.join(", "),
+        buf.len(),
+        nv * 12,
+        nv * 24,
+        ni * 2,
+    );
+    let prims = gltf::from_slice(doc.as_bytes(), None, Normals::Auto).expect("loads");
+    assert_eq!(prims.len(), 400);
+    assert!(
+        prims
+            .iter()
+            .all(|p| std::sync::Arc::ptr_eq(&p.mesh, &prims[0].mesh)),
+        "every instance shares the one decoded mesh"
+    );
+    // Each instance keeps its own placement.
+    let xs: Vec<f32> = prims.iter().map(|p| p.transform.w_axis.x).collect();
+    let mut sorted = xs.clone();
+    sorted.sort_by(f32::total_cmp);
+    sorted.dedup();
+    assert_eq!(sorted.len(), 400, "400 distinct placements");
+}

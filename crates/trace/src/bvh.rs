@@ -94,6 +94,11 @@ struct Prim {
     index: u32,
 }
 
+/// What building a tree takes per primitive: its build record, about two nodes (a leaf holds
+/// few primitives) and its entry in the order.
+pub const BUILD_BYTES_PER_PRIMITIVE: usize =
+    std::mem::size_of::<Prim>() + 2 * std::mem::size_of::<Node>() + 4;
+
 /// Statistics of a built tree.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BvhStats {

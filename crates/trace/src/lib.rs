@@ -27,6 +27,7 @@
 pub mod bvh;
 pub mod camera;
 pub mod intersect;
+pub mod memory;
 mod path;
 pub mod progress;
 pub mod ray;
@@ -60,6 +61,9 @@ pub enum TraceError {
     /// An option is out of range.
     #[error("{0}")]
     Option(String),
+    /// The job would take more memory than its limit.
+    #[error(transparent)]
+    Memory(#[from] budget::OverBudget),
 }
 
 /// Per-render choices; `None` takes the scene's setting.

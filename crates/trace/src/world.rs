@@ -193,6 +193,17 @@ impl TraceScene {
         }
     }
 
+    /// What building the traced scene takes per triangle at its peak, for memory estimates
+    /// made before it is built: the world-space triangles and their attributes twice (built,
+    /// then reordered along the tree), their boxes, the tree's build records, about two
+    /// nodes per triangle and its order.
+    pub fn bytes_per_triangle() -> u64 {
+        use std::mem::size_of;
+        (2 * (size_of::<TriGeom>() + size_of::<TriAttr>())
+            + size_of::<(Vec3, Vec3)>()
+            + crate::bvh::BUILD_BYTES_PER_PRIMITIVE) as u64
+    }
+
     /// The number of triangles traced.
     pub fn triangle_count(&self) -> usize {
         self.tris.len()

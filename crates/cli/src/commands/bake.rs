@@ -82,9 +82,26 @@ pub fn run(args: Args) -> Result<()> {
         // A bad destination fails before the bake rather than after it.
         envmap::io::check_destination(&args.output)?;
     }
+    let size = envmap::equivalent_size(args.size, layout.projection());
+    let mut bake = budget::Estimate::new();
+    bake.add(
+        format!("the {0}x{0} cube map", args.size),
+        scene::memory::cube_map_bytes(args.size),
+    )
+    .add(
+        format!("the {layout} written"),
+        // Texels, and the image encoded from them.
+        envmap::texel_count(layout.projection(), size) * (16 + 12),
+    );
+    render::memory::check(
+        &scene,
+        args.size,
+        args.size,
+        &render::FrameOptions::default(),
+        bake,
+    )?;
     let renderer = Renderer::new(&scene)?;
     let cube = renderer.bake_cube(at, args.size, hidden, &render::FrameOptions::default())?;
-    let size = envmap::equivalent_size(args.size, layout.projection());
     let written = envmap::io::write_envmap(
         &cube,
         &args.output,

@@ -32,9 +32,16 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let scene = load_scene(args.scene.as_deref())?;
     let size = frame_size(args.size, &scene)?;
+    let options = args.technique.frame_options();
+    render::memory::check(
+        &scene,
+        size.width,
+        size.height,
+        &options,
+        Default::default(),
+    )?;
     let renderer = Renderer::new(&scene)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
-    let options = args.technique.frame_options();
     for _ in 0..args.warmup {
         renderer.render(&mut fb, &scene.camera, &options)?;
     }

@@ -75,13 +75,16 @@ pub fn run(args: Args) -> Result<()> {
 
     // Both pictures are point-sampled at the pixel centres: the trace with 1 sample per
     // pixel, so the comparison is pixel for pixel.
-    let t = Instant::now();
-    let renderer = Renderer::new(&scene)?;
-    let mut fb = Framebuffer::new(size.width, size.height)?;
     let frame = FrameOptions {
         filter: Some(args.filter),
         ..FrameOptions::default()
     };
+    // Both run one after the other: each is checked on its own.
+    render::memory::check(&scene, size.width, size.height, &frame, Default::default())?;
+    trace::memory::check(&scene, size.width, size.height)?;
+    let t = Instant::now();
+    let renderer = Renderer::new(&scene)?;
+    let mut fb = Framebuffer::new(size.width, size.height)?;
     renderer.render(&mut fb, &scene.camera, &frame)?;
     let raster = render::color_image(&fb);
     let raster_time = t.elapsed();

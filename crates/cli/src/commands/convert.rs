@@ -93,6 +93,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .transpose()?
         .unwrap_or(Mat3::IDENTITY);
 
+    // What the input decodes to is checked from its headers before it is read.
+    let input_bytes = envmap::io::map_bytes(envmap::io::envmap_pixels(&args.input)?);
+    budget::check(&format!("reading {}", args.input.display()), input_bytes)?;
     let mut loaded = envmap::io::load_envmap(&args.input, from, args.view.as_ref().map(|_| view))?;
     if loaded.clamped > 0 && !args.quiet {
         errln!(
@@ -110,6 +113,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let size = args
         .size
         .unwrap_or_else(|| envmap::equivalent_size(loaded.map.cube_equivalent(), to.projection()));
+    let mut job = budget::Estimate::new();
+    job.add(
+        format!("the map read from {}", args.input.display()),
+        input_bytes,
+    )
+    .add(
+        format!("the {to} written"),
+        // Texels, and the image encoded from them.
+        envmap::texel_count(to.projection(), size) * (16 + 12),
+    );
+    job.check(&format!("converting {}", args.input.display()))?;
     let loaded_in = start.elapsed();
     if sampling == Sampling::Area {
         loaded.map.build_mips();

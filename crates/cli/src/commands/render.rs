@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
+use budget::Estimate;
 use raster::Framebuffer;
 use render::{EnvProjection, FrameOptions, Renderer};
 use scene::{EnvmapInterp, MirrorAlgorithm};
@@ -139,6 +140,7 @@ pub fn run(args: Args) -> Result<()> {
             size,
             delay_ms: args.delay,
         };
+        render::memory::check(&scene, size.width, size.height, &options, Estimate::new())?;
         let renderer = Renderer::new(&scene)?;
         return turntable::render(&renderer, &options, &job);
     }
@@ -158,6 +160,7 @@ pub fn run(args: Args) -> Result<()> {
     };
     check_outputs(&destinations)?;
     let passes_dir = args.passes.as_deref().map(ensure_dir).transpose()?;
+    render::memory::check(&scene, size.width, size.height, &options, Estimate::new())?;
     let renderer = Renderer::new(&scene)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
     let mut set = envmap::io::FileSet::new();

@@ -57,6 +57,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             // What the file names is read too: the environment image is decoded and every
             // fixed environment built, as rendering would, so "ok" means it renders.
             // The whole chain: "cannot access" alone does not say why.
+            let (w, h) = s.settings.size.unwrap_or((1280, 720));
+            render::memory::check(&s, w, h, &Default::default(), Default::default())
+                .with_context(|| name.clone())?;
             render::Renderer::new(&s).with_context(|| name.clone())?;
             outln!("{name}: ok")?;
             out!("{}", s.summary())?;

@@ -44,6 +44,7 @@ pub fn run(args: Args) -> Result<()> {
     envmap::io::Format::from_path(&args.output)?;
     let scene = load_scene(args.scene.as_deref())?;
     let size = frame_size(args.size, &scene)?;
+    trace::memory::check(&scene, size.width, size.height)?;
     let tracer = Tracer::new(&scene)?;
     let options = TraceOptions {
         spp: args.spp,

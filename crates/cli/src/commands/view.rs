@@ -106,6 +106,14 @@ pub fn run(args: Args) -> Result<()> {
     if options.frames.is_none() {
         outln!("speculum view: press ? in the window for the keys")?;
     }
+    // At the window's first size; a window made larger later grows its framebuffer.
+    render::memory::check(
+        &scene,
+        size.width,
+        size.height,
+        &technique,
+        Default::default(),
+    )?;
     let report = viewer::run(&scene, &options)?;
     for at in report.sizes() {
         if let Some((render, present)) = report.median_at(at) {

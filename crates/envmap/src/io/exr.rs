@@ -119,6 +119,7 @@ pub fn read_exr_bytes(bytes: &[u8], path: &Path) -> Result<(Rgb32FImage, ExrMeta
             ),
         ));
     }
+    super::check_decode(path, size.width() as u32, size.height() as u32)?;
     let codec = header.compression;
     if !decoder_has(codec) {
         return Err(EnvMapError::UnsupportedCompression {

@@ -145,6 +145,77 @@ pub fn read_file(path: &std::path::Path, limit: u64) -> std::io::Result<Vec<u8>>
 /// The largest image or environment-map file read: 4 GiB.
 pub const MAX_FILE_BYTES: u64 = 4 << 30;
 
+/// What decoding one pixel of an image takes at most: the decoder's own buffer (RGBA in f32
+/// at most, 16 bytes) and the linear RGB f32 copy made of it (12 bytes).
+const DECODE_BYTES_PER_PIXEL: u64 = 16 + 12;
+
+/// What loading a map of one pixel takes, for job estimates ([`map_bytes`]): decoding it
+/// ([`DECODE_BYTES_PER_PIXEL`]), its 16-byte texel and a third more for its mip levels.
+const MAP_BYTES_PER_PIXEL: u64 = DECODE_BYTES_PER_PIXEL + 16 * 4 / 3;
+
+/// What loading an environment map of `pixels` pixels takes: decoding, texels, mip levels.
+pub fn map_bytes(pixels: u64) -> u64 {
+    pixels.saturating_mul(MAP_BYTES_PER_PIXEL)
+}
+
+/// Refuses to decode `width` x `height` pixels of `path` when that alone exceeds the memory
+/// limit: a 391 KB PNG may decode to 16384x8192 pixels, 3.5 GiB.
+fn check_decode(path: &Path, width: u32, height: u32) -> Result<()> {
+    let pixels = u64::from(width) * u64::from(height);
+    budget::check(
+        &format!("{}: decoding its {width}x{height} pixels", path.display()),
+        pixels * DECODE_BYTES_PER_PIXEL,
+    )?;
+    Ok(())
+}
+
+/// The pixel count of an environment map on disk, read from the headers only: one image, or
+/// the six faces of a folder. For memory estimates made before loading ([`map_bytes`]).
+pub fn envmap_pixels(path: &Path) -> Result<u64> {
+    if path.is_dir() {
+        let mut total = 0u64;
+        for entry in std::fs::read_dir(path).map_err(|e| EnvMapError::io(path, e))? {
+            let face = entry.map_err(|e| EnvMapError::io(path, e))?.path();
+            let known = face
+                .extension()
+                .is_some_and(|e| Format::from_extension(&e.to_string_lossy()).is_some());
+            if known && face.is_file() {
+                total = total.saturating_add(image_pixels(&face)?);
+            }
+        }
+        return Ok(total);
+    }
+    image_pixels(path)
+}
+
+/// The pixel count an image file's header states.
+fn image_pixels(path: &Path) -> Result<u64> {
+    let mut magic = [0u8; 4];
+    {
+        use std::io::Read;
+        let mut f = std::fs::File::open(path).map_err(|e| EnvMapError::io(path, e))?;
+        // A short file has no header to read: its decode will say so.
+        if f.read_exact(&mut magic).is_err() {
+            return Ok(0);
+        }
+    }
+    if magic == [0x76, 0x2f, 0x31, 0x01] {
+        let file = std::fs::File::open(path).map_err(|e| EnvMapError::io(path, e))?;
+        let meta = ::exr::meta::MetaData::read_from_buffered(std::io::BufReader::new(file), false)
+            .map_err(|e| EnvMapError::decode(path, e))?;
+        return Ok(meta
+            .headers
+            .first()
+            .map_or(0, |h| h.layer_size.area() as u64));
+    }
+    let (w, h) = image::ImageReader::open(path)
+        .and_then(image::ImageReader::with_guessed_format)
+        .map_err(|e| EnvMapError::io(path, e))?
+        .into_dimensions()
+        .map_err(|e| EnvMapError::decode(path, e))?;
+    Ok(u64::from(w) * u64::from(h))
+}
+
 /// Loads an image as linear f32 RGB (sRGB-decoded if 8- or 16-bit; alpha dropped).
 pub fn load_image(path: impl AsRef<Path>) -> Result<Rgb32FImage> {
     load_image_meta(path.as_ref()).map(|(img, _)| img)
@@ -169,9 +240,12 @@ pub fn decode_image_meta(bytes: &[u8], path: &Path) -> Result<(Rgb32FImage, Imag
             },
         ));
     }
-    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
-        .with_guessed_format()
-        .map_err(|e| EnvMapError::io(path, e))?;
+    let open = || {
+        image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| EnvMapError::io(path, e))
+    };
+    let mut reader = open()?;
     let format = match reader.format() {
         Some(image::ImageFormat::Png) => Format::Png,
         Some(image::ImageFormat::Jpeg) => Format::Jpeg,
@@ -197,6 +271,15 @@ pub fn decode_image_meta(bytes: &[u8], path: &Path) -> Result<(Rgb32FImage, Imag
             "the JPEG file is truncated (no end-of-image marker)",
         ));
     }
+    // The header's size is checked against the job's memory limit before anything is
+    // decoded, and the decoder may allocate up to that limit (its own default, 512 MiB,
+    // would refuse a 16384x8192 HDR panorama that fits).
+    if let Ok((w, h)) = open()?.into_dimensions() {
+        check_decode(path, w, h)?;
+    }
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(budget::limit());
+    reader.limits(limits);
     let img = reader.decode().map_err(|e| match e {
         image::ImageError::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
             EnvMapError::decode(path, "the file is truncated")

@@ -29,6 +29,7 @@ pub(crate) fn check_map_size(what: &str, w: u32, h: u32, planes: u32) -> Result<
             gib(MAX_MAP_TEXELS)
         )));
     }
+    budget::check(&format!("making {what} of {w}x{h} texels"), texels * 16)?;
     Ok(())
 }
 

@@ -309,7 +309,7 @@ fn exit_sphere(p: Vec3, t: Vec3, c: Vec3, radius: f32, eta: f32) -> Option<Vec3>
 }
 
 /// Per-vertex lookup data: reflection, refraction per channel, Fresnel weight.
-type VertexLookup = ((Vec3, Vec3), (Vec3, Vec3), f32);
+pub(crate) type VertexLookup = ((Vec3, Vec3), (Vec3, Vec3), f32);
 
 impl EnvMappedShader<'_> {
     /// Shades a quad from the lookup directions at its four pixels (helpers too): their

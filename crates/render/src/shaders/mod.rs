@@ -6,6 +6,7 @@ mod flat;
 mod phong;
 mod sky;
 
+pub(crate) use envmapped::VertexLookup;
 pub use envmapped::{Coordinates, EnvMappedShader, Optics, PerPixel, PerVertex, exit_direction};
 pub use flat::FlatShader;
 pub use phong::PhongShader;

@@ -30,8 +30,8 @@ const PRIMITIVES: [&str; 9] = [
 /// smooth-looking sphere, well below what exhausts memory.
 const MAX_PRIMITIVE_VERTICES: u64 = 1 << 22;
 
-/// A glTF file's primitives, each with its shared mesh.
-pub(super) type GltfParts = Arc<Vec<(GltfPrimitive, Arc<Mesh>)>>;
+/// A glTF file's primitives (each with its shared mesh).
+pub(super) type GltfParts = Arc<Vec<GltfPrimitive>>;
 
 /// What a `mesh` table gives.
 pub(super) enum MeshSource {
@@ -45,9 +45,39 @@ pub(super) enum MeshSource {
 pub(super) struct MeshCache {
     meshes: HashMap<String, Arc<Mesh>>,
     gltf: HashMap<(PathBuf, String), GltfParts>,
+    /// The distinct meshes loaded so far and their bytes, for the memory budget.
+    loaded: usize,
+    loaded_bytes: u64,
 }
 
+/// What reading a mesh file may take beyond its bytes, per byte of the file: OBJ text and
+/// glTF buffers both decode to at most a few times their size (an OBJ face line `f 1 2 3` of
+/// 8 bytes is a 12-byte triangle; tobj's arrays are held beside ours while they are moved).
+const MESH_FILE_EXPANSION: u64 = 8;
+
 impl MeshCache {
+    /// Admits `bytes` more of meshes for the key `v`, refusing it when the meshes read so far
+    /// and it exceed the memory limit: forty meshes that each fit their own bound may not
+    /// fit together.
+    fn admit(&mut self, v: &Value, what: &str, bytes: u64) -> Result<()> {
+        let mut estimate = budget::Estimate::new();
+        estimate
+            .add(
+                format!("the {} meshes read before it", self.loaded),
+                self.loaded_bytes,
+            )
+            .add(what, bytes);
+        estimate
+            .check("reading the scene's meshes")
+            .map_err(|e| v.invalid(e.to_string()))
+    }
+
+    /// Counts a mesh admitted by [`MeshCache::admit`] as loaded.
+    fn loaded(&mut self, meshes: usize, bytes: u64) {
+        self.loaded += meshes;
+        self.loaded_bytes = self.loaded_bytes.saturating_add(bytes);
+    }
+
     /// A `mesh` table: the mesh (shared when already loaded) and its `fit`.
     pub fn read(&mut self, v: &Value) -> Result<(MeshSource, Option<f32>)> {
         let t = v.table()?;
@@ -83,11 +113,16 @@ impl MeshCache {
         let (normals, fit) = read_normals_and_fit(t)?;
         t.finish_kind(&format!("primitive \"{name}\""))?;
         let key = format!("{name}:{}:{normals:?}", params_key(t));
-        let mesh = self
-            .meshes
-            .entry(key)
-            .or_insert_with(|| Arc::new(with_normals(mesh, normals)))
-            .clone();
+        if let Some(m) = self.meshes.get(&key) {
+            return Ok((MeshSource::One(m.clone()), fit));
+        }
+        // Built before it is counted: a primitive is bounded on its own
+        // (MAX_PRIMITIVE_VERTICES, a few hundred MB at most).
+        let mesh = Arc::new(with_normals(mesh, normals));
+        let v = t.get("primitive").expect("present");
+        self.admit(&v, &format!("the primitive \"{name}\""), mesh.heap_bytes())?;
+        self.loaded(1, mesh.heap_bytes());
+        self.meshes.insert(key, mesh.clone());
         Ok((MeshSource::One(mesh), fit))
     }
 
@@ -113,6 +148,10 @@ impl MeshCache {
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
+        // The file's size bounds what it decodes to: checked before it is read, and what it
+        // decoded to is counted after.
+        let file_bytes = std::fs::metadata(&path).map_or(0, |m| m.len());
+        let file_estimate = file_bytes.saturating_mul(MESH_FILE_EXPANSION);
         let mesh_error = |source| {
             f.error(ErrorKind::Mesh {
                 key: "file".to_owned(),
@@ -126,7 +165,9 @@ impl MeshCache {
                 if let Some(m) = self.meshes.get(&key) {
                     return Ok((MeshSource::One(m.clone()), fit));
                 }
+                self.admit(&f, &format!("reading {}", path.display()), file_estimate)?;
                 let mesh = Arc::new(crate::mesh::obj::load(&path, normals).map_err(mesh_error)?);
+                self.loaded(1, mesh.heap_bytes());
                 self.meshes.insert(key, mesh.clone());
                 Ok((MeshSource::One(mesh), fit))
             }
@@ -135,15 +176,18 @@ impl MeshCache {
                 if let Some(p) = self.gltf.get(&key) {
                     return Ok((MeshSource::Gltf(p.clone()), fit));
                 }
-                let prims = crate::mesh::gltf::load(&path, normals).map_err(mesh_error)?;
-                let prims: Vec<_> = prims
-                    .into_iter()
-                    .map(|p| {
-                        let m = Arc::new(p.mesh.clone());
-                        (p, m)
-                    })
+                self.admit(&f, &format!("reading {}", path.display()), file_estimate)?;
+                let prims = Arc::new(crate::mesh::gltf::load(&path, normals).map_err(mesh_error)?);
+                // Primitives that share a decoded mesh count it once.
+                let mut seen = std::collections::HashSet::new();
+                let distinct: Vec<&Arc<Mesh>> = prims
+                    .iter()
+                    .map(|p| &p.mesh)
+                    .filter(|m| seen.insert(Arc::as_ptr(m)))
                     .collect();
-                let prims = Arc::new(prims);
+                let bytes = distinct.iter().map(|m| m.heap_bytes()).sum();
+                self.admit(&f, &format!("the meshes of {}", path.display()), bytes)?;
+                self.loaded(distinct.len(), bytes);
                 self.gltf.insert(key, prims.clone());
                 Ok((MeshSource::Gltf(prims), fit))
             }

@@ -64,8 +64,8 @@ impl<'c> Loader<'c> {
             MeshSource::Gltf(prims) => {
                 // Fit the whole file (all primitives as the file places them), not each part.
                 let mut bounds: Option<Aabb> = None;
-                for (p, mesh) in prims.iter() {
-                    let b = mesh.bounds().transformed(p.transform);
+                for p in prims.iter() {
+                    let b = p.mesh.bounds().transformed(p.transform);
                     bounds = Some(match bounds {
                         Some(a) => Aabb {
                             min: a.min.min(b.min),
@@ -75,7 +75,7 @@ impl<'c> Loader<'c> {
                     });
                 }
                 let fit = bounds.map_or(Mat4::IDENTITY, |b| fit_matrix(fit, b));
-                for (p, mesh) in prims.iter() {
+                for p in prims.iter() {
                     let material = material
                         .clone()
                         .or_else(|| p.material.clone())
@@ -88,7 +88,7 @@ impl<'c> Loader<'c> {
                     )?;
                     out.push(Object {
                         name: format!("{name}/{}", p.name),
-                        mesh: mesh.clone(),
+                        mesh: p.mesh.clone(),
                         transform: transform_value * fit * p.transform,
                         material,
                         environment,

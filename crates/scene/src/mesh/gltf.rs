@@ -8,7 +8,9 @@
 //! Compressed meshes (`KHR_draco_mesh_compression`, `EXT_meshopt_compression`) are refused with
 //! an error naming the extension.
 
+use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3};
 use gltf::accessor::{DataType, Dimensions};
@@ -24,8 +26,9 @@ use crate::material::{Glass, Ior, Material, MirrorMaterial, Phong};
 pub struct GltfPrimitive {
     /// `node name/mesh name#k` (names from the file, or their indices).
     pub name: String,
-    /// The primitive's triangles in the node's local space.
-    pub mesh: Mesh,
+    /// The primitive's triangles in the node's local space, shared by every node that
+    /// places the same glTF mesh (a mesh is decoded once however many nodes instance it).
+    pub mesh: Arc<Mesh>,
     /// The node's world transform in the file's scene (column vectors, `p' = M p`).
     pub transform: Mat4,
     /// The primitive's material mapped to ours, or `None` when it has none (glTF's default
@@ -108,6 +111,34 @@ fn read(
     let buffers = read_buffers(&gltf, file, base_dir)?;
 
     let mut out = Vec::new();
+    // Each glTF mesh decoded once, by index: four hundred nodes placing one 200k-vertex mesh
+    // hold one copy of it, not four hundred.
+    let mut decoded: HashMap<usize, Vec<DecodedPrimitive>> = HashMap::new();
+    let mut instance = |mesh: &gltf::Mesh, node_name: &str, world: Mat4| -> Result<(), MeshError> {
+        let prims = match decoded.entry(mesh.index()) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(e) => {
+                e.insert(decode_mesh(mesh, &buffers, normals)?)
+            }
+        };
+        let mesh_name = mesh
+            .name()
+            .map_or_else(|| format!("mesh{}", mesh.index()), str::to_owned);
+        for p in prims.iter() {
+            let name = if node_name.is_empty() {
+                format!("{mesh_name}#{}", p.index)
+            } else {
+                format!("{node_name}/{mesh_name}#{}", p.index)
+            };
+            out.push(GltfPrimitive {
+                name,
+                mesh: p.mesh.clone(),
+                transform: world,
+                material: p.material.clone(),
+            });
+        }
+        Ok(())
+    };
     let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
     match scene {
         Some(scene) => {
@@ -140,7 +171,7 @@ fn read(
                     let node_name = node
                         .name()
                         .map_or_else(|| format!("node{}", node.index()), str::to_owned);
-                    read_mesh(&mesh, &node_name, world, &buffers, normals, &mut out)?;
+                    instance(&mesh, &node_name, world)?;
                 }
                 stack.extend(node.children().map(|c| (c, world, depth + 1)));
             }
@@ -148,7 +179,7 @@ fn read(
         None => {
             // No scene: every mesh, unplaced.
             for mesh in gltf.meshes() {
-                read_mesh(&mesh, "", Mat4::IDENTITY, &buffers, normals, &mut out)?;
+                instance(&mesh, "", Mat4::IDENTITY)?;
             }
         }
     }
@@ -417,17 +448,24 @@ fn fits_view(
     Ok(())
 }
 
-fn read_mesh(
+/// One triangle primitive of a glTF mesh, decoded once and placed by every node of the mesh.
+struct DecodedPrimitive {
+    /// Its index in the mesh.
+    index: usize,
+    mesh: Arc<Mesh>,
+    material: Option<Material>,
+}
+
+/// Decodes the triangle primitives of a glTF mesh (points and lines are left out).
+fn decode_mesh(
     mesh: &gltf::Mesh,
-    node_name: &str,
-    transform: Mat4,
     buffers: &[Vec<u8>],
     normals: Normals,
-    out: &mut Vec<GltfPrimitive>,
-) -> Result<(), MeshError> {
+) -> Result<Vec<DecodedPrimitive>, MeshError> {
     let mesh_name = mesh
         .name()
         .map_or_else(|| format!("mesh{}", mesh.index()), str::to_owned);
+    let mut out = Vec::new();
     for primitive in mesh.primitives() {
         let mode = primitive.mode();
         if !matches!(
@@ -520,19 +558,13 @@ fn read_mesh(
             .material()
             .index()
             .map(|_| map_material(&primitive.material()));
-        let name = if node_name.is_empty() {
-            format!("{mesh_name}#{}", primitive.index())
-        } else {
-            format!("{node_name}/{mesh_name}#{}", primitive.index())
-        };
-        out.push(GltfPrimitive {
-            name,
-            mesh: m,
-            transform,
+        out.push(DecodedPrimitive {
+            index: primitive.index(),
+            mesh: Arc::new(m),
             material,
         });
     }
-    Ok(())
+    Ok(out)
 }
 
 /// Triangles from a triangle list, strip or fan (glTF 2.0 spec, section 3.7.2.1).

@@ -266,6 +266,14 @@ impl Mesh {
         self.triangles.len()
     }
 
+    /// The bytes its vertex and index arrays hold (what the memory budget counts for it).
+    pub fn heap_bytes(&self) -> u64 {
+        let uvs = self.uvs.as_ref().map_or(0, Vec::len);
+        (self.positions.len() * 2 * std::mem::size_of::<Vec3>()
+            + uvs * std::mem::size_of::<Vec2>()
+            + self.triangles.len() * std::mem::size_of::<[u32; 3]>()) as u64
+    }
+
     /// The bounding box of the positions.
     pub fn bounds(&self) -> Aabb {
         let mut min = Vec3::splat(f32::INFINITY);

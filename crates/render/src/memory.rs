@@ -1,0 +1,135 @@
+//! What rasterizing a scene takes in memory, estimated before anything large is allocated:
+//! the scene's own part ([`scene::memory::estimate`]: meshes, environment maps) and the
+//! renderer's — the framebuffer, the triangles of the draws, resampled projections, sphere
+//! maps made per view and dynamic cube maps. A job checks the sum against its limit
+//! ([`budget::Estimate::check`]) and is refused with it, instead of running out of memory.
+
+use budget::Estimate;
+use raster::{MAX_PENDING_BYTES, TILE};
+use scene::memory::{cube_map_bytes, sphere_map_bytes};
+use scene::{ObjectEnvironment, Scene, SphereMapSource, SphereMapView};
+
+use crate::{FrameOptions, RenderError};
+
+/// Bytes per pixel of a framebuffer (RGBA f32 colour, f32 depth, u8 stencil).
+const FRAMEBUFFER_BYTES_PER_PIXEL: u64 = 16 + 4 + 1;
+
+/// A `w` x `h` framebuffer (tiles are whole, so the edges are rounded up to a tile).
+pub fn framebuffer_bytes(width: u32, height: u32) -> u64 {
+    let (tw, th) = (
+        u64::from(width.div_ceil(TILE) * TILE),
+        u64::from(height.div_ceil(TILE) * TILE),
+    );
+    tw * th * FRAMEBUFFER_BYTES_PER_PIXEL
+}
+
+/// One draw of a mesh, with the largest varyings of our shaders (the per-vertex lookup's).
+fn draw_bytes(vertices: usize, triangles: usize) -> u64 {
+    raster::draw_bytes::<crate::shaders::VertexLookup>(vertices as u64, triangles as u64)
+}
+
+/// What rendering `scene` into `frames_alive` framebuffers of `width` x `height` (with
+/// `options`) takes: the scene's part and the renderer's.
+pub fn estimate(
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    options: &FrameOptions,
+) -> Result<Estimate, RenderError> {
+    let mut e = scene::memory::estimate(scene)?;
+    e.add(
+        format!("the {width}x{height} framebuffer and its image"),
+        // The image written from it: RGB f32.
+        framebuffer_bytes(width, height) + u64::from(width) * u64::from(height) * 12,
+    );
+    // Draws are set up whole, and set-up triangles are held until the frame runs them (at
+    // most MAX_PENDING_BYTES of them beside the draw being set up).
+    let draws: Vec<(usize, u64)> = scene
+        .objects
+        .iter()
+        .enumerate()
+        .map(|(i, o)| {
+            (
+                i,
+                draw_bytes(o.mesh.vertex_count(), o.mesh.triangle_count()),
+            )
+        })
+        .collect();
+    if let Some(&(i, largest)) = draws.iter().max_by_key(|d| d.1) {
+        e.add(
+            format!(
+                "setting up the draw of \"{}\" ({} triangles)",
+                scene.objects[i].name,
+                scene.objects[i].mesh.triangle_count()
+            ),
+            largest,
+        );
+        let held: u64 = draws.iter().map(|d| d.1).sum::<u64>() - largest;
+        e.add(
+            "the triangles held between draws",
+            held.min(MAX_PENDING_BYTES),
+        );
+    }
+    if let Some(p) = options.projection {
+        let size = envmap::equivalent_size(options.projection_size.unwrap_or(512), p);
+        e.add(
+            format!("the environment resampled into {p}"),
+            envmap::texel_count(p, size) * 16 * 4 / 3,
+        );
+    }
+    let (mut per_view, mut cubes) = ((0usize, 0u64), (0usize, 0u64));
+    let mut largest_cube = 0;
+    for o in &scene.objects {
+        if !o.material.uses_environment() {
+            continue;
+        }
+        match &o.environment {
+            ObjectEnvironment::SphereMap(SphereMapSource::Baked {
+                view: SphereMapView::PerView,
+                size,
+                ..
+            }) => {
+                per_view.0 += 1;
+                per_view.1 += sphere_map_bytes(*size);
+            }
+            ObjectEnvironment::DynamicCube { size, .. } => {
+                cubes.0 += 1;
+                cubes.1 += cube_map_bytes(*size);
+                largest_cube = largest_cube.max(*size);
+            }
+            _ => {}
+        }
+    }
+    e.add(
+        format!("{} sphere maps made per view", per_view.0),
+        per_view.1,
+    );
+    e.add(format!("{} dynamic cube maps", cubes.0), cubes.1);
+    if largest_cube > 0 {
+        // A cube is rendered into one framebuffer of its face size, face after face.
+        e.add(
+            format!("the {largest_cube}x{largest_cube} framebuffer of a dynamic cube map"),
+            framebuffer_bytes(largest_cube, largest_cube),
+        );
+    }
+    Ok(e)
+}
+
+/// Refuses to rasterize `scene` at `width` x `height` when [`estimate`] (and `extra`, what
+/// the job adds: a bake's cube map, say) exceeds the memory limit.
+pub fn check(
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    options: &FrameOptions,
+    extra: Estimate,
+) -> Result<(), RenderError> {
+    let mut e = estimate(scene, width, height, options)?;
+    e.extend(extra);
+    let name = scene.source.as_ref().map_or_else(
+        || "the default scene".to_owned(),
+        |p| p.display().to_string(),
+    );
+    e.check(&format!("rasterizing {name} at {width}x{height}"))?;
+    Ok(())
+}
