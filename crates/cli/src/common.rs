@@ -95,6 +95,14 @@ pub fn check_outputs(paths: &[PathBuf]) -> Result<()> {
     Ok(())
 }
 
+/// Whether `path` is a finished output, for `--skip-existing`: a regular file there (through
+/// a symlink) is complete, since every output is written to a temporary and renamed into place
+/// only when whole. Anything else (nothing, a dangling symlink, a folder) is not, and is left
+/// to the destination checks.
+pub fn is_finished(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| m.is_file())
+}
+
 /// Creates a folder for outputs (and its parents).
 pub fn ensure_dir(dir: &Path) -> Result<PathBuf> {
     std::fs::create_dir_all(dir)

@@ -12,7 +12,7 @@ use anyhow::{Context, Result, bail, ensure};
 use raster::Framebuffer;
 use render::{FrameOptions, Renderer};
 
-use crate::common::{Size, ensure_dir, ms};
+use crate::common::{Size, ensure_dir, is_finished, ms};
 
 /// A `--frames` slice of the turntable's frame indices: `A..B` (half-open: A, A+1, ..,
 /// B−1), `A..=B` (inclusive), `A..` (A to the end) or `..B` (from 0).
@@ -124,6 +124,8 @@ pub struct Job {
     pub size: Size,
     /// GIF frame delay in milliseconds (GIF stores hundredths of a second).
     pub delay_ms: u32,
+    /// Leave frames (or the GIF) already written in place and render only the missing ones.
+    pub skip_existing: bool,
 }
 
 /// GIF quantization speed (image's 1 ..= 30, NeuQuant sampling every n-th pixel): 10 is the
@@ -133,46 +135,78 @@ const GIF_SPEED: i32 = 10;
 /// Renders the job's frames, with a progress bar (on a terminal) over frames.
 pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Result<()> {
     let start = Instant::now();
-    let median = match &job.output {
+    // The frames to render: the slice, less those --skip-existing leaves in place.
+    let (todo, median) = match &job.output {
         Output::Folder(dir) => {
             ensure_dir(dir)?;
             // Frames are written as they are rendered (each atomically): a long turntable
             // keeps what it finished, and slices fill one folder. Every destination is
             // checked first, so a folder or device among them fails before the first frame.
-            let paths: Vec<PathBuf> = job
+            let (todo, paths): (Vec<u32>, Vec<PathBuf>) = job
                 .range
                 .clone()
-                .map(|i| dir.join(frame_name(i, job.frames)))
-                .collect();
+                .map(|i| (i, dir.join(frame_name(i, job.frames))))
+                .filter(|(_, path)| !(job.skip_existing && is_finished(path)))
+                .unzip();
             crate::common::check_outputs(&paths)?;
-            render_frames(renderer, options, job, |i, img| {
+            let skipped = job.range.len() - todo.len();
+            if skipped > 0 {
+                outln!(
+                    "--skip-existing: {skipped} of the {} frames {}..{} are already in {}{}",
+                    job.range.len(),
+                    job.range.start,
+                    job.range.end,
+                    dir.display(),
+                    if todo.is_empty() {
+                        "; nothing to render"
+                    } else {
+                        ""
+                    }
+                )?;
+            }
+            if todo.is_empty() {
+                return Ok(());
+            }
+            let median = render_frames(renderer, options, job, &todo, |i, img| {
                 let path = dir.join(frame_name(i, job.frames));
                 Ok(envmap::io::save_image(&path, img)?)
-            })?
+            })?;
+            (todo, median)
+        }
+        Output::Gif(path) if job.skip_existing && is_finished(path) => {
+            outln!("--skip-existing: {} is already written", path.display())?;
+            return Ok(());
         }
         Output::Gif(path) => {
             envmap::io::check_destination(path)?;
             // Encoded in memory (only the small encoded file is kept), then written
             // atomically.
             let mut gif = GifWriter::new(job)?;
-            let median = render_frames(renderer, options, job, |i, img| gif.push(i, img))?;
+            let all: Vec<u32> = job.range.clone().collect();
+            let median = render_frames(renderer, options, job, &all, |i, img| gif.push(i, img))?;
             let bytes = gif.finish()?;
             envmap::io::write_file_atomic(path, &bytes)?;
-            median
+            (all, median)
         }
     };
     let what = match &job.output {
+        Output::Folder(dir) if todo.len() == 1 => {
+            format!("{} in {}", frame_name(todo[0], job.frames), dir.display())
+        }
         Output::Folder(dir) => format!(
             "{} .. {} in {}",
-            frame_name(job.range.start, job.frames),
-            frame_name(job.range.end - 1, job.frames),
+            frame_name(todo[0], job.frames),
+            frame_name(todo[todo.len() - 1], job.frames),
             dir.display()
         ),
         Output::Gif(path) => path.display().to_string(),
     };
     outln!(
-        "wrote {} frames ({}..{} of {}, {}) to {what} in {} (median frame {})",
-        job.range.len(),
+        "wrote {} ({}..{} of {}, {}) to {what} in {} (median frame {})",
+        match todo.len() {
+            1 => "1 frame".to_string(),
+            n => format!("{n} frames"),
+        },
         job.range.start,
         job.range.end,
         job.frames,
@@ -256,18 +290,20 @@ impl GifWriter {
     }
 }
 
-/// Renders each frame of the slice and hands it to `emit`; returns the median render time.
+/// Renders frames `todo` (of the job's turn) and hands each to `emit`; returns the median
+/// render time.
 fn render_frames(
     renderer: &Renderer<'_>,
     options: &FrameOptions,
     job: &Job,
+    todo: &[u32],
     mut emit: impl FnMut(u32, &image::Rgb32FImage) -> Result<()>,
 ) -> Result<Duration> {
     let camera = &renderer.scene().camera;
     let mut fb = Framebuffer::new(job.size.width, job.size.height)?;
-    let bar = progress_bar(job.range.len() as u64);
-    let mut times = Vec::with_capacity(job.range.len());
-    for i in job.range.clone() {
+    let bar = progress_bar(todo.len() as u64);
+    let mut times = Vec::with_capacity(todo.len());
+    for &i in todo {
         let t = Instant::now();
         renderer.render(&mut fb, &camera.turntable_frame(i, job.frames), options)?;
         times.push(t.elapsed());

@@ -1,12 +1,14 @@
 //! `speculum view` in a real window, under Xvfb: the screenshot after a few frames must be
 //! exactly `speculum render`'s picture of the same view, size and buffer.
 //!
-//! CI installs xvfb (`.ci/run`), so a missing `xvfb-run` fails these tests. To run the rest
-//! of the suite on a machine without it, set `SPECULUM_SKIP_XVFB=1`: these tests then pass
-//! with a message saying they were skipped.
+//! They need `xvfb-run` (and the `Xvfb` it starts). Where neither can be had, they skip with a
+//! message on stderr that `cargo test` shows (it is written past the test harness's capture);
+//! under CI (`CI=true`, which `.ci/run` runs after installing xvfb) a missing X server fails
+//! them instead, so CI never passes without having run them.
 
 mod common;
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Mutex;
@@ -16,23 +18,40 @@ use common::{fails, load, ok, psnr, speculum};
 /// `xvfb-run -a` picks a free display by looking, so two at once can pick the same one.
 static XVFB: Mutex<()> = Mutex::new(());
 
-fn xvfb_run() -> Option<PathBuf> {
-    let found = std::env::var_os("PATH").and_then(|paths| {
+/// The first `name` on PATH.
+fn on_path(name: &str) -> Option<PathBuf> {
+    std::env::var_os("PATH").and_then(|paths| {
         std::env::split_paths(&paths)
-            .map(|p| p.join("xvfb-run"))
+            .map(|p| p.join(name))
             .find(|p| p.is_file())
-    });
-    if found.is_none() {
-        if std::env::var_os("SPECULUM_SKIP_XVFB").is_some_and(|v| v == "1") {
-            eprintln!("SKIPPED: xvfb-run is missing and SPECULUM_SKIP_XVFB=1");
-            return None;
-        }
-        panic!(
-            "xvfb-run is missing: CI installs it (.ci/run; Debian: apt-get install xvfb xauth); \
-             set SPECULUM_SKIP_XVFB=1 to skip the window tests"
-        );
+    })
+}
+
+/// `xvfb-run`, or `None` (with the skip announced) when there is no X server to be had
+/// outside CI; `test` names the test skipped.
+fn xvfb_run(test: &str) -> Option<PathBuf> {
+    let missing: Vec<&str> = ["xvfb-run", "Xvfb"]
+        .into_iter()
+        .filter(|n| on_path(n).is_none())
+        .collect();
+    if missing.is_empty() {
+        return on_path("xvfb-run");
     }
-    found
+    let what = format!(
+        "{} missing (Debian/Ubuntu: apt-get install xvfb xauth, or run .ci/run, which installs them)",
+        missing.join(" and ")
+    );
+    if std::env::var_os("CI").is_some_and(|v| v == "true") {
+        panic!("CI=true requires the window tests, but {what}");
+    }
+    // Straight to the stream, not through eprintln!, which the harness captures and hides
+    // for a test that passes.
+    let _ = writeln!(
+        std::io::stderr(),
+        "\nSKIPPED window test {test}: {what}. It passes without checking anything; \
+         CI (CI=true) fails instead.\n"
+    );
+    None
 }
 
 /// `speculum view ARGS` under a fresh virtual X server.
@@ -71,7 +90,9 @@ fn assert_same(shot: &Path, reference: &Path, what: &str) {
 #[test]
 fn screenshot_is_the_rendered_scene() {
     let _x = XVFB.lock().unwrap_or_else(|e| e.into_inner());
-    let Some(xvfb) = xvfb_run() else { return };
+    let Some(xvfb) = xvfb_run("screenshot_is_the_rendered_scene") else {
+        return;
+    };
     let tmp = tempfile::tempdir().unwrap();
     let shot = tmp.path().join("shot.png");
     let said = view(
@@ -96,7 +117,9 @@ fn screenshot_is_the_rendered_scene() {
 #[test]
 fn spin_shows_the_turntable_frames() {
     let _x = XVFB.lock().unwrap_or_else(|e| e.into_inner());
-    let Some(xvfb) = xvfb_run() else { return };
+    let Some(xvfb) = xvfb_run("spin_shows_the_turntable_frames") else {
+        return;
+    };
     let tmp = tempfile::tempdir().unwrap();
     let shot = tmp.path().join("spin.png");
     // Frames 0, 1, 2 of an 8-frame turn: the last shown is turntable frame 2.
@@ -135,7 +158,9 @@ fn spin_shows_the_turntable_frames() {
 #[test]
 fn depth_and_stencil_views_are_the_render_buffers() {
     let _x = XVFB.lock().unwrap_or_else(|e| e.into_inner());
-    let Some(xvfb) = xvfb_run() else { return };
+    let Some(xvfb) = xvfb_run("depth_and_stencil_views_are_the_render_buffers") else {
+        return;
+    };
     let tmp = tempfile::tempdir().unwrap();
     let buffers = tmp.path().join("buffers");
     render(&[

@@ -22,6 +22,9 @@ pub struct SurfaceReport {
     pub mirrors: Option<MirrorNote>,
     /// The threshold the rows' `over_threshold` was counted with.
     pub threshold: f64,
+    /// The trace's maximum chrome and glass bounces: what the explanation may say the trace
+    /// shows depends on it (at 0 the trace env-maps too).
+    pub trace_depth: u32,
 }
 
 /// One surface's pixels compared.
@@ -103,7 +106,8 @@ pub struct MirrorNote {
 
 impl SurfaceReport {
     /// Compares `raster` and `traced` (8-bit sRGB, as the PNGs hold; `map` their per-pixel
-    /// error) over each surface of `scene` as `census` (the trace's, same size) sees them.
+    /// error) over each surface of `scene` as `census` (the trace's, same size) sees them;
+    /// `trace_depth` is the maximum bounces `traced` was traced with.
     pub fn new(
         scene: &Scene,
         census: &Census,
@@ -111,6 +115,7 @@ impl SurfaceReport {
         traced: &RgbImage,
         map: &ErrorMap,
         threshold: f64,
+        trace_depth: u32,
     ) -> Result<SurfaceReport, CompareError> {
         let mut rows: Vec<(String, Surface)> = scene
             .objects
@@ -164,6 +169,7 @@ impl SurfaceReport {
             env_mapped,
             mirrors,
             threshold,
+            trace_depth,
         })
     }
 
@@ -273,20 +279,26 @@ impl fmt::Display for Misses<'_> {
                 writeln!(out, "- {name}: not visible from this camera.")?;
                 continue;
             }
-            let verb = match o.technique {
-                Technique::Glass { .. } => "show through it",
-                _ => "reflect",
-            };
+            let glass = matches!(o.technique, Technique::Glass { .. });
+            let verb = if glass { "show through it" } else { "reflect" };
             let what = match o.technique {
                 Technique::Glass { single } => format!(
                     "glass; the rasterizer refracts {} and looks the environment up along the \
-                     refracted ray, the trace refracts in and out again (Fresnel and total \
-                     internal reflection at both interfaces), so what is seen through it is \
-                     shifted and inverted differently",
+                     refracted ray, {}",
                     if single {
                         "once (the lecture's single interface)"
                     } else {
                         "twice through its bounding sphere"
+                    },
+                    if r.trace_depth == 0 && single {
+                        "as the trace does at max depth 0 (both weigh it by Fresnel against the \
+                         reflected ray's lookup)"
+                    } else if r.trace_depth == 0 {
+                        "where the trace, at max depth 0, looks it up after the first refraction"
+                    } else {
+                        "the trace refracts in and out again (Fresnel and total internal \
+                         reflection at both interfaces), so what is seen through it is shifted \
+                         and inverted differently"
                     }
                 ),
                 Technique::DynamicCube => "chrome with a dynamic cube map: the map holds the \
@@ -301,6 +313,16 @@ impl fmt::Display for Misses<'_> {
                     .to_string(),
             };
             writeln!(out, "- {name} ({} px): {what}.", o.pixels)?;
+            if !glass && r.trace_depth == 0 {
+                writeln!(
+                    out,
+                    "  At max depth 0 the trace looks the scene's environment up along the \
+                     reflected ray."
+                )?;
+            }
+            // The bounces the trace needs to reach what is nearer: chrome's reflected ray is
+            // its first; through glass, the ray out is the second.
+            let reaches = r.trace_depth >= if glass { 2 } else { 1 };
             if o.nearer.is_empty() {
                 writeln!(
                     out,
@@ -313,15 +335,27 @@ impl fmt::Display for Misses<'_> {
                     .iter()
                     .map(|(s, n)| format!("{s} {:.1}%", 100.0 * *n as f64 / o.rays.max(1) as f64))
                     .collect();
-                writeln!(
-                    out,
-                    "  In the trace {:.1}% of its pixels {verb} something nearer than the \
-                     environment: {}.",
-                    100.0 * o.nearer_share(),
-                    near.join(", ")
-                )?;
+                if reaches {
+                    writeln!(
+                        out,
+                        "  In the trace {:.1}% of its pixels {verb} something nearer than the \
+                         environment: {}.",
+                        100.0 * o.nearer_share(),
+                        near.join(", ")
+                    )?;
+                } else {
+                    writeln!(
+                        out,
+                        "  {:.1}% of its pixels would {verb} something nearer than the \
+                         environment ({}), but the trace, stopped at max depth {}, looks the \
+                         environment up there too.",
+                        100.0 * o.nearer_share(),
+                        near.join(", "),
+                        r.trace_depth
+                    )?;
+                }
             }
-            if o.self_rays > 0 {
+            if o.self_rays > 0 && reaches {
                 writeln!(
                     out,
                     "  {:.1}% see the object itself (self-reflection), which no environment \

@@ -64,7 +64,7 @@ fn rows_measure_each_surfaces_pixels_and_only_those() {
         }
     }
     let map = ErrorMap::of_rgb8(&raster, &traced).unwrap();
-    let r = SurfaceReport::new(&scene, &census, &raster, &traced, &map, 0.05).unwrap();
+    let r = SurfaceReport::new(&scene, &census, &raster, &traced, &map, 0.05, 8).unwrap();
 
     let labels: Vec<&str> = r.surfaces.iter().map(|s| s.label.as_str()).collect();
     assert_eq!(
@@ -115,7 +115,7 @@ fn what_environment_mapping_misses_is_counted_from_the_trace() {
     let census = Tracer::new(&scene).unwrap().census(&scene.camera, W, H);
     let img = RgbImage::new(W, H);
     let map = ErrorMap::of_rgb8(&img, &img).unwrap();
-    let r = SurfaceReport::new(&scene, &census, &img, &img, &map, 0.05).unwrap();
+    let r = SurfaceReport::new(&scene, &census, &img, &img, &map, 0.05, 8).unwrap();
 
     // The chrome sphere and the glass ball are env-mapped; the box is not.
     assert_eq!(r.env_mapped.len(), 2);
@@ -171,4 +171,104 @@ fn what_environment_mapping_misses_is_counted_from_the_trace() {
         "{text}"
     );
     assert!(!text.contains("nothing is env-mapped"), "{text}");
+}
+
+/// A glass ball and a chrome sphere on a lit floor, both visible.
+fn glass_and_chrome() -> scene::Scene {
+    scene::from_str(
+        r#"
+        [camera]
+        eye = [0, 1.2, 4]
+        target = [0, 0.4, 0]
+        fov_y = 45
+        [environment]
+        procedural = "sky"
+        [[light]]
+        type = "directional"
+        direction = [-0.4, 1.0, 0.6]
+        [[object]]
+        name = "floor"
+        mesh = { primitive = "plane", size = [8, 8] }
+        material = { type = "phong", color = [0.6, 0.6, 0.6] }
+        [[object]]
+        name = "ball"
+        mesh = { primitive = "uv-sphere", segments = 32, rings = 16 }
+        translate = [-0.7, 0.5, 0]
+        scale = 0.5
+        material = { type = "glass", ior = "glass" }
+        [[object]]
+        name = "chrome"
+        mesh = { primitive = "uv-sphere", segments = 32, rings = 16 }
+        translate = [0.7, 0.5, 0]
+        scale = 0.5
+        material = { type = "mirror" }
+        "#,
+        "test.toml",
+        Path::new("."),
+    )
+    .unwrap_or_else(|e| panic!("bad test scene: {e}"))
+}
+
+#[test]
+fn what_the_trace_is_said_to_show_follows_its_max_depth() {
+    let scene = glass_and_chrome();
+    let census = Tracer::new(&scene).unwrap().census(&scene.camera, W, H);
+    let img = RgbImage::new(W, H);
+    let map = ErrorMap::of_rgb8(&img, &img).unwrap();
+    let misses = |depth: u32| {
+        SurfaceReport::new(&scene, &census, &img, &img, &map, 0.05, depth)
+            .unwrap()
+            .misses()
+            .to_string()
+    };
+    // Both see the floor: the census counts it whatever the depth.
+    let r = SurfaceReport::new(&scene, &census, &img, &img, &map, 0.05, 0).unwrap();
+    let [ball, chrome] = [&r.env_mapped[0], &r.env_mapped[1]];
+    assert!(ball.pixels > 50 && chrome.pixels > 50, "{r:?}");
+    assert!(
+        ball.nearer_share() > 0.05 && chrome.nearer_share() > 0.05,
+        "{r:?}"
+    );
+    let chrome_near = format!("{:.1}% of its pixels", 100.0 * chrome.nearer_share());
+    let ball_near = format!("{:.1}% of its pixels", 100.0 * ball.nearer_share());
+
+    // Depth 0: the trace env-maps too; nothing says it refracts out or shows what is nearer.
+    let zero = misses(0);
+    assert!(!zero.contains("refracts in and out"), "{zero}");
+    assert!(!zero.contains("In the trace"), "{zero}");
+    assert!(zero.contains("as the trace does at max depth 0"), "{zero}");
+    assert!(
+        zero.contains(&format!("{chrome_near} would reflect something nearer")),
+        "{zero}"
+    );
+    assert!(
+        zero.contains(&format!(
+            "{ball_near} would show through it something nearer"
+        )),
+        "{zero}"
+    );
+    // Depth 1: chrome's reflection reaches the floor; through glass the trace refracts in
+    // and out, but the ray out is past the depth.
+    let one = misses(1);
+    assert!(one.contains("refracts in and out"), "{one}");
+    assert!(
+        one.contains(&format!(
+            "In the trace {chrome_near} reflect something nearer"
+        )),
+        "{one}"
+    );
+    assert!(
+        one.contains(&format!("{ball_near} would show through it")),
+        "{one}"
+    );
+    // The scene's own depth (8): all of it.
+    let full = misses(scene.settings.trace_depth);
+    assert!(full.contains("refracts in and out"), "{full}");
+    assert!(!full.contains("would"), "{full}");
+    assert!(
+        full.contains(&format!(
+            "In the trace {ball_near} show through it something nearer"
+        )),
+        "{full}"
+    );
 }

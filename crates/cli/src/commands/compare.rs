@@ -141,7 +141,15 @@ pub fn run(args: Args) -> Result<()> {
         report,
         "Per surface (the pixels whose centre sees it first in the trace):"
     )?;
-    let surfaces = SurfaceReport::new(&scene, &census, &r8, &t8, &map, args.threshold)?;
+    let surfaces = SurfaceReport::new(
+        &scene,
+        &census,
+        &r8,
+        &t8,
+        &map,
+        args.threshold,
+        args.max_depth.unwrap_or(settings.trace_depth),
+    )?;
     write!(report, "{}", surfaces.table())?;
     writeln!(report)?;
     writeln!(report, "What environment mapping misses here:")?;

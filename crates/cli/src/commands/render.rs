@@ -9,7 +9,9 @@ use raster::Framebuffer;
 use render::{EnvProjection, FrameOptions, Renderer};
 use scene::{EnvmapInterp, MirrorAlgorithm};
 
-use crate::common::{Size, check_outputs, encode_png8, ensure_dir, frame_size, load_scene, ms};
+use crate::common::{
+    Size, check_outputs, encode_png8, ensure_dir, frame_size, is_finished, load_scene, ms,
+};
 use crate::turntable;
 use crate::vocab_arg::names;
 
@@ -42,6 +44,12 @@ pub struct Args {
     /// machines fill one folder.
     #[arg(long, value_name = "A..B", requires = "turntable")]
     pub frames: Option<crate::turntable::FrameSlice>,
+    /// Render only what is missing: an output already there is left as it is. With
+    /// --turntable into a folder, per frame (a sliced job that died resumes where it
+    /// stopped); otherwise the GIF, or the picture with its --buffers, all present. A file
+    /// at the name counts as complete: outputs are written whole, then renamed into place.
+    #[arg(long, conflicts_with = "passes")]
+    pub skip_existing: bool,
     /// GIF frame delay in milliseconds (stored in hundredths of a second).
     #[arg(long, value_name = "MS", default_value_t = 40,
           value_parser = clap::value_parser!(u32).range(10..=655_350))]
@@ -138,6 +146,7 @@ pub fn run(args: Args) -> Result<()> {
             output: turntable::Output::from_path(&output)?,
             size,
             delay_ms: args.delay,
+            skip_existing: args.skip_existing,
         };
         let renderer = Renderer::new(&scene)?;
         return turntable::render(&renderer, &options, &job);
@@ -156,6 +165,14 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
+    if args.skip_existing && destinations.iter().all(|p| is_finished(p)) {
+        let names: Vec<String> = destinations
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect();
+        outln!("--skip-existing: {} already written", names.join(", "))?;
+        return Ok(());
+    }
     check_outputs(&destinations)?;
     let passes_dir = args.passes.as_deref().map(ensure_dir).transpose()?;
     let renderer = Renderer::new(&scene)?;
