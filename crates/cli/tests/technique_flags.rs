@@ -1,5 +1,6 @@
 //! The technique flags every rendering command shares take effect: `--ior` by name or number,
-//! `--projection` resampling the environment, and bad values refused clearly.
+//! `--projection` resampling the environment, and bad values refused clearly; and
+//! `compare`'s report follows the `--max-depth` the trace was given.
 
 mod common;
 
@@ -146,4 +147,33 @@ fn an_unwritable_output_names_the_output_not_a_temporary_file() {
         "{err}"
     );
     assert!(!err.contains(".tmp"), "{err}");
+}
+
+#[test]
+fn compare_report_follows_the_trace_depth() {
+    let tmp = tempfile::tempdir().unwrap();
+    let report = |extra: &[&str]| {
+        let dir = tmp.path().join(format!("cmp{}", extra.len()));
+        let mut c = speculum();
+        c.args(["compare", "-q", "--size", "128x72", "-o"])
+            .arg(&dir)
+            .args(extra);
+        ok(c);
+        std::fs::read_to_string(dir.join("report.txt")).unwrap()
+    };
+    // The default scene's own depth (8): the trace follows the glass ball's rays out and
+    // sees what is nearer than the environment.
+    let full = report(&[]);
+    assert!(full.contains("max depth 8"), "{full}");
+    assert!(
+        full.contains("the trace refracts in and out again"),
+        "{full}"
+    );
+    assert!(full.contains("In the trace"), "{full}");
+    // At 0 the trace env-maps like the raster: no refracting out, nothing shown nearer.
+    let zero = report(&["--max-depth", "0"]);
+    assert!(zero.contains("max depth 0"), "{zero}");
+    assert!(!zero.contains("refracts in and out"), "{zero}");
+    assert!(!zero.contains("In the trace"), "{zero}");
+    assert!(zero.contains("stopped at max depth 0"), "{zero}");
 }

@@ -38,8 +38,9 @@ fn xvfb_run(test: &str) -> Option<PathBuf> {
         return on_path("xvfb-run");
     }
     let what = format!(
-        "{} missing (Debian/Ubuntu: apt-get install xvfb xauth, or run .ci/run, which installs them)",
-        missing.join(" and ")
+        "{} {} missing (Debian/Ubuntu: apt-get install xvfb xauth, or run .ci/run, which installs them)",
+        missing.join(" and "),
+        if missing.len() == 1 { "is" } else { "are" }
     );
     if std::env::var_os("CI").is_some_and(|v| v == "true") {
         panic!("CI=true requires the window tests, but {what}");

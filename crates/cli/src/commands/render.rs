@@ -44,10 +44,11 @@ pub struct Args {
     /// machines fill one folder.
     #[arg(long, value_name = "A..B", requires = "turntable")]
     pub frames: Option<crate::turntable::FrameSlice>,
-    /// Render only what is missing: an output already there is left as it is. With
-    /// --turntable into a folder, per frame (a sliced job that died resumes where it
-    /// stopped); otherwise the GIF, or the picture with its --buffers, all present. A file
-    /// at the name counts as complete: outputs are written whole, then renamed into place.
+    /// Render only what is missing, leaving outputs already there as they are. With
+    /// --turntable into a folder it works per frame (a sliced job that died resumes where it
+    /// stopped); otherwise nothing is rendered when the GIF, or the picture and its --buffers
+    /// files, are all there. A file at the name counts as complete: outputs are written
+    /// whole, then renamed into place.
     #[arg(long, conflicts_with = "passes")]
     pub skip_existing: bool,
     /// GIF frame delay in milliseconds (stored in hundredths of a second).
