@@ -14,29 +14,23 @@ use common::{names, ok, speculum};
 const SIZE: &str = "64x48";
 
 fn turntable(n: u32, extra: &[&str], out: &Path) -> String {
-    let mut c = speculum();
-    c.args([
-        "render",
-        "--size",
-        SIZE,
-        "--turntable",
-        &n.to_string(),
-        "-o",
-    ])
-    .arg(out)
-    .args(extra);
-    ok(c)
+    common::turntable(SIZE, n, extra, out)
+}
+
+/// `what` of every file in `dir`, by name.
+fn per_file<T>(dir: &Path, what: impl Fn(&Path) -> T) -> BTreeMap<String, T> {
+    names(dir)
+        .into_iter()
+        .map(|n| {
+            let v = what(&dir.join(&n));
+            (n, v)
+        })
+        .collect()
 }
 
 /// Every file in `dir` and its bytes.
 fn contents(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    names(dir)
-        .into_iter()
-        .map(|n| {
-            let bytes = std::fs::read(dir.join(&n)).unwrap();
-            (n, bytes)
-        })
-        .collect()
+    per_file(dir, |p| std::fs::read(p).unwrap())
 }
 
 /// What tells a file rewritten from one left alone: a rewrite renames a new file into place,
@@ -51,13 +45,7 @@ fn stamp(path: &Path) -> (u64, std::time::SystemTime) {
 }
 
 fn stamps(dir: &Path) -> BTreeMap<String, (u64, std::time::SystemTime)> {
-    names(dir)
-        .into_iter()
-        .map(|n| {
-            let s = stamp(&dir.join(&n));
-            (n, s)
-        })
-        .collect()
+    per_file(dir, stamp)
 }
 
 #[test]

@@ -10,18 +10,7 @@ use common::{fails, load, names, ok, psnr, speculum};
 const SIZE: &str = "64x48";
 
 fn turntable(n: u32, extra: &[&str], out: &Path) -> String {
-    let mut c = speculum();
-    c.args([
-        "render",
-        "--size",
-        SIZE,
-        "--turntable",
-        &n.to_string(),
-        "-o",
-    ])
-    .arg(out)
-    .args(extra);
-    ok(c)
+    common::turntable(SIZE, n, extra, out)
 }
 
 #[test]

@@ -13,17 +13,12 @@ const H: u32 = 48;
 /// A chrome sphere with a red box beside it (+x), a glass ball behind the camera (not
 /// visible, but reflected) and one planar mirror out of view.
 fn scene() -> scene::Scene {
-    scene::from_str(
+    under_the_sky(
         r#"
         [camera]
         eye = [0, 0.6, 3.2]
         target = [0, 0, 0]
         fov_y = 45
-        [environment]
-        procedural = "sky"
-        [[light]]
-        type = "directional"
-        direction = [-0.4, 1.0, 0.6]
         [[object]]
         name = "chrome"
         mesh = { primitive = "uv-sphere", segments = 64, rings = 32 }
@@ -42,10 +37,21 @@ fn scene() -> scene::Scene {
         name = "back"
         quad = { center = [0, 0, 9], u = [1, 0, 0], v = [0, 1, 0] }
         "#,
-        "test.toml",
-        Path::new("."),
     )
-    .unwrap_or_else(|e| panic!("bad test scene: {e}"))
+}
+
+/// A scene of `toml` (camera, objects, mirrors) under the procedural sky and one
+/// directional light.
+fn under_the_sky(toml: &str) -> scene::Scene {
+    let sky = r#"
+        [environment]
+        procedural = "sky"
+        [[light]]
+        type = "directional"
+        direction = [-0.4, 1.0, 0.6]
+        "#;
+    scene::from_str(&format!("{sky}{toml}"), "test.toml", Path::new("."))
+        .unwrap_or_else(|e| panic!("bad test scene: {e}"))
 }
 
 #[test]
@@ -175,17 +181,12 @@ fn what_environment_mapping_misses_is_counted_from_the_trace() {
 
 /// A glass ball and a chrome sphere on a lit floor, both visible.
 fn glass_and_chrome() -> scene::Scene {
-    scene::from_str(
+    under_the_sky(
         r#"
         [camera]
         eye = [0, 1.2, 4]
         target = [0, 0.4, 0]
         fov_y = 45
-        [environment]
-        procedural = "sky"
-        [[light]]
-        type = "directional"
-        direction = [-0.4, 1.0, 0.6]
         [[object]]
         name = "floor"
         mesh = { primitive = "plane", size = [8, 8] }
@@ -203,10 +204,7 @@ fn glass_and_chrome() -> scene::Scene {
         scale = 0.5
         material = { type = "mirror" }
         "#,
-        "test.toml",
-        Path::new("."),
     )
-    .unwrap_or_else(|e| panic!("bad test scene: {e}"))
 }
 
 #[test]

@@ -64,3 +64,19 @@ pub fn names(dir: &Path) -> Vec<String> {
     v.sort();
     v
 }
+
+/// `speculum render --size SIZE --turntable N -o OUT EXTRA..`, checked; returns stdout.
+pub fn turntable(size: &str, n: u32, extra: &[&str], out: &Path) -> String {
+    let mut c = speculum();
+    c.args([
+        "render",
+        "--size",
+        size,
+        "--turntable",
+        &n.to_string(),
+        "-o",
+    ])
+    .arg(out)
+    .args(extra);
+    ok(c)
+}
