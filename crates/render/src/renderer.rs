@@ -13,7 +13,8 @@ use scene::{
 
 use crate::RenderError;
 use crate::mirrors::{
-    MAX_REFLECTED_WORLDS, MirrorPasses, PassLog, count_worlds, draw_reflect_first, draw_stencil,
+    MAX_REFLECTED_WORLDS, MAX_TRIANGLES_PER_FRAME, MirrorPasses, PassLog, count_worlds,
+    draw_reflect_first, draw_stencil,
 };
 use crate::shaders::{Coordinates, ViewUniforms};
 use crate::world::{FrameContext, MirrorTransform, ObjectEnv, draw_world, lights};
@@ -405,12 +406,24 @@ impl<'s> Renderer<'s> {
             }
             // Without mirrors the reflected-first frame is the plain world, as stencil's is.
             MirrorAlgorithm::ReflectFirst | MirrorAlgorithm::Stencil => {
-                if count_worlds(&ctx, &real, 0, depth, None, MAX_REFLECTED_WORLDS).is_none() {
+                let Some(worlds) = count_worlds(&ctx, &real, 0, depth, None, MAX_REFLECTED_WORLDS)
+                else {
                     return Err(RenderError::Unsupported(format!(
                         "the mirrors at mirror depth {depth} would draw more than \
                      {MAX_REFLECTED_WORLDS} reflected worlds (mirrors that see each other \
                      multiply them at every level): lower the mirror depth (--mirror-depth \
                      or mirror_depth in [settings])"
+                    )));
+                };
+                let triangles = self.scene.triangle_count() as u64;
+                let drawn = (worlds as u64 + 1).saturating_mul(triangles);
+                if drawn > MAX_TRIANGLES_PER_FRAME {
+                    return Err(RenderError::Unsupported(format!(
+                        "the mirrors at mirror depth {depth} draw the scene's {triangles} \
+                         triangles in {worlds} reflected worlds besides the real one: {drawn} \
+                         triangles, more than the {MAX_TRIANGLES_PER_FRAME} one frame may draw \
+                         (minutes of work); lower the mirror depth (--mirror-depth or \
+                         mirror_depth in [settings]) or use lighter meshes"
                     )));
                 }
                 let world_lights = lights(self.scene, &real);

@@ -520,6 +520,57 @@ fn mirrors_that_see_each_other_multiply_and_are_bounded_by_a_clear_error() {
 }
 
 #[test]
+fn facing_mirrors_deep_over_a_heavy_mesh_are_refused_by_the_triangles_they_would_draw() {
+    // Two facing walls of the room make a corridor: about two worlds per level, so depth 255
+    // keeps well under MAX_REFLECTED_WORLDS, but a 1.3M-triangle ball drawn in every one of
+    // them is over half a billion triangles.
+    let corridor = |depth: u32, subdivisions: u32| {
+        scene(&format!(
+            r#"
+            [camera]
+            eye = [0.0, 1.0, 0.0]
+            target = [-3.0, 1.0, -0.5]
+            [environment]
+            procedural = "sky"
+            [[object]]
+            mesh = {{ primitive = "icosphere", subdivisions = {subdivisions} }}
+            translate = [0.0, 1.0, -1.0]
+            scale = 0.4
+            [[mirror]]
+            quad = {{ center = [3.0, 1.0, 0.0], u = [0.0, 0.0, 3.0], v = [0.0, 1.0, 0.0] }}
+            [[mirror]]
+            quad = {{ center = [-3.0, 1.0, 0.0], u = [0.0, 0.0, -3.0], v = [0.0, 1.0, 0.0] }}
+            [settings]
+            mirror_depth = {depth}
+            "#
+        ))
+    };
+    let heavy = corridor(255, 8);
+    let worlds = reflected_worlds(&corridor(255, 0), 255);
+    let triangles = heavy.triangle_count() as u64;
+    assert!(worlds < render::mirrors::MAX_REFLECTED_WORLDS, "{worlds}");
+    assert!((worlds as u64 + 1) * triangles > render::mirrors::MAX_TRIANGLES_PER_FRAME);
+    let mut fb = Framebuffer::new(64, 48).unwrap();
+    let err = Renderer::new(&heavy)
+        .unwrap()
+        .render(&mut fb, &heavy.camera, &FrameOptions::default())
+        .expect_err("depth 255 over a heavy mesh");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("reflected worlds besides the real one")
+            && msg.contains(&triangles.to_string())
+            && msg.contains("lower the mirror depth"),
+        "{msg}"
+    );
+    // The same corridor at depth 8 draws.
+    let light = corridor(8, 8);
+    Renderer::new(&light)
+        .unwrap()
+        .render(&mut fb, &light.camera, &FrameOptions::default())
+        .expect("depth 8");
+}
+
+#[test]
 fn each_mirror_opens_a_world_only_where_it_faces_the_eye() {
     // A fifth, small mirror inside the room, turned to the north wall (away from the
     // camera): the real world culls it, so it adds no world at level 1, and it adds worlds

@@ -19,7 +19,7 @@ use crate::shaders::FlatShader;
 use crate::world::{FrameContext, MirrorTransform, front_face, mesh_state};
 
 pub(crate) use reflect_first::draw_reflect_first;
-pub use stencil::MAX_REFLECTED_WORLDS;
+pub use stencil::{MAX_REFLECTED_WORLDS, MAX_TRIANGLES_PER_FRAME};
 pub(crate) use stencil::{count_worlds, draw_stencil};
 
 /// What both mirror algorithms draw with: the frame's shared state, the mirrors' meshes (by

@@ -17,6 +17,12 @@ use crate::world::{FrameContext, MirrorTransform, draw_world, lights};
 /// for hours.
 pub const MAX_REFLECTED_WORLDS: usize = 4096;
 
+/// The most triangles one frame may draw over all its worlds (2^28): every reflected world
+/// draws the whole scene again, so two facing mirrors at depth 255 over a million-triangle
+/// mesh ask for half a billion triangles, minutes of work for one frame. Beyond this the
+/// frame is refused, saying which product is too large, rather than left to run.
+pub const MAX_TRIANGLES_PER_FRAME: u64 = 1 << 28;
+
 /// The mirrors of world `world` that can show anything: all but `came_from` (the mirror this
 /// world is seen through, which cannot see itself) that turn their reflecting side to the
 /// eye. Mirrors are drawn with back faces culled, so one turned away marks no pixel and
