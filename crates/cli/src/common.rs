@@ -14,6 +14,37 @@ pub fn load_scene(path: Option<&Path>) -> Result<scene::Scene> {
     }
 }
 
+/// The source line and caret of the scene error in `err`'s chain, if it has one: a scene's
+/// own error, or one at the key that names an environment map which failed to load when a
+/// renderer was made.
+pub fn scene_excerpt(err: &anyhow::Error) -> Option<String> {
+    err.chain().find_map(|cause| {
+        let scene_error = if let Some(e) = cause.downcast_ref::<scene::SceneError>() {
+            Some(e)
+        } else if let Some(e) = cause.downcast_ref::<scene::EnvironmentError>() {
+            e.scene_error()
+        } else if let Some(render::RenderError::Environment(e)) = cause.downcast_ref() {
+            e.scene_error()
+        } else if let Some(trace::TraceError::SceneEnvironment(e)) = cause.downcast_ref() {
+            e.scene_error()
+        } else {
+            None
+        };
+        scene_error.and_then(scene::SceneError::excerpt)
+    })
+}
+
+/// Says on stderr, one line a file, that values of an environment-map file were clamped on
+/// reading (radiance cannot be negative; NaN and infinities spread through every filter).
+pub fn warn_clamped(inputs: &[(PathBuf, u64)]) {
+    for (path, n) in inputs {
+        crate::out::errln!(
+            "warning: {}: {n} negative or non-finite values set to 0 (radiance cannot be negative)",
+            path.display()
+        );
+    }
+}
+
 /// A `WIDTHxHEIGHT` argument, checked against the rasterizer's limits before anything is
 /// allocated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -90,7 +90,11 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(err) => {
-            out::errln!("error: {err:#}");
+            // A scene error shows the line it points at, with a caret.
+            match common::scene_excerpt(&err) {
+                Some(excerpt) => out::errln!("error: {err:#}\n{excerpt}"),
+                None => out::errln!("error: {err:#}"),
+            }
             ExitCode::FAILURE
         }
     }

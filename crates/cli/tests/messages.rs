@@ -186,3 +186,57 @@ fn faces_onto_a_file_says_to_name_a_folder() {
     );
     assert_eq!(std::fs::read(&target).unwrap(), b"keep me");
 }
+
+/// An environment map that exists but does not decode is reported where the scene names
+/// it: the scene file, line and key, the excerpt with a caret, the map file and the reason.
+#[test]
+fn a_broken_environment_map_is_reported_at_its_scene_line() {
+    let dir = tempfile::tempdir().unwrap();
+    // A Radiance header promising 4×2 pixels and no pixel data.
+    std::fs::write(
+        dir.path().join("bad.hdr"),
+        "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2 +X 4\n",
+    )
+    .unwrap();
+    let scenes = [
+        (
+            "[camera]\neye = [0, 1, 4]\n\n[environment]\nfile = \"bad.hdr\"\n",
+            "s.toml:5:8: key `file` in [environment]: ",
+            "5 | file = \"bad.hdr\"\n  |        ^",
+        ),
+        (
+            "[[object]]\nmesh = { primitive = \"box\" }\n\
+             material = { type = \"mirror\", shading = \"sphere-map\" }\n\
+             environment = { kind = \"sphere-map\", file = \"bad.hdr\" }\n",
+            "s.toml:4:45: key `file` in `environment` of [[object]] #1: ",
+            "4 | environment = { kind = \"sphere-map\", file = \"bad.hdr\" }\n  | ",
+        ),
+    ];
+    for (toml, at, excerpt) in scenes {
+        std::fs::write(dir.path().join("s.toml"), toml).unwrap();
+        for args in [
+            &["scene", "check", "s.toml"][..],
+            &["render", "s.toml", "--size", "8x4", "-o", "out.png"],
+            &["trace", "s.toml", "--size", "8x4", "-q", "-o", "out.png"],
+        ] {
+            if args[0] == "trace" && toml.contains("sphere-map") {
+                continue; // the tracer reflects the world exactly, not a sphere map
+            }
+            let mut c = speculum();
+            c.args(args).current_dir(dir.path());
+            let stderr = fails(c);
+            assert!(stderr.contains(at), "{args:?}: {stderr}");
+            assert!(
+                stderr.contains("bad.hdr: cannot decode"),
+                "{args:?}: {stderr}"
+            );
+            assert!(stderr.contains(excerpt), "{args:?}: {stderr}");
+            assert_eq!(
+                stderr.matches("s.toml").count(),
+                1,
+                "the scene is named once: {stderr}"
+            );
+            assert!(!dir.path().join("out.png").exists());
+        }
+    }
+}

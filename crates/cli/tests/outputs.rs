@@ -175,3 +175,53 @@ fn convert_warns_once_about_negative_and_non_finite_radiance() {
     let back = envmap::io::load_image(&out).unwrap();
     assert!(back.as_raw().iter().all(|v| v.is_finite() && *v >= 0.0));
 }
+
+/// `render` and `trace` say what `convert` says about a map with negative or non-finite
+/// values, once, for the scene's environment file and for an object's sphere-map file.
+#[test]
+fn render_and_trace_warn_once_about_clamped_radiance() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut img = image::Rgb32FImage::from_pixel(16, 8, image::Rgb([0.5, 0.5, 0.5]));
+    img.put_pixel(1, 1, image::Rgb([-3.0, f32::NAN, 0.5]));
+    img.put_pixel(2, 2, image::Rgb([0.5, 0.5, f32::INFINITY]));
+    envmap::io::save_image(tmp.path().join("bad.exr"), &img).unwrap();
+    let ball = image::Rgb32FImage::from_pixel(8, 8, image::Rgb([-1.0, 0.5, 0.5]));
+    envmap::io::save_image(tmp.path().join("ball.exr"), &ball).unwrap();
+    let environment = "[environment]\nfile = \"bad.exr\"\nlayout = \"equirect\"\n\
+                       [[object]]\nmesh = { primitive = \"uv-sphere\" }\nmaterial = { type = \"mirror\" }\n";
+    let sphere_map = "[[object]]\nmesh = { primitive = \"uv-sphere\" }\n\
+                      material = { type = \"mirror\", shading = \"sphere-map\" }\n\
+                      environment = { kind = \"sphere-map\", file = \"ball.exr\" }\n";
+    let cases = [
+        (
+            environment,
+            "render",
+            "bad.exr: 3 negative or non-finite values set to 0",
+        ),
+        (
+            environment,
+            "trace",
+            "bad.exr: 3 negative or non-finite values set to 0",
+        ),
+        (
+            sphere_map,
+            "render",
+            "ball.exr: 64 negative or non-finite values set to 0",
+        ),
+    ];
+    for (toml, command, warning) in cases {
+        std::fs::write(tmp.path().join("s.toml"), toml).unwrap();
+        let mut c = speculum();
+        c.args([command, "s.toml", "--size", "16x9", "-o", "out.png"])
+            .current_dir(tmp.path());
+        let o = c.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{command}: {err}");
+        let warnings: Vec<&str> = err.lines().filter(|l| l.contains("warning")).collect();
+        assert_eq!(warnings.len(), 1, "{command}: {err}");
+        assert!(warnings[0].contains(warning), "{command}: {err}");
+        // The clamped values are zeros, not NaN: nothing black or speckled spreads.
+        let out = envmap::io::load_image(tmp.path().join("out.png")).unwrap();
+        assert!(out.as_raw().iter().all(|v| v.is_finite()));
+    }
+}

@@ -9,6 +9,9 @@ pub enum RenderError {
     /// An environment map could not be loaded.
     #[error(transparent)]
     Envmap(#[from] envmap::EnvMapError),
+    /// The scene's environment, or a map file it names, could not be loaded.
+    #[error(transparent)]
+    Environment(#[from] scene::EnvironmentError),
     /// Something the scene asks for that this renderer cannot do.
     #[error("{0}")]
     Unsupported(String),

@@ -102,6 +102,8 @@ pub struct Renderer<'s> {
     cached_cubes: std::sync::Mutex<Vec<Option<Arc<CubeMap>>>>,
     /// The environment resampled into a projection: the last one asked for.
     cached_projection: std::sync::Mutex<Option<(ProjectionKey, ObjectEnv)>>,
+    /// Map files with values clamped on reading, and how many.
+    clamped: Vec<(std::path::PathBuf, u64)>,
 }
 
 /// What a resampled environment was made for.
@@ -122,6 +124,11 @@ impl<'s> Renderer<'s> {
     /// Prepares `scene`: decodes its environment and the fixed sphere maps.
     pub fn new(scene: &'s Scene) -> Result<Self, RenderError> {
         let env = SceneEnvironment::load(&scene.environment)?;
+        let mut clamped: Vec<_> = env
+            .clamped()
+            .map(|(p, n)| (p.to_owned(), n))
+            .into_iter()
+            .collect();
         let mut plans = Vec::with_capacity(scene.objects.len());
         for object in &scene.objects {
             let plan = if !object.material.uses_environment() {
@@ -131,11 +138,15 @@ impl<'s> Renderer<'s> {
                 // one without a map of its own a map baked for the scene camera.
                 match &object.environment {
                     ObjectEnvironment::Scene => EnvPlan::Scene,
-                    ObjectEnvironment::SphereMap(SphereMapSource::File { path }) => {
+                    ObjectEnvironment::SphereMap(SphereMapSource::File { path, origin }) => {
                         let c = &scene.camera;
                         let view = view_rotation(c.eye, c.target, c.up)?;
-                        let map = scene::scene_environment::load_sphere_map(path, view)?;
-                        EnvPlan::Fixed(sphere_env(map))
+                        let loaded =
+                            scene::scene_environment::load_sphere_map(path, view, origin.as_ref())?;
+                        if loaded.clamped > 0 {
+                            clamped.push((path.clone(), loaded.clamped));
+                        }
+                        EnvPlan::Fixed(sphere_env(loaded.map))
                     }
                     ObjectEnvironment::SphereMap(SphereMapSource::Baked {
                         view: SphereMapView::Fixed { eye, target, up },
@@ -169,7 +180,14 @@ impl<'s> Renderer<'s> {
             cached_projection: std::sync::Mutex::new(None),
             plans,
             mirror_meshes: scene.mirrors.iter().map(|m| m.to_mesh()).collect(),
+            clamped,
         })
+    }
+
+    /// The environment-map files (the scene's, objects' sphere maps) that had negative or
+    /// non-finite values set to 0 on reading, with how many: a program should say so.
+    pub fn clamped_inputs(&self) -> &[(std::path::PathBuf, u64)] {
+        &self.clamped
     }
 
     /// The scene.

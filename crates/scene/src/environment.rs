@@ -11,6 +11,8 @@ use std::path::PathBuf;
 use envmap::Layout;
 use glam::{Quat, Vec3};
 
+use crate::error::FileOrigin;
+
 /// The scene's environment as the scene file describes it: the sky drawn behind everything
 /// and the world that chrome and glass reflect and refract (unless an object has its own, see
 /// [`ObjectEnvironment`]). Named a spec so that it is not confused with the sampling trait
@@ -63,6 +65,9 @@ pub enum EnvironmentSource {
         /// The layout, when the file says it; `None` lets the envmap crate infer it (aspect
         /// ratio, OpenEXR `envmap` attribute).
         layout: Option<Layout>,
+        /// Where the scene file names it (`None` for a spec built in code), so that a map
+        /// that fails to decode is reported at that line.
+        origin: Option<FileOrigin>,
     },
     /// An image compiled into the binary (see [`BuiltinEnvironment`]).
     Builtin(BuiltinEnvironment),
@@ -197,6 +202,8 @@ pub enum SphereMapSource {
     File {
         /// Resolved against the scene folder.
         path: PathBuf,
+        /// Where the scene file names it (`None` for a spec built in code).
+        origin: Option<FileOrigin>,
     },
     /// Baked from the scene environment's source (the analytic function itself for a
     /// procedural one, as `docs/bench-scenes.md` does: texel `(i, j)` has `nx = 2s − 1`,

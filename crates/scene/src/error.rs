@@ -57,6 +57,33 @@ impl fmt::Display for Location {
     }
 }
 
+/// Where a scene file names a file that is read later (an environment map is decoded when a
+/// renderer is made, not when the scene is loaded): the key's location, its name and its
+/// table, so that an error reading the file points at the line that names it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FileOrigin {
+    /// The value of the key in the scene file.
+    pub location: Location,
+    /// The key (`file`).
+    pub key: String,
+    /// Its table (`[environment]`, `` `environment` of [[object]] #2 ``).
+    pub context: String,
+}
+
+impl FileOrigin {
+    /// The scene error for an environment map at this key that failed to load.
+    pub fn environment_error(&self, source: envmap::EnvMapError) -> SceneError {
+        SceneError::new(
+            self.location.clone(),
+            ErrorKind::EnvironmentMap {
+                key: self.key.clone(),
+                context: self.context.clone(),
+                source,
+            },
+        )
+    }
+}
+
 /// An error loading or validating a scene: where it is ([`SceneError::location`]) and what it
 /// is ([`SceneError::kind`]). Boxed, so `Result<_, SceneError>` stays one pointer wide.
 #[derive(Debug, thiserror::Error)]
@@ -343,6 +370,19 @@ pub enum ErrorKind {
         context: String,
         /// The resolved path.
         path: PathBuf,
+    },
+    /// An environment map the scene names (`[environment]` `file`, an object's sphere-map
+    /// `file`) that exists but could not be loaded: the map file and the reason are in
+    /// `source`.
+    #[error("key `{key}` in {context}: {source}")]
+    EnvironmentMap {
+        /// The key.
+        key: String,
+        /// Its table.
+        context: String,
+        /// What the envmap reader found (it names the map file).
+        #[source]
+        source: envmap::EnvMapError,
     },
     /// A mirror polygon with fewer than three vertices.
     #[error("{context}: a mirror polygon needs at least 3 vertices, found {count}")]

@@ -53,7 +53,7 @@ pub use environment::{
     BakeLayout, BuiltinEnvironment, EnvironmentBake, EnvironmentSource, EnvironmentSpec,
     ObjectEnvironment, Procedural, SphereMapSource, SphereMapView,
 };
-pub use error::{ErrorKind, Location, MeshError, SceneError};
+pub use error::{ErrorKind, FileOrigin, Location, MeshError, SceneError};
 pub use light::{Attenuation, Light};
 pub use material::{
     Checker, Glass, Interfaces, Ior, Material, MirrorMaterial, MirrorShading, Phong,
@@ -61,7 +61,7 @@ pub use material::{
 pub use mesh::{Aabb, Mesh};
 pub use mirror::Mirror;
 pub use object::Object;
-pub use scene_environment::SceneEnvironment;
+pub use scene_environment::{EnvironmentError, SceneEnvironment};
 pub use settings::{EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size};
 
 /// Everything to render: a camera, the environment at infinity, lights, objects and planar

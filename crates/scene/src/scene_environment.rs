@@ -4,27 +4,79 @@
 //! below both the rasterizer and the ray tracer, so that the tracer's reference does not load
 //! its world through the code it checks.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use envmap::{CubeMap, EnvMapError, EnvMapImage, Environment, Equirect, Filter, Layout, SphereMap};
 use glam::{Mat3, Vec3};
 
-use crate::{BakeLayout, EnvironmentBake, EnvironmentSource, EnvironmentSpec, Procedural};
+use crate::{
+    BakeLayout, EnvironmentBake, EnvironmentSource, EnvironmentSpec, FileOrigin, Procedural,
+    SceneError,
+};
+
+/// An environment that could not be loaded or built.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvironmentError {
+    /// A map file that a scene file names failed to load: the error is at the key that names
+    /// it (file, line, key, and the map file and the reason).
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// Anything else: a map named by no scene file, a bake that cannot be made.
+    #[error(transparent)]
+    Map(#[from] EnvMapError),
+}
+
+impl EnvironmentError {
+    /// The scene error, when the failure is at a key of a scene file (for its excerpt).
+    pub fn scene_error(&self) -> Option<&SceneError> {
+        match self {
+            EnvironmentError::Scene(e) => Some(e),
+            EnvironmentError::Map(_) => None,
+        }
+    }
+
+    /// `e` at `origin` when the scene file names the map, else as it is.
+    fn at(origin: Option<&FileOrigin>, e: EnvMapError) -> EnvironmentError {
+        match origin {
+            Some(o) => EnvironmentError::Scene(o.environment_error(e)),
+            None => EnvironmentError::Map(e),
+        }
+    }
+}
+
+/// A sphere-map file (an object's own map) loaded: the map with its mip levels, and how
+/// many values of the file were clamped on reading (see
+/// [`envmap::io::LoadedEnvMap::clamped`]).
+pub struct LoadedSphereMap {
+    /// The map, mip levels built.
+    pub map: SphereMap,
+    /// Negative or non-finite values set to 0.
+    pub clamped: u64,
+}
 
 /// Loads a sphere-map file (an object's own map) for the view whose world-to-eye rotation is
 /// `view`, as the converter loads a mirror-ball photo (the circle inscribed in the image),
-/// with errors naming the file; builds its mip levels.
-pub fn load_sphere_map(path: &Path, view: Mat3) -> Result<SphereMap, EnvMapError> {
-    let loaded = envmap::io::load_envmap(path, Some(Layout::Sphere), Some(view))?;
+/// with errors naming the file, and the scene line that names it when `origin` is given;
+/// builds its mip levels.
+pub fn load_sphere_map(
+    path: &Path,
+    view: Mat3,
+    origin: Option<&FileOrigin>,
+) -> Result<LoadedSphereMap, EnvironmentError> {
+    let loaded = envmap::io::load_envmap(path, Some(Layout::Sphere), Some(view))
+        .map_err(|e| EnvironmentError::at(origin, e))?;
     let EnvMapImage::Sphere(mut map) = loaded.map else {
-        return Err(EnvMapError::InvalidArgument(format!(
-            "{}: not loaded as a sphere map",
-            path.display()
-        )));
+        return Err(EnvironmentError::at(
+            origin,
+            EnvMapError::InvalidArgument(format!("{}: not loaded as a sphere map", path.display())),
+        ));
     };
     map.build_mips();
-    Ok(map)
+    Ok(LoadedSphereMap {
+        map,
+        clamped: loaded.clamped,
+    })
 }
 
 /// The scene's environment, ready to sample: the source, rotated and scaled by its exposure.
@@ -43,6 +95,8 @@ pub struct SceneEnvironment {
     /// Whether the source is the benchmark's analytic environment (baked exactly as the
     /// reference does).
     bench: bool,
+    /// The map file and how many of its values were clamped on reading, when it had any.
+    clamped: Option<(PathBuf, u64)>,
 }
 
 /// `round((2^bits − 1) c) / (2^bits − 1)` per channel after clamping to [0, 1], as a unorm
@@ -59,8 +113,10 @@ fn quantize(c: Vec3, bits: Option<u32>) -> Vec3 {
 
 impl SceneEnvironment {
     /// Loads (or builds) the environment a scene describes; builds mip levels for filtering.
-    pub fn load(desc: &EnvironmentSpec) -> Result<Self, EnvMapError> {
+    /// A map file that fails to load is reported at the scene line that names it.
+    pub fn load(desc: &EnvironmentSpec) -> Result<Self, EnvironmentError> {
         let mut bench = false;
+        let mut clamped = None;
         let source: Arc<dyn Environment> = match &desc.source {
             EnvironmentSource::Procedural(Procedural::BenchChecker) => {
                 bench = true;
@@ -73,10 +129,19 @@ impl SceneEnvironment {
                 Arc::new(envmap::procedural::DirectionColor)
             }
             EnvironmentSource::Color(c) => Arc::new(envmap::procedural::Constant(*c)),
-            EnvironmentSource::File { path, layout: l } => {
-                let mut loaded = envmap::io::load_envmap(path, *l, None)?.map;
-                loaded.build_mips();
-                loaded.into_shared()
+            EnvironmentSource::File {
+                path,
+                layout: l,
+                origin,
+            } => {
+                let loaded = envmap::io::load_envmap(path, *l, None)
+                    .map_err(|e| EnvironmentError::at(origin.as_ref(), e))?;
+                if loaded.clamped > 0 {
+                    clamped = Some((path.clone(), loaded.clamped));
+                }
+                let mut map = loaded.map;
+                map.build_mips();
+                map.into_shared()
             }
             EnvironmentSource::Builtin(b) => {
                 let name = std::path::Path::new(b.file_name);
@@ -99,7 +164,15 @@ impl SceneEnvironment {
             scale,
             identity: rotation == Mat3::IDENTITY && scale == 1.0,
             bench,
+            clamped,
         })
+    }
+
+    /// The map file and how many of its values (colour channels of texels) were negative or
+    /// non-finite and set to 0 on reading, when there were any: a program should say so, as
+    /// `speculum convert` does.
+    pub fn clamped(&self) -> Option<(&Path, u64)> {
+        self.clamped.as_ref().map(|(p, n)| (p.as_path(), *n))
     }
 
     /// Bakes the source into a texture, as the benchmark does (no mip levels: the reference

@@ -60,7 +60,7 @@ fn object_env(e: &ObjectEnvironment) -> Option<String> {
             "dynamic cube map {size}², {}",
             if *refresh { "every frame" } else { "once" }
         )),
-        ObjectEnvironment::SphereMap(SphereMapSource::File { path }) => {
+        ObjectEnvironment::SphereMap(SphereMapSource::File { path, .. }) => {
             Some(format!("sphere map {}", path.display()))
         }
         ObjectEnvironment::SphereMap(SphereMapSource::Baked {
@@ -96,7 +96,7 @@ pub(crate) fn summary(s: &Scene) -> String {
     );
     let e = &s.environment;
     let source = match &e.source {
-        EnvironmentSource::File { path, layout } => format!(
+        EnvironmentSource::File { path, layout, .. } => format!(
             "file {}{}",
             path.display(),
             layout

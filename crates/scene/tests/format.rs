@@ -68,7 +68,7 @@ fn environment_sources_and_options() {
         "[environment]\nfile = \"hdri/studio_512x256_zip.exr\"\nlayout = \"equirect\"\nexposure = -1.5\nrotate = [0, 90, 0]\n",
     );
     match &s.environment.source {
-        EnvironmentSource::File { path, layout } => {
+        EnvironmentSource::File { path, layout, .. } => {
             assert_eq!(path, &Path::new(DATA).join("hdri/studio_512x256_zip.exr"));
             assert_eq!(*layout, Some(Layout::Equirect));
         }
@@ -421,7 +421,7 @@ environment = { kind = "sphere-map", file = "openexr_envmaps/WavyLinesSphere.exr
         matches!(envs[4], ObjectEnvironment::SphereMap(SphereMapSource::Baked { view: SphereMapView::Fixed { eye, up, .. }, quantize: Some(8), .. }) if *eye == Vec3::new(0.0, 5.0, 0.0) && *up == Vec3::NEG_Z)
     );
     assert!(
-        matches!(envs[5], ObjectEnvironment::SphereMap(SphereMapSource::File { path }) if path.is_file())
+        matches!(envs[5], ObjectEnvironment::SphereMap(SphereMapSource::File { path, .. }) if path.is_file())
     );
 
     for (material, environment) in [

@@ -152,7 +152,7 @@ fn technique_scenes_say_what_they_demonstrate() {
 
     let sm = load("spheremap.toml");
     match &sm.environment.source {
-        EnvironmentSource::File { path, layout } => {
+        EnvironmentSource::File { path, layout, .. } => {
             assert!(path.is_dir(), "cube faces folder {}", path.display());
             assert_eq!(*layout, Some(envmap::Layout::Faces));
         }

@@ -51,9 +51,12 @@ pub use crate::world::TraceScene;
 /// What can go wrong preparing or tracing a scene.
 #[derive(Debug, thiserror::Error)]
 pub enum TraceError {
-    /// The scene's environment could not be loaded.
+    /// An environment map could not be made.
     #[error(transparent)]
     Environment(#[from] envmap::EnvMapError),
+    /// The scene's environment, or the map file it names, could not be loaded.
+    #[error(transparent)]
+    SceneEnvironment(#[from] ::scene::EnvironmentError),
     /// The image size is not supported (the limits every renderer shares).
     #[error(transparent)]
     Size(#[from] ::scene::ImageSizeError),
@@ -108,6 +111,8 @@ pub struct Tracer {
     env: Arc<dyn Environment>,
     settings: ::scene::Settings,
     build_time: Duration,
+    /// The map file with values clamped on reading, and how many.
+    clamped: Vec<(std::path::PathBuf, u64)>,
 }
 
 impl Tracer {
@@ -115,7 +120,16 @@ impl Tracer {
     /// (`scene::SceneEnvironment`) and builds the BVH.
     pub fn new(scene: &::scene::Scene) -> Result<Tracer, TraceError> {
         let env = ::scene::SceneEnvironment::load(&scene.environment)?;
-        Ok(Tracer::with_environment(scene, Arc::new(env)))
+        let clamped = env.clamped().map(|(p, n)| (p.to_owned(), n));
+        let mut tracer = Tracer::with_environment(scene, Arc::new(env));
+        tracer.clamped.extend(clamped);
+        Ok(tracer)
+    }
+
+    /// The environment-map file that had negative or non-finite values set to 0 on
+    /// reading, with how many (empty when none had): a program should say so.
+    pub fn clamped_inputs(&self) -> &[(std::path::PathBuf, u64)] {
+        &self.clamped
     }
 
     /// Prepares `scene` to be traced under `env` instead of the scene's own environment.
@@ -127,6 +141,7 @@ impl Tracer {
             env,
             settings: scene.settings.clone(),
             build_time: start.elapsed(),
+            clamped: Vec::new(),
         }
     }
 

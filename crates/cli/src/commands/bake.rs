@@ -83,6 +83,7 @@ pub fn run(args: Args) -> Result<()> {
         envmap::io::check_destination(&args.output)?;
     }
     let renderer = Renderer::new(&scene)?;
+    crate::common::warn_clamped(renderer.clamped_inputs());
     let cube = renderer.bake_cube(at, args.size, hidden, &render::FrameOptions::default())?;
     let size = envmap::equivalent_size(args.size, layout.projection());
     let written = envmap::io::write_envmap(

@@ -77,6 +77,7 @@ pub fn run(args: Args) -> Result<()> {
     // pixel, so the comparison is pixel for pixel.
     let t = Instant::now();
     let renderer = Renderer::new(&scene)?;
+    crate::common::warn_clamped(renderer.clamped_inputs());
     let mut fb = Framebuffer::new(size.width, size.height)?;
     let frame = FrameOptions {
         filter: Some(args.filter),

@@ -1,6 +1,6 @@
 //! `speculum convert`: a thin front over `envmap`'s loading, conversion and writing.
 
-use crate::out::{errln, outln};
+use crate::out::outln;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -95,11 +95,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let mut loaded = envmap::io::load_envmap(&args.input, from, args.view.as_ref().map(|_| view))?;
     if loaded.clamped > 0 && !args.quiet {
-        errln!(
-            "warning: {}: {} negative or non-finite values set to 0 (radiance cannot be negative)",
-            args.input.display(),
-            loaded.clamped
-        );
+        crate::common::warn_clamped(&[(args.input.clone(), loaded.clamped)]);
     }
     let to = match args.to {
         Some(layout) => layout,

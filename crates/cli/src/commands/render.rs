@@ -9,7 +9,9 @@ use raster::Framebuffer;
 use render::{EnvProjection, FrameOptions, Renderer};
 use scene::{EnvmapInterp, MirrorAlgorithm};
 
-use crate::common::{Size, check_outputs, encode_png8, ensure_dir, frame_size, load_scene, ms};
+use crate::common::{
+    Size, check_outputs, encode_png8, ensure_dir, frame_size, load_scene, ms, warn_clamped,
+};
 use crate::turntable;
 use crate::vocab_arg::names;
 
@@ -140,6 +142,7 @@ pub fn run(args: Args) -> Result<()> {
             delay_ms: args.delay,
         };
         let renderer = Renderer::new(&scene)?;
+        warn_clamped(renderer.clamped_inputs());
         return turntable::render(&renderer, &options, &job);
     }
     let output = args.output.unwrap_or_else(|| PathBuf::from("render.png"));
@@ -159,6 +162,7 @@ pub fn run(args: Args) -> Result<()> {
     check_outputs(&destinations)?;
     let passes_dir = args.passes.as_deref().map(ensure_dir).transpose()?;
     let renderer = Renderer::new(&scene)?;
+    warn_clamped(renderer.clamped_inputs());
     let mut fb = Framebuffer::new(size.width, size.height)?;
     let mut set = envmap::io::FileSet::new();
     let mut passes = 0;

@@ -4,8 +4,6 @@
 use crate::out::{out, outln};
 use std::path::PathBuf;
 
-use anyhow::{Context, anyhow};
-
 /// Arguments of `speculum scene`.
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
@@ -57,15 +55,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             // What the file names is read too: the environment image is decoded and every
             // fixed environment built, as rendering would, so "ok" means it renders.
             // The whole chain: "cannot access" alone does not say why.
-            render::Renderer::new(&s).with_context(|| name.clone())?;
+            // An error at a key already names the file; others get its name.
+            if let Err(e) = render::Renderer::new(&s) {
+                let at_key = matches!(&e, render::RenderError::Environment(env) if env.scene_error().is_some());
+                return Err(if at_key {
+                    e.into()
+                } else {
+                    anyhow::Error::new(e).context(name)
+                });
+            }
             outln!("{name}: ok")?;
             out!("{}", s.summary())?;
             Ok(())
         }
-        // The error names file:line:column and the key; the excerpt shows the line.
-        Err(e) => Err(match e.excerpt() {
-            Some(excerpt) => anyhow!("{e}\n{excerpt}"),
-            None => anyhow!("{e}"),
-        }),
+        // The error names file:line:column and the key; main prints the excerpt of the line.
+        Err(e) => Err(e.into()),
     }
 }

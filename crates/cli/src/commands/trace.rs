@@ -45,6 +45,7 @@ pub fn run(args: Args) -> Result<()> {
     let scene = load_scene(args.scene.as_deref())?;
     let size = frame_size(args.size, &scene)?;
     let tracer = Tracer::new(&scene)?;
+    crate::common::warn_clamped(tracer.clamped_inputs());
     let options = TraceOptions {
         spp: args.spp,
         max_depth: args.max_depth,

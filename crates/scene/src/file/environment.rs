@@ -63,7 +63,11 @@ pub(super) fn read(t: &Table) -> Result<EnvironmentSpec> {
                 }));
             }
             let layout = layout.as_ref().map(Value::vocab).transpose()?;
-            EnvironmentSource::File { path, layout }
+            EnvironmentSource::File {
+                path,
+                layout,
+                origin: Some(v.origin()),
+            }
         }
         "builtin" => {
             let names: Vec<(&str, BuiltinEnvironment)> =

@@ -75,7 +75,10 @@ pub(super) fn read(v: &Value, camera: &Camera) -> Result<ObjectEnvironment> {
                         path,
                     }));
                 }
-                return Ok(ObjectEnvironment::SphereMap(SphereMapSource::File { path }));
+                return Ok(ObjectEnvironment::SphereMap(SphereMapSource::File {
+                    path,
+                    origin: Some(f.origin()),
+                }));
             }
             let view = match t.get("view") {
                 None => fixed_camera(),

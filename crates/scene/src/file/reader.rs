@@ -359,6 +359,15 @@ impl<'a, 's> Value<'a, 's> {
         self.v.span()
     }
 
+    /// Where this value is, for an error about the file it names found later.
+    pub fn origin(&self) -> crate::error::FileOrigin {
+        crate::error::FileOrigin {
+            location: self.doc.location(self.v.span().start),
+            key: self.key.clone(),
+            context: self.ctx.clone(),
+        }
+    }
+
     /// An error at this value.
     pub fn error(&self, kind: ErrorKind) -> SceneError {
         self.doc.error(&self.v.span(), kind)
