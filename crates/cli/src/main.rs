@@ -2,6 +2,7 @@
 //!
 //! Each subcommand lives in its own module under `commands/` and is a thin layer: it parses
 //! arguments, calls the libraries and reports. No algorithm lives here.
+#![deny(clippy::unwrap_used, clippy::indexing_slicing)]
 
 mod commands;
 mod common;

@@ -15,6 +15,7 @@
 //! the Humus cube; the vertical cross is the same with −Z folded under −Y, which needs it
 //! turned by 180° to stay seamless (the DirectX/AMD CubeMapGen vertical-cross convention).
 //! Unused cells of a cross are black.
+#![deny(clippy::unwrap_used)]
 
 use image::Rgb32FImage;
 
@@ -159,7 +160,9 @@ impl Layout {
     pub fn cube_face_size(self, width: u32, height: u32) -> Option<u32> {
         let (cols, rows) = self.grid()?;
         let n = width / cols;
-        (n > 0 && n * cols == width && n * rows == height).then_some(n)
+        // In u64: a 1:6 strip of a wide image would overflow `n * rows` in u32.
+        (n > 0 && n * cols == width && u64::from(n) * u64::from(rows) == u64::from(height))
+            .then_some(n)
     }
 
     /// Cells of a cube packing (columns, rows); `None` for other layouts.
@@ -262,6 +265,15 @@ pub fn unpack_cube(
 mod tests {
     use super::*;
     use std::path::Path;
+
+    #[test]
+    fn face_size_of_huge_images_does_not_overflow() {
+        // 6 · 2^30 wraps to 2^31 in u32: a 2^30 x 2^31 image is no vertical strip.
+        assert_eq!(Layout::VStrip.cube_face_size(1 << 30, 1 << 31), None);
+        assert_eq!(Layout::VStrip.cube_face_size(u32::MAX, u32::MAX), None);
+        assert_eq!(Layout::VStrip.cube_face_size(7, 42), Some(7));
+        assert_eq!(Layout::HCross.cube_face_size(u32::MAX, u32::MAX), None);
+    }
 
     #[test]
     fn detection_by_aspect() {

@@ -45,10 +45,19 @@ pub fn run(args: Args) -> Result<()> {
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
     times.sort_by(f64::total_cmp);
-    let median = if times.len() % 2 == 1 {
-        times[times.len() / 2]
-    } else {
-        0.5 * (times[times.len() / 2 - 1] + times[times.len() / 2])
+    // `--frames` is at least 1, so there is a first, a last and a middle.
+    let (Some(&min), Some(&max)) = (times.first(), times.last()) else {
+        anyhow::bail!("no frames were timed");
+    };
+    let half = times.len() / 2;
+    let median = match (
+        times.len() % 2,
+        times.get(half.wrapping_sub(1)),
+        times.get(half),
+    ) {
+        (0, Some(&a), Some(&b)) => 0.5 * (a + b),
+        (_, _, Some(&m)) => m,
+        _ => min,
     };
     let name = args
         .scene
@@ -62,9 +71,9 @@ pub fn run(args: Args) -> Result<()> {
     )?;
     outln!(
         "min {:.2} ms, median {:.2} ms, max {:.2} ms per frame",
-        times[0],
+        min,
         median,
-        times[times.len() - 1]
+        max
     )?;
     outln!("median_ms={median:.3}")?;
     Ok(())

@@ -183,8 +183,10 @@ fn parse_view(s: &str) -> anyhow::Result<Mat3> {
         .map(|t| t.trim().parse::<f32>())
         .collect::<Result<_, _>>()
         .with_context(|| format!("--view {s:?}: expected three numbers x,y,z"))?;
-    anyhow::ensure!(v.len() == 3, "--view {s:?}: expected three numbers x,y,z");
-    Ok(envmap::view_rotation(Vec3::new(v[0], v[1], v[2]), Vec3::Y)?)
+    let [x, y, z] = v[..] else {
+        anyhow::bail!("--view {s:?}: expected three numbers x,y,z");
+    };
+    Ok(envmap::view_rotation(Vec3::new(x, y, z), Vec3::Y)?)
 }
 
 /// The library's progress callback shown as an indicatif bar (for conversions of more than

@@ -12,6 +12,7 @@
 //!   [`crate::Layout`], honouring OpenEXR's `envmap` attribute (see [`exr`]).
 //!
 //! Every error is an [`EnvMapError`] naming the file.
+#![deny(clippy::unwrap_used)]
 
 mod envfile;
 pub mod exr;

@@ -24,15 +24,15 @@ pub(super) fn read(t: &Table) -> Result<EnvironmentSpec> {
     let rotate = t.get("rotate");
     let bake = t.get("bake");
     t.finish()?;
-    if sources.len() > 1 {
-        let span = t.key_span(sources[1]).unwrap_or(t.span.clone());
+    if let [first, second, ..] = sources[..] {
+        let span = t.key_span(second).unwrap_or(t.span.clone());
         return Err(t.doc.error(
             &span,
             ErrorKind::Conflict {
                 context: t.ctx.clone(),
                 message: format!(
                     "`{}` and `{}` both say what the environment is; keep one",
-                    sources[0], sources[1]
+                    first, second
                 ),
             },
         ));

@@ -2,6 +2,7 @@
 //! The format is documented in `docs/scene-format.md`; each of its sections has its reader
 //! here, and this module walks the top level. Every reader takes its keys from the table as
 //! it reads them ([`reader::Table`]), so the keys a table knows are written once.
+#![deny(clippy::unwrap_used, clippy::indexing_slicing)]
 
 mod camera;
 mod environment;

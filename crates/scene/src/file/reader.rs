@@ -114,6 +114,10 @@ pub(crate) struct Value<'a, 's> {
 }
 
 /// Damerau-free Levenshtein distance, for "did you mean".
+#[allow(
+    clippy::indexing_slicing,
+    reason = "j < b.len() and both rows hold b.len() + 1 entries"
+)]
 fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut prev: Vec<usize> = (0..=b.len()).collect();

@@ -26,10 +26,10 @@ pub(super) fn read(t: &Table) -> Result<Settings> {
 /// `size = [width, height]`, within what the rasterizer takes.
 fn read_size(v: &Value) -> Result<(u32, u32)> {
     let items = v.array("[width, height] in pixels")?;
-    if items.len() != 2 {
+    let [width, height] = &items[..] else {
         return Err(v.wrong("[width, height] in pixels"));
-    }
-    let (w, h) = (items[0].u32_in(1, 16384)?, items[1].u32_in(1, 16384)?);
+    };
+    let (w, h) = (width.u32_in(1, 16384)?, height.u32_in(1, 16384)?);
     if u64::from(w) * u64::from(h) > MAX_IMAGE_PIXELS {
         return Err(v.invalid(format!(
             "{w}x{h} is {} pixels; the rasterizer takes at most {MAX_IMAGE_PIXELS} (8192x8192)",

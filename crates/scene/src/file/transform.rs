@@ -68,6 +68,9 @@ pub(super) fn read(t: &Table) -> Result<Mat4> {
 fn read_matrix(m: &Value) -> Result<Mat4> {
     let expected = "4 rows of 4 numbers [[...], [...], [...], [...]] (row-major, as written)";
     let rows = m.array(expected)?;
+    let [.., last] = &rows[..] else {
+        return Err(m.wrong(expected));
+    };
     if rows.len() != 4 {
         return Err(m.wrong(expected));
     }
@@ -77,7 +80,7 @@ fn read_matrix(m: &Value) -> Result<Mat4> {
     }
     if r[3] != [0.0, 0.0, 0.0, 1.0] {
         return Err(
-            rows[3].invalid("the last row must be [0, 0, 0, 1]: an object transform is affine")
+            last.invalid("the last row must be [0, 0, 0, 1]: an object transform is affine")
         );
     }
     // Written row by row, as matrices are printed (docs/conventions.md); glam stores columns.

@@ -7,6 +7,7 @@
 //! roughness, `KHR_materials_transmission` and `KHR_materials_ior`. Textures are not read.
 //! Compressed meshes (`KHR_draco_mesh_compression`, `EXT_meshopt_compression`) are refused with
 //! an error naming the extension.
+#![deny(clippy::unwrap_used, clippy::indexing_slicing)]
 
 use std::path::Path;
 
@@ -538,20 +539,27 @@ fn read_mesh(
 /// Triangles from a triangle list, strip or fan (glTF 2.0 spec, section 3.7.2.1).
 fn assemble(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
     match mode {
-        Mode::TriangleStrip => (2..idx.len())
-            .map(|i| {
+        Mode::TriangleStrip => idx
+            .windows(3)
+            .enumerate()
+            .filter_map(|(i, w)| match *w {
                 // Every other triangle swaps two corners to keep the winding consistent.
-                if i % 2 == 0 {
-                    [idx[i - 2], idx[i - 1], idx[i]]
-                } else {
-                    [idx[i - 1], idx[i - 2], idx[i]]
-                }
+                [a, b, c] if i % 2 == 0 => Some([a, b, c]),
+                [a, b, c] => Some([b, a, c]),
+                _ => None,
             })
             .collect(),
-        Mode::TriangleFan => (2..idx.len())
-            .map(|i| [idx[0], idx[i - 1], idx[i]])
-            .collect(),
-        _ => idx.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+        Mode::TriangleFan => match idx {
+            [first, rest @ ..] => rest
+                .windows(2)
+                .filter_map(|w| match *w {
+                    [b, c] => Some([*first, b, c]),
+                    _ => None,
+                })
+                .collect(),
+            [] => Vec::new(),
+        },
+        _ => idx.as_chunks::<3>().0.to_vec(),
     }
 }
 
@@ -630,21 +638,19 @@ fn decode_base64(s: &str) -> Option<Vec<u8>> {
 
 /// Undoes `%XX` escapes in a relative URI (`my%20model.bin`).
 fn percent_decode(uri: &str) -> String {
-    let b = uri.as_bytes();
+    let mut b = uri.as_bytes();
     let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        let hex = |c: u8| (c as char).to_digit(16);
-        if b[i] == b'%'
-            && i + 2 < b.len()
-            && let (Some(hi), Some(lo)) = (hex(b[i + 1]), hex(b[i + 2]))
+    let hex = |c: u8| (c as char).to_digit(16);
+    while let [c, rest @ ..] = b {
+        if let [b'%', hi, lo, after @ ..] = b
+            && let (Some(hi), Some(lo)) = (hex(*hi), hex(*lo))
         {
             out.push((hi * 16 + lo) as u8);
-            i += 3;
+            b = after;
             continue;
         }
-        out.push(b[i]);
-        i += 1;
+        out.push(*c);
+        b = rest;
     }
     String::from_utf8_lossy(&out).into_owned()
 }

@@ -5,6 +5,7 @@
 //! numbered in the order faces first use them. Normals come from the file when it has them
 //! ([`Normals::Auto`]) and are computed smooth otherwise ([`super::normals::smooth`]).
 //! Material libraries (`mtllib`) are not read: the scene file gives the material.
+#![deny(clippy::unwrap_used, clippy::indexing_slicing)]
 
 use std::io::Cursor;
 use std::path::Path;
@@ -62,7 +63,8 @@ fn check_face_indices(text: &str) -> Result<(), MeshError> {
             Some("vn") => so_far[2] += 1,
             Some("f") => {
                 for corner in words {
-                    for (k, part) in corner.split('/').take(3).enumerate() {
+                    let kinds = total.iter().zip(&so_far).zip(KINDS);
+                    for (part, ((&total, &so_far), kind)) in corner.split('/').zip(kinds) {
                         if part.is_empty() {
                             continue;
                         }
@@ -70,14 +72,14 @@ fn check_face_indices(text: &str) -> Result<(), MeshError> {
                         let Ok(i) = part.parse::<i64>() else { continue };
                         let ok = match i {
                             0 => false,
-                            1.. => i.unsigned_abs() <= total[k],
-                            _ => i.unsigned_abs() <= so_far[k],
+                            1.. => i.unsigned_abs() <= total,
+                            _ => i.unsigned_abs() <= so_far,
                         };
                         if !ok {
                             let have = if i < 0 {
-                                format!("{} are declared before it", so_far[k])
+                                format!("{so_far} are declared before it")
                             } else {
-                                format!("the file declares {}", total[k])
+                                format!("the file declares {total}")
                             };
                             return Err(MeshError::Obj {
                                 message: format!(
@@ -85,7 +87,7 @@ fn check_face_indices(text: &str) -> Result<(), MeshError> {
                                      {have}; OBJ indices count from 1, negative ones back \
                                      from the last one declared",
                                     n + 1,
-                                    KINDS[k],
+                                    kind,
                                 ),
                             });
                         }
@@ -132,25 +134,29 @@ pub fn parse_str(text: &str, normals: Normals) -> Result<Mesh, MeshError> {
         }
         positions.extend(
             m.positions
-                .chunks_exact(3)
-                .map(|p| Vec3::new(p[0], p[1], p[2])),
+                .as_chunks::<3>()
+                .0
+                .iter()
+                .map(|&p| Vec3::from(p)),
         );
         if m.normals.len() == 3 * count {
-            file_normals.extend(
-                m.normals
-                    .chunks_exact(3)
-                    .map(|n| Vec3::new(n[0], n[1], n[2])),
-            );
+            file_normals.extend(m.normals.as_chunks::<3>().0.iter().map(|&n| Vec3::from(n)));
         } else {
             all_have_normals = false;
         }
         if m.texcoords.len() == 2 * count {
-            uvs.extend(m.texcoords.chunks_exact(2).map(|t| Vec2::new(t[0], t[1])));
+            uvs.extend(
+                m.texcoords
+                    .as_chunks::<2>()
+                    .0
+                    .iter()
+                    .map(|&t| Vec2::from(t)),
+            );
         } else {
             all_have_uvs = false;
         }
-        for t in m.indices.chunks_exact(3) {
-            triangles.push([t[0], t[1], t[2]].map(|i| (base as u32).saturating_add(i)));
+        for t in m.indices.as_chunks::<3>().0 {
+            triangles.push(t.map(|i| (base as u32).saturating_add(i)));
         }
     }
     if triangles.is_empty() {
