@@ -166,16 +166,16 @@ quad = { center = [0, 1, -2], u = [1.5, 0, 0], v = [0, 1, 0] }
 def env_scene(image, extra=""):
     return (
         f'[environment]\nfile = "{image}"\n{extra}'
-        '[[object]]\nmesh = { primitive = "uv-sphere", segments = 8, rings = 4 }\n'
-        'material = { type = "mirror" }\n'
+        + mesh('primitive = "uv-sphere", segments = 8, rings = 4')
+        + 'material = { type = "mirror" }\n'
     ).encode()
 
 
 def sphere_map_scene(image):
     return (
         "[environment]\ncolor = [0.5, 0.5, 0.5]\n"
-        "[[object]]\nmesh = { primitive = \"uv-sphere\", segments = 8, rings = 4 }\n"
-        'material = { type = "mirror", shading = "sphere-map" }\n'
+        + mesh('primitive = "uv-sphere", segments = 8, rings = 4')
+        + 'material = { type = "mirror", shading = "sphere-map" }\n'
         f'environment = {{ kind = "sphere-map", file = "{image}" }}\n'
     ).encode()
 
@@ -185,10 +185,15 @@ def sphere_map_scene(image):
 # ---------------------------------------------------------------------------------------
 
 
+def mesh(keys):
+    """An object with the mesh table `{ keys }`."""
+    return f"[[object]]\nmesh = {{ {keys} }}\n"
+
+
 def scene_texts():
     """(name, bytes) of hostile scene files."""
     big = 30_000_000
-    obj = '[[object]]\nmesh = { primitive = "box" }\n'
+    obj = mesh('primitive = "box"')
     facing = (
         '[[mirror]]\nquad = { center = [0, 1, -2], u = [1, 0, 0], v = [0, 1, 0] }\n'
         '[[mirror]]\nquad = { center = [0, 1, 2], u = [-1, 0, 0], v = [0, 1, 0] }\n'
@@ -225,7 +230,7 @@ def scene_texts():
         ("30 MB primitive name", '[[object]]\nmesh = { primitive = "' + "p" * big + '" }\n'),
         ("escape codes in key", '"\\u001b[2J\\u001b[31mred\\u0007" = 1\n'),
         ("escape codes in name", '[[object]]\nname = "\\u001b[2J\\r\\u0008x"\nmesh = { primitive = "box" }\nbogus = 1\n'),
-        ("escape codes in file name", '[[object]]\nmesh = { file = "\\u001b]0;title\\u0007.obj" }\n'),
+        ("escape codes in file name", mesh('file = "\\u001b]0;title\\u0007.obj"')),
         ("raw control character", '[[object]]\nname = "a\x1bb"\n'),
         ("bidi override in key", '"\\u202e\\u2066abc" = 1\n'),
         # numbers
@@ -271,25 +276,25 @@ def scene_texts():
         ("ior below one", obj + 'material = { type = "glass", ior = 0.5 }\n'),
         ("checker size 1e-15", obj + 'material = { type = "phong", checker = { size = 1e-15 } }\n'),
         ("shininess 1e15", obj + 'material = { type = "phong", shininess = 1e15 }\n'),
-        ("fit 1e-15", '[[object]]\nmesh = { primitive = "teapot", fit = 1e-15 }\n'),
-        ("fit 0", '[[object]]\nmesh = { primitive = "teapot", fit = 0 }\n'),
+        ("fit 1e-15", mesh('primitive = "teapot", fit = 1e-15')),
+        ("fit 0", mesh('primitive = "teapot", fit = 0')),
         # huge counts and sizes
-        ("uv-sphere 2^32 segments", '[[object]]\nmesh = { primitive = "uv-sphere", segments = 4294967297, rings = 2 }\n'),
-        ("uv-sphere at the vertex limit", '[[object]]\nmesh = { primitive = "uv-sphere", segments = 2047, rings = 2047 }\n'),
-        ("uv-sphere past the vertex limit", '[[object]]\nmesh = { primitive = "uv-sphere", segments = 2048, rings = 2048 }\n'),
-        ("uv-sphere i64 max", '[[object]]\nmesh = { primitive = "uv-sphere", segments = 9223372036854775807, rings = 9223372036854775807 }\n'),
-        ("icosphere 8", '[[object]]\nmesh = { primitive = "icosphere", subdivisions = 8 }\n'),
-        ("icosphere 9", '[[object]]\nmesh = { primitive = "icosphere", subdivisions = 9 }\n'),
-        ("icosphere 2^32", '[[object]]\nmesh = { primitive = "icosphere", subdivisions = 4294967296 }\n'),
-        ("torus 2^32+1 wraps", '[[object]]\nmesh = { primitive = "torus", segments = 4294967297, sides = 4294967297 }\n'),
-        ("torus 65536 squared", '[[object]]\nmesh = { primitive = "torus", segments = 65536, sides = 65536 }\n'),
-        ("cylinder 1e9 segments", '[[object]]\nmesh = { primitive = "cylinder", segments = 1000000000 }\n'),
-        ("cylinder 0 segments", '[[object]]\nmesh = { primitive = "cylinder", segments = 0 }\n'),
-        ("disc 2^32+3 segments", '[[object]]\nmesh = { primitive = "disc", segments = 4294967299 }\n'),
-        ("disc 1 segment", '[[object]]\nmesh = { primitive = "disc", segments = 1 }\n'),
-        ("box size 0", '[[object]]\nmesh = { primitive = "box", size = [0, 0, 0] }\n'),
-        ("plane size 1e15", '[[object]]\nmesh = { primitive = "plane", size = [1e15, 1e15] }\n'),
-        ("quad zero", '[[object]]\nmesh = { primitive = "quad", u = [0, 0, 0], v = [0, 0, 0] }\n'),
+        ("uv-sphere 2^32 segments", mesh('primitive = "uv-sphere", segments = 4294967297, rings = 2')),
+        ("uv-sphere at the vertex limit", mesh('primitive = "uv-sphere", segments = 2047, rings = 2047')),
+        ("uv-sphere past the vertex limit", mesh('primitive = "uv-sphere", segments = 2048, rings = 2048')),
+        ("uv-sphere i64 max", mesh('primitive = "uv-sphere", segments = 9223372036854775807, rings = 9223372036854775807')),
+        ("icosphere 8", mesh('primitive = "icosphere", subdivisions = 8')),
+        ("icosphere 9", mesh('primitive = "icosphere", subdivisions = 9')),
+        ("icosphere 2^32", mesh('primitive = "icosphere", subdivisions = 4294967296')),
+        ("torus 2^32+1 wraps", mesh('primitive = "torus", segments = 4294967297, sides = 4294967297')),
+        ("torus 65536 squared", mesh('primitive = "torus", segments = 65536, sides = 65536')),
+        ("cylinder 1e9 segments", mesh('primitive = "cylinder", segments = 1000000000')),
+        ("cylinder 0 segments", mesh('primitive = "cylinder", segments = 0')),
+        ("disc 2^32+3 segments", mesh('primitive = "disc", segments = 4294967299')),
+        ("disc 1 segment", mesh('primitive = "disc", segments = 1')),
+        ("box size 0", mesh('primitive = "box", size = [0, 0, 0]')),
+        ("plane size 1e15", mesh('primitive = "plane", size = [1e15, 1e15]')),
+        ("quad zero", mesh('primitive = "quad", u = [0, 0, 0], v = [0, 0, 0]')),
         ("many objects 20000", obj * 20_000),
         ("many lights 5000", '[[light]]\ntype = "point"\nposition = [0, 2, 0]\n' * 5000 + obj),
         ("many mirrors 2000", facing * 1000 + "[settings]\nmirror_depth = 2\n"),
@@ -323,13 +328,22 @@ def scene_texts():
         ("environment fifo", '[environment]\nfile = "fifo.hdr"\n'),
         ("environment symlink loop", '[environment]\nfile = "loop.hdr"\n'),
         ("environment /proc/self/mem", '[environment]\nfile = "/proc/self/mem"\n'),
-        ("mesh fifo", '[[object]]\nmesh = { file = "fifo.obj" }\n'),
-        ("mesh link to /dev/zero", '[[object]]\nmesh = { file = "zero.obj" }\n'),
-        ("mesh link to /dev/zero glb", '[[object]]\nmesh = { file = "zero.glb" }\n'),
-        ("mesh the scene folder", '[[object]]\nmesh = { file = "." }\n'),
+        ("mesh fifo", mesh('file = "fifo.obj"')),
+        ("mesh link to /dev/zero", mesh('file = "zero.obj"')),
+        ("mesh link to /dev/zero glb", mesh('file = "zero.glb"')),
+        ("mesh the scene folder", mesh('file = "."')),
         ("sphere-map file fifo", obj + 'material = { type = "mirror", shading = "sphere-map" }\nenvironment = { kind = "sphere-map", file = "fifo.hdr" }\n'),
     ]
     return [(n, s.encode() if isinstance(s, str) else s) for n, s in t]
+
+
+def check_and_render(family, name, files):
+    """`scene check s.toml` and a small `render` of it onto an old picture."""
+    return [
+        Case(family, f"{name}: check", ["scene", "check", "s.toml"], files),
+        Case(family, f"{name}: render", ["render", "s.toml", "--size", "32x18", "-o", "out.png"],
+             files, old=["out.png"]),
+    ]
 
 
 def scene_cases():
@@ -345,16 +359,7 @@ def scene_cases():
     cases = []
     for name, text in scene_texts():
         files = dict(specials, **{"s.toml": text})
-        cases.append(Case("scenes", f"{name}: check", ["scene", "check", "s.toml"], files))
-        cases.append(
-            Case(
-                "scenes",
-                f"{name}: render",
-                ["render", "s.toml", "--size", "32x18", "-o", "out.png"],
-                files,
-                old=["out.png"],
-            )
-        )
+        cases += check_and_render("scenes", name, files)
         if any(k in name for k in ("mirror", "ior", "trace depth", "many", "inf", "1e15")):
             cases.append(
                 Case(
@@ -609,16 +614,7 @@ def mesh_cases():
     models += [((n if n.startswith("glb") else f"gltf {n}"), f, c, x) for n, f, c, x in gltf_texts()]
     for name, fname, content, extra in models:
         files = dict(extra, **{fname: content, "s.toml": obj_scene(fname)})
-        cases.append(Case("meshes", f"{name}: check", ["scene", "check", "s.toml"], files))
-        cases.append(
-            Case(
-                "meshes",
-                f"{name}: render",
-                ["render", "s.toml", "--size", "32x18", "-o", "out.png"],
-                files,
-                old=["out.png"],
-            )
-        )
+        cases += check_and_render("meshes", name, files)
     # fit and normals on a file mesh
     tri = TRI.encode() + b"f 1 2 3\n"
     for extra in [", fit = 0", ", fit = 1e-15", ", fit = 1e15", ', normals = "flat"', ', normals = "bogus"']:
