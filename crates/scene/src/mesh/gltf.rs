@@ -686,5 +686,30 @@ mod tests {
         assert_eq!(percent_decode("my%20model.bin"), "my model.bin");
         assert_eq!(percent_decode("plain.bin"), "plain.bin");
         assert_eq!(percent_decode("bad%2"), "bad%2");
+        assert_eq!(percent_decode("%2e%2E/x"), "../x");
+        assert_eq!(percent_decode("%zz%"), "%zz%");
+    }
+
+    #[test]
+    fn strips_and_fans_become_triangles_in_the_specs_order() {
+        // glTF 2.0, 3.7.2.1: strip triangle i is (i, i+1, i+2), every other one flipped to
+        // keep the winding; fan triangle i is (0, i+1, i+2).
+        let idx = [10, 11, 12, 13, 14];
+        assert_eq!(
+            assemble(Mode::TriangleStrip, &idx),
+            vec![[10, 11, 12], [12, 11, 13], [12, 13, 14]]
+        );
+        assert_eq!(
+            assemble(Mode::TriangleFan, &idx),
+            vec![[10, 11, 12], [10, 12, 13], [10, 13, 14]]
+        );
+        assert_eq!(
+            assemble(Mode::Triangles, &[0, 1, 2, 3, 4, 5, 6]),
+            vec![[0, 1, 2], [3, 4, 5]]
+        );
+        for mode in [Mode::Triangles, Mode::TriangleStrip, Mode::TriangleFan] {
+            assert!(assemble(mode, &[]).is_empty());
+            assert!(assemble(mode, &[1, 2]).is_empty());
+        }
     }
 }
