@@ -2,6 +2,7 @@
 //!
 //! Each subcommand lives in its own module under `commands/` and is a thin layer: it parses
 //! arguments, calls the libraries and reports. No algorithm lives here.
+#![deny(clippy::unwrap_used, clippy::indexing_slicing)]
 
 mod commands;
 mod common;
@@ -101,7 +102,11 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(err) => {
-            out::errln!("error: {err:#}");
+            // A scene error shows the line it points at, with a caret.
+            match common::scene_excerpt(&err) {
+                Some(excerpt) => out::errln!("error: {err:#}\n{excerpt}"),
+                None => out::errln!("error: {err:#}"),
+            }
             ExitCode::FAILURE
         }
     }

@@ -189,17 +189,18 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
             (all, median)
         }
     };
-    let what = match &job.output {
-        Output::Folder(dir) if todo.len() == 1 => {
-            format!("{} in {}", frame_name(todo[0], job.frames), dir.display())
+    let what = match (&job.output, todo.as_slice()) {
+        (Output::Folder(dir), [one]) => {
+            format!("{} in {}", frame_name(*one, job.frames), dir.display())
         }
-        Output::Folder(dir) => format!(
+        (Output::Folder(dir), [first, .., last]) => format!(
             "{} .. {} in {}",
-            frame_name(todo[0], job.frames),
-            frame_name(todo[todo.len() - 1], job.frames),
+            frame_name(*first, job.frames),
+            frame_name(*last, job.frames),
             dir.display()
         ),
-        Output::Gif(path) => path.display().to_string(),
+        (Output::Folder(dir), []) => dir.display().to_string(),
+        (Output::Gif(path), _) => path.display().to_string(),
     };
     outln!(
         "wrote {} ({}..{} of {}, {}) to {what} in {} (median frame {})",

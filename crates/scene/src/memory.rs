@@ -8,8 +8,8 @@ use std::collections::HashSet;
 use std::sync::Arc;
 
 use budget::Estimate;
-use envmap::EnvMapError;
 
+use crate::scene_environment::EnvironmentError;
 use crate::{
     BakeLayout, EnvironmentSource, ObjectEnvironment, Scene, SphereMapSource, SphereMapView,
 };
@@ -20,8 +20,9 @@ const TEXEL_WITH_MIPS: u64 = 16 * 4 / 3;
 
 /// The scene's meshes (each shared mesh once) and its environment maps: the scene
 /// environment (file, or bake), and the objects' sphere maps (files and fixed bakes; maps
-/// made per view are the renderer's to count).
-pub fn estimate(scene: &Scene) -> Result<Estimate, EnvMapError> {
+/// made per view are the renderer's to count). A map whose header cannot be read is an
+/// error at the scene key that names it.
+pub fn estimate(scene: &Scene) -> Result<Estimate, EnvironmentError> {
     let mut e = Estimate::new();
     let mut seen = HashSet::new();
     let (mut count, mut bytes) = (0usize, 0u64);
@@ -33,8 +34,9 @@ pub fn estimate(scene: &Scene) -> Result<Estimate, EnvMapError> {
     }
     e.add(format!("{count} meshes"), bytes);
     match &scene.environment.source {
-        EnvironmentSource::File { path, .. } => {
-            let pixels = envmap::io::envmap_pixels(path)?;
+        EnvironmentSource::File { path, origin, .. } => {
+            let pixels = envmap::io::envmap_pixels(path)
+                .map_err(|e| EnvironmentError::at(origin.as_ref(), e))?;
             e.add(
                 format!("the environment map {}", path.display()),
                 envmap::io::map_bytes(pixels),
@@ -57,9 +59,11 @@ pub fn estimate(scene: &Scene) -> Result<Estimate, EnvMapError> {
     let (mut maps, mut map_bytes) = (0usize, 0u64);
     for o in &scene.objects {
         match &o.environment {
-            ObjectEnvironment::SphereMap(SphereMapSource::File { path }) => {
+            ObjectEnvironment::SphereMap(SphereMapSource::File { path, origin }) => {
                 maps += 1;
-                map_bytes += envmap::io::map_bytes(envmap::io::envmap_pixels(path)?);
+                let pixels = envmap::io::envmap_pixels(path)
+                    .map_err(|e| EnvironmentError::at(origin.as_ref(), e))?;
+                map_bytes += envmap::io::map_bytes(pixels);
             }
             ObjectEnvironment::SphereMap(SphereMapSource::Baked {
                 view: SphereMapView::Fixed { .. },

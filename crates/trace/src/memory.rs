@@ -4,13 +4,12 @@
 //! its limit ([`budget::Estimate::check`]).
 
 use budget::Estimate;
-use envmap::EnvMapError;
 use scene::Scene;
 
-use crate::TraceScene;
+use crate::{TraceError, TraceScene};
 
 /// What tracing `scene` into a `width` x `height` image takes.
-pub fn estimate(scene: &Scene, width: u32, height: u32) -> Result<Estimate, EnvMapError> {
+pub fn estimate(scene: &Scene, width: u32, height: u32) -> Result<Estimate, TraceError> {
     let mut e = scene::memory::estimate(scene)?;
     // Every instance is placed in world space: a mesh shared by many objects counts each time.
     let triangles = scene.triangle_count() as u64;
@@ -27,12 +26,12 @@ pub fn estimate(scene: &Scene, width: u32, height: u32) -> Result<Estimate, EnvM
 }
 
 /// Refuses to trace `scene` at `width` x `height` when [`estimate`] exceeds the memory limit.
-pub fn check(scene: &Scene, width: u32, height: u32) -> Result<(), crate::TraceError> {
+pub fn check(scene: &Scene, width: u32, height: u32) -> Result<(), TraceError> {
     let e = estimate(scene, width, height)?;
     let name = scene.source.as_ref().map_or_else(
         || "the default scene".to_owned(),
         |p| p.display().to_string(),
     );
     e.check(&format!("ray-tracing {name} at {width}x{height}"))
-        .map_err(crate::TraceError::from)
+        .map_err(TraceError::from)
 }

@@ -101,6 +101,7 @@ pub fn run(args: Args) -> Result<()> {
         bake,
     )?;
     let renderer = Renderer::new(&scene)?;
+    crate::common::warn_clamped(renderer.clamped_inputs());
     let cube = renderer.bake_cube(at, args.size, hidden, &render::FrameOptions::default())?;
     let written = envmap::io::write_envmap(
         &cube,

@@ -84,6 +84,7 @@ pub fn run(args: Args) -> Result<()> {
     trace::memory::check(&scene, size.width, size.height)?;
     let t = Instant::now();
     let renderer = Renderer::new(&scene)?;
+    crate::common::warn_clamped(renderer.clamped_inputs());
     let mut fb = Framebuffer::new(size.width, size.height)?;
     renderer.render(&mut fb, &scene.camera, &frame)?;
     let raster = render::color_image(&fb);

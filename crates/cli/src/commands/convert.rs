@@ -1,6 +1,6 @@
 //! `speculum convert`: a thin front over `envmap`'s loading, conversion and writing.
 
-use crate::out::{errln, outln};
+use crate::out::outln;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -98,11 +98,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     budget::check(&format!("reading {}", args.input.display()), input_bytes)?;
     let mut loaded = envmap::io::load_envmap(&args.input, from, args.view.as_ref().map(|_| view))?;
     if loaded.clamped > 0 && !args.quiet {
-        errln!(
-            "warning: {}: {} negative or non-finite values set to 0 (radiance cannot be negative)",
-            args.input.display(),
-            loaded.clamped
-        );
+        crate::common::warn_clamped(&[(args.input.clone(), loaded.clamped)]);
     }
     let to = match args.to {
         Some(layout) => layout,
@@ -201,8 +197,10 @@ fn parse_view(s: &str) -> anyhow::Result<Mat3> {
         .map(|t| t.trim().parse::<f32>())
         .collect::<Result<_, _>>()
         .with_context(|| format!("--view {s:?}: expected three numbers x,y,z"))?;
-    anyhow::ensure!(v.len() == 3, "--view {s:?}: expected three numbers x,y,z");
-    Ok(envmap::view_rotation(Vec3::new(v[0], v[1], v[2]), Vec3::Y)?)
+    let [x, y, z] = v[..] else {
+        anyhow::bail!("--view {s:?}: expected three numbers x,y,z");
+    };
+    Ok(envmap::view_rotation(Vec3::new(x, y, z), Vec3::Y)?)
 }
 
 /// The library's progress callback shown as an indicatif bar (for conversions of more than

@@ -12,6 +12,7 @@ use scene::{EnvmapInterp, MirrorAlgorithm};
 
 use crate::common::{
     Size, check_outputs, encode_png8, ensure_dir, frame_size, is_finished, load_scene, ms,
+    warn_clamped,
 };
 use crate::turntable;
 use crate::vocab_arg::names;
@@ -152,6 +153,7 @@ pub fn run(args: Args) -> Result<()> {
         };
         render::memory::check(&scene, size.width, size.height, &options, Estimate::new())?;
         let renderer = Renderer::new(&scene)?;
+        warn_clamped(renderer.clamped_inputs());
         return turntable::render(&renderer, &options, &job);
     }
     let output = args.output.unwrap_or_else(|| PathBuf::from("render.png"));
@@ -180,6 +182,7 @@ pub fn run(args: Args) -> Result<()> {
     let passes_dir = args.passes.as_deref().map(ensure_dir).transpose()?;
     render::memory::check(&scene, size.width, size.height, &options, Estimate::new())?;
     let renderer = Renderer::new(&scene)?;
+    warn_clamped(renderer.clamped_inputs());
     let mut fb = Framebuffer::new(size.width, size.height)?;
     let mut set = envmap::io::FileSet::new();
     let mut passes = 0;

@@ -46,6 +46,7 @@ pub fn run(args: Args) -> Result<()> {
     let size = frame_size(args.size, &scene)?;
     trace::memory::check(&scene, size.width, size.height)?;
     let tracer = Tracer::new(&scene)?;
+    crate::common::warn_clamped(tracer.clamped_inputs());
     let options = TraceOptions {
         spp: args.spp,
         max_depth: args.max_depth,

@@ -114,6 +114,10 @@ pub(crate) struct Value<'a, 's> {
 }
 
 /// Damerau-free Levenshtein distance, for "did you mean".
+#[allow(
+    clippy::indexing_slicing,
+    reason = "j < b.len() and both rows hold b.len() + 1 entries"
+)]
 fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut prev: Vec<usize> = (0..=b.len()).collect();
@@ -357,6 +361,15 @@ impl<'a, 's> Value<'a, 's> {
     /// The value's span.
     pub fn span(&self) -> Range<usize> {
         self.v.span()
+    }
+
+    /// Where this value is, for an error about the file it names found later.
+    pub fn origin(&self) -> crate::error::FileOrigin {
+        crate::error::FileOrigin {
+            location: self.doc.location(self.v.span().start),
+            key: self.key.clone(),
+            context: self.ctx.clone(),
+        }
     }
 
     /// An error at this value.
