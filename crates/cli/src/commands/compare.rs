@@ -75,13 +75,17 @@ pub fn run(args: Args) -> Result<()> {
 
     // Both pictures are point-sampled at the pixel centres: the trace with 1 sample per
     // pixel, so the comparison is pixel for pixel.
-    let t = Instant::now();
-    let renderer = Renderer::new(&scene)?;
-    let mut fb = Framebuffer::new(size.width, size.height)?;
     let frame = FrameOptions {
         filter: Some(args.filter),
         ..FrameOptions::default()
     };
+    // Both run one after the other: each is checked on its own.
+    render::memory::check(&scene, size.width, size.height, &frame, Default::default())?;
+    trace::memory::check(&scene, size.width, size.height)?;
+    let t = Instant::now();
+    let renderer = Renderer::new(&scene)?;
+    crate::common::warn_clamped(renderer.clamped_inputs());
+    let mut fb = Framebuffer::new(size.width, size.height)?;
     renderer.render(&mut fb, &scene.camera, &frame)?;
     let raster = render::color_image(&fb);
     let raster_time = t.elapsed();
@@ -141,7 +145,15 @@ pub fn run(args: Args) -> Result<()> {
         report,
         "Per surface (the pixels whose centre sees it first in the trace):"
     )?;
-    let surfaces = SurfaceReport::new(&scene, &census, &r8, &t8, &map, args.threshold)?;
+    let surfaces = SurfaceReport::new(
+        &scene,
+        &census,
+        &r8,
+        &t8,
+        &map,
+        args.threshold,
+        args.max_depth.unwrap_or(settings.trace_depth),
+    )?;
     write!(report, "{}", surfaces.table())?;
     writeln!(report)?;
     writeln!(report, "What environment mapping misses here:")?;

@@ -116,6 +116,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .transpose()?
         .unwrap_or(Mat3::IDENTITY);
 
+    // What the input decodes to is checked from its headers before it is read.
+    let input_bytes = envmap::io::map_bytes(envmap::io::envmap_pixels(&args.input)?);
+    budget::check(&format!("reading {}", args.input.display()), input_bytes)?;
     let load = envmap::io::LoadOptions {
         from,
         view: args.view.as_ref().map(|_| view),
@@ -139,11 +142,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     if loaded.clamped > 0 && !args.quiet {
-        errln!(
-            "warning: {}: {} negative or non-finite values set to 0 (radiance cannot be negative)",
-            args.input.display(),
-            loaded.clamped
-        );
+        crate::common::warn_clamped(&[(args.input.clone(), loaded.clamped)]);
     }
     let to = match args.to {
         Some(layout) => layout,
@@ -168,6 +167,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         && to.is_openexr() == loaded.map.is_openexr()
         && size == loaded.map.size()
         && (to.projection() != envmap::Projection::Sphere || args.view.is_none());
+    let mut job = budget::Estimate::new();
+    job.add(
+        format!("the map read from {}", args.input.display()),
+        input_bytes,
+    )
+    .add(
+        format!("the {to} written"),
+        // Texels, and the image encoded from them.
+        envmap::texel_count(to.projection(), size) * (16 + 12),
+    );
+    job.check(&format!("converting {}", args.input.display()))?;
     let loaded_in = start.elapsed();
     if sampling == Sampling::Area && !copy {
         loaded.map.build_mips();
@@ -270,8 +280,10 @@ fn parse_view(s: &str) -> anyhow::Result<Mat3> {
         .map(|t| t.trim().parse::<f32>())
         .collect::<Result<_, _>>()
         .with_context(|| format!("--view {s:?}: expected three numbers x,y,z"))?;
-    anyhow::ensure!(v.len() == 3, "--view {s:?}: expected three numbers x,y,z");
-    Ok(envmap::view_rotation(Vec3::new(v[0], v[1], v[2]), Vec3::Y)?)
+    let [x, y, z] = v[..] else {
+        anyhow::bail!("--view {s:?}: expected three numbers x,y,z");
+    };
+    Ok(envmap::view_rotation(Vec3::new(x, y, z), Vec3::Y)?)
 }
 
 /// The library's progress callback shown as an indicatif bar (for conversions of more than
