@@ -235,3 +235,33 @@ fn the_limit_reads_sizes_as_people_write_them_and_refuses_others() {
         assert!(ok(c).contains("--memory-limit <SIZE>"), "{sub}");
     }
 }
+
+#[test]
+fn estimating_reads_no_pipe_as_an_image() {
+    // Reading a header from a named pipe would wait for a writer that never comes: the
+    // estimate passes over what is not a regular file, and the loader refuses it.
+    let tmp = tempfile::tempdir().unwrap();
+    let fifo = tmp.path().join("fifo.png");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let scene = tmp.path().join("env.toml");
+    std::fs::write(&scene, "[environment]\nfile = \"fifo.png\"\n").unwrap();
+    let runs: [&[&str]; 2] = [
+        &["convert", "fifo.png", "out.png"],
+        &["render", "--size", "16x9", "-o", "r.png", "env.toml"],
+    ];
+    for args in runs {
+        let mut c = speculum();
+        c.current_dir(tmp.path()).args(args);
+        let start = std::time::Instant::now();
+        let err = fails(c);
+        assert!(err.contains("fifo.png"), "{args:?}: {err}");
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(10),
+            "{args:?} waited on the pipe"
+        );
+    }
+}

@@ -189,8 +189,12 @@ pub fn envmap_pixels(path: &Path) -> Result<u64> {
     image_pixels(path)
 }
 
-/// The pixel count an image file's header states.
+/// The pixel count an image file's header states (0 for what is not a regular file: opening
+/// a pipe would wait for a writer, and the loader refuses it with its own error).
 fn image_pixels(path: &Path) -> Result<u64> {
+    if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        return Ok(0);
+    }
     let mut magic = [0u8; 4];
     {
         use std::io::Read;
