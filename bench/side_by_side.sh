@@ -20,7 +20,7 @@ for round in $(seq "$ROUNDS"); do
       ref=$(LP_NUM_THREADS=2 "$PY" "$REF/gl_reference.py" --scene "$s" --bench "$FRAMES" --warmup 3 --json /dev/null \
         | grep -o 'median *[0-9.]*' | grep -o '[0-9.]*$' | sed 's/^/median_ms=/')
     fi
-    ours=$("$BIN" bench "scenes/bench/$s.toml" --size 1920x1080 --threads 2 --frames "$FRAMES" | tail -1)
+    ours=$("$BIN" bench "scenes/bench/$s.toml" --size 1920x1080 --threads 2 --frame-count "$FRAMES" | tail -1)
     echo "$s ${ref#median_ms=} ${ours#median_ms=}" >> "$out"
   done
 done

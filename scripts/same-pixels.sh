@@ -21,6 +21,19 @@ if [ -z "${SPECULUM:-}" ]; then
 fi
 out=$(mktemp -d); trap 'rm -rf "$out"' EXIT
 run() { "$SPECULUM" --threads 2 "$@" >/dev/null 2>&1 || { echo "failed: speculum $*" >&2; exit 1; }; }
+# The image size (convert --size WxH) of LAYOUT at size parameter N (a face edge, a panorama's width).
+dims() {
+  n=$2
+  case $1 in
+    hcross) echo "$((4 * n))x$((3 * n))" ;;
+    vcross) echo "$((3 * n))x$((4 * n))" ;;
+    hstrip) echo "$((6 * n))x$n" ;;
+    vstrip) echo "${n}x$((6 * n))" ;;
+    equirect) echo "${n}x$(((n + 1) / 2))" ;;
+    paraboloid) echo "$((2 * n))x$n" ;;
+    *) echo "${n}x$n" ;;
+  esac
+}
 
 run render --size 320x180 --passes "$out/default-passes" -o "$out/default.png"
 run trace --size 160x90 -q -o "$out/default-trace.png"
@@ -34,13 +47,13 @@ for p in cube equirect sphere octahedral paraboloid; do
 done
 run render scenes/mirror.toml --size 320x180 --mirrors reflect-first -o "$out/mirror-reflect-first.png"
 run render scenes/chrome.toml --size 320x180 --envmap-interp vertex -o "$out/chrome-vertex.png"
-run bake scenes/dynamic.toml --object "chrome sphere" -o "$out/bake.hdr" --size 32
-run bake --at 0,1,0 -o "$out/bake-default.png" --size 32 --to equirect
+run bake scenes/dynamic.toml --object "chrome sphere" -o "$out/bake.hdr" --face-size 32
+run bake --at 0,1,0 -o "$out/bake-default.png" --face-size 32 --to equirect
 for layout in hcross vcross hstrip vstrip equirect sphere octahedral paraboloid; do
-  run convert -q data/hdri/studio.hdr "$out/studio-$layout.hdr" --to "$layout" --size 64
-  run convert -q data/cubemaps/humus_bridge2 "$out/bridge-$layout.png" --to "$layout" --size 48 --filter bilinear
+  run convert -q data/hdri/studio.hdr "$out/studio-$layout.hdr" --to "$layout" --size "$(dims "$layout" 64)"
+  run convert -q data/cubemaps/humus_bridge2 "$out/bridge-$layout.png" --to "$layout" --size "$(dims "$layout" 48)" --filter bilinear
 done
-run convert -q data/hdri/sunset_512x256_zip.exr "$out/sunset-faces" --to faces --size 32 --face-format exr
+run convert -q data/hdri/sunset_512x256_zip.exr "$out/sunset-faces" --to faces --size 32x32 --face-format exr
 
 (cd "$out" && find . -type f | LC_ALL=C sort | xargs sha256sum) > "$out/list"
 if [ "$mode" = record ]; then

@@ -6,11 +6,21 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use image::RgbImage;
 
-/// Loads the scene at `path`, or the built-in default scene.
+/// Loads the scene at `path`, or the built-in default scene. A scene error shows the line
+/// it is about with a caret under the spot, in every command.
 pub fn load_scene(path: Option<&Path>) -> Result<scene::Scene> {
     match path {
-        Some(p) => Ok(scene::load(p)?),
+        Some(p) => scene::load(p).map_err(scene_error),
         None => Ok(scene::default_scene()),
+    }
+}
+
+/// A scene error with its excerpt: the message names file:line:column and the key, the
+/// excerpt shows the line.
+pub fn scene_error(e: scene::SceneError) -> anyhow::Error {
+    match e.excerpt() {
+        Some(excerpt) => anyhow::anyhow!("{e}\n{excerpt}"),
+        None => anyhow::anyhow!("{e}"),
     }
 }
 
@@ -28,6 +38,16 @@ impl std::str::FromStr for Size {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
+        let size = Size::parse_unchecked(s)?;
+        raster::check_size(size.width, size.height).map_err(|e| e.to_string())?;
+        Ok(size)
+    }
+}
+
+impl Size {
+    /// `WIDTHxHEIGHT` without the rasterizer's limits (for environment maps, which have
+    /// their own).
+    pub fn parse_unchecked(s: &str) -> Result<Self, String> {
         let (w, h) = s
             .split_once(['x', 'X'])
             .ok_or_else(|| format!("expected WIDTHxHEIGHT, e.g. 1280x720, got {s:?}"))?;
@@ -36,12 +56,10 @@ impl std::str::FromStr for Size {
                 .parse::<u32>()
                 .map_err(|_| format!("{what} {v:?} is not a whole number"))
         };
-        let size = Size {
+        Ok(Size {
             width: parse(w, "width")?,
             height: parse(h, "height")?,
-        };
-        raster::check_size(size.width, size.height).map_err(|e| e.to_string())?;
-        Ok(size)
+        })
     }
 }
 
@@ -61,31 +79,12 @@ pub fn frame_size(arg: Option<Size>, scene: &scene::Scene) -> Result<Size> {
     Ok(size)
 }
 
-/// Writes an 8-bit image as PNG (bytes as given, no colour conversion), atomically.
-pub fn save_png8(path: &Path, img: &RgbImage) -> Result<()> {
-    let bytes = encode_png8(path, img)?;
+/// Writes an 8-bit sRGB image (a heatmap, a buffer view), format from the extension,
+/// atomically.
+pub fn save_rgb8(path: &Path, img: &RgbImage) -> Result<()> {
+    let bytes = envmap::io::encode_rgb8(path, img)?;
     envmap::io::write_file_atomic(path, &bytes)?;
     Ok(())
-}
-
-/// The PNG file [`save_png8`] writes, as bytes (for an [`envmap::io::FileSet`]).
-pub fn encode_png8(path: &Path, img: &RgbImage) -> Result<Vec<u8>> {
-    // PNG bytes under another extension would surprise whoever opens the file.
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase());
-    anyhow::ensure!(
-        ext.as_deref() == Some("png"),
-        "{}: this image is written as PNG; name it with .png",
-        path.display()
-    );
-    let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::Png,
-    )
-    .with_context(|| format!("{}: cannot encode PNG", path.display()))?;
-    Ok(bytes)
 }
 
 /// Checks where a set of outputs will go before the work that makes them (a folder or a
@@ -105,4 +104,28 @@ pub fn ensure_dir(dir: &Path) -> Result<PathBuf> {
 /// Milliseconds as a short human string.
 pub fn ms(d: std::time::Duration) -> String {
     format!("{:.1} ms", d.as_secs_f64() * 1e3)
+}
+
+/// A job's duration: milliseconds under a second (a short job is not "0.0 s"), else
+/// seconds.
+pub fn duration(d: std::time::Duration) -> String {
+    if d.as_secs_f64() < 1.0 {
+        ms(d)
+    } else {
+        format!("{:.2} s", d.as_secs_f64())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::Duration;
+
+    use super::duration;
+
+    #[test]
+    fn short_jobs_are_in_milliseconds_long_ones_in_seconds() {
+        assert_eq!(duration(Duration::from_millis(42)), "42.0 ms");
+        assert_eq!(duration(Duration::from_millis(999)), "999.0 ms");
+        assert_eq!(duration(Duration::from_millis(2345)), "2.35 s");
+    }
 }

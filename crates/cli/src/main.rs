@@ -5,7 +5,9 @@
 
 mod commands;
 mod common;
+mod flags;
 mod out;
+mod progress;
 mod turntable;
 mod vocab_arg;
 
@@ -29,7 +31,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Rasterize a scene (the built-in default scene when none is given) to a PNG.
+    /// Rasterize a scene (the built-in default scene when none is given) to a picture.
     Render(commands::render::Args),
     /// Render frames repeatedly and print min / median / max milliseconds per frame.
     Bench(commands::bench::Args),

@@ -12,7 +12,8 @@ use anyhow::{Context, Result, bail, ensure};
 use raster::Framebuffer;
 use render::{FrameOptions, Renderer};
 
-use crate::common::{Size, ensure_dir, ms};
+use crate::common::{Size, duration, ensure_dir, ms};
+use crate::progress::{Bar, Units};
 
 /// A `--frames` slice of the turntable's frame indices: `A..B` (half-open: A, A+1, ..,
 /// B−1), `A..=B` (inclusive), `A..` (A to the end) or `..B` (from 0).
@@ -124,6 +125,10 @@ pub struct Job {
     pub size: Size,
     /// GIF frame delay in milliseconds (GIF stores hundredths of a second).
     pub delay_ms: u32,
+    /// Exposure in stops.
+    pub exposure: f32,
+    /// No progress bar, no summary.
+    pub quiet: bool,
 }
 
 /// GIF quantization speed (image's 1 ..= 30, NeuQuant sampling every n-th pixel): 10 is the
@@ -145,9 +150,13 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
                 .map(|i| dir.join(frame_name(i, job.frames)))
                 .collect();
             crate::common::check_outputs(&paths)?;
+            let save = envmap::io::SaveOptions {
+                exposure: job.exposure,
+                ..envmap::io::SaveOptions::default()
+            };
             render_frames(renderer, options, job, |i, img| {
                 let path = dir.join(frame_name(i, job.frames));
-                Ok(envmap::io::save_image(&path, img)?)
+                Ok(envmap::io::save_image_with(&path, img, &save)?)
             })?
         }
         Output::Gif(path) => {
@@ -161,6 +170,9 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
             median
         }
     };
+    if job.quiet {
+        return Ok(());
+    }
     let what = match &job.output {
         Output::Folder(dir) => format!(
             "{} .. {} in {}",
@@ -177,7 +189,7 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
         job.range.end,
         job.frames,
         job.size,
-        secs(start.elapsed()),
+        duration(start.elapsed()),
         ms(median)
     )?;
     Ok(())
@@ -192,6 +204,8 @@ struct GifWriter {
     height: u16,
     /// Hundredths of a second.
     delay: u16,
+    /// Exposure in stops.
+    exposure: f32,
     batch: Vec<(u32, image::RgbImage)>,
     batch_len: usize,
 }
@@ -214,6 +228,7 @@ impl GifWriter {
             width,
             height,
             delay: u16::try_from(job.delay_ms / 10).unwrap_or(u16::MAX),
+            exposure: job.exposure,
             batch: Vec::new(),
             batch_len: 2 * rayon::current_num_threads(),
         })
@@ -221,7 +236,7 @@ impl GifWriter {
 
     /// Adds frame `i` (linear colour).
     fn push(&mut self, i: u32, img: &image::Rgb32FImage) -> Result<()> {
-        self.batch.push((i, envmap::io::encode_srgb8(img, 0.0)));
+        self.batch.push((i, envmap::io::encode_srgb8(img, self.exposure)));
         if self.batch.len() >= self.batch_len {
             self.flush()?;
         }
@@ -265,36 +280,19 @@ fn render_frames(
 ) -> Result<Duration> {
     let camera = &renderer.scene().camera;
     let mut fb = Framebuffer::new(job.size.width, job.size.height)?;
-    let bar = progress_bar(job.range.len() as u64);
+    let bar = Bar::new(job.quiet, "rendering", Units::Counted("frames"));
+    envmap::Progress::start(&bar, job.range.len() as u64);
     let mut times = Vec::with_capacity(job.range.len());
     for i in job.range.clone() {
         let t = Instant::now();
         renderer.render(&mut fb, &camera.turntable_frame(i, job.frames), options)?;
         times.push(t.elapsed());
         emit(i, &render::color_image(&fb))?;
-        bar.inc(1);
+        envmap::Progress::advance(&bar, 1);
     }
-    bar.finish_and_clear();
+    bar.finish();
     times.sort();
     Ok(times.get(times.len() / 2).copied().unwrap_or_default())
-}
-
-fn secs(d: Duration) -> String {
-    format!("{:.1} s", d.as_secs_f64())
-}
-
-/// A bar over frames with the elapsed time and ETA; indicatif draws it only when stderr is
-/// a terminal, so logs and tests see none of it.
-fn progress_bar(len: u64) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(len);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} frame {pos}/{len} [{bar:40}] {elapsed_precise} (eta {eta})",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar
 }
 
 #[cfg(test)]

@@ -29,7 +29,7 @@ fn convert_to_faces_with_one_face_a_folder_writes_no_face() {
     c.args(["convert", "-q"])
         .arg(&input)
         .arg(&out)
-        .args(["--to", "faces", "--size", "8"]);
+        .args(["--to", "faces", "--size", "8x8"]);
     let e = fails(c);
     assert!(e.contains("nz.png: is a folder"), "{e}");
     assert_eq!(std::fs::read(out.join("px.png")).unwrap(), b"old");
@@ -162,7 +162,7 @@ fn convert_warns_once_about_negative_and_non_finite_radiance() {
     c.args(["convert"])
         .arg(&input)
         .arg(&out)
-        .args(["--to", "hcross", "--size", "4"]);
+        .args(["--to", "hcross", "--size", "16x12"]);
     let o = c.output().unwrap();
     assert!(o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);

@@ -104,14 +104,14 @@ fn absurd_counts_and_values_are_refused_before_any_work() {
             &["render", "--turntable", "4294967295", "-o", "/tmp/never/"][..],
             "1..=1000000",
         ),
-        (&["bench", "--frames", "4294967295"][..], "1..=100000"),
+        (&["bench", "--frame-count", "4294967295"][..], "1..=100000"),
         (&["bench", "--warmup", "4294967295"][..], "0..=10000"),
         (
             &[
                 "bake",
                 "--at",
                 "0,1,0",
-                "--size",
+                "--face-size",
                 "8192",
                 "-o",
                 "/tmp/never.exr",

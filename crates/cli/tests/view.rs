@@ -79,7 +79,7 @@ fn screenshot_is_the_rendered_scene() {
         &[
             "--size",
             "320x240",
-            "--frames",
+            "--frame-count",
             "3",
             "--screenshot",
             s(&shot),
@@ -107,7 +107,7 @@ fn spin_shows_the_turntable_frames() {
             "160x120",
             "--turntable",
             "8",
-            "--frames",
+            "--frame-count",
             "3",
             "--screenshot",
             s(&shot),
@@ -155,7 +155,7 @@ fn depth_and_stencil_views_are_the_render_buffers() {
                 "160x120",
                 "--show",
                 show,
-                "--frames",
+                "--frame-count",
                 "1",
                 "--screenshot",
                 s(&shot),
@@ -168,7 +168,7 @@ fn depth_and_stencil_views_are_the_render_buffers() {
 #[test]
 fn without_a_display_it_fails_with_a_clear_error() {
     let mut c = speculum();
-    c.args(["view", "--frames", "1"])
+    c.args(["view", "--frame-count", "1"])
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
         .env_remove("WAYLAND_SOCKET");
@@ -182,8 +182,30 @@ fn bad_view_options_are_clear_errors() {
     c.args(["view", "--drag-scale", "0"]).env("DISPLAY", ":0");
     assert!(fails(c).contains("--drag-scale"));
     let mut c = speculum();
-    c.args(["view", "--frames", "0"]);
+    c.args(["view", "--frame-count", "0"]);
     let out = c.output().unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--frames"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--frame-count"));
+}
+
+#[test]
+fn screenshot_format_follows_the_extension_and_exposure_is_render_s() {
+    let _x = XVFB.lock().unwrap_or_else(|e| e.into_inner());
+    let Some(xvfb) = xvfb_run() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let shot = tmp.path().join("dark.png");
+    let jpg = tmp.path().join("shot.jpg");
+    let args = ["--size", "160x120", "--frame-count", "1", "--exposure", "-1.5"];
+    view(&xvfb, &[&args[..], &["--screenshot", s(&shot)]].concat());
+    let reference = tmp.path().join("dark-render.png");
+    render(&["--size", "160x120", "--exposure", "-1.5", "-o", s(&reference)]);
+    assert_same(&shot, &reference, "--exposure -1.5");
+    let bright = tmp.path().join("bright.png");
+    render(&["--size", "160x120", "-o", s(&bright)]);
+    let (p, _) = psnr(&load(&shot), &load(&bright));
+    assert!(p < 30.0, "--exposure changed little: {p:.1} dB");
+    // A .jpg screenshot is a JPEG file, as `render -o x.jpg` writes one.
+    view(&xvfb, &[&args[..], &["--screenshot", s(&jpg)]].concat());
+    let bytes = std::fs::read(&jpg).unwrap();
+    assert_eq!(&bytes[..3], &[0xff, 0xd8, 0xff], "not a JPEG");
 }

@@ -46,12 +46,14 @@ pub enum EnvMapError {
         codec: String,
     },
     /// The file extension names no format this crate reads or writes.
-    #[error("{path}: unsupported file format {extension:?} (use .png, .jpg/.jpeg, .hdr or .exr)")]
+    #[error("{path}: unsupported file format {extension:?}: name it with one of {known}")]
     UnsupportedFormat {
         /// The file.
         path: PathBuf,
         /// Its extension (empty when it has none).
         extension: String,
+        /// Every extension known, with its format (`io::Format::list`).
+        known: String,
     },
     /// A cube face is not square.
     #[error("{path}: cube face is {width}x{height}, but faces must be square")]

@@ -162,6 +162,30 @@ impl Layout {
         (n > 0 && n * cols == width && n * rows == height).then_some(n)
     }
 
+    /// The image this layout writes for a size parameter `n` (as [`crate::convert()`] takes
+    /// it): a face's for `faces`, the whole packing's, or the single image's.
+    pub fn image_size(self, n: u32) -> (u32, u32) {
+        match self.grid() {
+            Some((cols, rows)) => (cols * n, rows * n),
+            None => match self {
+                Layout::Equirect => (n, n.div_ceil(2)),
+                Layout::Paraboloid => (2 * n, n),
+                _ => (n, n),
+            },
+        }
+    }
+
+    /// The size parameter whose image is exactly `width` x `height` in this layout, if one
+    /// is (the inverse of [`Layout::image_size`]).
+    pub fn size_for_image(self, width: u32, height: u32) -> Option<u32> {
+        let n = match self.grid() {
+            Some((cols, _)) => width / cols,
+            None if self == Layout::Paraboloid => width / 2,
+            None => width,
+        };
+        (n > 0 && self.image_size(n) == (width, height)).then_some(n)
+    }
+
     /// Cells of a cube packing (columns, rows); `None` for other layouts.
     fn grid(self) -> Option<(u32, u32)> {
         match self {

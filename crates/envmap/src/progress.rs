@@ -10,6 +10,9 @@ pub trait Progress: Sync {
     fn start(&self, total: u64);
     /// `n` more units are done.
     fn advance(&self, n: u64);
+    /// A step that reports no units begins (`"writing out.exr"`: encoding and writing a
+    /// file), so that a front end can show that something is still happening.
+    fn phase(&self, _what: &str) {}
 }
 
 /// A [`Progress`] that ignores everything.

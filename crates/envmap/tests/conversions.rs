@@ -265,3 +265,81 @@ fn face_folders_in_every_naming_scheme_read_back_as_the_same_gl_faces() {
     let right = dir.path().join("Words").join("right.exr");
     assert!(right.exists(), "{}", right.display());
 }
+
+#[test]
+fn layout_image_sizes_are_what_is_written_and_invert() {
+    let dir = tempfile::tempdir().unwrap();
+    for layout in Layout::ALL {
+        for n in [1, 7, 12] {
+            let path = dir.path().join(format!("{}-{n}.png", layout.name()));
+            let opts = ConvertOptions {
+                sampling: Sampling::Nearest,
+                ..ConvertOptions::default()
+            };
+            let written = write_envmap(
+                &DirectionColor,
+                &path,
+                layout,
+                n,
+                &opts,
+                &SaveOptions::default(),
+            )
+            .unwrap();
+            let (w, h) = layout.image_size(n);
+            assert_eq!((written.width, written.height), (w, h), "{layout} {n}");
+            assert_eq!(layout.size_for_image(w, h), Some(n), "{layout} {n}");
+            assert_eq!(layout.size_for_image(w + 1, h), None, "{layout} {n}");
+        }
+    }
+}
+
+/// Counts units and remembers the phases announced.
+#[derive(Default)]
+struct Phases {
+    count: CountProgress,
+    phases: std::sync::Mutex<Vec<String>>,
+}
+
+impl envmap::Progress for Phases {
+    fn start(&self, total: u64) {
+        self.count.start(total);
+    }
+    fn advance(&self, n: u64) {
+        self.count.advance(n);
+    }
+    fn phase(&self, what: &str) {
+        self.phases.lock().unwrap().push(what.to_string());
+    }
+}
+
+#[test]
+fn writing_reports_every_texel_then_the_write() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["pano.exr", "pano.hdr"] {
+        let p = Phases::default();
+        let opts = ConvertOptions {
+            progress: &p,
+            sampling: Sampling::Bilinear,
+            ..ConvertOptions::default()
+        };
+        let path = dir.path().join(name);
+        write_envmap(
+            &DirectionColor,
+            &path,
+            Layout::Equirect,
+            64,
+            &opts,
+            &SaveOptions::default(),
+        )
+        .unwrap();
+        let total = p.count.total.load(std::sync::atomic::Ordering::Relaxed);
+        let done = p.count.done.load(std::sync::atomic::Ordering::Relaxed);
+        assert_eq!((total, done), (64 * 32, 64 * 32), "{name}");
+        let phases = p.phases.lock().unwrap();
+        assert_eq!(
+            *phases,
+            vec![format!("writing {}", path.display())],
+            "{name}"
+        );
+    }
+}

@@ -79,11 +79,14 @@ pub struct ViewerOptions {
     pub spin: bool,
     /// Close by itself after presenting this many frames.
     pub frames: Option<u32>,
-    /// Write the last presented frame here (PNG) when the viewer closes.
+    /// Write the last presented frame here when the viewer closes (format from the
+    /// extension, as `envmap::io::encode_rgb8` writes it).
     pub screenshot: Option<PathBuf>,
     /// Print the settings to stdout when a key changes them (for window managers that show
     /// no title).
     pub echo_settings: bool,
+    /// Exposure in stops: the colour shown (and a screenshot) is scaled by 2^EV.
+    pub exposure: f32,
 }
 
 impl Default for ViewerOptions {
@@ -98,6 +101,7 @@ impl Default for ViewerOptions {
             frames: None,
             screenshot: None,
             echo_settings: true,
+            exposure: 0.0,
         }
     }
 }
@@ -196,7 +200,7 @@ pub fn run(scene: &scene::Scene, options: &ViewerOptions) -> Result<ViewerReport
         )));
     }
     if options.frames == Some(0) {
-        return Err(ViewerError::Options("--frames must be at least 1".into()));
+        return Err(ViewerError::Options("--frame-count must be at least 1".into()));
     }
     raster::check_size(options.size.0, options.size.1)?;
     check_display()?;

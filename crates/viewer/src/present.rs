@@ -22,8 +22,8 @@ pub fn unpack(p: u32) -> [u8; 3] {
 }
 
 /// Fills `out` (resized to width x height, row-major, row 0 at the top) with the buffer
-/// `shown` of `fb`.
-pub fn framebuffer_pixels(fb: &Framebuffer, shown: Shown, out: &mut Vec<u32>) {
+/// `shown` of `fb`, colour scaled by `2^exposure`.
+pub fn framebuffer_pixels(fb: &Framebuffer, shown: Shown, exposure: f32, out: &mut Vec<u32>) {
     let (w, h) = (fb.width() as usize, fb.height() as usize);
     out.resize(w * h, 0);
     match shown {
@@ -34,10 +34,12 @@ pub fn framebuffer_pixels(fb: &Framebuffer, shown: Shown, out: &mut Vec<u32>) {
             // byte for byte.
             let color = fb.color_buffer();
             let enc = SrgbEncoder::get();
+            let k = exposure.exp2();
             out.par_chunks_mut(w.max(1))
                 .zip(color.par_chunks(w.max(1)))
                 .for_each(|(o, c)| {
                     for (o, c) in o.iter_mut().zip(c) {
+                        let c = *c * k;
                         *o = pack(enc.encode(c.x), enc.encode(c.y), enc.encode(c.z));
                     }
                 });
@@ -193,9 +195,14 @@ mod tests {
             );
         }
         let mut px = Vec::new();
-        framebuffer_pixels(&fb, Shown::Color, &mut px);
+        framebuffer_pixels(&fb, Shown::Color, 0.0, &mut px);
         let expect = envmap::io::encode_srgb8(&render::color_image(&fb), 0.0);
         assert_eq!(pixels_to_rgb(&px, 3, 2).unwrap(), expect);
+        // With an exposure: exactly what `speculum render --exposure` writes.
+        let mut lit = Vec::new();
+        framebuffer_pixels(&fb, Shown::Color, -1.5, &mut lit);
+        let expect = envmap::io::encode_srgb8(&render::color_image(&fb), -1.5);
+        assert_eq!(pixels_to_rgb(&lit, 3, 2).unwrap(), expect);
         // 18 % grey is sRGB 118 (0.18 -> 0.4614 -> 117.66).
         assert_eq!(unpack(px[2])[0], 118);
     }
@@ -207,9 +214,9 @@ mod tests {
         fb.set_depth(2, 1, 0.9);
         fb.set_stencil(3, 3, 2);
         let mut px = Vec::new();
-        framebuffer_pixels(&fb, Shown::Depth, &mut px);
+        framebuffer_pixels(&fb, Shown::Depth, 0.0, &mut px);
         assert_eq!(pixels_to_rgb(&px, 4, 4).unwrap(), render::depth_image(&fb));
-        framebuffer_pixels(&fb, Shown::Stencil, &mut px);
+        framebuffer_pixels(&fb, Shown::Stencil, 0.0, &mut px);
         assert_eq!(
             pixels_to_rgb(&px, 4, 4).unwrap(),
             render::stencil_image(&fb)

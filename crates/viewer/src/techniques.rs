@@ -74,6 +74,8 @@ pub struct Techniques {
     pub mirror_depth: u32,
     /// Every glass material's index, or `None` for each material's own.
     pub ior: Option<IorPreset>,
+    /// The environment lookup filter (`None`: the renderer's default, trilinear).
+    pub filter: Option<envmap::Filter>,
     /// The buffer shown.
     pub shown: Shown,
 }
@@ -91,6 +93,7 @@ impl Techniques {
                 .mirror_depth
                 .min(scene::settings::MAX_MIRROR_DEPTH),
             ior: None,
+            filter: None,
             shown: Shown::Color,
         }
     }
@@ -104,7 +107,7 @@ impl Techniques {
             mirrors: Some(self.mirrors),
             mirror_depth: Some(self.mirror_depth),
             ior: self.ior.map(|p| scene::Ior::Scalar(p.value)),
-            ..render::FrameOptions::default()
+            filter: self.filter,
         }
     }
 

@@ -143,7 +143,12 @@ impl App<'_, '_> {
         let t0 = Instant::now();
         self.renderer.render(fb, &camera, &frame_options)?;
         let t1 = Instant::now();
-        framebuffer_pixels(fb, self.state.techniques.shown, &mut self.pixels);
+        framebuffer_pixels(
+            fb,
+            self.state.techniques.shown,
+            self.options.exposure,
+            &mut self.pixels,
+        );
         surface.resize(nw, nh)?;
         let mut buffer = surface.buffer_mut()?;
         blit_scaled(&self.pixels, rw, rh, &mut buffer, w, h);
@@ -206,12 +211,8 @@ impl App<'_, '_> {
             None => (self.shown.clone(), ScreenshotSource::Presented),
         };
         let img = pixels_to_rgb(&pixels, w, h).ok_or_else(|| fail("size mismatch".into()))?;
-        let mut bytes = Vec::new();
-        img.write_to(
-            &mut std::io::Cursor::new(&mut bytes),
-            image::ImageFormat::Png,
-        )
-        .map_err(|e| fail(e.to_string()))?;
+        // The format follows the extension, as every output of the command line does.
+        let bytes = envmap::io::encode_rgb8(&path, &img).map_err(|e| fail(e.to_string()))?;
         envmap::io::write_file_atomic(&path, &bytes).map_err(|e| fail(e.to_string()))?;
         self.report.screenshot = Some((path, (w, h), source));
         Ok(())

@@ -6,17 +6,18 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use envmap::io::SaveOptions;
-use envmap::{ConvertOptions, Layout};
+use envmap::{ConvertOptions, Layout, Progress};
 use glam::Vec3;
 use render::Renderer;
 
-use crate::common::{load_scene, ms};
+use crate::common::{duration, load_scene};
+use crate::flags::{ExposureArg, QuietArg, TechniqueArgs, image_output_help};
+use crate::progress::{Bar, Units};
 
 /// Arguments of `speculum bake`.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:\n  speculum bake --at 0,1,0 -o cube/\n  \
-speculum bake scenes/dynamic.toml --at 0,0.8,0 --size 256 -o probe.hdr --to equirect\n  \
+speculum bake scenes/dynamic.toml --at 0,0.8,0 --face-size 256 -o probe.hdr --to equirect\n  \
 speculum bake --object \"chrome sphere\" -o cross.png --to hcross")]
 pub struct Args {
     /// Scene file (TOML); the built-in default scene when omitted.
@@ -28,15 +29,27 @@ pub struct Args {
     /// cube map of that object sees).
     #[arg(long, value_name = "NAME", conflicts_with = "at")]
     pub object: Option<String>,
-    /// Face edge in texels of the rendered cube.
-    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=4096))]
-    pub size: u32,
-    /// Output: an image file (format from the extension) or, for `--to faces`, a folder.
-    #[arg(short, long)]
+    /// Face edge in texels of the rendered cube (the other layouts are written at the
+    /// equivalent resolution: an equirect 4x as wide).
+    #[arg(long, value_name = "N", default_value_t = 512,
+          value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub face_size: u32,
+    /// The old name of `--face-size` (`--size` is WIDTHxHEIGHT everywhere else).
+    #[arg(long = "size", hide = true, value_parser = crate::flags::renamed(
+        "--face-size N (a cube face's edge; --size is an image's WIDTHxHEIGHT)"))]
+    pub old_size: Option<String>,
+    #[arg(short, long, value_name = "PATH", help = image_output_help(
+        "Output: an image file, or for `--to faces` a folder"))]
     pub output: PathBuf,
     /// Layout of the output [default: faces for a folder, else hcross].
     #[arg(long, value_name = "LAYOUT", value_parser = crate::vocab_arg::names::<Layout>())]
     pub to: Option<Layout>,
+    #[command(flatten)]
+    pub technique: TechniqueArgs,
+    #[command(flatten)]
+    pub exposure: ExposureArg,
+    #[command(flatten)]
+    pub quiet: QuietArg,
 }
 
 /// `X,Y,Z` as a point.
@@ -82,27 +95,37 @@ pub fn run(args: Args) -> Result<()> {
         // A bad destination fails before the bake rather than after it.
         envmap::io::check_destination(&args.output)?;
     }
+    let quiet = args.quiet.quiet;
+    let bar = Bar::spinner(quiet, "resampling", Units::Percent, "baking");
     let renderer = Renderer::new(&scene)?;
-    let cube = renderer.bake_cube(at, args.size, hidden, &render::FrameOptions::default())?;
-    let size = envmap::equivalent_size(args.size, layout.projection());
+    let options = args.technique.frame_options();
+    let cube = renderer.bake_cube(at, args.face_size, hidden, &options)?;
+    let size = envmap::equivalent_size(args.face_size, layout.projection());
     let written = envmap::io::write_envmap(
         &cube,
         &args.output,
         layout,
         size,
-        &ConvertOptions::default(),
-        &SaveOptions::default(),
+        &ConvertOptions {
+            progress: &bar,
+            ..ConvertOptions::default()
+        },
+        &args.exposure.save_options(),
     )?;
+    bar.finish();
+    if quiet {
+        return Ok(());
+    }
     outln!(
         "baked a {0}x{0} cube map at ({1}, {2}, {3}) into {4} ({layout}, {5} file{6}) in {7}",
-        args.size,
+        args.face_size,
         at.x,
         at.y,
         at.z,
         args.output.display(),
         written.files.len(),
         if written.files.len() == 1 { "" } else { "s" },
-        ms(start.elapsed())
+        duration(start.elapsed())
     )?;
     Ok(())
 }

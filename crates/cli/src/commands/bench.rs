@@ -9,6 +9,9 @@ use raster::Framebuffer;
 use render::Renderer;
 
 use crate::common::{Size, frame_size, load_scene};
+use crate::flags::{QuietArg, TechniqueArgs};
+use crate::progress::{Bar, Units};
+use envmap::Progress;
 
 /// Arguments of `speculum bench`.
 #[derive(clap::Args)]
@@ -19,37 +22,51 @@ pub struct Args {
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
     /// Frames timed (after the warm-up).
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=100_000))]
-    pub frames: u32,
+    #[arg(long, value_name = "N", default_value_t = 20,
+          value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub frame_count: u32,
     /// Frames rendered first and not timed.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(0..=10_000))]
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(0..=10_000))]
     pub warmup: u32,
     #[command(flatten)]
-    pub technique: super::render::TechniqueArgs,
+    pub technique: TechniqueArgs,
+    // Quiet prints the result line alone.
+    #[command(flatten)]
+    pub quiet: QuietArg,
 }
 
-/// Runs the subcommand. The last line printed is exactly `median_ms=<number>`.
+/// Runs the subcommand. The last line printed is exactly `median_ms=<number>` (with
+/// `--quiet`, the only one).
 pub fn run(args: Args) -> Result<()> {
     let scene = load_scene(args.scene.as_deref())?;
     let size = frame_size(args.size, &scene)?;
     let renderer = Renderer::new(&scene)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
     let options = args.technique.frame_options();
+    let bar = Bar::new(args.quiet.quiet, "benchmarking", Units::Counted("frames"));
+    bar.start(u64::from(args.warmup) + u64::from(args.frame_count));
     for _ in 0..args.warmup {
         renderer.render(&mut fb, &scene.camera, &options)?;
+        bar.advance(1);
     }
-    let mut times = Vec::with_capacity(args.frames as usize);
-    for _ in 0..args.frames {
+    let mut times = Vec::with_capacity(args.frame_count as usize);
+    for _ in 0..args.frame_count {
         let t = Instant::now();
         renderer.render(&mut fb, &scene.camera, &options)?;
         times.push(t.elapsed().as_secs_f64() * 1e3);
+        bar.advance(1);
     }
+    bar.finish();
     times.sort_by(f64::total_cmp);
     let median = if times.len() % 2 == 1 {
         times[times.len() / 2]
     } else {
         0.5 * (times[times.len() / 2 - 1] + times[times.len() / 2])
     };
+    if args.quiet.quiet {
+        outln!("median_ms={median:.3}")?;
+        return Ok(());
+    }
     let name = args
         .scene
         .as_ref()
@@ -57,7 +74,7 @@ pub fn run(args: Args) -> Result<()> {
     outln!(
         "{name} at {size}, {} threads: {} frames after {} warm-up",
         rayon::current_num_threads(),
-        args.frames,
+        args.frame_count,
         args.warmup
     )?;
     outln!(

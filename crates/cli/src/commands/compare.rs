@@ -9,16 +9,23 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use compare::{DEFAULT_HEATMAP_SCALE, DEFAULT_THRESHOLD, ErrorMap, Metrics, SurfaceReport};
+use envmap::Progress;
 use raster::Framebuffer;
-use render::{FrameOptions, Renderer};
+use render::Renderer;
 use scene::Scene;
 use trace::{TraceOptions, Tracer};
 
-use super::trace::RowProgress;
-use crate::common::{Size, check_outputs, encode_png8, ensure_dir, load_scene};
+use crate::common::{Size, check_outputs, duration, ensure_dir, load_scene};
+use crate::flags::{ExposureArg, QuietArg, TechniqueArgs};
+use crate::progress::{Bar, Units};
 
 /// Arguments of `speculum compare`.
 #[derive(clap::Args)]
+#[command(after_help = "The technique flags choose the rasterizer's technique; those that \
+describe the world (--ior, --mirror-depth) change both pictures. The tracer samples the finest \
+level of the environment bilinearly, so with mip levels (image environments) small bright \
+features differ a little by --envmap-filter alone. --exposure applies to both pictures before \
+they are compared: the numbers are of what the PNGs show.")]
 pub struct Args {
     /// Scene file (TOML); the built-in default scene when omitted.
     pub scene: Option<PathBuf>,
@@ -37,14 +44,16 @@ pub struct Args {
     /// The error shown at the top of the heatmap's colour scale (sRGB, 0-1).
     #[arg(long, default_value_t = DEFAULT_HEATMAP_SCALE, value_name = "E")]
     pub scale: f32,
-    /// The rasterizer's environment filtering: trilinear (the default) is what `speculum
-    /// render` draws; the tracer point-samples the finest level bilinearly, so with mip levels
-    /// (image environments) small bright features differ a little by filtering alone.
-    #[arg(long, default_value = "trilinear", value_parser = crate::vocab_arg::names::<envmap::Filter>())]
-    pub filter: envmap::Filter,
-    /// No progress bar.
-    #[arg(short, long)]
-    pub quiet: bool,
+    /// The old name of `--envmap-filter` (`--filter` is convert's resampling).
+    #[arg(long = "filter", hide = true, value_parser = crate::flags::renamed(
+        "--envmap-filter (the environment lookup; --filter is convert's resampling)"))]
+    pub old_filter: Option<String>,
+    #[command(flatten)]
+    pub technique: TechniqueArgs,
+    #[command(flatten)]
+    pub exposure: ExposureArg,
+    #[command(flatten)]
+    pub quiet: QuietArg,
 }
 
 /// Runs the subcommand.
@@ -59,9 +68,13 @@ pub fn run(args: Args) -> Result<()> {
         "--scale must be positive, got {}",
         args.scale
     );
-    let scene = load_scene(args.scene.as_deref())?;
+    let mut scene = load_scene(args.scene.as_deref())?;
+    args.technique.apply_to_scene(&mut scene);
     let size = match args.size {
-        Some(s) => s,
+        Some(s) => {
+            raster::check_size(s.width, s.height)?;
+            s
+        }
         None => default_size(&scene)?,
     };
     let dir = ensure_dir(&args.output)?;
@@ -75,14 +88,12 @@ pub fn run(args: Args) -> Result<()> {
 
     // Both pictures are point-sampled at the pixel centres: the trace with 1 sample per
     // pixel, so the comparison is pixel for pixel.
+    let quiet = args.quiet.quiet;
+    let bar = Bar::spinner(quiet, "tracing", Units::Counted("rows"), "rasterizing");
     let t = Instant::now();
     let renderer = Renderer::new(&scene)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
-    let frame = FrameOptions {
-        filter: Some(args.filter),
-        ..FrameOptions::default()
-    };
-    renderer.render(&mut fb, &scene.camera, &frame)?;
+    renderer.render(&mut fb, &scene.camera, &args.technique.frame_options())?;
     let raster = render::color_image(&fb);
     let raster_time = t.elapsed();
 
@@ -92,13 +103,16 @@ pub fn run(args: Args) -> Result<()> {
         max_depth: args.max_depth,
         ..TraceOptions::default()
     };
-    let bar = RowProgress::new(args.quiet, "tracing");
     let traced = tracer.render(&scene.camera, size.width, size.height, &options, &bar)?;
-    bar.finish();
     let trace_time = t.elapsed();
+    bar.phase("measuring");
     let census = tracer.census(&scene.camera, size.width, size.height);
 
-    let (r8, t8) = (compare::srgb8(&raster), compare::srgb8(&traced.image));
+    let ev = args.exposure.exposure;
+    let (r8, t8) = (
+        envmap::io::encode_srgb8(&raster, ev),
+        envmap::io::encode_srgb8(&traced.image, ev),
+    );
     let whole = Metrics::of_rgb8(&r8, &t8, args.threshold)?;
     let map = ErrorMap::of_rgb8(&r8, &t8)?;
 
@@ -114,18 +128,23 @@ pub fn run(args: Args) -> Result<()> {
     writeln!(
         report,
         "size {size}; raster: {} environment lookups; trace: 1 sample per pixel centre, \
-         max depth {}, mirror depth {}, shadows {}",
-        args.filter,
+         max depth {}, mirror depth {}, shadows {}{}",
+        args.technique.envmap_filter.unwrap_or(envmap::Filter::Trilinear),
         args.max_depth.unwrap_or(settings.trace_depth),
         settings.mirror_depth,
-        if settings.shadows { "on" } else { "off" }
+        if settings.shadows { "on" } else { "off" },
+        if ev == 0.0 {
+            String::new()
+        } else {
+            format!("; exposure {ev:+} EV")
+        }
     )?;
     writeln!(
         report,
-        "timings: raster {:.1} ms; trace {:.2} s ({:.2} M rays, BVH over {} triangles built \
+        "timings: raster {:.1} ms; trace {} ({:.2} M rays, BVH over {} triangles built \
          in {:.1} ms)",
         raster_time.as_secs_f64() * 1e3,
-        trace_time.as_secs_f64(),
+        duration(trace_time),
         traced.rays as f64 / 1e6,
         tracer.scene().triangle_count(),
         tracer.build_time().as_secs_f64() * 1e3
@@ -159,11 +178,15 @@ pub fn run(args: Args) -> Result<()> {
     // The four files all or none: a failure leaves an earlier comparison's files as they were.
     let mut set = envmap::io::FileSet::new();
     for (path, img) in paths.iter().zip([&r8, &t8, &map.heatmap(args.scale)]) {
-        set.add_bytes(path, &encode_png8(path, img)?)?;
+        set.add_bytes(path, &envmap::io::encode_rgb8(path, img)?)?;
     }
     set.add_bytes(&report_path, report.as_bytes())
         .with_context(|| format!("cannot write {}", report_path.display()))?;
     set.commit()?;
+    bar.finish();
+    if quiet {
+        return Ok(());
+    }
     out!("{report}")?;
     outln!("wrote {}", dir.display())?;
     Ok(())

@@ -9,6 +9,9 @@ use envmap::io::{FaceNames, Format, SaveOptions};
 use envmap::{ConvertOptions, Environment, Layout, Progress, Sampling, Transformed};
 use glam::{Mat3, Vec3};
 
+use crate::common::{Size, duration};
+use crate::flags::{ExposureArg, QuietArg, image_output_help};
+use crate::progress::{Bar, Units};
 use crate::vocab_arg::names;
 
 /// Arguments of `speculum convert`.
@@ -16,16 +19,18 @@ use crate::vocab_arg::names;
 #[command(
     after_help = "Layouts: see --from and --to (`--help`); every name has the aliases scene files \
 accept (cube-cross for hcross, sphere-map for sphere, latlong for equirect, ...).\n\
---size is the cube face edge, the panorama width, the sphere/octahedral edge, or one \
-paraboloid hemisphere's edge. Default: about the input's resolution.\n\
-Examples:\n  speculum convert data/cubemaps/humus_bridge2 bridge.hdr --to equirect\n  \
-speculum convert data/hdri/studio.hdr faces/ --size 256\n  \
+--size WxH is the size of the image written (of each face for `faces`) and must fit the \
+layout: 4:3 for hcross (1024x768: faces of 256), 2:1 for equirect (W x W/2 rounded up), 2:1 \
+for paraboloid, square for sphere and octahedral, 6:1 and 1:6 for the strips. Default: about \
+the input's resolution.\n\
+Examples:\n  speculum convert data/cubemaps/humus_bridge2 bridge.exr --to equirect --size 4096x2048\n  \
+speculum convert data/hdri/studio.hdr faces/ --size 256x256\n  \
 speculum convert data/hdri/sunset.hdr ball.png --to sphere --view 1,0,0 --exposure -1"
 )]
 pub struct Args {
     /// Input: an image file (PNG, JPEG, .hdr, .exr) or a folder of six face files.
     pub input: PathBuf,
-    /// Output: an image file (format from its extension) or, for `--to faces`, a folder.
+    #[arg(help = image_output_help("Output: an image file, or for `--to faces` a folder"))]
     pub output: PathBuf,
     /// Layout of the input [default: OpenEXR `envmap` attribute, else the aspect ratio].
     #[arg(long, value_name = "LAYOUT", value_parser = names::<Layout>())]
@@ -33,18 +38,10 @@ pub struct Args {
     /// Layout of the output [default: `faces` for a folder, else the input's layout].
     #[arg(long, value_name = "LAYOUT", value_parser = names::<Layout>())]
     pub to: Option<Layout>,
-    /// Output size (see below) [default: the input's resolution].
-    #[arg(long, value_name = "N")]
-    pub size: Option<u32>,
-    /// Exposure in stops: values are scaled by 2^EV before writing.
-    #[arg(
-        long,
-        value_name = "EV",
-        default_value_t = 0.0,
-        allow_hyphen_values = true,
-        value_parser = parse_exposure
-    )]
-    pub exposure: f32,
+    /// Size of the image written, WIDTHxHEIGHT (see below) [default: about the input's
+    /// resolution].
+    #[arg(long, value_name = "WxH", value_parser = Size::parse_unchecked)]
+    pub size: Option<Size>,
     /// Direction the camera of a sphere map looks along (world space; default 0,0,-1).
     /// Applies to a sphere-map output, and to a sphere-map input.
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
@@ -57,16 +54,17 @@ pub struct Args {
     /// (right left top bottom front back).
     #[arg(long, value_name = "SCHEME", default_value = "px")]
     pub face_names: String,
-    /// File format of a `faces` output.
+    /// File format of a `faces` output, an extension (png, jpg, hdr, exr: as for OUTPUT).
     #[arg(long, value_name = "EXT", default_value = "png")]
     pub face_format: String,
     /// Mirror the environment in x: turns a left-handed (photographed) cube map into one
     /// that reads the right way round in speculum's right-handed world, or back.
     #[arg(long)]
     pub mirror_x: bool,
-    /// Print nothing but errors.
-    #[arg(long, short)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub exposure: ExposureArg,
+    #[command(flatten)]
+    pub quiet: QuietArg,
 }
 
 /// Runs the subcommand.
@@ -82,8 +80,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     })?;
     let face_format = Format::from_extension(&args.face_format).with_context(|| {
         format!(
-            "unknown face format {:?} (use png, jpg, hdr or exr)",
-            args.face_format
+            "unknown face format {:?} (use one of {})",
+            args.face_format,
+            Format::list()
         )
     })?;
     let view = args
@@ -93,13 +92,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .transpose()?
         .unwrap_or(Mat3::IDENTITY);
 
+    let quiet = args.quiet.quiet;
+    let bar = Bar::spinner(
+        quiet,
+        "converting",
+        Units::Percent,
+        &format!("reading {}", args.input.display()),
+    );
     let mut loaded = envmap::io::load_envmap(&args.input, from, args.view.as_ref().map(|_| view))?;
-    if loaded.clamped > 0 && !args.quiet {
-        errln!(
-            "warning: {}: {} negative or non-finite values set to 0 (radiance cannot be negative)",
-            args.input.display(),
-            loaded.clamped
-        );
+    if loaded.clamped > 0 && !quiet {
+        bar.suspend(|| {
+            errln!(
+                "warning: {}: {} negative or non-finite values set to 0 (radiance cannot be \
+                 negative)",
+                args.input.display(),
+                loaded.clamped
+            );
+        });
     }
     let to = match args.to {
         Some(layout) => layout,
@@ -107,15 +116,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None if loaded.layout == Layout::Faces => Layout::HCross,
         None => loaded.layout,
     };
-    let size = args
-        .size
-        .unwrap_or_else(|| envmap::equivalent_size(loaded.map.cube_equivalent(), to.projection()));
+    let size = match args.size {
+        Some(size) => size_param(to, size)?,
+        None => envmap::equivalent_size(loaded.map.cube_equivalent(), to.projection()),
+    };
     let loaded_in = start.elapsed();
     if sampling == Sampling::Area {
+        bar.phase("building mip levels");
         loaded.map.build_mips();
     }
 
-    let bar = ProgressBar::new(args.quiet);
     let conv = ConvertOptions {
         sampling,
         view,
@@ -123,7 +133,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ..ConvertOptions::default()
     };
     let save = SaveOptions {
-        exposure: args.exposure,
+        exposure: args.exposure.exposure,
         face_names,
         face_format,
         ..SaveOptions::default()
@@ -139,7 +149,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let written = envmap::io::write_envmap(src, &args.output, to, size, &conv, &save)?;
     bar.finish();
 
-    if !args.quiet {
+    if !quiet {
         let convention = |exr: bool| {
             if exr {
                 ", OpenEXR envmap convention"
@@ -155,11 +165,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         };
         outln!(
-            "read  {} ({}{}, {dims}) in {:.2} s",
+            "read  {} ({}{}, {dims}) in {}",
             args.input.display(),
             loaded.layout,
             convention(loaded.openexr_convention),
-            loaded_in.as_secs_f64()
+            duration(loaded_in)
         )?;
         let (w, h) = (written.width, written.height);
         let what = if to == Layout::Faces {
@@ -172,9 +182,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             _ => args.output.display().to_string(),
         };
         outln!(
-            "wrote {target} ({to}{}, {what}) in {:.2} s total",
+            "wrote {target} ({to}{}, {what}) in {} total",
             convention(written.openexr_convention),
-            start.elapsed().as_secs_f64()
+            duration(start.elapsed())
         )?;
     }
     Ok(())
@@ -191,62 +201,23 @@ fn parse_view(s: &str) -> anyhow::Result<Mat3> {
     Ok(envmap::view_rotation(Vec3::new(v[0], v[1], v[2]), Vec3::Y)?)
 }
 
-/// The library's progress callback shown as an indicatif bar (for conversions of more than
-/// a million texels; indicatif hides it when stderr is not a terminal).
-struct ProgressBar {
-    bar: Option<indicatif::ProgressBar>,
-}
-
-impl ProgressBar {
-    fn new(quiet: bool) -> Self {
-        let bar = (!quiet).then(|| {
-            let b = indicatif::ProgressBar::hidden();
-            b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{spinner} converting [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})",
-                )
-                .expect("valid template")
-                .progress_chars("=> "),
-            );
-            b
-        });
-        Self { bar }
+/// The size parameter of `layout` whose image is `size`, or an error naming the sizes that
+/// fit near it.
+fn size_param(layout: Layout, size: Size) -> anyhow::Result<u32> {
+    if let Some(n) = layout.size_for_image(size.width, size.height) {
+        return Ok(n);
     }
-
-    fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
+    // The size that fits with the width asked for (or just under it).
+    let (w, h) = layout.image_size((size.width / layout.image_size(1).0).max(1));
+    anyhow::bail!(
+        "--size {size}: a {layout} image is {} (e.g. {w}x{h}){}",
+        layout.aspect_words(),
+        if layout == Layout::Faces {
+            " and --size is each face's"
+        } else {
+            ""
         }
-    }
-}
-
-impl Progress for ProgressBar {
-    fn start(&self, total: u64) {
-        if let Some(b) = &self.bar {
-            if total >= 1_000_000 && b.is_hidden() {
-                b.set_draw_target(indicatif::ProgressDrawTarget::stderr());
-            }
-            b.inc_length(total);
-        }
-    }
-
-    fn advance(&self, n: u64) {
-        if let Some(b) = &self.bar {
-            b.inc(n);
-        }
-    }
-}
-
-/// Parses `--exposure`: a finite number of stops within ±64 (2^64 already turns any HDR
-/// value into infinity or zero).
-fn parse_exposure(s: &str) -> Result<f32, String> {
-    match s.trim().parse::<f32>() {
-        Ok(ev) if ev.is_finite() && ev.abs() <= 64.0 => Ok(ev),
-        Ok(_) => Err(format!(
-            "an exposure is a number of stops from -64 to 64, got {s}"
-        )),
-        Err(_) => Err(format!("{s:?} is not a number")),
-    }
+    )
 }
 
 /// Refuses a `faces` output onto something that is not a folder before any work is done:

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use compare::{DEFAULT_HEATMAP_SCALE, DEFAULT_THRESHOLD, ErrorMap, Metrics};
 
-use crate::common::save_png8;
+use crate::common::save_rgb8;
 
 /// Arguments of `speculum diff`.
 #[derive(clap::Args)]
@@ -15,9 +15,9 @@ pub struct Args {
     pub a: PathBuf,
     /// The second image, of the same size.
     pub b: PathBuf,
-    /// Write the heatmap of the per-pixel error here (PNG): black is no error, pale yellow
-    /// an error of --scale or more (inferno colormap, linear).
-    #[arg(short, long, value_name = "HEATMAP.png")]
+    #[arg(short, long, value_name = "HEATMAP", help = crate::flags::image_output_help(
+        "Write the heatmap of the per-pixel error here (black is no error, pale yellow an \
+         error of --scale or more; inferno colormap, linear)"))]
     pub output: Option<PathBuf>,
     /// A pixel counts as different when a channel is off by more than this (sRGB, 0-1).
     #[arg(long, default_value_t = DEFAULT_THRESHOLD, value_name = "T")]
@@ -65,7 +65,7 @@ pub fn run(args: Args) -> Result<()> {
     out!("{}", describe(&m))?;
     if let Some(out) = &args.output {
         let map = ErrorMap::of_rgb8(&a8, &b8)?;
-        save_png8(out, &map.heatmap(args.scale)).context("cannot write the heatmap")?;
+        save_rgb8(out, &map.heatmap(args.scale)).context("cannot write the heatmap")?;
         outln!(
             "heatmap: {} (inferno, 0 to {} linear)",
             out.display(),

@@ -1,31 +1,34 @@
-//! `speculum render`: rasterize a scene to a PNG.
+//! `speculum render`: rasterize a scene to a picture.
 
 use crate::out::outln;
 use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
+use envmap::Progress;
+use envmap::io::{SaveOptions, encode_rgb8};
 use raster::Framebuffer;
-use render::{EnvProjection, FrameOptions, Renderer};
-use scene::{EnvmapInterp, MirrorAlgorithm};
+use render::Renderer;
 
-use crate::common::{Size, check_outputs, encode_png8, ensure_dir, frame_size, load_scene, ms};
+use crate::common::{Size, check_outputs, duration, ensure_dir, frame_size, load_scene, ms};
+use crate::flags::{ExposureArg, QuietArg, TechniqueArgs, image_output_help};
+use crate::progress::{Bar, Units};
 use crate::turntable;
-use crate::vocab_arg::names;
 
 /// Arguments of `speculum render`.
 #[derive(clap::Args)]
 pub struct Args {
     /// Scene file (TOML); the built-in default scene when omitted.
     pub scene: Option<PathBuf>,
-    /// Where to write the picture (PNG, sRGB; default render.png). With --turntable: a
-    /// folder for numbered PNGs (default frames/), or an animated GIF (anim.gif).
-    #[arg(short, long, value_name = "PATH")]
+    #[arg(short, long, value_name = "PATH", help = image_output_help(
+        "Where to write the picture (default render.png; with --turntable: a folder for \
+         numbered PNGs, default frames/, or an animated GIF, anim.gif)"))]
     pub output: Option<PathBuf>,
     /// Image size, WIDTHxHEIGHT (default: the scene's, else 1280x720).
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
-    /// Also write the final depth and stencil buffers as viewable PNGs into this folder.
+    /// Also write the final depth and stencil buffers as viewable PNGs (depth.png,
+    /// stencil.png) into this folder.
     #[arg(long, value_name = "DIR")]
     pub buffers: Option<PathBuf>,
     /// Write the colour, depth and stencil buffers after every pass into this folder.
@@ -48,79 +51,10 @@ pub struct Args {
     pub delay: u32,
     #[command(flatten)]
     pub technique: TechniqueArgs,
-}
-
-/// The choices of technique every rendering command shares; each overrides the scene file.
-#[derive(clap::Args, Clone, Debug, Default)]
-pub struct TechniqueArgs {
-    /// Planar-mirror algorithm.
-    #[arg(long, value_name = "ALGORITHM", value_parser = names::<MirrorAlgorithm>())]
-    pub mirrors: Option<MirrorAlgorithm>,
-    /// Mirror recursion depth (0 draws mirrors as plain surfaces; at most 255).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=255))]
-    pub mirror_depth: Option<u32>,
-    /// Where env-map coordinates are computed.
-    #[arg(long, value_name = "WHERE", value_parser = names::<EnvmapInterp>())]
-    pub envmap_interp: Option<EnvmapInterp>,
-    /// Hold the scene's environment in this projection (resampled once from its source; a
-    /// sphere map is re-made for each view), to compare projections.
-    #[arg(long, value_name = "PROJECTION", value_parser = names::<EnvProjection>())]
-    pub projection: Option<EnvProjection>,
-    /// Resolution of that projection as a cube map's face edge; the other projections get
-    /// the equivalent size [default: 512].
-    #[arg(long, value_name = "N", requires = "projection",
-          value_parser = clap::value_parser!(u32).range(1..=4096))]
-    pub projection_size: Option<u32>,
-    /// Give every glass material this index of refraction: a number (1.33) or a name
-    /// (vacuum, air, water, glass, plastic, diamond).
-    #[arg(long, value_name = "IOR", value_parser = parse_ior)]
-    pub ior: Option<IorChoice>,
-}
-
-/// An `--ior` value: an index, with the seed's name when it has one.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct IorChoice {
-    /// The name (`diamond`), or `custom` for a number.
-    pub name: &'static str,
-    /// The index.
-    pub value: f32,
-}
-
-/// Parses `--ior`: a name from the seed's table or a finite number of at least 1.
-fn parse_ior(s: &str) -> Result<IorChoice, String> {
-    let key = s.trim().to_ascii_lowercase();
-    if let Some(&(name, value)) = scene::optics::IOR_TABLE.iter().find(|(n, _)| *n == key) {
-        return Ok(IorChoice { name, value });
-    }
-    let names: Vec<&str> = scene::optics::IOR_TABLE.iter().map(|(n, _)| *n).collect();
-    match key.parse::<f32>() {
-        Ok(value) if value.is_finite() && value >= 1.0 => Ok(IorChoice {
-            name: "custom",
-            value,
-        }),
-        Ok(_) => Err(format!(
-            "an index of refraction must be a finite number of at least 1 (vacuum), got {s}"
-        )),
-        Err(_) => Err(format!(
-            "{s:?} is neither a number nor one of {}",
-            names.join(", ")
-        )),
-    }
-}
-
-impl TechniqueArgs {
-    /// The frame options these choices make.
-    pub fn frame_options(&self) -> FrameOptions {
-        FrameOptions {
-            mirrors: self.mirrors,
-            mirror_depth: self.mirror_depth,
-            envmap_interp: self.envmap_interp,
-            projection: self.projection.and_then(|p| p.0),
-            projection_size: self.projection_size,
-            ior: self.ior.map(|i| scene::Ior::Scalar(i.value)),
-            ..FrameOptions::default()
-        }
-    }
+    #[command(flatten)]
+    pub exposure: ExposureArg,
+    #[command(flatten)]
+    pub quiet: QuietArg,
 }
 
 /// Runs the subcommand.
@@ -138,6 +72,8 @@ pub fn run(args: Args) -> Result<()> {
             output: turntable::Output::from_path(&output)?,
             size,
             delay_ms: args.delay,
+            exposure: args.exposure.exposure,
+            quiet: args.quiet.quiet,
         };
         let renderer = Renderer::new(&scene)?;
         return turntable::render(&renderer, &options, &job);
@@ -158,6 +94,9 @@ pub fn run(args: Args) -> Result<()> {
     };
     check_outputs(&destinations)?;
     let passes_dir = args.passes.as_deref().map(ensure_dir).transpose()?;
+    let quiet = args.quiet.quiet;
+    let save = args.exposure.save_options();
+    let bar = Bar::spinner(quiet, "rendering", Units::Percent, "rendering");
     let renderer = Renderer::new(&scene)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
     let mut set = envmap::io::FileSet::new();
@@ -171,7 +110,7 @@ pub fn run(args: Args) -> Result<()> {
             let mut failure = None;
             renderer.render_passes(&mut fb, &scene.camera, &options, &mut |name, fb| {
                 if failure.is_none() {
-                    failure = stage_buffers(&mut set, dir, name, fb).err();
+                    failure = stage_buffers(&mut set, dir, name, fb, &save).err();
                     passes += 1;
                 }
             })?;
@@ -181,17 +120,18 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     let frame_time = t.elapsed();
-    let color = envmap::io::encode_image(
-        &output,
-        &render::color_image(&fb),
-        &envmap::io::SaveOptions::default(),
-    )?;
+    bar.phase(&format!("writing {}", output.display()));
+    let color = envmap::io::encode_image(&output, &render::color_image(&fb), &save)?;
     set.add_bytes(&output, &color)?;
     if let Some([depth, stencil]) = &buffers {
-        set.add_bytes(depth, &encode_png8(depth, &render::depth_image(&fb))?)?;
-        set.add_bytes(stencil, &encode_png8(stencil, &render::stencil_image(&fb))?)?;
+        set.add_bytes(depth, &encode_rgb8(depth, &render::depth_image(&fb))?)?;
+        set.add_bytes(stencil, &encode_rgb8(stencil, &render::stencil_image(&fb))?)?;
     }
     set.commit()?;
+    bar.finish();
+    if quiet {
+        return Ok(());
+    }
     if let Some(dir) = &passes_dir {
         outln!(
             "wrote {passes} passes (colour, depth, stencil) into {}",
@@ -201,7 +141,7 @@ pub fn run(args: Args) -> Result<()> {
     outln!(
         "wrote {} ({size}) in {} (frame {})",
         output.display(),
-        ms(start.elapsed()),
+        duration(start.elapsed()),
         ms(frame_time)
     )?;
     if let Some([depth, stencil]) = &buffers {
@@ -216,20 +156,14 @@ fn stage_buffers(
     dir: &std::path::Path,
     name: &str,
     fb: &Framebuffer,
+    save: &SaveOptions,
 ) -> Result<()> {
     let color = dir.join(format!("{name}-color.png"));
-    let bytes = envmap::io::encode_image(
-        &color,
-        &render::color_image(fb),
-        &envmap::io::SaveOptions::default(),
-    )?;
+    let bytes = envmap::io::encode_image(&color, &render::color_image(fb), save)?;
     set.add_bytes(&color, &bytes)?;
     let depth = dir.join(format!("{name}-depth.png"));
-    set.add_bytes(&depth, &encode_png8(&depth, &render::depth_image(fb))?)?;
+    set.add_bytes(&depth, &encode_rgb8(&depth, &render::depth_image(fb))?)?;
     let stencil = dir.join(format!("{name}-stencil.png"));
-    set.add_bytes(
-        &stencil,
-        &encode_png8(&stencil, &render::stencil_image(fb))?,
-    )?;
+    set.add_bytes(&stencil, &encode_rgb8(&stencil, &render::stencil_image(fb))?)?;
     Ok(())
 }

@@ -4,7 +4,7 @@
 use crate::out::{out, outln};
 use std::path::PathBuf;
 
-use anyhow::{Context, anyhow};
+use anyhow::Context;
 
 /// Arguments of `speculum scene`.
 #[derive(clap::Args)]
@@ -62,10 +62,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             out!("{}", s.summary())?;
             Ok(())
         }
-        // The error names file:line:column and the key; the excerpt shows the line.
-        Err(e) => Err(match e.excerpt() {
-            Some(excerpt) => anyhow!("{e}\n{excerpt}"),
-            None => anyhow!("{e}"),
-        }),
+        Err(e) => Err(crate::common::scene_error(e)),
     }
 }

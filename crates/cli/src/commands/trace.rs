@@ -5,17 +5,20 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
+use envmap::Progress;
 use trace::{TraceOptions, Tracer};
 
-use crate::common::{Size, frame_size, load_scene};
+use crate::common::{Size, duration, frame_size, load_scene};
+use crate::flags::{ExposureArg, QuietArg, TechniqueArgs, image_output_help};
+use crate::progress::{Bar, Units};
 
 /// Arguments of `speculum trace`.
 #[derive(clap::Args)]
 pub struct Args {
     /// Scene file (TOML); the built-in default scene when omitted.
     pub scene: Option<PathBuf>,
-    /// Where to write the picture (PNG and JPEG are sRGB-encoded; .hdr and .exr linear).
-    #[arg(short, long, default_value = "trace.png")]
+    #[arg(short, long, default_value = "trace.png", value_name = "PATH",
+          help = image_output_help("Where to write the picture"))]
     pub output: PathBuf,
     /// Image size, WIDTHxHEIGHT (default: the scene's, else 1280x720).
     #[arg(long, value_name = "WxH")]
@@ -32,9 +35,12 @@ pub struct Args {
     /// rasterizer has no shadows).
     #[arg(long)]
     pub shadows: bool,
-    /// No progress bar.
-    #[arg(short, long)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub technique: TechniqueArgs,
+    #[command(flatten)]
+    pub exposure: ExposureArg,
+    #[command(flatten)]
+    pub quiet: QuietArg,
 }
 
 /// Runs the subcommand.
@@ -42,7 +48,8 @@ pub fn run(args: Args) -> Result<()> {
     let start = Instant::now();
     // Refuse an unknown output format before spending the time to trace.
     envmap::io::Format::from_path(&args.output)?;
-    let scene = load_scene(args.scene.as_deref())?;
+    let mut scene = load_scene(args.scene.as_deref())?;
+    args.technique.apply_to_scene(&mut scene);
     let size = frame_size(args.size, &scene)?;
     let tracer = Tracer::new(&scene)?;
     let options = TraceOptions {
@@ -50,67 +57,27 @@ pub fn run(args: Args) -> Result<()> {
         max_depth: args.max_depth,
         shadows: args.shadows.then_some(true),
     };
-    let bar = RowProgress::new(args.quiet, "tracing");
+    let quiet = args.quiet.quiet;
+    let bar = Bar::new(quiet, "tracing", Units::Counted("rows"));
     let traced = tracer.render(&scene.camera, size.width, size.height, &options, &bar)?;
-    bar.finish();
-    envmap::io::save_image(&args.output, &traced.image)
+    bar.phase(&format!("writing {}", args.output.display()));
+    envmap::io::save_image_with(&args.output, &traced.image, &args.exposure.save_options())
         .with_context(|| format!("cannot write {}", args.output.display()))?;
+    bar.finish();
+    if quiet {
+        return Ok(());
+    }
     let secs = traced.elapsed.as_secs_f64();
     outln!(
-        "wrote {} ({size}, {} spp) in {:.2} s total: traced in {secs:.2} s, {:.1} M rays \
+        "wrote {} ({size}, {} spp) in {} total: traced in {secs:.2} s, {:.1} M rays \
          ({:.1} M rays/s), {} triangles (BVH built in {:.1} ms)",
         args.output.display(),
         args.spp,
-        start.elapsed().as_secs_f64(),
+        duration(start.elapsed()),
         traced.rays as f64 / 1e6,
         traced.rays as f64 / 1e6 / secs.max(1e-9),
         tracer.scene().triangle_count(),
         tracer.build_time().as_secs_f64() * 1e3,
     )?;
     Ok(())
-}
-
-/// The tracer's progress (rows) as an indicatif bar with an ETA on stderr (hidden when
-/// stderr is not a terminal, or with `--quiet`).
-pub(crate) struct RowProgress {
-    bar: Option<indicatif::ProgressBar>,
-}
-
-impl RowProgress {
-    pub(crate) fn new(quiet: bool, what: &str) -> Self {
-        let bar = (!quiet).then(|| {
-            let b = indicatif::ProgressBar::new(0);
-            b.set_style(
-                indicatif::ProgressStyle::with_template(&format!(
-                    "{{spinner}} {what} [{{bar:40}}] {{pos}}/{{len}} rows {{elapsed_precise}} \
-                     (eta {{eta}})"
-                ))
-                .expect("valid template")
-                .progress_chars("=> "),
-            );
-            b
-        });
-        Self { bar }
-    }
-
-    pub(crate) fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-    }
-}
-
-impl trace::progress::Progress for RowProgress {
-    fn start(&self, total: u64) {
-        if let Some(b) = &self.bar {
-            b.set_position(0);
-            b.set_length(total);
-        }
-    }
-
-    fn advance(&self, n: u64) {
-        if let Some(b) = &self.bar {
-            b.inc(n);
-        }
-    }
 }

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use crate::common::{Size, frame_size, load_scene, ms};
+use crate::flags::{ExposureArg, QuietArg, TechniqueArgs, image_output_help};
 
 /// Arguments of `speculum view`.
 #[derive(clap::Args)]
@@ -15,10 +16,14 @@ pub struct Args {
     /// Window size, WIDTHxHEIGHT (default: the scene's, else 1280x720).
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
-    /// Also the starting point of the keys: p cycles the projection, n the index of
-    /// refraction.
+    // Also the starting point of the keys: p cycles the projection, n the index of
+    // refraction.
     #[command(flatten)]
-    pub technique: super::render::TechniqueArgs,
+    pub technique: TechniqueArgs,
+    #[command(flatten)]
+    pub exposure: ExposureArg,
+    #[command(flatten)]
+    pub quiet: QuietArg,
     /// Buffer to show to start with (key b cycles).
     #[arg(long, value_enum, value_name = "BUFFER", default_value = "color")]
     pub show: ShowArg,
@@ -31,11 +36,11 @@ pub struct Args {
     /// this N (120 without the flag).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     pub turntable: Option<u32>,
-    /// Close by itself after presenting K frames (with --screenshot: for scripts and tests).
-    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
-    pub frames: Option<u32>,
-    /// Write the last frame shown to this PNG when the window closes.
-    #[arg(long, value_name = "FILE")]
+    /// Close by itself after presenting N frames (with --screenshot: for scripts and tests).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub frame_count: Option<u32>,
+    #[arg(long, value_name = "FILE", help = image_output_help(
+        "Write the last frame shown to this file when the window closes"))]
     pub screenshot: Option<PathBuf>,
 }
 
@@ -57,9 +62,13 @@ pub fn run(args: Args) -> Result<()> {
         "--drag-scale must be in (0, 1], got {}",
         args.drag_scale
     );
-    // Before loading anything: without a display there is nothing to do.
-    viewer::check_display()?;
+    // The scene first: a broken scene is the thing to fix whatever the display.
     let scene = load_scene(args.scene.as_deref())?;
+    if let Some(shot) = &args.screenshot {
+        // A screenshot that could not be written fails now, not after the window closes.
+        envmap::io::Format::from_path(shot)?;
+    }
+    viewer::check_display()?;
     let size = frame_size(args.size, &scene)?;
     let name = args
         .scene
@@ -99,10 +108,15 @@ pub fn run(args: Args) -> Result<()> {
         drag_scale: args.drag_scale,
         spin_frames: args.turntable.unwrap_or(120),
         spin: args.turntable.is_some(),
-        frames: args.frames,
+        frames: args.frame_count,
         screenshot: args.screenshot,
-        echo_settings: true,
+        echo_settings: !args.quiet.quiet,
+        exposure: args.exposure.exposure,
     };
+    if args.quiet.quiet {
+        viewer::run(&scene, &options)?;
+        return Ok(());
+    }
     if options.frames.is_none() {
         outln!("speculum view: press ? in the window for the keys")?;
     }

@@ -464,6 +464,7 @@ fn write_openexr(
         conv.progress.start(6 * size as u64 * size as u64);
         (ExrCube::render(src, size, conv), ExrEnvmap::Cube)
     };
+    conv.progress.phase(&format!("writing {}", path.display()));
     save_image_as(path, &img, Format::Exr, opts, Some(attr), &[])?;
     Ok(Written {
         files: vec![path.to_path_buf()],
@@ -499,5 +500,6 @@ pub fn write_envmap(
         return write_openexr(src, path, layout, size, conv, opts);
     }
     let map = convert(src, layout.projection(), size, conv)?;
+    conv.progress.phase(&format!("writing {}", path.display()));
     save_envmap(path, &map, layout, opts)
 }

@@ -48,6 +48,18 @@ pub enum Format {
     Exr,
 }
 
+/// Every file extension this crate reads and writes, and its format: the one list that
+/// output paths, error messages and every command's help are built from.
+pub const EXTENSIONS: &[(&str, Format)] = &[
+    ("png", Format::Png),
+    ("jpg", Format::Jpeg),
+    ("jpeg", Format::Jpeg),
+    ("hdr", Format::Hdr),
+    ("pic", Format::Hdr),
+    ("rgbe", Format::Hdr),
+    ("exr", Format::Exr),
+];
+
 impl Format {
     /// The format named by a file's extension (case-insensitive).
     pub fn from_path(path: &Path) -> Result<Format> {
@@ -59,17 +71,40 @@ impl Format {
         Self::from_extension(&ext).ok_or_else(|| EnvMapError::UnsupportedFormat {
             path: path.to_path_buf(),
             extension: ext,
+            known: Self::list(),
         })
     }
 
-    /// The format of an extension without the dot (`png`, `jpg`, `jpeg`, `hdr`, `exr`).
+    /// The format of an extension without the dot (case-insensitive; see [`EXTENSIONS`]).
     pub fn from_extension(ext: &str) -> Option<Format> {
-        match ext.to_ascii_lowercase().as_str() {
-            "png" => Some(Format::Png),
-            "jpg" | "jpeg" => Some(Format::Jpeg),
-            "hdr" | "pic" | "rgbe" => Some(Format::Hdr),
-            "exr" => Some(Format::Exr),
-            _ => None,
+        let ext = ext.to_ascii_lowercase();
+        EXTENSIONS
+            .iter()
+            .find(|(e, _)| *e == ext)
+            .map(|&(_, format)| format)
+    }
+
+    /// Every extension with its format, for help and errors: `.png (PNG, 8-bit sRGB), ...`.
+    pub fn list() -> String {
+        let mut parts: Vec<String> = Vec::new();
+        for format in [Format::Png, Format::Jpeg, Format::Hdr, Format::Exr] {
+            let exts: Vec<String> = EXTENSIONS
+                .iter()
+                .filter(|(_, f)| *f == format)
+                .map(|(e, _)| format!(".{e}"))
+                .collect();
+            parts.push(format!("{} ({})", exts.join("/"), format.description()));
+        }
+        parts.join(", ")
+    }
+
+    /// What the format holds, in a few words.
+    pub fn description(self) -> &'static str {
+        match self {
+            Format::Png => "PNG, 8-bit sRGB",
+            Format::Jpeg => "JPEG, 8-bit sRGB",
+            Format::Hdr => "Radiance RGBE, linear",
+            Format::Exr => "OpenEXR, linear float",
         }
     }
 
@@ -180,6 +215,7 @@ pub fn decode_image_meta(bytes: &[u8], path: &Path) -> Result<(Rgb32FImage, Imag
             return Err(EnvMapError::UnsupportedFormat {
                 path: path.to_path_buf(),
                 extension: format!("{other:?}"),
+                known: Format::list(),
             });
         }
         None => {
@@ -300,6 +336,35 @@ pub(crate) fn save_image_as(
 ) -> Result<()> {
     let encoded = encode_to_memory(path, img, format, opts, envmap, tags)?;
     write_file_atomic(path, &encoded)
+}
+
+/// The file of an 8-bit sRGB image (a heatmap, a depth view, a screenshot) at `path`, format
+/// from its extension: PNG and JPEG hold the bytes as given, `.hdr` and `.exr` their linear
+/// values (sRGB-decoded), so every format shows the same picture.
+pub fn encode_rgb8(path: &Path, img: &RgbImage) -> Result<Vec<u8>> {
+    let format = Format::from_path(path)?;
+    let (w, h) = img.dimensions();
+    let mut buf = std::io::Cursor::new(Vec::new());
+    let enc = |e: image::ImageError| EnvMapError::encode(path, e);
+    match format {
+        Format::Png => image::codecs::png::PngEncoder::new(&mut buf)
+            .write_image(img.as_raw(), w, h, image::ExtendedColorType::Rgb8)
+            .map_err(enc)?,
+        Format::Jpeg => {
+            image::codecs::jpeg::JpegEncoder::new_with_quality(
+                &mut buf,
+                SaveOptions::default().jpeg_quality,
+            )
+            .write_image(img.as_raw(), w, h, image::ExtendedColorType::Rgb8)
+            .map_err(enc)?;
+        }
+        Format::Hdr | Format::Exr => {
+            let raw = img.as_raw().iter().map(|&b| srgb::decode_u8(b)).collect();
+            let linear = Rgb32FImage::from_raw(w, h, raw).expect("same size");
+            return encode_to_memory(path, &linear, format, &SaveOptions::default(), None, &[]);
+        }
+    }
+    Ok(buf.into_inner())
 }
 
 /// The bytes [`save_image_with`] would write to `path` (format from its extension), for a

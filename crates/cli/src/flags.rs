@@ -1,0 +1,175 @@
+//! The flags several subcommands share, each written once and flattened into every command
+//! where it makes sense (`#[command(flatten)]`), so that a name means one thing everywhere:
+//! the technique choices of every command that renders a scene, `--exposure` of every
+//! command that writes a picture, and `-q/--quiet`.
+
+use envmap::Filter;
+use render::{EnvProjection, FrameOptions};
+use scene::{EnvmapInterp, MirrorAlgorithm, Scene};
+
+use crate::vocab_arg::names;
+
+/// The choices of technique every command that renders a scene shares; each overrides the
+/// scene file. The ray tracer takes what describes the world (`--ior`, `--mirror-depth`);
+/// the others choose how the rasterizer approximates it, so `trace` accepts them (one
+/// command line serves `render`, `trace` and `compare`) and its picture does not change.
+#[derive(clap::Args, Clone, Debug, Default)]
+#[command(next_help_heading = "Technique (each overrides the scene file)")]
+pub struct TechniqueArgs {
+    /// Planar-mirror algorithm of the rasterizer (the tracer reflects exactly).
+    #[arg(long, value_name = "ALGORITHM", value_parser = names::<MirrorAlgorithm>())]
+    pub mirrors: Option<MirrorAlgorithm>,
+    /// Mirror recursion depth (0 draws mirrors as plain surfaces; at most 255); the tracer
+    /// stops reflecting in planar mirrors at the same depth.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=255))]
+    pub mirror_depth: Option<u32>,
+    /// Where the rasterizer computes env-map coordinates.
+    #[arg(long, value_name = "WHERE", value_parser = names::<EnvmapInterp>())]
+    pub envmap_interp: Option<EnvmapInterp>,
+    /// How the rasterizer filters environment lookups [default: trilinear]; the tracer
+    /// samples the finest level bilinearly.
+    #[arg(long, value_name = "FILTER", value_parser = names::<Filter>())]
+    pub envmap_filter: Option<Filter>,
+    /// Hold the scene's environment in this projection for the rasterizer (resampled once
+    /// from its source; a sphere map is re-made for each view), to compare projections.
+    #[arg(long, value_name = "PROJECTION", value_parser = names::<EnvProjection>())]
+    pub projection: Option<EnvProjection>,
+    /// Resolution of that projection as a cube map's face edge; the other projections get
+    /// the equivalent size [default: 512].
+    #[arg(long, value_name = "N", requires = "projection",
+          value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub projection_size: Option<u32>,
+    /// Give every glass material this index of refraction: a number (1.33) or a name
+    /// (vacuum, air, water, glass, plastic, diamond).
+    #[arg(long, value_name = "IOR", value_parser = parse_ior)]
+    pub ior: Option<IorChoice>,
+}
+
+/// An `--ior` value: an index, with the seed's name when it has one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IorChoice {
+    /// The name (`diamond`), or `custom` for a number.
+    pub name: &'static str,
+    /// The index.
+    pub value: f32,
+}
+
+/// Parses `--ior`: a name from the seed's table or a finite number of at least 1.
+fn parse_ior(s: &str) -> Result<IorChoice, String> {
+    let key = s.trim().to_ascii_lowercase();
+    if let Some(&(name, value)) = scene::optics::IOR_TABLE.iter().find(|(n, _)| *n == key) {
+        return Ok(IorChoice { name, value });
+    }
+    let names: Vec<&str> = scene::optics::IOR_TABLE.iter().map(|(n, _)| *n).collect();
+    match key.parse::<f32>() {
+        Ok(value) if value.is_finite() && value >= 1.0 => Ok(IorChoice {
+            name: "custom",
+            value,
+        }),
+        Ok(_) => Err(format!(
+            "an index of refraction must be a finite number of at least 1 (vacuum), got {s}"
+        )),
+        Err(_) => Err(format!(
+            "{s:?} is neither a number nor one of {}",
+            names.join(", ")
+        )),
+    }
+}
+
+impl TechniqueArgs {
+    /// The rasterizer's frame options these choices make.
+    pub fn frame_options(&self) -> FrameOptions {
+        FrameOptions {
+            filter: self.envmap_filter,
+            mirrors: self.mirrors,
+            mirror_depth: self.mirror_depth,
+            envmap_interp: self.envmap_interp,
+            projection: self.projection.and_then(|p| p.0),
+            projection_size: self.projection_size,
+            ior: self.ior.map(|i| scene::Ior::Scalar(i.value)),
+        }
+    }
+
+    /// Writes the choices that describe the world into the scene itself (its settings and
+    /// its glass), for the ray tracer, which reads them from there.
+    pub fn apply_to_scene(&self, scene: &mut Scene) {
+        if let Some(m) = self.mirrors {
+            scene.settings.mirrors = m;
+        }
+        if let Some(d) = self.mirror_depth {
+            scene.settings.mirror_depth = d;
+        }
+        if let Some(i) = self.envmap_interp {
+            scene.settings.envmap_interp = i;
+        }
+        if let Some(ior) = self.ior {
+            for object in &mut scene.objects {
+                if let scene::Material::Glass(g) = &mut object.material {
+                    g.ior = scene::Ior::Scalar(ior.value);
+                }
+            }
+        }
+    }
+}
+
+/// `--exposure`, for every command that writes a picture.
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+#[command(next_help_heading = "Options")]
+pub struct ExposureArg {
+    /// Exposure in stops: linear values are scaled by 2^EV before the picture is written
+    /// (by `view`: shown).
+    #[arg(
+        long,
+        value_name = "EV",
+        default_value_t = 0.0,
+        allow_hyphen_values = true,
+        value_parser = parse_exposure
+    )]
+    pub exposure: f32,
+}
+
+impl ExposureArg {
+    /// The save options with this exposure.
+    pub fn save_options(self) -> envmap::io::SaveOptions {
+        envmap::io::SaveOptions {
+            exposure: self.exposure,
+            ..envmap::io::SaveOptions::default()
+        }
+    }
+}
+
+/// Parses `--exposure`: a finite number of stops within ±64 (2^64 already turns any HDR
+/// value into infinity or zero).
+fn parse_exposure(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(ev) if ev.is_finite() && ev.abs() <= 64.0 => Ok(ev),
+        Ok(_) => Err(format!(
+            "an exposure is a number of stops from -64 to 64, got {s}"
+        )),
+        Err(_) => Err(format!("{s:?} is not a number")),
+    }
+}
+
+/// `-q/--quiet`, for every command that renders or writes.
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+#[command(next_help_heading = "Options")]
+pub struct QuietArg {
+    /// Print nothing but errors (no progress bar, no summary).
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// The help of an image output: its format follows the extension, from the one list.
+pub fn image_output_help(what: &str) -> String {
+    format!(
+        "{what}; the format follows the extension: {}",
+        envmap::io::Format::list()
+    )
+}
+
+/// The value parser of a hidden old spelling whose meaning moved to another name: it refuses
+/// every value and names the flag to use, so an old command line fails clearly instead of
+/// meaning something else.
+pub fn renamed(to: &'static str) -> impl Fn(&str) -> Result<String, String> + Clone {
+    move |_| Err(format!("this flag is now {to}"))
+}
