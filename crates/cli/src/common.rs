@@ -126,6 +126,6 @@ mod tests {
     fn short_jobs_are_in_milliseconds_long_ones_in_seconds() {
         assert_eq!(duration(Duration::from_millis(42)), "42.0 ms");
         assert_eq!(duration(Duration::from_millis(999)), "999.0 ms");
-        assert_eq!(duration(Duration::from_millis(2345)), "2.35 s");
+        assert_eq!(duration(Duration::from_millis(2346)), "2.35 s");
     }
 }

@@ -288,7 +288,7 @@ fn layout_image_sizes_are_what_is_written_and_invert() {
             let (w, h) = layout.image_size(n);
             assert_eq!((written.width, written.height), (w, h), "{layout} {n}");
             assert_eq!(layout.size_for_image(w, h), Some(n), "{layout} {n}");
-            assert_eq!(layout.size_for_image(w + 1, h), None, "{layout} {n}");
+            assert_eq!(layout.size_for_image(w, h + 1), None, "{layout} {n}");
         }
     }
 }

@@ -25,6 +25,9 @@ pub struct Args {
     /// The error shown at the top of the heatmap's colour scale (sRGB, 0-1).
     #[arg(long, default_value_t = DEFAULT_HEATMAP_SCALE, value_name = "E")]
     pub scale: f32,
+    // Quiet: the heatmap alone (for scripts that only want the file).
+    #[command(flatten)]
+    pub quiet: crate::flags::QuietArg,
 }
 
 /// Runs the subcommand.
@@ -55,22 +58,27 @@ pub fn run(args: Args) -> Result<()> {
     // Both are compared as their 8-bit sRGB encodings (what PNGs hold; see the compare crate).
     let (a8, b8) = (compare::srgb8(&a), compare::srgb8(&b));
     let m = Metrics::of_rgb8(&a8, &b8, args.threshold)?;
-    outln!(
-        "{} vs {} ({}x{})",
-        args.a.display(),
-        args.b.display(),
-        a.width(),
-        a.height()
-    )?;
-    out!("{}", describe(&m))?;
+    let quiet = args.quiet.quiet;
+    if !quiet {
+        outln!(
+            "{} vs {} ({}x{})",
+            args.a.display(),
+            args.b.display(),
+            a.width(),
+            a.height()
+        )?;
+        out!("{}", describe(&m))?;
+    }
     if let Some(out) = &args.output {
         let map = ErrorMap::of_rgb8(&a8, &b8)?;
         save_rgb8(out, &map.heatmap(args.scale)).context("cannot write the heatmap")?;
-        outln!(
-            "heatmap: {} (inferno, 0 to {} linear)",
-            out.display(),
-            args.scale
-        )?;
+        if !quiet {
+            outln!(
+                "heatmap: {} (inferno, 0 to {} linear)",
+                out.display(),
+                args.scale
+            )?;
+        }
     }
     Ok(())
 }
