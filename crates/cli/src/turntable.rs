@@ -236,7 +236,8 @@ impl GifWriter {
 
     /// Adds frame `i` (linear colour).
     fn push(&mut self, i: u32, img: &image::Rgb32FImage) -> Result<()> {
-        self.batch.push((i, envmap::io::encode_srgb8(img, self.exposure)));
+        self.batch
+            .push((i, envmap::io::encode_srgb8(img, self.exposure)));
         if self.batch.len() >= self.batch_len {
             self.flush()?;
         }

@@ -78,7 +78,10 @@ fn every_command_that_renders_or_writes_has_the_shared_flags() {
     assert!(help("render").contains("--frames <A..B>"));
     for command in ["bench", "view"] {
         let h = help(command);
-        assert!(h.contains("--frame-count <N>") && !h.contains("--frames"), "{command}");
+        assert!(
+            h.contains("--frame-count <N>") && !h.contains("--frames"),
+            "{command}"
+        );
     }
     assert!(help("convert").contains("--filter <FILTER>"));
     assert!(!help("compare").contains("--filter <"));
@@ -97,11 +100,22 @@ fn old_spellings_whose_meaning_moved_are_refused_naming_the_new_flag() {
         (&["bench", "--frames", "3"], "--frame-count"),
         (&["view", "--frames", "3"], "--frame-count"),
         (
-            &["bake", "--at", "0,1,0", "--size", "32", "-o", "/tmp/never.png"],
+            &[
+                "bake",
+                "--at",
+                "0,1,0",
+                "--size",
+                "32",
+                "-o",
+                "/tmp/never.png",
+            ],
             "--face-size",
         ),
         (&["compare", "--filter", "trilinear"], "--envmap-filter"),
-        (&["convert", "in.hdr", "out.png", "--size", "64"], "WIDTHxHEIGHT"),
+        (
+            &["convert", "in.hdr", "out.png", "--size", "64"],
+            "WIDTHxHEIGHT",
+        ),
     ];
     for (args, expect) in cases {
         let mut c = speculum();
@@ -119,21 +133,31 @@ fn ior_changes_the_trace_and_compare_as_it_changes_the_raster() {
     let trace = |name: &str, extra: &[&str]| -> PathBuf {
         let out = d.join(name);
         let mut c = speculum();
-        c.args(["trace", GLASS, "-q"]).args(size).arg("-o").arg(&out).args(extra);
+        c.args(["trace", GLASS, "-q"])
+            .args(size)
+            .arg("-o")
+            .arg(&out)
+            .args(extra);
         ok(c);
         out
     };
     let plain = load(&trace("plain.png", &[]));
     let diamond = load(&trace("diamond.png", &["--ior", "diamond"]));
     let number = load(&trace("number.png", &["--ior", "2.417"]));
-    assert_eq!(diamond, number, "trace: --ior diamond and --ior 2.417 differ");
+    assert_eq!(
+        diamond, number,
+        "trace: --ior diamond and --ior 2.417 differ"
+    );
     let changed = plain
         .pixels()
         .zip(diamond.pixels())
         .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 8))
         .count();
     let share = changed as f64 / (96.0 * 54.0);
-    assert!((0.05..0.5).contains(&share), "trace: {share:.3} of the pixels changed");
+    assert!(
+        (0.05..0.5).contains(&share),
+        "trace: {share:.3} of the pixels changed"
+    );
     // The rasterizer's choices leave the trace as it is.
     let interp = load(&trace("interp.png", &["--envmap-interp", "vertex"]));
     assert_eq!(interp, plain, "--envmap-interp changed the trace");
@@ -141,14 +165,24 @@ fn ior_changes_the_trace_and_compare_as_it_changes_the_raster() {
     // compare's two pictures are render's and trace's with the same flag.
     let dir = d.join("cmp");
     let mut c = speculum();
-    c.args(["compare", GLASS, "-q", "--ior", "diamond"]).args(size).arg("-o").arg(&dir);
+    c.args(["compare", GLASS, "-q", "--ior", "diamond"])
+        .args(size)
+        .arg("-o")
+        .arg(&dir);
     ok(c);
     assert_eq!(load(&dir.join("trace.png")), diamond, "compare's trace");
     let raster = d.join("raster.png");
     let mut c = speculum();
-    c.args(["render", GLASS, "-q", "--ior", "diamond"]).args(size).arg("-o").arg(&raster);
+    c.args(["render", GLASS, "-q", "--ior", "diamond"])
+        .args(size)
+        .arg("-o")
+        .arg(&raster);
     ok(c);
-    assert_eq!(load(&dir.join("raster.png")), load(&raster), "compare's raster");
+    assert_eq!(
+        load(&dir.join("raster.png")),
+        load(&raster),
+        "compare's raster"
+    );
 }
 
 #[test]
@@ -159,11 +193,19 @@ fn mirror_depth_on_the_command_line_traces_as_the_scene_key_does() {
     let text = std::fs::read_to_string(MIRROR).unwrap();
     assert!(text.contains("mirror_depth = 1"));
     let edited = d.join("mirror0.toml");
-    std::fs::write(&edited, text.replace("mirror_depth = 1", "mirror_depth = 0")).unwrap();
+    std::fs::write(
+        &edited,
+        text.replace("mirror_depth = 1", "mirror_depth = 0"),
+    )
+    .unwrap();
     let trace = |scene: &Path, name: &str, extra: &[&str]| {
         let out = d.join(name);
         let mut c = speculum();
-        c.arg("trace").arg(scene).args(["-q", "--size", "80x45", "-o"]).arg(&out).args(extra);
+        c.arg("trace")
+            .arg(scene)
+            .args(["-q", "--size", "80x45", "-o"])
+            .arg(&out)
+            .args(extra);
         ok(c);
         load(&out)
     };
@@ -181,8 +223,22 @@ fn exposure_scales_what_every_command_writes() {
     let lines: [(&str, Vec<&str>); 4] = [
         ("render", vec!["render", "--size", "32x18"]),
         ("trace", vec!["trace", "--size", "32x18"]),
-        ("bake", vec!["bake", "--at", "0,1,0", "--face-size", "8", "--to", "hcross"]),
-        ("convert", vec!["convert", STUDIO, "--size", "32x16", "--filter", "bilinear"]),
+        (
+            "bake",
+            vec![
+                "bake",
+                "--at",
+                "0,1,0",
+                "--face-size",
+                "8",
+                "--to",
+                "hcross",
+            ],
+        ),
+        (
+            "convert",
+            vec!["convert", STUDIO, "--size", "32x16", "--filter", "bilinear"],
+        ),
     ];
     for (name, args) in lines {
         let run = |file: &str, ev: &str| {
@@ -213,11 +269,13 @@ fn exposure_scales_what_every_command_writes() {
     // compare measures the exposed pictures: its raster is render's at that exposure.
     let dir = d.join("cmp");
     let mut c = speculum();
-    c.args(["compare", "-q", "--size", "32x18", "--exposure", "-1", "-o"]).arg(&dir);
+    c.args(["compare", "-q", "--size", "32x18", "--exposure", "-1", "-o"])
+        .arg(&dir);
     ok(c);
     let png = d.join("render-1.png");
     let mut c = speculum();
-    c.args(["render", "-q", "--size", "32x18", "--exposure", "-1", "-o"]).arg(&png);
+    c.args(["render", "-q", "--size", "32x18", "--exposure", "-1", "-o"])
+        .arg(&png);
     ok(c);
     assert_eq!(load(&dir.join("raster.png")), load(&png));
 }
@@ -228,7 +286,13 @@ fn quiet_prints_nothing_but_errors() {
     let d = tmp.path();
     let p = |name: &str| d.join(name).to_str().unwrap().to_string();
     let lines: Vec<Vec<String>> = vec![
-        vec!["render".into(), "--size".into(), "16x9".into(), "-o".into(), p("r.png")],
+        vec![
+            "render".into(),
+            "--size".into(),
+            "16x9".into(),
+            "-o".into(),
+            p("r.png"),
+        ],
         vec![
             "render".into(),
             "--size".into(),
@@ -238,8 +302,20 @@ fn quiet_prints_nothing_but_errors() {
             "-o".into(),
             p("frames"),
         ],
-        vec!["trace".into(), "--size".into(), "16x9".into(), "-o".into(), p("t.png")],
-        vec!["compare".into(), "--size".into(), "16x9".into(), "-o".into(), p("cmp")],
+        vec![
+            "trace".into(),
+            "--size".into(),
+            "16x9".into(),
+            "-o".into(),
+            p("t.png"),
+        ],
+        vec![
+            "compare".into(),
+            "--size".into(),
+            "16x9".into(),
+            "-o".into(),
+            p("cmp"),
+        ],
         vec![
             "bake".into(),
             "--at".into(),
@@ -249,7 +325,13 @@ fn quiet_prints_nothing_but_errors() {
             "-o".into(),
             p("b.png"),
         ],
-        vec!["convert".into(), STUDIO.into(), p("c.png"), "--size".into(), "16x8".into()],
+        vec![
+            "convert".into(),
+            STUDIO.into(),
+            p("c.png"),
+            "--size".into(),
+            "16x8".into(),
+        ],
     ];
     for args in lines {
         // Without -q each says what it wrote; with it, nothing.
@@ -259,12 +341,29 @@ fn quiet_prints_nothing_but_errors() {
         let mut c = speculum();
         let out = c.args(&args).arg("-q").output().unwrap();
         assert!(out.status.success(), "{args:?}");
-        assert!(out.stdout.is_empty(), "{args:?}: {}", String::from_utf8_lossy(&out.stdout));
-        assert!(out.stderr.is_empty(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.stdout.is_empty(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+        assert!(
+            out.stderr.is_empty(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
     // bench -q prints its result line alone.
     let mut c = speculum();
-    c.args(["bench", "-q", "--size", "16x9", "--frame-count", "2", "--warmup", "0"]);
+    c.args([
+        "bench",
+        "-q",
+        "--size",
+        "16x9",
+        "--frame-count",
+        "2",
+        "--warmup",
+        "0",
+    ]);
     let said = ok(c);
     assert!(
         said.starts_with("median_ms=") && said.lines().count() == 1,
@@ -280,11 +379,21 @@ fn every_output_format_follows_its_extension() {
         let expect = if ext == "jpeg" { "jpg" } else { ext };
         let out = |name: &str| d.join(format!("{name}.{ext}"));
         let cases: [(&str, Vec<String>, PathBuf); 4] = [
-            ("render", vec!["render".into(), "--size".into(), "16x9".into()], out("render")),
-            ("trace", vec!["trace".into(), "--size".into(), "16x9".into()], out("trace")),
+            (
+                "render",
+                vec!["render".into(), "--size".into(), "16x9".into()],
+                out("render"),
+            ),
+            (
+                "trace",
+                vec!["trace".into(), "--size".into(), "16x9".into()],
+                out("trace"),
+            ),
             (
                 "bake",
-                ["bake", "--at", "0,1,0", "--face-size", "4"].map(String::from).to_vec(),
+                ["bake", "--at", "0,1,0", "--face-size", "4"]
+                    .map(String::from)
+                    .to_vec(),
                 out("bake"),
             ),
             // The PNGs of the first round, written just before.
@@ -306,7 +415,9 @@ fn every_output_format_follows_its_extension() {
         }
         let conv = out("convert");
         let mut c = speculum();
-        c.args(["convert", "-q", STUDIO]).arg(&conv).args(["--size", "16x8"]);
+        c.args(["convert", "-q", STUDIO])
+            .arg(&conv)
+            .args(["--size", "16x8"]);
         ok(c);
         assert_eq!(magic(&conv), expect, "convert {}", conv.display());
     }
@@ -375,7 +486,8 @@ fn a_scene_error_shows_its_line_and_a_caret_in_every_command() {
 fn a_short_turntable_reports_its_time_in_milliseconds() {
     let tmp = tempfile::tempdir().unwrap();
     let mut c = speculum();
-    c.args(["render", "--size", "16x9", "--turntable", "2", "-o"]).arg(tmp.path().join("f"));
+    c.args(["render", "--size", "16x9", "--turntable", "2", "-o"])
+        .arg(tmp.path().join("f"));
     let said = ok(c);
     assert!(!said.contains(" 0.0 s"), "{said}");
     assert!(said.contains(" ms (median frame"), "{said}");
@@ -384,13 +496,23 @@ fn a_short_turntable_reports_its_time_in_milliseconds() {
 #[test]
 fn convert_size_is_the_image_written_and_must_fit_the_layout() {
     let tmp = tempfile::tempdir().unwrap();
-    for (layout, size) in [("hcross", "64x48"), ("equirect", "33x17"), ("paraboloid", "40x20")] {
+    for (layout, size) in [
+        ("hcross", "64x48"),
+        ("equirect", "33x17"),
+        ("paraboloid", "40x20"),
+    ] {
         let out = tmp.path().join(format!("{layout}.png"));
         let mut c = speculum();
-        c.args(["convert", "-q", STUDIO]).arg(&out).args(["--to", layout, "--size", size]);
+        c.args(["convert", "-q", STUDIO])
+            .arg(&out)
+            .args(["--to", layout, "--size", size]);
         ok(c);
         let img = load(&out);
-        assert_eq!(format!("{}x{}", img.width(), img.height()), size, "{layout}");
+        assert_eq!(
+            format!("{}x{}", img.width(), img.height()),
+            size,
+            "{layout}"
+        );
     }
     let mut c = speculum();
     c.args(["convert", "-q", STUDIO])

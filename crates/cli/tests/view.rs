@@ -195,10 +195,24 @@ fn screenshot_format_follows_the_extension_and_exposure_is_render_s() {
     let tmp = tempfile::tempdir().unwrap();
     let shot = tmp.path().join("dark.png");
     let jpg = tmp.path().join("shot.jpg");
-    let args = ["--size", "160x120", "--frame-count", "1", "--exposure", "-1.5"];
+    let args = [
+        "--size",
+        "160x120",
+        "--frame-count",
+        "1",
+        "--exposure",
+        "-1.5",
+    ];
     view(&xvfb, &[&args[..], &["--screenshot", s(&shot)]].concat());
     let reference = tmp.path().join("dark-render.png");
-    render(&["--size", "160x120", "--exposure", "-1.5", "-o", s(&reference)]);
+    render(&[
+        "--size",
+        "160x120",
+        "--exposure",
+        "-1.5",
+        "-o",
+        s(&reference),
+    ]);
     assert_same(&shot, &reference, "--exposure -1.5");
     let bright = tmp.path().join("bright.png");
     render(&["--size", "160x120", "-o", s(&bright)]);

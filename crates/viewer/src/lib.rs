@@ -200,7 +200,9 @@ pub fn run(scene: &scene::Scene, options: &ViewerOptions) -> Result<ViewerReport
         )));
     }
     if options.frames == Some(0) {
-        return Err(ViewerError::Options("--frame-count must be at least 1".into()));
+        return Err(ViewerError::Options(
+            "--frame-count must be at least 1".into(),
+        ));
     }
     raster::check_size(options.size.0, options.size.1)?;
     check_display()?;

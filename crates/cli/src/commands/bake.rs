@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use envmap::{ConvertOptions, Layout, Progress};
+use envmap::{ConvertOptions, Layout};
 use glam::Vec3;
 use render::Renderer;
 

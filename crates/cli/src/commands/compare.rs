@@ -21,11 +21,13 @@ use crate::progress::{Bar, Units};
 
 /// Arguments of `speculum compare`.
 #[derive(clap::Args)]
-#[command(after_help = "The technique flags choose the rasterizer's technique; those that \
+#[command(
+    after_help = "The technique flags choose the rasterizer's technique; those that \
 describe the world (--ior, --mirror-depth) change both pictures. The tracer samples the finest \
 level of the environment bilinearly, so with mip levels (image environments) small bright \
 features differ a little by --envmap-filter alone. --exposure applies to both pictures before \
-they are compared: the numbers are of what the PNGs show.")]
+they are compared: the numbers are of what the PNGs show."
+)]
 pub struct Args {
     /// Scene file (TOML); the built-in default scene when omitted.
     pub scene: Option<PathBuf>,
@@ -71,10 +73,7 @@ pub fn run(args: Args) -> Result<()> {
     let mut scene = load_scene(args.scene.as_deref())?;
     args.technique.apply_to_scene(&mut scene);
     let size = match args.size {
-        Some(s) => {
-            raster::check_size(s.width, s.height)?;
-            s
-        }
+        Some(s) => s,
         None => default_size(&scene)?,
     };
     let dir = ensure_dir(&args.output)?;
@@ -129,7 +128,9 @@ pub fn run(args: Args) -> Result<()> {
         report,
         "size {size}; raster: {} environment lookups; trace: 1 sample per pixel centre, \
          max depth {}, mirror depth {}, shadows {}{}",
-        args.technique.envmap_filter.unwrap_or(envmap::Filter::Trilinear),
+        args.technique
+            .envmap_filter
+            .unwrap_or(envmap::Filter::Trilinear),
         args.max_depth.unwrap_or(settings.trace_depth),
         settings.mirror_depth,
         if settings.shadows { "on" } else { "off" },

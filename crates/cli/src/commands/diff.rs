@@ -7,6 +7,8 @@ use anyhow::{Context, Result};
 use compare::{DEFAULT_HEATMAP_SCALE, DEFAULT_THRESHOLD, ErrorMap, Metrics};
 
 use crate::common::save_rgb8;
+use crate::progress::{Bar, Units};
+use envmap::Progress;
 
 /// Arguments of `speculum diff`.
 #[derive(clap::Args)]
@@ -42,8 +44,16 @@ pub fn run(args: Args) -> Result<()> {
         "--scale must be positive, got {}",
         args.scale
     );
+    let bar = Bar::spinner(
+        args.quiet.quiet,
+        "comparing",
+        Units::Percent,
+        &format!("reading {}", args.a.display()),
+    );
     let a = envmap::io::load_image(&args.a)?;
+    bar.phase(&format!("reading {}", args.b.display()));
     let b = envmap::io::load_image(&args.b)?;
+    bar.phase("comparing");
     if a.dimensions() != b.dimensions() {
         anyhow::bail!(
             "cannot compare {} ({}x{}) with {} ({}x{}): the images differ in size",
@@ -58,6 +68,16 @@ pub fn run(args: Args) -> Result<()> {
     // Both are compared as their 8-bit sRGB encodings (what PNGs hold; see the compare crate).
     let (a8, b8) = (compare::srgb8(&a), compare::srgb8(&b));
     let m = Metrics::of_rgb8(&a8, &b8, args.threshold)?;
+    let heatmap = match &args.output {
+        Some(out) => {
+            bar.phase(&format!("writing {}", out.display()));
+            let map = ErrorMap::of_rgb8(&a8, &b8)?;
+            save_rgb8(out, &map.heatmap(args.scale)).context("cannot write the heatmap")?;
+            Some(out)
+        }
+        None => None,
+    };
+    bar.finish();
     let quiet = args.quiet.quiet;
     if !quiet {
         outln!(
@@ -69,16 +89,14 @@ pub fn run(args: Args) -> Result<()> {
         )?;
         out!("{}", describe(&m))?;
     }
-    if let Some(out) = &args.output {
-        let map = ErrorMap::of_rgb8(&a8, &b8)?;
-        save_rgb8(out, &map.heatmap(args.scale)).context("cannot write the heatmap")?;
-        if !quiet {
-            outln!(
-                "heatmap: {} (inferno, 0 to {} linear)",
-                out.display(),
-                args.scale
-            )?;
-        }
+    if let Some(out) = heatmap
+        && !quiet
+    {
+        outln!(
+            "heatmap: {} (inferno, 0 to {} linear)",
+            out.display(),
+            args.scale
+        )?;
     }
     Ok(())
 }

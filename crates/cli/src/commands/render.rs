@@ -164,6 +164,9 @@ fn stage_buffers(
     let depth = dir.join(format!("{name}-depth.png"));
     set.add_bytes(&depth, &encode_rgb8(&depth, &render::depth_image(fb))?)?;
     let stencil = dir.join(format!("{name}-stencil.png"));
-    set.add_bytes(&stencil, &encode_rgb8(&stencil, &render::stencil_image(fb))?)?;
+    set.add_bytes(
+        &stencil,
+        &encode_rgb8(&stencil, &render::stencil_image(fb))?,
+    )?;
     Ok(())
 }

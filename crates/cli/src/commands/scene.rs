@@ -44,6 +44,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Check { file }) => Some(file),
         None => args.file,
     };
+    // Reading the environment image can take a while: a spinner on a terminal.
+    let bar = crate::progress::Bar::spinner(
+        false,
+        "checking",
+        crate::progress::Units::Percent,
+        "checking",
+    );
     let loaded = match &file {
         Some(path) => scene::load(path),
         None => Ok(scene::default_scene()),
@@ -58,6 +65,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             // fixed environment built, as rendering would, so "ok" means it renders.
             // The whole chain: "cannot access" alone does not say why.
             render::Renderer::new(&s).with_context(|| name.clone())?;
+            bar.finish();
             outln!("{name}: ok")?;
             out!("{}", s.summary())?;
             Ok(())
