@@ -45,6 +45,18 @@ pub struct TechniqueArgs {
     pub ior: Option<IorChoice>,
 }
 
+/// What every command that renders a scene and writes a picture takes: the technique,
+/// `--exposure` and `-q`.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct RenderFlags {
+    #[command(flatten)]
+    pub technique: TechniqueArgs,
+    #[command(flatten)]
+    pub exposure: ExposureArg,
+    #[command(flatten)]
+    pub quiet: QuietArg,
+}
+
 /// An `--ior` value: an index, with the seed's name when it has one.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IorChoice {

@@ -8,7 +8,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{fails, load, ok, speculum};
+use common::{fails, load, ok, share_changed, speculum};
 
 const GLASS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/glass.toml");
 const MIRROR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/mirror.toml");
@@ -130,10 +130,11 @@ fn ior_changes_the_trace_and_compare_as_it_changes_the_raster() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     let size = ["--size", "96x54"];
-    let trace = |name: &str, extra: &[&str]| -> PathBuf {
+    // `speculum COMMAND GLASS -q --size 96x54 -o d/NAME EXTRA..`, loading what it wrote.
+    let run = |command: &str, name: &str, extra: &[&str]| -> PathBuf {
         let out = d.join(name);
         let mut c = speculum();
-        c.args(["trace", GLASS, "-q"])
+        c.args([command, GLASS, "-q"])
             .args(size)
             .arg("-o")
             .arg(&out)
@@ -141,43 +142,27 @@ fn ior_changes_the_trace_and_compare_as_it_changes_the_raster() {
         ok(c);
         out
     };
-    let plain = load(&trace("plain.png", &[]));
-    let diamond = load(&trace("diamond.png", &["--ior", "diamond"]));
-    let number = load(&trace("number.png", &["--ior", "2.417"]));
+    let trace = |name: &str, extra: &[&str]| load(&run("trace", name, extra));
+    let plain = trace("plain.png", &[]);
+    let diamond = trace("diamond.png", &["--ior", "diamond"]);
+    let number = trace("number.png", &["--ior", "2.417"]);
     assert_eq!(
         diamond, number,
         "trace: --ior diamond and --ior 2.417 differ"
     );
-    let changed = plain
-        .pixels()
-        .zip(diamond.pixels())
-        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 8))
-        .count();
-    let share = changed as f64 / (96.0 * 54.0);
+    let share = share_changed(&plain, &diamond, 8);
     assert!(
         (0.05..0.5).contains(&share),
         "trace: {share:.3} of the pixels changed"
     );
     // The rasterizer's choices leave the trace as it is.
-    let interp = load(&trace("interp.png", &["--envmap-interp", "vertex"]));
+    let interp = trace("interp.png", &["--envmap-interp", "vertex"]);
     assert_eq!(interp, plain, "--envmap-interp changed the trace");
 
     // compare's two pictures are render's and trace's with the same flag.
-    let dir = d.join("cmp");
-    let mut c = speculum();
-    c.args(["compare", GLASS, "-q", "--ior", "diamond"])
-        .args(size)
-        .arg("-o")
-        .arg(&dir);
-    ok(c);
+    let dir = run("compare", "cmp", &["--ior", "diamond"]);
     assert_eq!(load(&dir.join("trace.png")), diamond, "compare's trace");
-    let raster = d.join("raster.png");
-    let mut c = speculum();
-    c.args(["render", GLASS, "-q", "--ior", "diamond"])
-        .args(size)
-        .arg("-o")
-        .arg(&raster);
-    ok(c);
+    let raster = run("render", "raster.png", &["--ior", "diamond"]);
     assert_eq!(
         load(&dir.join("raster.png")),
         load(&raster),

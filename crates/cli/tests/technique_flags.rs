@@ -5,7 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{load, ok, psnr, speculum};
+use common::{load, ok, psnr, share_changed, speculum};
 
 const GLASS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/glass.toml");
 
@@ -27,12 +27,7 @@ fn ior_by_name_equals_ior_by_number_and_changes_only_the_glass() {
     assert_eq!(named, number, "--ior diamond and --ior 2.417 differ");
     // The scene's glass is 1.5, 1.333 and a dispersive diamond: forcing 2.417 changes the
     // glass objects' pixels, and nothing of the background around them.
-    let changed = scene
-        .pixels()
-        .zip(named.pixels())
-        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 8))
-        .count();
-    let share = changed as f64 / (160.0 * 90.0);
+    let share = share_changed(&scene, &named, 8);
     assert!(
         (0.05..0.5).contains(&share),
         "{:.1} % of the pixels changed",

@@ -11,7 +11,7 @@ use glam::Vec3;
 use render::Renderer;
 
 use crate::common::{duration, load_scene};
-use crate::flags::{ExposureArg, QuietArg, TechniqueArgs, image_output_help};
+use crate::flags::{RenderFlags, image_output_help};
 use crate::progress::{Bar, Units};
 
 /// Arguments of `speculum bake`.
@@ -45,11 +45,7 @@ pub struct Args {
     #[arg(long, value_name = "LAYOUT", value_parser = crate::vocab_arg::names::<Layout>())]
     pub to: Option<Layout>,
     #[command(flatten)]
-    pub technique: TechniqueArgs,
-    #[command(flatten)]
-    pub exposure: ExposureArg,
-    #[command(flatten)]
-    pub quiet: QuietArg,
+    pub flags: RenderFlags,
 }
 
 /// `X,Y,Z` as a point.
@@ -95,10 +91,10 @@ pub fn run(args: Args) -> Result<()> {
         // A bad destination fails before the bake rather than after it.
         envmap::io::check_destination(&args.output)?;
     }
-    let quiet = args.quiet.quiet;
+    let quiet = args.flags.quiet.quiet;
     let bar = Bar::spinner(quiet, "resampling", Units::Percent, "baking");
     let renderer = Renderer::new(&scene)?;
-    let options = args.technique.frame_options();
+    let options = args.flags.technique.frame_options();
     let cube = renderer.bake_cube(at, args.face_size, hidden, &options)?;
     let size = envmap::equivalent_size(args.face_size, layout.projection());
     let written = envmap::io::write_envmap(
@@ -110,7 +106,7 @@ pub fn run(args: Args) -> Result<()> {
             progress: &bar,
             ..ConvertOptions::default()
         },
-        &args.exposure.save_options(),
+        &args.flags.exposure.save_options(),
     )?;
     bar.finish();
     if quiet {

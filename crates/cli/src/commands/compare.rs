@@ -16,7 +16,7 @@ use scene::Scene;
 use trace::{TraceOptions, Tracer};
 
 use crate::common::{Size, check_outputs, duration, ensure_dir, load_scene};
-use crate::flags::{ExposureArg, QuietArg, TechniqueArgs};
+use crate::flags::RenderFlags;
 use crate::progress::{Bar, Units};
 
 /// Arguments of `speculum compare`.
@@ -51,11 +51,7 @@ pub struct Args {
         "--envmap-filter (the environment lookup; --filter is convert's resampling)"))]
     pub old_filter: Option<String>,
     #[command(flatten)]
-    pub technique: TechniqueArgs,
-    #[command(flatten)]
-    pub exposure: ExposureArg,
-    #[command(flatten)]
-    pub quiet: QuietArg,
+    pub flags: RenderFlags,
 }
 
 /// Runs the subcommand.
@@ -71,7 +67,7 @@ pub fn run(args: Args) -> Result<()> {
         args.scale
     );
     let mut scene = load_scene(args.scene.as_deref())?;
-    args.technique.apply_to_scene(&mut scene);
+    args.flags.technique.apply_to_scene(&mut scene);
     let size = match args.size {
         Some(s) => s,
         None => default_size(&scene)?,
@@ -87,12 +83,16 @@ pub fn run(args: Args) -> Result<()> {
 
     // Both pictures are point-sampled at the pixel centres: the trace with 1 sample per
     // pixel, so the comparison is pixel for pixel.
-    let quiet = args.quiet.quiet;
+    let quiet = args.flags.quiet.quiet;
     let bar = Bar::spinner(quiet, "tracing", Units::Counted("rows"), "rasterizing");
     let t = Instant::now();
     let renderer = Renderer::new(&scene)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
-    renderer.render(&mut fb, &scene.camera, &args.technique.frame_options())?;
+    renderer.render(
+        &mut fb,
+        &scene.camera,
+        &args.flags.technique.frame_options(),
+    )?;
     let raster = render::color_image(&fb);
     let raster_time = t.elapsed();
 
@@ -107,7 +107,7 @@ pub fn run(args: Args) -> Result<()> {
     bar.phase("measuring");
     let census = tracer.census(&scene.camera, size.width, size.height);
 
-    let ev = args.exposure.exposure;
+    let ev = args.flags.exposure.exposure;
     let (r8, t8) = (
         envmap::io::encode_srgb8(&raster, ev),
         envmap::io::encode_srgb8(&traced.image, ev),
@@ -128,7 +128,8 @@ pub fn run(args: Args) -> Result<()> {
         report,
         "size {size}; raster: {} environment lookups; trace: 1 sample per pixel centre, \
          max depth {}, mirror depth {}, shadows {}{}",
-        args.technique
+        args.flags
+            .technique
             .envmap_filter
             .unwrap_or(envmap::Filter::Trilinear),
         args.max_depth.unwrap_or(settings.trace_depth),

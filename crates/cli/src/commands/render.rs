@@ -11,7 +11,7 @@ use raster::Framebuffer;
 use render::Renderer;
 
 use crate::common::{Size, check_outputs, duration, ensure_dir, frame_size, load_scene, ms};
-use crate::flags::{ExposureArg, QuietArg, TechniqueArgs, image_output_help};
+use crate::flags::{RenderFlags, image_output_help};
 use crate::progress::{Bar, Units};
 use crate::turntable;
 
@@ -50,11 +50,7 @@ pub struct Args {
           value_parser = clap::value_parser!(u32).range(10..=655_350))]
     pub delay: u32,
     #[command(flatten)]
-    pub technique: TechniqueArgs,
-    #[command(flatten)]
-    pub exposure: ExposureArg,
-    #[command(flatten)]
-    pub quiet: QuietArg,
+    pub flags: RenderFlags,
 }
 
 /// Runs the subcommand.
@@ -62,7 +58,7 @@ pub fn run(args: Args) -> Result<()> {
     let start = Instant::now();
     let scene = load_scene(args.scene.as_deref())?;
     let size = frame_size(args.size, &scene)?;
-    let options = args.technique.frame_options();
+    let options = args.flags.technique.frame_options();
     if let Some(frames) = args.turntable {
         // Arguments checked before the (slower) renderer is prepared.
         let output = args.output.unwrap_or_else(|| PathBuf::from("frames"));
@@ -72,8 +68,8 @@ pub fn run(args: Args) -> Result<()> {
             output: turntable::Output::from_path(&output)?,
             size,
             delay_ms: args.delay,
-            exposure: args.exposure.exposure,
-            quiet: args.quiet.quiet,
+            exposure: args.flags.exposure.exposure,
+            quiet: args.flags.quiet.quiet,
         };
         let renderer = Renderer::new(&scene)?;
         return turntable::render(&renderer, &options, &job);
@@ -94,8 +90,8 @@ pub fn run(args: Args) -> Result<()> {
     };
     check_outputs(&destinations)?;
     let passes_dir = args.passes.as_deref().map(ensure_dir).transpose()?;
-    let quiet = args.quiet.quiet;
-    let save = args.exposure.save_options();
+    let quiet = args.flags.quiet.quiet;
+    let save = args.flags.exposure.save_options();
     let bar = Bar::spinner(quiet, "rendering", Units::Percent, "rendering");
     let renderer = Renderer::new(&scene)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;

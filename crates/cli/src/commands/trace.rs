@@ -9,7 +9,7 @@ use envmap::Progress;
 use trace::{TraceOptions, Tracer};
 
 use crate::common::{Size, duration, frame_size, load_scene};
-use crate::flags::{ExposureArg, QuietArg, TechniqueArgs, image_output_help};
+use crate::flags::{RenderFlags, image_output_help};
 use crate::progress::{Bar, Units};
 
 /// Arguments of `speculum trace`.
@@ -36,11 +36,7 @@ pub struct Args {
     #[arg(long)]
     pub shadows: bool,
     #[command(flatten)]
-    pub technique: TechniqueArgs,
-    #[command(flatten)]
-    pub exposure: ExposureArg,
-    #[command(flatten)]
-    pub quiet: QuietArg,
+    pub flags: RenderFlags,
 }
 
 /// Runs the subcommand.
@@ -49,7 +45,7 @@ pub fn run(args: Args) -> Result<()> {
     // Refuse an unknown output format before spending the time to trace.
     envmap::io::Format::from_path(&args.output)?;
     let mut scene = load_scene(args.scene.as_deref())?;
-    args.technique.apply_to_scene(&mut scene);
+    args.flags.technique.apply_to_scene(&mut scene);
     let size = frame_size(args.size, &scene)?;
     let tracer = Tracer::new(&scene)?;
     let options = TraceOptions {
@@ -57,12 +53,16 @@ pub fn run(args: Args) -> Result<()> {
         max_depth: args.max_depth,
         shadows: args.shadows.then_some(true),
     };
-    let quiet = args.quiet.quiet;
+    let quiet = args.flags.quiet.quiet;
     let bar = Bar::new(quiet, "tracing", Units::Counted("rows"));
     let traced = tracer.render(&scene.camera, size.width, size.height, &options, &bar)?;
     bar.phase(&format!("writing {}", args.output.display()));
-    envmap::io::save_image_with(&args.output, &traced.image, &args.exposure.save_options())
-        .with_context(|| format!("cannot write {}", args.output.display()))?;
+    envmap::io::save_image_with(
+        &args.output,
+        &traced.image,
+        &args.flags.exposure.save_options(),
+    )
+    .with_context(|| format!("cannot write {}", args.output.display()))?;
     bar.finish();
     if quiet {
         return Ok(());

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use crate::common::{Size, frame_size, load_scene, ms};
-use crate::flags::{ExposureArg, QuietArg, TechniqueArgs, image_output_help};
+use crate::flags::{RenderFlags, image_output_help};
 
 /// Arguments of `speculum view`.
 #[derive(clap::Args)]
@@ -19,11 +19,7 @@ pub struct Args {
     // Also the starting point of the keys: p cycles the projection, n the index of
     // refraction.
     #[command(flatten)]
-    pub technique: TechniqueArgs,
-    #[command(flatten)]
-    pub exposure: ExposureArg,
-    #[command(flatten)]
-    pub quiet: QuietArg,
+    pub flags: RenderFlags,
     /// Buffer to show to start with (key b cycles).
     #[arg(long, value_enum, value_name = "BUFFER", default_value = "color")]
     pub show: ShowArg,
@@ -79,7 +75,7 @@ pub fn run(args: Args) -> Result<()> {
         });
 
     let mut settings = viewer::Techniques::from_scene(&scene);
-    let technique = args.technique.frame_options();
+    let technique = args.flags.technique.frame_options();
     if let Some(m) = technique.mirrors {
         settings.mirrors = m;
     }
@@ -91,7 +87,8 @@ pub fn run(args: Args) -> Result<()> {
     }
     settings.projection = technique.projection;
     settings.projection_size = technique.projection_size;
-    settings.ior = args.technique.ior.map(|i| viewer::IorPreset {
+    settings.filter = technique.filter;
+    settings.ior = args.flags.technique.ior.map(|i| viewer::IorPreset {
         name: i.name,
         value: i.value,
     });
@@ -110,10 +107,10 @@ pub fn run(args: Args) -> Result<()> {
         spin: args.turntable.is_some(),
         frames: args.frame_count,
         screenshot: args.screenshot,
-        echo_settings: !args.quiet.quiet,
-        exposure: args.exposure.exposure,
+        echo_settings: !args.flags.quiet.quiet,
+        exposure: args.flags.exposure.exposure,
     };
-    if args.quiet.quiet {
+    if args.flags.quiet.quiet {
         viewer::run(&scene, &options)?;
         return Ok(());
     }

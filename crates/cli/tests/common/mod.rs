@@ -55,6 +55,17 @@ pub fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> (f64, u8) {
     (compare::psnr(a, b, 255.0), compare::max_abs(a, b) as u8)
 }
 
+/// The share of pixels of two same-sized 8-bit images with a channel more than `by` apart.
+pub fn share_changed(a: &image::RgbImage, b: &image::RgbImage, by: u8) -> f64 {
+    assert_eq!(a.dimensions(), b.dimensions(), "image sizes differ");
+    let changed = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(x, y)| x.abs_diff(y) > by))
+        .count();
+    changed as f64 / (a.width() as f64 * a.height() as f64)
+}
+
 /// The names in a folder, sorted.
 pub fn names(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
