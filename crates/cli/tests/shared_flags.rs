@@ -506,3 +506,69 @@ fn convert_size_is_the_image_written_and_must_fit_the_layout() {
     let err = fails(c);
     assert!(err.contains("4:3") && err.contains("100x75"), "{err}");
 }
+
+#[test]
+fn technique_flags_change_bake_and_compare_as_they_change_render() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    const CHROME: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/chrome.toml");
+    // --envmap-filter: nearest lookups of the studio map differ from trilinear ones, in
+    // render and in compare's raster alike.
+    let render = |name: &str, extra: &[&str]| {
+        let out = d.join(name);
+        let mut c = speculum();
+        c.args(["render", CHROME, "-q", "--size", "96x54", "-o"])
+            .arg(&out)
+            .args(extra);
+        ok(c);
+        load(&out)
+    };
+    let trilinear = render("tri.png", &[]);
+    let nearest = render("near.png", &["--envmap-filter", "nearest"]);
+    // Measured 30.6 % of the pixels.
+    assert!(share_changed(&trilinear, &nearest, 2) > 0.2, "no change");
+    let dir = d.join("cmp");
+    let mut c = speculum();
+    c.args([
+        "compare",
+        CHROME,
+        "-q",
+        "--size",
+        "96x54",
+        "--envmap-filter",
+        "nearest",
+    ])
+    .arg("-o")
+    .arg(&dir);
+    ok(c);
+    assert_eq!(load(&dir.join("raster.png")), nearest, "compare's raster");
+    // --ior reaches the glass a bake sees: a probe beside the glass ball.
+    let bake = |name: &str, extra: &[&str]| {
+        let out = d.join(name);
+        let mut c = speculum();
+        c.args([
+            "bake",
+            GLASS,
+            "-q",
+            "--at",
+            "0,0.4,2",
+            "--face-size",
+            "32",
+            "-o",
+        ])
+        .arg(&out)
+        .args(["--to", "hcross"])
+        .args(extra);
+        ok(c);
+        load(&out)
+    };
+    let own = bake("own.png", &[]);
+    let diamond = bake("diamond.png", &["--ior", "diamond"]);
+    let number = bake("number.png", &["--ior", "2.417"]);
+    assert_eq!(diamond, number, "bake: --ior diamond and 2.417 differ");
+    // Measured 2.25 % of the cross's pixels.
+    assert!(
+        share_changed(&own, &diamond, 8) > 0.015,
+        "bake: --ior changed nothing"
+    );
+}

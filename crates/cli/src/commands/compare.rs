@@ -141,6 +141,13 @@ pub fn run(args: Args) -> Result<()> {
             format!("; exposure {ev:+} EV")
         }
     )?;
+    if let Some(ior) = args.flags.technique.ior {
+        writeln!(
+            report,
+            "every glass material given index of refraction {} ({}), in both pictures",
+            ior.value, ior.name
+        )?;
+    }
     writeln!(
         report,
         "timings: raster {:.1} ms; trace {} ({:.2} M rays, BVH over {} triangles built \
