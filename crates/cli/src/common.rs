@@ -6,21 +6,43 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use image::RgbImage;
 
-/// Loads the scene at `path`, or the built-in default scene. A scene error shows the line
-/// it is about with a caret under the spot, in every command.
+/// Loads the scene at `path`, or the built-in default scene. A scene error keeps its type,
+/// so that `main` shows the line it is about with a caret ([`scene_excerpt`]).
 pub fn load_scene(path: Option<&Path>) -> Result<scene::Scene> {
     match path {
-        Some(p) => scene::load(p).map_err(scene_error),
+        Some(p) => Ok(scene::load(p)?),
         None => Ok(scene::default_scene()),
     }
 }
 
-/// A scene error with its excerpt: the message names file:line:column and the key, the
-/// excerpt shows the line.
-pub fn scene_error(e: scene::SceneError) -> anyhow::Error {
-    match e.excerpt() {
-        Some(excerpt) => anyhow::anyhow!("{e}\n{excerpt}"),
-        None => anyhow::anyhow!("{e}"),
+/// The source line and caret of the scene error in `err`'s chain, if it has one: a scene's
+/// own error, or one at the key that names an environment map which failed to load when a
+/// renderer was made.
+pub fn scene_excerpt(err: &anyhow::Error) -> Option<String> {
+    err.chain().find_map(|cause| {
+        let scene_error = if let Some(e) = cause.downcast_ref::<scene::SceneError>() {
+            Some(e)
+        } else if let Some(e) = cause.downcast_ref::<scene::EnvironmentError>() {
+            e.scene_error()
+        } else if let Some(render::RenderError::Environment(e)) = cause.downcast_ref() {
+            e.scene_error()
+        } else if let Some(trace::TraceError::SceneEnvironment(e)) = cause.downcast_ref() {
+            e.scene_error()
+        } else {
+            None
+        };
+        scene_error.and_then(scene::SceneError::excerpt)
+    })
+}
+
+/// Says on stderr, one line a file, that values of an environment-map file were clamped on
+/// reading (radiance cannot be negative; NaN and infinities spread through every filter).
+pub fn warn_clamped(inputs: &[(PathBuf, u64)]) {
+    for (path, n) in inputs {
+        crate::out::errln!(
+            "warning: {}: {n} negative or non-finite values set to 0 (radiance cannot be negative)",
+            path.display()
+        );
     }
 }
 
@@ -92,6 +114,14 @@ pub fn save_rgb8(path: &Path, img: &RgbImage) -> Result<()> {
 pub fn check_outputs(paths: &[PathBuf]) -> Result<()> {
     envmap::io::FileSet::check_all(paths.iter().map(PathBuf::as_path))?;
     Ok(())
+}
+
+/// Whether `path` is a finished output, for `--skip-existing`: a regular file there (through
+/// a symlink) is complete, since every output is written to a temporary and renamed into place
+/// only when whole. Anything else (nothing, a dangling symlink, a folder) is not, and is left
+/// to the destination checks.
+pub fn is_finished(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| m.is_file())
 }
 
 /// Creates a folder for outputs (and its parents).

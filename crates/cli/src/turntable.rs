@@ -12,7 +12,7 @@ use anyhow::{Context, Result, bail, ensure};
 use raster::Framebuffer;
 use render::{FrameOptions, Renderer};
 
-use crate::common::{Size, duration, ensure_dir, ms};
+use crate::common::{Size, duration, ensure_dir, is_finished, ms};
 use crate::progress::{Bar, Units};
 
 /// A `--frames` slice of the turntable's frame indices: `A..B` (half-open: A, A+1, ..,
@@ -129,6 +129,8 @@ pub struct Job {
     pub exposure: f32,
     /// No progress bar, no summary.
     pub quiet: bool,
+    /// Leave frames (or the GIF) already written in place and render only the missing ones.
+    pub skip_existing: bool,
 }
 
 /// GIF quantization speed (image's 1 ..= 30, NeuQuant sampling every n-th pixel): 10 is the
@@ -138,53 +140,86 @@ const GIF_SPEED: i32 = 10;
 /// Renders the job's frames, with a progress bar (on a terminal) over frames.
 pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Result<()> {
     let start = Instant::now();
-    let median = match &job.output {
+    // The frames to render: the slice, less those --skip-existing leaves in place.
+    let (todo, median) = match &job.output {
         Output::Folder(dir) => {
             ensure_dir(dir)?;
             // Frames are written as they are rendered (each atomically): a long turntable
             // keeps what it finished, and slices fill one folder. Every destination is
             // checked first, so a folder or device among them fails before the first frame.
-            let paths: Vec<PathBuf> = job
+            let (todo, paths): (Vec<u32>, Vec<PathBuf>) = job
                 .range
                 .clone()
-                .map(|i| dir.join(frame_name(i, job.frames)))
-                .collect();
+                .map(|i| (i, dir.join(frame_name(i, job.frames))))
+                .filter(|(_, path)| !(job.skip_existing && is_finished(path)))
+                .unzip();
             crate::common::check_outputs(&paths)?;
             let save = envmap::io::SaveOptions {
                 exposure: job.exposure,
                 ..envmap::io::SaveOptions::default()
             };
-            render_frames(renderer, options, job, |i, img| {
+            let skipped = job.range.len() - todo.len();
+            if skipped > 0 && !job.quiet {
+                outln!(
+                    "--skip-existing: {skipped} of the {} frames {}..{} are already in {}{}",
+                    job.range.len(),
+                    job.range.start,
+                    job.range.end,
+                    dir.display(),
+                    if todo.is_empty() {
+                        "; nothing to render"
+                    } else {
+                        ""
+                    }
+                )?;
+            }
+            if todo.is_empty() {
+                return Ok(());
+            }
+            let median = render_frames(renderer, options, job, &todo, |i, img| {
                 let path = dir.join(frame_name(i, job.frames));
                 Ok(envmap::io::save_image_with(&path, img, &save)?)
-            })?
+            })?;
+            (todo, median)
+        }
+        Output::Gif(path) if job.skip_existing && is_finished(path) => {
+            outln!("--skip-existing: {} is already written", path.display())?;
+            return Ok(());
         }
         Output::Gif(path) => {
             envmap::io::check_destination(path)?;
             // Encoded in memory (only the small encoded file is kept), then written
             // atomically.
             let mut gif = GifWriter::new(job)?;
-            let median = render_frames(renderer, options, job, |i, img| gif.push(i, img))?;
+            let all: Vec<u32> = job.range.clone().collect();
+            let median = render_frames(renderer, options, job, &all, |i, img| gif.push(i, img))?;
             let bytes = gif.finish()?;
             envmap::io::write_file_atomic(path, &bytes)?;
-            median
+            (all, median)
         }
     };
     if job.quiet {
         return Ok(());
     }
-    let what = match &job.output {
-        Output::Folder(dir) => format!(
+    let what = match (&job.output, todo.as_slice()) {
+        (Output::Folder(dir), [one]) => {
+            format!("{} in {}", frame_name(*one, job.frames), dir.display())
+        }
+        (Output::Folder(dir), [first, .., last]) => format!(
             "{} .. {} in {}",
-            frame_name(job.range.start, job.frames),
-            frame_name(job.range.end - 1, job.frames),
+            frame_name(*first, job.frames),
+            frame_name(*last, job.frames),
             dir.display()
         ),
-        Output::Gif(path) => path.display().to_string(),
+        (Output::Folder(dir), []) => dir.display().to_string(),
+        (Output::Gif(path), _) => path.display().to_string(),
     };
     outln!(
-        "wrote {} frames ({}..{} of {}, {}) to {what} in {} (median frame {})",
-        job.range.len(),
+        "wrote {} ({}..{} of {}, {}) to {what} in {} (median frame {})",
+        match todo.len() {
+            1 => "1 frame".to_string(),
+            n => format!("{n} frames"),
+        },
         job.range.start,
         job.range.end,
         job.frames,
@@ -272,19 +307,21 @@ impl GifWriter {
     }
 }
 
-/// Renders each frame of the slice and hands it to `emit`; returns the median render time.
+/// Renders frames `todo` (of the job's turn) and hands each to `emit`; returns the median
+/// render time.
 fn render_frames(
     renderer: &Renderer<'_>,
     options: &FrameOptions,
     job: &Job,
+    todo: &[u32],
     mut emit: impl FnMut(u32, &image::Rgb32FImage) -> Result<()>,
 ) -> Result<Duration> {
     let camera = &renderer.scene().camera;
     let mut fb = Framebuffer::new(job.size.width, job.size.height)?;
     let bar = Bar::new(job.quiet, "rendering", Units::Counted("frames"));
-    envmap::Progress::start(&bar, job.range.len() as u64);
-    let mut times = Vec::with_capacity(job.range.len());
-    for i in job.range.clone() {
+    envmap::Progress::start(&bar, todo.len() as u64);
+    let mut times = Vec::with_capacity(todo.len());
+    for &i in todo {
         let t = Instant::now();
         renderer.render(&mut fb, &camera.turntable_frame(i, job.frames), options)?;
         times.push(t.elapsed());

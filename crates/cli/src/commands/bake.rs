@@ -91,12 +91,24 @@ pub fn run(args: Args) -> Result<()> {
         // A bad destination fails before the bake rather than after it.
         envmap::io::check_destination(&args.output)?;
     }
+    let size = envmap::equivalent_size(args.face_size, layout.projection());
+    let options = args.flags.technique.frame_options();
+    let mut bake = budget::Estimate::new();
+    bake.add(
+        format!("the {0}x{0} cube map", args.face_size),
+        scene::memory::cube_map_bytes(args.face_size),
+    )
+    .add(
+        format!("the {layout} written"),
+        // Texels, and the image encoded from them.
+        envmap::texel_count(layout.projection(), size) * (16 + 12),
+    );
+    render::memory::check(&scene, args.face_size, args.face_size, &options, bake)?;
     let quiet = args.flags.quiet.quiet;
     let bar = Bar::spinner(quiet, "resampling", Units::Percent, "baking");
     let renderer = Renderer::new(&scene)?;
-    let options = args.flags.technique.frame_options();
+    bar.suspend(|| crate::common::warn_clamped(renderer.clamped_inputs()));
     let cube = renderer.bake_cube(at, args.face_size, hidden, &options)?;
-    let size = envmap::equivalent_size(args.face_size, layout.projection());
     let written = envmap::io::write_envmap(
         &cube,
         &args.output,

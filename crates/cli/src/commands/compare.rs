@@ -84,15 +84,16 @@ pub fn run(args: Args) -> Result<()> {
     // Both pictures are point-sampled at the pixel centres: the trace with 1 sample per
     // pixel, so the comparison is pixel for pixel.
     let quiet = args.flags.quiet.quiet;
+    let frame = args.flags.technique.frame_options();
+    // Both run one after the other: each is checked on its own.
+    render::memory::check(&scene, size.width, size.height, &frame, Default::default())?;
+    trace::memory::check(&scene, size.width, size.height)?;
     let bar = Bar::spinner(quiet, "tracing", Units::Counted("rows"), "rasterizing");
     let t = Instant::now();
     let renderer = Renderer::new(&scene)?;
+    bar.suspend(|| crate::common::warn_clamped(renderer.clamped_inputs()));
     let mut fb = Framebuffer::new(size.width, size.height)?;
-    renderer.render(
-        &mut fb,
-        &scene.camera,
-        &args.flags.technique.frame_options(),
-    )?;
+    renderer.render(&mut fb, &scene.camera, &frame)?;
     let raster = render::color_image(&fb);
     let raster_time = t.elapsed();
 
@@ -169,7 +170,15 @@ pub fn run(args: Args) -> Result<()> {
         report,
         "Per surface (the pixels whose centre sees it first in the trace):"
     )?;
-    let surfaces = SurfaceReport::new(&scene, &census, &r8, &t8, &map, args.threshold)?;
+    let surfaces = SurfaceReport::new(
+        &scene,
+        &census,
+        &r8,
+        &t8,
+        &map,
+        args.threshold,
+        args.max_depth.unwrap_or(settings.trace_depth),
+    )?;
     write!(report, "{}", surfaces.table())?;
     writeln!(report)?;
     writeln!(report, "What environment mapping misses here:")?;

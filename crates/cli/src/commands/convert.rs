@@ -1,6 +1,6 @@
 //! `speculum convert`: a thin front over `envmap`'s loading, conversion and writing.
 
-use crate::out::{errln, outln};
+use crate::out::outln;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -99,16 +99,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Units::Percent,
         &format!("reading {}", args.input.display()),
     );
+    // What the input decodes to is checked from its headers before it is read.
+    let input_bytes = envmap::io::map_bytes(envmap::io::envmap_pixels(&args.input)?);
+    budget::check(&format!("reading {}", args.input.display()), input_bytes)?;
     let mut loaded = envmap::io::load_envmap(&args.input, from, args.view.as_ref().map(|_| view))?;
     if loaded.clamped > 0 && !quiet {
-        bar.suspend(|| {
-            errln!(
-                "warning: {}: {} negative or non-finite values set to 0 (radiance cannot be \
-                 negative)",
-                args.input.display(),
-                loaded.clamped
-            );
-        });
+        bar.suspend(|| crate::common::warn_clamped(&[(args.input.clone(), loaded.clamped)]));
     }
     let to = match args.to {
         Some(layout) => layout,
@@ -120,6 +116,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(size) => size_param(to, size)?,
         None => envmap::equivalent_size(loaded.map.cube_equivalent(), to.projection()),
     };
+    let mut job = budget::Estimate::new();
+    job.add(
+        format!("the map read from {}", args.input.display()),
+        input_bytes,
+    )
+    .add(
+        format!("the {to} written"),
+        // Texels, and the image encoded from them.
+        envmap::texel_count(to.projection(), size) * (16 + 12),
+    );
+    job.check(&format!("converting {}", args.input.display()))?;
     let loaded_in = start.elapsed();
     if sampling == Sampling::Area {
         bar.phase("building mip levels");
@@ -197,8 +204,10 @@ fn parse_view(s: &str) -> anyhow::Result<Mat3> {
         .map(|t| t.trim().parse::<f32>())
         .collect::<Result<_, _>>()
         .with_context(|| format!("--view {s:?}: expected three numbers x,y,z"))?;
-    anyhow::ensure!(v.len() == 3, "--view {s:?}: expected three numbers x,y,z");
-    Ok(envmap::view_rotation(Vec3::new(v[0], v[1], v[2]), Vec3::Y)?)
+    let [x, y, z] = v[..] else {
+        anyhow::bail!("--view {s:?}: expected three numbers x,y,z");
+    };
+    Ok(envmap::view_rotation(Vec3::new(x, y, z), Vec3::Y)?)
 }
 
 /// The size parameter of `layout` whose image is `size`, or an error naming the sizes that

@@ -4,8 +4,6 @@
 use crate::out::{out, outln};
 use std::path::PathBuf;
 
-use anyhow::Context;
-
 /// Arguments of `speculum scene`.
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
@@ -44,13 +42,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Check { file }) => Some(file),
         None => args.file,
     };
-    // Reading the environment image can take a while: a spinner on a terminal.
-    let bar = crate::progress::Bar::spinner(
-        false,
-        "checking",
-        crate::progress::Units::Percent,
-        "checking",
-    );
     let loaded = match &file {
         Some(path) => scene::load(path),
         None => Ok(scene::default_scene()),
@@ -64,12 +55,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             // What the file names is read too: the environment image is decoded and every
             // fixed environment built, as rendering would, so "ok" means it renders.
             // The whole chain: "cannot access" alone does not say why.
-            render::Renderer::new(&s).with_context(|| name.clone())?;
-            bar.finish();
+            let (w, h) = s.settings.size.unwrap_or((1280, 720));
+            // An error at a key already names the file; others get its name.
+            let checked = render::memory::check(&s, w, h, &Default::default(), Default::default())
+                .and_then(|()| render::Renderer::new(&s).map(drop));
+            if let Err(e) = checked {
+                let at_key = matches!(&e, render::RenderError::Environment(env) if env.scene_error().is_some());
+                return Err(if at_key {
+                    e.into()
+                } else {
+                    anyhow::Error::new(e).context(name)
+                });
+            }
             outln!("{name}: ok")?;
             out!("{}", s.summary())?;
             Ok(())
         }
-        Err(e) => Err(crate::common::scene_error(e)),
+        // The error names file:line:column and the key; main prints the excerpt of the line.
+        Err(e) => Err(e.into()),
     }
 }

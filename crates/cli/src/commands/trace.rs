@@ -47,7 +47,9 @@ pub fn run(args: Args) -> Result<()> {
     let mut scene = load_scene(args.scene.as_deref())?;
     args.flags.technique.apply_to_scene(&mut scene);
     let size = frame_size(args.size, &scene)?;
+    trace::memory::check(&scene, size.width, size.height)?;
     let tracer = Tracer::new(&scene)?;
+    crate::common::warn_clamped(tracer.clamped_inputs());
     let options = TraceOptions {
         spp: args.spp,
         max_depth: args.max_depth,

@@ -7,8 +7,11 @@
 //! roughness, `KHR_materials_transmission` and `KHR_materials_ior`. Textures are not read.
 //! Compressed meshes (`KHR_draco_mesh_compression`, `EXT_meshopt_compression`) are refused with
 //! an error naming the extension.
+#![deny(clippy::unwrap_used, clippy::indexing_slicing)]
 
+use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3};
 use gltf::accessor::{DataType, Dimensions};
@@ -24,8 +27,9 @@ use crate::material::{Glass, Ior, Material, MirrorMaterial, Phong};
 pub struct GltfPrimitive {
     /// `node name/mesh name#k` (names from the file, or their indices).
     pub name: String,
-    /// The primitive's triangles in the node's local space.
-    pub mesh: Mesh,
+    /// The primitive's triangles in the node's local space, shared by every node that
+    /// places the same glTF mesh (a mesh is decoded once however many nodes instance it).
+    pub mesh: Arc<Mesh>,
     /// The node's world transform in the file's scene (column vectors, `p' = M p`).
     pub transform: Mat4,
     /// The primitive's material mapped to ours, or `None` when it has none (glTF's default
@@ -108,6 +112,34 @@ fn read(
     let buffers = read_buffers(&gltf, file, base_dir)?;
 
     let mut out = Vec::new();
+    // Each glTF mesh decoded once, by index: four hundred nodes placing one 200k-vertex mesh
+    // hold one copy of it, not four hundred.
+    let mut decoded: HashMap<usize, Vec<DecodedPrimitive>> = HashMap::new();
+    let mut instance = |mesh: &gltf::Mesh, node_name: &str, world: Mat4| -> Result<(), MeshError> {
+        let prims = match decoded.entry(mesh.index()) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(e) => {
+                e.insert(decode_mesh(mesh, &buffers, normals)?)
+            }
+        };
+        let mesh_name = mesh
+            .name()
+            .map_or_else(|| format!("mesh{}", mesh.index()), str::to_owned);
+        for p in prims.iter() {
+            let name = if node_name.is_empty() {
+                format!("{mesh_name}#{}", p.index)
+            } else {
+                format!("{node_name}/{mesh_name}#{}", p.index)
+            };
+            out.push(GltfPrimitive {
+                name,
+                mesh: p.mesh.clone(),
+                transform: world,
+                material: p.material.clone(),
+            });
+        }
+        Ok(())
+    };
     let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
     match scene {
         Some(scene) => {
@@ -140,7 +172,7 @@ fn read(
                     let node_name = node
                         .name()
                         .map_or_else(|| format!("node{}", node.index()), str::to_owned);
-                    read_mesh(&mesh, &node_name, world, &buffers, normals, &mut out)?;
+                    instance(&mesh, &node_name, world)?;
                 }
                 stack.extend(node.children().map(|c| (c, world, depth + 1)));
             }
@@ -148,7 +180,7 @@ fn read(
         None => {
             // No scene: every mesh, unplaced.
             for mesh in gltf.meshes() {
-                read_mesh(&mesh, "", Mat4::IDENTITY, &buffers, normals, &mut out)?;
+                instance(&mesh, "", Mat4::IDENTITY)?;
             }
         }
     }
@@ -417,17 +449,24 @@ fn fits_view(
     Ok(())
 }
 
-fn read_mesh(
+/// One triangle primitive of a glTF mesh, decoded once and placed by every node of the mesh.
+struct DecodedPrimitive {
+    /// Its index in the mesh.
+    index: usize,
+    mesh: Arc<Mesh>,
+    material: Option<Material>,
+}
+
+/// Decodes the triangle primitives of a glTF mesh (points and lines are left out).
+fn decode_mesh(
     mesh: &gltf::Mesh,
-    node_name: &str,
-    transform: Mat4,
     buffers: &[Vec<u8>],
     normals: Normals,
-    out: &mut Vec<GltfPrimitive>,
-) -> Result<(), MeshError> {
+) -> Result<Vec<DecodedPrimitive>, MeshError> {
     let mesh_name = mesh
         .name()
         .map_or_else(|| format!("mesh{}", mesh.index()), str::to_owned);
+    let mut out = Vec::new();
     for primitive in mesh.primitives() {
         let mode = primitive.mode();
         if !matches!(
@@ -520,38 +559,39 @@ fn read_mesh(
             .material()
             .index()
             .map(|_| map_material(&primitive.material()));
-        let name = if node_name.is_empty() {
-            format!("{mesh_name}#{}", primitive.index())
-        } else {
-            format!("{node_name}/{mesh_name}#{}", primitive.index())
-        };
-        out.push(GltfPrimitive {
-            name,
-            mesh: m,
-            transform,
+        out.push(DecodedPrimitive {
+            index: primitive.index(),
+            mesh: Arc::new(m),
             material,
         });
     }
-    Ok(())
+    Ok(out)
 }
 
 /// Triangles from a triangle list, strip or fan (glTF 2.0 spec, section 3.7.2.1).
 fn assemble(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
     match mode {
-        Mode::TriangleStrip => (2..idx.len())
-            .map(|i| {
+        Mode::TriangleStrip => idx
+            .windows(3)
+            .enumerate()
+            .filter_map(|(i, w)| match *w {
                 // Every other triangle swaps two corners to keep the winding consistent.
-                if i % 2 == 0 {
-                    [idx[i - 2], idx[i - 1], idx[i]]
-                } else {
-                    [idx[i - 1], idx[i - 2], idx[i]]
-                }
+                [a, b, c] if i % 2 == 0 => Some([a, b, c]),
+                [a, b, c] => Some([b, a, c]),
+                _ => None,
             })
             .collect(),
-        Mode::TriangleFan => (2..idx.len())
-            .map(|i| [idx[0], idx[i - 1], idx[i]])
-            .collect(),
-        _ => idx.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+        Mode::TriangleFan => match idx {
+            [first, rest @ ..] => rest
+                .windows(2)
+                .filter_map(|w| match *w {
+                    [b, c] => Some([*first, b, c]),
+                    _ => None,
+                })
+                .collect(),
+            [] => Vec::new(),
+        },
+        _ => idx.as_chunks::<3>().0.to_vec(),
     }
 }
 
@@ -630,21 +670,19 @@ fn decode_base64(s: &str) -> Option<Vec<u8>> {
 
 /// Undoes `%XX` escapes in a relative URI (`my%20model.bin`).
 fn percent_decode(uri: &str) -> String {
-    let b = uri.as_bytes();
+    let mut b = uri.as_bytes();
     let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        let hex = |c: u8| (c as char).to_digit(16);
-        if b[i] == b'%'
-            && i + 2 < b.len()
-            && let (Some(hi), Some(lo)) = (hex(b[i + 1]), hex(b[i + 2]))
+    let hex = |c: u8| (c as char).to_digit(16);
+    while let [c, rest @ ..] = b {
+        if let [b'%', hi, lo, after @ ..] = b
+            && let (Some(hi), Some(lo)) = (hex(*hi), hex(*lo))
         {
             out.push((hi * 16 + lo) as u8);
-            i += 3;
+            b = after;
             continue;
         }
-        out.push(b[i]);
-        i += 1;
+        out.push(*c);
+        b = rest;
     }
     String::from_utf8_lossy(&out).into_owned()
 }
@@ -680,5 +718,30 @@ mod tests {
         assert_eq!(percent_decode("my%20model.bin"), "my model.bin");
         assert_eq!(percent_decode("plain.bin"), "plain.bin");
         assert_eq!(percent_decode("bad%2"), "bad%2");
+        assert_eq!(percent_decode("%2e%2E/x"), "../x");
+        assert_eq!(percent_decode("%zz%"), "%zz%");
+    }
+
+    #[test]
+    fn strips_and_fans_become_triangles_in_the_specs_order() {
+        // glTF 2.0, 3.7.2.1: strip triangle i is (i, i+1, i+2), every other one flipped to
+        // keep the winding; fan triangle i is (0, i+1, i+2).
+        let idx = [10, 11, 12, 13, 14];
+        assert_eq!(
+            assemble(Mode::TriangleStrip, &idx),
+            vec![[10, 11, 12], [12, 11, 13], [12, 13, 14]]
+        );
+        assert_eq!(
+            assemble(Mode::TriangleFan, &idx),
+            vec![[10, 11, 12], [10, 12, 13], [10, 13, 14]]
+        );
+        assert_eq!(
+            assemble(Mode::Triangles, &[0, 1, 2, 3, 4, 5, 6]),
+            vec![[0, 1, 2], [3, 4, 5]]
+        );
+        for mode in [Mode::Triangles, Mode::TriangleStrip, Mode::TriangleFan] {
+            assert!(assemble(mode, &[]).is_empty());
+            assert!(assemble(mode, &[1, 2]).is_empty());
+        }
     }
 }
