@@ -716,7 +716,7 @@ def image_cases(bases):
     cases = []
     for name, fname, content in image_variants(bases):
         files = {fname: content}
-        cases.append(Case("images", f"{name}: convert", ["convert", fname, "out.png", "--size", "8", "-q"],
+        cases.append(Case("images", f"{name}: convert", ["convert", fname, "out.png", "--size", "8x4", "-q"],
                           files, old=["out.png"]))
         cases.append(Case("images", f"{name}: diff", ["diff", fname, fname, "-o", "heat.png"],
                           files, old=["heat.png"]))
@@ -732,7 +732,7 @@ def image_cases(bases):
             for _ in range(rng.randint(1, 8)):
                 b[rng.randrange(8, len(b))] = rng.randrange(256)
             fname = "i." + ext.split("-")[0]
-            cases.append(Case("images", f"{ext} mutation {k}: convert", ["convert", fname, "out.png", "--size", "8", "-q"],
+            cases.append(Case("images", f"{ext} mutation {k}: convert", ["convert", fname, "out.png", "--size", "8x4", "-q"],
                               {fname: bytes(b)}, old=["out.png"]))
     # cube-face folders
     face = gradient_png(8, 8)
@@ -840,8 +840,8 @@ def cli_cases():
     }
     for name, (target, files, fails) in outs.items():
         for cmd in (["render", "s.toml", "--size", "16x9"], ["trace", "s.toml", "--size", "16x9", "-q"],
-                    ["convert", "env.hdr", "--size", "8", "-q"], ["diff", "env.png", "env.png"],
-                    ["bake", "s.toml", "--at", "0,1,0", "--size", "4", "--to", "hcross"]):
+                    ["convert", "env.hdr", "--size", "8x4", "-q"], ["diff", "env.png", "env.png"],
+                    ["bake", "s.toml", "--at", "0,1,0", "--face-size", "4", "--to", "hcross"]):
             args = cmd[:]
             if cmd[0] == "convert":
                 args.append(target)
@@ -877,7 +877,7 @@ def cli_cases():
             case(f"trace {flag} {v}", ["trace", "s.toml", "--size", "1x1", "-q", flag, v, "-o", "t.png"], old=["t.png"])
     case("trace -o .gif", ["trace", "s.toml", "--size", "4x4", "-q", "-o", "t.gif"], old=["t.gif"])
     for flag, values in {"--threshold": ["nan", "-1", "2", "inf"], "--scale": ["0", "-1", "nan", "1e-45"],
-                         "--filter": ["bogus"], "--max-depth": ["1000000"], "--size": ["0x0", "16385x1"]}.items():
+                         "--envmap-filter": ["bogus"], "--max-depth": ["1000000"], "--size": ["0x0", "16385x1"]}.items():
         for v in values:
             case(f"compare {flag} {v}", ["compare", "s.toml", "--size", "16x9", "-q", flag, v, "-o", "cmp"],
                  old=["cmp/report.txt"])
@@ -899,21 +899,24 @@ def cli_cases():
     conv = ["convert", "env.hdr", "out.hdr", "-q"]
     for flag, values in {
         "--from": ["bogus", "faces", "hcross", "sphere"], "--to": ["bogus"],
-        "--size": ["0", "1", "100000", "4294967296", "-1"],
+        "--size": ["0", "0x0", "1x1", "100000x50000", "4294967296x1", "-1x1", "8"],
         "--exposure": ["nan", "inf", "1e30", "-1e30", "-inf"],
         "--view": ["0,0,0", "nan,0,0", "1,2", "a,b,c", "1e39,0,0", "0,1,0", "1,2,3,4"],
         "--filter": ["bogus"], "--face-names": ["bogus"], "--face-format": ["bmp", "", "gif"],
     }.items():
         for v in values:
             case(f"convert {flag} {v!r}", conv + [flag, v], old=["out.hdr"])
-    for to in ["sphere", "octahedral", "paraboloid", "vcross", "vstrip", "faces"]:
-        case(f"convert --to {to} --size 1", ["convert", "env.hdr", f"o-{to}" + ("" if to == "faces" else ".exr"),
-                                             "--to", to, "--size", "1", "-q"])
+    # The smallest image of each layout (--size is the image written).
+    for to, size in [("sphere", "1x1"), ("octahedral", "1x1"), ("paraboloid", "2x1"), ("vcross", "3x4"),
+                     ("vstrip", "1x6"), ("faces", "1x1")]:
+        case(f"convert --to {to} --size {size}", ["convert", "env.hdr", f"o-{to}" + ("" if to == "faces" else ".exr"),
+                                                   "--to", to, "--size", size, "-q"])
     case("convert onto its input", ["convert", "env.png", "env.png", "-q"])
     bake = ["bake", "s.toml", "-o", "cube.hdr", "--to", "hcross"]
     for flag, values in {
         "--at": ["nan,0,0", "1e16,0,0", "1,2", "", "inf,inf,inf"],
-        "--size": ["0", "1", "8193", "4294967296", "-1"],
+        "--face-size": ["0", "1", "8193", "4294967296", "-1"],
+        "--size": ["4"],
         "--object": ["nonexistent", "", "ball", "\x1b[31m"],
         "--to": ["bogus"],
     }.items():
@@ -922,12 +925,14 @@ def cli_cases():
                  old=["cube.hdr"])
     case("bake --at and --object", bake + ["--at", "0,1,0", "--object", "ball"], old=["cube.hdr"])
     case("bake without -o", ["bake", "s.toml", "--at", "0,1,0"])
-    case("bake object of two", ["bake", "two.toml", "-o", "c.hdr", "--size", "4", "--object", "x"],
+    case("bake object of two", ["bake", "two.toml", "-o", "c.hdr", "--face-size", "4", "--object", "x"],
          {"two.toml": b'[[object]]\nname = "x"\nmesh = { primitive = "box" }\n' * 2})
     bench = ["bench", "s.toml", "--size", "4x4"]
-    for flag, values in {"--frames": ["0", "4294967295", "-1"], "--warmup": ["4294967296"]}.items():
+    for flag, values in {"--frame-count": ["0", "4294967295", "-1"], "--frames": ["1"],
+                         "--warmup": ["4294967296"]}.items():
         for v in values:
-            case(f"bench {flag} {v}", bench + [flag, v] + (["--frames", "1"] if flag == "--warmup" else ["--warmup", "0"]))
+            case(f"bench {flag} {v}",
+                 bench + [flag, v] + (["--frame-count", "1"] if flag == "--warmup" else ["--warmup", "0"]))
     # stdout and stderr
     case("print-default > /dev/full", ["scene", "--print-default"], stdout="full", must_fail=True)
     case("print-default | closed", ["scene", "--print-default"], stdout="closed")
@@ -935,10 +940,10 @@ def cli_cases():
     case("scene check | closed", ["scene", "check", "s.toml"], stdout="closed")
     case("diff > /dev/full", ["diff", "env.png", "env.png"], stdout="full", must_fail=True)
     case("diff | closed", ["diff", "env.png", "env.png"], stdout="closed")
-    case("bench > /dev/full", bench + ["--frames", "1", "--warmup", "0"], stdout="full", must_fail=True)
-    case("bench | closed", bench + ["--frames", "1", "--warmup", "0"], stdout="closed")
-    case("convert > /dev/full", ["convert", "env.hdr", "o.png", "--size", "4"], stdout="full", must_fail=True)
-    case("convert | closed", ["convert", "env.hdr", "o.png", "--size", "4"], stdout="closed")
+    case("bench > /dev/full", bench + ["--frame-count", "1", "--warmup", "0"], stdout="full", must_fail=True)
+    case("bench | closed", bench + ["--frame-count", "1", "--warmup", "0"], stdout="closed")
+    case("convert > /dev/full", ["convert", "env.hdr", "o.png", "--size", "4x2"], stdout="full", must_fail=True)
+    case("convert | closed", ["convert", "env.hdr", "o.png", "--size", "4x2"], stdout="closed")
     case("render > /dev/full", small, stdout="full")
     case("--help > /dev/full", ["--help"], stdout="full", must_fail=True)
     case("--help | closed", ["--help"], stdout="closed")

@@ -6,7 +6,7 @@
 # whole. A batch that died is resumed by running the same slices again.
 #
 #   scripts/farm/convert-slice.sh INDEX COUNT LIST OUTDIR EXT [SPECULUM CONVERT ARGS...]
-#   scripts/farm/convert-slice.sh 0 8 maps.txt /shared/cubes exr --to hcross --size 512
+#   scripts/farm/convert-slice.sh 0 8 maps.txt /shared/cubes exr --to hcross --size 2048x1536
 #
 # File outputs only (not `--to faces` folders, six files that are renamed one by one).
 # SPECULUM names the binary (default: speculum on PATH).

@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use image::RgbImage;
 
-/// Loads the scene at `path`, or the built-in default scene.
+/// Loads the scene at `path`, or the built-in default scene. A scene error keeps its type,
+/// so that `main` shows the line it is about with a caret ([`scene_excerpt`]).
 pub fn load_scene(path: Option<&Path>) -> Result<scene::Scene> {
     match path {
         Some(p) => Ok(scene::load(p)?),
@@ -59,6 +60,16 @@ impl std::str::FromStr for Size {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
+        let size = Size::parse_unchecked(s)?;
+        raster::check_size(size.width, size.height).map_err(|e| e.to_string())?;
+        Ok(size)
+    }
+}
+
+impl Size {
+    /// `WIDTHxHEIGHT` without the rasterizer's limits (for environment maps, which have
+    /// their own).
+    pub fn parse_unchecked(s: &str) -> Result<Self, String> {
         let (w, h) = s
             .split_once(['x', 'X'])
             .ok_or_else(|| format!("expected WIDTHxHEIGHT, e.g. 1280x720, got {s:?}"))?;
@@ -67,12 +78,10 @@ impl std::str::FromStr for Size {
                 .parse::<u32>()
                 .map_err(|_| format!("{what} {v:?} is not a whole number"))
         };
-        let size = Size {
+        Ok(Size {
             width: parse(w, "width")?,
             height: parse(h, "height")?,
-        };
-        raster::check_size(size.width, size.height).map_err(|e| e.to_string())?;
-        Ok(size)
+        })
     }
 }
 
@@ -92,31 +101,12 @@ pub fn frame_size(arg: Option<Size>, scene: &scene::Scene) -> Result<Size> {
     Ok(size)
 }
 
-/// Writes an 8-bit image as PNG (bytes as given, no colour conversion), atomically.
-pub fn save_png8(path: &Path, img: &RgbImage) -> Result<()> {
-    let bytes = encode_png8(path, img)?;
+/// Writes an 8-bit sRGB image (a heatmap, a buffer view), format from the extension,
+/// atomically.
+pub fn save_rgb8(path: &Path, img: &RgbImage) -> Result<()> {
+    let bytes = envmap::io::encode_rgb8(path, img)?;
     envmap::io::write_file_atomic(path, &bytes)?;
     Ok(())
-}
-
-/// The PNG file [`save_png8`] writes, as bytes (for an [`envmap::io::FileSet`]).
-pub fn encode_png8(path: &Path, img: &RgbImage) -> Result<Vec<u8>> {
-    // PNG bytes under another extension would surprise whoever opens the file.
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase());
-    anyhow::ensure!(
-        ext.as_deref() == Some("png"),
-        "{}: this image is written as PNG; name it with .png",
-        path.display()
-    );
-    let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::Png,
-    )
-    .with_context(|| format!("{}: cannot encode PNG", path.display()))?;
-    Ok(bytes)
 }
 
 /// Checks where a set of outputs will go before the work that makes them (a folder or a
@@ -157,5 +147,29 @@ pub fn parse_xyz(s: &str) -> Option<glam::Vec3> {
     match v[..] {
         [x, y, z] if v.iter().all(|c| c.is_finite()) => Some(glam::Vec3::new(x, y, z)),
         _ => None,
+    }
+}
+
+/// A job's duration: milliseconds under a second (a short job is not "0.0 s"), else
+/// seconds.
+pub fn duration(d: std::time::Duration) -> String {
+    if d.as_secs_f64() < 1.0 {
+        ms(d)
+    } else {
+        format!("{:.2} s", d.as_secs_f64())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::Duration;
+
+    use super::duration;
+
+    #[test]
+    fn short_jobs_are_in_milliseconds_long_ones_in_seconds() {
+        assert_eq!(duration(Duration::from_millis(42)), "42.0 ms");
+        assert_eq!(duration(Duration::from_millis(999)), "999.0 ms");
+        assert_eq!(duration(Duration::from_millis(2346)), "2.35 s");
     }
 }

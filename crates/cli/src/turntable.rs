@@ -12,7 +12,8 @@ use anyhow::{Context, Result, bail, ensure};
 use raster::Framebuffer;
 use render::{FrameOptions, Renderer};
 
-use crate::common::{Size, ensure_dir, is_finished, ms};
+use crate::common::{Size, duration, ensure_dir, is_finished, ms};
+use crate::progress::{Bar, Units};
 
 /// A `--frames` slice of the turntable's frame indices: `A..B` (half-open: A, A+1, ..,
 /// B−1), `A..=B` (inclusive), `A..` (A to the end) or `..B` (from 0).
@@ -124,6 +125,10 @@ pub struct Job {
     pub size: Size,
     /// GIF frame delay in milliseconds (GIF stores hundredths of a second).
     pub delay_ms: u32,
+    /// Exposure in stops.
+    pub exposure: f32,
+    /// No progress bar, no summary.
+    pub quiet: bool,
     /// Leave frames (or the GIF) already written in place and render only the missing ones.
     pub skip_existing: bool,
 }
@@ -149,8 +154,12 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
                 .filter(|(_, path)| !(job.skip_existing && is_finished(path)))
                 .unzip();
             crate::common::check_outputs(&paths)?;
+            let save = envmap::io::SaveOptions {
+                exposure: job.exposure,
+                ..envmap::io::SaveOptions::default()
+            };
             let skipped = job.range.len() - todo.len();
-            if skipped > 0 {
+            if skipped > 0 && !job.quiet {
                 outln!(
                     "--skip-existing: {skipped} of the {} frames {}..{} are already in {}{}",
                     job.range.len(),
@@ -169,7 +178,7 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
             }
             let median = render_frames(renderer, options, job, &todo, |i, img| {
                 let path = dir.join(frame_name(i, job.frames));
-                Ok(envmap::io::save_image(&path, img)?)
+                Ok(envmap::io::save_image_with(&path, img, &save)?)
             })?;
             (todo, median)
         }
@@ -189,6 +198,9 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
             (all, median)
         }
     };
+    if job.quiet {
+        return Ok(());
+    }
     let what = match (&job.output, todo.as_slice()) {
         (Output::Folder(dir), [one]) => {
             format!("{} in {}", frame_name(*one, job.frames), dir.display())
@@ -212,7 +224,7 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
         job.range.end,
         job.frames,
         job.size,
-        secs(start.elapsed()),
+        duration(start.elapsed()),
         ms(median)
     )?;
     Ok(())
@@ -227,6 +239,8 @@ struct GifWriter {
     height: u16,
     /// Hundredths of a second.
     delay: u16,
+    /// Exposure in stops.
+    exposure: f32,
     batch: Vec<(u32, image::RgbImage)>,
     batch_len: usize,
 }
@@ -249,6 +263,7 @@ impl GifWriter {
             width,
             height,
             delay: u16::try_from(job.delay_ms / 10).unwrap_or(u16::MAX),
+            exposure: job.exposure,
             batch: Vec::new(),
             batch_len: 2 * rayon::current_num_threads(),
         })
@@ -256,7 +271,8 @@ impl GifWriter {
 
     /// Adds frame `i` (linear colour).
     fn push(&mut self, i: u32, img: &image::Rgb32FImage) -> Result<()> {
-        self.batch.push((i, envmap::io::encode_srgb8(img, 0.0)));
+        self.batch
+            .push((i, envmap::io::encode_srgb8(img, self.exposure)));
         if self.batch.len() >= self.batch_len {
             self.flush()?;
         }
@@ -302,36 +318,19 @@ fn render_frames(
 ) -> Result<Duration> {
     let camera = &renderer.scene().camera;
     let mut fb = Framebuffer::new(job.size.width, job.size.height)?;
-    let bar = progress_bar(todo.len() as u64);
+    let bar = Bar::new(job.quiet, "rendering", Units::Counted("frames"));
+    envmap::Progress::start(&bar, todo.len() as u64);
     let mut times = Vec::with_capacity(todo.len());
     for &i in todo {
         let t = Instant::now();
         renderer.render(&mut fb, &camera.turntable_frame(i, job.frames), options)?;
         times.push(t.elapsed());
         emit(i, &render::color_image(&fb))?;
-        bar.inc(1);
+        envmap::Progress::advance(&bar, 1);
     }
-    bar.finish_and_clear();
+    bar.finish();
     times.sort();
     Ok(times.get(times.len() / 2).copied().unwrap_or_default())
-}
-
-fn secs(d: Duration) -> String {
-    format!("{:.1} s", d.as_secs_f64())
-}
-
-/// A bar over frames with the elapsed time and ETA; indicatif draws it only when stderr is
-/// a terminal, so logs and tests see none of it.
-fn progress_bar(len: u64) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(len);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} frame {pos}/{len} [{bar:40}] {elapsed_precise} (eta {eta})",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar
 }
 
 #[cfg(test)]

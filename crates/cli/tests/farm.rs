@@ -224,7 +224,7 @@ fn the_convert_script_converts_each_input_once_and_resumes() {
         c.args([&i.to_string(), "2"])
             .arg(&list)
             .arg(&out)
-            .args(["png", "--to", "hcross", "--size", "16"]);
+            .args(["png", "--to", "hcross", "--size", "64x48"]);
         ok(c)
     };
     // Lines 0 and 2 are slice 0, line 1 slice 1.
@@ -243,7 +243,7 @@ fn the_convert_script_converts_each_input_once_and_resumes() {
         c.arg("convert")
             .arg(input)
             .arg(&single)
-            .args(["--quiet", "--to", "hcross", "--size", "16"]);
+            .args(["--quiet", "--to", "hcross", "--size", "64x48"]);
         ok(c);
         assert!(
             std::fs::read(&single).unwrap() == std::fs::read(out.join(name)).unwrap(),

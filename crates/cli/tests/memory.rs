@@ -118,7 +118,7 @@ fn bakes_larger_than_the_limit_are_refused_before_they_render() {
         "bake",
         "--at",
         "0,0,0",
-        "--size",
+        "--face-size",
         "4096",
         "-o",
     ])
@@ -255,13 +255,26 @@ fn estimating_reads_no_pipe_as_an_image() {
     ];
     for args in runs {
         let mut c = speculum();
-        c.current_dir(tmp.path()).args(args);
-        let start = std::time::Instant::now();
-        let err = fails(c);
+        c.current_dir(tmp.path())
+            .args(args)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped());
+        let mut child = c.spawn().unwrap();
+        // A run that waits on the pipe never ends: it is killed and the test fails.
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            if std::time::Instant::now() > deadline {
+                child.kill().unwrap();
+                panic!("{args:?} waited on the pipe");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        let mut err = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+        assert_eq!(status.code(), Some(1), "{args:?}: {err}");
         assert!(err.contains("fifo.png"), "{args:?}: {err}");
-        assert!(
-            start.elapsed() < std::time::Duration::from_secs(10),
-            "{args:?} waited on the pipe"
-        );
     }
 }

@@ -530,6 +530,7 @@ fn write_openexr(
         ExrCube::render(src, size, conv)
     };
     let format = Format::from_path(path)?;
+    conv.progress.phase(&format!("writing {}", path.display()));
     save_image_as(
         path,
         &img,
@@ -572,5 +573,6 @@ pub fn write_envmap(
         return write_openexr(src, path, layout, size, conv, opts);
     }
     let map = convert(src, layout.projection(), size, conv)?;
+    conv.progress.phase(&format!("writing {}", path.display()));
     save_envmap(path, &map, layout, opts)
 }
