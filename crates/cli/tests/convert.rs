@@ -37,7 +37,7 @@ fn rotating_90_degrees_about_y_is_the_analytic_remap() {
     direction_panorama(&src);
     let out = dir.path().join("turned.exr");
     let mut c = speculum();
-    c.args(["convert", "-q", "--to", "hcross", "--size", "48"])
+    c.args(["convert", "-q", "--to", "hcross", "--size", "192x144"])
         .args(["--filter", "bilinear", "--rotate", "0,90,0"])
         .arg(&src)
         .arg(&out);
@@ -250,7 +250,7 @@ fn a_png_in_openexrs_convention_is_read_right_when_named() {
     let error_of = |extra: &[&str], name: &str| {
         let out = dir.path().join(name);
         let mut c = speculum();
-        c.args(["convert", "-q", "--to", "hcross", "--size", "64"])
+        c.args(["convert", "-q", "--to", "hcross", "--size", "256x192"])
             .args(extra)
             .arg(&preview)
             .arg(&out);
