@@ -159,7 +159,10 @@ impl Layout {
     pub fn cube_face_size(self, width: u32, height: u32) -> Option<u32> {
         let (cols, rows) = self.grid()?;
         let n = width / cols;
-        (n > 0 && n * cols == width && n * rows == height).then_some(n)
+        // In u64: `n * rows` overflows u32 for a huge claimed width (found by fuzzing).
+        let fits = u64::from(n) * u64::from(cols) == u64::from(width)
+            && u64::from(n) * u64::from(rows) == u64::from(height);
+        (n > 0 && fits).then_some(n)
     }
 
     /// Cells of a cube packing (columns, rows); `None` for other layouts.
@@ -272,6 +275,14 @@ mod tests {
         assert_eq!(Layout::detect(1000, 500), Some(Layout::Equirect));
         assert_eq!(Layout::detect(480, 480), Some(Layout::Sphere));
         assert_eq!(Layout::detect(1000, 501), None);
+    }
+
+    #[test]
+    fn face_sizes_of_huge_claimed_sizes_do_not_overflow() {
+        // A vstrip 1:6 of width 2^30 would be 6·2^30 high, more than u32 holds.
+        assert_eq!(Layout::VStrip.cube_face_size(1 << 30, 0x8000_0000), None);
+        assert_eq!(Layout::VCross.cube_face_size(u32::MAX - 2, u32::MAX), None);
+        assert_eq!(Layout::VStrip.cube_face_size(1000, 6000), Some(1000));
     }
 
     #[test]

@@ -1,0 +1,4 @@
+//! libFuzzer entry point of `fuzzing::obj` (the body and what it covers are there).
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| fuzzing::obj(data));
