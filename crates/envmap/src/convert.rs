@@ -105,13 +105,17 @@ impl EnvMapImage {
 
     /// Whether a `width` x `height` image can hold a map of `projection` stored as one image
     /// (every projection but the cube, whose faces a layout packs): equirect about 2:1 (real
-    /// panoramas are not always exact), octahedral square, paraboloid 2:1, a sphere map any
-    /// shape (the circle inscribed in the image is the ball).
+    /// panoramas are not always exact) or of an odd width `2h − 1`, as [`convert()`] makes
+    /// one (its height is half the width rounded up), octahedral square, paraboloid 2:1, a
+    /// sphere map any shape (the circle inscribed in the image is the ball).
     pub fn single_image_fits(projection: Projection, width: u32, height: u32) -> bool {
         let (w, h) = (u64::from(width), u64::from(height));
         match projection {
             Projection::Cube => false,
-            Projection::Equirect => h > 0 && ((w as f64 / h as f64) - 2.0).abs() <= 0.02,
+            // The odd width: a panorama written at `--size 3` is 3x2 (found by fuzzing).
+            Projection::Equirect => {
+                h > 0 && (((w as f64 / h as f64) - 2.0).abs() <= 0.02 || w + 1 == 2 * h)
+            }
             Projection::Sphere => w > 0 && h > 0,
             Projection::Octahedral => w == h,
             Projection::Paraboloid => w == 2 * h,

@@ -265,3 +265,38 @@ fn face_folders_in_every_naming_scheme_read_back_as_the_same_gl_faces() {
     let right = dir.path().join("Words").join("right.exr");
     assert!(right.exists(), "{}", right.display());
 }
+
+#[test]
+fn every_layout_written_at_a_few_texels_reads_back() {
+    // Found by fuzzing: a panorama written at an odd width under 99 (3x2, 1x1) was refused
+    // on reading as not 2:1. Every size the writer accepts must read back in its layout,
+    // with the mean colour of the source (a constant environment: no resampling error).
+    let dir = tempfile::tempdir().unwrap();
+    let colour = Vec3::new(0.25, 0.5, 0.125);
+    let src = envmap::procedural::Constant(colour);
+    for layout in Layout::ALL {
+        for size in 1..=5 {
+            let path = match layout {
+                Layout::Faces => dir.path().join(format!("faces{size}")),
+                l => dir.path().join(format!("{}{size}.hdr", l.name())),
+            };
+            let written = write_envmap(
+                &src,
+                &path,
+                layout,
+                size,
+                &ConvertOptions::default(),
+                &SaveOptions::default(),
+            )
+            .unwrap_or_else(|e| panic!("{layout} at {size}: {e}"));
+            let back = load_envmap(&path, Some(layout), None)
+                .unwrap_or_else(|e| panic!("{layout} at {size} ({}x{}): {e}", written.width, written.height));
+            let got = back.map.as_env().sample(Vec3::new(0.3, 0.2, -0.9).normalize());
+            // Radiance HDR keeps 8 bits of mantissa: 1 % relative.
+            assert!(
+                (got - colour).abs().max_element() <= 0.01 * colour.max_element(),
+                "{layout} at {size}: {got} for {colour}"
+            );
+        }
+    }
+}
