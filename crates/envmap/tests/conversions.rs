@@ -289,9 +289,16 @@ fn every_layout_written_at_a_few_texels_reads_back() {
                 &SaveOptions::default(),
             )
             .unwrap_or_else(|e| panic!("{layout} at {size}: {e}"));
-            let back = load_envmap(&path, Some(layout), None)
-                .unwrap_or_else(|e| panic!("{layout} at {size} ({}x{}): {e}", written.width, written.height));
-            let got = back.map.as_env().sample(Vec3::new(0.3, 0.2, -0.9).normalize());
+            let back = load_envmap(&path, Some(layout), None).unwrap_or_else(|e| {
+                panic!(
+                    "{layout} at {size} ({}x{}): {e}",
+                    written.width, written.height
+                )
+            });
+            let got = back
+                .map
+                .as_env()
+                .sample(Vec3::new(0.3, 0.2, -0.9).normalize());
             // Radiance HDR keeps 8 bits of mantissa: 1 % relative.
             assert!(
                 (got - colour).abs().max_element() <= 0.01 * colour.max_element(),

@@ -39,7 +39,10 @@ fn main() {
                 encoding,
                 SpecificChannels::rgb(rgb),
             );
-            Image::from_layer(layer).write().to_file(path).expect("written");
+            Image::from_layer(layer)
+                .write()
+                .to_file(path)
+                .expect("written");
         });
     }
     write("exr-tiled.exr", &|path| {
@@ -54,20 +57,36 @@ fn main() {
             encoding,
             SpecificChannels::rgb(rgb),
         );
-        Image::from_layer(layer).write().to_file(path).expect("written");
+        Image::from_layer(layer)
+            .write()
+            .to_file(path)
+            .expect("written");
     });
     write("exr-luminance.exr", &|path| {
         let y = SpecificChannels::build()
             .with_channel("Y")
             .with_pixel_fn(|p: Vec2<usize>| (f16::from_f32(p.x() as f32 / 8.0),));
-        let layer = Layer::new((8, 4), LayerAttributes::default(), Encoding::FAST_LOSSLESS, y);
-        Image::from_layer(layer).write().to_file(path).expect("written");
+        let layer = Layer::new(
+            (8, 4),
+            LayerAttributes::default(),
+            Encoding::FAST_LOSSLESS,
+            y,
+        );
+        Image::from_layer(layer)
+            .write()
+            .to_file(path)
+            .expect("written");
     });
     write("exr-two-layers.exr", &|path| {
         let depth = SpecificChannels::build()
             .with_channel("Z")
             .with_pixel_fn(|_: Vec2<usize>| (1.0f32,));
-        let first = Layer::new((8, 4), LayerAttributes::named("depth"), Encoding::FAST_LOSSLESS, depth);
+        let first = Layer::new(
+            (8, 4),
+            LayerAttributes::named("depth"),
+            Encoding::FAST_LOSSLESS,
+            depth,
+        );
         let second = Layer::new(
             (8, 4),
             LayerAttributes::named("colour"),

@@ -17,8 +17,11 @@ use envmap::io::{Format, SaveOptions};
 use envmap::{ConvertOptions, EnvMapImage, Layout, Projection, Sampling};
 use scene::mesh::obj::Normals;
 
+/// A target's body: bytes in, a panic on a bug.
+pub type Target = fn(&[u8]);
+
 /// Every target, by name, as `fuzz/fuzz_targets/NAME.rs` and `fuzz/corpus/NAME/` name it.
-pub const TARGETS: [(&str, fn(&[u8])); 6] = [
+pub const TARGETS: [(&str, Target); 6] = [
     ("scene", scene),
     ("obj", obj),
     ("gltf", gltf),
@@ -41,8 +44,7 @@ pub fn scene(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if text.contains('/') || text.contains("..") || text.contains("\\u") || text.contains("\\U")
-    {
+    if text.contains('/') || text.contains("..") || text.contains("\\u") || text.contains("\\U") {
         return;
     }
     let dir = fixtures();
@@ -92,7 +94,11 @@ fn check_mesh(mesh: &scene::Mesh, what: &str) {
     if let Err(e) = mesh.validate() {
         panic!("the {what} reader returned a mesh that fails validation: {e}");
     }
-    let _ = (mesh.bounds(), mesh.signed_volume(), mesh.boundary_edge_count());
+    let _ = (
+        mesh.bounds(),
+        mesh.signed_volume(),
+        mesh.boundary_edge_count(),
+    );
 }
 
 /// One image file's bytes through every decoder path of `envmap::io` (the format is
@@ -123,10 +129,7 @@ pub fn image(data: &[u8]) {
 /// height, little-endian `u32`): a detected layout must accept the size it was detected
 /// from, and a face size must tile the image exactly.
 pub fn layout(data: &[u8]) {
-    let Some((w, h)) = data
-        .get(..8)
-        .map(|b| (u32_le(&b[..4]), u32_le(&b[4..8])))
-    else {
+    let Some((w, h)) = data.get(..8).map(|b| (u32_le(&b[..4]), u32_le(&b[4..8]))) else {
         return;
     };
     if let Some(l) = Layout::detect(w, h) {
@@ -139,8 +142,14 @@ pub fn layout(data: &[u8]) {
     for l in Layout::ALL {
         if let Some(n) = l.cube_face_size(w, h) {
             let cells = u64::from(w / n) * u64::from(h / n);
-            assert_eq!(cells * u64::from(n) * u64::from(n), u64::from(w) * u64::from(h));
-            assert!(cells == 6 || cells == 12, "{l}: {w}x{h} in {cells} cells of {n}");
+            assert_eq!(
+                cells * u64::from(n) * u64::from(n),
+                u64::from(w) * u64::from(h)
+            );
+            assert!(
+                cells == 6 || cells == 12,
+                "{l}: {w}x{h} in {cells} cells of {n}"
+            );
         }
     }
 }
@@ -180,8 +189,9 @@ pub fn convert(data: &[u8]) {
             face_format: format,
             ..SaveOptions::default()
         };
-        let written = envmap::io::write_envmap(loaded.map.as_env(), &path, layout, size, &conv, &save)
-            .unwrap_or_else(|e| panic!("writing a {size}-texel {layout} failed: {e}"));
+        let written =
+            envmap::io::write_envmap(loaded.map.as_env(), &path, layout, size, &conv, &save)
+                .unwrap_or_else(|e| panic!("writing a {size}-texel {layout} failed: {e}"));
         let back = envmap::io::load_envmap(&path, Some(layout), None)
             .unwrap_or_else(|e| panic!("reading back the {layout} just written failed: {e}"));
         assert_eq!(back.map.projection(), layout.projection());

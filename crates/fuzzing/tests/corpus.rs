@@ -25,7 +25,7 @@ fn files(dir: &Path) -> Vec<PathBuf> {
 }
 
 /// Runs `target` on each file, naming the file of a panic.
-fn run_all(name: &str, target: fn(&[u8]), inputs: &[PathBuf]) {
+fn run_all(name: &str, target: fuzzing::Target, inputs: &[PathBuf]) {
     for path in inputs {
         let data = std::fs::read(path).expect("a readable input");
         if std::panic::catch_unwind(|| target(&data)).is_err() {
@@ -65,7 +65,10 @@ fn every_target_file_is_listed() {
         .filter_map(|p| Some(p.file_stem()?.to_str()?.to_owned()))
         .collect();
     on_disk.sort();
-    let mut listed: Vec<String> = fuzzing::TARGETS.iter().map(|(n, _)| n.to_string()).collect();
+    let mut listed: Vec<String> = fuzzing::TARGETS
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .collect();
     listed.sort();
     assert_eq!(on_disk, listed);
 }
@@ -82,5 +85,9 @@ fn the_image_seeds_are_small_enough_to_be_decoded() {
                 && fuzzing::claimed_pixels(&data).is_some_and(|n| n <= fuzzing::MAX_CONVERT_PIXELS)
         })
         .count();
-    assert!(small >= 20, "only {small} of {} seeds decode within the size cap", seeds.len());
+    assert!(
+        small >= 20,
+        "only {small} of {} seeds decode within the size cap",
+        seeds.len()
+    );
 }
