@@ -582,3 +582,35 @@ fn buffer_uris_resolve_inside_the_model_folder() {
         );
     }
 }
+
+#[test]
+fn a_mesh_shared_by_several_nodes_is_placed_once_per_instance() {
+    // Each mesh is read once and copied per instance (so a hierarchy placing it 50 000
+    // times fails fast at the instance bound instead of reading it each time): the copies
+    // carry their node's name and transform. Node 0 has children 1 and 2, each the mesh
+    // with its own translation, and node 1 holds node 2 again: three instances.
+    let json = triangle(GOOD_POSITIONS, "", None).replace(
+        r#""scenes": [{"nodes": [0]}],
+  "nodes": [{"mesh": 0}],"#,
+        r#""scenes": [{"nodes": [0]}],
+  "nodes": [{"children": [1, 2]},
+            {"name": "a", "mesh": 0, "translation": [1, 0, 0], "children": [2]},
+            {"name": "b", "mesh": 0, "translation": [0, 2, 0]}],"#,
+    );
+    let prims = gltf::from_slice(json.as_bytes(), None, Normals::Auto)
+        .unwrap_or_else(|e| panic!("{e}\n{json}"));
+    let mut placed: Vec<(String, [f32; 3])> = prims
+        .iter()
+        .map(|p| (p.name.clone(), p.transform.w_axis.truncate().to_array()))
+        .collect();
+    placed.sort_by(|x, y| x.partial_cmp(y).unwrap());
+    assert_eq!(
+        placed,
+        [
+            ("a/mesh0#0".to_string(), [1.0, 0.0, 0.0]),
+            ("b/mesh0#0".to_string(), [0.0, 2.0, 0.0]),
+            ("b/mesh0#0".to_string(), [1.0, 2.0, 0.0]),
+        ]
+    );
+    assert!(prims.iter().all(|p| p.mesh == prims[0].mesh));
+}

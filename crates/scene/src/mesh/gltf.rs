@@ -8,6 +8,7 @@
 //! Compressed meshes (`KHR_draco_mesh_compression`, `EXT_meshopt_compression`) are refused with
 //! an error naming the extension.
 
+use std::collections::HashMap;
 use std::path::Path;
 
 use glam::{Mat4, Vec2, Vec3};
@@ -111,39 +112,33 @@ fn read(
     let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
     match scene {
         Some(scene) => {
-            // Depth-first with an explicit stack; glTF forbids cycles, but a bad file may have
-            // one, so depth is bounded.
-            let mut stack: Vec<(gltf::Node, Mat4, usize)> =
-                scene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
-            // A node listed as a child several times is instanced each time, so a small file
-            // can describe exponentially many instances: bound the total as well.
-            let mut visits = 0usize;
-            while let Some((node, parent, depth)) = stack.pop() {
-                if depth > 256 {
-                    return Err(err("node hierarchy deeper than 256 (a cycle?)"));
-                }
-                visits += 1;
-                if visits > MAX_NODE_INSTANCES {
-                    return Err(err(format!(
-                        "the node hierarchy places more than {MAX_NODE_INSTANCES} node \
-                         instances (nodes shared as children multiply)"
-                    )));
-                }
-                let local = Mat4::from_cols_array_2d(&node.transform().matrix());
-                let world = parent * local;
-                if !check_transform(&node, local, world)? {
-                    // Scaled to nothing (glTF's way to hide a node): it and its children
-                    // cover no pixel, so they are left out.
-                    continue;
-                }
-                if let Some(mesh) = node.mesh() {
-                    let node_name = node
-                        .name()
-                        .map_or_else(|| format!("node{}", node.index()), str::to_owned);
-                    read_mesh(&mesh, &node_name, world, &buffers, normals, &mut out)?;
-                }
-                stack.extend(node.children().map(|c| (c, world, depth + 1)));
-            }
+            // The hierarchy is walked once to count its instances before any mesh is read:
+            // a small file can place a mesh tens of thousands of times before the bound is
+            // reached, and reading it each time took minutes (found by fuzzing).
+            walk_nodes(&scene, |_, _, _| Ok(()))?;
+            // Each mesh is read once; its instances are copies placed by their nodes.
+            let mut read: HashMap<usize, Vec<GltfPrimitive>> = HashMap::new();
+            walk_nodes(&scene, |mesh, node_name, world| {
+                let protos = match read.entry(mesh.index()) {
+                    std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                    std::collections::hash_map::Entry::Vacant(e) => {
+                        let mut v = Vec::new();
+                        read_mesh(mesh, "", Mat4::IDENTITY, &buffers, normals, &mut v)?;
+                        e.insert(v)
+                    }
+                };
+                out.extend(protos.iter().map(|p| GltfPrimitive {
+                    name: if node_name.is_empty() {
+                        p.name.clone()
+                    } else {
+                        format!("{node_name}/{}", p.name)
+                    },
+                    mesh: p.mesh.clone(),
+                    transform: world,
+                    material: p.material.clone(),
+                }));
+                Ok(())
+            })?;
         }
         None => {
             // No scene: every mesh, unplaced.
@@ -156,6 +151,48 @@ fn read(
         return Err(err("the file has no triangle meshes"));
     }
     Ok(out)
+}
+
+/// Calls `visit(mesh, node name, world transform)` for every mesh node of `scene`,
+/// depth-first, leaving out nodes scaled to nothing and their children.
+fn walk_nodes(
+    scene: &gltf::Scene,
+    mut visit: impl FnMut(&gltf::Mesh, &str, Mat4) -> Result<(), MeshError>,
+) -> Result<(), MeshError> {
+    // Depth-first with an explicit stack; glTF forbids cycles, but a bad file may have one,
+    // so depth is bounded.
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> =
+        scene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    // A node listed as a child several times is instanced each time, so a small file can
+    // describe exponentially many instances: bound the total as well.
+    let mut visits = 0usize;
+    while let Some((node, parent, depth)) = stack.pop() {
+        if depth > 256 {
+            return Err(err("node hierarchy deeper than 256 (a cycle?)"));
+        }
+        visits += 1;
+        if visits > MAX_NODE_INSTANCES {
+            return Err(err(format!(
+                "the node hierarchy places more than {MAX_NODE_INSTANCES} node instances \
+                 (nodes shared as children multiply)"
+            )));
+        }
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let world = parent * local;
+        if !check_transform(&node, local, world)? {
+            // Scaled to nothing (glTF's way to hide a node): it and its children cover no
+            // pixel, so they are left out.
+            continue;
+        }
+        if let Some(mesh) = node.mesh() {
+            let node_name = node
+                .name()
+                .map_or_else(|| format!("node{}", node.index()), str::to_owned);
+            visit(&mesh, &node_name, world)?;
+        }
+        stack.extend(node.children().map(|c| (c, world, depth + 1)));
+    }
+    Ok(())
 }
 
 /// Refuses a node whose transform cannot place a mesh: not finite, or not invertible (a
