@@ -47,6 +47,9 @@ pub fn scene(data: &[u8]) {
     if text.contains('/') || text.contains("..") || text.contains("\\u") || text.contains("\\U") {
         return;
     }
+    if heavy_tessellation(text) {
+        return;
+    }
     let dir = fixtures();
     let Ok(scene) = scene::from_str(text, "fuzz.toml", dir) else {
         return;
@@ -67,6 +70,27 @@ pub fn scene(data: &[u8]) {
             let _ = scene::scene_environment::load_sphere_map(path, glam::Mat3::IDENTITY);
         }
     }
+}
+
+/// Whether scene text asks for a primitive finer than a fuzzing run affords: `segments`,
+/// `rings` or `sides` above 512 or `subdivisions` above 5 (an icosphere of 8 subdivisions
+/// is 1.3 million triangles: within the format's limits, and seconds to build).
+fn heavy_tessellation(text: &str) -> bool {
+    [
+        ("segments", 512),
+        ("rings", 512),
+        ("sides", 512),
+        ("subdivisions", 5),
+    ]
+    .iter()
+    .any(|&(key, max)| {
+        text.match_indices(key).any(|(i, _)| {
+            let rest = text[i + key.len()..].trim_start_matches([' ', '\t', '=', '"', '\'']);
+            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            // A number too long for u64 is refused by the reader without work.
+            digits.parse::<u64>().is_ok_and(|v| v > max)
+        })
+    })
 }
 
 /// Wavefront OBJ text (`scene::mesh::obj::parse_str`, as a file's bytes are read: lossy
