@@ -17,38 +17,11 @@ fn main() {
     let write = |name: &str, image: &dyn Fn(&std::path::Path)| {
         image(&dir.join(name));
     };
-    for (name, compression) in [
-        ("none", Compression::Uncompressed),
-        ("rle", Compression::RLE),
-        ("zips", Compression::ZIP1),
-        ("zip", Compression::ZIP16),
-        ("piz", Compression::PIZ),
-        ("pxr24", Compression::PXR24),
-        ("b44", Compression::B44),
-        ("b44a", Compression::B44A),
-    ] {
-        write(&format!("exr-{name}.exr"), &|path| {
-            let encoding = Encoding {
-                compression,
-                blocks: Blocks::ScanLines,
-                line_order: LineOrder::Increasing,
-            };
-            let layer = Layer::new(
-                (8, 4),
-                LayerAttributes::default(),
-                encoding,
-                SpecificChannels::rgb(rgb),
-            );
-            Image::from_layer(layer)
-                .write()
-                .to_file(path)
-                .expect("written");
-        });
-    }
-    write("exr-tiled.exr", &|path| {
+    // The RGB panorama with this compression and block layout.
+    let rgb_file = |name: String, compression: Compression, blocks: Blocks| {
         let encoding = Encoding {
-            compression: Compression::ZIP16,
-            blocks: Blocks::Tiles(Vec2(4, 4)),
+            compression,
+            blocks,
             line_order: LineOrder::Increasing,
         };
         let layer = Layer::new(
@@ -59,9 +32,26 @@ fn main() {
         );
         Image::from_layer(layer)
             .write()
-            .to_file(path)
+            .to_file(dir.join(name))
             .expect("written");
-    });
+    };
+    for (name, compression) in [
+        ("none", Compression::Uncompressed),
+        ("rle", Compression::RLE),
+        ("zips", Compression::ZIP1),
+        ("zip", Compression::ZIP16),
+        ("piz", Compression::PIZ),
+        ("pxr24", Compression::PXR24),
+        ("b44", Compression::B44),
+        ("b44a", Compression::B44A),
+    ] {
+        rgb_file(format!("exr-{name}.exr"), compression, Blocks::ScanLines);
+    }
+    rgb_file(
+        "exr-tiled.exr".into(),
+        Compression::ZIP16,
+        Blocks::Tiles(Vec2(4, 4)),
+    );
     write("exr-luminance.exr", &|path| {
         let y = SpecificChannels::build()
             .with_channel("Y")
