@@ -277,6 +277,11 @@ fn broken_gltf_is_an_error_not_a_panic() {
         ("not JSON", b"{ this is not json".to_vec()),
         ("empty", Vec::new()),
         (
+            // Found by fuzzing: the gltf crate subtracted the header from this unchecked.
+            "GLB header stating 4 bytes",
+            [&b"glTF\x02\0\0\0\x04\0\0\0"[..], &[0u8; 40]].concat(),
+        ),
+        (
             "truncated GLB",
             glb(&document(None, buf.len(), nv, ni), &buf)[..40].to_vec(),
         ),

@@ -57,6 +57,19 @@ const MAX_NODE_INSTANCES: usize = 100_000;
 /// `POSITION` accessor before checking that it exists (and panics on a bad index), so that
 /// index is checked first, on the unvalidated document.
 fn parse(bytes: &[u8]) -> Result<gltf::Gltf, MeshError> {
+    // The gltf crate subtracts the 12-byte GLB header from the length the header states
+    // without checking it (an overflow panic in debug builds; found by fuzzing).
+    if let Some(stated) = bytes
+        .strip_prefix(b"glTF")
+        .and_then(|rest| rest.get(4..8))
+        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        && stated < 12
+    {
+        return Err(err(format!(
+            "the GLB header states a length of {stated} bytes, less than the 12-byte header \
+             itself"
+        )));
+    }
     let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(e.to_string()))?;
     let json = raw.document.as_json();
     for (m, mesh) in json.meshes.iter().enumerate() {
