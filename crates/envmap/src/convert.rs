@@ -125,14 +125,18 @@ impl EnvMapImage {
 
     /// Whether a `width` x `height` image can hold a map of `projection` stored as one image
     /// (every projection but the cube, whose faces a layout packs): equirect about 2:1 (real
-    /// panoramas are not always exact), octahedral and sphere maps square (the circle
-    /// inscribed in a sphere map's image is the ball; a mirror-ball photo is cropped to that
-    /// square first, when asked: see [`crate::io::LoadOptions::crop`]), paraboloid 2:1.
+    /// panoramas are not always exact) or of an odd width `2h − 1`, as [`convert()`] makes
+    /// one (its height is half the width rounded up), octahedral and sphere maps square (the
+    /// circle inscribed in a sphere map's image is the ball; a mirror-ball photo is cropped to
+    /// that square first, when asked: see [`crate::io::LoadOptions::crop`]), paraboloid 2:1.
     pub fn single_image_fits(projection: Projection, width: u32, height: u32) -> bool {
         let (w, h) = (u64::from(width), u64::from(height));
         match projection {
             Projection::Cube => false,
-            Projection::Equirect => h > 0 && ((w as f64 / h as f64) - 2.0).abs() <= 0.02,
+            // The odd width: a panorama written at width 3 is 3x2 (found by fuzzing).
+            Projection::Equirect => {
+                h > 0 && (((w as f64 / h as f64) - 2.0).abs() <= 0.02 || w + 1 == 2 * h)
+            }
             Projection::Sphere | Projection::Octahedral => w == h && w > 0,
             Projection::Paraboloid => w == 2 * h,
         }

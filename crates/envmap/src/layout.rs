@@ -359,6 +359,14 @@ mod tests {
     }
 
     #[test]
+    fn face_sizes_of_huge_claimed_sizes_do_not_overflow() {
+        // A vstrip 1:6 of width 2^30 would be 6·2^30 high, more than u32 holds.
+        assert_eq!(Layout::VStrip.cube_face_size(1 << 30, 0x8000_0000), None);
+        assert_eq!(Layout::VCross.cube_face_size(u32::MAX - 2, u32::MAX), None);
+        assert_eq!(Layout::VStrip.cube_face_size(1000, 6000), Some(1000));
+    }
+
+    #[test]
     fn names_parse_and_unknown_names_are_errors() {
         for l in Layout::ALL {
             assert_eq!(Layout::parse(l.name()).unwrap(), l);

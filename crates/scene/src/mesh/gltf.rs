@@ -60,6 +60,20 @@ const MAX_NODE_INSTANCES: usize = 100_000;
 /// `POSITION` accessor before checking that it exists (and panics on a bad index), so that
 /// index is checked first, on the unvalidated document.
 fn parse(bytes: &[u8]) -> Result<gltf::Gltf, MeshError> {
+    // The gltf crate subtracts the 12-byte GLB header from the length the header states
+    // without checking it (an overflow panic in debug builds; found by fuzzing).
+    if let Some(stated) = bytes
+        .strip_prefix(b"glTF")
+        .and_then(|rest| rest.get(4..8))
+        .and_then(|b| <[u8; 4]>::try_from(b).ok())
+        .map(u32::from_le_bytes)
+        && stated < 12
+    {
+        return Err(err(format!(
+            "the GLB header states a length of {stated} bytes, less than the 12-byte header \
+             itself"
+        )));
+    }
     let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(e.to_string()))?;
     let json = raw.document.as_json();
     for (m, mesh) in json.meshes.iter().enumerate() {
@@ -143,39 +157,13 @@ fn read(
     let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
     match scene {
         Some(scene) => {
-            // Depth-first with an explicit stack; glTF forbids cycles, but a bad file may have
-            // one, so depth is bounded.
-            let mut stack: Vec<(gltf::Node, Mat4, usize)> =
-                scene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
-            // A node listed as a child several times is instanced each time, so a small file
-            // can describe exponentially many instances: bound the total as well.
-            let mut visits = 0usize;
-            while let Some((node, parent, depth)) = stack.pop() {
-                if depth > 256 {
-                    return Err(err("node hierarchy deeper than 256 (a cycle?)"));
-                }
-                visits += 1;
-                if visits > MAX_NODE_INSTANCES {
-                    return Err(err(format!(
-                        "the node hierarchy places more than {MAX_NODE_INSTANCES} node \
-                         instances (nodes shared as children multiply)"
-                    )));
-                }
-                let local = Mat4::from_cols_array_2d(&node.transform().matrix());
-                let world = parent * local;
-                if !check_transform(&node, local, world)? {
-                    // Scaled to nothing (glTF's way to hide a node): it and its children
-                    // cover no pixel, so they are left out.
-                    continue;
-                }
-                if let Some(mesh) = node.mesh() {
-                    let node_name = node
-                        .name()
-                        .map_or_else(|| format!("node{}", node.index()), str::to_owned);
-                    instance(&mesh, &node_name, world)?;
-                }
-                stack.extend(node.children().map(|c| (c, world, depth + 1)));
-            }
+            // The hierarchy is walked once to count its instances before any mesh is read:
+            // a small file can place a mesh tens of thousands of times before the bound is
+            // reached, and reading it each time took minutes (found by fuzzing).
+            walk_nodes(&scene, |_, _, _| Ok(()))?;
+            walk_nodes(&scene, |mesh, node_name, world| {
+                instance(mesh, node_name, world)
+            })?;
         }
         None => {
             // No scene: every mesh, unplaced.
@@ -188,6 +176,48 @@ fn read(
         return Err(err("the file has no triangle meshes"));
     }
     Ok(out)
+}
+
+/// Calls `visit(mesh, node name, world transform)` for every mesh node of `scene`,
+/// depth-first, leaving out nodes scaled to nothing and their children.
+fn walk_nodes(
+    scene: &gltf::Scene,
+    mut visit: impl FnMut(&gltf::Mesh, &str, Mat4) -> Result<(), MeshError>,
+) -> Result<(), MeshError> {
+    // Depth-first with an explicit stack; glTF forbids cycles, but a bad file may have one,
+    // so depth is bounded.
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> =
+        scene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    // A node listed as a child several times is instanced each time, so a small file can
+    // describe exponentially many instances: bound the total as well.
+    let mut visits = 0usize;
+    while let Some((node, parent, depth)) = stack.pop() {
+        if depth > 256 {
+            return Err(err("node hierarchy deeper than 256 (a cycle?)"));
+        }
+        visits += 1;
+        if visits > MAX_NODE_INSTANCES {
+            return Err(err(format!(
+                "the node hierarchy places more than {MAX_NODE_INSTANCES} node instances \
+                 (nodes shared as children multiply)"
+            )));
+        }
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let world = parent * local;
+        if !check_transform(&node, local, world)? {
+            // Scaled to nothing (glTF's way to hide a node): it and its children cover no
+            // pixel, so they are left out.
+            continue;
+        }
+        if let Some(mesh) = node.mesh() {
+            let node_name = node
+                .name()
+                .map_or_else(|| format!("node{}", node.index()), str::to_owned);
+            visit(&mesh, &node_name, world)?;
+        }
+        stack.extend(node.children().map(|c| (c, world, depth + 1)));
+    }
+    Ok(())
 }
 
 /// Refuses a node whose transform cannot place a mesh: not finite, or not invertible (a
