@@ -219,7 +219,9 @@ impl Layout {
         match self.grid() {
             Some((cols, rows)) => (cols * n, rows * n),
             None => match self {
-                Layout::Equirect => (n, n.div_ceil(2)),
+                Layout::Equirect | Layout::OpenExrLatLong => (n, n.div_ceil(2)),
+                // OpenEXR's cube: six faces stacked, as a vertical strip.
+                Layout::OpenExrCube => (n, 6 * n),
                 Layout::Paraboloid => (2 * n, n),
                 _ => (n, n),
             },
