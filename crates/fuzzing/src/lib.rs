@@ -148,7 +148,15 @@ pub fn image(data: &[u8]) {
     if u64::from(w) * u64::from(h) <= MAX_CONVERT_PIXELS {
         for layout in Layout::ALL {
             if let Ok(loaded) = envmap::io::load_envmap_bytes(data, name, Some(layout), None) {
-                assert_eq!(loaded.layout, layout, "read in another layout than asked");
+                // A file carrying OpenEXR's envmap attribute, asked for as `equirect` or
+                // `vstrip`, stays in OpenEXR's convention of that packing.
+                assert!(
+                    loaded.layout == layout
+                        || (loaded.openexr_convention
+                            && layout.openexr_counterpart() == Some(loaded.layout)),
+                    "read as {} when asked for {layout}",
+                    loaded.layout
+                );
                 assert_eq!(loaded.map.projection(), layout.projection());
             }
         }
