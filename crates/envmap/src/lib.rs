@@ -61,7 +61,7 @@ mod texture;
 
 pub use convert::{EnvMapImage, convert, convert_image, equivalent_size};
 pub use cube::{CubeMap, Face, FaceImage, cube_coords, cube_coords_f64};
-pub use environment::{Environment, Transformed};
+pub use environment::{Environment, MAX_ANISOTROPY, Transformed};
 pub use equirect::{Equirect, LatLong, equirect_direction, equirect_uv};
 pub use error::{EnvMapError, Result};
 pub use filter::Filter;
