@@ -114,6 +114,10 @@ enum Command<'a> {
         stencil: StencilState,
     },
     Draw(Box<dyn TileJob + 'a>),
+    /// `noted = max(noted, stencil)`.
+    NoteStencil,
+    /// `stencil = noted`.
+    StencilFromNoted,
 }
 
 impl Command<'_> {
@@ -132,6 +136,7 @@ impl Command<'_> {
                 }
                 if let Some(s) = stencil {
                     tile.stencil.fill(*s);
+                    tile.stencil_noted.fill(*s);
                 }
             }
             Command::ClearDepthWhere { value, stencil } => {
@@ -142,6 +147,12 @@ impl Command<'_> {
                 }
             }
             Command::Draw(job) => job.run(tile),
+            Command::NoteStencil => {
+                for (n, s) in tile.stencil_noted.iter_mut().zip(tile.stencil.iter()) {
+                    *n = (*n).max(*s);
+                }
+            }
+            Command::StencilFromNoted => tile.stencil.copy_from_slice(tile.stencil_noted),
         }
     }
 }
@@ -216,6 +227,19 @@ impl<'a> Frame<'a> {
                 ..stencil
             },
         });
+    }
+
+    /// Notes each pixel's stencil value: per pixel, the largest value noted since the
+    /// stencil was last cleared is kept aside, for [`Frame::stencil_from_notes`]. The
+    /// mirror passes note the level each pixel reached before the tint pass puts it back.
+    pub fn note_stencil(&mut self) {
+        self.commands.push(Command::NoteStencil);
+    }
+
+    /// Sets the stencil to the largest value noted at each pixel (see
+    /// [`Frame::note_stencil`]; a cleared stencil's notes are the clear value).
+    pub fn stencil_from_notes(&mut self) {
+        self.commands.push(Command::StencilFromNoted);
     }
 
     /// Records a draw of indexed triangles, taking the shader (pass `&shader` to keep it):
@@ -388,6 +412,7 @@ struct LocalTile {
     color: Vec<Vec4>,
     depth: Vec<f32>,
     stencil: Vec<u8>,
+    stencil_noted: Vec<u8>,
 }
 
 impl LocalTile {
@@ -396,6 +421,7 @@ impl LocalTile {
             color: vec![Vec4::ZERO; TILE_PIXELS],
             depth: vec![0.0; TILE_PIXELS],
             stencil: vec![0; TILE_PIXELS],
+            stencil_noted: vec![0; TILE_PIXELS],
         }
     }
 
@@ -419,6 +445,7 @@ impl LocalTile {
         }
         if stencil {
             self.stencil.copy_from_slice(tile.stencil);
+            self.stencil_noted.copy_from_slice(tile.stencil_noted);
         }
         let mut local = TileTarget {
             index: tile.index,
@@ -429,6 +456,7 @@ impl LocalTile {
             color: &mut self.color,
             depth: &mut self.depth,
             stencil: &mut self.stencil,
+            stencil_noted: &mut self.stencil_noted,
         };
         for c in commands {
             c.run(&mut local);
@@ -436,6 +464,7 @@ impl LocalTile {
         stream_copy(tile.color, &self.color);
         tile.depth.copy_from_slice(&self.depth);
         tile.stencil.copy_from_slice(&self.stencil);
+        tile.stencil_noted.copy_from_slice(&self.stencil_noted);
     }
 }
 

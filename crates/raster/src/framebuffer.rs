@@ -29,6 +29,9 @@ pub struct Framebuffer {
     pub(crate) color: Vec<Vec4>,
     pub(crate) depth: Vec<f32>,
     pub(crate) stencil: Vec<u8>,
+    /// The largest stencil value each pixel held at a [`crate::Frame::note_stencil`] since
+    /// the stencil was last cleared.
+    pub(crate) stencil_noted: Vec<u8>,
 }
 
 impl std::fmt::Debug for Framebuffer {
@@ -70,6 +73,7 @@ impl Framebuffer {
             color: vec![Vec4::ZERO; n],
             depth: vec![1.0; n],
             stencil: vec![0; n],
+            stencil_noted: vec![0; n],
         })
     }
 
@@ -169,8 +173,9 @@ impl Framebuffer {
             .chunks_exact_mut(TILE_PIXELS)
             .zip(self.depth.chunks_exact_mut(TILE_PIXELS))
             .zip(self.stencil.chunks_exact_mut(TILE_PIXELS))
+            .zip(self.stencil_noted.chunks_exact_mut(TILE_PIXELS))
             .enumerate()
-            .map(|(i, ((color, depth), stencil))| {
+            .map(|(i, (((color, depth), stencil), stencil_noted))| {
                 let i = i as u32;
                 let x0 = (i % tx) * TILE;
                 let y0 = (i / tx) * TILE;
@@ -183,6 +188,7 @@ impl Framebuffer {
                     color,
                     depth,
                     stencil,
+                    stencil_noted,
                 }
             })
             .collect()
@@ -207,4 +213,6 @@ pub(crate) struct TileTarget<'a> {
     pub depth: &'a mut [f32],
     /// Stencil values, same layout.
     pub stencil: &'a mut [u8],
+    /// The largest stencil values noted, same layout.
+    pub stencil_noted: &'a mut [u8],
 }

@@ -246,6 +246,14 @@ impl Blend {
         src_alpha: BlendFactor::Zero,
         dst_alpha: BlendFactor::One,
     };
+    /// `src ⊙ dst` on colour, destination alpha kept: a filter over a picture, e.g. a
+    /// tinted mirror's reflectance (`glBlendFunc(ZERO, SRC_COLOR)`).
+    pub const MULTIPLY: Blend = Blend {
+        src_color: BlendFactor::Zero,
+        dst_color: BlendFactor::SrcColor,
+        src_alpha: BlendFactor::Zero,
+        dst_alpha: BlendFactor::One,
+    };
     /// `src + dst`: accumulation, e.g. to count how often a pixel is covered.
     pub const ADD: Blend = Blend {
         src_color: BlendFactor::One,

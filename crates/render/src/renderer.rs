@@ -417,6 +417,9 @@ impl<'s> Renderer<'s> {
                 draw_world(&mut frame, &ctx, &world_lights, &real, None)?;
                 passes.log.pass(&mut frame, "world");
                 draw_stencil(&mut frame, &mut passes)?;
+                // The tint passes put every stencil back to 0: leave the levels the mirrors
+                // marked instead, for the buffers shown after the frame.
+                frame.stencil_from_notes();
             }
         }
         Ok(frame.finish())

@@ -78,6 +78,7 @@ fn staged(algorithm: &str, half: Option<f32>, with_box_behind: bool) -> scene::S
         name = "mirror"
         quad = {{ center = [0.0, 1.0, 0.0], u = [{h}, 0.0, 0.0], v = [0.0, {h}, 0.0] }}
         tint = [0.75, 0.80, 0.85]
+        tint_mode = "blend"
         tint_alpha = 0.2"#
         ),
         None => String::new(),
@@ -530,4 +531,100 @@ fn each_mirror_opens_a_world_only_where_it_faces_the_eye() {
     let (plain, with) = (mirror_room(3, ""), mirror_room(3, away));
     assert_eq!(reflected_worlds(&with, 1), reflected_worlds(&plain, 1));
     assert!(reflected_worlds(&with, 2) > reflected_worlds(&plain, 2));
+}
+
+/// Mirror A at z = −2 facing the eye (half-size 1), mirror B at z = +2 behind the eye facing
+/// it (half-size 1.5), the eye at the origin looking down −z with a 90° field of view.
+fn facing_pair(depth: u32, tint: &str) -> String {
+    format!(
+        r#"
+        [camera]
+        eye = [0, 0, 0]
+        target = [0, 0, -1]
+        fov_y = 90
+        [environment]
+        color = [0, 0, 0]
+        [[mirror]]
+        name = "A"
+        quad = {{ center = [0, 0, -2], u = [1, 0, 0], v = [0, 1, 0] }}
+        {tint}
+        [[mirror]]
+        name = "B"
+        quad = {{ center = [0, 0, 2], u = [-1.5, 0, 0], v = [0, 1.5, 0] }}
+        {tint}
+        [settings]
+        mirror_depth = {depth}
+        "#
+    )
+}
+
+#[test]
+fn the_final_stencil_holds_the_level_each_pixel_reached() {
+    // From geometry: a pixel ray meets A's plane (z = −2) at 2·d/|d_z|: level 1 where that is
+    // inside A. Reflected there it runs on toward B, whose image in A lies at z = −6: level 2
+    // where the ray meets z = −6 inside B's ±1.5 square. At mirror depth 2 the mirrors seen
+    // inside B's image are opaque, marked no deeper. B itself is behind the eye: no pixel.
+    let s = scene(&facing_pair(2, ""));
+    let (w, h) = (64, 64);
+    let renderer = Renderer::new(&s).unwrap();
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    renderer
+        .render(&mut fb, &s.camera, &FrameOptions::default())
+        .unwrap();
+    let mut counts = [0usize; 3];
+    for y in 0..h {
+        for x in 0..w {
+            let d = pixel_ray(&s.camera, w, h, x, y);
+            let at = |z: f32| d * (z.abs() / d.z.abs());
+            let (a, b) = (at(-2.0), at(-6.0));
+            let inside = |p: Vec3, half: f32, margin: f32| {
+                p.x.abs().max(p.y.abs()) < half - margin
+            };
+            let outside = |p: Vec3, half: f32, margin: f32| {
+                p.x.abs().max(p.y.abs()) > half + margin
+            };
+            // Pixels within a twentieth of a pixel-ish margin of an edge are left out.
+            let expected = if inside(b, 1.5, 0.15) {
+                2
+            } else if inside(a, 1.0, 0.05) && outside(b, 1.5, 0.15) {
+                1
+            } else if outside(a, 1.0, 0.05) {
+                0
+            } else {
+                continue;
+            };
+            assert_eq!(fb.stencil(x, y), expected, "pixel ({x}, {y})");
+            counts[expected as usize] += 1;
+        }
+    }
+    // Each level covers a good share of the image (A spans half the width, B's image a
+    // quarter of it).
+    assert!(counts.iter().all(|&c| c > 150), "{counts:?}");
+}
+
+#[test]
+fn a_mirror_multiplies_by_its_tint_by_default_and_blends_when_asked() {
+    // Mirror depth 1: A shows the grey environment, and in its middle B's image, opaque at
+    // the cut; the tint applies to both. Pixel (22, 16) looks at tan 0.375 right of the
+    // axis: inside A (±0.5), outside B's image (±0.25).
+    let (w, h) = (32, 32);
+    let tint = Vec3::new(0.75, 0.80, 0.85);
+    let opaque = Vec3::new(0.25, 0.27, 0.30);
+    let grey = Vec3::splat(0.5);
+    let keys = "tint = [0.75, 0.80, 0.85]\nopaque_color = [0.25, 0.27, 0.30]";
+    for (mode, shown) in [
+        ("", &(|c: Vec3| tint * c) as &dyn Fn(Vec3) -> Vec3),
+        ("tint_mode = \"blend\"\ntint_alpha = 0.2", &|c: Vec3| 0.2 * tint + 0.8 * c),
+    ] {
+        let s = scene(
+            &facing_pair(1, &format!("{keys}\n{mode}"))
+                .replace("color = [0, 0, 0]", "color = [0.5, 0.5, 0.5]"),
+        );
+        let img = render(&s, w, h, &FrameOptions::default());
+        let px = |x, y| Vec3::from(img.get_pixel(x, y).0);
+        for (x, seen) in [(22, grey), (16, opaque)] {
+            let (got, want) = (px(x, 16), shown(seen));
+            assert!((got - want).abs().max_element() < 1e-5, "{mode:?} ({x}, 16): {got} vs {want}");
+        }
+    }
 }

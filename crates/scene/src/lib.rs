@@ -59,7 +59,7 @@ pub use material::{
     Checker, Glass, Interfaces, Ior, Material, MirrorMaterial, MirrorShading, Phong,
 };
 pub use mesh::{Aabb, Mesh};
-pub use mirror::Mirror;
+pub use mirror::{Mirror, TintMode};
 pub use object::Object;
 pub use scene_environment::SceneEnvironment;
 pub use settings::{EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size};

@@ -9,6 +9,41 @@ use crate::mesh::Mesh;
 /// distance between two of its vertices): 1e-4, a tenth of a millimetre on a metre.
 pub const PLANARITY_TOLERANCE: f32 = 1e-4;
 
+/// How a planar mirror's tint colours what it reflects.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum TintMode {
+    /// `shown = tint ⊙ reflection`: the tint is the mirror's reflectance per channel, as a
+    /// tinted mirror (silvered glass, a metal) reflects light; black stays black.
+    #[default]
+    Multiply,
+    /// The lecture's and the benchmark's blend, `shown = a·tint + (1 − a)·reflection` with
+    /// `a = tint_alpha` (`glBlendFunc(SRC_ALPHA, ONE_MINUS_SRC_ALPHA)`): a tinted pane laid
+    /// over the reflection, which lifts every black to `a·tint`.
+    Blend,
+}
+
+impl vocab::Vocabulary for TintMode {
+    const CONCEPT: &'static str = "mirror tint";
+    const ALL: &'static [Self] = &[TintMode::Multiply, TintMode::Blend];
+
+    fn name(self) -> &'static str {
+        match self {
+            TintMode::Multiply => "multiply",
+            TintMode::Blend => "blend",
+        }
+    }
+
+    fn description(self) -> &'static str {
+        match self {
+            TintMode::Multiply => "shown = tint × reflection, the tint a reflectance (default)",
+            TintMode::Blend => {
+                "shown = a·tint + (1 − a)·reflection, a = tint_alpha (the lecture's blend)"
+            }
+        }
+    }
+}
+vocab::display_and_from_str!(TintMode);
+
 /// The benchmark's mirror tint (`docs/bench-scenes.md`).
 pub const DEFAULT_TINT: Vec3 = Vec3::new(0.75, 0.80, 0.85);
 /// The benchmark's tint opacity: `out = 0.2 tint + 0.8 reflection`.
@@ -27,10 +62,13 @@ pub struct Mirror {
     pub normal: Vec3,
     /// A point of the plane: the quad's centre, or the mean of the vertices.
     pub center: Vec3,
-    /// Tint blended over the reflection (0.75, 0.80, 0.85).
+    /// The tint (0.75, 0.80, 0.85): the reflectance, or the colour blended over the
+    /// reflection, as `tint_mode` says.
     pub tint: Vec3,
-    /// Tint opacity `a`: `out = a tint + (1 − a) reflection` (0.2; the blend
-    /// `SRC_ALPHA, ONE_MINUS_SRC_ALPHA` of `docs/bench-scenes.md`).
+    /// How the tint applies (multiply).
+    pub tint_mode: TintMode,
+    /// Tint opacity `a` of [`TintMode::Blend`]: `out = a tint + (1 − a) reflection` (0.2;
+    /// the blend `SRC_ALPHA, ONE_MINUS_SRC_ALPHA` of `docs/bench-scenes.md`).
     pub tint_alpha: f32,
     /// The mirror's colour where the recursion stops (depth reached): (0.25, 0.27, 0.30).
     pub opaque_color: Vec3,
@@ -79,6 +117,7 @@ impl Mirror {
             normal,
             center,
             tint: DEFAULT_TINT,
+            tint_mode: TintMode::default(),
             tint_alpha: DEFAULT_TINT_ALPHA,
             opaque_color: DEFAULT_OPAQUE_COLOR,
         })
@@ -117,9 +156,28 @@ impl Mirror {
         )
     }
 
-    /// The tinted colour of a reflection: `tint_alpha tint + (1 − tint_alpha) reflection`.
-    pub fn blend(&self, reflection: Vec3) -> Vec3 {
-        self.tint_alpha * self.tint + (1.0 - self.tint_alpha) * reflection
+    /// What the mirror shows of a reflection: `tint ⊙ reflection`, or with
+    /// [`TintMode::Blend`] `tint_alpha tint + (1 − tint_alpha) reflection`.
+    pub fn shown(&self, reflection: Vec3) -> Vec3 {
+        self.tint_weight() * reflection + self.tint_offset()
+    }
+
+    /// The factor on the reflection in [`Mirror::shown`], per channel: `tint`, or
+    /// `1 − tint_alpha`.
+    pub fn tint_weight(&self) -> Vec3 {
+        match self.tint_mode {
+            TintMode::Multiply => self.tint,
+            TintMode::Blend => Vec3::splat(1.0 - self.tint_alpha),
+        }
+    }
+
+    /// The colour [`Mirror::shown`] adds to the weighted reflection: 0, or
+    /// `tint_alpha tint`.
+    pub fn tint_offset(&self) -> Vec3 {
+        match self.tint_mode {
+            TintMode::Multiply => Vec3::ZERO,
+            TintMode::Blend => self.tint_alpha * self.tint,
+        }
     }
 
     /// The polygon as a mesh: a fan (0, i, i+1), counter-clockwise seen from the reflecting

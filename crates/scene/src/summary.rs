@@ -175,13 +175,16 @@ pub(crate) fn summary(s: &Scene) -> String {
     for m in &s.mirrors {
         let _ = writeln!(
             o,
-            "  {}: {} vertices, normal {}, area {:.4}, tint {} at {}",
+            "  {}: {} vertices, normal {}, area {:.4}, tint {} {}",
             crate::error::printable(&m.name),
             m.polygon.len(),
             v(m.normal),
             m.area(),
             v(m.tint),
-            m.tint_alpha
+            match m.tint_mode {
+                crate::TintMode::Multiply => "multiplied".to_owned(),
+                crate::TintMode::Blend => format!("blended at {}", m.tint_alpha),
+            }
         );
     }
     let st = &s.settings;

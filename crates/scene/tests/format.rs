@@ -459,6 +459,7 @@ name = "hexagon"
 polygon = [[1, 0, 0], [0.5, 0.866, 0], [-0.5, 0.866, 0], [-1, 0, 0], [-0.5, -0.866, 0], [0.5, -0.866, 0]]
 normal = [0, 0, 1]
 tint = [1, 1, 1]
+tint_mode = "blend"
 tint_alpha = 0
 opaque_color = [0, 0, 0]
 
@@ -502,11 +503,19 @@ trace_depth = 3
         matches!(e.kind(), ErrorKind::WrongType { key, .. } if key == "size"),
         "{e}"
     );
-    let e = parse_err("[[mirror]]\nquad = { u = [1, 0, 0], v = [0, 1, 0] }\ntint_alpha = 1.5\n");
+    let e = parse_err(
+        "[[mirror]]\nquad = { u = [1, 0, 0], v = [0, 1, 0] }\ntint_mode = \"blend\"\ntint_alpha = 1.5\n",
+    );
     assert!(
         matches!(e.kind(), ErrorKind::OutOfRange { key, .. } if key == "tint_alpha"),
         "{e}"
     );
+    // An opacity belongs to the blend: without it the message says what to add.
+    let e = parse_err("[[mirror]]\nquad = { u = [1, 0, 0], v = [0, 1, 0] }\ntint_alpha = 0.2\n");
+    assert!(matches!(e.kind(), ErrorKind::Conflict { .. }), "{e}");
+    assert!(e.to_string().contains("tint_mode = \"blend\""), "{e}");
+    let e = parse_err("[[mirror]]\nquad = { u = [1, 0, 0], v = [0, 1, 0] }\ntint_mode = \"mix\"\n");
+    assert!(e.to_string().contains("multiply") && e.to_string().contains("blend"), "{e}");
 }
 
 #[test]

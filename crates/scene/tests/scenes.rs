@@ -327,9 +327,10 @@ fn check_bench_light(s: &Scene) {
 fn check_bench_mirror(m: &scene::Mirror) {
     assert_eq!(m.tint, Vec3::new(0.75, 0.80, 0.85));
     assert_eq!(m.tint_alpha, 0.2);
+    assert_eq!(m.tint_mode, scene::TintMode::Blend);
     assert_eq!(m.opaque_color, Vec3::new(0.25, 0.27, 0.30));
     // out = 0.2 tint + 0.8 reflection.
-    let out = m.blend(Vec3::ONE);
+    let out = m.shown(Vec3::ONE);
     assert!(
         (out - (0.2 * m.tint + Vec3::splat(0.8)))
             .abs()

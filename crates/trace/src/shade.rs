@@ -146,17 +146,16 @@ impl Integrator<'_> {
                 if s.mirrors >= self.mirror_depth {
                     return m.opaque_color;
                 }
-                let a = m.tint_alpha;
                 let dir = optics::reflect_incident(ray.dir, m.normal);
                 // `camera` carries through: the stencil algorithm draws the mirrored world as
                 // the camera sees it, with no sky where the scene draws no background.
                 let next = PathState {
                     mirrors: s.mirrors + 1,
-                    weight: s.weight * (1.0 - a),
+                    weight: s.weight * m.weight.max_element(),
                     ..s
                 };
                 let reflected = self.radiance(&spawn(point, m.normal, dir), next, rays);
-                a * m.tint + (1.0 - a) * reflected
+                m.weight * reflected + m.offset
             }
             Some(SceneHit::Object(hit)) => match &self.scene.objects[hit.object].material {
                 Material::Phong(p) => self.phong(ray, &hit, p, rays),

@@ -50,10 +50,11 @@ pub struct TraceMirror {
     pub polygon: ConvexPolygon,
     /// Unit normal on the reflecting side.
     pub normal: Vec3,
-    /// Tint blended over the reflection.
-    pub tint: Vec3,
-    /// Tint opacity.
-    pub tint_alpha: f32,
+    /// What it shows of a reflection `L` is `weight ⊙ L + offset` (the scene's tint rule,
+    /// `scene::Mirror::shown`: `tint ⊙ L`, or the lecture's `a·tint + (1 − a)·L`).
+    pub weight: Vec3,
+    /// See `weight`.
+    pub offset: Vec3,
     /// Colour at the recursion cut.
     pub opaque_color: Vec3,
 }
@@ -177,8 +178,8 @@ impl TraceScene {
                 name: m.name.clone(),
                 polygon: ConvexPolygon::new(&m.polygon, m.normal),
                 normal: m.normal,
-                tint: m.tint,
-                tint_alpha: m.tint_alpha,
+                weight: m.tint_weight(),
+                offset: m.tint_offset(),
                 opaque_color: m.opaque_color,
             })
             .collect();

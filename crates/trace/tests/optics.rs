@@ -146,8 +146,9 @@ fn dispersion_traces_one_path_per_channel() {
 }
 
 /// Two facing mirrors: A at z = −1 facing +z, B at z = +1 facing −z, the camera between
-/// them looking at A. The centre ray bounces A, B, A, ... and every bounce blends the tint.
-fn corridor(depth: u32) -> scene::Scene {
+/// them looking at A, both mirrors tinted by `tint` (the mirror keys after the shape). The
+/// centre ray bounces A, B, A, ... and every bounce applies the tint.
+fn corridor(depth: u32, tint: &str) -> scene::Scene {
     common::scene(&format!(
         r#"
         [camera]
@@ -159,15 +160,11 @@ fn corridor(depth: u32) -> scene::Scene {
         [[mirror]]
         name = "A"
         quad = {{ center = [0, 0, -1], u = [3, 0, 0], v = [0, 3, 0] }}
-        tint = [1, 0, 0]
-        tint_alpha = 0.25
-        opaque_color = [0, 0, 1]
+        {tint}
         [[mirror]]
         name = "B"
         quad = {{ center = [0, 0, 1], u = [-3, 0, 0], v = [0, 3, 0] }}
-        tint = [1, 0, 0]
-        tint_alpha = 0.25
-        opaque_color = [0, 0, 1]
+        {tint}
         [settings]
         mirror_depth = {depth}
         "#
@@ -176,8 +173,9 @@ fn corridor(depth: u32) -> scene::Scene {
 
 #[test]
 fn planar_mirrors_blend_their_tint_and_turn_opaque_at_the_depth() {
+    let tint = "tint = [1, 0, 0]\ntint_mode = \"blend\"\ntint_alpha = 0.25\nopaque_color = [0, 0, 1]";
     for depth in [0u32, 1, 2, 4, 7] {
-        let scene = corridor(depth);
+        let scene = corridor(depth, tint);
         let tracer = common::tracer(&scene);
         let ray = trace::CameraRays::new(&scene.camera, 9, 9).pixel_center(4, 4);
         let c = tracer.radiance(&ray, &TraceOptions::default());
@@ -195,6 +193,29 @@ fn planar_mirrors_blend_their_tint_and_turn_opaque_at_the_depth() {
         assert_eq!(path.vertices.len() as u32, depth + 1);
         assert_eq!(path.vertices.last().unwrap().event, Event::Opaque);
     }
+}
+
+#[test]
+fn planar_mirrors_multiply_by_their_tint_by_default() {
+    // The default tint is a reflectance: c_(k+1) = tint ⊙ c_k, so depth k shows
+    // tint^k ⊙ opaque, and a mirror reflecting black shows black.
+    let tint = Vec3::new(0.5, 0.8, 0.9);
+    let keys = "tint = [0.5, 0.8, 0.9]\nopaque_color = [1, 1, 1]";
+    for depth in [0u32, 1, 3, 6] {
+        let scene = corridor(depth, keys);
+        let tracer = common::tracer(&scene);
+        let ray = trace::CameraRays::new(&scene.camera, 9, 9).pixel_center(4, 4);
+        let c = tracer.radiance(&ray, &TraceOptions::default());
+        let expected = tint.powf(depth as f32);
+        assert!(
+            (c - expected).abs().max_element() < 1e-5,
+            "depth {depth}: {c} vs {expected}"
+        );
+    }
+    let black = corridor(3, "tint = [0.5, 0.8, 0.9]\nopaque_color = [0, 0, 0]");
+    let ray = trace::CameraRays::new(&black.camera, 9, 9).pixel_center(4, 4);
+    let c = common::tracer(&black).radiance(&ray, &TraceOptions::default());
+    assert_eq!(c, Vec3::ZERO);
 }
 
 #[test]
@@ -314,6 +335,7 @@ fn without_a_background_planar_mirrors_show_the_clear_colour_and_chrome_the_envi
         [[mirror]]
         quad = { center = [0, 0, -2], u = [1, 0, 0], v = [0, 1, 0] }
         tint = [1, 0, 0]
+        tint_mode = "blend"
         tint_alpha = 0.5
         [settings]
         background = false

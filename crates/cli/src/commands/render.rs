@@ -25,7 +25,8 @@ pub struct Args {
     /// Image size, WIDTHxHEIGHT (default: the scene's, else 1280x720).
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
-    /// Also write the final depth and stencil buffers as viewable PNGs into this folder.
+    /// Also write the final depth buffer and the stencil as the mirrors left it (the level each
+    /// pixel reached) as viewable PNGs into this folder.
     #[arg(long, value_name = "DIR")]
     pub buffers: Option<PathBuf>,
     /// Write the colour, depth and stencil buffers after every pass into this folder.

@@ -120,6 +120,8 @@ fn draw_level<'a>(
             ColorMask::NONE,
         );
         draw_mirror(frame, ctx, mesh, world, &mark, Vec4::ZERO)?;
+        // The level reached, kept for the final stencil (the tint pass below takes it back).
+        frame.note_stencil();
         passes
             .log
             .pass(frame, &format!("L{}-{name}-mark", level + 1));
@@ -144,8 +146,12 @@ fn draw_level<'a>(
         // 4. Mirrors seen in this mirror.
         draw_level(frame, passes, &inner, level + 1, Some(i))?;
         // 5. The tint over the reflection; writes the mirror's depth, stencil back to level.
+        let (blend, color) = match m.tint_mode {
+            scene::TintMode::Multiply => (Blend::MULTIPLY, m.tint.extend(1.0)),
+            scene::TintMode::Blend => (Blend::TINT, m.tint.extend(m.tint_alpha)),
+        };
         let tint = raster::DrawState {
-            blend: Some(Blend::TINT),
+            blend: Some(blend),
             ..mirror_state(
                 ctx,
                 world,
@@ -161,7 +167,7 @@ fn draw_level<'a>(
                 ColorMask::ALL,
             )
         };
-        draw_mirror(frame, ctx, mesh, world, &tint, m.tint.extend(m.tint_alpha))?;
+        draw_mirror(frame, ctx, mesh, world, &tint, color)?;
         passes
             .log
             .pass(frame, &format!("L{}-{name}-tint", level + 1));

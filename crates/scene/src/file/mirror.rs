@@ -17,6 +17,7 @@ pub(super) fn read(t: &Table, index: usize) -> Result<Mirror> {
     let polygon = t.get("polygon");
     let normal = t.get("normal");
     let tint = t.get("tint");
+    let tint_mode = t.get("tint_mode");
     let tint_alpha = t.get("tint_alpha");
     let opaque_color = t.get("opaque_color");
     t.finish()?;
@@ -103,7 +104,19 @@ pub(super) fn read(t: &Table, index: usize) -> Result<Mirror> {
     if let Some(v) = tint {
         mirror.tint = v.color()?;
     }
+    if let Some(v) = tint_mode {
+        mirror.tint_mode = v.vocab()?;
+    }
     if let Some(v) = tint_alpha {
+        if mirror.tint_mode != crate::mirror::TintMode::Blend {
+            return Err(v.error(ErrorKind::Conflict {
+                context: t.ctx.clone(),
+                message: "`tint_alpha` is the opacity of the lecture's blend; add \
+                          `tint_mode = \"blend\"` or drop it (the default multiplies the \
+                          reflection by the tint)"
+                    .to_owned(),
+            }));
+        }
         mirror.tint_alpha = v.f32_where(|a| (0.0..=1.0).contains(&a), "an opacity from 0 to 1")?;
     }
     if let Some(v) = opaque_color {
