@@ -32,6 +32,7 @@ pub struct Args {
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub size: u32,
     /// Output: an image file (format from the extension) or, for `--to faces`, a folder.
+    /// PNG and JPEG clip radiance above 1 (no tone mapping yet).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Layout of the output [default: faces for a folder, else hcross].

@@ -25,7 +25,8 @@ speculum convert data/hdri/sunset.hdr ball.png --to sphere --view 1,0,0 --exposu
 pub struct Args {
     /// Input: an image file (PNG, JPEG, .hdr, .exr) or a folder of six face files.
     pub input: PathBuf,
-    /// Output: an image file (format from its extension) or, for `--to faces`, a folder.
+    /// Output: an image file (format from its extension) or, for `--to faces`, a folder. PNG
+    /// and JPEG clip radiance above 1 (no tone mapping yet; --exposure scales first).
     pub output: PathBuf,
     /// Layout of the input [default: OpenEXR `envmap` attribute, else the aspect ratio].
     #[arg(long, value_name = "LAYOUT", value_parser = names::<Layout>())]

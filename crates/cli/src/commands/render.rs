@@ -19,7 +19,8 @@ pub struct Args {
     /// Scene file (TOML); the built-in default scene when omitted.
     pub scene: Option<PathBuf>,
     /// Where to write the picture (PNG, sRGB; default render.png). With --turntable: a
-    /// folder for numbered PNGs (default frames/), or an animated GIF (anim.gif).
+    /// folder for numbered PNGs (default frames/), or an animated GIF (anim.gif). Radiance
+    /// above 1 is clipped to white: there is no tone mapping yet.
     #[arg(short, long, value_name = "PATH")]
     pub output: Option<PathBuf>,
     /// Image size, WIDTHxHEIGHT (default: the scene's, else 1280x720).

@@ -14,7 +14,8 @@ use crate::common::{Size, frame_size, load_scene};
 pub struct Args {
     /// Scene file (TOML); the built-in default scene when omitted.
     pub scene: Option<PathBuf>,
-    /// Where to write the picture (PNG and JPEG are sRGB-encoded; .hdr and .exr linear).
+    /// Where to write the picture (PNG and JPEG are sRGB-encoded, radiance above 1 clipped to
+    /// white: there is no tone mapping yet; .hdr and .exr linear, unclipped).
     #[arg(short, long, default_value = "trace.png")]
     pub output: PathBuf,
     /// Image size, WIDTHxHEIGHT (default: the scene's, else 1280x720).
