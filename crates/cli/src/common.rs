@@ -4,14 +4,21 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+
+use crate::out::errln;
 use image::RgbImage;
 
-/// Loads the scene at `path`, or the built-in default scene.
+/// Loads the scene at `path`, or the built-in default scene, and prints on stderr a
+/// warning line for each thing reading it simplified (`Scene::warnings`).
 pub fn load_scene(path: Option<&Path>) -> Result<scene::Scene> {
-    match path {
-        Some(p) => Ok(scene::load(p)?),
-        None => Ok(scene::default_scene()),
+    let scene = match path {
+        Some(p) => scene::load(p)?,
+        None => scene::default_scene(),
+    };
+    for w in &scene.warnings {
+        errln!("warning: {}", crate::out::printable(w));
     }
+    Ok(scene)
 }
 
 /// A `WIDTHxHEIGHT` argument, checked against the rasterizer's limits before anything is

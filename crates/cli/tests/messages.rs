@@ -186,3 +186,62 @@ fn faces_onto_a_file_says_to_name_a_folder() {
     );
     assert_eq!(std::fs::read(&target).unwrap(), b"keep me");
 }
+
+#[test]
+fn gltf_materials_drawn_approximately_get_one_warning_line_each() {
+    // One triangle (its buffer a .bin file) in two primitives: a rough metal, and a
+    // dielectric whose base-colour texture names a file that is not there. The file is
+    // used by two objects, the second overriding its materials: each line comes once, and
+    // only for materials that are drawn.
+    let dir = tempfile::tempdir().unwrap();
+    let mut bin = Vec::new();
+    for c in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        bin.extend(c.to_le_bytes());
+    }
+    std::fs::write(dir.path().join("tri.bin"), bin).unwrap();
+    std::fs::write(
+        dir.path().join("tri.gltf"),
+        r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+  "nodes": [{"mesh": 0}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0},
+                             {"attributes": {"POSITION": 0}, "material": 1}]}],
+  "materials": [
+    {"name": "brushed", "pbrMetallicRoughness": {"metallicFactor": 1.0, "roughnessFactor": 0.7}},
+    {"name": "painted", "pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorTexture": {"index": 0}}}],
+  "textures": [{"source": 0}], "images": [{"uri": "paint.png"}],
+  "buffers": [{"uri": "tri.bin", "byteLength": 36}],
+  "bufferViews": [{"buffer": 0, "byteLength": 36}],
+  "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                 "min": [0, 0, 0], "max": [1, 1, 0]}]}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("s.toml"),
+        r#"[camera]
+eye = [0.3, 0.3, 2]
+target = [0.3, 0.3, 0]
+[[object]]
+mesh = { file = "tri.gltf" }
+[[object]]
+mesh = { file = "tri.gltf" }
+material = { type = "phong" }
+"#,
+    )
+    .unwrap();
+    let mut c = speculum();
+    c.args(["render", "s.toml", "-o", "out.png", "--size", "16x16"])
+        .current_dir(dir.path());
+    let out = c.output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().filter(|l| l.starts_with("warning:")).collect();
+    assert_eq!(
+        lines,
+        [
+            "warning: ./tri.gltf: material \"brushed\": roughness 0.7 drawn as a perfect mirror (env-mapped chrome is roughness 0)",
+            "warning: ./tri.gltf: material \"painted\": baseColorTexture names \"paint.png\", which does not exist (ignored: textures are not read)",
+            "warning: ./tri.gltf: material \"painted\": metallic-roughness drawn as Phong (specular 0.000, shininess 1.0)",
+        ],
+        "{stderr}"
+    );
+}

@@ -82,6 +82,9 @@ pub struct Scene {
     pub settings: Settings,
     /// The file it was read from (`None` for the default scene and text).
     pub source: Option<PathBuf>,
+    /// What reading simplified, one line each, without repeats (a glTF material drawn
+    /// approximately, a texture not read): the command line prints them as warnings.
+    pub warnings: Vec<String>,
 }
 
 impl Scene {

@@ -201,5 +201,8 @@ pub(crate) fn summary(s: &Scene) -> String {
         if st.shadows { "on" } else { "off" },
         st.trace_depth
     );
+    for w in &s.warnings {
+        let _ = writeln!(o, "warning: {w}");
+    }
     o
 }

@@ -1,6 +1,7 @@
 //! glTF 2.0: files built here (JSON with a base64 buffer, JSON with a .bin file, and GLB)
 //! load with their node transforms, and their materials map to ours, including
-//! KHR_materials_ior and KHR_materials_transmission. Broken files are errors, never panics.
+//! KHR_materials_ior, KHR_materials_transmission (thin) and KHR_materials_volume, and what
+//! the mapping simplifies is reported. Broken files are errors, never panics.
 
 use glam::{Mat4, Quat, Vec3};
 use scene::mesh::gltf::{self, GltfPrimitive};
@@ -62,7 +63,7 @@ fn document(buffer_uri: Option<&str>, byte_length: usize, nv: usize, ni: usize) 
     format!(
         r#"{{
   "asset": {{"version": "2.0"}},
-  "extensionsUsed": ["KHR_materials_transmission", "KHR_materials_ior"],
+  "extensionsUsed": ["KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_ior"],
   "scene": 0,
   "scenes": [{{"nodes": [0]}}],
   "nodes": [
@@ -76,7 +77,8 @@ fn document(buffer_uri: Option<&str>, byte_length: usize, nv: usize, ni: usize) 
   ],
   "materials": [
     {{"pbrMetallicRoughness": {{"baseColorFactor": [0.9, 1.0, 1.0, 1.0], "metallicFactor": 0.0}},
-     "extensions": {{"KHR_materials_transmission": {{"transmissionFactor": 1.0}}, "KHR_materials_ior": {{"ior": 2.0}}}}}},
+     "extensions": {{"KHR_materials_transmission": {{"transmissionFactor": 1.0}}, "KHR_materials_ior": {{"ior": 2.0}},
+                     "KHR_materials_volume": {{"thicknessFactor": 1.0}}}}}},
     {{"extensions": {{"KHR_materials_transmission": {{"transmissionFactor": 0.5}}}},
      "pbrMetallicRoughness": {{"metallicFactor": 0.0}}}},
     {{"pbrMetallicRoughness": {{"baseColorFactor": [1.0, 0.8, 0.3, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.1}}}},
@@ -165,7 +167,8 @@ fn check_document(prims: &[GltfPrimitive]) {
         Mat4::from_translation(Vec3::new(1.0, -3.0, 3.0))
     );
     match &plain.material {
-        Some(Material::Glass(g)) => assert_eq!(g.ior, Ior::Scalar(1.5), "glTF's default ior"),
+        // Without KHR_materials_volume transmission is thin: it does not refract.
+        Some(Material::Glass(g)) => assert_eq!(g.ior, Ior::Scalar(1.0), "thin: unbent"),
         m => panic!("{m:?}"),
     }
     match &by_name("mixed/parts#1").material {
@@ -581,4 +584,133 @@ fn buffer_uris_resolve_inside_the_model_folder() {
             )
         );
     }
+}
+
+/// A square pyramid (base y = 0 from −1 to 1, apex (0, 1, 0)) without NORMAL, 96 bytes:
+/// five positions (view 0) and eighteen u16 indices (view 1), counter-clockwise seen from
+/// outside. One primitive per entry of `materials` (each `"material": k`), or one without
+/// a material when it is empty; `textures` are the document's texture and image arrays.
+fn pyramid(materials: &[&str], textures: &str) -> String {
+    let mut buf = Vec::new();
+    for p in [
+        [-1.0f32, 0.0, -1.0],
+        [1.0, 0.0, -1.0],
+        [1.0, 0.0, 1.0],
+        [-1.0, 0.0, 1.0],
+        [0.0, 1.0, 0.0],
+    ] {
+        for c in p {
+            buf.extend(c.to_le_bytes());
+        }
+    }
+    for i in [3u16, 2, 4, 2, 1, 4, 1, 0, 4, 0, 3, 4, 0, 1, 2, 0, 2, 3] {
+        buf.extend(i.to_le_bytes());
+    }
+    let prims: Vec<String> = if materials.is_empty() {
+        vec![r#"{"attributes": {"POSITION": 0}, "indices": 1}"#.to_owned()]
+    } else {
+        (0..materials.len())
+            .map(|k| format!(r#"{{"attributes": {{"POSITION": 0}}, "indices": 1, "material": {k}}}"#))
+            .collect()
+    };
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+  "extensionsUsed": ["KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_ior"],
+  "nodes": [{{"mesh": 0}}],
+  "meshes": [{{"name": "pyramid", "primitives": [{}]}}],
+  "materials": [{}]{textures},
+  "buffers": [{{"uri": "data:application/octet-stream;base64,{}", "byteLength": 96}}],
+  "bufferViews": [{{"buffer": 0, "byteLength": 60}}, {{"buffer": 0, "byteOffset": 60, "byteLength": 36}}],
+  "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 5, "type": "VEC3",
+                  "min": [-1, 0, -1], "max": [1, 1, 1]}},
+                {{"bufferView": 1, "componentType": 5123, "count": 18, "type": "SCALAR"}}]}}"#,
+        prims.join(", "),
+        materials.join(", "),
+        base64(&buf)
+    )
+}
+
+#[test]
+fn a_mesh_without_normals_gets_flat_normals_as_the_spec_requires() {
+    // glTF 2.0 §3.7.2.1: "When normals are not specified, client implementations MUST
+    // calculate flat normals." Every corner of every triangle carries that triangle's face
+    // normal, computed here from its corners; the four sides and the base differ.
+    let prims = gltf::from_slice(pyramid(&[], "").as_bytes(), None, Normals::Auto).unwrap();
+    let m = &prims[0].mesh;
+    assert_eq!(m.triangles.len(), 6);
+    let mut faces: Vec<Vec3> = Vec::new();
+    for t in &m.triangles {
+        let [a, b, c] = t.map(|i| m.positions[i as usize]);
+        let n = (b - a).cross(c - a).normalize();
+        for i in t {
+            let vn = m.normals[*i as usize];
+            assert!((vn - n).length() < 1e-5, "corner normal {vn}, face normal {n}");
+        }
+        if !faces.iter().any(|f| (*f - n).length() < 1e-5) {
+            faces.push(n);
+        }
+    }
+    assert_eq!(faces.len(), 5, "four sides and a base: {faces:?}");
+    // The side facing +z leans toward +y by 45°.
+    let front = Vec3::new(0.0, 1.0, 1.0).normalize();
+    assert!(faces.iter().any(|f| (*f - front).length() < 1e-5));
+    // Asked for, smooth normals are still smooth: the apex is shared by four sides.
+    let smooth = gltf::from_slice(pyramid(&[], "").as_bytes(), None, Normals::Smooth).unwrap();
+    let s = &smooth[0].mesh;
+    let apex = s.positions.iter().position(|p| p.y == 1.0).unwrap();
+    assert!((s.normals[apex] - Vec3::Y).length() < 1e-5, "{}", s.normals[apex]);
+}
+
+#[test]
+fn transmission_is_thin_unless_a_volume_is_given_and_each_simplification_is_reported() {
+    let materials = [
+        r#"{"name": "thin", "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
+            "KHR_materials_ior": {"ior": 1.5}}}"#,
+        r#"{"name": "solid", "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
+            "KHR_materials_volume": {"thicknessFactor": 0.5}, "KHR_materials_ior": {"ior": 1.33}}}"#,
+        r#"{"name": "rough metal", "pbrMetallicRoughness": {"metallicFactor": 1.0, "roughnessFactor": 0.7}}"#,
+        r#"{"name": "textured", "pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 0.5,
+            "baseColorTexture": {"index": 0}}, "normalTexture": {"index": 1}}"#,
+    ];
+    let textures = r#", "textures": [{"source": 0}, {"source": 1}],
+  "images": [{"uri": "missing.png"}, {"uri": "Cargo.toml"}]"#;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let prims = gltf::from_slice(
+        pyramid(&materials, textures).as_bytes(),
+        Some(dir),
+        Normals::Auto,
+    )
+    .unwrap();
+    assert_eq!(prims.len(), 4);
+    // KHR_materials_transmission alone is thin-walled: no refraction, index 1.
+    match &prims[0].material {
+        Some(Material::Glass(g)) => assert_eq!(g.ior, Ior::Scalar(1.0)),
+        m => panic!("thin transmission: {m:?}"),
+    }
+    // With KHR_materials_volume it is a refracting volume of the KHR_materials_ior index.
+    match &prims[1].material {
+        Some(Material::Glass(g)) => assert_eq!(g.ior, Ior::Scalar(1.33)),
+        m => panic!("volume: {m:?}"),
+    }
+    assert!(matches!(prims[2].material, Some(Material::Mirror(_))));
+    assert!(matches!(prims[3].material, Some(Material::Phong(_))));
+    let w: Vec<&Vec<String>> = prims.iter().map(|p| &p.material_warnings).collect();
+    // One line per simplification, each naming its material.
+    assert_eq!(w[0].len(), 1, "{:?}", w[0]);
+    assert!(w[0][0].starts_with("material \"thin\": thin-walled"), "{:?}", w[0]);
+    assert_eq!(w[1].len(), 1, "{:?}", w[1]);
+    assert!(w[1][0].starts_with("material \"solid\": a volume refracted once"), "{:?}", w[1]);
+    assert_eq!(
+        w[2],
+        &vec!["material \"rough metal\": roughness 0.7 drawn as a perfect mirror (env-mapped chrome is roughness 0)".to_owned()]
+    );
+    assert_eq!(w[3].len(), 3, "{:?}", w[3]);
+    assert!(
+        w[3][0].contains("baseColorTexture names \"missing.png\", which does not exist"),
+        "{:?}",
+        w[3]
+    );
+    assert!(w[3][1].contains("normalTexture \"Cargo.toml\" ignored"), "{:?}", w[3]);
+    assert!(w[3][2].contains("drawn as Phong"), "{:?}", w[3]);
+    assert!(prims.iter().all(|p| p.mesh_warnings.is_empty()));
 }

@@ -109,6 +109,7 @@ pub fn parse(text: &str, name: &str, base_dir: &Path) -> std::result::Result<Sce
         .enumerate()
         .map(|(i, t)| mirror::read(t, i))
         .collect::<Result<Vec<_>>>()?;
+    let warnings = loader.warnings;
     Ok(Scene {
         camera,
         environment,
@@ -117,6 +118,7 @@ pub fn parse(text: &str, name: &str, base_dir: &Path) -> std::result::Result<Sce
         mirrors,
         settings,
         source: None,
+        warnings,
     })
 }
 

@@ -14,6 +14,8 @@ use crate::object::Object;
 pub(super) struct Loader<'c> {
     camera: &'c Camera,
     meshes: MeshCache,
+    /// What the meshes and materials read so far simplified, each line once.
+    pub warnings: Vec<String>,
 }
 
 impl<'c> Loader<'c> {
@@ -22,6 +24,7 @@ impl<'c> Loader<'c> {
         Loader {
             camera,
             meshes: MeshCache::default(),
+            warnings: Vec::new(),
         }
     }
 
@@ -76,6 +79,17 @@ impl<'c> Loader<'c> {
                 }
                 let fit = bounds.map_or(Mat4::IDENTITY, |b| fit_matrix(fit, b));
                 for (p, mesh) in prims.iter() {
+                    // The file's material is used only where the scene file gives none, and
+                    // only then are its simplifications worth a word.
+                    let mut notes = p.mesh_warnings.iter().collect::<Vec<_>>();
+                    if material.is_none() {
+                        notes.extend(&p.material_warnings);
+                    }
+                    for n in notes {
+                        if !self.warnings.contains(n) {
+                            self.warnings.push(n.clone());
+                        }
+                    }
                     let material = material
                         .clone()
                         .or_else(|| p.material.clone())

@@ -3,8 +3,11 @@
 //!
 //! Every triangle primitive of every mesh node of the default scene becomes one
 //! [`GltfPrimitive`] with the node's world transform (parent × child, glTF column-major
-//! matrices or TRS). Materials map to ours ([`map_material`]): base colour, metallic /
-//! roughness, `KHR_materials_transmission` and `KHR_materials_ior`. Textures are not read.
+//! matrices or TRS). A primitive without `NORMAL` gets flat normals, as the glTF 2.0
+//! specification requires (§3.7.2.1). Materials map to ours ([`map_material`]): base colour,
+//! metallic / roughness, `KHR_materials_transmission`, `KHR_materials_volume` and
+//! `KHR_materials_ior`. Textures are not read. What the mapping simplifies is reported, one
+//! line per simplification and material, in [`GltfPrimitive::warnings`].
 //! Compressed meshes (`KHR_draco_mesh_compression`, `EXT_meshopt_compression`) are refused with
 //! an error naming the extension.
 
@@ -31,6 +34,12 @@ pub struct GltfPrimitive {
     /// The primitive's material mapped to ours, or `None` when it has none (glTF's default
     /// material), so the scene file's choice applies.
     pub material: Option<Material>,
+    /// What [`map_material`] simplified in that material, one line each, naming it
+    /// (`material "gold": roughness 0.7 drawn as a perfect mirror ...`): to be shown where
+    /// the material is used.
+    pub material_warnings: Vec<String>,
+    /// What was simplified in the mesh itself (unusable normals replaced), one line each.
+    pub mesh_warnings: Vec<String>,
 }
 
 fn err(message: impl Into<String>) -> MeshError {
@@ -101,7 +110,10 @@ fn read(
 ) -> Result<Vec<GltfPrimitive>, MeshError> {
     let gltf = parse(bytes)?;
     for ext in gltf.extensions_required() {
-        if !matches!(ext, "KHR_materials_ior" | "KHR_materials_transmission") {
+        if !matches!(
+            ext,
+            "KHR_materials_ior" | "KHR_materials_transmission" | "KHR_materials_volume"
+        ) {
             return Err(err(format!("required extension `{ext}` is not supported")));
         }
     }
@@ -140,7 +152,7 @@ fn read(
                     let node_name = node
                         .name()
                         .map_or_else(|| format!("node{}", node.index()), str::to_owned);
-                    read_mesh(&mesh, &node_name, world, &buffers, normals, &mut out)?;
+                    read_mesh(&mesh, &node_name, world, &buffers, normals, base_dir, &mut out)?;
                 }
                 stack.extend(node.children().map(|c| (c, world, depth + 1)));
             }
@@ -148,12 +160,28 @@ fn read(
         None => {
             // No scene: every mesh, unplaced.
             for mesh in gltf.meshes() {
-                read_mesh(&mesh, "", Mat4::IDENTITY, &buffers, normals, &mut out)?;
+                read_mesh(
+                    &mesh,
+                    "",
+                    Mat4::IDENTITY,
+                    &buffers,
+                    normals,
+                    base_dir,
+                    &mut out,
+                )?;
             }
         }
     }
     if out.is_empty() {
         return Err(err("the file has no triangle meshes"));
+    }
+    if let Some(f) = file {
+        // Warnings name the file they come from.
+        for p in &mut out {
+            for w in p.material_warnings.iter_mut().chain(&mut p.mesh_warnings) {
+                *w = format!("{}: {w}", f.display());
+            }
+        }
     }
     Ok(out)
 }
@@ -423,6 +451,7 @@ fn read_mesh(
     transform: Mat4,
     buffers: &[Vec<u8>],
     normals: Normals,
+    base_dir: Option<&Path>,
     out: &mut Vec<GltfPrimitive>,
 ) -> Result<(), MeshError> {
     let mesh_name = mesh
@@ -501,9 +530,22 @@ fn read_mesh(
         };
         let triangles = assemble(mode, &indices);
 
+        let name = if node_name.is_empty() {
+            format!("{mesh_name}#{}", primitive.index())
+        } else {
+            format!("{node_name}/{mesh_name}#{}", primitive.index())
+        };
+        let given = file_normals.is_some();
         let usable_normals = file_normals.filter(|n| {
             n.len() == positions.len() && n.iter().all(|v| v.is_finite() && v.length() > 0.0)
         });
+        let mut mesh_warnings = Vec::new();
+        if normals == Normals::Auto && given && usable_normals.is_none() {
+            mesh_warnings.push(format!(
+                "mesh {name}: NORMAL holds zero or non-finite vectors; flat normals used instead"
+            ));
+        }
+        let from_file = usable_normals.is_some();
         let mut m = match (normals, usable_normals) {
             (Normals::Auto, Some(n)) => Mesh::new(
                 positions,
@@ -513,23 +555,31 @@ fn read_mesh(
             )?,
             _ => Mesh::with_smooth_normals(positions, uvs, triangles)?,
         };
-        if normals == Normals::Flat {
+        // glTF 2.0 §3.7.2.1: "When normals are not specified, client implementations MUST
+        // calculate flat normals."
+        if normals == Normals::Flat || (normals == Normals::Auto && !from_file) {
             m.flatten();
         }
-        let material = primitive
-            .material()
-            .index()
-            .map(|_| map_material(&primitive.material()));
-        let name = if node_name.is_empty() {
-            format!("{mesh_name}#{}", primitive.index())
-        } else {
-            format!("{node_name}/{mesh_name}#{}", primitive.index())
+        let (material, material_warnings) = match primitive.material().index() {
+            Some(_) => {
+                let gm = primitive.material();
+                let (mat, notes) = map_material(&gm, base_dir);
+                let label = material_label(&gm);
+                let notes = notes
+                    .into_iter()
+                    .map(|n| format!("material {label}: {n}"))
+                    .collect();
+                (Some(mat), notes)
+            }
+            None => (None, Vec::new()),
         };
         out.push(GltfPrimitive {
             name,
             mesh: m,
             transform,
             material,
+            material_warnings,
+            mesh_warnings,
         });
     }
     Ok(())
@@ -555,9 +605,25 @@ fn assemble(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
     }
 }
 
-/// Maps a glTF metallic-roughness material to ours:
-/// - `KHR_materials_transmission` factor > 0: [`Material::Glass`] with the index of
-///   `KHR_materials_ior` (1.5, glTF's default, without it) and the base colour as tint;
+/// How a material is named in warnings: `"its name"`, or `#index`.
+fn material_label(m: &gltf::Material) -> String {
+    match (m.name(), m.index()) {
+        (Some(n), _) => format!("\"{}\"", crate::error::printable(n)),
+        (None, Some(i)) => format!("#{i}"),
+        (None, None) => "(default)".to_owned(),
+    }
+}
+
+/// Maps a glTF metallic-roughness material to ours, following the specification where our
+/// materials can, and says what it simplified (one line each; `base_dir` is where texture
+/// files are looked for):
+/// - `KHR_materials_transmission` factor > 0 with `KHR_materials_volume` (thickness > 0): a
+///   volume, [`Material::Glass`] refracting by the index of `KHR_materials_ior` (1.5,
+///   glTF's default, without it), the base colour as tint (once, at the front surface;
+///   thickness and attenuation are not modelled);
+/// - transmission without a volume is thin-walled, which the extension defines as
+///   non-refracting: glass of index 1, seen straight through and tinted (its Fresnel
+///   reflection is not modelled);
 /// - metallic >= 0.5: [`Material::Mirror`] (chrome) tinted by the base colour — env mapping
 ///   is a perfect mirror, so roughness is not modelled;
 /// - otherwise [`Material::Phong`] with the base colour as `color`, specular
@@ -566,33 +632,138 @@ fn assemble(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
 ///   B. Walter et al., "Microfacet models for refraction through rough surfaces", EGSR 2007),
 ///   clamped to [1, 1000].
 ///
-/// Textures are not read (the factors only).
-pub fn map_material(m: &gltf::Material) -> Material {
+/// Textures are not read (the factors only); each one is reported, a missing file as such.
+pub fn map_material(m: &gltf::Material, base_dir: Option<&Path>) -> (Material, Vec<String>) {
     let pbr = m.pbr_metallic_roughness();
     let [r, g, b, _a] = pbr.base_color_factor();
     let base = Vec3::new(r, g, b);
+    let mut notes = texture_notes(m, base_dir);
+    if m.emissive_factor() != [0.0; 3] {
+        notes.push(format!("emission {:?} ignored (nothing emits light)", m.emissive_factor()));
+    }
+    if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
+        notes.push(format!("alphaMode {:?} drawn opaque", m.alpha_mode()));
+    }
+    let metallic = pbr.metallic_factor().clamp(0.0, 1.0);
+    let roughness = pbr.roughness_factor().clamp(0.0, 1.0);
     let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
     if transmission > 0.0 {
-        return Material::Glass(Glass {
-            ior: Ior::Scalar(m.ior().unwrap_or(1.5)),
-            tint: base,
-            ..Glass::default()
-        });
+        if transmission < 1.0 {
+            notes.push(format!("transmission {transmission} drawn as full transmission"));
+        }
+        let volume = m.volume().filter(|v| v.thickness_factor() > 0.0);
+        let ior = m.ior().unwrap_or(1.5);
+        let material = match volume {
+            Some(v) => {
+                let mut what = "a volume refracted once, at its front surface".to_owned();
+                if v.attenuation_distance().is_finite() {
+                    what += &format!(
+                        "; attenuation {:?} over {} ignored",
+                        v.attenuation_color(),
+                        v.attenuation_distance()
+                    );
+                }
+                notes.push(what);
+                Glass {
+                    ior: Ior::Scalar(ior),
+                    tint: base,
+                    ..Glass::default()
+                }
+            }
+            None => {
+                notes.push(format!(
+                    "thin-walled transmission (no KHR_materials_volume) seen straight through, \
+                     without its surface reflection (index {ior})"
+                ));
+                Glass {
+                    ior: Ior::Scalar(1.0),
+                    tint: base,
+                    ..Glass::default()
+                }
+            }
+        };
+        return (Material::Glass(material), notes);
     }
-    if pbr.metallic_factor() >= 0.5 {
-        return Material::Mirror(MirrorMaterial {
+    if metallic >= 0.5 {
+        if metallic < 1.0 {
+            notes.push(format!("metallic {metallic} drawn as fully metallic"));
+        }
+        if roughness > 0.0 {
+            notes.push(format!(
+                "roughness {roughness} drawn as a perfect mirror (env-mapped chrome is \
+                 roughness 0)"
+            ));
+        }
+        let material = MirrorMaterial {
             tint: base,
             ..MirrorMaterial::default()
-        });
+        };
+        return (Material::Mirror(material), notes);
     }
-    let roughness = pbr.roughness_factor().clamp(0.0, 1.0);
     let alpha = (roughness * roughness).max(1e-3);
-    Material::Phong(Phong {
+    let phong = Phong {
         color: base,
         specular: 0.35 * (1.0 - roughness),
         shininess: (2.0 / (alpha * alpha) - 2.0).clamp(1.0, 1000.0),
         ..Phong::default()
-    })
+    };
+    notes.push(format!(
+        "{}metallic-roughness drawn as Phong (specular {:.3}, shininess {:.1})",
+        if metallic > 0.0 {
+            format!("metallic {metallic} drawn as 0; ")
+        } else {
+            String::new()
+        },
+        phong.specular,
+        phong.shininess
+    ));
+    (Material::Phong(phong), notes)
+}
+
+/// One line per texture the material names: ignored, and whether its file is missing.
+fn texture_notes(m: &gltf::Material, base_dir: Option<&Path>) -> Vec<String> {
+    let pbr = m.pbr_metallic_roughness();
+    let slots = [
+        ("baseColorTexture", pbr.base_color_texture().map(|i| i.texture())),
+        (
+            "metallicRoughnessTexture",
+            pbr.metallic_roughness_texture().map(|i| i.texture()),
+        ),
+        ("normalTexture", m.normal_texture().map(|i| i.texture())),
+        ("occlusionTexture", m.occlusion_texture().map(|i| i.texture())),
+        ("emissiveTexture", m.emissive_texture().map(|i| i.texture())),
+        (
+            "transmissionTexture",
+            m.transmission()
+                .and_then(|t| t.transmission_texture())
+                .map(|i| i.texture()),
+        ),
+        (
+            "thicknessTexture",
+            m.volume()
+                .and_then(|v| v.thickness_texture())
+                .map(|i| i.texture()),
+        ),
+    ];
+    slots
+        .into_iter()
+        .filter_map(|(slot, t)| t.map(|t| (slot, t)))
+        .map(|(slot, t)| match t.source().source() {
+            gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
+                let file = percent_decode(uri);
+                let missing = base_dir.is_some_and(|d| !d.join(&file).is_file());
+                let file = crate::error::printable(&file);
+                if missing {
+                    format!(
+                        "{slot} names \"{file}\", which does not exist (ignored: textures are not read)"
+                    )
+                } else {
+                    format!("{slot} \"{file}\" ignored (textures are not read)")
+                }
+            }
+            _ => format!("{slot} (embedded) ignored (textures are not read)"),
+        })
+        .collect()
 }
 
 /// Standard base64 (RFC 4648, section 4) with optional padding; `None` on any other byte.
