@@ -44,7 +44,7 @@ pub trait Environment: Send + Sync {
     /// its neighbours: OpenGL's anisotropic filter (GL 4.6 §8.14.1, the
     /// `TEXTURE_MAX_ANISOTROPY` equations, after EXT_texture_filter_anisotropic). With
     /// `P_x`, `P_y` the footprint's two sides in texels ([`Environment::lod`] of each
-    /// derivative alone), `N = min(ceil(P_max/P_min), MAX_ANISOTROPY)` lookups at
+    /// derivative alone), `N = min(ceil(P_max/P_min), ceil(P_max), MAX_ANISOTROPY)` lookups at
     /// `λ = log2(P_max/N)` are spread evenly along the longer side and averaged. An
     /// isotropic footprint is one lookup at `log2 P_max`, the plain GL level; a stretched
     /// one (a sphere's rim, a grazing view) is no longer blurred across its short side to
@@ -57,8 +57,10 @@ pub trait Environment: Send + Sync {
         } else {
             (ly, lx, ddy)
         };
-        // ceil(P_max/P_min), NaN (a zero footprint) and infinity clamped to the limit.
-        let ratio = (lmax - lmin).exp2().ceil();
+        // ceil(P_max/P_min), NaN (a zero footprint) and infinity clamped to the limit; and
+        // no more lookups than the long side has texels, so a magnified footprint
+        // (P_max ≤ 1) stays one lookup, GL's magnification.
+        let ratio = (lmax - lmin).exp2().min(lmax.exp2()).ceil();
         let n = if ratio >= 1.0 {
             (ratio.min(MAX_ANISOTROPY as f32)) as u32
         } else {
@@ -186,7 +188,6 @@ pub(crate) fn normalized_derivative(d: Vec3, dd: Vec3) -> (Vec3, Vec3) {
     (n, (dd - n * n.dot(dd)) / len)
 }
 
-
 #[cfg(test)]
 mod tests {
     use std::sync::Mutex;
@@ -247,6 +248,8 @@ mod tests {
         let l = lookups(Vec3::X * 4.0, Vec3::ZERO);
         assert_eq!(l.len(), MAX_ANISOTROPY as usize);
         assert!(l.iter().all(|&(_, lod)| (lod - 4.0).abs() < 1e-6));
+        // Magnified (under a texel along its long side), however stretched: one lookup.
+        assert_eq!(lookups(Vec3::X / 128.0, Vec3::ZERO).len(), 1);
         // No footprint at all: one lookup; −∞ is clamped to level 0 by the lookup itself.
         let l = lookups(Vec3::ZERO, Vec3::ZERO);
         assert_eq!(l.len(), 1);

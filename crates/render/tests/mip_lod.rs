@@ -56,9 +56,7 @@ fn mipmapped_chrome_is_nearer_a_supersampled_truth_than_point_sampling() {
         let mask: Vec<bool> = (0..W * H)
             .map(|i| {
                 let (x, y) = (i % W, i / W);
-                (0..SS * SS).all(|k| {
-                    fine[((y * SS + k / SS) * W * SS + x * SS + k % SS) as usize]
-                })
+                (0..SS * SS).all(|k| fine[((y * SS + k / SS) * W * SS + x * SS + k % SS) as usize])
             })
             .collect();
         // Point sampling: one trace sample at each pixel centre, the finest level.

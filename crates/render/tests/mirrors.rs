@@ -577,12 +577,9 @@ fn the_final_stencil_holds_the_level_each_pixel_reached() {
             let d = pixel_ray(&s.camera, w, h, x, y);
             let at = |z: f32| d * (z.abs() / d.z.abs());
             let (a, b) = (at(-2.0), at(-6.0));
-            let inside = |p: Vec3, half: f32, margin: f32| {
-                p.x.abs().max(p.y.abs()) < half - margin
-            };
-            let outside = |p: Vec3, half: f32, margin: f32| {
-                p.x.abs().max(p.y.abs()) > half + margin
-            };
+            let inside = |p: Vec3, half: f32, margin: f32| p.x.abs().max(p.y.abs()) < half - margin;
+            let outside =
+                |p: Vec3, half: f32, margin: f32| p.x.abs().max(p.y.abs()) > half + margin;
             // Pixels within a twentieth of a pixel-ish margin of an edge are left out.
             let expected = if inside(b, 1.5, 0.15) {
                 2
@@ -614,7 +611,9 @@ fn a_mirror_multiplies_by_its_tint_by_default_and_blends_when_asked() {
     let keys = "tint = [0.75, 0.80, 0.85]\nopaque_color = [0.25, 0.27, 0.30]";
     for (mode, shown) in [
         ("", &(|c: Vec3| tint * c) as &dyn Fn(Vec3) -> Vec3),
-        ("tint_mode = \"blend\"\ntint_alpha = 0.2", &|c: Vec3| 0.2 * tint + 0.8 * c),
+        ("tint_mode = \"blend\"\ntint_alpha = 0.2", &|c: Vec3| {
+            0.2 * tint + 0.8 * c
+        }),
     ] {
         let s = scene(
             &facing_pair(1, &format!("{keys}\n{mode}"))
@@ -624,7 +623,10 @@ fn a_mirror_multiplies_by_its_tint_by_default_and_blends_when_asked() {
         let px = |x, y| Vec3::from(img.get_pixel(x, y).0);
         for (x, seen) in [(22, grey), (16, opaque)] {
             let (got, want) = (px(x, 16), shown(seen));
-            assert!((got - want).abs().max_element() < 1e-5, "{mode:?} ({x}, 16): {got} vs {want}");
+            assert!(
+                (got - want).abs().max_element() < 1e-5,
+                "{mode:?} ({x}, 16): {got} vs {want}"
+            );
         }
     }
 }

@@ -515,7 +515,10 @@ trace_depth = 3
     assert!(matches!(e.kind(), ErrorKind::Conflict { .. }), "{e}");
     assert!(e.to_string().contains("tint_mode = \"blend\""), "{e}");
     let e = parse_err("[[mirror]]\nquad = { u = [1, 0, 0], v = [0, 1, 0] }\ntint_mode = \"mix\"\n");
-    assert!(e.to_string().contains("multiply") && e.to_string().contains("blend"), "{e}");
+    assert!(
+        e.to_string().contains("multiply") && e.to_string().contains("blend"),
+        "{e}"
+    );
 }
 
 #[test]

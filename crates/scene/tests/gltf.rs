@@ -610,7 +610,9 @@ fn pyramid(materials: &[&str], textures: &str) -> String {
         vec![r#"{"attributes": {"POSITION": 0}, "indices": 1}"#.to_owned()]
     } else {
         (0..materials.len())
-            .map(|k| format!(r#"{{"attributes": {{"POSITION": 0}}, "indices": 1, "material": {k}}}"#))
+            .map(|k| {
+                format!(r#"{{"attributes": {{"POSITION": 0}}, "indices": 1, "material": {k}}}"#)
+            })
             .collect()
     };
     format!(
@@ -644,7 +646,10 @@ fn a_mesh_without_normals_gets_flat_normals_as_the_spec_requires() {
         let n = (b - a).cross(c - a).normalize();
         for i in t {
             let vn = m.normals[*i as usize];
-            assert!((vn - n).length() < 1e-5, "corner normal {vn}, face normal {n}");
+            assert!(
+                (vn - n).length() < 1e-5,
+                "corner normal {vn}, face normal {n}"
+            );
         }
         if !faces.iter().any(|f| (*f - n).length() < 1e-5) {
             faces.push(n);
@@ -658,7 +663,11 @@ fn a_mesh_without_normals_gets_flat_normals_as_the_spec_requires() {
     let smooth = gltf::from_slice(pyramid(&[], "").as_bytes(), None, Normals::Smooth).unwrap();
     let s = &smooth[0].mesh;
     let apex = s.positions.iter().position(|p| p.y == 1.0).unwrap();
-    assert!((s.normals[apex] - Vec3::Y).length() < 1e-5, "{}", s.normals[apex]);
+    assert!(
+        (s.normals[apex] - Vec3::Y).length() < 1e-5,
+        "{}",
+        s.normals[apex]
+    );
 }
 
 #[test]
@@ -697,9 +706,17 @@ fn transmission_is_thin_unless_a_volume_is_given_and_each_simplification_is_repo
     let w: Vec<&Vec<String>> = prims.iter().map(|p| &p.material_warnings).collect();
     // One line per simplification, each naming its material.
     assert_eq!(w[0].len(), 1, "{:?}", w[0]);
-    assert!(w[0][0].starts_with("material \"thin\": thin-walled"), "{:?}", w[0]);
+    assert!(
+        w[0][0].starts_with("material \"thin\": thin-walled"),
+        "{:?}",
+        w[0]
+    );
     assert_eq!(w[1].len(), 1, "{:?}", w[1]);
-    assert!(w[1][0].starts_with("material \"solid\": a volume refracted once"), "{:?}", w[1]);
+    assert!(
+        w[1][0].starts_with("material \"solid\": a volume refracted once"),
+        "{:?}",
+        w[1]
+    );
     assert_eq!(
         w[2],
         &vec!["material \"rough metal\": roughness 0.7 drawn as a perfect mirror (env-mapped chrome is roughness 0)".to_owned()]
@@ -710,7 +727,11 @@ fn transmission_is_thin_unless_a_volume_is_given_and_each_simplification_is_repo
         "{:?}",
         w[3]
     );
-    assert!(w[3][1].contains("normalTexture \"Cargo.toml\" ignored"), "{:?}", w[3]);
+    assert!(
+        w[3][1].contains("normalTexture \"Cargo.toml\" ignored"),
+        "{:?}",
+        w[3]
+    );
     assert!(w[3][2].contains("drawn as Phong"), "{:?}", w[3]);
     assert!(prims.iter().all(|p| p.mesh_warnings.is_empty()));
 }

@@ -173,7 +173,8 @@ fn corridor(depth: u32, tint: &str) -> scene::Scene {
 
 #[test]
 fn planar_mirrors_blend_their_tint_and_turn_opaque_at_the_depth() {
-    let tint = "tint = [1, 0, 0]\ntint_mode = \"blend\"\ntint_alpha = 0.25\nopaque_color = [0, 0, 1]";
+    let tint =
+        "tint = [1, 0, 0]\ntint_mode = \"blend\"\ntint_alpha = 0.25\nopaque_color = [0, 0, 1]";
     for depth in [0u32, 1, 2, 4, 7] {
         let scene = corridor(depth, tint);
         let tracer = common::tracer(&scene);

@@ -152,7 +152,9 @@ fn read(
                     let node_name = node
                         .name()
                         .map_or_else(|| format!("node{}", node.index()), str::to_owned);
-                    read_mesh(&mesh, &node_name, world, &buffers, normals, base_dir, &mut out)?;
+                    read_mesh(
+                        &mesh, &node_name, world, &buffers, normals, base_dir, &mut out,
+                    )?;
                 }
                 stack.extend(node.children().map(|c| (c, world, depth + 1)));
             }
@@ -639,7 +641,10 @@ pub fn map_material(m: &gltf::Material, base_dir: Option<&Path>) -> (Material, V
     let base = Vec3::new(r, g, b);
     let mut notes = texture_notes(m, base_dir);
     if m.emissive_factor() != [0.0; 3] {
-        notes.push(format!("emission {:?} ignored (nothing emits light)", m.emissive_factor()));
+        notes.push(format!(
+            "emission {:?} ignored (nothing emits light)",
+            m.emissive_factor()
+        ));
     }
     if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
         notes.push(format!("alphaMode {:?} drawn opaque", m.alpha_mode()));
@@ -649,7 +654,9 @@ pub fn map_material(m: &gltf::Material, base_dir: Option<&Path>) -> (Material, V
     let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
     if transmission > 0.0 {
         if transmission < 1.0 {
-            notes.push(format!("transmission {transmission} drawn as full transmission"));
+            notes.push(format!(
+                "transmission {transmission} drawn as full transmission"
+            ));
         }
         let volume = m.volume().filter(|v| v.thickness_factor() > 0.0);
         let ior = m.ior().unwrap_or(1.5);
@@ -724,13 +731,19 @@ pub fn map_material(m: &gltf::Material, base_dir: Option<&Path>) -> (Material, V
 fn texture_notes(m: &gltf::Material, base_dir: Option<&Path>) -> Vec<String> {
     let pbr = m.pbr_metallic_roughness();
     let slots = [
-        ("baseColorTexture", pbr.base_color_texture().map(|i| i.texture())),
+        (
+            "baseColorTexture",
+            pbr.base_color_texture().map(|i| i.texture()),
+        ),
         (
             "metallicRoughnessTexture",
             pbr.metallic_roughness_texture().map(|i| i.texture()),
         ),
         ("normalTexture", m.normal_texture().map(|i| i.texture())),
-        ("occlusionTexture", m.occlusion_texture().map(|i| i.texture())),
+        (
+            "occlusionTexture",
+            m.occlusion_texture().map(|i| i.texture()),
+        ),
         ("emissiveTexture", m.emissive_texture().map(|i| i.texture())),
         (
             "transmissionTexture",
