@@ -1,7 +1,7 @@
 //! The stencil algorithm, "normal first, reflected area next" (the seed), per
 //! the benchmark's mirror scenes (docs/bench-scenes.md, scenes d and e): the world without mirrors is already drawn; for each visible
 //! mirror, mark its pixels in the stencil, clear their depth, draw the reflected world there,
-//! recurse into the mirrors seen in it, and blend the tint over the reflection (which also
+//! recurse into the mirrors seen in it, and apply the tint to the reflection (which also
 //! writes the mirror's depth and puts the stencil back).
 
 use glam::Vec4;
