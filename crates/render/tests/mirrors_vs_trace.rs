@@ -126,8 +126,10 @@ fn two_mirrors_at_an_angle_match_the_tracer() {
         mirror_depth = 3
         "#,
     );
-    // measured 95.7 dB; 94 dB allows 1.48x the squared error of today's render
-    assert!(compare("two mirrors at 90°", &s).psnr >= 94.0);
+    // measured 93.9 dB with the multiplying tint (95.7 dB with the lecture's blend, whose
+    // 0.2 of flat tint hid a fifth of each level's difference); 92 dB allows 1.55x the
+    // squared error of today's render
+    assert!(compare("two mirrors at 90°", &s).psnr >= 92.0);
 }
 
 #[test]
