@@ -54,8 +54,9 @@ fn projection_flag_resamples_the_same_environment() {
     let loaded = render(GLASS, &dir.path().join("loaded.png"), &[]);
     // (Not the sphere map: the background looks away from the viewer, into the map's rim,
     // where it is coarsest; the render crate's tests compare it on chrome.)
-    // Measured 38.52, 33.15 and 39.86 dB: each bound allows about 1.4x today's squared error.
-    for (projection, at_least) in [("cube", 37.0), ("octahedral", 31.5), ("paraboloid", 38.5)] {
+    // Measured 37.18, 35.98 and 36.87 dB (the scene's 1024x512 panorama held at 256):
+    // each bound allows about 1.4x today's squared error.
+    for (projection, at_least) in [("cube", 35.7), ("octahedral", 34.5), ("paraboloid", 35.4)] {
         let other = render(
             GLASS,
             &dir.path().join(format!("{projection}.png")),

@@ -179,9 +179,20 @@ fn technique_scenes_say_what_they_demonstrate() {
         .filter(|o| o.name.starts_with("cubes/"))
         .collect();
     assert_eq!(parts.len(), 2);
-    assert!(parts.iter().any(
-        |o| matches!(o.material, Material::Glass(ref g) if (g.ior.mean() - 1.45).abs() < 1e-6)
-    ));
+    // The glass cube has KHR_materials_transmission and no KHR_materials_volume: thin, so
+    // unbent (index 1), and its index of 1.45 named in the warning that says so.
+    assert!(
+        parts
+            .iter()
+            .any(|o| matches!(o.material, Material::Glass(ref g) if g.ior.mean() == 1.0))
+    );
+    assert!(
+        gltf.warnings
+            .iter()
+            .any(|w| w.contains("thin-walled") && w.contains("index 1.45")),
+        "{:?}",
+        gltf.warnings
+    );
     assert!(
         parts
             .iter()
