@@ -4,15 +4,22 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+
+use crate::out::errln;
 use image::RgbImage;
 
-/// Loads the scene at `path`, or the built-in default scene. A scene error keeps its type,
-/// so that `main` shows the line it is about with a caret ([`scene_excerpt`]).
+/// Loads the scene at `path`, or the built-in default scene, and prints on stderr a
+/// warning line for each thing reading it simplified (`Scene::warnings`). A scene error keeps
+/// its type, so that `main` shows the line it is about with a caret ([`scene_excerpt`]).
 pub fn load_scene(path: Option<&Path>) -> Result<scene::Scene> {
-    match path {
-        Some(p) => Ok(scene::load(p)?),
-        None => Ok(scene::default_scene()),
+    let scene = match path {
+        Some(p) => scene::load(p)?,
+        None => scene::default_scene(),
+    };
+    for w in &scene.warnings {
+        errln!("warning: {}", crate::out::printable(w));
     }
+    Ok(scene)
 }
 
 /// The source line and caret of the scene error in `err`'s chain, if it has one: a scene's

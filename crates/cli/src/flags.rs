@@ -174,7 +174,8 @@ pub struct QuietArg {
 /// The help of an image output: its format follows the extension, from the one list.
 pub fn image_output_help(what: &str) -> String {
     format!(
-        "{what}; the format follows the extension: {}",
+        "{what}; the format follows the extension: {} (PNG and JPEG are sRGB and clip \
+         radiance above 1, there is no tone mapping yet; .hdr and .exr keep it linear)",
         envmap::io::Format::list()
     )
 }

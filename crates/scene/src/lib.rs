@@ -60,7 +60,7 @@ pub use material::{
     Checker, Glass, Interfaces, Ior, Material, MirrorMaterial, MirrorShading, Phong,
 };
 pub use mesh::{Aabb, Mesh};
-pub use mirror::Mirror;
+pub use mirror::{Mirror, TintMode};
 pub use object::Object;
 pub use scene_environment::{EnvironmentError, SceneEnvironment};
 pub use settings::{EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size};
@@ -83,6 +83,9 @@ pub struct Scene {
     pub settings: Settings,
     /// The file it was read from (`None` for the default scene and text).
     pub source: Option<PathBuf>,
+    /// What reading simplified, one line each, without repeats (a glTF material drawn
+    /// approximately, a texture not read): the command line prints them as warnings.
+    pub warnings: Vec<String>,
 }
 
 impl Scene {

@@ -179,9 +179,20 @@ fn technique_scenes_say_what_they_demonstrate() {
         .filter(|o| o.name.starts_with("cubes/"))
         .collect();
     assert_eq!(parts.len(), 2);
-    assert!(parts.iter().any(
-        |o| matches!(o.material, Material::Glass(ref g) if (g.ior.mean() - 1.45).abs() < 1e-6)
-    ));
+    // The glass cube has KHR_materials_transmission and no KHR_materials_volume: thin, so
+    // unbent (index 1), and its index of 1.45 named in the warning that says so.
+    assert!(
+        parts
+            .iter()
+            .any(|o| matches!(o.material, Material::Glass(ref g) if g.ior.mean() == 1.0))
+    );
+    assert!(
+        gltf.warnings
+            .iter()
+            .any(|w| w.contains("thin-walled") && w.contains("index 1.45")),
+        "{:?}",
+        gltf.warnings
+    );
     assert!(
         parts
             .iter()
@@ -327,9 +338,10 @@ fn check_bench_light(s: &Scene) {
 fn check_bench_mirror(m: &scene::Mirror) {
     assert_eq!(m.tint, Vec3::new(0.75, 0.80, 0.85));
     assert_eq!(m.tint_alpha, 0.2);
+    assert_eq!(m.tint_mode, scene::TintMode::Blend);
     assert_eq!(m.opaque_color, Vec3::new(0.25, 0.27, 0.30));
     // out = 0.2 tint + 0.8 reflection.
-    let out = m.blend(Vec3::ONE);
+    let out = m.shown(Vec3::ONE);
     assert!(
         (out - (0.2 * m.tint + Vec3::splat(0.8)))
             .abs()

@@ -1,7 +1,7 @@
 //! The stencil algorithm, "normal first, reflected area next" (the seed), per
 //! the benchmark's mirror scenes (docs/bench-scenes.md, scenes d and e): the world without mirrors is already drawn; for each visible
 //! mirror, mark its pixels in the stencil, clear their depth, draw the reflected world there,
-//! recurse into the mirrors seen in it, and blend the tint over the reflection (which also
+//! recurse into the mirrors seen in it, and apply the tint to the reflection (which also
 //! writes the mirror's depth and puts the stencil back).
 
 use glam::Vec4;
@@ -126,6 +126,8 @@ fn draw_level<'a>(
             ColorMask::NONE,
         );
         draw_mirror(frame, ctx, mesh, world, &mark, Vec4::ZERO)?;
+        // The level reached, kept for the final stencil (the tint pass below takes it back).
+        frame.note_stencil();
         passes
             .log
             .pass(frame, &format!("L{}-{name}-mark", level + 1));
@@ -150,8 +152,12 @@ fn draw_level<'a>(
         // 4. Mirrors seen in this mirror.
         draw_level(frame, passes, &inner, level + 1, Some(i))?;
         // 5. The tint over the reflection; writes the mirror's depth, stencil back to level.
+        let (blend, color) = match m.tint_mode {
+            scene::TintMode::Multiply => (Blend::MULTIPLY, m.tint.extend(1.0)),
+            scene::TintMode::Blend => (Blend::TINT, m.tint.extend(m.tint_alpha)),
+        };
         let tint = raster::DrawState {
-            blend: Some(Blend::TINT),
+            blend: Some(blend),
             ..mirror_state(
                 ctx,
                 world,
@@ -167,7 +173,7 @@ fn draw_level<'a>(
                 ColorMask::ALL,
             )
         };
-        draw_mirror(frame, ctx, mesh, world, &tint, m.tint.extend(m.tint_alpha))?;
+        draw_mirror(frame, ctx, mesh, world, &tint, color)?;
         passes
             .log
             .pass(frame, &format!("L{}-{name}-tint", level + 1));
