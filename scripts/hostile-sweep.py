@@ -50,7 +50,7 @@ REPO = Path(__file__).resolve().parent.parent
 TIMEOUT_S = 20.0
 ADDRESS_SPACE = 8 << 30
 OLD = b"an old file: a failed run must leave these bytes as they are\n"
-FAMILIES = ["scenes", "meshes", "images", "cli"]
+FAMILIES = ["scenes", "budget", "meshes", "images", "cli"]
 BAD = [
     "PANIC",
     "ABORT",
@@ -335,6 +335,66 @@ def scene_texts():
         ("sphere-map file fifo", obj + 'material = { type = "mirror", shading = "sphere-map" }\nenvironment = { kind = "sphere-map", file = "fifo.hdr" }\n'),
     ]
     return [(n, s.encode() if isinstance(s, str) else s) for n, s in t]
+
+
+def budget_cases():
+    """Jobs whose parts each fit their own bound but whose sum does not: each must be
+    refused, with the estimate and the limit, before it allocates (the memory budget), or
+    finish within the timeout."""
+    obj = "[[object]]\nmesh = { primitive = \"uv-sphere\" }\n"
+    spheres = "".join(
+        f'[[object]]\nmesh = {{ primitive = "uv-sphere", segments = 2047, rings = {2047 - i} }}\n'
+        for i in range(40))
+    heavy = '[[object]]\nmesh = { primitive = "icosphere", subdivisions = 8 }\n'
+    facing = ('[[mirror]]\nquad = { center = [3, 1, 0], u = [0, 0, 3], v = [0, 1, 0] }\n'
+              '[[mirror]]\nquad = { center = [-3, 1, 0], u = [0, 0, -3], v = [0, 1, 0] }\n')
+    cubes = (obj + 'material = { type = "mirror" }\nenvironment = { kind = "dynamic", size = 4096 }\n') * 20
+    maps = (obj + 'material = { type = "mirror", shading = "sphere-map" }\n'
+            'environment = { kind = "sphere-map", view = "camera", size = 4096 }\n') * 30
+    # One 200k-vertex mesh placed by 400 nodes: decoded once, placed 400 times.
+    n = 200_000
+    positions = b"".join(struct.pack("<3f", (i % 1000) * 1e-3, (i // 1000) * 1e-3, (i % 7) * 1e-3)
+                         for i in range(n))
+    indices = b"".join(struct.pack("<3I", i, i + 1, i + 2) for i in range(0, n - 2, 3))
+    doc = {
+        "asset": {"version": "2.0"}, "scene": 0,
+        "scenes": [{"nodes": list(range(400))}],
+        "nodes": [{"mesh": 0, "translation": [i * 2.0, 0, 0]} for i in range(400)],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": n, "type": "VEC3",
+             "min": [0, 0, 0], "max": [1, 1, 1]},
+            {"bufferView": 1, "componentType": 5125, "count": len(indices) // 4, "type": "SCALAR"},
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": len(positions)},
+            {"buffer": 0, "byteOffset": len(positions), "byteLength": len(indices)},
+        ],
+        "buffers": [{"uri": "m.bin", "byteLength": len(positions) + len(indices)}],
+    }
+    instanced = {"m.gltf": json.dumps(doc).encode(), "m.bin": positions + indices}
+    texts = [
+        ("40 distinct 4M-vertex spheres", spheres, {}),
+        ("20 dynamic cube maps of 4096", cubes, {}),
+        ("30 sphere maps of 4096", maps, {}),
+        ("environment baked to 6x8192^2", '[environment]\nprocedural = "sky"\n'
+         'bake = { layout = "cube", size = 8192 }\n' + obj, {}),
+        ("400 instances of a 200k-vertex glTF mesh", '[[object]]\nmesh = { file = "m.gltf" }\n',
+         instanced),
+        ("facing mirrors depth 255 over 1.3M triangles", facing + heavy +
+         "[settings]\nmirror_depth = 255\n", {}),
+    ]
+    cases = []
+    for name, text, extra in texts:
+        files = dict(extra, **{"s.toml": text.encode()})
+        cases += check_and_render("budget", name, files)
+        cases.append(Case("budget", f"{name}: trace",
+                          ["trace", "s.toml", "--size", "16x9", "-q", "-o", "out.hdr"],
+                          files, old=["out.hdr"]))
+    cases.append(Case("budget", "bake --face-size 4096 to an 8192-wide panorama",
+                      ["bake", "--at", "0,0,0", "--face-size", "4096", "--to", "equirect",
+                       "-o", "out.exr"], {}, old=["out.exr"]))
+    return cases
 
 
 def check_and_render(family, name, files):
@@ -1147,6 +1207,8 @@ def main():
         cases = []
         if "scenes" in families:
             cases += scene_cases()
+        if "budget" in families:
+            cases += budget_cases()
         if "meshes" in families:
             cases += mesh_cases()
         if "images" in families:
