@@ -498,7 +498,15 @@ fn encode_to_memory(
                 .map_err(enc)?;
         }
         Format::Hdr => {
-            let px: Vec<image::Rgb<f32>> = img.pixels().copied().collect();
+            // Radiance RGBE holds values below 2^127 (its exponent byte is 128 + e): the
+            // encoder's exponent overflows beyond (found by fuzzing: huge finite values
+            // summed by a filter become infinite). Larger values and infinities are written
+            // as the largest it holds, NaN (no radiance at all) as 0.
+            const RGBE_MAX: f32 = 1.69e38;
+            let px: Vec<image::Rgb<f32>> = img
+                .pixels()
+                .map(|p| image::Rgb(p.0.map(|c| if c.is_nan() { 0.0 } else { c.min(RGBE_MAX) })))
+                .collect();
             image::codecs::hdr::HdrEncoder::new(&mut buf)
                 .encode(&px, w as usize, h as usize)
                 .map_err(enc)?;
