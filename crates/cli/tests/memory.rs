@@ -242,11 +242,7 @@ fn estimating_reads_no_pipe_as_an_image() {
     // estimate passes over what is not a regular file, and the loader refuses it.
     let tmp = tempfile::tempdir().unwrap();
     let fifo = tmp.path().join("fifo.png");
-    let made = std::process::Command::new("mkfifo")
-        .arg(&fifo)
-        .status()
-        .unwrap();
-    assert!(made.success());
+    common::mkfifo(&fifo);
     let scene = tmp.path().join("env.toml");
     std::fs::write(&scene, "[environment]\nfile = \"fifo.png\"\n").unwrap();
     let runs: [&[&str]; 2] = [

@@ -73,13 +73,7 @@ fn a_mesh_or_map_that_is_not_a_file_says_what_it_is() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("folder")).unwrap();
     let fifo = dir.path().join("fifo");
-    assert!(
-        std::process::Command::new("mkfifo")
-            .arg(&fifo)
-            .status()
-            .unwrap()
-            .success()
-    );
+    common::mkfifo(&fifo);
     let cases = [
         ("folder", "/folder is a folder, not a mesh file"),
         ("fifo", "/fifo is a named pipe (fifo), not a mesh file"),

@@ -131,11 +131,7 @@ fn render_writes_through_a_symlink_and_refuses_a_pipe() {
         "the symlink's target holds the picture"
     );
     let fifo = tmp.path().join("fifo.png");
-    let made = std::process::Command::new("mkfifo")
-        .arg(&fifo)
-        .status()
-        .unwrap();
-    assert!(made.success());
+    common::mkfifo(&fifo);
     let mut c = speculum();
     c.args(["render", "--size", "16x9", "-o"]).arg(&fifo);
     let e = fails(c);

@@ -39,6 +39,15 @@ pub fn fails(mut c: Command) -> String {
     stderr
 }
 
+/// Makes a named pipe at `path` (with the system's `mkfifo`).
+pub fn mkfifo(path: &Path) {
+    let made = Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .expect("run mkfifo");
+    assert!(made.success(), "mkfifo {}", path.display());
+}
+
 /// An 8-bit RGB image file.
 pub fn load(path: &Path) -> image::RgbImage {
     image::open(path)
