@@ -6,7 +6,7 @@
 
 use budget::Estimate;
 use raster::{MAX_PENDING_BYTES, TILE};
-use scene::memory::{cube_map_bytes, sphere_map_bytes};
+use scene::memory::{cube_map_bytes, map_with_mips_bytes, sphere_map_bytes};
 use scene::{ObjectEnvironment, Scene, SphereMapSource, SphereMapView};
 
 use crate::{FrameOptions, RenderError};
@@ -74,7 +74,7 @@ pub fn estimate(
         let size = envmap::equivalent_size(options.projection_size.unwrap_or(512), p);
         e.add(
             format!("the environment resampled into {p}"),
-            envmap::texel_count(p, size) * 16 * 4 / 3,
+            map_with_mips_bytes(envmap::texel_count(p, size)),
         );
     }
     let (mut per_view, mut cubes) = ((0usize, 0u64), (0usize, 0u64));
@@ -126,10 +126,7 @@ pub fn check(
 ) -> Result<(), RenderError> {
     let mut e = estimate(scene, width, height, options)?;
     e.extend(extra);
-    let name = scene.source.as_ref().map_or_else(
-        || "the default scene".to_owned(),
-        |p| p.display().to_string(),
-    );
+    let name = scene.display_name();
     e.check(&format!("rasterizing {name} at {width}x{height}"))?;
     Ok(())
 }

@@ -94,6 +94,14 @@ impl Scene {
         load(path)
     }
 
+    /// How messages name the scene: its file, or "the default scene".
+    pub fn display_name(&self) -> String {
+        self.source.as_ref().map_or_else(
+            || "the default scene".to_owned(),
+            |p| p.display().to_string(),
+        )
+    }
+
     /// Total triangles over all objects.
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()

@@ -80,12 +80,17 @@ pub fn estimate(scene: &Scene) -> Result<Estimate, EnvironmentError> {
     Ok(e)
 }
 
+/// A map of `texels` texels with its mip levels.
+pub fn map_with_mips_bytes(texels: u64) -> u64 {
+    texels.saturating_mul(TEXEL_WITH_MIPS)
+}
+
 /// A sphere map of `size`² texels with its mip levels.
 pub fn sphere_map_bytes(size: u32) -> u64 {
-    u64::from(size) * u64::from(size) * TEXEL_WITH_MIPS
+    map_with_mips_bytes(u64::from(size) * u64::from(size))
 }
 
 /// A cube map of six `size`² faces with their mip levels.
 pub fn cube_map_bytes(size: u32) -> u64 {
-    6 * u64::from(size) * u64::from(size) * TEXEL_WITH_MIPS
+    map_with_mips_bytes(6 * u64::from(size) * u64::from(size))
 }

@@ -28,10 +28,7 @@ pub fn estimate(scene: &Scene, width: u32, height: u32) -> Result<Estimate, Trac
 /// Refuses to trace `scene` at `width` x `height` when [`estimate`] exceeds the memory limit.
 pub fn check(scene: &Scene, width: u32, height: u32) -> Result<(), TraceError> {
     let e = estimate(scene, width, height)?;
-    let name = scene.source.as_ref().map_or_else(
-        || "the default scene".to_owned(),
-        |p| p.display().to_string(),
-    );
+    let name = scene.display_name();
     e.check(&format!("ray-tracing {name} at {width}x{height}"))
         .map_err(TraceError::from)
 }

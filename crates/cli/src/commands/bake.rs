@@ -93,8 +93,7 @@ pub fn run(args: Args) -> Result<()> {
     )
     .add(
         format!("the {layout} written"),
-        // Texels, and the image encoded from them.
-        envmap::texel_count(layout.projection(), size) * (16 + 12),
+        envmap::io::written_map_bytes(layout, size),
     );
     render::memory::check(&scene, args.face_size, args.face_size, &options, bake)?;
     let quiet = args.flags.quiet.quiet;

@@ -182,8 +182,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     )
     .add(
         format!("the {to} written"),
-        // Texels, and the image encoded from them.
-        envmap::texel_count(to.projection(), size) * (16 + 12),
+        envmap::io::written_map_bytes(to, size),
     );
     job.check(&format!("converting {}", args.input.display()))?;
     let loaded_in = start.elapsed();

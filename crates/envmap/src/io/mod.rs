@@ -189,6 +189,12 @@ const DECODE_BYTES_PER_PIXEL: u64 = 16 + 12;
 /// ([`DECODE_BYTES_PER_PIXEL`]), its 16-byte texel and a third more for its mip levels.
 const MAP_BYTES_PER_PIXEL: u64 = DECODE_BYTES_PER_PIXEL + 16 * 4 / 3;
 
+/// What writing a `layout` map of size parameter `size` takes: its 16-byte texels and the
+/// RGB f32 image encoded from them.
+pub fn written_map_bytes(layout: crate::Layout, size: u32) -> u64 {
+    crate::texel_count(layout.projection(), size) * (16 + 12)
+}
+
 /// What loading an environment map of `pixels` pixels takes: decoding, texels, mip levels.
 pub fn map_bytes(pixels: u64) -> u64 {
     pixels.saturating_mul(MAP_BYTES_PER_PIXEL)
