@@ -191,8 +191,8 @@ const MAP_BYTES_PER_PIXEL: u64 = DECODE_BYTES_PER_PIXEL + 16 * 4 / 3;
 
 /// What writing a `layout` map of size parameter `size` takes: its 16-byte texels and the
 /// RGB f32 image encoded from them.
-pub fn written_map_bytes(layout: crate::Layout, size: u32) -> u64 {
-    crate::texel_count(layout.projection(), size) * (16 + 12)
+pub fn written_map_bytes(layout: crate::layout::Layout, size: u32) -> u64 {
+    crate::convert::texel_count(layout.projection(), size) * (16 + 12)
 }
 
 /// What loading an environment map of `pixels` pixels takes: decoding, texels, mip levels.
