@@ -13,9 +13,12 @@ REF=${BENCH_DIR:-../shared/bench}
 BIN=${SPECULUM:-target/release/speculum}
 out=$(mktemp)
 for round in $(seq "$ROUNDS"); do
-  for s in boxes envsphere spheremap refract mirror mirrors2; do
+  for s in boxes envsphere spheremap refract mirror mirrors2 studio-chrome; do
     if [ "$s" = boxes ]; then
       ref=$(LP_NUM_THREADS=2 "$PY" bench/lit_boxes_reference.py --bench-dir "$REF" --frames "$FRAMES" | tail -1)
+    elif [ "$s" = studio-chrome ]; then
+      ref=$(LP_NUM_THREADS=2 "$PY" bench/studio_chrome_reference.py --bench-dir "$REF" --speculum "$BIN" \
+        --frames "$FRAMES" | tail -1)
     else
       ref=$(LP_NUM_THREADS=2 "$PY" "$REF/gl_reference.py" --scene "$s" --bench "$FRAMES" --warmup 3 --json /dev/null \
         | grep -o 'median *[0-9.]*' | grep -o '[0-9.]*$' | sed 's/^/median_ms=/')
