@@ -11,6 +11,11 @@ start from the same level-0 texels; the mip levels are GL's own (glGenerateMipma
 is an RGBA16F colour buffer, so the HDRI's highlights are kept as speculum's f32 framebuffer
 keeps them; `--save` encodes it to sRGB 8-bit, clamped, as speculum writes a PNG.
 
+speculum filters anisotropically (up to 16 lookups) wherever the footprint is stretched;
+`--anisotropy 16` asks llvmpipe for the same. Mesa 22.3's llvmpipe then writes wrong texels
+(white or black dots) along the cube-face seams on the sphere, about 0.1% of the pixels: time
+it, but compare images at `--anisotropy 1`.
+
 Usage (after ../shared/bench/setup.sh and cargo build --release):
     LP_NUM_THREADS=2 ~/.cache/speculum-bench/venv/bin/python bench/studio_chrome_reference.py \
         --bench-dir ../shared/bench --frames 20 [--anisotropy 16] [--save out.png]
@@ -223,7 +228,8 @@ def main():
     r = ref.Renderer(args.width, args.height)
     GL = ref.GL
     supported, top, how = anisotropy_support(GL)
-    print("anisotropic filtering: %s, max %.0f" % (how, top) if supported else "anisotropic filtering: " + how)
+    print("anisotropic filtering: supported (%s), max %.0f" % (how, top) if supported
+          else "anisotropic filtering: not supported, " + how)
     if args.anisotropy > 1 and not supported:
         raise SystemExit("--anisotropy %g asked for, but this GL offers none: run with --anisotropy 1"
                          % args.anisotropy)
