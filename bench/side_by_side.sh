@@ -13,17 +13,28 @@ REF=${BENCH_DIR:-../shared/bench}
 BIN=${SPECULUM:-target/release/speculum}
 out=$(mktemp)
 for round in $(seq "$ROUNDS"); do
-  for s in boxes envsphere spheremap refract mirror mirrors2 studio-chrome; do
+  for s in boxes envsphere spheremap refract mirror mirrors2 studio-chrome studio-chrome-trilinear; do
+    scene=$s
+    flags=()
     if [ "$s" = boxes ]; then
       ref=$(LP_NUM_THREADS=2 "$PY" bench/lit_boxes_reference.py --bench-dir "$REF" --frames "$FRAMES" | tail -1)
-    elif [ "$s" = studio-chrome ]; then
+    elif [ "$s" = studio-chrome ] || [ "$s" = studio-chrome-trilinear ]; then
+      # The default lookup path filters anisotropically (up to 16 lookups), so llvmpipe is
+      # asked for the same; the trilinear row turns it off on both sides.
+      aniso=16
+      if [ "$s" = studio-chrome-trilinear ]; then
+        aniso=1
+        scene=studio-chrome
+        flags=(--anisotropy 1)
+      fi
       ref=$(LP_NUM_THREADS=2 "$PY" bench/studio_chrome_reference.py --bench-dir "$REF" --speculum "$BIN" \
-        --frames "$FRAMES" | tail -1)
+        --frames "$FRAMES" --anisotropy "$aniso" | tail -1)
     else
       ref=$(LP_NUM_THREADS=2 "$PY" "$REF/gl_reference.py" --scene "$s" --bench "$FRAMES" --warmup 3 --json /dev/null \
         | grep -o 'median *[0-9.]*' | grep -o '[0-9.]*$' | sed 's/^/median_ms=/')
     fi
-    ours=$("$BIN" bench "scenes/bench/$s.toml" --size 1920x1080 --threads 2 --frame-count "$FRAMES" | tail -1)
+    ours=$("$BIN" bench "scenes/bench/$scene.toml" --size 1920x1080 --threads 2 --frame-count "$FRAMES" \
+      "${flags[@]}" | tail -1)
     echo "$s ${ref#median_ms=} ${ours#median_ms=}" >> "$out"
   done
 done

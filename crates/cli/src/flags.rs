@@ -30,14 +30,22 @@ pub struct TechniqueArgs {
     /// samples the finest level bilinearly.
     #[arg(long, value_name = "FILTER", value_parser = names::<Filter>())]
     pub envmap_filter: Option<Filter>,
+    /// The most lookups the rasterizer's anisotropic filter averages along a stretched
+    /// footprint (GL's TEXTURE_MAX_ANISOTROPY), 1 (off: plain trilinear) to 16 [default:
+    /// `anisotropy` in [settings], else 16].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=16))]
+    pub anisotropy: Option<u32>,
     /// Hold the scene's environment in this projection for the rasterizer (resampled once
-    /// from its source; a sphere map is re-made for each view), to compare projections.
+    /// from its source; a sphere map is re-made for each view), to compare projections
+    /// [default: `projection` in [settings], else a map file as a cube map with mip levels,
+    /// what samples fastest (a cube-map file, a bake or a procedural sky as loaded)].
     #[arg(long, value_name = "PROJECTION", value_parser = names::<EnvProjection>())]
     pub projection: Option<EnvProjection>,
     /// Resolution of that projection as a cube map's face edge; the other projections get
-    /// the equivalent size [default: 512].
-    #[arg(long, value_name = "N", requires = "projection",
-          value_parser = clap::value_parser!(u32).range(1..=4096))]
+    /// the equivalent size [default: `projection_size` in [settings], else the size that
+    /// keeps the map's resolution: ⌈W/π⌉ for a panorama W texels wide; 512 for a procedural
+    /// sky].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub projection_size: Option<u32>,
     /// Give every glass material this index of refraction: a number (1.33) or a name
     /// (vacuum, air, water, glass, plastic, diamond).
@@ -93,10 +101,11 @@ impl TechniqueArgs {
     pub fn frame_options(&self) -> FrameOptions {
         FrameOptions {
             filter: self.envmap_filter,
+            anisotropy: self.anisotropy,
             mirrors: self.mirrors,
             mirror_depth: self.mirror_depth,
             envmap_interp: self.envmap_interp,
-            projection: self.projection.and_then(|p| p.0),
+            projection: self.projection,
             projection_size: self.projection_size,
             ior: self.ior.map(|i| scene::Ior::Scalar(i.value)),
         }

@@ -27,14 +27,14 @@ use image::Rgb32FImage;
 
 use rayon::prelude::*;
 
-use crate::environment::{Environment, lod_from_jacobian};
+use crate::environment::{AnisotropyPlan4, Environment, anisotropic4};
 use crate::error::{EnvMapError, Result};
-use crate::filter::Filter;
+use crate::filter::{Filter, Sampler};
 use crate::lanes::Vec3x4;
 use crate::progress::{NoProgress, Progress};
 use crate::resample::{ConvertOptions, fill_plane};
 use crate::texture::{
-    Border, BorderedImage, border_ring, check_map_size, mip_sizes, sample_levels, to_vec3,
+    Border, BorderedImage, border_ring, check_map_size, mip_sizes, sample_levels, sample_levels4, to_vec3,
 };
 
 /// One face of a cube map, in GL order (the discriminant is the GL face index).
@@ -169,6 +169,145 @@ pub fn cube_coords_f64(dir: DVec3) -> (Face, f64, f64) {
         (f(sc).dot(dir) / m + 1.0) * 0.5,
         (f(tc).dot(dir) / m + 1.0) * 0.5,
     )
+}
+
+/// `(m, a, b)`: the components of `v` along the major axis, `sc` and `tc` of `face` (the GL
+/// table as signed components, so that `m = |major|` for a direction on that face). The
+/// lane version is [`Faces4::components`], with the same operations.
+#[inline(always)]
+fn face_components(face: Face, v: Vec3) -> (f32, f32, f32) {
+    match face {
+        Face::PosX => (v.x, -v.z, -v.y),
+        Face::NegX => (-v.x, v.z, -v.y),
+        Face::PosY => (v.y, v.x, v.z),
+        Face::NegY => (-v.y, v.x, -v.z),
+        Face::PosZ => (v.z, v.x, -v.y),
+        Face::NegZ => (-v.z, -v.x, -v.y),
+    }
+}
+
+/// The footprint (see [`Environment::footprint`]) on `face` of a `n`-texel level 0:
+/// `s = (a/m + 1)/2`, so `∂s = (∂a·m − a·∂m) / (2 m²)`, in texels × n; likewise t with b.
+#[inline(always)]
+fn face_footprint(face: Face, n: f32, dir: Vec3, ddx: Vec3, ddy: Vec3) -> Vec2 {
+    let (m, a, b) = face_components(face, dir);
+    let k = 0.5 * n / (m * m);
+    let side = |dd: Vec3| {
+        let (dm, da, db) = face_components(face, dd);
+        let (js, jt) = ((da * m - a * dm) * k, (db * m - b * dm) * k);
+        js * js + jt * jt
+    };
+    Vec2::new(side(ddx), side(ddy))
+}
+
+/// The GL face selection of four directions in SIMD lanes (the rules of [`cube_coords`]).
+struct Faces4 {
+    zmaj: glam::BVec4A,
+    ymaj: glam::BVec4A,
+    zpos: glam::BVec4A,
+    ypos: glam::BVec4A,
+    xpos: glam::BVec4A,
+    /// The face (GL index) when all four lanes look into it.
+    uniform: Option<usize>,
+}
+
+impl Faces4 {
+    #[inline(always)]
+    fn new(d: &Vec3x4) -> Self {
+        let (ax, ay, az) = (d.x.abs(), d.y.abs(), d.z.abs());
+        let zmaj = az.cmpge(ax) & az.cmpge(ay);
+        let ymaj = !zmaj & ay.cmpge(ax);
+        let (zpos, ypos, xpos) = (
+            d.z.cmpgt(Vec4::ZERO),
+            d.y.cmpgt(Vec4::ZERO),
+            d.x.cmpgt(Vec4::ZERO),
+        );
+        let sign = |m: glam::BVec4A, pos: usize| match m.bitmask() {
+            0xF => Some(pos),
+            0 => Some(pos + 1),
+            _ => None,
+        };
+        let uniform = match (zmaj.bitmask(), ymaj.bitmask()) {
+            (0xF, _) => sign(zpos, 4),
+            (0, 0xF) => sign(ypos, 2),
+            (0, 0) => sign(xpos, 0),
+            _ => None,
+        };
+        Faces4 {
+            zmaj,
+            ymaj,
+            zpos,
+            ypos,
+            xpos,
+            uniform,
+        }
+    }
+
+    /// The face (GL index) of lane `i`: 4/5 for ±z, 2/3 for ±y, 0/1 for ±x.
+    #[inline(always)]
+    fn index(&self, i: usize) -> usize {
+        if self.zmaj.test(i) {
+            5 - usize::from(self.zpos.test(i))
+        } else if self.ymaj.test(i) {
+            3 - usize::from(self.ypos.test(i))
+        } else {
+            1 - usize::from(self.xpos.test(i))
+        }
+    }
+
+    /// [`face_components`] of `v` on each lane's face.
+    #[inline(always)]
+    fn components(&self, v: &Vec3x4) -> (Vec4, Vec4, Vec4) {
+        let (x, y, z) = (v.x, v.y, v.z);
+        if let Some(face) = self.uniform {
+            return match face {
+                0 => (x, -z, -y),
+                1 => (-x, z, -y),
+                2 => (y, x, z),
+                3 => (-y, x, -z),
+                4 => (z, x, -y),
+                _ => (-z, -x, -y),
+            };
+        }
+        let m = Vec4::select(
+            self.zmaj,
+            Vec4::select(self.zpos, z, -z),
+            Vec4::select(
+                self.ymaj,
+                Vec4::select(self.ypos, y, -y),
+                Vec4::select(self.xpos, x, -x),
+            ),
+        );
+        let a = Vec4::select(
+            self.zmaj,
+            Vec4::select(self.zpos, x, -x),
+            Vec4::select(self.ymaj, x, Vec4::select(self.xpos, -z, z)),
+        );
+        let b = Vec4::select(self.ymaj, Vec4::select(self.ypos, z, -z), -y);
+        (m, a, b)
+    }
+
+    /// The face coordinates `(s, t)` in `[0, 1]` of each lane's direction, as
+    /// [`cube_coords`] computes them.
+    #[inline(always)]
+    fn coords(&self, d: &Vec3x4) -> (Vec4, Vec4) {
+        let (m, a, b) = self.components(d);
+        let half = Vec4::splat(0.5) / m;
+        (a * half + 0.5, b * half + 0.5)
+    }
+
+    /// [`face_footprint`] per lane.
+    #[inline(always)]
+    fn footprint(&self, n: f32, d: &Vec3x4, ddx: &Vec3x4, ddy: &Vec3x4) -> (Vec4, Vec4) {
+        let (m, a, b) = self.components(d);
+        let k = Vec4::splat(0.5 * n) / (m * m);
+        let side = |dd: &Vec3x4| {
+            let (dm, da, db) = self.components(dd);
+            let (js, jt) = ((da * m - a * dm) * k, (db * m - b * dm) * k);
+            js * js + jt * jt
+        };
+        (side(ddx), side(ddy))
+    }
 }
 
 /// A face image handed in or out: linear RGB f32, row 0 is t = 0 (the top).
@@ -413,71 +552,43 @@ impl CubeMap {
     /// per lane.
     #[inline]
     fn sample4_level0(&self, d: &Vec3x4) -> [Vec3A; 4] {
-        let (x, y, z) = (d.x, d.y, d.z);
-        let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
-        let zmaj = az.cmpge(ax) & az.cmpge(ay);
-        let ymaj = !zmaj & ay.cmpge(ax);
-        let ma = Vec4::select(zmaj, az, Vec4::select(ymaj, ay, ax));
-        let (zpos, ypos, xpos) = (
-            z.cmpgt(Vec4::ZERO),
-            y.cmpgt(Vec4::ZERO),
-            x.cmpgt(Vec4::ZERO),
-        );
+        let faces = Faces4::new(d);
+        let (s, t) = faces.coords(d);
         let p0 = &self.levels[0];
         let n = p0[0].w as f32;
-        // Continuous texel coordinates; the lookups clamp them.
-        let texel = |c: Vec4, half: Vec4| (c * half + 0.5) * n;
-        // The four pixels of a quad nearly always look into one face: then the face's own
-        // coordinates need no per-lane selection and the fetches share one plane.
-        let (zm, ym) = (zmaj.bitmask(), ymaj.bitmask());
-        let sign = |m: glam::BVec4A, pos: usize| match m.bitmask() {
-            0xF => Some(pos),
-            0 => Some(pos + 1),
-            _ => None,
-        };
-        let uniform = match (zm, ym) {
-            (0xF, _) => sign(zpos, 4),
-            (0, 0xF) => sign(ypos, 2),
-            (0, 0) => sign(xpos, 0),
-            _ => None,
-        };
-        if let Some(face) = uniform {
-            // The OpenGL table (ma, sc, tc) per face.
-            let (ma, sc, tc) = match face {
-                0 => (ax, -z, -y),
-                1 => (ax, z, -y),
-                2 => (ay, x, z),
-                3 => (ay, x, -z),
-                4 => (az, x, -y),
-                _ => (az, -x, -y),
-            };
-            let half = Vec4::splat(0.5) / ma;
-            return p0[face].bilinear4(texel(sc, half), texel(tc, half));
+        // The four pixels of a quad nearly always look into one face: then the fetches
+        // share one plane.
+        if let Some(face) = faces.uniform {
+            return p0[face].bilinear4(s * n, t * n);
         }
-        // The OpenGL table: +z (x, −y), −z (−x, −y), +y (x, z), −y (x, −z), +x (−z, −y),
-        // −x (z, −y).
-        let sc = Vec4::select(
-            zmaj,
-            Vec4::select(zpos, x, -x),
-            Vec4::select(ymaj, x, Vec4::select(xpos, -z, z)),
-        );
-        let tc = Vec4::select(ymaj, Vec4::select(ypos, z, -z), -y);
-        let half = Vec4::splat(0.5) / ma;
-        let (fx, fy) = (texel(sc, half), texel(tc, half));
-        // Face per lane: 4/5 for ±z, 2/3 for ±y, 0/1 for ±x (GL order). The four pixels of
-        // a quad nearly always share a face, so these branches predict well.
-        let (fx, fy) = (fx.to_array(), fy.to_array());
-        let face = |i: usize| {
-            if zmaj.test(i) {
-                5 - usize::from(zpos.test(i))
-            } else if ymaj.test(i) {
-                3 - usize::from(ypos.test(i))
-            } else {
-                1 - usize::from(xpos.test(i))
-            }
-        };
-        let lane = |i: usize| p0[face(i)].bilinear(fx[i], fy[i]);
+        let (fx, fy) = ((s * n).to_array(), (t * n).to_array());
+        let lane = |i: usize| p0[faces.index(i)].bilinear(fx[i], fy[i]);
         [lane(0), lane(1), lane(2), lane(3)]
+    }
+
+    /// [`Environment::sample4_lod`] of directions whose faces are chosen.
+    #[inline(always)]
+    fn sample_faces4(
+        &self,
+        faces: &Faces4,
+        dirs: &Vec3x4,
+        filter: Filter,
+        lod: Vec4,
+    ) -> [Vec3A; 4] {
+        let (s, t) = faces.coords(dirs);
+        let levels = &self.levels;
+        match faces.uniform {
+            Some(f) => sample_levels4(levels.len(), |_, l| &levels[l][f], true, s, t, filter, lod),
+            None => sample_levels4(
+                levels.len(),
+                |i, l| &levels[l][faces.index(i)],
+                false,
+                s,
+                t,
+                filter,
+                lod,
+            ),
+        }
     }
 
     /// Bilinear lookup in level `l` at face coordinates.
@@ -515,18 +626,45 @@ impl Environment for CubeMap {
     }
 
     #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+    fn sample4_lod(&self, dirs: &Vec3x4, filter: Filter, lod: Vec4) -> [Vec3A; 4] {
+        self.sample_faces4(&Faces4::new(dirs), dirs, filter, lod)
+    }
+
+    #[inline]
+    fn footprint(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> Vec2 {
         let (face, _, _) = cube_coords(dir);
-        let [ma, sc, tc] = FACE_AXES[face.index()].map(Vec3::from);
-        let (m, a, b) = (ma.dot(dir), sc.dot(dir), tc.dot(dir));
-        let n = self.size() as f32;
-        // s = (a/m + 1)/2  =>  ds = (da·m − a·dm) / (2 m²), in texels × n.
-        let k = 0.5 * n / (m * m);
-        let jac = |dd: Vec3| {
-            let (dm, da, db) = (ma.dot(dd), sc.dot(dd), tc.dot(dd));
-            Vec2::new(da * m - a * dm, db * m - b * dm) * k
-        };
-        lod_from_jacobian(jac(ddx), jac(ddy))
+        face_footprint(face, self.size() as f32, dir, ddx, ddy)
+    }
+
+    #[inline]
+    fn footprint4(&self, dirs: &Vec3x4, ddx: &Vec3x4, ddy: &Vec3x4) -> (Vec4, Vec4) {
+        Faces4::new(dirs).footprint(self.size() as f32, dirs, ddx, ddy)
+    }
+
+    #[inline]
+    fn sample4_grad(
+        &self,
+        dirs: &Vec3x4,
+        ddx: &Vec3x4,
+        ddy: &Vec3x4,
+        sampler: Sampler,
+    ) -> [Vec3A; 4] {
+        // The default's steps, with the face selection made once for the footprint and
+        // the lookup.
+        let faces = Faces4::new(dirs);
+        let (px, py) = faces.footprint(self.size() as f32, dirs, ddx, ddy);
+        let plan = AnisotropyPlan4::new(px, py, sampler.max_anisotropy);
+        if plan.n.cmpeq(Vec4::ONE).all() {
+            return self.sample_faces4(&faces, dirs, sampler.filter, plan.lod);
+        }
+        anisotropic4(self, dirs, ddx, ddy, &plan, sampler.filter)
+    }
+
+    /// `√3·n`: on a face `|∂s|, |∂t| ≤ n·|dd|/(√2·m)` texels (from `∂s = (∂a·m − a·∂m)/(2m²)`
+    /// with `|a| ≤ m`), so a footprint side is at most `n·|dd|/m`, and the major component
+    /// `m` is at least `|d|/√3`.
+    fn texel_density_bound(&self) -> Option<f32> {
+        Some(3f32.sqrt() * self.size() as f32)
     }
 
     fn levels(&self) -> u32 {

@@ -16,13 +16,14 @@
 
 use std::f32::consts::{PI, TAU};
 
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{Vec2, Vec3, Vec3A, Vec4};
 use image::Rgb32FImage;
 
-use crate::environment::{Environment, lod_from_jacobian};
+use crate::environment::{Environment, footprint_of};
 use crate::error::{EnvMapError, Result};
 use crate::image_map::{ImageMap, ImageProjection};
-use crate::math::atan2;
+use crate::lanes::Vec3x4;
+use crate::math::{atan2, atan2_lanes};
 use crate::progress::NoProgress;
 use crate::resample::{ConvertOptions, Sampling, fill_plane};
 use crate::texture::{Border, BorderedImage, Mips, check_map_size};
@@ -67,7 +68,7 @@ impl ImageProjection for LatLong {
     }
 
     #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, w: f32, hh: f32) -> f32 {
+    fn footprint(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, w: f32, hh: f32) -> Vec2 {
         // u = 1/2 + atan2(x, −z)/2π:  du = (x dz − z dx) / (2π (x² + z²))
         // v = atan2(h, y)/π, h = √(x² + z²):  dv = (y dh − h dy) / (π (h² + y²)),
         // dh = (x dx + z dz)/h. Both are homogeneous of degree 0, so d need not be unit.
@@ -88,7 +89,42 @@ impl ImageProjection for LatLong {
             let dv = (y * dh - h * d.y) / (PI * r2);
             Vec2::new(du * w * sin_theta, dv * hh)
         };
-        lod_from_jacobian(jac(ddx), jac(ddy))
+        footprint_of(jac(ddx), jac(ddy))
+    }
+
+    #[inline]
+    fn uv4(&self, d: &Vec3x4) -> Option<(Vec4, Vec4)> {
+        // `equirect_uv` in SIMD lanes: the same operations, so the same values.
+        let h = (d.x * d.x + d.z * d.z).sqrt();
+        Some((
+            Vec4::splat(0.5) + atan2_lanes(d.x, -d.z) * (0.5 / PI),
+            atan2_lanes(h, d.y) * (1.0 / PI),
+        ))
+    }
+
+    #[inline]
+    fn footprint4(
+        &self,
+        d: &Vec3x4,
+        ddx: &Vec3x4,
+        ddy: &Vec3x4,
+        w: f32,
+        hh: f32,
+    ) -> Option<(Vec4, Vec4)> {
+        // `footprint` in SIMD lanes: the same operations, so the same values.
+        let (x, y, z) = (d.x, d.y, d.z);
+        let h2 = (x * x + z * z).max(Vec4::splat(1e-30));
+        let h = h2.sqrt();
+        let r2 = h2 + y * y;
+        let sin_theta = h / r2.sqrt();
+        let side = |dd: &Vec3x4| {
+            let du = (x * dd.z - z * dd.x) / (TAU * h2);
+            let dh = (x * dd.x + z * dd.z) / h;
+            let dv = (y * dh - h * dd.y) / (PI * r2);
+            let (ju, jv) = (du * w * sin_theta, dv * hh);
+            ju * ju + jv * jv
+        };
+        Some((side(ddx), side(ddy)))
     }
 }
 

@@ -4,13 +4,13 @@
 //! here. The type is generic, not dynamic: each projection's lookups are compiled with its
 //! formulas inlined, with no virtual call or branch per texel.
 
-use glam::{Vec3, Vec3A, Vec4};
+use glam::{Vec2, Vec3, Vec3A, Vec4};
 use image::Rgb32FImage;
 
 use crate::environment::Environment;
 use crate::filter::Filter;
 use crate::lanes::Vec3x4;
-use crate::texture::{BorderedImage, Mips, to_vec3};
+use crate::texture::{BorderedImage, Mips, sample_levels4, to_vec3};
 
 /// The formulas of a single-image projection: where a direction lands in the image and back.
 /// Image coordinates `(u, v)` lie in `[0, 1]²` with `u` to the right and `v` down (row 0 at
@@ -31,9 +31,25 @@ pub trait ImageProjection: Clone + std::fmt::Debug + Send + Sync {
         None
     }
 
-    /// The level of detail of a lookup with screen derivatives `ddx`, `ddy` in a level 0 of
-    /// `width` x `height` texels (see [`Environment::lod`]).
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, width: f32, height: f32) -> f32;
+    /// The footprint of a lookup with screen derivatives `ddx`, `ddy` in a level 0 of
+    /// `width` x `height` texels (see [`Environment::footprint`]).
+    fn footprint(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, width: f32, height: f32) -> Vec2;
+
+    /// [`ImageProjection::footprint`] of four lookups in SIMD lanes, for projections that have
+    /// a lane version (the same values as four calls); `None` where four scalar ones are as
+    /// fast.
+    #[inline]
+    fn footprint4(
+        &self,
+        dirs: &Vec3x4,
+        ddx: &Vec3x4,
+        ddy: &Vec3x4,
+        width: f32,
+        height: f32,
+    ) -> Option<(Vec4, Vec4)> {
+        let _ = (dirs, ddx, ddy, width, height);
+        None
+    }
 }
 
 /// A map stored as one image of projection `P`, with an optional mip chain. Used as
@@ -132,9 +148,42 @@ impl<P: ImageProjection> Environment for ImageMap<P> {
     }
 
     #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+    fn sample4_lod(&self, dirs: &Vec3x4, filter: Filter, lod: Vec4) -> [Vec3A; 4] {
+        match self.projection.uv4(dirs) {
+            Some((u, v)) => {
+                let levels = &self.mips.levels;
+                sample_levels4(levels.len(), |_, l| &levels[l], true, u, v, filter, lod)
+            }
+            None => {
+                let d = dirs.to_array();
+                std::array::from_fn(|i| Vec3A::from(self.sample_lod(d[i], filter, lod[i])))
+            }
+        }
+    }
+
+    #[inline]
+    fn footprint(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> Vec2 {
         let p = self.mips.base();
-        self.projection.lod(dir, ddx, ddy, p.w as f32, p.h as f32)
+        self.projection
+            .footprint(dir, ddx, ddy, p.w as f32, p.h as f32)
+    }
+
+    #[inline]
+    fn footprint4(&self, dirs: &Vec3x4, ddx: &Vec3x4, ddy: &Vec3x4) -> (Vec4, Vec4) {
+        let p = self.mips.base();
+        let (w, h) = (p.w as f32, p.h as f32);
+        match self.projection.footprint4(dirs, ddx, ddy, w, h) {
+            Some(f) => f,
+            None => {
+                let (d, x, y) = (dirs.to_array(), ddx.to_array(), ddy.to_array());
+                let f: [Vec2; 4] =
+                    std::array::from_fn(|i| self.projection.footprint(d[i], x[i], y[i], w, h));
+                (
+                    Vec4::new(f[0].x, f[1].x, f[2].x, f[3].x),
+                    Vec4::new(f[0].y, f[1].y, f[2].y, f[3].y),
+                )
+            }
+        }
     }
 
     fn levels(&self) -> u32 {

@@ -3,7 +3,7 @@
 //! their lookup directions in these lanes and [`crate::Environment::sample4`] takes them as
 //! they are, so no lane is moved between the two.
 
-use glam::{BVec4A, Mat3, Vec3, Vec4};
+use glam::{BVec4A, Mat3, Vec3, Vec4, Vec4Swizzles};
 
 /// Four 3-vectors, one per lane.
 #[derive(Clone, Copy, Debug)]
@@ -84,6 +84,41 @@ impl Vec3x4 {
             x: self.x * s,
             y: self.y * s,
             z: self.z * s,
+        }
+    }
+
+    /// The fine screen-space x derivative of a 2x2 quad's values (lanes 0 1 the top row,
+    /// 2 3 the bottom): in each lane the difference along its row, right minus left
+    /// (GLSL's `dFdxFine`).
+    #[inline(always)]
+    pub fn quad_ddx(self) -> Self {
+        let d = |v: Vec4| v.yyww() - v.xxzz();
+        Vec3x4 {
+            x: d(self.x),
+            y: d(self.y),
+            z: d(self.z),
+        }
+    }
+
+    /// The fine y derivative: in each lane the difference along its column, bottom minus
+    /// top (GLSL's `dFdyFine`).
+    #[inline(always)]
+    pub fn quad_ddy(self) -> Self {
+        let d = |v: Vec4| v.zwzw() - v.xyxy();
+        Vec3x4 {
+            x: d(self.x),
+            y: d(self.y),
+            z: d(self.z),
+        }
+    }
+
+    /// Per-lane `self + o * t`, in the order `Vec3` arithmetic does `a + b * t`.
+    #[inline(always)]
+    pub fn add_scaled(self, o: Self, t: Vec4) -> Self {
+        Vec3x4 {
+            x: self.x + o.x * t,
+            y: self.y + o.y * t,
+            z: self.z + o.z * t,
         }
     }
 

@@ -65,10 +65,10 @@ mod texture;
 
 pub use convert::{EnvMapImage, convert, convert_image, equivalent_size, texel_count};
 pub use cube::{CubeMap, Face, FaceImage, cube_coords, cube_coords_f64};
-pub use environment::{Environment, MAX_ANISOTROPY, Transformed};
+pub use environment::{Environment, Transformed};
 pub use equirect::{Equirect, LatLong, equirect_direction, equirect_uv};
 pub use error::{EnvMapError, Result};
-pub use filter::Filter;
+pub use filter::{Filter, MAX_ANISOTROPY, Sampler};
 pub use image_map::{ImageMap, ImageProjection};
 pub use layout::{Layout, pack_cube, unpack_cube};
 pub use octahedral::{Octahedral, Octahedron, octahedral_direction, octahedral_uv};

@@ -15,12 +15,13 @@
 //! just inside it, a point beyond a corner is the opposite corner), which the border ring
 //! stores, so bilinear lookups are seamless everywhere.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use image::Rgb32FImage;
 
-use crate::environment::{Environment, lod_from_jacobian};
+use crate::environment::{Environment, footprint_of};
 use crate::error::{EnvMapError, Result};
 use crate::image_map::{ImageMap, ImageProjection};
+use crate::lanes::Vec3x4;
 use crate::resample::{ConvertOptions, fill_plane};
 use crate::texture::{Border, BorderedImage, Mips, check_map_size};
 
@@ -71,7 +72,7 @@ impl ImageProjection for Octahedron {
     }
 
     #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, n: f32, _height: f32) -> f32 {
+    fn footprint(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, n: f32, _height: f32) -> Vec2 {
         // p = d/|d|₁ (homogeneous of degree 0): dp = (dd − p (sgn(d)·dd)) / |d|₁, then the
         // fold's derivative for the lower hemisphere.
         let sg = Vec3::new(sign(dir.x), sign(dir.y), sign(dir.z));
@@ -86,8 +87,62 @@ impl ImageProjection for Octahedron {
             };
             Vec2::new(dx, dz) * (0.5 * n)
         };
-        lod_from_jacobian(jac(ddx), jac(ddy))
+        footprint_of(jac(ddx), jac(ddy))
     }
+
+    #[inline]
+    fn uv4(&self, d: &Vec3x4) -> Option<(Vec4, Vec4)> {
+        // `octahedral_uv` in SIMD lanes: the same operations, so the same values.
+        let l1 = d.x.abs() + d.y.abs() + d.z.abs();
+        let inv = Vec4::select(l1.cmpgt(Vec4::ZERO), Vec4::ONE / l1, Vec4::ZERO);
+        let (px, pz) = (d.x * inv, d.z * inv);
+        let lower = d.y.cmplt(Vec4::ZERO);
+        let (fx, fz) = (
+            (Vec4::ONE - pz.abs()) * sign4(px),
+            (Vec4::ONE - px.abs()) * sign4(pz),
+        );
+        let (px, pz) = (Vec4::select(lower, fx, px), Vec4::select(lower, fz, pz));
+        Some((px * 0.5 + 0.5, pz * 0.5 + 0.5))
+    }
+
+    #[inline]
+    fn footprint4(
+        &self,
+        d: &Vec3x4,
+        ddx: &Vec3x4,
+        ddy: &Vec3x4,
+        n: f32,
+        _height: f32,
+    ) -> Option<(Vec4, Vec4)> {
+        // `footprint` in SIMD lanes: the same operations, so the same values.
+        let sg = Vec3x4 {
+            x: sign4(d.x),
+            y: sign4(d.y),
+            z: sign4(d.z),
+        };
+        let l1 = (d.x.abs() + d.y.abs() + d.z.abs()).max(Vec4::splat(1e-30));
+        let p = Vec3x4 {
+            x: d.x / l1,
+            y: d.y / l1,
+            z: d.z / l1,
+        };
+        let lower = d.y.cmplt(Vec4::ZERO);
+        let half_n = 0.5 * n;
+        let side = |dd: &Vec3x4| {
+            let t = *dd - p.scale(sg.dot(*dd));
+            let (dpx, dpz) = (t.x / l1, t.z / l1);
+            let jx = Vec4::select(lower, -sg.x * sg.z * dpz, dpx) * half_n;
+            let jz = Vec4::select(lower, -sg.z * sg.x * dpx, dpz) * half_n;
+            jx * jx + jz * jz
+        };
+        Some((side(ddx), side(ddy)))
+    }
+}
+
+/// [`sign`] per lane.
+#[inline(always)]
+fn sign4(x: Vec4) -> Vec4 {
+    Vec4::select(x.cmpge(Vec4::ZERO), Vec4::ONE, Vec4::NEG_ONE)
 }
 
 impl Octahedral {

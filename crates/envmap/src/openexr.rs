@@ -24,7 +24,7 @@
 
 use std::f32::consts::{PI, TAU};
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use image::Rgb32FImage;
 
 use crate::cube::CubeMap;
@@ -83,12 +83,12 @@ impl ImageProjection for OpenExrLatLong {
     }
 
     #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, _w: f32, _h: f32) -> f32 {
+    fn footprint(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, _w: f32, _h: f32) -> Vec2 {
         // Our panorama's footprint, mirrored in z (which changes no length), measured in
         // OpenEXR's pixel spacing (W − 1 intervals round the equator, H − 1 pole to pole).
         let (sw, sh) = self.spans();
         let m = Vec3::new(1.0, 1.0, -1.0);
-        LatLong.lod(dir * m, ddx * m, ddy * m, sw, sh)
+        LatLong.footprint(dir * m, ddx * m, ddy * m, sw, sh)
     }
 }
 
@@ -251,11 +251,11 @@ impl Environment for ExrCube {
     }
 
     #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+    fn footprint(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> Vec2 {
         // The pull changes the footprint by (N − 1)/N, less than a hundredth of a level for
         // N ≥ 64: the mirror alone.
         let m = Vec3::new(1.0, 1.0, -1.0);
-        self.cube.lod(dir * m, ddx * m, ddy * m)
+        self.cube.footprint(dir * m, ddx * m, ddy * m)
     }
 
     fn levels(&self) -> u32 {

@@ -20,15 +20,19 @@
 //! texel holds a real direction and bilinear lookups near the rim are seamless. Maps read
 //! from files have their out-of-disc texels (usually black) refilled that way.
 
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{BVec4A, Vec2, Vec3, Vec3A, Vec4};
 use image::Rgb32FImage;
 
-use crate::environment::{Environment, lod_from_jacobian, normalized_derivative};
+use crate::environment::{
+    Environment, footprint_of, normalized_derivative, normalized_derivative4,
+};
+use crate::lanes::Vec3x4;
 use crate::error::{EnvMapError, Result};
 use crate::filter::Filter;
 use crate::resample::{ConvertOptions, fill_plane};
 use crate::texture::{
-    Border, BorderedImage, border_ring, check_map_size, mip_sizes, sample_levels, to_vec3,
+    Border, BorderedImage, border_ring, check_map_size, mip_sizes, sample_levels, sample_levels4,
+    to_vec3,
 };
 
 /// Which hemisphere a direction looks up and its `(u, v)` in that square (v down).
@@ -43,6 +47,26 @@ pub fn paraboloid_uv(dir: Vec3) -> (bool, f32, f32) {
         let k = 1.0 / (1.0 + d.z);
         (false, (1.0 - d.x * k) * 0.5, (1.0 - d.y * k) * 0.5)
     }
+}
+
+/// [`paraboloid_uv`] of four directions in SIMD lanes (the same operations, so the same
+/// values): which lanes look into the front square, and their `(u, v)`.
+#[inline(always)]
+fn paraboloid_uv4(dir: &Vec3x4) -> (BVec4A, Vec4, Vec4) {
+    // glam's normalize_or_zero: 1/length when finite and positive, else the zero vector.
+    let rcp = Vec4::ONE / dir.dot(*dir).sqrt();
+    let ok = rcp.is_finite_mask() & rcp.cmpgt(Vec4::ZERO);
+    let d = Vec3x4::select(ok, dir.scale(rcp), Vec3x4::splat(Vec3::ZERO));
+    let front = d.z.cmple(Vec4::ZERO);
+    let kf = Vec4::ONE / (Vec4::ONE - d.z);
+    let kb = Vec4::ONE / (Vec4::ONE + d.z);
+    let u = Vec4::select(
+        front,
+        (d.x * kf + 1.0) * 0.5,
+        (Vec4::ONE - d.x * kb) * 0.5,
+    );
+    let k = Vec4::select(front, kf, kb);
+    (front, u, (Vec4::ONE - d.y * k) * 0.5)
 }
 
 /// The unit direction at `(u, v)` of the front (`front = true`) or back square; outside the
@@ -248,7 +272,7 @@ impl Environment for DualParaboloid {
     }
 
     #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+    fn footprint(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> Vec2 {
         // Front: a = x/(1 − z): da = (dx (1 − z) + x dz)/(1 − z)²; back: a = −x/(1 + z):
         // da = −(dx (1 + z) − x dz)/(1 + z)². Image u = (a + 1)/2, v = (1 − b)/2.
         let (d, dx) = normalized_derivative(dir, ddx);
@@ -267,7 +291,53 @@ impl Environment for DualParaboloid {
                 Vec2::new(da, -db) * (0.5 * n)
             }
         };
-        lod_from_jacobian(jac(dx), jac(dy))
+        footprint_of(jac(dx), jac(dy))
+    }
+
+    #[inline]
+    fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
+        self.sample4_lod(dirs, Filter::Bilinear, Vec4::ZERO)
+    }
+
+    #[inline]
+    fn sample4_lod(&self, dirs: &Vec3x4, filter: Filter, lod: Vec4) -> [Vec3A; 4] {
+        let (front, u, v) = paraboloid_uv4(dirs);
+        let levels = &self.levels;
+        match front.bitmask() {
+            0xF => sample_levels4(levels.len(), |_, l| &levels[l][0], true, u, v, filter, lod),
+            0 => sample_levels4(levels.len(), |_, l| &levels[l][1], true, u, v, filter, lod),
+            _ => sample_levels4(
+                levels.len(),
+                |i, l| &levels[l][usize::from(!front.test(i))],
+                false,
+                u,
+                v,
+                filter,
+                lod,
+            ),
+        }
+    }
+
+    #[inline]
+    fn footprint4(&self, dirs: &Vec3x4, ddx: &Vec3x4, ddy: &Vec3x4) -> (Vec4, Vec4) {
+        // `footprint` in SIMD lanes, both hemispheres' formulas selected per lane: the same
+        // operations, so the same values.
+        let (d, dx) = normalized_derivative4(dirs, ddx);
+        let (_, dy) = normalized_derivative4(dirs, ddy);
+        let half_n = 0.5 * self.size() as f32;
+        let front = d.z.cmple(Vec4::ZERO);
+        let side = |dd: &Vec3x4| {
+            let qf = Vec4::ONE - d.z;
+            let af = (dd.x * qf + d.x * dd.z) / (qf * qf);
+            let bf = (dd.y * qf + d.y * dd.z) / (qf * qf);
+            let qb = Vec4::ONE + d.z;
+            let ab = -(dd.x * qb - d.x * dd.z) / (qb * qb);
+            let bb = (dd.y * qb - d.y * dd.z) / (qb * qb);
+            let ja = Vec4::select(front, af, ab) * half_n;
+            let jb = -Vec4::select(front, bf, bb) * half_n;
+            ja * ja + jb * jb
+        };
+        (side(&dx), side(&dy))
     }
 
     fn levels(&self) -> u32 {

@@ -19,7 +19,9 @@
 use glam::{Mat3, Vec2, Vec3, Vec3A, Vec4};
 use image::Rgb32FImage;
 
-use crate::environment::{Environment, lod_from_jacobian, normalized_derivative};
+use crate::environment::{
+    Environment, footprint_of, normalized_derivative, normalized_derivative4,
+};
 use crate::error::{EnvMapError, Result};
 use crate::image_map::{ImageMap, ImageProjection};
 use crate::lanes::Vec3x4;
@@ -133,7 +135,7 @@ impl ImageProjection for SphereView {
     }
 
     #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, n: f32, _height: f32) -> f32 {
+    fn footprint(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, n: f32, _height: f32) -> Vec2 {
         // u = Rx/(2m) + 1/2 with p = (Rx, Ry, Rz + 1), m = |p|:
         // du = (dRx m − Rx dm)/(2m²), dm = p·dR/m; image y = 1 − v.
         let (r, drx) = normalized_derivative(self.view * dir, self.view * ddx);
@@ -145,7 +147,36 @@ impl ImageProjection for SphereView {
             let k = n / (2.0 * m * m);
             Vec2::new((dr.x * m - r.x * dm) * k, -(dr.y * m - r.y * dm) * k)
         };
-        lod_from_jacobian(jac(drx), jac(dry))
+        footprint_of(jac(drx), jac(dry))
+    }
+
+    #[inline]
+    fn footprint4(
+        &self,
+        dir: &Vec3x4,
+        ddx: &Vec3x4,
+        ddy: &Vec3x4,
+        n: f32,
+        _height: f32,
+    ) -> Option<(Vec4, Vec4)> {
+        // `footprint` in SIMD lanes: the same operations, so the same values.
+        let v = dir.transform(&self.view);
+        let (r, drx) = normalized_derivative4(&v, &ddx.transform(&self.view));
+        let (_, dry) = normalized_derivative4(&v, &ddy.transform(&self.view));
+        let p = Vec3x4 {
+            x: r.x,
+            y: r.y,
+            z: r.z + 1.0,
+        };
+        let m = p.dot(p).sqrt().max(Vec4::splat(1e-12));
+        let side = |dr: &Vec3x4| {
+            let dm = p.dot(*dr) / m;
+            let k = Vec4::splat(n) / (2.0 * m * m);
+            let ju = (dr.x * m - r.x * dm) * k;
+            let jv = -(dr.y * m - r.y * dm) * k;
+            ju * ju + jv * jv
+        };
+        Some((side(&drx), side(&dry)))
     }
 }
 

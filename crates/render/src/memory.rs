@@ -28,6 +28,25 @@ fn draw_bytes(vertices: usize, triangles: usize) -> u64 {
     raster::draw_bytes::<crate::shaders::VertexLookup>(vertices as u64, triangles as u64)
 }
 
+/// The scene environment's shape as its file's header tells it, before it is loaded: taken
+/// to be a map in another projection than a cube (an over-estimate by at most the map),
+/// whose resolution a cube of faces `⌈√(2·pixels)/π⌉` keeps (exact for a panorama).
+fn shape(scene: &Scene) -> Option<scene::MapShape> {
+    let baked = scene.environment.bake.is_some();
+    let pixels = match &scene.environment.source {
+        scene::EnvironmentSource::File { path, .. } => envmap::io::envmap_pixels(path).ok()?,
+        scene::EnvironmentSource::Builtin(_) => 1 << 20,
+        _ if baked => 0,
+        _ => return None,
+    };
+    Some(scene::MapShape {
+        projection: envmap::Projection::Equirect,
+        gl_cube: false,
+        baked,
+        cube_equivalent: ((2.0 * pixels as f64).sqrt() / std::f64::consts::PI).ceil() as u32,
+    })
+}
+
 /// What rendering `scene` into `frames_alive` framebuffers of `width` x `height` (with
 /// `options`) takes: the scene's part and the renderer's.
 pub fn estimate(
@@ -70,8 +89,8 @@ pub fn estimate(
             held.min(MAX_PENDING_BYTES),
         );
     }
-    if let Some(p) = options.projection {
-        let size = envmap::equivalent_size(options.projection_size.unwrap_or(512), p);
+    if let Some((p, size)) = crate::held_projection(&scene.settings, options, shape(scene)) {
+        let size = envmap::equivalent_size(size, p);
         e.add(
             format!("the environment resampled into {p}"),
             map_with_mips_bytes(envmap::texel_count(p, size)),

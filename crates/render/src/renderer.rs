@@ -3,11 +3,11 @@
 
 use std::sync::Arc;
 
-use envmap::{CubeMap, Filter, Projection, SphereMap};
+use envmap::{CubeMap, Filter, Projection, Sampler, SphereMap};
 use glam::{Mat3, Vec3};
 use raster::{Frame, FrameStats, Framebuffer};
 use scene::{
-    Camera, EnvmapInterp, Mesh, MirrorAlgorithm, ObjectEnvironment, Scene, SceneEnvironment,
+    Camera, EnvProjection, EnvmapInterp, MapShape, Mesh, MirrorAlgorithm, ObjectEnvironment, Scene, SceneEnvironment,
     SphereMapSource, SphereMapView,
 };
 
@@ -24,6 +24,9 @@ use crate::world::{FrameContext, MirrorTransform, ObjectEnv, draw_world, lights}
 pub struct FrameOptions {
     /// Environment filtering (trilinear by default).
     pub filter: Option<Filter>,
+    /// The most lookups of the anisotropic filter, 1 (off) to 16 (the scene's setting by
+    /// default).
+    pub anisotropy: Option<u32>,
     /// Env-map coordinates per pixel or per vertex (the scene's setting by default).
     pub envmap_interp: Option<EnvmapInterp>,
     /// The planar-mirror algorithm (the scene's setting by default).
@@ -31,52 +34,46 @@ pub struct FrameOptions {
     /// Mirror recursion depth, at most 255 (the scene's setting by default).
     pub mirror_depth: Option<u32>,
     /// Hold the scene's environment in this projection (resampled from its source once, a
-    /// sphere map for each view), to compare projections; `None` samples it as loaded.
-    pub projection: Option<Projection>,
-    /// Resolution of that projection, as a cube map's face edge (512 by default; the others
-    /// get the equivalent size: an equirect twice as wide, etc.).
+    /// sphere map for each view), or as loaded; `None`: the scene's setting, else
+    /// automatic (see [`held_projection`]).
+    pub projection: Option<EnvProjection>,
+    /// Resolution of that projection, as a cube map's face edge (the others get the
+    /// equivalent size: an equirect four times as wide, etc.); `None`: the scene's
+    /// setting, else the size that keeps the source's resolution (512 for a procedural sky).
     pub projection_size: Option<u32>,
     /// Give every glass material this index of refraction instead of its own.
     pub ior: Option<scene::Ior>,
 }
 
-/// The projection a frame holds the scene's environment in: as loaded, or resampled into
-/// one of the envmap crate's projections ([`FrameOptions::projection`]). Its names are
-/// `as-loaded` and the projections' own, so `--projection`, the viewer's key and every help
-/// text list the same values.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct EnvProjection(pub Option<Projection>);
 
-impl vocab::Vocabulary for EnvProjection {
-    const CONCEPT: &'static str = "projection";
-    const ALL: &'static [Self] = &{
-        // `as-loaded`, then every projection of the envmap crate's list.
-        let mut all = [EnvProjection(None); Projection::ALL.len() + 1];
-        let mut i = 0;
-        while i < Projection::ALL.len() {
-            all[i + 1] = EnvProjection(Some(Projection::ALL[i]));
-            i += 1;
+/// The projection and size (a cube map's face edge) a frame holds the scene's environment
+/// in, or `None` to sample it as loaded: what `options` say, else the scene's `[settings]`,
+/// else automatic: a map file in any projection but a GL cube map is held as a cube map with
+/// its mip levels, as GPUs hold environments (its lookups are the fastest, and its
+/// seamless trilinear filtering the one GL defines); a cube-map file, the scene's bake
+/// and procedural skies as loaded. `shape` is the loaded environment's
+/// ([`SceneEnvironment::shape`]).
+pub fn held_projection(
+    settings: &scene::Settings,
+    options: &FrameOptions,
+    shape: Option<MapShape>,
+) -> Option<(Projection, u32)> {
+    let projection = match options.projection.or(settings.projection) {
+        Some(EnvProjection(p)) => p?,
+        None => {
+            let s = shape?;
+            if s.gl_cube || s.baked {
+                return None;
+            }
+            Projection::Cube
         }
-        all
     };
-
-    fn name(self) -> &'static str {
-        self.0.map_or("as-loaded", vocab::Vocabulary::name)
-    }
-
-    fn aliases(self) -> &'static [&'static str] {
-        self.0
-            .map_or(&["loaded", "source"], vocab::Vocabulary::aliases)
-    }
-
-    fn description(self) -> &'static str {
-        self.0.map_or(
-            "the environment as the scene loads it",
-            vocab::Vocabulary::description,
-        )
-    }
+    let size = options
+        .projection_size
+        .or(settings.projection_size)
+        .unwrap_or_else(|| shape.map_or(512, |s| s.cube_equivalent));
+    Some((projection, size))
 }
-vocab::display_and_from_str!(EnvProjection);
 
 /// How an object's environment is obtained.
 enum EnvPlan {
@@ -204,13 +201,13 @@ impl<'s> Renderer<'s> {
     /// The scene's environment as the frame samples it: as loaded, or resampled into the
     /// projection `options` asks for.
     fn scene_env(&self, camera: &Camera, options: &FrameOptions) -> Result<ObjectEnv, RenderError> {
-        let Some(projection) = options.projection else {
+        let held = held_projection(&self.scene.settings, options, self.env.shape());
+        let Some((projection, size)) = held else {
             return Ok(ObjectEnv {
                 env: self.env.shared_sampler(),
                 coordinates: Coordinates::Direction,
             });
         };
-        let size = options.projection_size.unwrap_or(512);
         let view = match projection {
             Projection::Sphere => Some(view_rotation(camera.eye, camera.target, camera.up)?),
             _ => None,
@@ -390,7 +387,10 @@ impl<'s> Renderer<'s> {
                 eye: camera.eye,
             },
             inv_view_proj: view_proj.inverse(),
-            filter: options.filter.unwrap_or(Filter::Trilinear),
+            sampler: Sampler::with_anisotropy(
+                options.filter.unwrap_or(Filter::Trilinear),
+                options.anisotropy.unwrap_or(self.scene.settings.anisotropy),
+            ),
             interp: options
                 .envmap_interp
                 .unwrap_or(self.scene.settings.envmap_interp),

@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use envmap::{Environment, Filter};
+use envmap::{Environment, Sampler};
 use glam::{Mat3, Mat4, Vec4};
 use raster::{ClipPlane, CullMode, DepthState, DrawState, Frame, StencilState, Winding};
 use scene::{EnvmapInterp, Material, Scene};
@@ -38,7 +38,7 @@ pub struct FrameContext<'a> {
     /// Inverse of `view.view_proj`, for full-screen passes.
     pub inv_view_proj: Mat4,
     /// Environment filtering.
-    pub filter: Filter,
+    pub sampler: Sampler,
     /// Env-map coordinates per pixel or per vertex.
     pub interp: EnvmapInterp,
     /// An object left out (the one a dynamic cube map is being rendered for).
@@ -165,7 +165,7 @@ pub(crate) fn draw_world<'a>(
             env_from_world,
             optics,
             coordinates: oe.coordinates,
-            filter: ctx.filter,
+            sampler: ctx.sampler,
         };
         match ctx.interp {
             EnvmapInterp::Pixel => frame.draw(&state, PerPixel(shader), count, tris)?,
@@ -218,7 +218,7 @@ pub(crate) fn draw_sky<'a>(
             eye: ctx.view.eye,
             env: ctx.sky,
             env_from_world: Mat3::from_mat4(world.reflection).transpose(),
-            filter: ctx.filter,
+            sampler: ctx.sampler,
         },
         3,
         &[[0, 1, 2]],

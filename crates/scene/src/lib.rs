@@ -62,8 +62,10 @@ pub use material::{
 pub use mesh::{Aabb, Mesh};
 pub use mirror::{Mirror, TintMode};
 pub use object::Object;
-pub use scene_environment::{EnvironmentError, SceneEnvironment};
-pub use settings::{EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size};
+pub use scene_environment::{EnvironmentError, MapShape, SceneEnvironment};
+pub use settings::{
+    EnvProjection, EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size,
+};
 
 /// Everything to render: a camera, the environment at infinity, lights, objects and planar
 /// mirrors, and settings.

@@ -7,8 +7,11 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use envmap::{CubeMap, EnvMapError, EnvMapImage, Environment, Equirect, Filter, Layout, SphereMap};
-use glam::{Mat3, Vec3};
+use envmap::lanes::Vec3x4;
+use envmap::{
+    CubeMap, EnvMapError, EnvMapImage, Environment, Equirect, Filter, Layout, Sampler, SphereMap,
+};
+use glam::{Mat3, Vec2, Vec3, Vec3A, Vec4};
 
 use crate::{
     BakeLayout, EnvironmentBake, EnvironmentSource, EnvironmentSpec, FileOrigin, Procedural,
@@ -97,6 +100,34 @@ pub struct SceneEnvironment {
     bench: bool,
     /// The map file and how many of its values were clamped on reading, when it had any.
     clamped: Option<(PathBuf, u64)>,
+    /// What is sampled, when it is a map (not a procedural sky).
+    shape: Option<MapShape>,
+}
+
+/// What kind of map a scene's environment is sampled from, for choosing how to hold it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MapShape {
+    /// Its projection.
+    pub projection: envmap::Projection,
+    /// Whether it is a cube map in the GL convention ([`envmap::CubeMap`], whose lookups
+    /// are the fastest), not OpenEXR's.
+    pub gl_cube: bool,
+    /// Whether it is the scene's bake (the scene chose its projection and size).
+    pub baked: bool,
+    /// The face edge of a cube map that keeps its resolution
+    /// ([`envmap::EnvMapImage::cube_equivalent`]).
+    pub cube_equivalent: u32,
+}
+
+impl MapShape {
+    fn of(map: &EnvMapImage, baked: bool) -> Self {
+        MapShape {
+            projection: map.projection(),
+            gl_cube: matches!(map, EnvMapImage::Cube(_)),
+            baked,
+            cube_equivalent: map.cube_equivalent(),
+        }
+    }
 }
 
 /// `round((2^bits − 1) c) / (2^bits − 1)` per channel after clamping to [0, 1], as a unorm
@@ -117,6 +148,7 @@ impl SceneEnvironment {
     pub fn load(desc: &EnvironmentSpec) -> Result<Self, EnvironmentError> {
         let mut bench = false;
         let mut clamped = None;
+        let mut shape = None;
         let source: Arc<dyn Environment> = match &desc.source {
             EnvironmentSource::Procedural(Procedural::BenchChecker) => {
                 bench = true;
@@ -141,6 +173,7 @@ impl SceneEnvironment {
                 }
                 let mut map = loaded.map;
                 map.build_mips();
+                shape = Some(MapShape::of(&map, false));
                 map.into_shared()
             }
             EnvironmentSource::Builtin(b) => {
@@ -148,12 +181,17 @@ impl SceneEnvironment {
                 let mut loaded =
                     envmap::io::load_envmap_bytes(b.bytes, name, Some(b.layout), None)?.map;
                 loaded.build_mips();
+                shape = Some(MapShape::of(&loaded, false));
                 loaded.into_shared()
             }
         };
         let inner = match &desc.bake {
             None => source.clone(),
-            Some(bake) => Self::bake(&*source, bench, bake)?.into_shared(),
+            Some(bake) => {
+                let map = Self::bake(&*source, bench, bake)?;
+                shape = Some(MapShape::of(&map, true));
+                map.into_shared()
+            }
         };
         let rotation = crate::environment::source_lookup(desc.rotation);
         let scale = desc.scale();
@@ -165,6 +203,7 @@ impl SceneEnvironment {
             identity: rotation == Mat3::IDENTITY && scale == 1.0,
             bench,
             clamped,
+            shape,
         })
     }
 
@@ -197,6 +236,11 @@ impl SceneEnvironment {
                 EnvMapImage::Equirect(eq)
             }
         })
+    }
+
+    /// What kind of map is sampled; `None` for a procedural sky.
+    pub fn shape(&self) -> Option<MapShape> {
+        self.shape
     }
 
     /// What shaders should sample: the map itself when there is no rotation or exposure to
@@ -260,18 +304,69 @@ impl Environment for SceneEnvironment {
         self.inner.sample_lod(self.rotation * dir, filter, lod) * self.scale
     }
     #[inline]
-    fn lod(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> f32 {
+    fn footprint(&self, dir: Vec3, ddx: Vec3, ddy: Vec3) -> Vec2 {
+        let r = self.rotation;
+        self.inner.footprint(r * dir, r * ddx, r * ddy)
+    }
+    #[inline]
+    fn footprint4(&self, dirs: &Vec3x4, ddx: &Vec3x4, ddy: &Vec3x4) -> (Vec4, Vec4) {
+        let r = &self.rotation;
+        self.inner
+            .footprint4(&dirs.transform(r), &ddx.transform(r), &ddy.transform(r))
+    }
+    #[inline]
+    fn sample_grad(&self, dir: Vec3, ddx: Vec3, ddy: Vec3, sampler: Sampler) -> Vec3 {
         if self.identity {
-            return self.inner.lod(dir, ddx, ddy);
+            return self.inner.sample_grad(dir, ddx, ddy, sampler);
         }
-        self.inner.lod(
-            self.rotation * dir,
-            self.rotation * ddx,
-            self.rotation * ddy,
-        )
+        let r = self.rotation;
+        self.inner.sample_grad(r * dir, r * ddx, r * ddy, sampler) * self.scale
     }
     #[inline]
     fn levels(&self) -> u32 {
         self.inner.levels()
+    }
+    #[inline]
+    fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
+        if self.identity {
+            return self.inner.sample4(dirs);
+        }
+        let c = self.inner.sample4(&dirs.transform(&self.rotation));
+        c.map(|c| c * self.scale)
+    }
+    #[inline]
+    fn sample4_lod(&self, dirs: &Vec3x4, filter: Filter, lod: Vec4) -> [Vec3A; 4] {
+        if self.identity {
+            return self.inner.sample4_lod(dirs, filter, lod);
+        }
+        let c = self
+            .inner
+            .sample4_lod(&dirs.transform(&self.rotation), filter, lod);
+        c.map(|c| c * self.scale)
+    }
+    #[inline]
+    fn sample4_grad(
+        &self,
+        dirs: &Vec3x4,
+        ddx: &Vec3x4,
+        ddy: &Vec3x4,
+        sampler: Sampler,
+    ) -> [Vec3A; 4] {
+        if self.identity {
+            return self.inner.sample4_grad(dirs, ddx, ddy, sampler);
+        }
+        let r = &self.rotation;
+        let c = self.inner.sample4_grad(
+            &dirs.transform(r),
+            &ddx.transform(r),
+            &ddy.transform(r),
+            sampler,
+        );
+        c.map(|c| c * self.scale)
+    }
+    #[inline]
+    fn texel_density_bound(&self) -> Option<f32> {
+        // A rotation keeps every length.
+        self.inner.texel_density_bound()
     }
 }

@@ -76,6 +76,44 @@ impl vocab::Vocabulary for EnvmapInterp {
 }
 vocab::display_and_from_str!(EnvmapInterp);
 
+/// The projection a frame holds the scene's environment in: as loaded, or resampled into
+/// one of the envmap crate's projections (`[settings] projection`, `--projection`). Its names are
+/// `as-loaded` and the projections' own, so `--projection`, the viewer's key and every help
+/// text list the same values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EnvProjection(pub Option<envmap::Projection>);
+
+impl vocab::Vocabulary for EnvProjection {
+    const CONCEPT: &'static str = "projection";
+    const ALL: &'static [Self] = &{
+        // `as-loaded`, then every projection of the envmap crate's list.
+        let mut all = [EnvProjection(None); envmap::Projection::ALL.len() + 1];
+        let mut i = 0;
+        while i < envmap::Projection::ALL.len() {
+            all[i + 1] = EnvProjection(Some(envmap::Projection::ALL[i]));
+            i += 1;
+        }
+        all
+    };
+
+    fn name(self) -> &'static str {
+        self.0.map_or("as-loaded", vocab::Vocabulary::name)
+    }
+
+    fn aliases(self) -> &'static [&'static str] {
+        self.0
+            .map_or(&["loaded", "source"], vocab::Vocabulary::aliases)
+    }
+
+    fn description(self) -> &'static str {
+        self.0.map_or(
+            "the environment as the scene loads it",
+            vocab::Vocabulary::description,
+        )
+    }
+}
+vocab::display_and_from_str!(EnvProjection);
+
 /// Rendering settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
@@ -99,6 +137,17 @@ pub struct Settings {
     pub shadows: bool,
     /// Maximum ray depth (bounces) in the ray tracer (8).
     pub trace_depth: u32,
+    /// The projection the rasterizer holds the scene's environment in. `None`: what samples
+    /// fastest, a cube map with mip levels, when the environment is a map file in another
+    /// projection (as GPUs hold environments); a cube-map file, a bake or a procedural sky
+    /// as loaded.
+    pub projection: Option<EnvProjection>,
+    /// The resolution of that projection as a cube map's face edge (the others get the
+    /// equivalent size); `None` keeps the source's resolution (512 for a procedural sky).
+    pub projection_size: Option<u32>,
+    /// The most lookups the rasterizer's anisotropic filter spreads along a stretched
+    /// footprint (GL's `TEXTURE_MAX_ANISOTROPY`, 1 to 16; 1 is plain trilinear): 16.
+    pub anisotropy: u32,
 }
 
 /// The most pixels an image may have ([`Settings::size`], a render, a trace): the
@@ -151,6 +200,9 @@ impl Default for Settings {
             size: None,
             shadows: false,
             trace_depth: 8,
+            projection: None,
+            projection_size: None,
+            anisotropy: envmap::MAX_ANISOTROPY,
         }
     }
 }

@@ -1,7 +1,6 @@
 //! The rendering techniques the viewer's keys switch between: env-map projection and
 //! interpolation, mirror algorithm and depth, index of refraction, and the buffer shown.
 
-use envmap::Projection;
 use render::EnvProjection;
 use scene::{EnvmapInterp, MirrorAlgorithm, Scene};
 
@@ -62,8 +61,9 @@ pub fn ior_presets() -> Vec<IorPreset> {
 /// from).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Techniques {
-    /// The env-map projection (`None`: as loaded).
-    pub projection: Option<Projection>,
+    /// The env-map projection (`None`: the scene's choice, else automatic: a map file as a
+    /// cube map, see `render::held_projection`).
+    pub projection: Option<EnvProjection>,
     /// Its resolution as a cube face edge (`None`: the renderer's default).
     pub projection_size: Option<u32>,
     /// Env-map coordinates per pixel or per vertex.
@@ -108,6 +108,7 @@ impl Techniques {
             mirror_depth: Some(self.mirror_depth),
             ior: self.ior.map(|p| scene::Ior::Scalar(p.value)),
             filter: self.filter,
+            anisotropy: None,
         }
     }
 
@@ -118,7 +119,7 @@ impl Techniques {
         let ior = self.ior.map_or("scene's", |p| p.name);
         format!(
             "{}, per-{}, {} depth {}, IOR {ior}, {}",
-            EnvProjection(self.projection),
+            self.projection.map_or("auto".to_string(), |p| p.to_string()),
             self.interp,
             self.mirrors,
             self.mirror_depth,

@@ -183,7 +183,8 @@ impl ViewState {
         let s = &mut self.techniques;
         match action {
             Action::CycleProjection => {
-                s.projection = EnvProjection(s.projection).next().0;
+                // From the automatic choice to as loaded, then round every projection.
+                s.projection = Some(s.projection.map_or(EnvProjection(None), |p| p.next()));
             }
             Action::ToggleInterp => {
                 s.interp = s.interp.next();
@@ -386,20 +387,25 @@ mod tests {
     #[test]
     fn p_cycles_every_projection_and_wraps() {
         let mut s = state();
-        let mut seen = vec![s.techniques.projection];
-        let all: Vec<Option<envmap::Projection>> = <EnvProjection as Vocabulary>::ALL
+        assert_eq!(s.techniques.projection, None, "starts automatic");
+        let mut seen = vec![];
+        let all: Vec<Option<EnvProjection>> = <EnvProjection as Vocabulary>::ALL
             .iter()
-            .map(|p| p.0)
+            .map(|&p| Some(p))
             .collect();
         assert_eq!(all.len(), 6, "as loaded and five projections");
         for _ in 0..all.len() {
             assert_eq!(s.on_key(Key::Char('p')), Effect::Redraw);
             seen.push(s.techniques.projection);
         }
-        assert_eq!(&seen[..6], &all[..]);
-        assert_eq!(seen[6], None, "wraps back to as loaded");
+        assert_eq!(&seen[..], &all[..]);
         s.on_key(Key::Char('p'));
-        assert_eq!(s.frame_options().projection, Some(Projection::Cube));
+        assert_eq!(s.techniques.projection, all[0], "wraps back to as loaded");
+        s.on_key(Key::Char('p'));
+        assert_eq!(
+            s.frame_options().projection,
+            Some(EnvProjection(Some(Projection::Cube)))
+        );
     }
 
     #[test]

@@ -50,7 +50,7 @@ unsafe fn blend_2x2(p: *const Vec3A, stride: usize, tx: f32, ty: f32) -> Vec3A {
 /// Truncation of four floats known to lie in [0, 2^31): the floor for them. Two instructions
 /// on x86-64 (glam's `floor` emulates SSE4.1's rounding with a fix-up sequence).
 #[inline(always)]
-fn trunc_positive(v: Vec4) -> Vec4 {
+pub(crate) fn trunc_positive(v: Vec4) -> Vec4 {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::{__m128, _mm_cvtepi32_ps, _mm_cvttps_epi32};
@@ -68,7 +68,7 @@ fn trunc_positive(v: Vec4) -> Vec4 {
 
 /// `clamp(v, 0, hi)` per lane, NaN lanes to 0.
 #[inline(always)]
-fn clamp_lanes(v: Vec4, hi: f32) -> Vec4 {
+pub(crate) fn clamp_lanes(v: Vec4, hi: f32) -> Vec4 {
     #[cfg(target_arch = "x86_64")]
     // SAFETY: SSE is part of x86-64. MAXPS returns its second operand (here 0) where either
     // operand is NaN (Intel SDM, MAXPS), which is what turns NaN lanes into 0.

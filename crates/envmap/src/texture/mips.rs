@@ -1,11 +1,12 @@
 //! Mip chains: box-filtered downsampling, the chain of one image, and the one filtered
 //! lookup across levels that every projection uses.
 
-use glam::Vec3A;
+use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
 
 use super::border::Border;
 use super::image::BorderedImage;
+use super::kernel::{clamp_lanes, trunc_positive};
 use crate::filter::Filter;
 
 impl BorderedImage {
@@ -118,6 +119,72 @@ pub(crate) fn sample_levels<'a>(
     }
 }
 
+/// [`sample_levels`] at four points at once, one level of detail per lane: `plane(lane, l)`
+/// is level `l` of the image lane `lane` reads (one image for single-image maps, the lane's
+/// face for cube maps), and `shared` says that every lane reads the same image at each level.
+/// The levels, weights and texel coordinates are computed in lanes; when the lanes share
+/// their image and lower level (nearly always, within a quad), each level's four bilinear
+/// taps are one [`BorderedImage::bilinear4`]; otherwise each lane is looked up on its own.
+/// The same values as four calls of `sample_levels`.
+#[inline]
+pub(crate) fn sample_levels4<'a>(
+    count: usize,
+    plane: impl Fn(usize, usize) -> &'a BorderedImage,
+    shared: bool,
+    u: Vec4,
+    v: Vec4,
+    filter: Filter,
+    lod: Vec4,
+) -> [Vec3A; 4] {
+    let last = (count - 1) as f32;
+    // `sample_levels`' clamp: NaN to 0, then to [0, last].
+    let lod = clamp_lanes(lod, last);
+    let (us, vs, lods) = (u.to_array(), v.to_array(), lod.to_array());
+    let one_by_one = || -> [Vec3A; 4] {
+        std::array::from_fn(|i| {
+            sample_levels(count, |l| plane(i, l), (us[i], vs[i]), filter, lods[i])
+        })
+    };
+    let level = |l: Vec4| trunc_positive(l).to_array().map(|l| l as usize);
+    let same = |l: &[usize; 4]| l.iter().all(|&k| k == l[0]);
+    match filter {
+        Filter::Nearest => one_by_one(),
+        Filter::Bilinear => {
+            let l = level(lod + Vec4::splat(0.5));
+            if !shared || !same(&l) {
+                return one_by_one();
+            }
+            let p = plane(0, l[0]);
+            p.bilinear4(u * p.w as f32, v * p.h as f32)
+        }
+        Filter::Trilinear => {
+            let l0 = trunc_positive(lod);
+            let t = lod - l0;
+            let l = l0.to_array().map(|l| l as usize);
+            if !shared || !same(&l) {
+                return one_by_one();
+            }
+            let p0 = plane(0, l[0]);
+            let a = p0.bilinear4(u * p0.w as f32, v * p0.h as f32);
+            let blend = t.cmpne(Vec4::ZERO);
+            if !blend.any() {
+                return a;
+            }
+            // Some lane has t > 0, so l0 < last and level l0 + 1 exists.
+            let p1 = plane(0, l[0] + 1);
+            let b = p1.bilinear4(u * p1.w as f32, v * p1.h as f32);
+            let t = t.to_array();
+            std::array::from_fn(|i| {
+                if blend.test(i) {
+                    a[i] + (b[i] - a[i]) * t[i]
+                } else {
+                    a[i]
+                }
+            })
+        }
+    }
+}
+
 /// A chain of [`BorderedImage`]s, level 0 the finest, all bordered by the same rule.
 #[derive(Clone, Debug)]
 pub(crate) struct Mips {
@@ -213,3 +280,4 @@ mod tests {
         }
     }
 }
+

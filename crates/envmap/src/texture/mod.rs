@@ -23,4 +23,5 @@ pub(crate) use alloc::check_map_size;
 pub use alloc::{MAX_MAP_TEXELS, reused_texel_buffers};
 pub(crate) use border::{Border, border_ring};
 pub(crate) use image::{BorderedImage, to_vec3};
-pub(crate) use mips::{Mips, mip_sizes, sample_levels};
+pub(crate) use kernel::trunc_positive;
+pub(crate) use mips::{Mips, mip_sizes, sample_levels, sample_levels4};

@@ -4,7 +4,7 @@
 //! lecture's "Linear" artefact).
 
 use envmap::lanes::Vec3x4;
-use envmap::{Environment, Filter, sphere_direction, sphere_uv};
+use envmap::{Environment, Sampler, sphere_direction, sphere_uv};
 use glam::{Mat3, Vec3, Vec3A, Vec4};
 use raster::{ClipVertex, Fragment, Quad, Shader};
 use scene::{Mesh, optics};
@@ -63,7 +63,7 @@ pub struct EnvMappedShader<'a> {
     /// What is interpolated in per-vertex mode.
     pub coordinates: Coordinates,
     /// Texture filtering.
-    pub filter: Filter,
+    pub sampler: Sampler,
 }
 
 /// The lookup directions of one shading point: reflection, refraction per channel, and the
@@ -92,19 +92,6 @@ impl Lookup4 {
             t: std::array::from_fn(|k| Vec3x4::from_array(l.map(|l| l.t[k]))),
             f: Vec4::from_array(l.map(|l| l.f)),
         }
-    }
-
-    /// Back to one lookup per pixel.
-    #[inline(always)]
-    fn to_lookups(self) -> [Lookup; 4] {
-        let r = self.r.to_array();
-        let t = self.t.map(|t| t.to_array());
-        let f = self.f.to_array();
-        std::array::from_fn(|i| Lookup {
-            r: r[i],
-            t: [t[0][i], t[1][i], t[2][i]],
-            f: f[i],
-        })
     }
 }
 
@@ -232,40 +219,6 @@ impl EnvMappedShader<'_> {
         }
     }
 
-    /// The colour for lookup directions and their screen-space derivatives.
-    #[inline]
-    fn color(&self, l: &Lookup, dx: &Lookup, dy: &Lookup) -> Vec3 {
-        let env = self.env;
-        // Without mip levels the footprint changes nothing: skip computing it.
-        let mipmapped = env.levels() > 1;
-        let sample = |d: Vec3, ddx: Vec3, ddy: Vec3| {
-            if mipmapped {
-                env.sample_grad(d, ddx, ddy, self.filter)
-            } else {
-                env.sample(d)
-            }
-        };
-        match self.optics {
-            Optics::Reflect { tint } => tint * sample(l.r, dx.r, dy.r),
-            Optics::Refract {
-                tint, dispersive, ..
-            } => {
-                let t = if dispersive {
-                    let c: [Vec3; 3] = std::array::from_fn(|k| sample(l.t[k], dx.t[k], dy.t[k]));
-                    Vec3::new(c[0].x, c[1].y, c[2].z)
-                } else {
-                    sample(l.t[1], dx.t[1], dy.t[1])
-                };
-                let r = if l.f > 0.0 {
-                    sample(l.r, dx.r, dy.r)
-                } else {
-                    Vec3::ZERO
-                };
-                tint * t * (1.0 - l.f) + r * l.f
-            }
-        }
-    }
-
     fn to_coords(&self, d: Vec3) -> Vec3 {
         match self.coordinates {
             Coordinates::Direction => d,
@@ -313,63 +266,51 @@ pub(crate) type VertexLookup = ((Vec3, Vec3), (Vec3, Vec3), f32);
 
 impl EnvMappedShader<'_> {
     /// Shades a quad from the lookup directions at its four pixels (helpers too): their
-    /// differences are the footprint the mip level is chosen from.
+    /// differences along the quad's rows and columns are the footprints the mip levels are
+    /// chosen from (GLSL's fine derivatives), and every lookup of a kind is one call with
+    /// the four directions in the lanes they were computed in.
     #[inline(always)]
     fn shade_quad(&self, l: &Lookup4, mask: u8, out: &mut [Vec4; 4]) -> u8 {
-        if self.env.levels() == 1 {
-            // No mip levels, so no footprint: the four lookups of each kind in one call,
-            // straight from the lanes they were computed in.
-            let env = self.env;
-            let colors: [Vec3A; 4] = match self.optics {
-                Optics::Reflect { tint } => {
-                    let tint = Vec3A::from(tint);
-                    env.sample4(&l.r).map(|c| tint * c)
-                }
-                Optics::Refract {
-                    tint, dispersive, ..
-                } => {
-                    let t = if dispersive {
-                        let (r, g, b) = (
-                            env.sample4(&l.t[0]),
-                            env.sample4(&l.t[1]),
-                            env.sample4(&l.t[2]),
-                        );
-                        std::array::from_fn(|i| Vec3A::new(r[i].x, g[i].y, b[i].z))
-                    } else {
-                        env.sample4(&l.t[1])
-                    };
-                    let tint = Vec3A::from(tint);
-                    let f = l.f.to_array();
-                    if l.f.cmpgt(Vec4::ZERO).any() {
-                        let r = env.sample4(&l.r);
-                        std::array::from_fn(|i| {
-                            let fi = Vec3A::splat(f[i]);
-                            (tint * t[i]).mul_add(Vec3A::ONE - fi, r[i] * fi)
-                        })
-                    } else {
-                        t.map(|t| tint * t)
-                    }
-                }
-            };
-            for (slot, c) in out.iter_mut().zip(colors) {
-                *slot = c.extend(1.0);
+        let env = self.env;
+        // Without mip levels the footprint changes nothing: skip computing it.
+        let mipmapped = env.levels() > 1;
+        let sampler = self.sampler;
+        let look = |d: &Vec3x4| {
+            if mipmapped {
+                env.sample4_grad(d, &d.quad_ddx(), &d.quad_ddy(), sampler)
+            } else {
+                env.sample4(d)
             }
-            return mask;
-        }
-        let l = l.to_lookups();
-        let diff = |a: &Lookup, b: &Lookup| Lookup {
-            r: a.r - b.r,
-            t: std::array::from_fn(|k| a.t[k] - b.t[k]),
-            f: 0.0,
         };
-        for (i, slot) in out.iter_mut().enumerate() {
-            if mask & (1 << i) != 0 {
-                let row = i & 2;
-                let col = i & 1;
-                let dx = diff(&l[row + 1], &l[row]);
-                let dy = diff(&l[col + 2], &l[col]);
-                *slot = self.color(&l[i], &dx, &dy).extend(1.0);
+        let colors: [Vec3A; 4] = match self.optics {
+            Optics::Reflect { tint } => {
+                let tint = Vec3A::from(tint);
+                look(&l.r).map(|c| tint * c)
             }
+            Optics::Refract {
+                tint, dispersive, ..
+            } => {
+                let t = if dispersive {
+                    let (r, g, b) = (look(&l.t[0]), look(&l.t[1]), look(&l.t[2]));
+                    std::array::from_fn(|i| Vec3A::new(r[i].x, g[i].y, b[i].z))
+                } else {
+                    look(&l.t[1])
+                };
+                let tint = Vec3A::from(tint);
+                let f = l.f.to_array();
+                if l.f.cmpgt(Vec4::ZERO).any() {
+                    let r = look(&l.r);
+                    std::array::from_fn(|i| {
+                        let fi = Vec3A::splat(f[i]);
+                        (tint * t[i]).mul_add(Vec3A::ONE - fi, r[i] * fi)
+                    })
+                } else {
+                    t.map(|t| tint * t)
+                }
+            }
+        };
+        for (slot, c) in out.iter_mut().zip(colors) {
+            *slot = c.extend(1.0);
         }
         mask
     }

@@ -2,7 +2,7 @@
 //! triangle at the far plane (docs/bench-scenes.md, "The sky").
 
 use envmap::lanes::Vec3x4;
-use envmap::{Environment, Filter};
+use envmap::{Environment, Sampler};
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use raster::{Block, ClipVertex, Fragment, Quad, Shader};
 
@@ -20,7 +20,29 @@ pub struct SkyShader<'a> {
     /// Maps directions of the world being drawn back to the environment's world.
     pub env_from_world: Mat3,
     /// How the environment is filtered (the level of detail comes from the pixel footprint).
-    pub filter: Filter,
+    pub sampler: Sampler,
+}
+
+impl SkyShader<'_> {
+    /// Whether every pixel of `block` is magnified, so that the filtered lookup of each is
+    /// level 0's bilinear one ([`Environment::sample4`]), bit for bit: the ray `d` is linear
+    /// over the block, so `|d| ≥ |d(centre)| − 3.5 (|∂x d| + |∂y d|)`, and a footprint side is
+    /// at most `B·|∂d|/|d|` texels ([`Environment::texel_density_bound`]); at most 0.99 of a
+    /// texel everywhere is magnification, with room for the rounding of the exact footprint.
+    /// Nearest filtering reads the nearest texel, not a bilinear blend: never.
+    #[inline]
+    fn magnified(&self, block: &Block<'_, Vec3>) -> bool {
+        if self.sampler.filter == envmap::Filter::Nearest {
+            return false;
+        }
+        let Some(bound) = self.env.texel_density_bound() else {
+            return false;
+        };
+        let (dx, dy) = (block.ddx.length(), block.ddy.length());
+        let centre = block.origin + (block.ddx + block.ddy) * 3.5;
+        let nearest = centre.length() - 3.5 * (dx + dy);
+        nearest > 0.0 && bound * dx.max(dy) <= 0.99 * nearest
+    }
 }
 
 impl Shader for SkyShader<'_> {
@@ -48,19 +70,22 @@ impl Shader for SkyShader<'_> {
     #[inline]
     fn fragment_block(&self, block: &Block<'_, Vec3>, out: &mut [Vec4; 64]) -> bool {
         // The ray is linear across the screen: step it along each row, four pixels per
-        // lookup. With mip levels the quads' footprints are needed: shade by quads then.
-        if self.env.levels() > 1 {
-            return false;
-        }
+        // lookup; its screen derivatives are the block's steps, the same at every pixel.
         let (dx, dy) = (block.ddx, block.ddy);
+        let mipmapped = self.env.levels() > 1 && !self.magnified(block);
+        let (ddx, ddy) = (Vec3x4::splat(dx), Vec3x4::splat(dy));
         for (r, row) in out.chunks_exact_mut(8).enumerate() {
             if (block.mask >> (8 * r)) as u8 == 0 {
                 continue;
             }
             let start = block.origin + dy * r as f32;
             for (h, half) in row.chunks_exact_mut(4).enumerate() {
-                let d0 = start + dx * (4 * h) as f32;
-                let c = self.env.sample4(&Vec3x4::ramp(d0, dx));
+                let d = Vec3x4::ramp(start + dx * (4 * h) as f32, dx);
+                let c = if mipmapped {
+                    self.env.sample4_grad(&d, &ddx, &ddy, self.sampler)
+                } else {
+                    self.env.sample4(&d)
+                };
                 for (slot, c) in half.iter_mut().zip(c) {
                     *slot = c.extend(1.0);
                 }
@@ -71,25 +96,16 @@ impl Shader for SkyShader<'_> {
 
     #[inline]
     fn fragment_quad(&self, quad: &Quad<Vec3>, out: &mut [Vec4; 4]) -> u8 {
-        let d = &quad.varyings;
-        // Without mip levels the footprint changes nothing: skip computing it.
-        if self.env.levels() > 1 {
-            let ddx = d[1] - d[0];
-            let ddy = d[2] - d[0];
-            for (i, slot) in out.iter_mut().enumerate() {
-                if quad.mask & (1 << i) != 0 {
-                    *slot = self
-                        .env
-                        .sample_grad(d[i], ddx, ddy, self.filter)
-                        .extend(1.0);
-                }
-            }
+        // All four at once (helpers too: cheaper than skipping them in SIMD lanes).
+        let d = Vec3x4::from_array(quad.varyings);
+        let c = if self.env.levels() > 1 {
+            self.env
+                .sample4_grad(&d, &d.quad_ddx(), &d.quad_ddy(), self.sampler)
         } else {
-            // All four at once (helpers too: cheaper than skipping them in SIMD lanes).
-            let c = self.env.sample4(&Vec3x4::from_array(*d));
-            for (slot, c) in out.iter_mut().zip(c) {
-                *slot = c.extend(1.0);
-            }
+            self.env.sample4(&d)
+        };
+        for (slot, c) in out.iter_mut().zip(c) {
+            *slot = c.extend(1.0);
         }
         quad.mask
     }

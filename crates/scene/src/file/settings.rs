@@ -18,6 +18,13 @@ pub(super) fn read(t: &Table) -> Result<Settings> {
         size: t.opt("size", d.size, |v| read_size(v).map(Some))?,
         shadows: t.opt("shadows", d.shadows, |v| v.bool())?,
         trace_depth: t.opt("trace_depth", d.trace_depth, |v| v.u32_in(0, 64))?,
+        projection: t.opt("projection", d.projection, |v| v.vocab().map(Some))?,
+        projection_size: t.opt("projection_size", d.projection_size, |v| {
+            v.u32_in(1, 4096).map(Some)
+        })?,
+        anisotropy: t.opt("anisotropy", d.anisotropy, |v| {
+            v.u32_in(1, envmap::MAX_ANISOTROPY)
+        })?,
     };
     t.finish()?;
     Ok(settings)
