@@ -42,9 +42,9 @@ pub struct TechniqueArgs {
     #[arg(long, value_name = "PROJECTION", value_parser = names::<EnvProjection>())]
     pub projection: Option<EnvProjection>,
     /// Resolution of that projection as a cube map's face edge; the other projections get
-    /// the equivalent size [default: `projection_size` in [settings], else the size that
-    /// keeps the map's resolution: ⌈W/π⌉ for a panorama W texels wide; 512 for a procedural
-    /// sky].
+    /// the equivalent size [default: `projection_size` in [settings], else the power of two
+    /// nearest the edge that keeps the map's resolution (⌈W/π⌉ for a panorama W texels wide:
+    /// 256 for 1024), at most 2048; 512 for a procedural sky].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub projection_size: Option<u32>,
     /// Give every glass material this index of refraction: a number (1.33) or a name

@@ -46,7 +46,19 @@ fn ior_by_name_equals_ior_by_number_and_changes_only_the_glass() {
 #[test]
 fn projection_flag_resamples_the_same_environment() {
     let dir = tempfile::tempdir().unwrap();
-    let loaded = render(GLASS, &dir.path().join("loaded.png"), &[]);
+    let loaded = render(
+        GLASS,
+        &dir.path().join("loaded.png"),
+        &["--projection", "as-loaded"],
+    );
+    // The default holds the panorama as a 256² cube map: the same as asking for one.
+    let default = render(GLASS, &dir.path().join("default.png"), &[]);
+    let cube = render(
+        GLASS,
+        &dir.path().join("cube256.png"),
+        &["--projection", "cube", "--projection-size", "256"],
+    );
+    assert_eq!(psnr(&default, &cube).1, 0, "the default is a 256² cube");
     // (Not the sphere map: the background looks away from the viewer, into the map's rim,
     // where it is coarsest; the render crate's tests compare it on chrome.)
     // Measured 37.18, 35.98 and 36.87 dB (the scene's 1024x512 panorama held at 256):
@@ -79,7 +91,8 @@ fn bad_technique_values_are_refused_with_the_reason() {
             &["--projection", "mercator"][..],
             "invalid value 'mercator'",
         ),
-        (&["--projection-size", "64"][..], "--projection"),
+        (&["--anisotropy", "17"][..], "1..=16"),
+        (&["--projection-size", "0"][..], "1..=4096"),
     ] {
         let out = speculum()
             .args(["render", GLASS, "-o", "/nonexistent/never.png"])

@@ -7,8 +7,9 @@
 //! the same session (the crate README has both figures and their accuracy).
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use envmap::lanes::Vec3x4;
 use envmap::procedural::BenchChecker;
-use envmap::{CubeMap, Environment, Equirect, Filter, metrics::fibonacci_direction};
+use envmap::{CubeMap, Environment, Equirect, Filter, Sampler, metrics::fibonacci_direction};
 use glam::Vec3;
 use std::hint::black_box;
 use std::time::Duration;
@@ -58,14 +59,34 @@ fn lookups(c: &mut Criterion) {
         });
     }
     let env: &dyn Environment = &mipped;
-    g.bench_function("cube512_trilinear_with_lod", |b| {
-        let (dx, dy) = (Vec3::new(4e-3, 0.0, 0.0), Vec3::new(0.0, 4e-3, 0.0));
-        b.iter(|| {
-            dirs.iter()
-                .map(|&d| env.sample_grad(d, dx, dy, Filter::Trilinear))
-                .sum::<Vec3>()
-        })
-    });
+    let (dx, dy) = (Vec3::new(4e-3, 0.0, 0.0), Vec3::new(0.0, 4e-3, 0.0));
+    // The renderer's two paths for a mipmapped map: one lookup at a time, and four (a quad)
+    // in SIMD lanes; isotropic here, so each pixel is one trilinear lookup.
+    for aniso in [1, 16] {
+        let sampler = Sampler::with_anisotropy(Filter::Trilinear, aniso);
+        g.bench_function(format!("cube512_trilinear_with_lod_aniso{aniso}"), |b| {
+            b.iter(|| {
+                dirs.iter()
+                    .map(|&d| env.sample_grad(d, dx, dy, sampler))
+                    .sum::<Vec3>()
+            })
+        });
+        g.bench_function(
+            format!("cube512_trilinear_with_lod_aniso{aniso}_lanes"),
+            |b| {
+                let (ddx, ddy) = (Vec3x4::splat(dx), Vec3x4::splat(dy));
+                b.iter(|| {
+                    dirs.chunks_exact(4)
+                        .map(|q| {
+                            let d = Vec3x4::from_array([q[0], q[1], q[2], q[3]]);
+                            let c = env.sample4_grad(&d, &ddx, &ddy, sampler);
+                            Vec3::from(c[0] + c[1] + c[2] + c[3])
+                        })
+                        .sum::<Vec3>()
+                })
+            },
+        );
+    }
     g.finish();
 }
 

@@ -34,7 +34,8 @@ use crate::lanes::Vec3x4;
 use crate::progress::{NoProgress, Progress};
 use crate::resample::{ConvertOptions, fill_plane};
 use crate::texture::{
-    Border, BorderedImage, border_ring, check_map_size, mip_sizes, sample_levels, sample_levels4, to_vec3,
+    Border, BorderedImage, border_ring, check_map_size, mip_sizes, sample_levels, sample_levels4,
+    to_vec3,
 };
 
 /// One face of a cube map, in GL order (the discriminant is the GL face index).

@@ -121,8 +121,10 @@ pub fn log2_lanes(v: glam::Vec4) -> glam::Vec4 {
     };
     let x = m - Vec4::ONE;
     let c = &LOG2_COEFFS;
-    let p = x * (Vec4::splat(c[0])
-        + x * (Vec4::splat(c[1]) + x * (Vec4::splat(c[2]) + x * (Vec4::splat(c[3]) + x * c[4]))));
+    let p = x
+        * (Vec4::splat(c[0])
+            + x * (Vec4::splat(c[1])
+                + x * (Vec4::splat(c[2]) + x * (Vec4::splat(c[3]) + x * c[4]))));
     let r = e + p;
     let r = Vec4::select(v.cmpeq(Vec4::ZERO), Vec4::NEG_INFINITY, r);
     let r = Vec4::select(v.cmpeq(Vec4::INFINITY), Vec4::INFINITY, r);

@@ -26,9 +26,9 @@ use image::Rgb32FImage;
 use crate::environment::{
     Environment, footprint_of, normalized_derivative, normalized_derivative4,
 };
-use crate::lanes::Vec3x4;
 use crate::error::{EnvMapError, Result};
 use crate::filter::Filter;
+use crate::lanes::Vec3x4;
 use crate::resample::{ConvertOptions, fill_plane};
 use crate::texture::{
     Border, BorderedImage, border_ring, check_map_size, mip_sizes, sample_levels, sample_levels4,
@@ -60,11 +60,7 @@ fn paraboloid_uv4(dir: &Vec3x4) -> (BVec4A, Vec4, Vec4) {
     let front = d.z.cmple(Vec4::ZERO);
     let kf = Vec4::ONE / (Vec4::ONE - d.z);
     let kb = Vec4::ONE / (Vec4::ONE + d.z);
-    let u = Vec4::select(
-        front,
-        (d.x * kf + 1.0) * 0.5,
-        (Vec4::ONE - d.x * kb) * 0.5,
-    );
+    let u = Vec4::select(front, (d.x * kf + 1.0) * 0.5, (Vec4::ONE - d.x * kb) * 0.5);
     let k = Vec4::select(front, kf, kb);
     (front, u, (Vec4::ONE - d.y * k) * 0.5)
 }

@@ -85,7 +85,10 @@ fn wrappers_forward_the_lanes_bit_for_bit() {
 struct Rng(u64);
 impl Rng {
     fn next(&mut self) -> f32 {
-        self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1);
         (self.0 >> 40) as f32 / (1u64 << 24) as f32
     }
     fn dir(&mut self) -> Vec3 {
@@ -150,7 +153,12 @@ fn check(env: &dyn Environment) {
         let d = Vec3x4::from_array(q);
         let four = env.sample4(&d);
         for k in 0..4 {
-            assert_eq!(bits(four[k].into()), bits(env.sample(q[k])), "sample {}", q[k]);
+            assert_eq!(
+                bits(four[k].into()),
+                bits(env.sample(q[k])),
+                "sample {}",
+                q[k]
+            );
         }
         // Explicit levels: one for the quad (the renderer's case) or one per lane, inside,
         // between and outside the chain, and NaN.
@@ -194,7 +202,8 @@ fn check(env: &dyn Environment) {
                     // Bit for bit, but for the sign of a NaN (a footprint of a bad
                     // direction), which no lookup reads.
                     let one = env.footprint(q[k], xs[k], ys[k]);
-                    let same = |a: f32, b: f32| a.to_bits() == b.to_bits() || a.is_nan() && b.is_nan();
+                    let same =
+                        |a: f32, b: f32| a.to_bits() == b.to_bits() || a.is_nan() && b.is_nan();
                     assert!(
                         same(fx[k], one.x) && same(fy[k], one.y),
                         "footprint {}: {} {} vs {one}",

@@ -14,7 +14,9 @@ mod world;
 pub use cubemap::FACE_VIEWS;
 pub use error::RenderError;
 pub use output::{color_image, depth_image, stencil_color, stencil_image};
-pub use renderer::{FrameOptions, Renderer, held_projection};
+pub use renderer::{
+    FrameOptions, MAX_DEFAULT_CUBE_SIZE, Renderer, default_cube_size, held_projection,
+};
 pub use scene::EnvProjection;
 /// The scene's environment, loaded (it lives in the scene crate, which the ray tracer shares).
 pub use scene::SceneEnvironment;

@@ -7,8 +7,8 @@ use envmap::{CubeMap, Filter, Projection, Sampler, SphereMap};
 use glam::{Mat3, Vec3};
 use raster::{Frame, FrameStats, Framebuffer};
 use scene::{
-    Camera, EnvProjection, EnvmapInterp, MapShape, Mesh, MirrorAlgorithm, ObjectEnvironment, Scene, SceneEnvironment,
-    SphereMapSource, SphereMapView,
+    Camera, EnvProjection, EnvmapInterp, MapShape, Mesh, MirrorAlgorithm, ObjectEnvironment, Scene,
+    SceneEnvironment, SphereMapSource, SphereMapView,
 };
 
 use crate::RenderError;
@@ -39,19 +39,19 @@ pub struct FrameOptions {
     pub projection: Option<EnvProjection>,
     /// Resolution of that projection, as a cube map's face edge (the others get the
     /// equivalent size: an equirect four times as wide, etc.); `None`: the scene's
-    /// setting, else the size that keeps the source's resolution (512 for a procedural sky).
+    /// setting, else [`default_cube_size`] (512 for a procedural sky).
     pub projection_size: Option<u32>,
     /// Give every glass material this index of refraction instead of its own.
     pub ior: Option<scene::Ior>,
 }
 
-
 /// The projection and size (a cube map's face edge) a frame holds the scene's environment
 /// in, or `None` to sample it as loaded: what `options` say, else the scene's `[settings]`,
 /// else automatic: a map file in any projection but a GL cube map is held as a cube map with
 /// its mip levels, as GPUs hold environments (its lookups are the fastest, and its
-/// seamless trilinear filtering the one GL defines); a cube-map file, the scene's bake
-/// and procedural skies as loaded. `shape` is the loaded environment's
+/// seamless trilinear filtering the one GL defines), with faces of [`default_cube_size`];
+/// a cube-map file, the scene's bake and procedural skies as loaded. `shape` is the loaded
+/// environment's
 /// ([`SceneEnvironment::shape`]).
 pub fn held_projection(
     settings: &scene::Settings,
@@ -71,8 +71,31 @@ pub fn held_projection(
     let size = options
         .projection_size
         .or(settings.projection_size)
-        .unwrap_or_else(|| shape.map_or(512, |s| s.cube_equivalent));
+        .unwrap_or_else(|| shape.map_or(512, |s| default_cube_size(s.cube_equivalent)));
     Some((projection, size))
+}
+
+/// The largest face edge [`held_projection`] chooses by itself (a 6 x 2048² cube with its
+/// mips is 537 MB of f32 texels).
+pub const MAX_DEFAULT_CUBE_SIZE: u32 = 2048;
+
+/// The face edge a map is held at by default: the power of two nearest (within a factor √2)
+/// to the edge that keeps its resolution ([`MapShape::cube_equivalent`]: ⌈W/π⌉ for a
+/// panorama W texels wide), at most [`MAX_DEFAULT_CUBE_SIZE`]. A power of two, because its
+/// mip chain halves exactly down to 1x1 (GL's chain of another size rounds each level down,
+/// and against a supersampled truth a chrome sphere's coarse levels come out 2 dB worse:
+/// `render/tests/mip_lod.rs`); the nearest, so that the cube holds about as many texels as
+/// the map (a 1024 x 512 panorama: 256² faces, 393 k texels against 524 k).
+pub fn default_cube_size(cube_equivalent: u32) -> u32 {
+    let n = cube_equivalent.clamp(1, MAX_DEFAULT_CUBE_SIZE);
+    let up = n.next_power_of_two();
+    // The nearest in log2: `up/2` when n < up/√2, i.e. 2n² < up².
+    let size = if 2 * u64::from(n) * u64::from(n) < u64::from(up) * u64::from(up) {
+        up / 2
+    } else {
+        up
+    };
+    size.max(1)
 }
 
 /// How an object's environment is obtained.
@@ -462,5 +485,87 @@ fn sphere_env(map: SphereMap) -> ObjectEnv {
     ObjectEnv {
         env: Arc::new(map),
         coordinates: Coordinates::SphereUv(view),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_cube_is_the_nearest_power_of_two_to_the_resolution() {
+        // ⌈W/π⌉ of 1k, 2k, 4k and 8k panoramas; the boundary between 256 and 512 is
+        // 256·√2 = 362.04.
+        for (n, want) in [
+            (326, 256),
+            (362, 256),
+            (363, 512),
+            (652, 512),
+            (1304, 1024),
+            (2608, 2048),
+            (100_000, MAX_DEFAULT_CUBE_SIZE),
+            (1, 1),
+            (3, 4),
+            (0, 1),
+        ] {
+            assert_eq!(default_cube_size(n), want, "{n}");
+        }
+    }
+
+    #[test]
+    fn the_held_projection_follows_options_then_settings_then_the_map() {
+        let panorama = MapShape {
+            projection: Projection::Equirect,
+            gl_cube: false,
+            baked: false,
+            cube_equivalent: 326,
+        };
+        let cube = MapShape {
+            projection: Projection::Cube,
+            gl_cube: true,
+            ..panorama
+        };
+        let baked = MapShape {
+            baked: true,
+            ..panorama
+        };
+        let mut settings = scene::Settings::default();
+        let none = FrameOptions::default();
+        assert_eq!(
+            held_projection(&settings, &none, Some(panorama)),
+            Some((Projection::Cube, 256))
+        );
+        assert_eq!(held_projection(&settings, &none, Some(cube)), None);
+        assert_eq!(held_projection(&settings, &none, Some(baked)), None);
+        assert_eq!(held_projection(&settings, &none, None), None, "procedural");
+        let as_loaded = FrameOptions {
+            projection: Some(EnvProjection(None)),
+            ..FrameOptions::default()
+        };
+        assert_eq!(held_projection(&settings, &as_loaded, Some(panorama)), None);
+        let octahedral = FrameOptions {
+            projection: Some(EnvProjection(Some(Projection::Octahedral))),
+            ..FrameOptions::default()
+        };
+        assert_eq!(
+            held_projection(&settings, &octahedral, None),
+            Some((Projection::Octahedral, 512))
+        );
+        // The scene's settings, then the options over them.
+        settings.projection_size = Some(100);
+        assert_eq!(
+            held_projection(&settings, &none, Some(panorama)),
+            Some((Projection::Cube, 100))
+        );
+        settings.projection = Some(EnvProjection(None));
+        assert_eq!(held_projection(&settings, &none, Some(panorama)), None);
+        let sized = FrameOptions {
+            projection_size: Some(64),
+            ..octahedral
+        };
+        assert_eq!(
+            held_projection(&settings, &sized, Some(panorama)),
+            Some((Projection::Octahedral, 64))
+        );
     }
 }

@@ -312,7 +312,7 @@ fn every_projection_gives_the_same_chrome_sphere() {
             W,
             H,
             &FrameOptions {
-                projection: Some(projection),
+                projection: Some(render::EnvProjection(Some(projection))),
                 projection_size: Some(256),
                 ..bilinear()
             },

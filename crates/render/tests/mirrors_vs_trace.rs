@@ -55,6 +55,11 @@ fn away_from_edges(img: &Rgb32FImage) -> Vec<bool> {
 /// Mirror pixels whose traced colour came through at least one reflection are most of what
 /// these scenes show; measure the agreement there and over the whole smooth image.
 fn compare(name: &str, s: &scene::Scene) -> Metrics {
+    // The tracer samples the environment as loaded; so does the rasterizer here, where the
+    // mirrors are measured, not the projection a map file is held in by default.
+    let mut s = s.clone();
+    s.settings.projection = Some(scene::EnvProjection(None));
+    let s = &s;
     let raster = common::rasterize(s, W, H);
     let traced = trace(s);
     let mask = away_from_edges(&traced);

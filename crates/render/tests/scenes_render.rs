@@ -105,7 +105,8 @@ fn every_environment_layout_name_loads_that_layout() {
         .unwrap_or_else(|e| panic!("{name}: {e}"));
         let text = format!(
             "[camera]\neye = [0, 0, 0]\ntarget = [0.3, 0.2, 1]\nfov_y = 70\n\
-             [environment]\nfile = {:?}\nlayout = \"{name}\"\n",
+             [environment]\nfile = {:?}\nlayout = \"{name}\"\n\
+             [settings]\nprojection = \"as-loaded\"\n",
             path.display().to_string()
         );
         let s =

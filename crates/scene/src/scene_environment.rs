@@ -370,3 +370,57 @@ impl Environment for SceneEnvironment {
         self.inner.texel_density_bound()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rotated_exposed_environment_forwards_every_lane_lookup_bit_for_bit() {
+        // A panorama with its mips, rotated and scaled: the lane lookups equal the
+        // one-direction lookups, lane by lane.
+        let desc = EnvironmentSpec {
+            source: EnvironmentSource::File {
+                path: "../../data/hdri/studio_512x256_zip.exr".into(),
+                layout: None,
+                origin: None,
+            },
+            exposure: 1.5,
+            rotation: glam::Quat::from_rotation_y(0.7) * glam::Quat::from_rotation_x(0.2),
+            bake: None,
+        };
+        let env = SceneEnvironment::load(&desc).unwrap();
+        assert!(!env.identity);
+        assert!(env.levels() > 1);
+        assert_eq!(env.shape().map(|s| s.baked), Some(false));
+        let sampler = Sampler::new(Filter::Trilinear);
+        for k in 0..500 {
+            let a = k as f32 * 0.37;
+            let d = Vec3::new(a.sin(), (1.3 * a).cos(), a.cos());
+            let q = [
+                d,
+                d + Vec3::X * 0.01,
+                d + Vec3::Y * 0.01,
+                d + Vec3::ONE * 0.01,
+            ];
+            let lanes = Vec3x4::from_array(q);
+            let (ddx, ddy) = (lanes.quad_ddx(), lanes.quad_ddy());
+            let four = env.sample4(&lanes);
+            let grad = env.sample4_grad(&lanes, &ddx, &ddy, sampler);
+            let lod = env.sample4_lod(&lanes, Filter::Trilinear, Vec4::splat(1.3));
+            let (xs, ys) = (ddx.to_array(), ddy.to_array());
+            for i in 0..4 {
+                let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+                assert_eq!(bits(four[i].into()), bits(env.sample(q[i])));
+                assert_eq!(
+                    bits(grad[i].into()),
+                    bits(env.sample_grad(q[i], xs[i], ys[i], sampler))
+                );
+                assert_eq!(
+                    bits(lod[i].into()),
+                    bits(env.sample_lod(q[i], Filter::Trilinear, 1.3))
+                );
+            }
+        }
+    }
+}

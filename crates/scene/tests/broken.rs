@@ -242,6 +242,15 @@ fn out_of_range_values_say_the_range() {
     assert!(matches!(e.kind(), ErrorKind::OutOfRange { key, .. } if key == "scale"));
     let e = expect_error("negative-color.toml", 3, 22, &["0 or more"]);
     assert!(matches!(e.kind(), ErrorKind::OutOfRange { key, .. } if key == "color"));
+    let e = expect_error("anisotropy-too-high.toml", 2, 14, &["from 1 to 16"]);
+    assert!(matches!(e.kind(), ErrorKind::OutOfRange { key, .. } if key == "anisotropy"));
+    let e = expect_error(
+        "bad-projection-name.toml",
+        2,
+        14,
+        &["did you mean `cube`", "as-loaded, cube, equirect"],
+    );
+    assert!(matches!(e.kind(), ErrorKind::UnknownName { value, .. } if value == "cubemapp"));
 }
 
 #[test]
@@ -378,7 +387,7 @@ fn every_file_of_the_corpus_is_tested_and_fails() {
         }
     }
     assert_eq!(
-        count, 40,
+        count, 42,
         "update the tests above when adding to the corpus"
     );
 }

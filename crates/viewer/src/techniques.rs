@@ -119,7 +119,8 @@ impl Techniques {
         let ior = self.ior.map_or("scene's", |p| p.name);
         format!(
             "{}, per-{}, {} depth {}, IOR {ior}, {}",
-            self.projection.map_or("auto".to_string(), |p| p.to_string()),
+            self.projection
+                .map_or("auto".to_string(), |p| p.to_string()),
             self.interp,
             self.mirrors,
             self.mirror_depth,

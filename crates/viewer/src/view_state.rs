@@ -494,6 +494,9 @@ mod tests {
     #[test]
     fn title_lists_the_settings() {
         let mut s = state();
+        assert!(s.title("default scene", None, 1.0).contains(" auto, "));
+        // From the automatic choice to as loaded, then cube.
+        s.on_key(Key::Char('p'));
         s.on_key(Key::Char('p'));
         for _ in 0..4 {
             s.on_key(Key::Char('n'));
