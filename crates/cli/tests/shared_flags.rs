@@ -525,8 +525,8 @@ fn technique_flags_change_bake_and_compare_as_they_change_render() {
     };
     let trilinear = render("tri.png", &[]);
     let nearest = render("near.png", &["--envmap-filter", "nearest"]);
-    // Measured 30.6 % of the pixels.
-    assert!(share_changed(&trilinear, &nearest, 2) > 0.2, "no change");
+    // Measured 19.1 % of the pixels (the map held as its default 256² cube).
+    assert!(share_changed(&trilinear, &nearest, 2) > 0.15, "no change");
     let dir = d.join("cmp");
     let mut c = speculum();
     c.args([

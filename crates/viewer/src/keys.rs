@@ -32,7 +32,8 @@ pub enum Key {
 /// What a key does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Action {
-    /// Next env-map projection (as loaded, then each of the envmap crate's projections).
+    /// Next env-map projection (from the default to as loaded, then each of the envmap
+    /// crate's projections).
     CycleProjection,
     /// Env-map coordinates per pixel / per vertex.
     ToggleInterp,
@@ -110,7 +111,7 @@ pub const BINDINGS: &[Binding] = &[
         &[C('p')],
         "p",
         Action::CycleProjection,
-        "env-map projection: as-loaded, then each projection `--projection` takes",
+        "env-map projection: from the default (auto) to as-loaded, then each projection `--projection` takes",
     ),
     bind(
         &[C('i')],

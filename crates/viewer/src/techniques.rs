@@ -76,6 +76,8 @@ pub struct Techniques {
     pub ior: Option<IorPreset>,
     /// The environment lookup filter (`None`: the renderer's default, trilinear).
     pub filter: Option<envmap::Filter>,
+    /// The most anisotropic lookups (`None`: the scene's setting).
+    pub anisotropy: Option<u32>,
     /// The buffer shown.
     pub shown: Shown,
 }
@@ -94,6 +96,7 @@ impl Techniques {
                 .min(scene::settings::MAX_MIRROR_DEPTH),
             ior: None,
             filter: None,
+            anisotropy: None,
             shown: Shown::Color,
         }
     }
@@ -108,7 +111,7 @@ impl Techniques {
             mirror_depth: Some(self.mirror_depth),
             ior: self.ior.map(|p| scene::Ior::Scalar(p.value)),
             filter: self.filter,
-            anisotropy: None,
+            anisotropy: self.anisotropy,
         }
     }
 

@@ -88,6 +88,7 @@ pub fn run(args: Args) -> Result<()> {
     settings.projection = technique.projection;
     settings.projection_size = technique.projection_size;
     settings.filter = technique.filter;
+    settings.anisotropy = technique.anisotropy;
     settings.ior = args.flags.technique.ior.map(|i| viewer::IorPreset {
         name: i.name,
         value: i.value,
