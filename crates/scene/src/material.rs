@@ -103,6 +103,30 @@ impl Phong {
         }
     }
 
+    /// [`Phong::specular_lobe`] of four values in SIMD lanes: the same operations, so the
+    /// same values.
+    #[inline]
+    pub fn specular_lobe4(&self, r_dot_v: glam::Vec4) -> glam::Vec4 {
+        let n = self.shininess;
+        if (0.0..=1024.0).contains(&n) && n.fract() == 0.0 {
+            // `f32::max(x, 0)` and MAXPS agree but on NaN, where each gives 0.
+            let x = glam::Vec4::select(r_dot_v.cmpgt(glam::Vec4::ZERO), r_dot_v, glam::Vec4::ZERO);
+            let mut e = n as u32;
+            let (mut base, mut acc) = (x, if e & 1 != 0 { x } else { glam::Vec4::ONE });
+            e >>= 1;
+            while e != 0 {
+                base *= base;
+                if e & 1 != 0 {
+                    acc *= base;
+                }
+                e >>= 1;
+            }
+            acc
+        } else {
+            glam::Vec4::from_array(r_dot_v.to_array().map(|x| self.specular_lobe(x)))
+        }
+    }
+
     /// The diffuse colour `kd` at a point in object space.
     #[inline]
     pub fn diffuse_at(&self, object_point: Vec3) -> Vec3 {

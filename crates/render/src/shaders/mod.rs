@@ -12,6 +12,7 @@ pub use flat::FlatShader;
 pub use phong::PhongShader;
 pub use sky::SkyShader;
 
+use envmap::lanes::Vec3x4;
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use scene::Light;
 
@@ -61,6 +62,28 @@ impl ShaderLight {
                 let dist = d.length();
                 let f = 1.0 / (att.x + att.y * dist + att.z * dist * dist).max(1e-12);
                 (d / dist.max(1e-20), c * f)
+            }
+        }
+    }
+}
+
+impl ShaderLight {
+    /// [`ShaderLight::incident`] at four points in SIMD lanes: unit vectors toward the light
+    /// and the colours arriving there.
+    #[inline(always)]
+    pub fn incident4(&self, p: &Vec3x4) -> (Vec3x4, Vec3x4) {
+        match *self {
+            ShaderLight::Directional(d, c) => (Vec3x4::splat(d), Vec3x4::splat(c)),
+            ShaderLight::Point(pos, c, att) => {
+                let d = Vec3x4::splat(pos) - *p;
+                let dist = d.dot(d).sqrt();
+                let f = Vec4::ONE
+                    / (Vec4::splat(att.x) + att.y * dist + att.z * dist * dist)
+                        .max(Vec4::splat(1e-12));
+                (
+                    d.scale(Vec4::ONE / dist.max(Vec4::splat(1e-20))),
+                    Vec3x4::splat(c).scale(f),
+                )
             }
         }
     }

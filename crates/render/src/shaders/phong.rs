@@ -1,7 +1,8 @@
 //! Per-pixel Phong lighting in world space, as docs/bench-scenes.md defines it.
 
+use envmap::lanes::Vec3x4;
 use glam::{Vec3, Vec4};
-use raster::{ClipVertex, Fragment, Shader};
+use raster::{ClipVertex, Fragment, Quad, Shader};
 use scene::{Mesh, Phong};
 
 use super::{Lights, ModelUniforms, ViewUniforms};
@@ -56,5 +57,48 @@ impl Shader for PhongShader<'_> {
             }
         }
         Some((kd * diffuse + m.specular * specular).extend(1.0))
+    }
+
+    /// [`PhongShader::fragment`] for a quad, in SIMD lanes: the varyings interpolated
+    /// straight into lanes and every light's terms computed for the four pixels at once.
+    #[inline]
+    fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
+        let w = &quad.weights;
+        let p = Vec3x4::interpolate(w.base.0, w.d1.0, w.w1, w.d2.0, w.w2);
+        let n = Vec3x4::interpolate(w.base.1, w.d1.1, w.w1, w.d2.1, w.w2).normalize_or(Vec3::ZERO);
+        let v = (Vec3x4::splat(self.view.eye) - p).normalize_or(Vec3::ZERO);
+        let m = self.material;
+        let kd = match &m.checker {
+            None => Vec3x4::splat(m.color),
+            Some(c) => {
+                let o = Vec3x4::interpolate(w.base.2, w.d1.2, w.w1, w.d2.2, w.w2).to_array();
+                Vec3x4::from_array(o.map(|o| c.color_at(o)))
+            }
+        };
+        let mut diffuse = Vec3x4::splat(Vec3::splat(m.ambient));
+        let mut specular = Vec3x4::splat(Vec3::ZERO);
+        for light in self.lights.iter() {
+            let (l, c) = light.incident4(&p);
+            let ndl = n.dot(l);
+            let lit = ndl.cmpgt(Vec4::ZERO);
+            if !lit.any() {
+                continue;
+            }
+            diffuse = Vec3x4::select(lit, diffuse.mix(Vec4::ONE, c, ndl), diffuse);
+            // reflect(−L, N) = −L + 2(N·L)N
+            let r = n.scale(2.0 * ndl) - l;
+            let lobe = m.specular_lobe4(r.dot(v));
+            specular = Vec3x4::select(lit, specular.mix(Vec4::ONE, c, lobe), specular);
+        }
+        let color = kd
+            .to_array()
+            .into_iter()
+            .zip(diffuse.to_array())
+            .zip(specular.to_array())
+            .map(|((kd, d), s)| (kd * d + m.specular * s).extend(1.0));
+        for (slot, c) in out.iter_mut().zip(color) {
+            *slot = c;
+        }
+        quad.mask
     }
 }
