@@ -35,7 +35,9 @@
 //! 10. `layout`: [`Layout`] (its names from the one [`vocab`] list), cross and strip packing;
 //! 11. [`io`], files;
 //! 12. [`procedural`], the analytic environments and the benchmark's bakes;
-//! 13. [`metrics`], error measures over environments.
+//! 13. [`metrics`], error measures over environments;
+//! 14. [`ibl`], image-based lighting: the GGX-prefiltered specular chain, the diffuse
+//!     irradiance and its spherical harmonics, the split-sum DFG table.
 //!
 //! Conventions are those of `docs/conventions.md`; the crate README documents them, the
 //! layouts and what was found about the real data's orientation.
@@ -47,6 +49,7 @@ mod environment;
 mod equirect;
 mod error;
 mod filter;
+pub mod ibl;
 mod image_map;
 pub mod io;
 pub mod lanes;

@@ -21,6 +21,7 @@ const LAYERS: &[&[&str]] = &[
     &["io"],
     &["procedural"],
     &["metrics"],
+    &["ibl"],
 ];
 
 /// The layers inside `texture/`, bottom-up (its `mod.rs` only re-exports, above them all).

@@ -16,6 +16,7 @@
 
 mod envfile;
 pub mod exr;
+pub mod ktx2;
 pub mod srgb;
 pub mod write;
 
