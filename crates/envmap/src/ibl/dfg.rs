@@ -24,8 +24,10 @@ use crate::ibl::ggx::{hammersley, sample_ggx_half, v_smith_correlated};
 
 /// The default table edge (the Khronos sampler's and Filament's 128).
 pub const DEFAULT_DFG_SIZE: u32 = 128;
-/// The default samples per table entry.
-pub const DEFAULT_DFG_SAMPLES: u32 = 1024;
+/// The default samples per table entry: at 1024 the entries are off by up to 8e-3 from a
+/// 64 x 64-point Gauss–Legendre integration, at 4096 by
+/// 2.9e-3 (the worst, at grazing N·V; `tests/ibl_dfg.rs`).
+pub const DEFAULT_DFG_SAMPLES: u32 = 4096;
 
 /// `(A, B)` at `N·V = nov` and perceptual roughness `roughness`, by importance sampling
 /// the GGX NDF at `samples` Hammersley points (Karis 2013, `IntegrateBRDF`): each sample
