@@ -96,7 +96,9 @@ fn sampling_matches_64_point_quadrature() {
             worst = worst.max((a as f64 - qa).abs()).max((b as f64 - qb).abs());
         }
     }
-    eprintln!("DFG: {DEFAULT_DFG_SAMPLES} Hammersley samples vs 64x64 Gauss–Legendre: worst {worst:.2e}");
+    eprintln!(
+        "DFG: {DEFAULT_DFG_SAMPLES} Hammersley samples vs 64x64 Gauss–Legendre: worst {worst:.2e}"
+    );
     // Measured: 2.9e-3 (the worst at N·V = 0.05; 8.2e-3 with 1024 samples).
     assert!(worst < 3.5e-3, "worst {worst}");
 }
@@ -107,7 +109,10 @@ fn corners_match_their_closed_forms() {
     for &nov in &[0.1f32, 0.5, 1.0] {
         let (a, b) = integrate(nov, 0.0, 1024);
         let fc = (1.0 - nov).powi(5);
-        assert!((a - (1.0 - fc)).abs() < 2e-3 && (b - fc).abs() < 2e-3, "μ {nov}: {a} {b}");
+        assert!(
+            (a - (1.0 - fc)).abs() < 2e-3 && (b - fc).abs() < 2e-3,
+            "μ {nov}: {a} {b}"
+        );
     }
     // Roughness 1, N·V = 1: D = 1/π, V = 1/(2 (1 + n·l)), so A + B = ∫₀¹ μ/(1+μ) dμ =
     // 1 − ln 2, and B = ∫₀¹ μ/(1+μ) (1 − √((1+μ)/2))⁵ dμ (v·h = cos(θ_l/2)).
@@ -120,7 +125,10 @@ fn corners_match_their_closed_forms() {
         })
         .sum();
     let total = 1.0 - 2f64.ln();
-    eprintln!("corner (1, 1): A + B {} vs {total}, B {b} vs {want_b}", a + b);
+    eprintln!(
+        "corner (1, 1): A + B {} vs {total}, B {b} vs {want_b}",
+        a + b
+    );
     // Measured: A + B off by 1.2e-4, B by 4e-11.
     assert!(((a + b) as f64 - total).abs() < 3e-4, "A + B = {}", a + b);
     assert!((b as f64 - want_b).abs() < 1e-6, "B = {b}");
@@ -130,7 +138,15 @@ fn corners_match_their_closed_forms() {
 fn the_white_furnace_albedo_is_a_plus_b() {
     let table = DfgTable::new(32, DEFAULT_DFG_SAMPLES).unwrap();
     let mut worst = 0.0f64;
-    for &(i, j) in &[(2u32, 16u32), (16, 16), (30, 16), (4, 24), (16, 31), (28, 31), (16, 8)] {
+    for &(i, j) in &[
+        (2u32, 16u32),
+        (16, 16),
+        (30, 16),
+        (4, 24),
+        (16, 31),
+        (28, 31),
+        (16, 8),
+    ] {
         let nov = (i as f64 + 0.5) / 32.0;
         let r = (j as f64 + 0.5) / 32.0;
         let (a, b) = table.get(i, j);

@@ -36,7 +36,9 @@ impl Environment for CosineLobe {
 /// `E(n)/π` of the clamped cosine lobe around `d` at angle γ from `n`:
 /// `(1/π) ∫ max(ω·d, 0) max(ω·n, 0) dω = (2 / 3π) ((π − γ) cos γ + sin γ)`.
 fn cosine_lobe_closed_form(n: Vec3, d: Vec3) -> f64 {
-    let g = (n.normalize().dot(d.normalize()) as f64).clamp(-1.0, 1.0).acos();
+    let g = (n.normalize().dot(d.normalize()) as f64)
+        .clamp(-1.0, 1.0)
+        .acos();
     2.0 / (3.0 * PI) * ((PI - g) * g.cos() + g.sin())
 }
 
@@ -46,7 +48,9 @@ fn cube(env: &dyn Environment, size: u32) -> CubeMap {
 }
 
 fn hdri(name: &str, size: u32) -> CubeMap {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/hdri").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/hdri")
+        .join(name);
     let mut loaded = envmap::io::load_envmap(&path, None, None).unwrap();
     loaded.map.build_mips();
     CubeMap::from_env_with(loaded.map.as_env(), size, &ConvertOptions::default()).unwrap()

@@ -13,6 +13,7 @@
 //! [`compute`] makes all four from any environment. `docs/ibl.md` states every convention.
 
 pub mod dfg;
+pub mod files;
 pub mod ggx;
 pub mod irradiance;
 mod progress;

@@ -247,8 +247,40 @@ pub fn load_envmap_with(path: &Path, opts: &LoadOptions) -> Result<LoadedEnvMap>
             cropped_from: None,
         });
     }
+    if super::ktx2::file_is_ktx2(path) {
+        return load_ktx2(path, opts);
+    }
     let (img, meta) = load_image_meta(path)?;
     envmap_from_image(img, meta, path, opts)
+}
+
+/// A KTX2 cube map's level 0, read as the six GL faces it stores (layout `faces`).
+fn load_ktx2(path: &Path, opts: &LoadOptions) -> Result<LoadedEnvMap> {
+    if let Some(from) = opts.from
+        && from.projection() != crate::projection::Projection::Cube
+    {
+        return Err(EnvMapError::InvalidArgument(format!(
+            "{}: a KTX2 file is a cube map, not {from}; drop --from",
+            path.display()
+        )));
+    }
+    let ktx = super::ktx2::read_ktx2_cube(path)?;
+    let cube = ktx
+        .levels
+        .into_iter()
+        .next()
+        .ok_or_else(|| EnvMapError::decode(path, "KTX2: no levels"))?;
+    let mut faces = cube.faces();
+    let clamped = faces.iter_mut().map(super::clamp_radiance).sum();
+    Ok(LoadedEnvMap {
+        map: EnvMapImage::Cube(
+            CubeMap::from_faces(faces).map_err(|e| EnvMapError::decode(path, e))?,
+        ),
+        layout: Layout::Faces,
+        openexr_convention: false,
+        clamped,
+        cropped_from: None,
+    })
 }
 
 /// [`load_envmap`] of one image file's bytes already in memory (a map compiled into a

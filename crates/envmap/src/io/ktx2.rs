@@ -27,6 +27,9 @@ pub const KTX2_IDENTIFIER: [u8; 12] = [
     0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A,
 ];
 
+/// The largest face edge read (6 x 16384² RGBA32F texels are 24 GiB).
+const MAX_FACE: u32 = 16384;
+
 /// The texel formats this module reads and writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Ktx2Format {
@@ -355,6 +358,11 @@ pub fn decode_ktx2_cube(bytes: &[u8], path: &Path) -> Result<Ktx2Cube> {
              {w}x{h}, depth {depth}, {layers} layers"
         )));
     }
+    if w > MAX_FACE {
+        return Err(r.err(format!(
+            "faces of {w}x{w}: speculum reads cube maps of at most {MAX_FACE}x{MAX_FACE}"
+        )));
+    }
     if scheme != 0 {
         return Err(r.err(format!(
             "supercompression scheme {scheme}: speculum reads uncompressed files only"
@@ -429,6 +437,34 @@ pub fn decode_ktx2_cube(bytes: &[u8], path: &Path) -> Result<Ktx2Cube> {
         levels,
         key_values,
     })
+}
+
+/// Whether the file at `path` starts with the KTX2 identifier (false when it cannot be read:
+/// the image reader then says why).
+pub fn file_is_ktx2(path: &Path) -> bool {
+    use std::io::Read;
+    if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        return false;
+    }
+    let mut id = [0u8; 12];
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_exact(&mut id))
+        .is_ok()
+        && is_ktx2(&id)
+}
+
+/// The texels a KTX2 cube file's header states (six faces with their mips), for memory
+/// estimates before reading it; 0 for a header too short to read (the reader says why).
+pub fn ktx2_pixels(path: &Path) -> Result<u64> {
+    use std::io::Read;
+    let mut head = [0u8; 48];
+    let mut f = std::fs::File::open(path).map_err(|e| EnvMapError::io(path, e))?;
+    if f.read_exact(&mut head).is_err() {
+        return Ok(0);
+    }
+    let w = u32::from_le_bytes([head[20], head[21], head[22], head[23]]) as u64;
+    // Six faces, and a full chain adds a third.
+    Ok(8 * w * w)
 }
 
 /// Reads a KTX2 cube map file (see [`decode_ktx2_cube`]).

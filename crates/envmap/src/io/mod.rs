@@ -246,6 +246,9 @@ fn image_pixels(path: &Path) -> Result<u64> {
             return Ok(0);
         }
     }
+    if magic == [0xAB, 0x4B, 0x54, 0x58] {
+        return ktx2::ktx2_pixels(path);
+    }
     if magic == [0x76, 0x2f, 0x31, 0x01] {
         let file = std::fs::File::open(path).map_err(|e| EnvMapError::io(path, e))?;
         let meta = ::exr::meta::MetaData::read_from_buffered(std::io::BufReader::new(file), false)
