@@ -46,6 +46,9 @@ enum Command {
     Bench(commands::bench::Args),
     /// Convert an environment map between layouts and file formats.
     Convert(commands::convert::Args),
+    /// Filter an environment map for image-based lighting: GGX-prefiltered specular
+    /// chain, diffuse irradiance and SH, DFG table.
+    Ibl(commands::ibl::Args),
     /// Bake a dynamic cube map of a scene from a point and write it in any layout.
     Bake(commands::bake::Args),
     /// Ray-trace a scene: the exact reference the rasterized techniques are measured against.
@@ -86,6 +89,7 @@ fn main() -> ExitCode {
         Command::Render(args) => commands::render::run(args),
         Command::Bench(args) => commands::bench::run(args),
         Command::Convert(args) => commands::convert::run(args),
+        Command::Ibl(args) => commands::ibl::run(args),
         Command::Bake(args) => commands::bake::run(args),
         Command::Trace(args) => commands::trace::run(args),
         Command::Diff(args) => commands::diff::run(args),

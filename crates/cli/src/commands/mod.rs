@@ -5,6 +5,7 @@ pub mod bench;
 pub mod compare;
 pub mod convert;
 pub mod diff;
+pub mod ibl;
 pub mod render;
 pub mod scene;
 pub mod trace;
