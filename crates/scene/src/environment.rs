@@ -29,6 +29,41 @@ pub struct EnvironmentSpec {
     /// Bake it to a texture before use (as the benchmark does: a 512² 8-bit cube map), or
     /// sample the source directly when `None`.
     pub bake: Option<EnvironmentBake>,
+    /// Filter it for image-based lighting (`ibl = { size, levels, samples }`): computed on
+    /// demand by [`crate::SceneEnvironment::ibl`], cached on disk.
+    pub ibl: Option<IblSpec>,
+}
+
+/// `[environment] ibl = { size, levels, samples }`: what `speculum ibl` makes from the
+/// environment (see `envmap::ibl`), for physically based shading.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct IblSpec {
+    /// Face edge of the specular chain's level 0 (default 256).
+    pub size: u32,
+    /// Levels of the chain, 1 to log2(size) + 1 (default: all).
+    pub levels: u32,
+    /// Importance samples per texel (default 1024).
+    pub samples: u32,
+}
+
+impl Default for IblSpec {
+    fn default() -> Self {
+        let size = envmap::ibl::DEFAULT_SIZE;
+        IblSpec {
+            size,
+            levels: envmap::ibl::specular::max_levels(size),
+            samples: envmap::ibl::DEFAULT_SAMPLES,
+        }
+    }
+}
+
+impl IblSpec {
+    /// The options `envmap::ibl::compute` takes (default irradiance and DFG sizes).
+    pub fn options(&self) -> envmap::ibl::IblOptions {
+        let mut o = envmap::ibl::IblOptions::new(self.size, self.samples);
+        o.specular.levels = self.levels;
+        o
+    }
 }
 
 impl Default for EnvironmentSpec {
@@ -38,6 +73,7 @@ impl Default for EnvironmentSpec {
             exposure: 0.0,
             rotation: Quat::IDENTITY,
             bake: None,
+            ibl: None,
         }
     }
 }

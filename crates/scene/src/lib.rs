@@ -34,6 +34,7 @@ pub mod camera;
 pub mod default;
 pub mod environment;
 pub mod error;
+pub mod ibl_cache;
 mod file;
 pub mod light;
 pub mod material;
@@ -52,8 +53,7 @@ pub use camera::{Camera, CameraAnimation};
 pub use default::{DEFAULT_SCENE_TOML, default_scene};
 pub use environment::{
     BakeLayout, BuiltinEnvironment, EnvironmentBake, EnvironmentSource, EnvironmentSpec,
-    ObjectEnvironment, Procedural, SphereMapSource, SphereMapView,
-};
+    ObjectEnvironment, Procedural, SphereMapSource, SphereMapView, IblSpec};
 pub use error::{ErrorKind, FileOrigin, Location, MeshError, SceneError};
 pub use light::{Attenuation, Light};
 pub use material::{
@@ -62,7 +62,7 @@ pub use material::{
 pub use mesh::{Aabb, Mesh};
 pub use mirror::{Mirror, TintMode};
 pub use object::Object;
-pub use scene_environment::{EnvironmentError, SceneEnvironment};
+pub use scene_environment::{EnvironmentError, IblProvenance, SceneEnvironment};
 pub use settings::{EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size};
 
 /// Everything to render: a camera, the environment at infinity, lights, objects and planar

@@ -5,14 +5,17 @@
 //! its world through the code it checks.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
+
+use envmap::ibl::Ibl;
 
 use envmap::{CubeMap, EnvMapError, EnvMapImage, Environment, Equirect, Filter, Layout, SphereMap};
 use glam::{Mat3, Vec3};
 
+use crate::ibl_cache::{IblCache, cache_key, content_hash};
 use crate::{
-    BakeLayout, EnvironmentBake, EnvironmentSource, EnvironmentSpec, FileOrigin, Procedural,
-    SceneError,
+    BakeLayout, EnvironmentBake, EnvironmentSource, EnvironmentSpec, FileOrigin, IblSpec,
+    Procedural, SceneError,
 };
 
 /// An environment that could not be loaded or built.
@@ -97,6 +100,25 @@ pub struct SceneEnvironment {
     bench: bool,
     /// The map file and how many of its values were clamped on reading, when it had any.
     clamped: Option<(PathBuf, u64)>,
+    /// What the scene asks for its image-based lighting, and where the source came from.
+    ibl_spec: Option<(IblSpec, EnvironmentSource)>,
+    /// The IBL once made (shared by clones).
+    ibl: Arc<Mutex<Option<Arc<Ibl>>>>,
+}
+
+/// Where [`SceneEnvironment::ibl`] got its result.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum IblProvenance {
+    /// Made earlier by this environment (or a clone).
+    Memory,
+    /// Read from this cache file.
+    Cache(PathBuf),
+    /// Filtered now, and written to the cache file when `cached` is `Ok`, or not cached
+    /// for the reason given (no cache, or the write failed).
+    Computed {
+        /// The cache file written, or why none was.
+        cached: Result<PathBuf, String>,
+    },
 }
 
 /// `round((2^bits − 1) c) / (2^bits − 1)` per channel after clamping to [0, 1], as a unorm
@@ -165,7 +187,64 @@ impl SceneEnvironment {
             identity: rotation == Mat3::IDENTITY && scale == 1.0,
             bench,
             clamped,
+            ibl_spec: desc.ibl.map(|spec| (spec, desc.source.clone())),
+            ibl: Arc::new(Mutex::new(None)),
         })
+    }
+
+    /// The image-based lighting of the source as `[environment] ibl` asks for it (`None`
+    /// when it does not): made on the first call from the source before rotation and
+    /// exposure (look it up at `rotation() · d` and scale by `scale()`, as the environment
+    /// itself is), read from `cache` when a file made from the same content and parameters
+    /// is there, else filtered and written to it.
+    pub fn ibl(
+        &self,
+        cache: &IblCache,
+    ) -> Result<Option<(Arc<Ibl>, IblProvenance)>, EnvironmentError> {
+        let Some((spec, source)) = &self.ibl_spec else {
+            return Ok(None);
+        };
+        let mut slot = self.ibl.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(ibl) = slot.as_ref() {
+            return Ok(Some((ibl.clone(), IblProvenance::Memory)));
+        }
+        let opts = spec.options();
+        let origin = match source {
+            EnvironmentSource::File { origin, .. } => origin.clone(),
+            _ => None,
+        };
+        let key = match content_hash(source) {
+            Ok(content) => Some(cache_key(&content, spec)),
+            Err(_) => None,
+        };
+        let file = key.as_deref().and_then(|k| cache.file_for(k));
+        if let (Some(path), Some(key)) = (&file, &key)
+            && let Ok(bytes) = std::fs::read(path)
+            && let Ok(ibl) = envmap::ibl::cache_file::decode_ibl(&bytes, key, path)
+        {
+            let ibl = Arc::new(ibl);
+            *slot = Some(ibl.clone());
+            return Ok(Some((ibl, IblProvenance::Cache(path.clone()))));
+        }
+        let ibl = envmap::ibl::compute(&*self.source, &opts, &envmap::NoProgress)
+            .map_err(|e| EnvironmentError::at(origin.as_ref(), e))?;
+        let cached = match (&file, &key) {
+            (Some(path), Some(key)) => write_cache(path, &ibl, key).map(|()| path.clone()),
+            _ => Err("no cache folder".to_string()),
+        };
+        let ibl = Arc::new(ibl);
+        *slot = Some(ibl.clone());
+        Ok(Some((ibl, IblProvenance::Computed { cached })))
+    }
+
+    /// World direction to source direction (the rotation lookups into [`Self::ibl`] take).
+    pub fn rotation(&self) -> Mat3 {
+        self.rotation
+    }
+
+    /// The exposure scale `2^exposure` (what values from [`Self::ibl`] are multiplied by).
+    pub fn scale(&self) -> f32 {
+        self.scale
     }
 
     /// The map file and how many of its values (colour channels of texels) were negative or
@@ -233,6 +312,15 @@ impl SceneEnvironment {
         let f = FnEnv(|d: Vec3| quantize(src.sample(rot * d) * scale, bits));
         SphereMap::from_env(&f, size, view)
     }
+}
+
+/// Writes the cache file (its folder created), atomically; the reason when it fails.
+fn write_cache(path: &Path, ibl: &Ibl, key: &str) -> Result<(), String> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    let bytes = envmap::ibl::cache_file::encode_ibl(ibl, key).map_err(|e| e.to_string())?;
+    envmap::io::write_file_atomic(path, &bytes).map_err(|e| e.to_string())
 }
 
 /// An environment given by a function of direction.

@@ -83,6 +83,35 @@ impl DfgTable {
         Ok(Self { size, values })
     }
 
+    /// [`DfgTable::new`], made once per process for each size and sample count (the table
+    /// depends on nothing else), cloned from then on.
+    pub fn shared(size: u32, samples: u32) -> Result<Self> {
+        static MADE: std::sync::Mutex<Vec<DfgTable>> = std::sync::Mutex::new(Vec::new());
+        static SAMPLES: std::sync::Mutex<Vec<u32>> = std::sync::Mutex::new(Vec::new());
+        let mut made = MADE.lock().unwrap_or_else(|p| p.into_inner());
+        let mut counts = SAMPLES.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(k) = (0..made.len()).find(|&k| made[k].size == size && counts[k] == samples) {
+            return Ok(made[k].clone());
+        }
+        let table = Self::new(size, samples)?;
+        made.push(table.clone());
+        counts.push(samples);
+        Ok(table)
+    }
+
+    /// A table from its entries, row-major (row = roughness), as [`DfgTable::get`] reads
+    /// them.
+    pub fn from_values(size: u32, values: Vec<(f32, f32)>) -> Result<Self> {
+        if size == 0 || values.len() != (size as usize).pow(2) {
+            return Err(EnvMapError::InvalidArgument(format!(
+                "a DFG table of {size}x{size} needs {} entries, not {}",
+                (size as usize).pow(2),
+                values.len()
+            )));
+        }
+        Ok(Self { size, values })
+    }
+
     /// The table's edge.
     pub fn size(&self) -> u32 {
         self.size

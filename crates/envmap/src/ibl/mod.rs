@@ -12,6 +12,7 @@
 //!
 //! [`compute`] makes all four from any environment. `docs/ibl.md` states every convention.
 
+pub mod cache_file;
 pub mod dfg;
 pub mod files;
 pub mod ggx;
@@ -138,7 +139,7 @@ fn compute_from_cube_inner(
     let irradiance = irradiance::irradiance_cube(source, opts.irradiance_size, progress)?;
     source.build_mips();
     let specular = specular::prefilter(source, &opts.specular, progress)?;
-    let dfg = DfgTable::new(opts.dfg_size, opts.dfg_samples)?;
+    let dfg = DfgTable::shared(opts.dfg_size, opts.dfg_samples)?;
     Ok(Ibl {
         specular,
         irradiance,

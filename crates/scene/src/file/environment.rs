@@ -8,6 +8,7 @@ use super::transform::read_rotation;
 use crate::builtin;
 use crate::environment::{
     BakeLayout, BuiltinEnvironment, EnvironmentBake, EnvironmentSource, EnvironmentSpec,
+    IblSpec,
 };
 use crate::error::ErrorKind;
 
@@ -23,6 +24,7 @@ pub(super) fn read(t: &Table) -> Result<EnvironmentSpec> {
     let exposure = t.get("exposure");
     let rotate = t.get("rotate");
     let bake = t.get("bake");
+    let ibl = t.get("ibl");
     t.finish()?;
     if let [first, second, ..] = sources[..] {
         let span = t.key_span(second).unwrap_or(t.span.clone());
@@ -95,11 +97,13 @@ pub(super) fn read(t: &Table) -> Result<EnvironmentSpec> {
         read_rotation(&v).map(|m| Quat::from_mat3(&m))
     })?;
     let bake = bake.map(|v| read_bake(&v.table()?)).transpose()?;
+    let ibl = ibl.map(|v| read_ibl(&v.table()?)).transpose()?;
     Ok(EnvironmentSpec {
         source,
         exposure,
         rotation,
         bake,
+        ibl,
     })
 }
 
@@ -112,4 +116,28 @@ fn read_bake(t: &Table) -> Result<EnvironmentBake> {
     };
     t.finish()?;
     Ok(bake)
+}
+
+/// `ibl = { size, levels, samples }`: each key optional, each checked where it is written.
+fn read_ibl(t: &Table) -> Result<IblSpec> {
+    let default = IblSpec::default();
+    let size = t.opt("size", default.size, |v| v.u32_in(1, 4096))?;
+    let max = envmap::ibl::specular::max_levels(size);
+    let levels = t.opt("levels", max, |v| {
+        let n = v.u32_in(1, 13)?;
+        if n > max {
+            return Err(v.out_of_range(
+                n,
+                &format!("1 to {max}: faces of {size} halve down to 1x1 in {max} levels"),
+            ));
+        }
+        Ok(n)
+    })?;
+    let samples = t.opt("samples", default.samples, |v| v.u32_in(1, 1 << 20))?;
+    t.finish()?;
+    Ok(IblSpec {
+        size,
+        levels,
+        samples,
+    })
 }
