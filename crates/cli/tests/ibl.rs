@@ -41,7 +41,10 @@ fn ktx2_output_is_the_chain_and_convert_reads_it() {
     // Level 0 is the source: 0.5 + 0.5 d at its texel centres (half floats).
     let d = Vec3::new(0.3, 0.5, -0.8).normalize();
     let got = ktx.levels[0].sample(d);
-    assert!((got - (Vec3::splat(0.5) + 0.5 * d)).abs().max_element() < 0.02, "{got}");
+    assert!(
+        (got - (Vec3::splat(0.5) + 0.5 * d)).abs().max_element() < 0.02,
+        "{got}"
+    );
     // `convert` reads the KTX2 file's level 0 as a cube map.
     let back = dir.path().join("back.exr");
     let mut c = speculum();
@@ -67,7 +70,16 @@ fn exr_output_writes_one_image_per_level_in_the_layout() {
     let out = dir.path().join("ibl");
     let mut c = speculum();
     c.args(["ibl", "-q"]).arg(&src).arg("-o").arg(&out);
-    c.args(["--face-size", "8", "--samples", "16", "--format", "exr", "--layout", "equirect"]);
+    c.args([
+        "--face-size",
+        "8",
+        "--samples",
+        "16",
+        "--format",
+        "exr",
+        "--layout",
+        "equirect",
+    ]);
     c.args(["--dfg-size", "4", "--levels", "3"]);
     ok(c);
     for l in 0..3 {
@@ -84,17 +96,26 @@ fn bad_requests_are_refused_before_the_work() {
     let src = dir.path().join("dirs.exr");
     panorama(&src);
     let mut c = speculum();
-    c.args(["ibl"]).arg(&src).arg("-o").arg(dir.path().join("o"));
+    c.args(["ibl"])
+        .arg(&src)
+        .arg("-o")
+        .arg(dir.path().join("o"));
     c.args(["--face-size", "16", "--levels", "9"]);
     let e = fails(c);
     assert!(e.contains("at most 5 levels"), "{e}");
     let mut c = speculum();
-    c.args(["ibl"]).arg(&src).arg("-o").arg(dir.path().join("o"));
+    c.args(["ibl"])
+        .arg(&src)
+        .arg("-o")
+        .arg(dir.path().join("o"));
     c.args(["--format", "exr", "--layout", "faces"]);
     let e = fails(c);
     assert!(e.contains("not a single"), "{e}");
     let mut c = speculum();
-    c.args(["ibl"]).arg(&src).arg("-o").arg(dir.path().join("o"));
+    c.args(["ibl"])
+        .arg(&src)
+        .arg("-o")
+        .arg(dir.path().join("o"));
     c.args(["--size", "64"]);
     let o = c.output().unwrap();
     let e = String::from_utf8_lossy(&o.stderr);

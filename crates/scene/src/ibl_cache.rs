@@ -38,7 +38,11 @@ impl IblCache {
     /// The default folder (see the module documentation); disabled when no variable names
     /// one.
     pub fn from_env() -> Self {
-        let var = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty()).map(PathBuf::from);
+        let var = |k: &str| {
+            std::env::var_os(k)
+                .filter(|v| !v.is_empty())
+                .map(PathBuf::from)
+        };
         let dir = var("SPECULUM_CACHE_DIR")
             .or_else(|| var("XDG_CACHE_HOME").map(|d| d.join("speculum")))
             .or_else(|| var("HOME").map(|d| d.join(".cache").join("speculum")));
@@ -97,11 +101,14 @@ pub fn content_hash(source: &EnvironmentSource) -> std::io::Result<String> {
         }
         EnvironmentSource::File { path, .. } => std::fs::read(path)?,
         EnvironmentSource::Builtin(b) => b.bytes.to_vec(),
-        EnvironmentSource::Procedural(p) => format!("procedural {}", match p {
-            Procedural::Sky => "sky",
-            Procedural::BenchChecker => "bench-checker",
-            Procedural::Directions => "directions",
-        })
+        EnvironmentSource::Procedural(p) => format!(
+            "procedural {}",
+            match p {
+                Procedural::Sky => "sky",
+                Procedural::BenchChecker => "bench-checker",
+                Procedural::Directions => "directions",
+            }
+        )
         .into_bytes(),
         EnvironmentSource::Color(c) => {
             let mut v = b"color ".to_vec();

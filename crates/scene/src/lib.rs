@@ -34,8 +34,8 @@ pub mod camera;
 pub mod default;
 pub mod environment;
 pub mod error;
-pub mod ibl_cache;
 mod file;
+pub mod ibl_cache;
 pub mod light;
 pub mod material;
 pub mod memory;
@@ -52,8 +52,9 @@ use std::path::{Path, PathBuf};
 pub use camera::{Camera, CameraAnimation};
 pub use default::{DEFAULT_SCENE_TOML, default_scene};
 pub use environment::{
-    BakeLayout, BuiltinEnvironment, EnvironmentBake, EnvironmentSource, EnvironmentSpec,
-    ObjectEnvironment, Procedural, SphereMapSource, SphereMapView, IblSpec};
+    BakeLayout, BuiltinEnvironment, EnvironmentBake, EnvironmentSource, EnvironmentSpec, IblSpec,
+    ObjectEnvironment, Procedural, SphereMapSource, SphereMapView,
+};
 pub use error::{ErrorKind, FileOrigin, Location, MeshError, SceneError};
 pub use light::{Attenuation, Light};
 pub use material::{

@@ -23,7 +23,13 @@ fn the_key_is_read_with_defaults_and_checked_where_it_is_written() {
     );
     let s = parse("[environment]\ncolor = [1, 1, 1]\nibl = {}\n").unwrap();
     assert_eq!(s.environment.ibl, Some(IblSpec::default()));
-    assert_eq!(parse("[environment]\ncolor = [1, 1, 1]\n").unwrap().environment.ibl, None);
+    assert_eq!(
+        parse("[environment]\ncolor = [1, 1, 1]\n")
+            .unwrap()
+            .environment
+            .ibl,
+        None
+    );
     for (text, want) in [
         ("ibl = { size = 32, levels = 7 }", "1 to 6"),
         ("ibl = { size = 0 }", "size"),
@@ -34,7 +40,10 @@ fn the_key_is_read_with_defaults_and_checked_where_it_is_written() {
         let e = parse(&format!("[environment]\ncolor = [1, 1, 1]\n{text}\n")).unwrap_err();
         let msg = e.to_string();
         assert!(msg.contains(want), "{text}: {msg}");
-        assert!(msg.contains("test.toml:3"), "the error is at the key: {msg}");
+        assert!(
+            msg.contains("test.toml:3"),
+            "the error is at the key: {msg}"
+        );
     }
 }
 
@@ -63,17 +72,27 @@ fn a_second_request_reads_the_cache_and_gets_the_same_maps() {
     assert_eq!(first.sh, second.sh);
     assert_eq!(first.dfg, second.dfg);
     // Other parameters or other content: another file.
-    let other = parse("[environment]\ncolor = [0.5, 1, 2]\nibl = { size = 8, samples = 8 }\n").unwrap();
+    let other =
+        parse("[environment]\ncolor = [0.5, 1, 2]\nibl = { size = 8, samples = 8 }\n").unwrap();
     let env3 = SceneEnvironment::load(&other.environment).unwrap();
     let (_, from) = env3.ibl(&cache).unwrap().unwrap();
-    assert!(matches!(from, IblProvenance::Computed { cached: Ok(ref f) } if *f != file), "{from:?}");
+    assert!(
+        matches!(from, IblProvenance::Computed { cached: Ok(ref f) } if *f != file),
+        "{from:?}"
+    );
     // A damaged file is filtered again and replaced.
     std::fs::write(&file, b"garbage").unwrap();
     let env4 = SceneEnvironment::load(&s.environment).unwrap();
     let (_, from) = env4.ibl(&cache).unwrap().unwrap();
-    assert!(matches!(from, IblProvenance::Computed { cached: Ok(_) }), "{from:?}");
+    assert!(
+        matches!(from, IblProvenance::Computed { cached: Ok(_) }),
+        "{from:?}"
+    );
     // No cache: filtered, nothing written.
     let env5 = SceneEnvironment::load(&s.environment).unwrap();
     let (_, from) = env5.ibl(&IblCache::disabled()).unwrap().unwrap();
-    assert!(matches!(from, IblProvenance::Computed { cached: Err(_) }), "{from:?}");
+    assert!(
+        matches!(from, IblProvenance::Computed { cached: Err(_) }),
+        "{from:?}"
+    );
 }

@@ -19,7 +19,8 @@ use crate::vocab_arg::names;
 
 /// Arguments of `speculum ibl`.
 #[derive(clap::Args)]
-#[command(after_help = "Writes into DIR: the specular chain (specular.ktx2 with every level, \
+#[command(
+    after_help = "Writes into DIR: the specular chain (specular.ktx2 with every level, \
 or specular_0.exr .. specular_{L-1}.exr in --layout), level i GGX-prefiltered for perceptual \
 roughness i/(L-1) (alpha = roughness^2, N = V = R; look it up at lod = roughness * (L - 1)); \
 irradiance.{ktx2,exr,hdr}, the cosine-weighted mean radiance E/pi (diffuse = albedo x value); \
@@ -29,7 +30,8 @@ green = bias B, specular = F0 * A + B; and ibl.json describing them. All files o
 docs/ibl.md states every convention.\n\
 Examples:\n  speculum ibl data/hdri/studio.hdr -o out/\n  \
 speculum ibl data/hdri/sunset.hdr -o sunset-ibl/ --format exr --layout equirect --face-size 128\n  \
-speculum ibl data/cubemaps/humus_bridge2 -o bridge/ --samples 256 --levels 6")]
+speculum ibl data/cubemaps/humus_bridge2 -o bridge/ --samples 256 --levels 6"
+)]
 pub struct Args {
     /// Input: any environment map `speculum convert` reads (an image file, a KTX2 cube, or
     /// a folder of six face files).
@@ -152,9 +154,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // The source cube with its mips, and the chain (each 16-byte texels, a third for mips).
     let cube_bytes = 6 * n * n * 16 * 4 / 3;
     let mut job = budget::Estimate::new();
-    job.add(format!("the map read from {}", args.input.display()), input_bytes)
-        .add("the source cube and its mips", cube_bytes)
-        .add("the specular chain", cube_bytes);
+    job.add(
+        format!("the map read from {}", args.input.display()),
+        input_bytes,
+    )
+    .add("the source cube and its mips", cube_bytes)
+    .add("the specular chain", cube_bytes);
     job.check(&format!("filtering {}", args.input.display()))?;
     let load = envmap::io::LoadOptions {
         from: args.from,

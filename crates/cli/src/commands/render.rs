@@ -104,10 +104,9 @@ fn prepare_ibl(renderer: &Renderer, args: &Args, bar: Option<&Bar>) -> Result<()
             duration(t.elapsed()),
             p.display()
         ),
-        scene::IblProvenance::Computed { cached: Err(_) } if args.no_cache => format!(
-            "{what}, filtered in {} (--no-cache)",
-            duration(t.elapsed())
-        ),
+        scene::IblProvenance::Computed { cached: Err(_) } if args.no_cache => {
+            format!("{what}, filtered in {} (--no-cache)", duration(t.elapsed()))
+        }
         scene::IblProvenance::Computed { cached: Err(why) } => format!(
             "{what}, filtered in {} (not cached: {why})",
             duration(t.elapsed())
@@ -129,7 +128,10 @@ pub fn run(args: Args) -> Result<()> {
     let options = args.flags.technique.frame_options();
     if let Some(frames) = args.turntable {
         // Arguments checked before the (slower) renderer is prepared.
-        let output = args.output.clone().unwrap_or_else(|| PathBuf::from("frames"));
+        let output = args
+            .output
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("frames"));
         let job = turntable::Job {
             frames,
             range: args.frames.unwrap_or_default().resolve(frames)?,
@@ -146,7 +148,10 @@ pub fn run(args: Args) -> Result<()> {
         prepare_ibl(&renderer, &args, None)?;
         return turntable::render(&renderer, &options, &job);
     }
-    let output = args.output.clone().unwrap_or_else(|| PathBuf::from("render.png"));
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("render.png"));
     // The picture, its buffers and its passes are one set, written all or none; the
     // destinations are checked (and the folders made) before the render.
     envmap::io::Format::from_path(&output)?;

@@ -38,7 +38,11 @@ pub fn encode_ibl(ibl: &Ibl, key: &str) -> Result<Vec<u8>> {
     }
     for blob in [
         encode_ktx2_cube(ibl.specular.levels(), Ktx2Format::Rgba32Float, &[])?,
-        encode_ktx2_cube(std::slice::from_ref(&ibl.irradiance), Ktx2Format::Rgba32Float, &[])?,
+        encode_ktx2_cube(
+            std::slice::from_ref(&ibl.irradiance),
+            Ktx2Format::Rgba32Float,
+            &[],
+        )?,
     ] {
         out.extend_from_slice(&(blob.len() as u64).to_le_bytes());
         out.extend_from_slice(&blob);

@@ -7,8 +7,7 @@ use super::reader::{Result, Table, Value};
 use super::transform::read_rotation;
 use crate::builtin;
 use crate::environment::{
-    BakeLayout, BuiltinEnvironment, EnvironmentBake, EnvironmentSource, EnvironmentSpec,
-    IblSpec,
+    BakeLayout, BuiltinEnvironment, EnvironmentBake, EnvironmentSource, EnvironmentSpec, IblSpec,
 };
 use crate::error::ErrorKind;
 
