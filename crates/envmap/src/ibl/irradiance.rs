@@ -40,7 +40,7 @@ pub fn cosine_convolve(texels: &[Texel], n: Vec3) -> Vec3 {
 fn block_for(n: u32) -> u32 {
     (1..=n.div_ceil(SOURCE_FACE).max(1))
         .rev()
-        .find(|&d| n % d == 0 && n / d >= SOURCE_FACE.min(n))
+        .find(|&d| n.is_multiple_of(d) && n / d >= SOURCE_FACE.min(n))
         .unwrap_or(1)
 }
 

@@ -153,16 +153,16 @@ mod tests {
         let mut g = [[0.0f64; 9]; 9];
         for k in 0..n {
             let y = sh_basis(crate::testutil::fib_dir(k, n));
-            for a in 0..9 {
-                for b in 0..9 {
-                    g[a][b] += (y[a] * y[b]) as f64 * 4.0 * std::f64::consts::PI / n as f64;
+            for (row, &ya) in g.iter_mut().zip(&y) {
+                for (v, &yb) in row.iter_mut().zip(&y) {
+                    *v += (ya * yb) as f64 * 4.0 * std::f64::consts::PI / n as f64;
                 }
             }
         }
-        for a in 0..9 {
-            for b in 0..9 {
+        for (a, row) in g.iter().enumerate() {
+            for (b, &v) in row.iter().enumerate() {
                 let want = if a == b { 1.0 } else { 0.0 };
-                assert!((g[a][b] - want).abs() < 2e-3, "{a} {b}: {}", g[a][b]);
+                assert!((v - want).abs() < 2e-3, "{a} {b}: {v}");
             }
         }
     }

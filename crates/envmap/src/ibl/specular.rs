@@ -283,7 +283,7 @@ fn summation_block(size: u32, alpha: f32, samples: u32) -> Option<u32> {
     // The finest copy the budget allows; it must still resolve the lobe.
     let block = (1..=size).find(|&b| {
         let k = (size / b) as u64;
-        size % b == 0 && 6 * k * k <= 8 * samples as u64
+        size.is_multiple_of(b) && 6 * k * k <= 8 * samples as u64
     })?;
     (size / block >= needed).then_some(block)
 }

@@ -153,7 +153,7 @@ fn key_value_data(pairs: &[(&str, &str)]) -> Vec<u8> {
 
 fn lcm4(n: usize) -> usize {
     // lcm(n, 4) for the texel sizes 8 and 16 (multiples of 4).
-    if n % 4 == 0 { n } else { n * 4 }
+    if n.is_multiple_of(4) { n } else { n * 4 }
 }
 
 /// Encodes `levels` (level 0 first, each half the size of the one before) as a KTX2 cube
