@@ -103,7 +103,7 @@ mod tests {
 
     #[test]
     fn sampled_half_vectors_follow_the_cdf() {
-        // The fraction of samples with cos θ above c is the CDF's 1 − u(c).
+        // cos θ falls as u grows, so the fraction of samples with cos θ above c is u(c).
         let alpha = 0.3f32;
         let n = 4096;
         let c = 0.98f32;
@@ -117,7 +117,7 @@ mod tests {
         // u(c) from cos² = (1−u)/(1+(α²−1)u): u = (1 − c²)/(1 + c²(α²−1)).
         let a2 = alpha * alpha;
         let u = (1.0 - c * c) / (1.0 + c * c * (a2 - 1.0));
-        assert!((above - (1.0 - u)).abs() < 2e-3, "{above} vs {}", 1.0 - u);
+        assert!((above - u).abs() < 2e-3, "{above} vs {u}");
     }
 
     #[test]
