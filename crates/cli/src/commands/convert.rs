@@ -38,7 +38,8 @@ speculum convert data/hdri/studio.hdr turned.hdr --rotate 0,90,0\n  \
 speculum convert data/openexr_envmaps/StageEnvCube.exr stage.exr --to openexr-latlong"
 )]
 pub struct Args {
-    /// Input: an image file (PNG, JPEG, .hdr, .exr) or a folder of six face files.
+    /// Input: an image file (PNG, JPEG, .hdr, .exr), a KTX2 cube map (its level 0) or a folder
+    /// of six face files.
     pub input: PathBuf,
     #[arg(help = image_output_help("Output: an image file, or for `--to faces` a folder"))]
     pub output: PathBuf,
