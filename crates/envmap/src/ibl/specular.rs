@@ -25,7 +25,7 @@
 //! small bright lights (the studio HDRI's softboxes) is what leaves visible error at 1024
 //! samples (measured: 25 dB at roughness 1 on a 16² studio source, against ≥ 50 dB summed).
 
-use glam::{Vec3, Vec3A};
+use glam::{Mat3, Vec3, Vec3A, Vec4};
 
 use crate::cube::CubeMap;
 use crate::environment::Environment;
@@ -34,6 +34,7 @@ use crate::filter::Filter;
 use crate::ibl::ggx::{alpha_of, d_ggx, hammersley, sample_ggx_half, tangent_frame};
 use crate::ibl::progress::Forward;
 use crate::ibl::texels::{Texel, texels};
+use crate::lanes::Vec3x4;
 use crate::progress::Progress;
 use crate::resample::{ConvertOptions, Sampling};
 
@@ -243,19 +244,58 @@ pub fn lobe_samples(alpha: f32, count: u32, source_size: u32, lod_bias: f32) -> 
         .collect()
 }
 
+/// A level's samples arranged for the estimator: those that read level 0 (lod 0, most of
+/// them on the narrow lobes) four at a time in SIMD lanes, through [`Environment::sample4`]
+/// (the same bilinear lookup as `sample_lod` at lod 0), the rest one by one.
+struct SampleSet {
+    /// Directions in the lobe's frame and weights (0 in the padding lanes).
+    lanes: Vec<(Vec3x4, Vec4)>,
+    /// The samples at lod > 0.
+    rest: Vec<LobeSample>,
+    /// The sum of every weight.
+    weight: f32,
+}
+
+impl SampleSet {
+    fn new(samples: &[LobeSample]) -> Self {
+        let (base, rest): (Vec<LobeSample>, Vec<LobeSample>) =
+            samples.iter().partition(|s| s.lod <= 0.0);
+        let lanes = base
+            .chunks(4)
+            .map(|c| {
+                let pick = |k: usize| c.get(k).map_or((Vec3::Z, 0.0), |s| (s.dir, s.weight));
+                let p = [pick(0), pick(1), pick(2), pick(3)];
+                (
+                    Vec3x4::from_array(p.map(|q| q.0)),
+                    Vec4::new(p[0].1, p[1].1, p[2].1, p[3].1),
+                )
+            })
+            .collect();
+        let weight = samples.iter().map(|s| s.weight).sum();
+        Self {
+            lanes,
+            rest,
+            weight,
+        }
+    }
+}
+
 /// The lobe's weighted mean of `src` around `n` (unit): the estimator of one texel.
 #[inline]
-fn filter_at(src: &CubeMap, samples: &[LobeSample], n: Vec3) -> Vec3 {
+fn filter_at(src: &CubeMap, set: &SampleSet, n: Vec3) -> Vec3 {
     let (t, b) = tangent_frame(n);
-    let mut sum = Vec3::ZERO;
-    let mut wsum = 0.0;
-    for s in samples {
-        let l = t * s.dir.x + b * s.dir.y + n * s.dir.z;
-        sum += src.sample_lod(l, Filter::Trilinear, s.lod) * s.weight;
-        wsum += s.weight;
+    let frame = Mat3::from_cols(t, b, n);
+    let mut sum = Vec3A::ZERO;
+    for (dirs, w) in &set.lanes {
+        let c = src.sample4(&dirs.transform(&frame));
+        sum += c[0] * w.x + c[1] * w.y + c[2] * w.z + c[3] * w.w;
     }
-    if wsum > 0.0 {
-        sum / wsum
+    for s in &set.rest {
+        let l = frame * s.dir;
+        sum += Vec3A::from(src.sample_lod(l, Filter::Trilinear, s.lod)) * s.weight;
+    }
+    if set.weight > 0.0 {
+        Vec3::from(sum) / set.weight
     } else {
         src.sample(n)
     }
@@ -265,7 +305,7 @@ fn filter_at(src: &CubeMap, samples: &[LobeSample], n: Vec3) -> Vec3 {
 /// every conversion (one evaluation per texel centre, in parallel, with progress).
 struct Prefiltered<'a> {
     src: &'a CubeMap,
-    samples: &'a [LobeSample],
+    samples: &'a SampleSet,
 }
 
 impl Environment for Prefiltered<'_> {
@@ -377,10 +417,8 @@ pub fn prefilter(
             }
             None => {
                 let samples = lobe_samples(alpha, opts.samples, opts.size, opts.lod_bias);
-                let env = Prefiltered {
-                    src,
-                    samples: &samples,
-                };
+                let set = SampleSet::new(&samples);
+                let env = Prefiltered { src, samples: &set };
                 CubeMap::from_env_with(&env, size, &conv)?
             }
         };
