@@ -23,7 +23,7 @@
 //! the copy's texels (solid-angle-weighted block means of the source). This is the
 //! integral itself, without sampling noise: importance sampling a wide lobe of a map with
 //! small bright lights (the studio HDRI's softboxes) is what leaves visible error at 1024
-//! samples (measured: 25 dB at roughness 1 on a 16² studio source, against ≥ 50 dB summed).
+//! samples (measured: 32 dB at roughness 1 on a 16² studio source, against 51 dB summed).
 
 use glam::{Mat3, Vec3, Vec3A, Vec4};
 
