@@ -35,6 +35,7 @@ pub mod default;
 pub mod environment;
 pub mod error;
 mod file;
+pub mod ibl_cache;
 pub mod light;
 pub mod material;
 pub mod memory;
@@ -51,7 +52,7 @@ use std::path::{Path, PathBuf};
 pub use camera::{Camera, CameraAnimation};
 pub use default::{DEFAULT_SCENE_TOML, default_scene};
 pub use environment::{
-    BakeLayout, BuiltinEnvironment, EnvironmentBake, EnvironmentSource, EnvironmentSpec,
+    BakeLayout, BuiltinEnvironment, EnvironmentBake, EnvironmentSource, EnvironmentSpec, IblSpec,
     ObjectEnvironment, Procedural, SphereMapSource, SphereMapView,
 };
 pub use error::{ErrorKind, FileOrigin, Location, MeshError, SceneError};
@@ -62,7 +63,7 @@ pub use material::{
 pub use mesh::{Aabb, Mesh};
 pub use mirror::{Mirror, TintMode};
 pub use object::Object;
-pub use scene_environment::{EnvironmentError, MapShape, SceneEnvironment};
+pub use scene_environment::{EnvironmentError, IblProvenance, MapShape, SceneEnvironment};
 pub use settings::{
     EnvProjection, EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size,
 };
