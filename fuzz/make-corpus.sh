@@ -10,7 +10,7 @@ bin=target/release/speculum
 [ -x "$bin" ] || { echo "build the binary first: cargo build --release" >&2; exit 1; }
 c=fuzz/corpus
 rm -rf "$c"
-mkdir -p "$c"/{scene,obj,gltf,image,layout,convert}
+mkdir -p "$c"/{scene,obj,gltf,image,layout,convert,ktx2}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
@@ -109,3 +109,15 @@ done
 
 find "$c" -type f -size +100k -printf 'too large: %p\n' | grep . && exit 1
 du -sh "$c"
+
+# --- KTX2: tiny IBL chains in both texel formats, and their broken variants ---
+"$bin" ibl --quiet data/hdri/studio_512x256_zip.exr -o "$tmp/k16" --face-size 4 --samples 16 \
+  --irradiance-size 2 --dfg-size 2
+"$bin" ibl --quiet data/hdri/sunset_512x256_zip.exr -o "$tmp/k32" --face-size 2 --samples 16 \
+  --irradiance-size 1 --dfg-size 2 --ktx2-format rgba32f
+for k in k16 k32; do
+  for f in specular irradiance; do
+    cp "$tmp/$k/$f.ktx2" "$c/ktx2/$k-$f.ktx2"
+    broken "$c/ktx2/$k-$f.ktx2" "$c/ktx2/$k-$f"
+  done
+done

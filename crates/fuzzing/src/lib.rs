@@ -21,13 +21,14 @@ use scene::mesh::obj::Normals;
 pub type Target = fn(&[u8]);
 
 /// Every target, by name, as `fuzz/fuzz_targets/NAME.rs` and `fuzz/corpus/NAME/` name it.
-pub const TARGETS: [(&str, Target); 6] = [
+pub const TARGETS: [(&str, Target); 7] = [
     ("scene", scene),
     ("obj", obj),
     ("gltf", gltf),
     ("image", image),
     ("layout", layout),
     ("convert", convert),
+    ("ktx2", ktx2),
 ];
 
 /// The most pixels an image may claim for [`image`] to decode it (512 x 512).
@@ -159,6 +160,39 @@ pub fn image(data: &[u8]) {
                 );
                 assert_eq!(loaded.map.projection(), layout.projection());
             }
+        }
+    }
+}
+
+/// A KTX2 file (`envmap::io::ktx2::decode_ktx2_cube`, what `convert` and the scene's IBL
+/// cache read): a cube map that decodes has levels that halve down from level 0, and a
+/// small one encodes back (RGBA32F) to a file that decodes to the same texels.
+pub fn ktx2(data: &[u8]) {
+    use envmap::io::ktx2::{Ktx2Format, decode_ktx2_cube, encode_ktx2_cube};
+    let path = Path::new("fuzz-input.ktx2");
+    let Ok(cube) = decode_ktx2_cube(data, path) else {
+        return;
+    };
+    let n = cube.levels[0].size();
+    for (l, level) in cube.levels.iter().enumerate() {
+        assert_eq!(level.size(), (n >> l).max(1), "level {l} of a {n}² cube");
+    }
+    if 6 * u64::from(n) * u64::from(n) > MAX_CONVERT_PIXELS {
+        return;
+    }
+    let bytes = encode_ktx2_cube(&cube.levels, Ktx2Format::Rgba32Float, &[])
+        .expect("decoded levels encode");
+    let back = decode_ktx2_cube(&bytes, path).expect("our own file decodes");
+    assert_eq!(back.levels.len(), cube.levels.len());
+    let same = |a: f32, b: f32| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+    for (a, b) in cube.levels.iter().zip(&back.levels) {
+        for face in envmap::Face::ALL {
+            let (fa, fb) = (a.face_image(face), b.face_image(face));
+            assert!(
+                fa.as_raw().iter().zip(fb.as_raw()).all(|(&x, &y)| same(x, y)),
+                "face {} changed in the round trip",
+                face.axis_name()
+            );
         }
     }
 }
