@@ -189,7 +189,10 @@ pub fn ktx2(data: &[u8]) {
         for face in envmap::Face::ALL {
             let (fa, fb) = (a.face_image(face), b.face_image(face));
             assert!(
-                fa.as_raw().iter().zip(fb.as_raw()).all(|(&x, &y)| same(x, y)),
+                fa.as_raw()
+                    .iter()
+                    .zip(fb.as_raw())
+                    .all(|(&x, &y)| same(x, y)),
                 "face {} changed in the round trip",
                 face.axis_name()
             );
