@@ -60,6 +60,20 @@ fn ktx2_output_is_the_chain_and_convert_reads_it() {
     for f in ["irradiance.ktx2", "dfg.exr", "dfg.png", "ibl.json"] {
         assert!(out.join(f).is_file(), "{f}");
     }
+    // The 16-bit PNG holds the EXR's table, rounded to 16 bits (a byte-order slip once made
+    // it noise).
+    let exr = image::open(out.join("dfg.exr")).unwrap().to_rgb32f();
+    let png = image::open(out.join("dfg.png")).unwrap().to_rgb16();
+    assert_eq!(exr.dimensions(), (8, 8));
+    for (e, p) in exr.pixels().zip(png.pixels()) {
+        for c in 0..3 {
+            let want = (e.0[c].clamp(0.0, 1.0) * 65535.0).round() as u16;
+            assert!(want.abs_diff(p.0[c]) <= 1, "png {:?} exr {:?}", p.0, e.0);
+        }
+    }
+    // Row 0 is the smoothest roughness: there F0·A + B is Schlick's, A + B = 1.
+    let a_plus_b = exr.get_pixel(3, 0).0[0] + exr.get_pixel(3, 0).0[1];
+    assert!((a_plus_b - 1.0).abs() < 0.01, "{a_plus_b}");
 }
 
 #[test]

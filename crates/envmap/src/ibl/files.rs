@@ -118,11 +118,12 @@ fn level_image(cube: &CubeMap, layout: Layout) -> Result<image::Rgb32FImage> {
 }
 
 /// The DFG table as a 16-bit linear PNG (not sRGB: a lookup table), red = A, green = B.
+/// The encoder takes 16-bit samples in native byte order and writes PNG's big-endian.
 fn dfg_png(path: &Path, img: &image::Rgb32FImage) -> Result<Vec<u8>> {
     let data: Vec<u8> = img
         .as_raw()
         .iter()
-        .flat_map(|&v| (((v.clamp(0.0, 1.0) * 65535.0).round()) as u16).to_be_bytes())
+        .flat_map(|&v| (((v.clamp(0.0, 1.0) * 65535.0).round()) as u16).to_ne_bytes())
         .collect();
     let mut buf = Vec::new();
     image::codecs::png::PngEncoder::new(&mut buf)
