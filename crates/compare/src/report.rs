@@ -191,6 +191,7 @@ fn kind(m: &Material) -> &'static str {
         Material::Mirror(m) if m.shading == MirrorShading::SphereMap => "chrome, sphere map",
         Material::Mirror(_) => "chrome",
         Material::Glass(_) => "glass",
+        Material::Pbr(_) => "pbr",
     }
 }
 

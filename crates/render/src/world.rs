@@ -135,6 +135,12 @@ pub(crate) fn draw_world<'a>(
                 frame.draw(&state, shader, count, tris)?;
                 continue;
             }
+            Material::Pbr(_) => {
+                return Err(RenderError::Unsupported(format!(
+                    "object {}: the pbr shader is not written yet",
+                    object.name
+                )));
+            }
             Material::Mirror(m) => Optics::Reflect { tint: m.tint },
             Material::Glass(g) => Optics::Refract {
                 tint: g.tint,

@@ -43,9 +43,11 @@ pub mod mesh;
 pub mod mirror;
 pub mod object;
 pub mod optics;
+pub mod pbr;
 pub mod scene_environment;
 pub mod settings;
 mod summary;
+pub mod texture;
 
 use std::path::{Path, PathBuf};
 
@@ -58,15 +60,17 @@ pub use environment::{
 pub use error::{ErrorKind, FileOrigin, Location, MeshError, SceneError};
 pub use light::{Attenuation, Light};
 pub use material::{
-    Checker, Glass, Interfaces, Ior, Material, MirrorMaterial, MirrorShading, Phong,
+    Checker, Glass, Interfaces, Ior, Material, MirrorMaterial, MirrorShading, Pbr, Phong,
 };
 pub use mesh::{Aabb, Mesh};
 pub use mirror::{Mirror, TintMode};
 pub use object::Object;
+pub use pbr::{PbrSample, PbrTextures, Volume};
 pub use scene_environment::{EnvironmentError, IblProvenance, MapShape, SceneEnvironment};
 pub use settings::{
     EnvProjection, EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size,
 };
+pub use texture::{Texture, TextureRef, TextureSampler, TextureTransform};
 
 /// Everything to render: a camera, the environment at infinity, lights, objects and planar
 /// mirrors, and settings.

@@ -8,6 +8,8 @@
 
 use glam::Vec3;
 
+pub use crate::pbr::Pbr;
+
 use crate::optics;
 
 /// A surface material.
@@ -19,6 +21,9 @@ pub enum Material {
     Mirror(MirrorMaterial),
     /// Env-mapped refraction (glass, water, diamond...).
     Glass(Glass),
+    /// glTF's physically based metallic-roughness material, lit by the lights and the
+    /// environment's image-based lighting (see [`crate::pbr`]).
+    Pbr(Box<Pbr>),
 }
 
 impl Default for Material {
@@ -28,16 +33,18 @@ impl Default for Material {
 }
 
 impl Material {
-    /// The material's kind as the scene file names it: `phong`, `mirror` or `glass`.
+    /// The material's kind as the scene file names it: `phong`, `mirror`, `glass` or `pbr`.
     pub fn kind(&self) -> &'static str {
         match self {
             Material::Phong(_) => "phong",
             Material::Mirror(_) => "mirror",
             Material::Glass(_) => "glass",
+            Material::Pbr(_) => "pbr",
         }
     }
 
-    /// Whether the material looks up an environment (a mirror or glass).
+    /// Whether the material looks up an environment (a mirror, glass, or a physically
+    /// based material's image-based lighting).
     pub fn uses_environment(&self) -> bool {
         !matches!(self, Material::Phong(_))
     }

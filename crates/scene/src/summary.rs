@@ -50,6 +50,31 @@ fn material(m: &Material) -> String {
                 if g.fresnel { "on" } else { "off" }
             )
         }
+        Material::Pbr(p) => {
+            let mut s = format!(
+                "pbr, base {}, metallic {}, roughness {}",
+                v(p.base_color),
+                num(p.metallic),
+                num(p.roughness)
+            );
+            if p.emissive != Vec3::ZERO {
+                s += &format!(", emissive {}", v(p.emissive));
+            }
+            if p.ior != 1.5 {
+                s += &format!(", ior {}", num(p.ior));
+            }
+            if p.transmission > 0.0 {
+                s += &format!(", transmission {}", num(p.transmission));
+                if let Some(vol) = &p.volume {
+                    s += &format!(", volume thickness {}", num(vol.thickness));
+                }
+            }
+            let textures: Vec<&str> = p.textures.iter().map(|(name, _)| name).collect();
+            if !textures.is_empty() {
+                s += &format!(", textures {}", textures.join(" "));
+            }
+            s
+        }
     }
 }
 

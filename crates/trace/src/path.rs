@@ -116,7 +116,9 @@ impl Tracer {
                         event: Event::Shaded,
                     };
                     match &scene.objects[h.object].material {
-                        Material::Phong(_) => (v, None),
+                        // A physically based surface integrates its reflection rather than
+                        // following one path: it is where the path ends, as a lit one.
+                        Material::Phong(_) | Material::Pbr(_) => (v, None),
                         Material::Mirror(_) => {
                             let out = keep_above(optics::reflect(h.shading_normal, -d), ng);
                             v.outgoing = Some(out);
@@ -216,7 +218,7 @@ impl Tracer {
 fn seen_through(path: &Path, o: usize, material: &Material) -> Option<Surface> {
     let after = &path.vertices[1..];
     match material {
-        Material::Phong(_) => None,
+        Material::Phong(_) | Material::Pbr(_) => None,
         Material::Mirror(_) => Some(after.first().map_or(Surface::Environment, |v| v.surface)),
         Material::Glass(_) => {
             let mut inside = true;

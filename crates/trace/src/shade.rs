@@ -175,6 +175,7 @@ impl Integrator<'_> {
                     m.tint * self.radiance(&spawn(hit.point, side, dir), next, rays)
                 }
                 Material::Glass(g) => self.glass(ray, &hit, g, s, rays),
+                Material::Pbr(m) => self.pbr(ray, &hit, m, rays),
             },
         }
     }
@@ -217,6 +218,40 @@ impl Integrator<'_> {
             specular += c * m.specular_lobe(r.dot(v));
         }
         kd * diffuse + m.specular * specular
+    }
+
+    /// A physically based surface: the emission plus the scene's lights through the BRDF
+    /// of glTF 2.0 Appendix B ([`scene::PbrSample::brdf`]), with shadow rays when enabled.
+    fn pbr(&self, ray: &Ray, hit: &SurfaceHit, m: &scene::Pbr, rays: &mut u64) -> Vec3 {
+        let p = hit.point;
+        let n = hit.shading_normal;
+        let v = -ray.dir;
+        let side = if hit.front {
+            hit.geometric_normal
+        } else {
+            -hit.geometric_normal
+        };
+        let sample = scene::PbrSample::of(m);
+        let mut out = m.emissive;
+        for light in &self.scene.lights {
+            let (l, c) = light.incident(p);
+            if n.dot(l) <= 0.0 {
+                continue;
+            }
+            if self.shadows {
+                let dist = match light {
+                    scene::Light::Directional { .. } => f32::INFINITY,
+                    scene::Light::Point { position, .. } => (*position - p).length(),
+                };
+                let shadow = spawn(p, side, l).with_range(0.0, dist);
+                *rays += 1;
+                if self.scene.occluded(&shadow) {
+                    continue;
+                }
+            }
+            out += c * sample.brdf(n, v, l);
+        }
+        out
     }
 
     /// Glass: both interfaces, Fresnel, total internal reflection, dispersion.

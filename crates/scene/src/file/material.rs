@@ -1,13 +1,14 @@
-//! `material` of `[[object]]`: Phong, mirror or glass, and the Phong checker.
+//! `material` of `[[object]]`: Phong, mirror, glass or pbr, and the Phong checker.
 
 use glam::Vec3;
 use toml::de::DeValue;
 
 use super::reader::{Result, Table, Value};
 use crate::material::{
-    Checker, Glass, Interfaces, Ior, Material, MirrorMaterial, MirrorShading, Phong,
+    Checker, Glass, Interfaces, Ior, Material, MirrorMaterial, MirrorShading, Pbr, Phong,
 };
 use crate::optics;
+use crate::pbr::Volume;
 
 /// A `material` table.
 pub(super) fn read(v: &Value) -> Result<Material> {
@@ -15,12 +16,18 @@ pub(super) fn read(v: &Value) -> Result<Material> {
     let kind = t.opt("type", "phong", |v| {
         v.choice(
             "material type",
-            &[("phong", "phong"), ("mirror", "mirror"), ("glass", "glass")],
+            &[
+                ("phong", "phong"),
+                ("mirror", "mirror"),
+                ("glass", "glass"),
+                ("pbr", "pbr"),
+            ],
         )
     })?;
     let material = match kind {
         "phong" => Material::Phong(read_phong(&t)?),
         "mirror" => Material::Mirror(read_mirror(&t)?),
+        "pbr" => Material::Pbr(Box::new(read_pbr(&t)?)),
         _ => Material::Glass(read_glass(&t)?),
     };
     t.finish_kind(&format!("material type \"{kind}\""))?;
@@ -51,6 +58,42 @@ fn read_checker(t: &Table) -> Result<Checker> {
     };
     t.finish()?;
     Ok(checker)
+}
+
+/// `type = "pbr"`: glTF's metallic-roughness factors (no textures in scene files: those
+/// come with glTF models).
+fn read_pbr(t: &Table) -> Result<Pbr> {
+    let d = Pbr::default();
+    let unit = |v: &Value| v.f32_where(|x| (0.0..=1.0).contains(&x), "a number from 0 to 1");
+    let emissive: Vec3 = t.opt("emissive", d.emissive, |v| v.color())?;
+    let strength = t.opt("emissive_strength", 1.0, |v| v.non_negative())?;
+    let volume = t.opt("volume", None, |v| read_volume(&v.table()?).map(Some))?;
+    Ok(Pbr {
+        base_color: t.opt("base_color", d.base_color, |v| v.color())?,
+        metallic: t.opt("metallic", d.metallic, unit)?,
+        roughness: t.opt("roughness", d.roughness, unit)?,
+        emissive: emissive * strength,
+        ior: t.opt("ior", d.ior, |v| {
+            v.f32_where(|n| n >= 1.0, "an index of refraction of at least 1")
+        })?,
+        occlusion_strength: d.occlusion_strength,
+        normal_scale: d.normal_scale,
+        transmission: t.opt("transmission", d.transmission, unit)?,
+        volume,
+        energy_compensation: t.opt("energy_compensation", d.energy_compensation, |v| v.bool())?,
+        textures: d.textures,
+    })
+}
+
+/// `volume = { thickness, attenuation_color, attenuation_distance }` (`KHR_materials_volume`).
+fn read_volume(t: &Table) -> Result<Volume> {
+    let volume = Volume {
+        thickness: t.opt("thickness", 1.0, |v| v.non_negative())?,
+        attenuation_color: t.opt("attenuation_color", Vec3::ONE, |v| v.color())?,
+        attenuation_distance: t.opt("attenuation_distance", f32::INFINITY, |v| v.positive())?,
+    };
+    t.finish()?;
+    Ok(volume)
 }
 
 fn read_mirror(t: &Table) -> Result<MirrorMaterial> {
