@@ -482,6 +482,32 @@ impl CubeMap {
         (f, s * n, t * n)
     }
 
+    /// A cube map whose mip levels are the level 0 of each of `levels`, finest first, each
+    /// `max(n >> 1, 1)` of the one before (a chain need not reach 1x1: lookups clamp to the
+    /// last level). This is how a GGX-prefiltered chain is held for sampling: level `i`
+    /// read by `textureLod(cube, dir, i)`, as on the GPU.
+    pub fn from_mip_levels(levels: &[CubeMap]) -> Result<Self> {
+        let Some(first) = levels.first() else {
+            return Err(EnvMapError::InvalidArgument(
+                "a mipmapped cube map needs at least one level".into(),
+            ));
+        };
+        let n = first.size();
+        let mut out = Vec::with_capacity(levels.len());
+        for (i, l) in levels.iter().enumerate() {
+            let want = (n >> i.min(31)).max(1);
+            if l.size() != want {
+                return Err(EnvMapError::InvalidArgument(format!(
+                    "mip level {i} is {0}x{0}, but level {i} of a {n}x{n} cube map is \
+                     {want}x{want}",
+                    l.size()
+                )));
+            }
+            out.push(l.levels[0].clone());
+        }
+        Ok(Self { levels: out })
+    }
+
     /// Builds the mip chain down to 1x1 (box filter per face, borders rebuilt per level).
     pub fn build_mips(&mut self) {
         self.levels.truncate(1);

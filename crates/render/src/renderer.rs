@@ -7,8 +7,8 @@ use envmap::{CubeMap, Filter, Projection, Sampler, SphereMap};
 use glam::{Mat3, Vec3};
 use raster::{Frame, FrameStats, Framebuffer};
 use scene::{
-    Camera, EnvProjection, EnvmapInterp, MapShape, Mesh, MirrorAlgorithm, ObjectEnvironment, Scene,
-    SceneEnvironment, SphereMapSource, SphereMapView,
+    Camera, EnvProjection, EnvmapInterp, MapShape, Material, Mesh, MirrorAlgorithm,
+    ObjectEnvironment, Scene, SceneEnvironment, SphereMapSource, SphereMapView,
 };
 
 use crate::RenderError;
@@ -16,7 +16,7 @@ use crate::mirrors::{
     MAX_REFLECTED_WORLDS, MAX_TRIANGLES_PER_FRAME, MirrorPasses, PassLog, count_worlds,
     draw_reflect_first, draw_stencil,
 };
-use crate::shaders::{Coordinates, ViewUniforms};
+use crate::shaders::{Coordinates, ShaderIbl, ViewUniforms};
 use crate::world::{FrameContext, MirrorTransform, ObjectEnv, draw_world, lights};
 
 /// Per-frame choices; the scene's settings fill in what is `None`.
@@ -125,6 +125,8 @@ pub struct Renderer<'s> {
     cached_projection: std::sync::Mutex<Option<(ProjectionKey, ObjectEnv)>>,
     /// Map files with values clamped on reading, and how many.
     clamped: Vec<(std::path::PathBuf, u64)>,
+    /// The image-based lighting of `pbr` materials, once made.
+    ibl: std::sync::Mutex<Option<Arc<ShaderIbl>>>,
 }
 
 /// What a resampled environment was made for.
@@ -144,7 +146,19 @@ fn view_rotation(eye: Vec3, target: Vec3, up: Vec3) -> Result<Mat3, RenderError>
 impl<'s> Renderer<'s> {
     /// Prepares `scene`: decodes its environment and the fixed sphere maps.
     pub fn new(scene: &'s Scene) -> Result<Self, RenderError> {
-        let env = SceneEnvironment::load(&scene.environment)?;
+        // `pbr` materials are lit by the environment's image-based lighting: the scene's
+        // `[environment] ibl` when it has one, else the defaults, made on demand.
+        let has_pbr = scene
+            .objects
+            .iter()
+            .any(|o| matches!(o.material, Material::Pbr(_)));
+        let env = if has_pbr && scene.environment.ibl.is_none() {
+            let mut desc = scene.environment.clone();
+            desc.ibl = Some(scene::IblSpec::default());
+            SceneEnvironment::load(&desc)?
+        } else {
+            SceneEnvironment::load(&scene.environment)?
+        };
         let mut clamped: Vec<_> = env
             .clamped()
             .map(|(p, n)| (p.to_owned(), n))
@@ -152,6 +166,16 @@ impl<'s> Renderer<'s> {
             .collect();
         let mut plans = Vec::with_capacity(scene.objects.len());
         for object in &scene.objects {
+            if matches!(object.material, Material::Pbr(_))
+                && object.environment != ObjectEnvironment::Scene
+            {
+                return Err(RenderError::Unsupported(format!(
+                    "object {}: a pbr material is lit by the scene environment's image-based \
+                     lighting; a dynamic cube map or sphere map is for mirror and glass \
+                     materials: remove its `environment` key",
+                    object.name
+                )));
+            }
             let plan = if !object.material.uses_environment() {
                 EnvPlan::None
             } else {
@@ -202,7 +226,32 @@ impl<'s> Renderer<'s> {
             plans,
             mirror_meshes: scene.mirrors.iter().map(|m| m.to_mesh()).collect(),
             clamped,
+            ibl: std::sync::Mutex::new(None),
         })
+    }
+
+    /// The image-based lighting the scene's `pbr` materials are lit by (`None` without
+    /// any): the environment's [`SceneEnvironment::ibl`], made now without the disk cache
+    /// unless a caller made it first (as the command line does, with its cache).
+    pub fn shader_ibl(&self) -> Result<Option<Arc<ShaderIbl>>, RenderError> {
+        let mut slot = self.ibl.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(ibl) = slot.as_ref() {
+            return Ok(Some(ibl.clone()));
+        }
+        let has_pbr = self
+            .scene
+            .objects
+            .iter()
+            .any(|o| matches!(o.material, Material::Pbr(_)));
+        if !has_pbr {
+            return Ok(None);
+        }
+        let Some((ibl, _)) = self.env.ibl(&scene::ibl_cache::IblCache::disabled())? else {
+            return Ok(None);
+        };
+        let made = Arc::new(ShaderIbl::new(&ibl, self.env.rotation(), self.env.scale()));
+        *slot = Some(made.clone());
+        Ok(Some(made))
     }
 
     /// The environment-map files (the scene's, objects' sphere maps) that had negative or
@@ -399,9 +448,11 @@ impl<'s> Renderer<'s> {
                 })
                 .collect()
         };
+        let ibl = self.shader_ibl()?;
         let aspect = fb.width() as f32 / fb.height() as f32;
         let view_proj = camera.view_projection(aspect);
         let ctx = FrameContext {
+            ibl: ibl.as_deref(),
             scene: self.scene,
             sky: &*scene_env.env,
             object_envs: &object_envs,

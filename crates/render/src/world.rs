@@ -12,8 +12,8 @@ use scene::{EnvmapInterp, Material, Scene};
 
 use crate::RenderError;
 use crate::shaders::{
-    Coordinates, EnvMappedShader, Lights, ModelUniforms, Optics, PerPixel, PerVertex, PhongShader,
-    ShaderLight, SkyShader, ViewUniforms,
+    Coordinates, EnvMappedShader, Lights, ModelUniforms, Optics, PbrShader, PerPixel, PerVertex,
+    PhongShader, ShaderIbl, ShaderLight, SkyShader, ViewUniforms,
 };
 
 /// The environment an env-mapped object looks up in this frame.
@@ -45,6 +45,8 @@ pub struct FrameContext<'a> {
     pub hidden: Option<usize>,
     /// Overrides the index of refraction of every glass material.
     pub ior: Option<scene::Ior>,
+    /// The image-based lighting of `pbr` materials (`None` when the scene has none).
+    pub ibl: Option<&'a ShaderIbl>,
 }
 
 /// A world seen through mirrors: the product of their reflections and, when drawn inside a
@@ -135,11 +137,26 @@ pub(crate) fn draw_world<'a>(
                 frame.draw(&state, shader, count, tris)?;
                 continue;
             }
-            Material::Pbr(_) => {
-                return Err(RenderError::Unsupported(format!(
-                    "object {}: the pbr shader is not written yet",
-                    object.name
-                )));
+            Material::Pbr(material) => {
+                let Some(ibl) = ctx.ibl else {
+                    return Err(RenderError::Unsupported(format!(
+                        "object {} has no image-based lighting prepared",
+                        object.name
+                    )));
+                };
+                let shader = PbrShader {
+                    mesh,
+                    model,
+                    view: ctx.view,
+                    lights: lights.clone(),
+                    material,
+                    ibl,
+                    env_from_world,
+                    sky: ctx.sky,
+                    sampler: ctx.sampler,
+                };
+                frame.draw(&state, shader, count, tris)?;
+                continue;
             }
             Material::Mirror(m) => Optics::Reflect { tint: m.tint },
             Material::Glass(g) => Optics::Refract {

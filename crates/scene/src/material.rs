@@ -43,10 +43,11 @@ impl Material {
         }
     }
 
-    /// Whether the material looks up an environment (a mirror, glass, or a physically
-    /// based material's image-based lighting).
+    /// Whether the material is env-mapped (a mirror or glass: the environment looked up
+    /// along one direction per pixel). A [`Pbr`] material is lit by the environment's
+    /// image-based lighting instead.
     pub fn uses_environment(&self) -> bool {
-        !matches!(self, Material::Phong(_))
+        matches!(self, Material::Mirror(_) | Material::Glass(_))
     }
 }
 

@@ -194,6 +194,22 @@ pub(crate) fn summary(s: &Scene) -> String {
             Light::Point {
                 position, color, ..
             } => writeln!(o, "  point at {}, colour {}", v(*position), v(*color)),
+            Light::Spot {
+                position,
+                axis,
+                color,
+                cos_inner,
+                cos_outer,
+                ..
+            } => writeln!(
+                o,
+                "  spot at {} along {}, cone {}° to {}°, colour {}",
+                v(*position),
+                v(*axis),
+                num(cos_inner.clamp(-1.0, 1.0).acos().to_degrees()),
+                num(cos_outer.clamp(-1.0, 1.0).acos().to_degrees()),
+                v(*color)
+            ),
         };
     }
     let _ = writeln!(o, "mirrors: {}", s.mirrors.len());

@@ -201,10 +201,7 @@ impl Integrator<'_> {
                 continue;
             }
             if self.shadows {
-                let dist = match light {
-                    scene::Light::Directional { .. } => f32::INFINITY,
-                    scene::Light::Point { position, .. } => (*position - p).length(),
-                };
+                let dist = light.distance(p);
                 let shadow = spawn(p, side, l);
                 let shadow = shadow.with_range(0.0, dist);
                 *rays += 1;
@@ -239,10 +236,7 @@ impl Integrator<'_> {
                 continue;
             }
             if self.shadows {
-                let dist = match light {
-                    scene::Light::Directional { .. } => f32::INFINITY,
-                    scene::Light::Point { position, .. } => (*position - p).length(),
-                };
+                let dist = light.distance(p);
                 let shadow = spawn(p, side, l).with_range(0.0, dist);
                 *rays += 1;
                 if self.scene.occluded(&shadow) {

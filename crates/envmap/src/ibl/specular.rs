@@ -166,6 +166,12 @@ impl SpecularChain {
         Ok(Self { levels })
     }
 
+    /// The chain as one cube map whose mip level `i` is level `i` (what a shader samples
+    /// with `lod = roughness · (L − 1)`, lanes included): see [`CubeMap::from_mip_levels`].
+    pub fn to_cube(&self) -> CubeMap {
+        CubeMap::from_mip_levels(&self.levels).expect("a chain's levels halve")
+    }
+
     /// The levels, level 0 (roughness 0, the largest) first.
     pub fn levels(&self) -> &[CubeMap] {
         &self.levels

@@ -1,14 +1,16 @@
-//! The programmable stages of every technique, one shader per file: lit surfaces, the sky,
-//! env-mapped chrome and glass, flat colour for mirror passes.
+//! The programmable stages of every technique, one shader per file: lit surfaces (Phong and
+//! physically based), the sky, env-mapped chrome and glass, flat colour for mirror passes.
 
 mod envmapped;
 mod flat;
+mod pbr;
 mod phong;
 mod sky;
 
 pub(crate) use envmapped::VertexLookup;
 pub use envmapped::{Coordinates, EnvMappedShader, Optics, PerPixel, PerVertex, exit_direction};
 pub use flat::FlatShader;
+pub use pbr::{PbrShader, ShaderIbl};
 pub use phong::PhongShader;
 pub use sky::SkyShader;
 
@@ -26,6 +28,9 @@ pub enum ShaderLight {
     Directional(Vec3, Vec3),
     /// Position, colour and attenuation `(constant, linear, quadratic)`.
     Point(Vec3, Vec3, Vec3),
+    /// A point light in a cone: position, colour, attenuation, and the cone's unit axis
+    /// with the cosines of its inner and outer half-angles ([`scene::light::spot_falloff`]).
+    Spot(Vec3, Vec3, Vec3, Vec3, f32, f32),
 }
 
 impl ShaderLight {
@@ -49,6 +54,25 @@ impl ShaderLight {
                     attenuation.quadratic,
                 ),
             ),
+            Light::Spot {
+                position,
+                axis,
+                color,
+                attenuation,
+                cos_inner,
+                cos_outer,
+            } => ShaderLight::Spot(
+                x.transform_point3(*position),
+                *color,
+                Vec3::new(
+                    attenuation.constant,
+                    attenuation.linear,
+                    attenuation.quadratic,
+                ),
+                (Mat3::from_mat4(x) * *axis).normalize(),
+                *cos_inner,
+                *cos_outer,
+            ),
         }
     }
 
@@ -62,6 +86,14 @@ impl ShaderLight {
                 let dist = d.length();
                 let f = 1.0 / (att.x + att.y * dist + att.z * dist * dist).max(1e-12);
                 (d / dist.max(1e-20), c * f)
+            }
+            ShaderLight::Spot(pos, c, att, axis, cos_inner, cos_outer) => {
+                let d = pos - p;
+                let dist = d.length();
+                let f = 1.0 / (att.x + att.y * dist + att.z * dist * dist).max(1e-12);
+                let l = d / dist.max(1e-20);
+                let cone = scene::light::spot_falloff(-l.dot(axis), cos_inner, cos_outer);
+                (l, c * (f * cone))
             }
         }
     }
@@ -84,6 +116,20 @@ impl ShaderLight {
                     d.scale(Vec4::ONE / dist.max(Vec4::splat(1e-20))),
                     Vec3x4::splat(c).scale(f),
                 )
+            }
+            ShaderLight::Spot(pos, c, att, axis, cos_inner, cos_outer) => {
+                let d = Vec3x4::splat(pos) - *p;
+                let dist = d.dot(d).sqrt();
+                let f = Vec4::ONE
+                    / (Vec4::splat(att.x) + att.y * dist + att.z * dist * dist)
+                        .max(Vec4::splat(1e-12));
+                let l = d.scale(Vec4::ONE / dist.max(Vec4::splat(1e-20)));
+                // The cone as the scalar path computes it, lane by lane.
+                let cos = (-l.dot(Vec3x4::splat(axis))).to_array();
+                let cone = Vec4::from_array(
+                    cos.map(|c| scene::light::spot_falloff(c, cos_inner, cos_outer)),
+                );
+                (l, Vec3x4::splat(c).scale(f * cone))
             }
         }
     }
