@@ -2,20 +2,27 @@
 # speculum and the llvmpipe reference on the benchmark scenes, side by side: ROUNDS rounds,
 # each timing every scene with both renderers one after the other (the machine is noisy, so
 # only what ran in the same minutes is compared), then the median over rounds of each median.
-# Usage: bench/side_by_side.sh [ROUNDS] [FRAMES]   (after ../shared/bench/setup.sh and
-#        cargo build --release)
+# Usage: bench/side_by_side.sh [ROUNDS] [FRAMES] [SCENE...]   (after ../shared/bench/setup.sh
+#        and cargo build --release; the scenes default to all of them)
+# A scene speculum cannot render yet (an error from `speculum bench`) gets "n/a" in its column.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROUNDS=${1:-3}
 FRAMES=${2:-20}
+shift $(( $# < 2 ? $# : 2 ))
+SCENES=("$@")
+if [ ${#SCENES[@]} -eq 0 ]; then
+  SCENES=(boxes envsphere spheremap refract mirror mirrors2 studio-chrome studio-chrome-trilinear pbr)
+fi
 PY=${BENCH_VENV:-$HOME/.cache/speculum-bench/venv}/bin/python
 REF=${BENCH_DIR:-../shared/bench}
 BIN=${SPECULUM:-target/release/speculum}
 out=$(mktemp)
 for round in $(seq "$ROUNDS"); do
-  for s in boxes envsphere spheremap refract mirror mirrors2 studio-chrome studio-chrome-trilinear; do
+  for s in "${SCENES[@]}"; do
     scene=$s
     flags=()
+    size=1920x1080
     if [ "$s" = boxes ]; then
       ref=$(LP_NUM_THREADS=2 "$PY" bench/lit_boxes_reference.py --bench-dir "$REF" --frames "$FRAMES" | tail -1)
     elif [ "$s" = studio-chrome ] || [ "$s" = studio-chrome-trilinear ]; then
@@ -29,12 +36,18 @@ for round in $(seq "$ROUNDS"); do
       fi
       ref=$(LP_NUM_THREADS=2 "$PY" bench/studio_chrome_reference.py --bench-dir "$REF" --speculum "$BIN" \
         --frames "$FRAMES" --anisotropy "$aniso" | tail -1)
+    elif [ "$s" = pbr ]; then
+      # The physically based sphere grid at its own size; the reference filters the same IBL
+      # with speculum (outside the timed frames).
+      size=1280x720
+      ref=$(LP_NUM_THREADS=2 "$PY" bench/pbr_reference.py --bench-dir "$REF" --speculum "$BIN" \
+        --frames "$FRAMES" | tail -1)
     else
       ref=$(LP_NUM_THREADS=2 "$PY" "$REF/gl_reference.py" --scene "$s" --bench "$FRAMES" --warmup 3 --json /dev/null \
         | grep -o 'median *[0-9.]*' | grep -o '[0-9.]*$' | sed 's/^/median_ms=/')
     fi
-    ours=$("$BIN" bench "scenes/bench/$scene.toml" --size 1920x1080 --threads 2 --frame-count "$FRAMES" \
-      "${flags[@]}" | tail -1)
+    ours=$("$BIN" bench "scenes/bench/$scene.toml" --size "$size" --threads 2 --frame-count "$FRAMES" \
+      "${flags[@]}" | tail -1) || ours=median_ms=nan
     echo "$s ${ref#median_ms=} ${ours#median_ms=}" >> "$out"
   done
 done
@@ -49,6 +62,9 @@ print("|---|---:|---:|---:|")
 for s, v in rows.items():
     ref = statistics.median(r for r, _ in v)
     ours = statistics.median(o for _, o in v)
-    print(f"| {s} | {ref:.1f} | {ours:.1f} | {ref / ours:.2f}x |")
+    if ours != ours:  # nan: speculum could not render it
+        print(f"| {s} | {ref:.1f} | n/a | n/a |")
+    else:
+        print(f"| {s} | {ref:.1f} | {ours:.1f} | {ref / ours:.2f}x |")
 PY
 rm -f "$out"

@@ -92,6 +92,8 @@ fn one_scene_per_technique_exists() {
         "bench/refract.toml",
         "bench/mirror.toml",
         "bench/mirrors2.toml",
+        "bench/pbr.toml",
+        "pbr.toml",
     ] {
         assert!(
             scenes_dir().join(name).is_file(),
@@ -551,4 +553,44 @@ fn printed_default_scene_works_from_any_folder() {
     assert_eq!(copy.mirrors, builtin.mirrors);
     assert_eq!(copy.camera, builtin.camera);
     assert_eq!(copy.environment, builtin.environment);
+}
+
+/// `scenes/bench/pbr.toml` carries the numbers of docs/bench-scenes.md (`pbr`): 7 roughness
+/// steps k/6 by a metal row (gold, metallic 1, y = 0.5) and a dielectric row (red, metallic
+/// 0, y = −0.5) of 64 x 32 UV spheres of radius 0.4 at x = k − 3, under the studio HDRI with
+/// the default IBL, at 1280x720; `scenes/pbr.toml` is the same grid.
+#[test]
+fn bench_pbr_scene_matches_bench_scenes_md() {
+    for file in ["bench/pbr.toml", "pbr.toml"] {
+        let s = load(file);
+        assert_eq!(s.camera.eye, Vec3::new(0.0, 1.0, 7.9), "{file}");
+        assert_eq!(s.camera.target, Vec3::ZERO);
+        assert_eq!(s.camera.fov_y_degrees, 30.0);
+        assert_eq!(s.settings.size, Some((1280, 720)));
+        assert!(s.settings.background && s.lights.is_empty() && s.mirrors.is_empty());
+        assert_eq!(s.environment.ibl, Some(scene::IblSpec::default()), "{file}");
+        assert_eq!(s.objects.len(), 14, "{file}");
+        for (i, o) in s.objects.iter().enumerate() {
+            let (row, k) = (i / 7, i % 7);
+            assert_eq!(o.mesh.vertex_count(), 33 * 65, "{}", o.name);
+            assert_eq!(o.mesh.triangle_count(), 2 * 64 * 31, "{}", o.name);
+            let y = if row == 0 { 0.5 } else { -0.5 };
+            let model = Mat4::from_translation(Vec3::new(k as f32 - 3.0, y, 0.0));
+            assert_mat_close(o.transform, model, 0.0, &o.name);
+            let Material::Pbr(m) = &o.material else {
+                panic!("{}: {:?}", o.name, o.material)
+            };
+            assert_eq!(m.roughness, k as f32 / 6.0, "{}", o.name);
+            assert_eq!(m.metallic, if row == 0 { 1.0 } else { 0.0 }, "{}", o.name);
+            let base = if row == 0 {
+                Vec3::new(1.0, 0.766, 0.336)
+            } else {
+                Vec3::new(0.8, 0.1, 0.1)
+            };
+            assert_eq!(m.base_color, base, "{}", o.name);
+            assert_eq!(m.ior, 1.5);
+        }
+    }
+    let b = load("bench/pbr.toml");
+    assert_eq!(b.settings.projection_size, Some(256));
 }
