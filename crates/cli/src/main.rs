@@ -7,6 +7,7 @@
 mod commands;
 mod common;
 mod flags;
+mod ibl_prep;
 mod out;
 mod progress;
 mod turntable;

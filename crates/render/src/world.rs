@@ -154,6 +154,7 @@ pub(crate) fn draw_world<'a>(
                     env_from_world,
                     sky: ctx.sky,
                     sampler: ctx.sampler,
+                    dfg: ibl.dfg.row(material.roughness),
                 };
                 frame.draw(&state, shader, count, tris)?;
                 continue;

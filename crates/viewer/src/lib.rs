@@ -87,6 +87,8 @@ pub struct ViewerOptions {
     pub echo_settings: bool,
     /// Exposure in stops: the colour shown (and a screenshot) is scaled by 2^EV.
     pub exposure: f32,
+    /// Where the image-based lighting of `pbr` materials is cached.
+    pub ibl_cache: scene::ibl_cache::IblCache,
 }
 
 impl Default for ViewerOptions {
@@ -102,6 +104,7 @@ impl Default for ViewerOptions {
             screenshot: None,
             echo_settings: true,
             exposure: 0.0,
+            ibl_cache: scene::ibl_cache::IblCache::disabled(),
         }
     }
 }
@@ -207,6 +210,11 @@ pub fn run(scene: &scene::Scene, options: &ViewerOptions) -> Result<ViewerReport
     raster::check_size(options.size.0, options.size.1)?;
     check_display()?;
     let renderer = render::Renderer::new(scene)?;
+    // Made before the window opens (it may take seconds): from the cache when it is there.
+    renderer
+        .environment()
+        .ibl(&options.ibl_cache)
+        .map_err(render::RenderError::from)?;
     let mut state = ViewState::new(scene);
     if let Some(s) = &options.techniques {
         state.techniques = s.clone();

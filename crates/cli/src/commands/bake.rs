@@ -45,6 +45,8 @@ pub struct Args {
     #[arg(long, value_name = "LAYOUT", value_parser = crate::vocab_arg::names::<Layout>())]
     pub to: Option<Layout>,
     #[command(flatten)]
+    pub cache: crate::ibl_prep::CacheArgs,
+    #[command(flatten)]
     pub flags: RenderFlags,
 }
 
@@ -100,6 +102,7 @@ pub fn run(args: Args) -> Result<()> {
     let bar = Bar::spinner(quiet, "resampling", Units::Percent, "baking");
     let renderer = Renderer::new(&scene)?;
     bar.suspend(|| crate::common::warn_clamped(renderer.clamped_inputs()));
+    crate::ibl_prep::prepare_ibl(&renderer, &args.cache, quiet, Some(&bar))?;
     let cube = renderer.bake_cube(at, args.face_size, hidden, &options)?;
     let written = envmap::io::write_envmap(
         &cube,

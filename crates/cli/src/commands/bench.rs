@@ -30,6 +30,8 @@ pub struct Args {
     pub warmup: u32,
     #[command(flatten)]
     pub technique: TechniqueArgs,
+    #[command(flatten)]
+    pub cache: crate::ibl_prep::CacheArgs,
     // Quiet prints the result line alone.
     #[command(flatten)]
     pub quiet: QuietArg,
@@ -49,6 +51,7 @@ pub fn run(args: Args) -> Result<()> {
         Default::default(),
     )?;
     let renderer = Renderer::new(&scene)?;
+    crate::ibl_prep::prepare_ibl(&renderer, &args.cache, args.quiet.quiet, None)?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
     let bar = Bar::new(args.quiet.quiet, "benchmarking", Units::Counted("frames"));
     bar.start(u64::from(args.warmup) + u64::from(args.frame_count));

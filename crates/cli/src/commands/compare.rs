@@ -51,6 +51,8 @@ pub struct Args {
         "--envmap-filter (the environment lookup; --filter is convert's resampling)"))]
     pub old_filter: Option<String>,
     #[command(flatten)]
+    pub cache: crate::ibl_prep::CacheArgs,
+    #[command(flatten)]
     pub flags: RenderFlags,
 }
 
@@ -92,6 +94,7 @@ pub fn run(args: Args) -> Result<()> {
     let t = Instant::now();
     let renderer = Renderer::new(&scene)?;
     bar.suspend(|| crate::common::warn_clamped(renderer.clamped_inputs()));
+    crate::ibl_prep::prepare_ibl(&renderer, &args.cache, quiet, Some(&bar))?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
     renderer.render(&mut fb, &scene.camera, &frame)?;
     let raster = render::color_image(&fb);

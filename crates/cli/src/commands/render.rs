@@ -60,64 +60,10 @@ pub struct Args {
     #[arg(long, value_name = "MS", default_value_t = 40,
           value_parser = clap::value_parser!(u32).range(10..=655_350))]
     pub delay: u32,
-    /// Filter a scene's `[environment] ibl` afresh, neither reading nor writing the cache.
-    #[arg(long)]
-    pub no_cache: bool,
-    /// The folder of the IBL cache [default: $SPECULUM_CACHE_DIR, else
-    /// $XDG_CACHE_HOME/speculum, else ~/.cache/speculum].
-    #[arg(long, value_name = "DIR", conflicts_with = "no_cache")]
-    pub cache_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub cache: crate::ibl_prep::CacheArgs,
     #[command(flatten)]
     pub flags: RenderFlags,
-}
-
-/// Makes the scene's image-based lighting when `[environment] ibl` asks for it (from the
-/// cache when it is there) and says where it came from.
-fn prepare_ibl(renderer: &Renderer, args: &Args, bar: Option<&Bar>) -> Result<()> {
-    let cache = if args.no_cache {
-        scene::ibl_cache::IblCache::disabled()
-    } else if let Some(dir) = &args.cache_dir {
-        scene::ibl_cache::IblCache::at(dir)
-    } else {
-        scene::ibl_cache::IblCache::from_env()
-    };
-    if let Some(bar) = bar {
-        bar.phase("filtering the environment for image-based lighting");
-    }
-    let t = Instant::now();
-    let Some((ibl, from)) = renderer.environment().ibl(&cache)? else {
-        return Ok(());
-    };
-    if args.flags.quiet.quiet {
-        return Ok(());
-    }
-    let what = format!(
-        "image-based lighting: {} levels from {1}x{1}",
-        ibl.specular.level_count(),
-        ibl.specular.size()
-    );
-    let note = match from {
-        scene::IblProvenance::Memory => format!("{what}, already made"),
-        scene::IblProvenance::Cache(p) => format!("{what}, read from {}", p.display()),
-        scene::IblProvenance::Computed { cached: Ok(p) } => format!(
-            "{what}, filtered in {} and cached in {}",
-            duration(t.elapsed()),
-            p.display()
-        ),
-        scene::IblProvenance::Computed { cached: Err(_) } if args.no_cache => {
-            format!("{what}, filtered in {} (--no-cache)", duration(t.elapsed()))
-        }
-        scene::IblProvenance::Computed { cached: Err(why) } => format!(
-            "{what}, filtered in {} (not cached: {why})",
-            duration(t.elapsed())
-        ),
-    };
-    let say = || crate::out::errln!("note: {note}");
-    match bar {
-        Some(bar) => bar.suspend(say),
-        None => say(),
-    }
-    Ok(())
 }
 
 /// Runs the subcommand.
@@ -145,7 +91,7 @@ pub fn run(args: Args) -> Result<()> {
         render::memory::check(&scene, size.width, size.height, &options, Estimate::new())?;
         let renderer = Renderer::new(&scene)?;
         warn_clamped(renderer.clamped_inputs());
-        prepare_ibl(&renderer, &args, None)?;
+        crate::ibl_prep::prepare_ibl(&renderer, &args.cache, args.flags.quiet.quiet, None)?;
         return turntable::render(&renderer, &options, &job);
     }
     let output = args
@@ -181,7 +127,7 @@ pub fn run(args: Args) -> Result<()> {
     let bar = Bar::spinner(quiet, "rendering", Units::Percent, "rendering");
     let renderer = Renderer::new(&scene)?;
     bar.suspend(|| warn_clamped(renderer.clamped_inputs()));
-    prepare_ibl(&renderer, &args, Some(&bar))?;
+    crate::ibl_prep::prepare_ibl(&renderer, &args.cache, quiet, Some(&bar))?;
     let mut fb = Framebuffer::new(size.width, size.height)?;
     let mut set = envmap::io::FileSet::new();
     let mut passes = 0;

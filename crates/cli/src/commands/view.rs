@@ -20,6 +20,8 @@ pub struct Args {
     // refraction.
     #[command(flatten)]
     pub flags: RenderFlags,
+    #[command(flatten)]
+    pub cache: crate::ibl_prep::CacheArgs,
     /// Buffer to show to start with (key b cycles).
     #[arg(long, value_enum, value_name = "BUFFER", default_value = "color")]
     pub show: ShowArg,
@@ -109,6 +111,7 @@ pub fn run(args: Args) -> Result<()> {
         frames: args.frame_count,
         screenshot: args.screenshot,
         echo_settings: !args.flags.quiet.quiet,
+        ibl_cache: args.cache.cache(),
         exposure: args.flags.exposure.exposure,
     };
     if args.flags.quiet.quiet {

@@ -122,6 +122,25 @@ impl DfgTable {
         self.values[(j * self.size + i) as usize]
     }
 
+    /// The table at one roughness, interpolated between its two rows as
+    /// [`DfgTable::lookup`] does: a material of uniform roughness then looks `N·V` up with
+    /// [`DfgRow::lookup`], one linear interpolation instead of a bilinear one per pixel.
+    pub fn row(&self, roughness: f32) -> DfgRow {
+        let n = self.size as f32;
+        let y = (roughness.clamp(0.0, 1.0) * n - 0.5).clamp(0.0, n - 1.0);
+        let j0 = y as u32;
+        let j1 = (j0 + 1).min(self.size - 1);
+        let fy = y - j0 as f32;
+        DfgRow {
+            values: (0..self.size)
+                .map(|i| {
+                    let (a, b) = (self.get(i, j0), self.get(i, j1));
+                    (a.0 + (b.0 - a.0) * fy, a.1 + (b.1 - a.1) * fy)
+                })
+                .collect(),
+        }
+    }
+
     /// Bilinear lookup at `(N·V, roughness)` in [0, 1]² with clamped edges (a GPU's
     /// `texture` with `CLAMP_TO_EDGE`).
     pub fn lookup(&self, nov: f32, roughness: f32) -> (f32, f32) {
@@ -149,9 +168,58 @@ impl DfgTable {
     }
 }
 
+/// One roughness of a [`DfgTable`] ([`DfgTable::row`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DfgRow {
+    values: Vec<(f32, f32)>,
+}
+
+impl DfgRow {
+    /// Linear lookup at `N·V` in [0, 1] with clamped ends, the same as
+    /// [`DfgTable::lookup`] at this row's roughness up to rounding.
+    #[inline]
+    pub fn lookup(&self, nov: f32) -> (f32, f32) {
+        let size = self.values.len();
+        let n = size as f32;
+        let x = (nov.clamp(0.0, 1.0) * n - 0.5).clamp(0.0, n - 1.0);
+        let i0 = x as usize;
+        let i1 = (i0 + 1).min(size - 1);
+        let fx = x - i0 as f32;
+        let (a, b) = (self.values[i0], self.values[i1]);
+        (a.0 + (b.0 - a.0) * fx, a.1 + (b.1 - a.1) * fx)
+    }
+}
+
 /// The multiple-scattering energy compensation of Fdez-Agüera 2019 as Filament applies it:
 /// the single-scattering specular `F0·A + B` times `1 + F0 (1/(A + B) − 1)`.
 pub fn energy_compensation(f0: Vec3, a: f32, b: f32) -> Vec3 {
     let e = (a + b).max(1e-4);
     Vec3::ONE + f0 * (1.0 / e - 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_looks_up_as_the_table() {
+        let t = DfgTable::from_values(
+            8,
+            (0..64)
+                .map(|k| ((k as f32 * 0.37).sin().abs(), (k as f32 * 0.11).cos().abs()))
+                .collect(),
+        )
+        .unwrap();
+        for r in [0.0f32, 0.3, 0.55, 1.0] {
+            let row = t.row(r);
+            for k in 0..=40 {
+                let nov = k as f32 / 40.0;
+                let (a, b) = (t.lookup(nov, r), row.lookup(nov));
+                assert!(
+                    (a.0 - b.0).abs() < 1e-5 && (a.1 - b.1).abs() < 1e-5,
+                    "{r} {nov}"
+                );
+            }
+        }
+    }
 }

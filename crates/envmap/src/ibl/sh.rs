@@ -15,10 +15,11 @@
 //!   cosine-weighted mean radiance `E(n)/π`, the quantity of the irradiance cube
 //!   ([`crate::ibl::irradiance`]); multiply by π for the irradiance `E`.
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec3, Vec4};
 
 use crate::cube::CubeMap;
 use crate::ibl::texels::{Texel, texels};
+use crate::lanes::Vec3x4;
 
 /// The 9 basis functions at the unit direction `d`, in the module's order.
 #[inline]
@@ -100,6 +101,30 @@ impl Sh9 {
             .fold(Vec3::ZERO, |s, (c, &yk)| s + *c * yk)
     }
 
+    /// [`Sh9::eval`] of four unit directions in SIMD lanes (the directions are used as
+    /// given: normalize them first). The basis and the sum in lanes, per colour channel.
+    pub fn eval4(&self, n: &Vec3x4) -> Vec3x4 {
+        let (x, y, z) = (n.x, n.y, n.z);
+        let b = [
+            Vec4::splat(0.282_095),
+            0.488_603 * y,
+            0.488_603 * z,
+            0.488_603 * x,
+            1.092_548 * x * y,
+            1.092_548 * y * z,
+            0.315_392 * (3.0 * z * z - Vec4::ONE),
+            1.092_548 * x * z,
+            0.546_274 * (x * x - y * y),
+        ];
+        let mut out = Vec3x4::splat(Vec3::ZERO);
+        for (c, bk) in self.coefficients.iter().zip(b) {
+            out.x += c.x * bk;
+            out.y += c.y * bk;
+            out.z += c.z * bk;
+        }
+        out
+    }
+
     /// The coefficients as JSON: the convention in words and `coefficients`, nine `[r, g,
     /// b]` triples in the basis order with their `l` and `m`.
     pub fn to_json(&self) -> String {
@@ -144,6 +169,27 @@ impl Sh9 {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn eval4_agrees_with_eval() {
+        let sh = Sh9 {
+            coefficients: std::array::from_fn(|k| {
+                Vec3::new(0.3 - 0.05 * k as f32, 0.1 * k as f32, (k as f32).sin())
+            }),
+        };
+        let dirs = [
+            Vec3::new(0.3, 0.8, -0.52).normalize(),
+            Vec3::X,
+            Vec3::new(-0.7, -0.1, 0.7).normalize(),
+            Vec3::new(0.0, -1.0, 0.0),
+        ];
+        let got = sh.eval4(&Vec3x4::from_array(dirs)).to_array();
+        for (d, g) in dirs.iter().zip(got) {
+            let want = sh.eval(*d);
+            assert!((g - want).abs().max_element() < 1e-5, "{d}: {g} vs {want}");
+        }
+    }
+
     use super::*;
 
     #[test]

@@ -20,7 +20,7 @@
 //! not alias, and roughness 0 is the mirror material's lookup exactly.
 
 use envmap::ibl::Ibl;
-use envmap::ibl::dfg::{DfgTable, energy_compensation};
+use envmap::ibl::dfg::{DfgRow, DfgTable, energy_compensation};
 use envmap::ibl::sh::Sh9;
 use envmap::lanes::Vec3x4;
 use envmap::{CubeMap, Environment, Filter, Sampler};
@@ -85,6 +85,8 @@ pub struct PbrShader<'a> {
     pub sky: &'a dyn Environment,
     /// Its filtering.
     pub sampler: Sampler,
+    /// The DFG table at the material's roughness.
+    pub dfg: DfgRow,
 }
 
 impl PbrShader<'_> {
@@ -108,18 +110,26 @@ impl PbrShader<'_> {
         let (pa, na, va, nova) = (p.to_array(), n.to_array(), v.to_array(), nov.to_array());
         let f0 = sample.f0();
         let c_diff = sample.diffuse_color();
+        // A metal has no diffuse part to light (nor anything transmitted).
+        let irradiance = if c_diff != Vec3::ZERO {
+            ibl.sh
+                .eval4(&n.transform(&to_source))
+                .to_array()
+                .map(|e| e.max(Vec3::ZERO))
+        } else {
+            [Vec3::ZERO; 4]
+        };
         std::array::from_fn(|i| {
             let (n, v) = (na[i], va[i]);
             let nov = nova[i].max(1e-4);
-            let (a, b) = ibl.dfg.lookup(nov, sample.roughness);
+            let (a, b) = self.dfg.lookup(nov);
             let e = f0 * a + Vec3::splat(b);
             let ec = if m.energy_compensation {
                 energy_compensation(f0, a, b)
             } else {
                 Vec3::ONE
             };
-            let irradiance = ibl.sh.eval(to_source * n).max(Vec3::ZERO);
-            let mut diffuse = c_diff * (Vec3::ONE - e) * irradiance;
+            let mut diffuse = c_diff * (Vec3::ONE - e) * irradiance[i];
             if let Some(t) = &transmitted {
                 // KHR_materials_transmission: that share of the dielectric's diffuse part is
                 // light from behind instead, through the surface (its Fresnel 1 − E).
