@@ -502,7 +502,19 @@ fn default_scene_is_the_showroom() {
     assert_eq!(&hdri.bytes[..4], &[0x76, 0x2f, 0x31, 0x01]);
     assert_eq!(hdri.bytes.len(), 458_219);
     let kinds: Vec<&str> = s.objects.iter().map(|o| o.material.kind()).collect();
-    assert!(kinds.contains(&"mirror") && kinds.contains(&"glass") && kinds.contains(&"phong"));
+    for kind in ["mirror", "glass", "phong", "pbr"] {
+        assert!(kinds.contains(&kind), "no {kind} material: {kinds:?}");
+    }
+    // Rough and polished physically based surfaces.
+    let roughness: Vec<f32> = s
+        .objects
+        .iter()
+        .filter_map(|o| match &o.material {
+            Material::Pbr(p) => Some(p.roughness),
+            _ => None,
+        })
+        .collect();
+    assert!(roughness.iter().any(|&r| r <= 0.2) && roughness.iter().any(|&r| r >= 0.4));
     let teapot = s
         .objects
         .iter()
