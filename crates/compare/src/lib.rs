@@ -28,5 +28,5 @@ mod values;
 pub use error::CompareError;
 pub use heatmap::{DEFAULT_HEATMAP_SCALE, ErrorMap};
 pub use metrics::{DEFAULT_THRESHOLD, Metrics, srgb8};
-pub use report::{EnvMapped, MirrorNote, SurfaceReport, SurfaceRow, Technique};
+pub use report::{EnvMapped, MirrorNote, PbrRow, SurfaceReport, SurfaceRow, Technique};
 pub use values::{Value, env_error, max_abs, mse, psnr, save_for_inspection};

@@ -25,6 +25,28 @@ pub struct SurfaceReport {
     /// The trace's maximum chrome and glass bounces: what the explanation may say the trace
     /// shows depends on it (at 0 the trace env-maps too).
     pub trace_depth: u32,
+    /// Per physically based object, in scene order.
+    pub pbr: Vec<PbrRow>,
+    /// The trace's Monte Carlo samples per pixel centre (1 unless
+    /// [`SurfaceReport::with_trace_spp`] says otherwise): its noise is in the pbr figures.
+    pub trace_spp: u32,
+}
+
+/// A physically based object's pixels compared: what the rasterizer's split-sum
+/// image-based lighting (and the prefiltering of its environment) costs against the
+/// trace's Monte Carlo integral.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PbrRow {
+    /// The object's name.
+    pub name: String,
+    /// Its perceptual roughness factor.
+    pub roughness: f32,
+    /// Its metalness factor.
+    pub metallic: f32,
+    /// Which surface.
+    pub surface: Surface,
+    /// The metrics over its pixels; `None` when no pixel centre sees it.
+    pub metrics: Option<Metrics>,
 }
 
 /// One surface's pixels compared.
@@ -159,6 +181,21 @@ impl SurfaceReport {
             .filter(|(_, o)| o.material.uses_environment())
             .map(|(i, _)| env_mapped(scene, census, i))
             .collect();
+        let pbr = scene
+            .objects
+            .iter()
+            .zip(&surfaces)
+            .filter_map(|(o, row)| match &o.material {
+                Material::Pbr(p) => Some(PbrRow {
+                    name: o.name.clone(),
+                    roughness: p.roughness,
+                    metallic: p.metallic,
+                    surface: row.surface,
+                    metrics: row.metrics,
+                }),
+                _ => None,
+            })
+            .collect();
         let mirrors = (!scene.mirrors.is_empty()).then_some(MirrorNote {
             count: scene.mirrors.len(),
             algorithm: scene.settings.mirrors,
@@ -170,7 +207,21 @@ impl SurfaceReport {
             mirrors,
             threshold,
             trace_depth,
+            pbr,
+            trace_spp: 1,
         })
+    }
+
+    /// The report of a trace with `spp` Monte Carlo samples per pixel centre.
+    pub fn with_trace_spp(mut self, spp: u32) -> SurfaceReport {
+        self.trace_spp = spp;
+        self
+    }
+
+    /// Per physically based object, the PSNR over its pixels and what it measures (nothing
+    /// when the scene has none).
+    pub fn split_sum(&self) -> impl fmt::Display + '_ {
+        SplitSum(self)
     }
 
     /// The per-surface table, one line per surface, names aligned.
@@ -265,6 +316,53 @@ impl fmt::Display for Table<'_> {
             )?;
         }
         Ok(())
+    }
+}
+
+struct SplitSum<'a>(&'a SurfaceReport);
+
+impl fmt::Display for SplitSum<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let r = self.0;
+        if r.pbr.is_empty() {
+            return Ok(());
+        }
+        let width = r
+            .pbr
+            .iter()
+            .map(|p| p.name.chars().count())
+            .max()
+            .unwrap_or(0);
+        for p in &r.pbr {
+            let name = &p.name;
+            let factors = format!("roughness {:.2}, metallic {:.2}", p.roughness, p.metallic);
+            match &p.metrics {
+                None => writeln!(f, "  {name:<width$}  {factors}  not visible")?,
+                Some(m) => writeln!(
+                    f,
+                    "  {name:<width$}  {factors}  {:>7} px  PSNR {}",
+                    m.pixels,
+                    if m.psnr.is_infinite() {
+                        "inf".to_string()
+                    } else {
+                        format!("{:.2} dB", m.psnr)
+                    }
+                )?,
+            }
+        }
+        writeln!(
+            f,
+            "  This is what the split-sum approximation costs (the prefiltered GGX chain, the \
+             DFG table and the irradiance, against the trace's Monte Carlo integral of the \
+             same BRDF), plus the trace's own noise at {} sample{} per pixel centre{}.",
+            r.trace_spp,
+            if r.trace_spp == 1 { "" } else { "s" },
+            if r.trace_spp < 256 {
+                " (too few: use --spp 256 or more)"
+            } else {
+                ""
+            }
+        )
     }
 }
 

@@ -270,3 +270,108 @@ fn what_the_trace_is_said_to_show_follows_its_max_depth() {
         "{full}"
     );
 }
+
+/// A rough gold sphere (pbr) beside a lit box under the sky.
+fn pbr_scene() -> scene::Scene {
+    under_the_sky(
+        r#"
+        [camera]
+        eye = [0, 0.4, 3.4]
+        target = [0, 0, 0]
+        fov_y = 45
+        [[object]]
+        name = "gold"
+        mesh = { primitive = "uv-sphere", segments = 64, rings = 32 }
+        material = { type = "pbr", base_color = [1, 0.8, 0.4], metallic = 1, roughness = 0.35 }
+        [[object]]
+        name = "box"
+        mesh = { primitive = "box", size = [0.6, 0.6, 0.6] }
+        translate = [1.3, 0, 0]
+        material = { type = "phong", color = [0.2, 0.4, 0.9] }
+        "#,
+    )
+}
+
+/// The pbr rows measure each pbr object's pixels (a known error there: the exact PSNR) and
+/// name its factors; other objects have none.
+#[test]
+fn pbr_rows_measure_the_pbr_objects_pixels() {
+    let pbr = pbr_scene();
+    let census = Tracer::new(&pbr).unwrap().census(&pbr.camera, W, H);
+    let gold = census.mask(Surface::Object(0));
+    let traced = RgbImage::from_pixel(W, H, Rgb([100, 100, 100]));
+    let mut raster = traced.clone();
+    for (i, p) in raster.pixels_mut().enumerate() {
+        if gold[i] {
+            *p = Rgb([151, 151, 151]);
+        }
+    }
+    let map = ErrorMap::of_rgb8(&raster, &traced).unwrap();
+    let r = SurfaceReport::new(&pbr, &census, &raster, &traced, &map, 0.05, 8)
+        .unwrap()
+        .with_trace_spp(512);
+    assert_eq!(r.pbr.len(), 1);
+    let row = &r.pbr[0];
+    assert_eq!(
+        (row.name.as_str(), row.roughness, row.metallic),
+        ("gold", 0.35, 1.0)
+    );
+    let m = row.metrics.expect("the sphere is visible");
+    assert_eq!(m.pixels, census.pixels(Surface::Object(0)));
+    assert!((m.psnr - 20.0 * 5f64.log10()).abs() < 1e-9, "{m}");
+    let text = r.split_sum().to_string();
+    assert!(
+        text.contains("gold  roughness 0.35, metallic 1.00")
+            && text.contains("PSNR 13.98 dB")
+            && text.contains("split-sum approximation costs")
+            && text.contains("512 samples per pixel centre.")
+            && !text.contains("too few"),
+        "{text}"
+    );
+    assert_eq!(r.surfaces[0].label, "gold (pbr)");
+    // No pbr object, no section.
+    let plain = scene();
+    let census = Tracer::new(&plain).unwrap().census(&plain.camera, W, H);
+    let img = RgbImage::new(W, H);
+    let map = ErrorMap::of_rgb8(&img, &img).unwrap();
+    let r = SurfaceReport::new(&plain, &census, &img, &img, &map, 0.05, 8).unwrap();
+    assert!(r.pbr.is_empty() && r.split_sum().to_string().is_empty());
+}
+
+/// The report on two traces of the pbr scene (the raster does not shade pbr yet): a trace
+/// at few samples against one at many measures the Monte Carlo noise on the sphere, whose
+/// variance falls as 1/spp, so 8 times the samples gain about 9 dB (10 log10 8; asserted
+/// over 6 dB, measured 25.7 → 34.9 dB).
+#[test]
+fn pbr_rows_on_two_traces_measure_the_monte_carlo_noise() {
+    let scene = pbr_scene();
+    let tracer = Tracer::new(&scene).unwrap();
+    let census = tracer.census(&scene.camera, W, H);
+    let trace = |spp| {
+        let options = trace::TraceOptions {
+            spp,
+            jitter: false,
+            ..Default::default()
+        };
+        let t = tracer
+            .render(&scene.camera, W, H, &options, &trace::progress::NoProgress)
+            .unwrap();
+        compare::srgb8(&t.image)
+    };
+    let reference = trace(1024);
+    let psnr = |spp| {
+        let img = trace(spp);
+        let map = ErrorMap::of_rgb8(&img, &reference).unwrap();
+        let r = SurfaceReport::new(&scene, &census, &img, &reference, &map, 0.05, 8)
+            .unwrap()
+            .with_trace_spp(spp);
+        let box_row = r.surfaces[1].metrics.expect("the box is visible");
+        // The lit box is no Monte Carlo estimate: the same at any count, but for the
+        // rounding of the mean.
+        assert!(box_row.psnr > 50.0, "{box_row}");
+        r.pbr[0].metrics.expect("visible").psnr
+    };
+    let (low, high) = (psnr(4), psnr(32));
+    eprintln!("pbr sphere: 4 spp {low:.2} dB, 32 spp {high:.2} dB against 1024 spp");
+    assert!(high - low > 6.0, "4 spp {low} dB, 32 spp {high} dB");
+}

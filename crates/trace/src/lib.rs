@@ -26,11 +26,14 @@
 
 pub mod bvh;
 pub mod camera;
+pub mod envlight;
 pub mod intersect;
 pub mod memory;
 mod path;
+pub mod pbr;
 pub mod progress;
 pub mod ray;
+pub mod sampling;
 pub mod shade;
 pub mod world;
 
@@ -45,7 +48,9 @@ use rayon::prelude::*;
 
 pub use crate::camera::CameraRays;
 pub use crate::path::{Census, Event, Path, PathVertex, Surface};
+pub use crate::pbr::PbrSampling;
 pub use crate::ray::Ray;
+use crate::sampling::Rng;
 use crate::shade::{Integrator, PathState};
 pub use crate::world::TraceScene;
 
@@ -74,8 +79,16 @@ pub enum TraceError {
 pub struct TraceOptions {
     /// Samples per pixel (at least 1). 1 traces the pixel centre, exactly where the
     /// rasterizer samples; more are stratified over the pixel (a jittered grid) and averaged
-    /// (a box filter), which antialiases.
+    /// (a box filter), which antialiases. Each sample draws its own Monte Carlo estimate on
+    /// physically based surfaces, which need hundreds (docs/trace.md).
     pub spp: u32,
+    /// Spread the samples over the pixel (`true`, antialiased), or send every one through
+    /// the pixel centre (`false`: Monte Carlo samples only, the image pixel for pixel where
+    /// the rasterizer samples, as `speculum compare` wants).
+    pub jitter: bool,
+    /// Which strategies physically based surfaces reach the environment by (both, by
+    /// multiple importance sampling, unless a test asks for one).
+    pub pbr_sampling: PbrSampling,
     /// Maximum surface bounces (chrome, glass); the scene's `trace_depth` by default. Rays
     /// beyond it return the environment along their direction.
     pub max_depth: Option<u32>,
@@ -87,8 +100,10 @@ impl Default for TraceOptions {
     fn default() -> Self {
         TraceOptions {
             spp: 1,
+            jitter: true,
             max_depth: None,
             shadows: None,
+            pbr_sampling: PbrSampling::Mis,
         }
     }
 }
@@ -113,6 +128,9 @@ pub struct Traced {
 pub struct Tracer {
     scene: TraceScene,
     env: Arc<dyn Environment>,
+    /// The environment's luminance distribution, when the scene has physically based
+    /// objects.
+    env_light: Option<envlight::EnvDistribution>,
     settings: ::scene::Settings,
     build_time: Duration,
     /// The map file with values clamped on reading, and how many.
@@ -140,9 +158,11 @@ impl Tracer {
     pub fn with_environment(scene: &::scene::Scene, env: Arc<dyn Environment>) -> Tracer {
         let start = Instant::now();
         let traced = TraceScene::new(scene);
+        let env_light = pbr::any_pbr(&traced).then(|| envlight::EnvDistribution::new(&*env));
         Tracer {
             scene: traced,
             env,
+            env_light,
             settings: scene.settings.clone(),
             build_time: start.elapsed(),
             clamped: Vec::new(),
@@ -180,14 +200,25 @@ impl Tracer {
             mirror_depth: self.settings.mirror_depth,
             shadows: options.shadows.unwrap_or(self.settings.shadows),
             background: (!self.settings.background).then_some(self.settings.background_color),
+            env_light: self.env_light.as_ref(),
+            pbr_sampling: options.pbr_sampling,
         }
     }
 
-    /// The radiance a camera ray sees (linear RGB): for one-off queries and tests.
+    /// The radiance a camera ray sees (linear RGB): for one-off queries and tests. On
+    /// physically based surfaces it is one Monte Carlo estimate, that of sample 0
+    /// ([`Tracer::radiance_sample`]).
     pub fn radiance(&self, ray: &Ray, options: &TraceOptions) -> Vec3 {
+        self.radiance_sample(ray, options, 0)
+    }
+
+    /// One Monte Carlo estimate of the radiance a camera ray sees, from the stream of
+    /// `sample` (independent estimates for different values; for means and variances).
+    pub fn radiance_sample(&self, ray: &Ray, options: &TraceOptions, sample: u64) -> Vec3 {
         let mut rays = 0;
+        let mut rng = Rng::new(sample);
         self.integrator(options)
-            .radiance(ray, PathState::CAMERA, &mut rays)
+            .radiance(ray, PathState::CAMERA, &mut rng, &mut rays)
     }
 
     /// Traces a `width` × `height` image of the scene from `camera`. `progress` hears of
@@ -228,19 +259,28 @@ impl Tracer {
             .for_each(|(y, row)| {
                 let mut cast = 0u64;
                 for x in 0..width as usize {
-                    let c = if spp == 1 {
-                        let ray = rays.pixel_center(x as u32, y as u32);
-                        integrator.radiance(&ray, PathState::CAMERA, &mut cast)
+                    let (xu, yu) = (x as u32, y as u32);
+                    let c = if spp == 1 || !options.jitter {
+                        let ray = rays.pixel_center(xu, yu);
+                        let mut sum = Vec3::ZERO;
+                        for s in 0..spp {
+                            let mut rng = Rng::for_sample(xu, yu, s);
+                            sum +=
+                                integrator.radiance(&ray, PathState::CAMERA, &mut rng, &mut cast);
+                        }
+                        sum / spp as f32
                     } else {
                         let mut sum = Vec3::ZERO;
                         for s in 0..spp {
                             let (cx, cy) = (s % nx, s / nx);
-                            let jx = hash01(x as u32, y as u32, s, 0);
-                            let jy = hash01(x as u32, y as u32, s, 1);
+                            let jx = hash01(xu, yu, s, 0);
+                            let jy = hash01(xu, yu, s, 1);
                             let px = x as f32 + (cx as f32 + jx) / nx as f32;
                             let py = y as f32 + (cy as f32 + jy) / ny as f32;
                             let ray = rays.ray(px, py);
-                            sum += integrator.radiance(&ray, PathState::CAMERA, &mut cast);
+                            let mut rng = Rng::for_sample(xu, yu, s);
+                            sum +=
+                                integrator.radiance(&ray, PathState::CAMERA, &mut rng, &mut cast);
                         }
                         sum / spp as f32
                     };

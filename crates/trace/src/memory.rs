@@ -17,6 +17,17 @@ pub fn estimate(scene: &Scene, width: u32, height: u32) -> Result<Estimate, Trac
         format!("{triangles} triangles in world space and their tree"),
         triangles.saturating_mul(TraceScene::bytes_per_triangle()),
     );
+    // Physically based objects sample the environment by its luminance distribution.
+    if scene
+        .objects
+        .iter()
+        .any(|o| matches!(o.material, scene::Material::Pbr(_)))
+    {
+        e.add(
+            "the environment's luminance distribution",
+            crate::envlight::BYTES,
+        );
+    }
     // The traced radiance (RGB f32) and the image written from it.
     e.add(
         format!("the {width}x{height} image"),

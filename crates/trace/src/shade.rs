@@ -17,7 +17,11 @@
 //! - Planar mirrors: `a · tint + (1 − a) · L(reflected)`, and `opaque_color` once the path
 //!   has reflected off planar mirrors `mirror_depth` times (the stencil algorithm's cut).
 //!
-//! Depth: surface bounces (chrome, glass) count toward `max_depth`; a ray beyond it returns
+//! - Physically based surfaces (`scene::Pbr`): the one exception to following a single
+//!   path — a Monte Carlo estimate of the reflected light with multiple importance sampling
+//!   ([`crate::pbr`]).
+//!
+//! Depth: surface bounces (chrome, glass, pbr) count toward `max_depth`; a ray beyond it returns
 //! the environment along its direction — so at depth 0 the tracer degrades exactly to
 //! environment mapping (chrome shows `env(R)`, glass `env(T)` of the first refraction).
 //! Planar-mirror bounces are limited by `mirror_depth` alone, as in the rasterizer.
@@ -26,7 +30,10 @@ use envmap::Environment;
 use glam::Vec3;
 use scene::{Glass, Material, Phong, optics};
 
+use crate::envlight::EnvDistribution;
+use crate::pbr::PbrSampling;
 use crate::ray::Ray;
+use crate::sampling::Rng;
 use crate::world::{SceneHit, SurfaceHit, TraceScene};
 
 /// Branches whose weight in the pixel (the product of the Fresnel, tint and mirror factors
@@ -78,6 +85,20 @@ pub(crate) struct Integrator<'a> {
     pub shadows: bool,
     /// `Some(colour)` when the scene draws no background.
     pub background: Option<Vec3>,
+    /// The environment's luminance distribution, built when the scene has physically based
+    /// objects.
+    pub env_light: Option<&'a EnvDistribution>,
+    /// Which strategies physically based surfaces reach the environment by.
+    pub pbr_sampling: PbrSampling,
+}
+
+/// How far a shadow ray from `p` toward `light` runs: to the light's position, or forever
+/// for a light at infinity.
+pub(crate) fn light_distance(light: &scene::Light, p: Vec3) -> f32 {
+    match light {
+        scene::Light::Directional { .. } => f32::INFINITY,
+        scene::Light::Point { position, .. } => (*position - p).length(),
+    }
 }
 
 /// A ray leaving `p` along `dir`, nudged off the surface to the side `side` (a unit normal).
@@ -130,8 +151,9 @@ pub(crate) fn interface(
 }
 
 impl Integrator<'_> {
-    /// The radiance arriving along `ray` (linear RGB). `rays` counts the rays cast.
-    pub fn radiance(&self, ray: &Ray, s: PathState, rays: &mut u64) -> Vec3 {
+    /// The radiance arriving along `ray` (linear RGB). `rng` is the pixel sample's stream
+    /// (only physically based surfaces draw from it); `rays` counts the rays cast.
+    pub fn radiance(&self, ray: &Ray, s: PathState, rng: &mut Rng, rays: &mut u64) -> Vec3 {
         if s.depth > self.max_depth || s.weight < MIN_WEIGHT {
             return self.env.sample(ray.dir);
         }
@@ -141,7 +163,21 @@ impl Integrator<'_> {
                 Some(c) if s.camera => c,
                 _ => self.env.sample(ray.dir),
             },
-            Some(SceneHit::Mirror { index, point, .. }) => {
+            Some(hit) => self.shade(ray, hit, s, rng, rays),
+        }
+    }
+
+    /// The radiance leaving the surface `ray` met at `hit` back along the ray.
+    pub(crate) fn shade(
+        &self,
+        ray: &Ray,
+        hit: SceneHit,
+        s: PathState,
+        rng: &mut Rng,
+        rays: &mut u64,
+    ) -> Vec3 {
+        match hit {
+            SceneHit::Mirror { index, point, .. } => {
                 let m = &self.scene.mirrors[index];
                 if s.mirrors >= self.mirror_depth {
                     return m.opaque_color;
@@ -154,10 +190,10 @@ impl Integrator<'_> {
                     weight: s.weight * m.weight.max_element(),
                     ..s
                 };
-                let reflected = self.radiance(&spawn(point, m.normal, dir), next, rays);
+                let reflected = self.radiance(&spawn(point, m.normal, dir), next, rng, rays);
                 m.weight * reflected + m.offset
             }
-            Some(SceneHit::Object(hit)) => match &self.scene.objects[hit.object].material {
+            SceneHit::Object(hit) => match &self.scene.objects[hit.object].material {
                 Material::Phong(p) => self.phong(ray, &hit, p, rays),
                 Material::Mirror(m) => {
                     let side = if hit.front {
@@ -172,10 +208,10 @@ impl Integrator<'_> {
                         camera: false,
                         ..s
                     };
-                    m.tint * self.radiance(&spawn(hit.point, side, dir), next, rays)
+                    m.tint * self.radiance(&spawn(hit.point, side, dir), next, rng, rays)
                 }
-                Material::Glass(g) => self.glass(ray, &hit, g, s, rays),
-                Material::Pbr(m) => self.pbr(ray, &hit, m, rays),
+                Material::Glass(g) => self.glass(ray, &hit, g, s, rng, rays),
+                Material::Pbr(m) => self.pbr(ray, &hit, m, s, rng, rays),
             },
         }
     }
@@ -201,12 +237,7 @@ impl Integrator<'_> {
                 continue;
             }
             if self.shadows {
-                let dist = match light {
-                    scene::Light::Directional { .. } => f32::INFINITY,
-                    scene::Light::Point { position, .. } => (*position - p).length(),
-                };
-                let shadow = spawn(p, side, l);
-                let shadow = shadow.with_range(0.0, dist);
+                let shadow = spawn(p, side, l).with_range(0.0, light_distance(light, p));
                 *rays += 1;
                 if self.scene.occluded(&shadow) {
                     continue;
@@ -220,42 +251,16 @@ impl Integrator<'_> {
         kd * diffuse + m.specular * specular
     }
 
-    /// A physically based surface: the emission plus the scene's lights through the BRDF
-    /// of glTF 2.0 Appendix B ([`scene::PbrSample::brdf`]), with shadow rays when enabled.
-    fn pbr(&self, ray: &Ray, hit: &SurfaceHit, m: &scene::Pbr, rays: &mut u64) -> Vec3 {
-        let p = hit.point;
-        let n = hit.shading_normal;
-        let v = -ray.dir;
-        let side = if hit.front {
-            hit.geometric_normal
-        } else {
-            -hit.geometric_normal
-        };
-        let sample = scene::PbrSample::of(m);
-        let mut out = m.emissive;
-        for light in &self.scene.lights {
-            let (l, c) = light.incident(p);
-            if n.dot(l) <= 0.0 {
-                continue;
-            }
-            if self.shadows {
-                let dist = match light {
-                    scene::Light::Directional { .. } => f32::INFINITY,
-                    scene::Light::Point { position, .. } => (*position - p).length(),
-                };
-                let shadow = spawn(p, side, l).with_range(0.0, dist);
-                *rays += 1;
-                if self.scene.occluded(&shadow) {
-                    continue;
-                }
-            }
-            out += c * sample.brdf(n, v, l);
-        }
-        out
-    }
-
     /// Glass: both interfaces, Fresnel, total internal reflection, dispersion.
-    fn glass(&self, ray: &Ray, hit: &SurfaceHit, g: &Glass, s: PathState, rays: &mut u64) -> Vec3 {
+    fn glass(
+        &self,
+        ray: &Ray,
+        hit: &SurfaceHit,
+        g: &Glass,
+        s: PathState,
+        rng: &mut Rng,
+        rays: &mut u64,
+    ) -> Vec3 {
         let d = ray.dir;
         let entering = hit.front;
         // Normals on the incident side.
@@ -279,25 +284,26 @@ impl Integrator<'_> {
             ..s
         };
         let reflect_dir = keep_above(optics::reflect_incident(d, n), ng);
-        let reflected = |weight: f32, channel: Option<usize>, rays: &mut u64| {
+        let reflected = |weight: f32, channel: Option<usize>, rng: &mut Rng, rays: &mut u64| {
             let st = PathState {
                 weight,
                 channel,
                 ..next
             };
-            self.radiance(&spawn(hit.point, ng, reflect_dir), st, rays)
+            self.radiance(&spawn(hit.point, ng, reflect_dir), st, rng, rays)
         };
-        let refracted = |t: Vec3, weight: f32, channel: Option<usize>, rays: &mut u64| {
-            // A refracted ray on the wrong side (grazing, smooth normal) is laid just
-            // inside the surface.
-            let t = keep_above(t, -ng);
-            let st = PathState {
-                weight,
-                channel,
-                ..next
+        let refracted =
+            |t: Vec3, weight: f32, channel: Option<usize>, rng: &mut Rng, rays: &mut u64| {
+                // A refracted ray on the wrong side (grazing, smooth normal) is laid just
+                // inside the surface.
+                let t = keep_above(t, -ng);
+                let st = PathState {
+                    weight,
+                    channel,
+                    ..next
+                };
+                self.radiance(&spawn(hit.point, -ng, t), st, rng, rays)
             };
-            self.radiance(&spawn(hit.point, -ng, t), st, rays)
-        };
         let ior = g.ior.rgb();
         if g.ior.is_dispersive() && s.channel.is_none() {
             // Each channel refracts by its own index: three paths, channel k of path k.
@@ -305,7 +311,7 @@ impl Integrator<'_> {
                 std::array::from_fn(|k| interface(d, n, entering, ior[k], g.fresnel));
             let f = Vec3::new(parts[0].0, parts[1].0, parts[2].0);
             let r = if f.max_element() > 0.0 {
-                reflected(s.weight * f.max_element(), None, rays)
+                reflected(s.weight * f.max_element(), None, rng, rays)
             } else {
                 Vec3::ZERO
             };
@@ -314,7 +320,7 @@ impl Integrator<'_> {
                 let transmitted = match t {
                     Some(t) => {
                         let w = s.weight * (1.0 - fk) * tint[k];
-                        refracted(t, w, Some(k), rays)[k]
+                        refracted(t, w, Some(k), rng, rays)[k]
                     }
                     None => 0.0,
                 };
@@ -324,15 +330,15 @@ impl Integrator<'_> {
         }
         let index = s.channel.map_or(g.ior.mean(), |k| ior[k]);
         match interface(d, n, entering, index, g.fresnel) {
-            (_, None) => reflected(s.weight, s.channel, rays),
+            (_, None) => reflected(s.weight, s.channel, rng, rays),
             (f, Some(t)) => {
                 let r = if f > 0.0 {
-                    reflected(s.weight * f, s.channel, rays)
+                    reflected(s.weight * f, s.channel, rng, rays)
                 } else {
                     Vec3::ZERO
                 };
                 let w = s.weight * (1.0 - f) * tint.max_element();
-                let tr = refracted(t, w, s.channel, rays);
+                let tr = refracted(t, w, s.channel, rng, rays);
                 f * r + (1.0 - f) * tint * tr
             }
         }

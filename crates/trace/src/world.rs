@@ -2,7 +2,7 @@
 //! their interpolated-normal data and materials, the planar mirrors as convex polygons, and
 //! the lights.
 
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3};
 use scene::{Light, Material, Scene};
 
 use crate::bvh::Bvh;
@@ -17,10 +17,12 @@ struct TriGeom {
     e2: Vec3,
 }
 
-/// What shading needs of a triangle: its world-space vertex normals and its object.
+/// What shading needs of a triangle: its world-space vertex normals, its texture
+/// coordinates when the mesh has them, and its object.
 #[derive(Clone, Copy, Debug)]
 struct TriAttr {
     normals: [Vec3; 3],
+    uvs: Option<[Vec2; 3]>,
     object: u32,
 }
 
@@ -33,9 +35,10 @@ pub struct TraceObject {
     pub material: Material,
     /// World to object space (for the checker, which is defined on object-space x, z).
     pub world_to_object: Mat4,
-    /// Whether rays hit its back faces: glass only. Lit and chrome surfaces are one-sided,
-    /// as the rasterizer draws them with back-face culling, so open meshes (a plane seen from
-    /// below, the teapot's open bottom) look the same in both.
+    /// Whether rays hit its back faces: glass and transmissive physically based surfaces
+    /// (whose far side a ray through them must meet) only. Lit and chrome surfaces are
+    /// one-sided, as the rasterizer draws them with back-face culling, so open meshes (a
+    /// plane seen from below, the teapot's open bottom) look the same in both.
     pub two_sided: bool,
     /// Triangles traced (after dropping non-finite and zero-area ones).
     pub triangles: usize,
@@ -88,6 +91,9 @@ pub struct SurfaceHit {
     pub shading_normal: Vec3,
     /// Whether the ray arrived on the front side.
     pub front: bool,
+    /// The texture coordinates interpolated barycentrically from the vertices' (`None`
+    /// when the mesh has none).
+    pub uv: Option<Vec2>,
     /// The object.
     pub object: usize,
 }
@@ -145,8 +151,10 @@ impl TraceScene {
                     let face = face.normalize();
                     let normals = idx.map(|i| (normal_matrix * mesh.normals[i]).normalize_or(face));
                     tris.push(TriGeom { a: p[0], e1, e2 });
+                    let uvs = mesh.uvs.as_ref().map(|uv| idx.map(|i| uv[i]));
                     attrs.push(TriAttr {
                         normals,
+                        uvs,
                         object: index as u32,
                     });
                 }
@@ -157,7 +165,11 @@ impl TraceScene {
                 name: object.name.clone(),
                 material: object.material.clone(),
                 world_to_object: if usable { m.inverse() } else { Mat4::IDENTITY },
-                two_sided: matches!(object.material, Material::Glass(_)),
+                two_sided: match &object.material {
+                    Material::Glass(_) => true,
+                    Material::Pbr(p) => p.transmission > 0.0,
+                    _ => false,
+                },
                 triangles: tris.len() - before,
             });
         }
@@ -256,12 +268,16 @@ impl TraceScene {
                 let a = &self.attrs[k];
                 let face = g.e1.cross(g.e2).normalize_or(Vec3::Y);
                 let n = a.normals[0] * (1.0 - u - v) + a.normals[1] * u + a.normals[2] * v;
+                let uv = a
+                    .uvs
+                    .map(|uv| uv[0] * (1.0 - u - v) + uv[1] * u + uv[2] * v);
                 Some(SurfaceHit {
                     t,
                     point: ray.at(t),
                     geometric_normal: face,
                     shading_normal: n.normalize_or(face),
                     front,
+                    uv,
                     object: a.object as usize,
                 })
             })

@@ -40,6 +40,11 @@ pub struct Args {
     /// Maximum chrome and glass bounces of the trace (default: the scene's `trace_depth`).
     #[arg(long, value_name = "N")]
     pub max_depth: Option<u32>,
+    /// Monte Carlo samples the trace takes per pixel, all through the pixel centre (so the
+    /// comparison stays pixel for pixel): physically based (`pbr`) surfaces need 256 or
+    /// more; other surfaces are exact at 1.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub spp: u32,
     /// A pixel counts as different when a channel is off by more than this (sRGB, 0-1).
     #[arg(long, default_value_t = DEFAULT_THRESHOLD, value_name = "T")]
     pub threshold: f64,
@@ -81,8 +86,9 @@ pub fn run(args: Args) -> Result<()> {
     let report_path = dir.join("report.txt");
     check_outputs(&[paths.to_vec(), vec![report_path.clone()]].concat())?;
 
-    // Both pictures are point-sampled at the pixel centres: the trace with 1 sample per
-    // pixel, so the comparison is pixel for pixel.
+    // Both pictures are point-sampled at the pixel centres: every sample of the trace goes
+    // through the centre (Monte Carlo samples, no antialiasing), so the comparison is pixel
+    // for pixel.
     let quiet = args.flags.quiet.quiet;
     let frame = args.flags.technique.frame_options();
     // Both run one after the other: each is checked on its own.
@@ -100,9 +106,25 @@ pub fn run(args: Args) -> Result<()> {
     let t = Instant::now();
     let tracer = Tracer::new(&scene)?;
     let options = TraceOptions {
+        spp: args.spp,
+        jitter: false,
         max_depth: args.max_depth,
         ..TraceOptions::default()
     };
+    let has_pbr = scene
+        .objects
+        .iter()
+        .any(|o| matches!(o.material, scene::Material::Pbr(_)));
+    if has_pbr && args.spp < 256 && !quiet {
+        bar.suspend(|| {
+            crate::out::errln!(
+                "note: the physically based surfaces are traced by Monte Carlo: at {} sample{} \
+                 per pixel their noise is in the figures; use --spp 256 or more",
+                args.spp,
+                if args.spp == 1 { "" } else { "s" }
+            )
+        });
+    }
     let traced = tracer.render(&scene.camera, size.width, size.height, &options, &bar)?;
     let trace_time = t.elapsed();
     bar.phase("measuring");
@@ -127,12 +149,14 @@ pub fn run(args: Args) -> Result<()> {
     writeln!(report, "speculum compare: {name}")?;
     writeln!(
         report,
-        "size {size}; raster: {} environment lookups; trace: 1 sample per pixel centre, \
+        "size {size}; raster: {} environment lookups; trace: {} sample{} per pixel centre, \
          max depth {}, mirror depth {}, shadows {}{}",
         args.flags
             .technique
             .envmap_filter
             .unwrap_or(envmap::Filter::Trilinear),
+        args.spp,
+        if args.spp == 1 { "" } else { "s" },
         args.max_depth.unwrap_or(settings.trace_depth),
         settings.mirror_depth,
         if settings.shadows { "on" } else { "off" },
@@ -178,9 +202,18 @@ pub fn run(args: Args) -> Result<()> {
         &map,
         args.threshold,
         args.max_depth.unwrap_or(settings.trace_depth),
-    )?;
+    )?
+    .with_trace_spp(args.spp);
     write!(report, "{}", surfaces.table())?;
     writeln!(report)?;
+    if !surfaces.pbr.is_empty() {
+        writeln!(
+            report,
+            "Physically based surfaces (split-sum raster against the trace):"
+        )?;
+        write!(report, "{}", surfaces.split_sum())?;
+        writeln!(report)?;
+    }
     writeln!(report, "What environment mapping misses here:")?;
     write!(report, "{}", surfaces.misses())?;
     writeln!(report)?;

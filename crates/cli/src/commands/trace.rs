@@ -25,6 +25,7 @@ pub struct Args {
     pub size: Option<Size>,
     /// Samples per pixel: 1 traces each pixel centre (where the rasterizer samples, for
     /// pixel-exact comparisons); more are stratified over the pixel and averaged (antialiased).
+    /// Physically based (`pbr`) surfaces are Monte Carlo estimates: they need 256 or more.
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub spp: u32,
     /// Maximum chrome and glass bounces (default: the scene's `trace_depth`, 8); rays beyond
@@ -54,6 +55,7 @@ pub fn run(args: Args) -> Result<()> {
         spp: args.spp,
         max_depth: args.max_depth,
         shadows: args.shadows.then_some(true),
+        ..TraceOptions::default()
     };
     let quiet = args.flags.quiet.quiet;
     let bar = Bar::new(quiet, "tracing", Units::Counted("rows"));
