@@ -230,7 +230,7 @@ impl TraceScene {
     /// The nearest object triangle along the ray (back faces of one-sided objects skipped).
     ///
     /// Coincident surfaces (within a relative 1e-5 of the distance) are resolved in favour
-    /// of opaque ones over glass: a glass box standing on a floor shares its bottom face with
+    /// of opaque ones over two-sided ones (glass, transmissive pbr): a glass box standing on a floor shares its bottom face with
     /// the floor, and a ray going down inside the glass must then see the floor, not leave
     /// through the bottom into the space under the floor (a speckle of the environment's
     /// ground wherever rounding picked the glass).
