@@ -235,8 +235,7 @@ impl Integrator<'_> {
                 continue;
             }
             if self.shadows {
-                let shadow =
-                    spawn(p, ng, l).with_range(0.0, crate::shade::light_distance(light, p));
+                let shadow = spawn(p, ng, l).with_range(0.0, light.distance(p));
                 *rays += 1;
                 if self.scene.occluded(&shadow) {
                     continue;

@@ -92,15 +92,6 @@ pub(crate) struct Integrator<'a> {
     pub pbr_sampling: PbrSampling,
 }
 
-/// How far a shadow ray from `p` toward `light` runs: to the light's position, or forever
-/// for a light at infinity.
-pub(crate) fn light_distance(light: &scene::Light, p: Vec3) -> f32 {
-    match light {
-        scene::Light::Directional { .. } => f32::INFINITY,
-        scene::Light::Point { position, .. } => (*position - p).length(),
-    }
-}
-
 /// A ray leaving `p` along `dir`, nudged off the surface to the side `side` (a unit normal).
 #[inline]
 pub(crate) fn spawn(p: Vec3, side: Vec3, dir: Vec3) -> Ray {
@@ -237,7 +228,7 @@ impl Integrator<'_> {
                 continue;
             }
             if self.shadows {
-                let shadow = spawn(p, side, l).with_range(0.0, light_distance(light, p));
+                let shadow = spawn(p, side, l).with_range(0.0, light.distance(p));
                 *rays += 1;
                 if self.scene.occluded(&shadow) {
                     continue;
