@@ -17,10 +17,12 @@ table (dfg.exr) as a 2D texture. The shading is the split sum of glTF 2.0 Append
     c_diff = base (1 - metallic)
     (A, B) = dfg(N.V, roughness)                  texture(lut, vec2(N.V, roughness)).rg
     spec  = textureLod(chain, R, roughness (L - 1)) (F0 A + B) (1 + F0 (1/(A + B) - 1))
-    diff  = irradiance(N) c_diff
+    diff  = irradiance(N) c_diff (1 - (F0 A + B))
     colour = diff + spec
 
-with R = reflect(-V, N), N.V clamped to [0, 1], and the multiple-scattering energy
+with R = normalize(mix(reflect(-V, N), N, alpha^2)) (the lobe's dominant direction, as
+Filament's getSpecularDominantDirection), alpha = roughness^2, the irradiance E/pi from the
+order-2 SH, N.V clamped to [0, 1], and the multiple-scattering energy
 compensation of Fdez-Aguera 2019 as Filament applies it (`energyCompensation`). The sky is the
 chain's level 0 (`textureLod(chain, d, 0)`), drawn last at LEQUAL as every benchmark sky.
 The frame is an RGBA16F colour buffer; --save writes it as speculum writes a PNG (sRGB
@@ -239,7 +241,10 @@ void main() {
     vec3 N = normalize(v_wnrm);
     vec3 V = normalize(u_eye - v_wpos);
     float NdotV = clamp(dot(N, V), 0.0, 1.0);
-    vec3 R = reflect(-V, N);
+    // The GGX lobe's dominant direction, mix(R, N, alpha^2) (Filament's
+    // getSpecularDominantDirection), as speculum's shader.
+    float alpha = u_roughness * u_roughness;
+    vec3 R = normalize(mix(reflect(-V, N), N, alpha * alpha));
     vec3 f0 = mix(vec3(u_f0_dielectric), u_base, u_metallic);
     vec3 c_diff = u_base * (1.0 - u_metallic);
     vec2 ab = texture(u_dfg, vec2(NdotV, u_roughness)).rg;
@@ -374,12 +379,12 @@ def main():
                     "folder instead of filtering afresh (it must have the scene's size, levels, samples)")
     ap.add_argument("--texture-format", choices=("rgba16f", "rgba32f"), default="rgba16f",
                     help="internal format of the two cube maps (default rgba16f, as a GPU holds them)")
-    ap.add_argument("--diffuse", choices=("cube", "sh"), default="cube",
-                    help="E/pi from the irradiance cube (default) or from sh.json's 9 coefficients "
-                    "(as Filament lights diffuse), to tell the two apart")
-    ap.add_argument("--diffuse-fresnel", action="store_true",
-                    help="weight the diffuse term by (1 - E), E = F0 A + B, as Filament's and the "
-                    "glTF Sample Viewer's shaders do (default: off, c_diff x irradiance)")
+    ap.add_argument("--diffuse", choices=("cube", "sh"), default="sh",
+                    help="E/pi from sh.json's 9 coefficients (default: as speculum and Filament light "
+                    "diffuse) or from the irradiance cube, to tell the two apart")
+    ap.add_argument("--no-diffuse-fresnel", dest="diffuse_fresnel", action="store_false",
+                    help="leave the diffuse term unweighted, c_diff x irradiance (default: weighted by "
+                    "(1 - E), E = F0 A + B, as speculum's and Filament's shaders do)")
     ap.add_argument("--size", help="WIDTHxHEIGHT (default: the scene's)")
     ap.add_argument("--frames", type=int, default=20)
     ap.add_argument("--warmup", type=int, default=3)

@@ -3,7 +3,8 @@
 //! Unreal Engine 4"), as Filament evaluates it (`evaluateIBL` in Filament's
 //! `shading_lit.fs`/`light_indirect.fs`):
 //!
-//! - specular `Fr = (F0·A + B) · ec · prefiltered(R, lod)` with `R = reflect(−V, N)`, the
+//! - specular `Fr = (F0·A + B) · ec · prefiltered(R, lod)` with `R = reflect(−V, N)` turned
+//!   toward `N` by `α²` (the lobe's dominant direction, as Filament does), the
 //!   GGX-prefiltered chain read at `lod = roughness · (L − 1)` (the Khronos convention of
 //!   `speculum ibl`, docs/ibl.md), `(A, B)` the DFG table at `(N·V, roughness)` and `ec` the
 //!   multiple-scattering energy compensation `1 + F0 (1/(A + B) − 1)` (Fdez-Agüera 2019) when
@@ -99,8 +100,22 @@ impl PbrShader<'_> {
         let m = self.material;
         let v = (Vec3x4::splat(self.view.eye) - *p).normalize_or(Vec3::ZERO);
         let nov = n.dot(v);
-        // R = reflect(−V, N) = 2 (N·V) N − V.
-        let r = n.scale(nov + nov) - v;
+        // R = reflect(−V, N) = 2 (N·V) N − V, turned toward N as the lobe widens: the
+        // dominant direction of the GGX lobe, `mix(R, N, α²)` (Filament's
+        // `getSpecularDominantDirection`, after Lagarde & de Rousiers 2014, "Moving
+        // Frostbite to PBR", §4.9.3): at α = 1 the cosine-weighted lobe is centred on N,
+        // not R, which the chain's N = V = R filtering cannot know.
+        let alpha = {
+            let r = self.material.roughness.clamp(0.0, 1.0);
+            r * r
+        };
+        let r = (n.scale(nov + nov) - v)
+            .mix(
+                Vec4::splat(1.0 - alpha * alpha),
+                *n,
+                Vec4::splat(alpha * alpha),
+            )
+            .normalize_or(Vec3::Z);
         let to_source = ibl.source_from_world * self.env_from_world;
         let r_src = r.transform(&to_source);
         let sample = PbrSample::of(m);
