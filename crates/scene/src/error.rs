@@ -506,7 +506,7 @@ pub enum MeshError {
     /// A position, normal or texture coordinate that is NaN or infinite.
     #[error("{what} {index} is not finite")]
     NotFinite {
-        /// `position`, `normal` or `uv`.
+        /// `position`, `normal`, `uv`, `uv1` or `tangent`.
         what: &'static str,
         /// 0-based vertex index.
         index: usize,
@@ -522,12 +522,28 @@ pub enum MeshError {
     /// Per-vertex arrays of different lengths.
     #[error("{what} has {found} entries for {expected} vertices")]
     LengthMismatch {
-        /// `normals` or `uvs`.
+        /// `normals`, `uvs`, `uvs1` or `tangents`.
         what: &'static str,
         /// Number of positions.
         expected: usize,
         /// Entries found.
         found: usize,
+    },
+    /// A tangent that is not a unit vector with a handedness of ±1 (glTF's `TANGENT`).
+    #[error("tangent {index} {why}")]
+    TangentInvalid {
+        /// 0-based vertex index.
+        index: usize,
+        /// What is wrong with it.
+        why: String,
+    },
+    /// A uv set that something needs is missing.
+    #[error("the mesh has no texture coordinates TEXCOORD_{set}, which {what} needs")]
+    NoTexCoords {
+        /// The set (0 or 1).
+        set: u32,
+        /// What needs it.
+        what: &'static str,
     },
     /// More vertices than 32-bit indices address.
     #[error("{count} vertices is more than 32-bit indices address")]

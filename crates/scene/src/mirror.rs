@@ -190,6 +190,8 @@ impl Mirror {
             normals: vec![self.normal; self.polygon.len()],
             uvs: None,
             triangles: (1..n.saturating_sub(1)).map(|i| [0, i, i + 1]).collect(),
+            uvs1: None,
+            tangents: None,
             degenerate_dropped: 0,
         }
     }

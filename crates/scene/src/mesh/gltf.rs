@@ -1,13 +1,19 @@
 //! glTF 2.0 (`.gltf` with external or `data:` buffers, and binary `.glb`), read with the `gltf`
-//! crate without its image decoding: we read meshes, node transforms and materials only.
+//! crate (its JSON and accessors; images are decoded here): meshes, node transforms,
+//! materials and their textures.
 //!
 //! Every triangle primitive of every mesh node of the default scene becomes one
 //! [`GltfPrimitive`] with the node's world transform (parent × child, glTF column-major
 //! matrices or TRS). A primitive without `NORMAL` gets flat normals, as the glTF 2.0
-//! specification requires (§3.7.2.1). Materials map to ours ([`map_material`]): base colour,
-//! metallic / roughness, `KHR_materials_transmission`, `KHR_materials_volume` and
-//! `KHR_materials_ior`. Textures are not read. What the mapping simplifies is reported, one
-//! line per simplification and material, in [`GltfPrimitive::warnings`].
+//! specification requires (§3.7.2.1); `TEXCOORD_0`, `TEXCOORD_1` and `TANGENT` are read, and
+//! a primitive whose material has a normal texture but no `TANGENT` gets MikkTSpace tangents
+//! (§3.7.2.1). Every metallic-roughness material becomes [`Material::Pbr`] with its factors
+//! and textures (`KHR_materials_emissive_strength`, `KHR_materials_ior`,
+//! `KHR_materials_transmission`, `KHR_materials_volume`, `KHR_texture_transform`; see the
+//! `gltf_material` module). What is not supported (alpha modes other than opaque, other
+//! material extensions) is reported, one line per material, in
+//! [`GltfPrimitive::material_warnings`]; a texture that cannot be read is an error naming
+//! the file, the material, the slot and the image.
 //! Compressed meshes (`KHR_draco_mesh_compression`, `EXT_meshopt_compression`) are refused with
 //! an error naming the extension.
 #![deny(clippy::unwrap_used, clippy::indexing_slicing)]
@@ -16,14 +22,15 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
 
 use super::Mesh;
+use super::gltf_material::Materials;
 use super::obj::Normals;
 use crate::error::MeshError;
-use crate::material::{Glass, Ior, Material, MirrorMaterial, Phong};
+use crate::material::Material;
 
 /// One triangle primitive of a glTF file, placed by its node.
 #[derive(Clone, Debug)]
@@ -38,15 +45,15 @@ pub struct GltfPrimitive {
     /// The primitive's material mapped to ours, or `None` when it has none (glTF's default
     /// material), so the scene file's choice applies.
     pub material: Option<Material>,
-    /// What [`map_material`] simplified in that material, one line each, naming it
-    /// (`material "gold": roughness 0.7 drawn as a perfect mirror ...`): to be shown where
-    /// the material is used.
+    /// What the material mapping left out of that material, one line each, naming it
+    /// (`material "glass": alphaMode Blend drawn opaque ...`): to be shown where the
+    /// material is used.
     pub material_warnings: Vec<String>,
     /// What was simplified in the mesh itself (unusable normals replaced), one line each.
     pub mesh_warnings: Vec<String>,
 }
 
-fn err(message: impl Into<String>) -> MeshError {
+pub(super) fn err(message: impl Into<String>) -> MeshError {
     MeshError::Gltf {
         message: message.into(),
     }
@@ -61,6 +68,15 @@ pub fn load(path: &Path, normals: Normals) -> Result<Vec<GltfPrimitive>, MeshErr
         })?;
     read(&bytes, Some(path), path.parent(), normals)
 }
+
+/// The extensions read; a file that requires another is refused.
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_transmission",
+    "KHR_materials_volume",
+    "KHR_texture_transform",
+];
 
 /// The most node instances a scene's hierarchy may place.
 const MAX_NODE_INSTANCES: usize = 100_000;
@@ -109,8 +125,8 @@ fn parse(bytes: &[u8]) -> Result<gltf::Gltf, MeshError> {
     Ok(gltf::Gltf { document, blob })
 }
 
-/// Reads glTF JSON or GLB bytes. `base_dir` resolves external buffer files (`None`: only
-/// embedded buffers are allowed).
+/// Reads glTF JSON or GLB bytes. `base_dir` resolves external buffer and image files
+/// (`None`: only embedded buffers and images are allowed).
 pub fn from_slice(
     bytes: &[u8],
     base_dir: Option<&Path>,
@@ -128,46 +144,45 @@ fn read(
 ) -> Result<Vec<GltfPrimitive>, MeshError> {
     let gltf = parse(bytes)?;
     for ext in gltf.extensions_required() {
-        if !matches!(
-            ext,
-            "KHR_materials_ior" | "KHR_materials_transmission" | "KHR_materials_volume"
-        ) {
+        if !SUPPORTED_EXTENSIONS.contains(&ext) {
             return Err(err(format!("required extension `{ext}` is not supported")));
         }
     }
     let buffers = read_buffers(&gltf, file, base_dir)?;
+    let mut materials = Materials::new(&buffers, file, base_dir);
 
     let mut out = Vec::new();
     // Each glTF mesh decoded once, by index: four hundred nodes placing one 200k-vertex mesh
     // hold one copy of it, not four hundred.
     let mut decoded: HashMap<usize, Vec<DecodedPrimitive>> = HashMap::new();
-    let mut instance = |mesh: &gltf::Mesh, node_name: &str, world: Mat4| -> Result<(), MeshError> {
-        let prims = match decoded.entry(mesh.index()) {
-            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-            std::collections::hash_map::Entry::Vacant(e) => {
-                e.insert(decode_mesh(mesh, &buffers, normals, base_dir)?)
-            }
-        };
-        let mesh_name = mesh
-            .name()
-            .map_or_else(|| format!("mesh{}", mesh.index()), str::to_owned);
-        for p in prims.iter() {
-            let name = if node_name.is_empty() {
-                format!("{mesh_name}#{}", p.index)
-            } else {
-                format!("{node_name}/{mesh_name}#{}", p.index)
+    let mut instance =
+        |mesh: &gltf::Mesh<'_>, node_name: &str, world: Mat4| -> Result<(), MeshError> {
+            let prims = match decoded.entry(mesh.index()) {
+                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::hash_map::Entry::Vacant(e) => {
+                    e.insert(decode_mesh(mesh, &buffers, normals, &mut materials)?)
+                }
             };
-            out.push(GltfPrimitive {
-                name,
-                mesh: p.mesh.clone(),
-                transform: world,
-                material: p.material.clone(),
-                material_warnings: p.material_warnings.clone(),
-                mesh_warnings: p.mesh_warnings.clone(),
-            });
-        }
-        Ok(())
-    };
+            let mesh_name = mesh
+                .name()
+                .map_or_else(|| format!("mesh{}", mesh.index()), str::to_owned);
+            for p in prims.iter() {
+                let name = if node_name.is_empty() {
+                    format!("{mesh_name}#{}", p.index)
+                } else {
+                    format!("{node_name}/{mesh_name}#{}", p.index)
+                };
+                out.push(GltfPrimitive {
+                    name,
+                    mesh: p.mesh.clone(),
+                    transform: world,
+                    material: p.material.clone(),
+                    material_warnings: p.material_warnings.clone(),
+                    mesh_warnings: p.mesh_warnings.clone(),
+                });
+            }
+            Ok(())
+        };
     let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
     match scene {
         Some(scene) => {
@@ -275,7 +290,7 @@ fn check_transform(node: &gltf::Node, local: Mat4, world: Mat4) -> Result<bool, 
 /// Resolves an external buffer's URI inside `dir`, the glTF file's folder: a model's files
 /// must lie in its folder or below it, so a URI that is absolute, has a scheme, or climbs
 /// out with `..` (also percent-encoded, `%2e%2e`) is refused rather than read.
-fn resolve_uri(
+pub(super) fn resolve_uri(
     dir: &Path,
     uri: &str,
     what: &str,
@@ -513,10 +528,10 @@ struct DecodedPrimitive {
 
 /// Decodes the triangle primitives of a glTF mesh (points and lines are left out).
 fn decode_mesh(
-    mesh: &gltf::Mesh,
+    mesh: &gltf::Mesh<'_>,
     buffers: &[Vec<u8>],
     normals: Normals,
-    base_dir: Option<&Path>,
+    materials: &mut Materials<'_>,
 ) -> Result<Vec<DecodedPrimitive>, MeshError> {
     let mesh_name = mesh
         .name()
@@ -556,22 +571,36 @@ fn decode_mesh(
             }
             None => None,
         };
-        let uvs: Option<Vec<Vec2>> = match primitive.get(&gltf::Semantic::TexCoords(0)) {
+        let read_uvs = |set: u32| -> Result<Option<Vec<Vec2>>, MeshError> {
+            let Some(acc) = primitive.get(&gltf::Semantic::TexCoords(set)) else {
+                return Ok(None);
+            };
+            let what = format!("TEXCOORD_{set}");
+            check_accessor(
+                &acc,
+                &what,
+                Dimensions::Vec2,
+                &[DataType::F32, DataType::U8, DataType::U16],
+            )?;
+            Ok(Some(
+                reader
+                    .read_tex_coords(set)
+                    .ok_or_else(|| err(format!("{mesh_name}: {what} data out of its buffer")))?
+                    .into_f32()
+                    .map(Vec2::from)
+                    .collect(),
+            ))
+        };
+        let uvs = read_uvs(0)?;
+        let uvs1 = read_uvs(1)?;
+        let file_tangents: Option<Vec<Vec4>> = match primitive.get(&gltf::Semantic::Tangents) {
             Some(acc) => {
-                check_accessor(
-                    &acc,
-                    "TEXCOORD_0",
-                    Dimensions::Vec2,
-                    &[DataType::F32, DataType::U8, DataType::U16],
-                )?;
+                check_accessor(&acc, "TANGENT", Dimensions::Vec4, &[DataType::F32])?;
                 Some(
                     reader
-                        .read_tex_coords(0)
-                        .ok_or_else(|| {
-                            err(format!("{mesh_name}: TEXCOORD_0 data out of its buffer"))
-                        })?
-                        .into_f32()
-                        .map(Vec2::from)
+                        .read_tangents()
+                        .ok_or_else(|| err(format!("{mesh_name}: TANGENT data out of its buffer")))?
+                        .map(Vec4::from)
                         .collect(),
                 )
             }
@@ -619,22 +648,80 @@ fn decode_mesh(
         };
         // glTF 2.0 §3.7.2.1: "When normals are not specified, client implementations MUST
         // calculate flat normals."
-        if normals == Normals::Flat || (normals == Normals::Auto && !from_file) {
+        let flattened = normals == Normals::Flat || (normals == Normals::Auto && !from_file);
+        if flattened {
             m.flatten();
         }
         let (material, material_warnings) = match primitive.material().index() {
             Some(_) => {
-                let gm = primitive.material();
-                let (mat, notes) = map_material(&gm, base_dir);
-                let label = material_label(&gm);
-                let notes = notes
-                    .into_iter()
-                    .map(|n| format!("material {label}: {n}"))
-                    .collect();
+                let (mat, notes) = materials.map(&primitive.material())?;
                 (Some(mat), notes)
             }
             None => (None, Vec::new()),
         };
+        let prim_label = format!("mesh {mesh_name}#{}", primitive.index());
+        m.uvs1 = uvs1.filter(|u| u.len() == m.positions.len());
+        if let Some(Material::Pbr(p)) = &material {
+            // A texture of a set the mesh lacks reads uv (0, 0) everywhere: say so.
+            for (slot, t) in p.textures.iter() {
+                let has = if t.tex_coord == 1 {
+                    m.uvs1.is_some()
+                } else {
+                    m.uvs.is_some()
+                };
+                if !has {
+                    mesh_warnings.push(format!(
+                        "{prim_label}: its material's {slot} reads TEXCOORD_{}, which the mesh                          lacks (the texture's corner texel applies everywhere)",
+                        t.tex_coord
+                    ));
+                }
+            }
+        }
+        let normal_set = match &material {
+            Some(Material::Pbr(p)) => p.textures.normal.as_ref().map(|t| t.tex_coord),
+            _ => None,
+        };
+        let tangents_given = file_tangents.is_some();
+        // The file's tangents when usable: one per vertex, finite, non-zero; normalized,
+        // the handedness ±1 (glTF: "W component is a sign value (-1 or +1)").
+        let usable_tangents = file_tangents
+            .filter(|t| {
+                t.len() == m.positions.len()
+                    && t.iter()
+                        .all(|v| v.is_finite() && v.truncate().length() > 0.0)
+            })
+            .map(|t| {
+                t.into_iter()
+                    .map(|v| {
+                        v.truncate()
+                            .normalize()
+                            .extend(if v.w < 0.0 { -1.0 } else { 1.0 })
+                    })
+                    .collect::<Vec<Vec4>>()
+            });
+        if tangents_given && usable_tangents.is_none() {
+            mesh_warnings.push(format!(
+                "{prim_label}: TANGENT holds zero or non-finite vectors; {}",
+                if normal_set.is_some() {
+                    "MikkTSpace tangents used instead"
+                } else {
+                    "ignored"
+                }
+            ));
+        }
+        if !flattened && let Some(t) = usable_tangents {
+            m.tangents = Some(t);
+            m.validate()?;
+        } else if let Some(set) = normal_set {
+            let have = if set == 1 {
+                m.uvs1.is_some()
+            } else {
+                m.uvs.is_some()
+            };
+            if have {
+                m.generate_tangents_for(set)?;
+            }
+        }
         out.push(DecodedPrimitive {
             index: primitive.index(),
             mesh: Arc::new(m),
@@ -674,7 +761,7 @@ fn assemble(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
 }
 
 /// How a material is named in warnings: `"its name"`, or `#index`.
-fn material_label(m: &gltf::Material) -> String {
+pub(super) fn material_label(m: &gltf::Material) -> String {
     match (m.name(), m.index()) {
         (Some(n), _) => format!("\"{}\"", crate::error::printable(n)),
         (None, Some(i)) => format!("#{i}"),
@@ -682,171 +769,8 @@ fn material_label(m: &gltf::Material) -> String {
     }
 }
 
-/// Maps a glTF metallic-roughness material to ours, following the specification where our
-/// materials can, and says what it simplified (one line each; `base_dir` is where texture
-/// files are looked for):
-/// - `KHR_materials_transmission` factor > 0 with `KHR_materials_volume` (thickness > 0): a
-///   volume, [`Material::Glass`] refracting by the index of `KHR_materials_ior` (1.5,
-///   glTF's default, without it), the base colour as tint (once, at the front surface;
-///   thickness and attenuation are not modelled);
-/// - transmission without a volume is thin-walled, which the extension defines as
-///   non-refracting: glass of index 1, seen straight through and tinted (its Fresnel
-///   reflection is not modelled);
-/// - metallic >= 0.5: [`Material::Mirror`] (chrome) tinted by the base colour — env mapping
-///   is a perfect mirror, so roughness is not modelled;
-/// - otherwise [`Material::Phong`] with the base colour as `color`, specular
-///   `0.35 (1 − roughness)` and the shininess of the same highlight width,
-///   `2/α² − 2` with `α = roughness²` (the Blinn-Phong / Beckmann correspondence,
-///   B. Walter et al., "Microfacet models for refraction through rough surfaces", EGSR 2007),
-///   clamped to [1, 1000].
-///
-/// Textures are not read (the factors only); each one is reported, a missing file as such.
-pub fn map_material(m: &gltf::Material, base_dir: Option<&Path>) -> (Material, Vec<String>) {
-    let pbr = m.pbr_metallic_roughness();
-    let [r, g, b, _a] = pbr.base_color_factor();
-    let base = Vec3::new(r, g, b);
-    let mut notes = texture_notes(m, base_dir);
-    if m.emissive_factor() != [0.0; 3] {
-        notes.push(format!(
-            "emission {:?} ignored (nothing emits light)",
-            m.emissive_factor()
-        ));
-    }
-    if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
-        notes.push(format!("alphaMode {:?} drawn opaque", m.alpha_mode()));
-    }
-    let metallic = pbr.metallic_factor().clamp(0.0, 1.0);
-    let roughness = pbr.roughness_factor().clamp(0.0, 1.0);
-    let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
-    if transmission > 0.0 {
-        if transmission < 1.0 {
-            notes.push(format!(
-                "transmission {transmission} drawn as full transmission"
-            ));
-        }
-        let volume = m.volume().filter(|v| v.thickness_factor() > 0.0);
-        let ior = m.ior().unwrap_or(1.5);
-        let material = match volume {
-            Some(v) => {
-                let mut what = "a volume refracted once, at its front surface".to_owned();
-                if v.attenuation_distance().is_finite() {
-                    what += &format!(
-                        "; attenuation {:?} over {} ignored",
-                        v.attenuation_color(),
-                        v.attenuation_distance()
-                    );
-                }
-                notes.push(what);
-                Glass {
-                    ior: Ior::Scalar(ior),
-                    tint: base,
-                    ..Glass::default()
-                }
-            }
-            None => {
-                notes.push(format!(
-                    "thin-walled transmission (no KHR_materials_volume) seen straight through, \
-                     without its surface reflection (index {ior})"
-                ));
-                Glass {
-                    ior: Ior::Scalar(1.0),
-                    tint: base,
-                    ..Glass::default()
-                }
-            }
-        };
-        return (Material::Glass(material), notes);
-    }
-    if metallic >= 0.5 {
-        if metallic < 1.0 {
-            notes.push(format!("metallic {metallic} drawn as fully metallic"));
-        }
-        if roughness > 0.0 {
-            notes.push(format!(
-                "roughness {roughness} drawn as a perfect mirror (env-mapped chrome is \
-                 roughness 0)"
-            ));
-        }
-        let material = MirrorMaterial {
-            tint: base,
-            ..MirrorMaterial::default()
-        };
-        return (Material::Mirror(material), notes);
-    }
-    let alpha = (roughness * roughness).max(1e-3);
-    let phong = Phong {
-        color: base,
-        specular: 0.35 * (1.0 - roughness),
-        shininess: (2.0 / (alpha * alpha) - 2.0).clamp(1.0, 1000.0),
-        ..Phong::default()
-    };
-    notes.push(format!(
-        "{}metallic-roughness drawn as Phong (specular {:.3}, shininess {:.1})",
-        if metallic > 0.0 {
-            format!("metallic {metallic} drawn as 0; ")
-        } else {
-            String::new()
-        },
-        phong.specular,
-        phong.shininess
-    ));
-    (Material::Phong(phong), notes)
-}
-
-/// One line per texture the material names: ignored, and whether its file is missing.
-fn texture_notes(m: &gltf::Material, base_dir: Option<&Path>) -> Vec<String> {
-    let pbr = m.pbr_metallic_roughness();
-    let slots = [
-        (
-            "baseColorTexture",
-            pbr.base_color_texture().map(|i| i.texture()),
-        ),
-        (
-            "metallicRoughnessTexture",
-            pbr.metallic_roughness_texture().map(|i| i.texture()),
-        ),
-        ("normalTexture", m.normal_texture().map(|i| i.texture())),
-        (
-            "occlusionTexture",
-            m.occlusion_texture().map(|i| i.texture()),
-        ),
-        ("emissiveTexture", m.emissive_texture().map(|i| i.texture())),
-        (
-            "transmissionTexture",
-            m.transmission()
-                .and_then(|t| t.transmission_texture())
-                .map(|i| i.texture()),
-        ),
-        (
-            "thicknessTexture",
-            m.volume()
-                .and_then(|v| v.thickness_texture())
-                .map(|i| i.texture()),
-        ),
-    ];
-    slots
-        .into_iter()
-        .filter_map(|(slot, t)| t.map(|t| (slot, t)))
-        .map(|(slot, t)| match t.source().source() {
-            gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
-                let file = percent_decode(uri);
-                let missing = base_dir.is_some_and(|d| !d.join(&file).is_file());
-                let file = crate::error::printable(&file);
-                if missing {
-                    format!(
-                        "{slot} names \"{file}\", which does not exist (ignored: textures are not read)"
-                    )
-                } else {
-                    format!("{slot} \"{file}\" ignored (textures are not read)")
-                }
-            }
-            _ => format!("{slot} (embedded) ignored (textures are not read)"),
-        })
-        .collect()
-}
-
 /// Standard base64 (RFC 4648, section 4) with optional padding; `None` on any other byte.
-fn decode_base64(s: &str) -> Option<Vec<u8>> {
+pub(super) fn decode_base64(s: &str) -> Option<Vec<u8>> {
     let value = |c: u8| -> Option<u32> {
         Some(match c {
             b'A'..=b'Z' => c - b'A',

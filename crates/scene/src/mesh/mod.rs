@@ -5,9 +5,11 @@
 //! outside (front faces are CCW, as in OpenGL); normals are unit length, one per vertex.
 
 pub mod gltf;
+mod gltf_material;
 pub mod normals;
 pub mod obj;
 pub mod primitives;
+pub mod tangents;
 
 /// The largest mesh or buffer file read: 4 GiB.
 pub(crate) const MAX_MESH_FILE_BYTES: u64 = 4 << 30;
@@ -17,7 +19,7 @@ pub(crate) use envmap::io::read_file;
 
 use std::collections::HashMap;
 
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use crate::error::MeshError;
 
@@ -58,8 +60,8 @@ pub fn non_file_kind(path: &std::path::Path) -> Option<&'static str> {
 pub const UNIT_NORMAL_TOLERANCE: f32 = 1e-3;
 
 /// An indexed triangle mesh whose invariants hold: every index is in range, every position,
-/// normal and uv is finite, every normal has unit length, and the per-vertex arrays have one
-/// entry per position. Build one with [`Mesh::new`] or [`Mesh::with_smooth_normals`], which
+/// normal, uv and tangent is finite, every normal and tangent has unit length, every
+/// tangent's handedness is ±1, and the per-vertex arrays have one entry per position. Build one with [`Mesh::new`] or [`Mesh::with_smooth_normals`], which
 /// check them; the fields are public for reading, and code that changes them should call
 /// [`Mesh::validate`] again.
 #[derive(Clone, Debug, PartialEq)]
@@ -68,8 +70,15 @@ pub struct Mesh {
     pub positions: Vec<Vec3>,
     /// Unit vertex normals, one per position.
     pub normals: Vec<Vec3>,
-    /// Texture coordinates, one per position, when the mesh has them.
+    /// Texture coordinates, one per position, when the mesh has them (glTF `TEXCOORD_0`;
+    /// v = 0 at the top of an image, glTF's convention).
     pub uvs: Option<Vec<Vec2>>,
+    /// The second set of texture coordinates (glTF `TEXCOORD_1`), when the mesh has it.
+    pub uvs1: Option<Vec<Vec2>>,
+    /// Tangents, one per position, when the mesh has them (glTF `TANGENT`): `xyz` a unit
+    /// vector along increasing u (of `uvs`), `w = ±1` the handedness, the bitangent being
+    /// `w · (normal × xyz)`. From the file, or [`Mesh::generate_tangents`] (MikkTSpace).
+    pub tangents: Option<Vec<Vec4>>,
     /// Triangles as vertex indices, counter-clockwise seen from the front (outside).
     pub triangles: Vec<[u32; 3]>,
     /// Degenerate triangles (a repeated index, or zero area) removed when the mesh was built.
@@ -133,6 +142,8 @@ impl Mesh {
             positions,
             normals,
             uvs,
+            uvs1: None,
+            tangents: None,
             triangles,
             degenerate_dropped: 0,
         };
@@ -155,6 +166,8 @@ impl Mesh {
             normals: Vec::new(),
             positions,
             uvs,
+            uvs1: None,
+            tangents: None,
             triangles,
             degenerate_dropped: 0,
         };
@@ -198,16 +211,47 @@ impl Mesh {
                 return Err(MeshError::NormalNotUnit { index, length });
             }
         }
-        if let Some(uvs) = &self.uvs {
+        for (uvs, what, one) in [(&self.uvs, "uvs", "uv"), (&self.uvs1, "uvs1", "uv1")] {
+            let Some(uvs) = uvs else { continue };
             if uvs.len() != self.positions.len() {
                 return Err(MeshError::LengthMismatch {
-                    what: "uvs",
+                    what,
                     expected: self.positions.len(),
                     found: uvs.len(),
                 });
             }
             if let Some(index) = uvs.iter().position(|uv| !uv.is_finite()) {
-                return Err(MeshError::NotFinite { what: "uv", index });
+                return Err(MeshError::NotFinite { what: one, index });
+            }
+        }
+        if let Some(tangents) = &self.tangents {
+            if tangents.len() != self.positions.len() {
+                return Err(MeshError::LengthMismatch {
+                    what: "tangents",
+                    expected: self.positions.len(),
+                    found: tangents.len(),
+                });
+            }
+            for (index, t) in tangents.iter().enumerate() {
+                if !t.is_finite() {
+                    return Err(MeshError::NotFinite {
+                        what: "tangent",
+                        index,
+                    });
+                }
+                let length = t.truncate().length();
+                if (length - 1.0).abs() > UNIT_NORMAL_TOLERANCE {
+                    return Err(MeshError::TangentInvalid {
+                        index,
+                        why: format!("has length {length}, not 1"),
+                    });
+                }
+                if t.w != 1.0 && t.w != -1.0 {
+                    return Err(MeshError::TangentInvalid {
+                        index,
+                        why: format!("has handedness (w) {}, not 1 or -1", t.w),
+                    });
+                }
             }
         }
         Ok(())
@@ -268,9 +312,11 @@ impl Mesh {
 
     /// The bytes its vertex and index arrays hold (what the memory budget counts for it).
     pub fn heap_bytes(&self) -> u64 {
-        let uvs = self.uvs.as_ref().map_or(0, Vec::len);
+        let uvs = self.uvs.as_ref().map_or(0, Vec::len) + self.uvs1.as_ref().map_or(0, Vec::len);
+        let tangents = self.tangents.as_ref().map_or(0, Vec::len);
         (self.positions.len() * 2 * std::mem::size_of::<Vec3>()
             + uvs * std::mem::size_of::<Vec2>()
+            + tangents * std::mem::size_of::<Vec4>()
             + self.triangles.len() * std::mem::size_of::<[u32; 3]>()) as u64
     }
 
@@ -327,16 +373,25 @@ impl Mesh {
         edges.values().filter(|&&n| n == 1).count()
     }
 
-    /// Applies a transform to the positions and the normals (by the inverse transpose), in
-    /// place. A transform with negative determinant reverses the triangles' winding so they
-    /// stay counter-clockwise from outside.
+    /// Applies a transform to the positions, the normals (by the inverse transpose) and the
+    /// tangents (by the transform, as directions in the surface), in place. A transform with
+    /// negative determinant reverses the triangles' winding so they stay counter-clockwise
+    /// from outside, and flips the tangents' handedness so that the bitangent
+    /// `w · (n × t)` is still the transformed one.
     pub fn transform(&mut self, m: Mat4) {
-        let normal_matrix = glam::Mat3::from_mat4(m).inverse().transpose();
+        let linear = glam::Mat3::from_mat4(m);
+        let normal_matrix = linear.inverse().transpose();
         for p in &mut self.positions {
             *p = m.transform_point3(*p);
         }
         for n in &mut self.normals {
             *n = (normal_matrix * *n).normalize_or(Vec3::Y);
+        }
+        let flip = if m.determinant() < 0.0 { -1.0 } else { 1.0 };
+        for t in self.tangents.iter_mut().flatten() {
+            *t = (linear * t.truncate())
+                .normalize_or(Vec3::X)
+                .extend(t.w * flip);
         }
         if m.determinant() < 0.0 {
             for t in &mut self.triangles {
@@ -350,10 +405,10 @@ impl Mesh {
     pub fn flatten(&mut self) {
         let mut positions = Vec::with_capacity(self.triangles.len() * 3);
         let mut normals = Vec::with_capacity(self.triangles.len() * 3);
-        let mut uvs = self
-            .uvs
-            .as_ref()
-            .map(|_| Vec::with_capacity(self.triangles.len() * 3));
+        let corners = self.triangles.len() * 3;
+        let mut uvs = self.uvs.as_ref().map(|_| Vec::with_capacity(corners));
+        let mut uvs1 = self.uvs1.as_ref().map(|_| Vec::with_capacity(corners));
+        let mut tangents = self.tangents.as_ref().map(|_| Vec::with_capacity(corners));
         let mut triangles = Vec::with_capacity(self.triangles.len());
         for t in &self.triangles {
             let [a, b, c] = t.map(|i| self.positions[i as usize]);
@@ -365,12 +420,24 @@ impl Mesh {
                 if let (Some(out), Some(src)) = (uvs.as_mut(), self.uvs.as_ref()) {
                     out.push(src[i as usize]);
                 }
+                if let (Some(out), Some(src)) = (uvs1.as_mut(), self.uvs1.as_ref()) {
+                    out.push(src[i as usize]);
+                }
+                if let (Some(out), Some(src)) = (tangents.as_mut(), self.tangents.as_ref()) {
+                    // Kept, re-orthogonalized against the face normal (Gram–Schmidt).
+                    let t: Vec4 = src[i as usize];
+                    let v = t.truncate();
+                    let o = (v - n * n.dot(v)).normalize_or(v);
+                    out.push(o.extend(t.w));
+                }
             }
             triangles.push([base, base + 1, base + 2]);
         }
         self.positions = positions;
         self.normals = normals;
         self.uvs = uvs;
+        self.uvs1 = uvs1;
+        self.tangents = tangents;
         self.triangles = triangles;
     }
 }

@@ -24,6 +24,8 @@ fn build(
         normals,
         uvs: Some(uvs),
         triangles,
+        uvs1: None,
+        tangents: None,
         degenerate_dropped: 0,
     }
 }
@@ -148,6 +150,8 @@ pub fn icosphere(radius: f32, subdivisions: u32) -> Mesh {
         normals: verts.iter().map(|n| n.as_vec3()).collect(),
         uvs: None,
         triangles: faces,
+        uvs1: None,
+        tangents: None,
         degenerate_dropped: 0,
     }
 }
@@ -226,6 +230,8 @@ pub fn disc(radius: f32, segments: u32) -> Mesh {
         normals: Vec::new(),
         uvs: Some(Vec::new()),
         triangles: Vec::new(),
+        uvs1: None,
+        tangents: None,
         degenerate_dropped: 0,
     };
     push_disc(&mut m, radius, 0.0, segments.max(3), true);
@@ -305,6 +311,8 @@ pub fn cylinder(radius: f32, height: f32, segments: u32, caps: bool) -> Mesh {
         normals: Vec::new(),
         uvs: Some(Vec::new()),
         triangles: Vec::new(),
+        uvs1: None,
+        tangents: None,
         degenerate_dropped: 0,
     };
     let uvs = m.uvs.get_or_insert_with(Vec::new);
