@@ -54,8 +54,8 @@ struct Slot<'a> {
     name: &'static str,
     texture: gltf::Texture<'a>,
     tex_coord: u32,
-    /// The `KHR_texture_transform` object, if any.
-    transform: Option<Value>,
+    /// `KHR_texture_transform` and its `texCoord` override, if any (or why it is not valid).
+    transform: Result<Option<(TextureTransform, Option<u32>)>, String>,
     srgb: bool,
 }
 
@@ -139,11 +139,22 @@ impl<'a> Materials<'a> {
         });
         let transmission = m.transmission();
 
+        // The gltf crate parses the extension on `textureInfo`; on the normal and occlusion
+        // infos it is left as JSON.
         let info = |name, i: gltf::texture::Info<'d>, srgb| Slot {
             name,
             texture: i.texture(),
             tex_coord: i.tex_coord(),
-            transform: i.extension_value("KHR_texture_transform").cloned(),
+            transform: Ok(i.texture_transform().map(|t| {
+                (
+                    TextureTransform {
+                        offset: Vec2::from(t.offset()),
+                        rotation: t.rotation(),
+                        scale: Vec2::from(t.scale()),
+                    },
+                    t.tex_coord(),
+                )
+            })),
             srgb,
         };
         let label = material_label(m);
@@ -169,7 +180,10 @@ impl<'a> Materials<'a> {
                 name: "normalTexture",
                 texture: n.texture(),
                 tex_coord: n.tex_coord(),
-                transform: n.extension_value("KHR_texture_transform").cloned(),
+                transform: n
+                    .extension_value("KHR_texture_transform")
+                    .map(parse_transform)
+                    .transpose(),
                 srgb: false,
             }),
             &mut notes,
@@ -181,7 +195,10 @@ impl<'a> Materials<'a> {
                 name: "occlusionTexture",
                 texture: o.texture(),
                 tex_coord: o.tex_coord(),
-                transform: o.extension_value("KHR_texture_transform").cloned(),
+                transform: o
+                    .extension_value("KHR_texture_transform")
+                    .map(parse_transform)
+                    .transpose(),
                 srgb: false,
             }),
             &mut notes,
@@ -249,14 +266,23 @@ impl<'a> Materials<'a> {
             ))
         };
         let (transform, set_override) = match &slot.transform {
-            Some(v) => parse_transform(v).map_err(|why| {
-                fail(
+            Ok(Some((t, set))) => (Some(*t), *set),
+            Ok(None) => (None, None),
+            Err(why) => {
+                return Err(fail(
                     self,
                     format!("its KHR_texture_transform is not valid: {why}"),
-                )
-            })?,
-            None => (None, None),
+                ));
+            }
         };
+        if transform.is_some_and(|t| {
+            !(t.offset.is_finite() && t.rotation.is_finite() && t.scale.is_finite())
+        }) {
+            return Err(fail(
+                self,
+                "its KHR_texture_transform has a number that is not finite".to_owned(),
+            ));
+        }
         let mut tex_coord = set_override.unwrap_or(slot.tex_coord);
         if tex_coord > 1 {
             notes.push(format!(
@@ -386,7 +412,7 @@ fn sampler_of(s: &gltf::texture::Sampler) -> TextureSampler {
 }
 
 /// `KHR_texture_transform`'s object: the transform and its `texCoord` override.
-fn parse_transform(v: &Value) -> Result<(Option<TextureTransform>, Option<u32>), String> {
+fn parse_transform(v: &Value) -> Result<(TextureTransform, Option<u32>), String> {
     let obj = v.as_object().ok_or("not an object")?;
     let num = |x: &Value, what: &str| -> Result<f32, String> {
         x.as_f64()
@@ -419,7 +445,7 @@ fn parse_transform(v: &Value) -> Result<(Option<TextureTransform>, Option<u32>),
                 .ok_or("`texCoord` must be a non-negative integer")?,
         ),
     };
-    Ok((Some(t), set))
+    Ok((t, set))
 }
 
 /// Decodes a PNG or JPEG to coded RGBA in [0, 1] (8- and 16-bit channels kept at their
