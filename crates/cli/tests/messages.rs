@@ -236,11 +236,11 @@ fn a_broken_environment_map_is_reported_at_its_scene_line() {
 }
 
 #[test]
-fn gltf_materials_drawn_approximately_get_one_warning_line_each() {
-    // One triangle (its buffer a .bin file) in two primitives: a rough metal, and a
-    // dielectric whose base-colour texture names a file that is not there. The file is
-    // used by two objects, the second overriding its materials: each line comes once, and
-    // only for materials that are drawn.
+fn gltf_materials_not_fully_supported_get_one_warning_line_each() {
+    // One triangle (its buffer a .bin file) in two primitives: a blended material, and one
+    // with an extension that is not read. The file is used by two objects, the second
+    // overriding its materials: each line comes once, and only for materials that are
+    // drawn. (Traced: both renderers read the scene the same way.)
     let dir = tempfile::tempdir().unwrap();
     let mut bin = Vec::new();
     for c in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
@@ -254,9 +254,8 @@ fn gltf_materials_drawn_approximately_get_one_warning_line_each() {
   "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0},
                              {"attributes": {"POSITION": 0}, "material": 1}]}],
   "materials": [
-    {"name": "brushed", "pbrMetallicRoughness": {"metallicFactor": 1.0, "roughnessFactor": 0.7}},
-    {"name": "painted", "pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorTexture": {"index": 0}}}],
-  "textures": [{"source": 0}], "images": [{"uri": "paint.png"}],
+    {"name": "brushed", "alphaMode": "BLEND", "pbrMetallicRoughness": {"metallicFactor": 1.0, "roughnessFactor": 0.7}},
+    {"name": "painted", "pbrMetallicRoughness": {"metallicFactor": 0.0}, "extensions": {"KHR_materials_sheen": {}}}],
   "buffers": [{"uri": "tri.bin", "byteLength": 36}],
   "bufferViews": [{"buffer": 0, "byteLength": 36}],
   "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
@@ -277,7 +276,7 @@ material = { type = "phong" }
     )
     .unwrap();
     let mut c = speculum();
-    c.args(["render", "s.toml", "-o", "out.png", "--size", "16x16"])
+    c.args(["trace", "s.toml", "-o", "out.png", "--size", "16x16"])
         .current_dir(dir.path());
     let out = c.output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -289,9 +288,8 @@ material = { type = "phong" }
     assert_eq!(
         lines,
         [
-            "warning: ./tri.gltf: material \"brushed\": roughness 0.7 drawn as a perfect mirror (env-mapped chrome is roughness 0)",
-            "warning: ./tri.gltf: material \"painted\": baseColorTexture names \"paint.png\", which does not exist (ignored: textures are not read)",
-            "warning: ./tri.gltf: material \"painted\": metallic-roughness drawn as Phong (specular 0.000, shininess 1.0)",
+            "warning: ./tri.gltf: material \"brushed\": alphaMode Blend drawn opaque (alpha is not read)",
+            "warning: ./tri.gltf: material \"painted\": extension KHR_materials_sheen not supported (ignored)",
         ],
         "{stderr}"
     );

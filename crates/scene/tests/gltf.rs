@@ -1,13 +1,22 @@
 //! glTF 2.0: files built here (JSON with a base64 buffer, JSON with a .bin file, and GLB)
-//! load with their node transforms, and their materials map to ours, including
-//! KHR_materials_ior, KHR_materials_transmission (thin) and KHR_materials_volume, and what
-//! the mapping simplifies is reported. Broken files are errors, never panics.
+//! load with their node transforms, and their materials map to `Material::Pbr` with their
+//! factors, including KHR_materials_ior, KHR_materials_transmission and
+//! KHR_materials_volume, and what is not supported is reported. Broken files are errors,
+//! never panics. (Textures: tests/gltf_textures.rs.)
 
 use glam::{Mat4, Quat, Vec3};
 use scene::mesh::gltf::{self, GltfPrimitive};
 use scene::mesh::obj::Normals;
 use scene::mesh::primitives;
-use scene::{ErrorKind, Ior, Material, MeshError};
+use scene::{ErrorKind, Material, MeshError, Pbr};
+
+/// The primitive's material, which must be `Material::Pbr`.
+fn pbr(m: &Option<Material>) -> &Pbr {
+    match m {
+        Some(Material::Pbr(p)) => p,
+        m => panic!("a glTF material maps to pbr: {m:?}"),
+    }
+}
 
 fn base64(bytes: &[u8]) -> String {
     const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -153,37 +162,33 @@ fn check_document(prims: &[GltfPrimitive]) {
     let glass = by_name("glass/cube#0");
     let p = glass.transform.transform_point3(Vec3::new(0.5, 0.0, 0.0));
     assert!((p - Vec3::new(1.0, 3.0, 3.0)).length() < 1e-5, "{p}");
-    match &glass.material {
-        Some(Material::Glass(g)) => {
-            assert_eq!(g.ior, Ior::Scalar(2.0), "KHR_materials_ior");
-            assert_eq!(g.tint, Vec3::new(0.9, 1.0, 1.0), "base colour as tint");
-        }
-        m => panic!("transmission must map to glass: {m:?}"),
-    }
+    let g = pbr(&glass.material);
+    assert_eq!(g.ior, 2.0, "KHR_materials_ior");
+    assert_eq!(g.base_color, Vec3::new(0.9, 1.0, 1.0));
+    assert_eq!((g.metallic, g.transmission), (0.0, 1.0));
+    assert_eq!(
+        g.volume.map(|v| v.thickness),
+        Some(1.0),
+        "KHR_materials_volume"
+    );
     // The matrix node: translation (0, −5, 0) under the parent.
     let plain = by_name("mixed/parts#0");
     assert_eq!(
         plain.transform,
         Mat4::from_translation(Vec3::new(1.0, -3.0, 3.0))
     );
-    match &plain.material {
-        // Without KHR_materials_volume transmission is thin: it does not refract.
-        Some(Material::Glass(g)) => assert_eq!(g.ior, Ior::Scalar(1.0), "thin: unbent"),
-        m => panic!("{m:?}"),
-    }
-    match &by_name("mixed/parts#1").material {
-        Some(Material::Mirror(m)) => assert_eq!(m.tint, Vec3::new(1.0, 0.8, 0.3)),
-        m => panic!("metal must map to chrome: {m:?}"),
-    }
-    match &by_name("mixed/parts#2").material {
-        Some(Material::Phong(p)) => {
-            assert_eq!(p.color, Vec3::new(0.2, 0.4, 0.6));
-            // roughness 0.5: specular 0.35 × 0.5, shininess 2/α² − 2 with α = 0.25 → 30.
-            assert!((p.specular - 0.175).abs() < 1e-6);
-            assert!((p.shininess - 30.0).abs() < 1e-3, "{}", p.shininess);
-        }
-        m => panic!("{m:?}"),
-    }
+    // Without KHR_materials_volume transmission is thin-walled.
+    let thin = pbr(&plain.material);
+    assert_eq!((thin.transmission, thin.volume), (0.5, None));
+    assert_eq!(thin.ior, 1.5, "glTF's default index");
+    let metal = pbr(&by_name("mixed/parts#1").material);
+    assert_eq!(metal.base_color, Vec3::new(1.0, 0.8, 0.3));
+    assert_eq!((metal.metallic, metal.roughness), (1.0, 0.1));
+    let rough = pbr(&by_name("mixed/parts#2").material);
+    assert_eq!(rough.base_color, Vec3::new(0.2, 0.4, 0.6));
+    assert_eq!((rough.metallic, rough.roughness), (0.0, 0.5));
+    assert!(!rough.textures.any());
+    assert!(prims.iter().all(|p| p.material_warnings.is_empty()));
     assert_eq!(
         by_name("mixed/parts#3").material,
         None,
@@ -243,7 +248,7 @@ material = { type = "phong", color = [1, 0, 0] }
     // The object's transform applies over the file's: (1, 3, 3) + (10, 0, 0).
     let p = glass.transform.transform_point3(Vec3::new(0.5, 0.0, 0.0));
     assert!((p - Vec3::new(11.0, 3.0, 3.0)).length() < 1e-5, "{p}");
-    assert!(matches!(glass.material, Material::Glass(_)));
+    assert!(matches!(&glass.material, Material::Pbr(p) if p.transmission == 1.0));
     // Without a glTF material the default Phong; with `material` given, it overrides all.
     let bare = s
         .objects
@@ -676,69 +681,71 @@ fn a_mesh_without_normals_gets_flat_normals_as_the_spec_requires() {
 }
 
 #[test]
-fn transmission_is_thin_unless_a_volume_is_given_and_each_simplification_is_reported() {
+fn materials_map_to_pbr_and_what_is_not_supported_is_reported() {
     let materials = [
         r#"{"name": "thin", "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
             "KHR_materials_ior": {"ior": 1.5}}}"#,
         r#"{"name": "solid", "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
-            "KHR_materials_volume": {"thicknessFactor": 0.5}, "KHR_materials_ior": {"ior": 1.33}}}"#,
+            "KHR_materials_volume": {"thicknessFactor": 0.5, "attenuationDistance": 3,
+              "attenuationColor": [0.5, 0.8, 1]}, "KHR_materials_ior": {"ior": 1.33}}}"#,
         r#"{"name": "rough metal", "pbrMetallicRoughness": {"metallicFactor": 1.0, "roughnessFactor": 0.7}}"#,
-        r#"{"name": "textured", "pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 0.5,
-            "baseColorTexture": {"index": 0}}, "normalTexture": {"index": 1}}"#,
+        r#"{"name": "cutout", "alphaMode": "MASK", "emissiveFactor": [1, 2, 3],
+            "extensions": {"KHR_materials_sheen": {}, "KHR_materials_clearcoat": {},
+              "KHR_materials_emissive_strength": {"emissiveStrength": 2}}}"#,
     ];
-    let textures = r#", "textures": [{"source": 0}, {"source": 1}],
-  "images": [{"uri": "missing.png"}, {"uri": "Cargo.toml"}]"#;
+    let prims = gltf::from_slice(pyramid(&materials, "").as_bytes(), None, Normals::Auto).unwrap();
+    assert_eq!(prims.len(), 4);
+    let thin = pbr(&prims[0].material);
+    assert_eq!((thin.transmission, thin.volume, thin.ior), (1.0, None, 1.5));
+    let solid = pbr(&prims[1].material);
+    let v = solid.volume.expect("a volume");
+    assert_eq!((v.thickness, v.attenuation_distance), (0.5, 3.0));
+    assert_eq!(v.attenuation_color, Vec3::new(0.5, 0.8, 1.0));
+    assert_eq!(solid.ior, 1.33);
+    let metal = pbr(&prims[2].material);
+    assert_eq!((metal.metallic, metal.roughness), (1.0, 0.7));
+    // glTF's defaults: metallic 1, roughness 1, white.
+    let cutout = pbr(&prims[3].material);
+    assert_eq!((cutout.metallic, cutout.roughness), (1.0, 1.0));
+    assert_eq!(cutout.base_color, Vec3::ONE);
+    assert_eq!(
+        cutout.emissive,
+        Vec3::new(2.0, 4.0, 6.0),
+        "× emissiveStrength"
+    );
+    // Only what is not supported is reported, one line each, naming the material.
+    for p in &prims[..3] {
+        assert!(p.material_warnings.is_empty(), "{:?}", p.material_warnings);
+    }
+    assert_eq!(
+        prims[3].material_warnings,
+        [
+            "material \"cutout\": alphaMode Mask drawn opaque (alpha is not read)",
+            "material \"cutout\": extensions KHR_materials_clearcoat, KHR_materials_sheen not \
+             supported (ignored)"
+        ]
+    );
+    assert!(prims.iter().all(|p| p.mesh_warnings.is_empty()));
+    // A texture whose image cannot be read is an error naming the material and the slot.
+    let textured =
+        [r#"{"name": "textured", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}"#];
+    let textures = r#", "textures": [{"source": 0}], "images": [{"uri": "missing.png"}]"#;
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let prims = gltf::from_slice(
-        pyramid(&materials, textures).as_bytes(),
+    let e = gltf::from_slice(
+        pyramid(&textured, textures).as_bytes(),
         Some(dir),
         Normals::Auto,
     )
-    .unwrap();
-    assert_eq!(prims.len(), 4);
-    // KHR_materials_transmission alone is thin-walled: no refraction, index 1.
-    match &prims[0].material {
-        Some(Material::Glass(g)) => assert_eq!(g.ior, Ior::Scalar(1.0)),
-        m => panic!("thin transmission: {m:?}"),
-    }
-    // With KHR_materials_volume it is a refracting volume of the KHR_materials_ior index.
-    match &prims[1].material {
-        Some(Material::Glass(g)) => assert_eq!(g.ior, Ior::Scalar(1.33)),
-        m => panic!("volume: {m:?}"),
-    }
-    assert!(matches!(prims[2].material, Some(Material::Mirror(_))));
-    assert!(matches!(prims[3].material, Some(Material::Phong(_))));
-    let w: Vec<&Vec<String>> = prims.iter().map(|p| &p.material_warnings).collect();
-    // One line per simplification, each naming its material.
-    assert_eq!(w[0].len(), 1, "{:?}", w[0]);
+    .expect_err("the image is missing");
+    let m = e.to_string();
     assert!(
-        w[0][0].starts_with("material \"thin\": thin-walled"),
-        "{:?}",
-        w[0]
+        m.contains("material \"textured\", baseColorTexture, images[0] `missing.png`: cannot read"),
+        "{m}"
     );
-    assert_eq!(w[1].len(), 1, "{:?}", w[1]);
-    assert!(
-        w[1][0].starts_with("material \"solid\": a volume refracted once"),
-        "{:?}",
-        w[1]
-    );
-    assert_eq!(
-        w[2],
-        &vec!["material \"rough metal\": roughness 0.7 drawn as a perfect mirror (env-mapped chrome is roughness 0)".to_owned()]
-    );
-    assert_eq!(w[3].len(), 3, "{:?}", w[3]);
-    assert!(
-        w[3][0].contains("baseColorTexture names \"missing.png\", which does not exist"),
-        "{:?}",
-        w[3]
-    );
-    assert!(
-        w[3][1].contains("normalTexture \"Cargo.toml\" ignored"),
-        "{:?}",
-        w[3]
-    );
-    assert!(w[3][2].contains("drawn as Phong"), "{:?}", w[3]);
-    assert!(prims.iter().all(|p| p.mesh_warnings.is_empty()));
+    // Without a folder, an external image cannot be resolved: also an error, not a panic.
+    let e = gltf::from_slice(pyramid(&textured, textures).as_bytes(), None, Normals::Auto)
+        .expect_err("no folder");
+    assert!(e.to_string().contains("baseColorTexture"), "{e}");
 }
 
 #[test]

@@ -53,11 +53,7 @@ fn normals() -> Vec<u8> {
 
 /// Writes the model into `dir` (the baseColor image at `checker_uri`, holding
 /// `checker_bytes` at `checker_file` when given) and returns the .gltf path.
-fn write_model(
-    dir: &Path,
-    checker_uri: &str,
-    checker_file: Option<(&str, Vec<u8>)>,
-) -> PathBuf {
+fn write_model(dir: &Path, checker_uri: &str, checker_file: Option<(&str, Vec<u8>)>) -> PathBuf {
     let mut g = Gltf::default();
     for e in [
         "KHR_texture_transform",
@@ -157,8 +153,14 @@ fn textures_read_back_as_written() {
     // baseColor: sampler 0, KHR_texture_transform with its texCoord override, sRGB texels.
     let base = m.textures.base_color.as_ref().expect("baseColorTexture");
     let s = base.texture.sampler;
-    assert_eq!((s.wrap_s, s.wrap_t), (Wrap::ClampToEdge, Wrap::MirroredRepeat));
-    assert_eq!((s.mag, s.min), (MagFilter::Nearest, MinFilter::NearestMipmapNearest));
+    assert_eq!(
+        (s.wrap_s, s.wrap_t),
+        (Wrap::ClampToEdge, Wrap::MirroredRepeat)
+    );
+    assert_eq!(
+        (s.mag, s.min),
+        (MagFilter::Nearest, MinFilter::NearestMipmapNearest)
+    );
     assert_eq!(base.tex_coord, 1, "texCoord from the transform");
     let tr = base.transform.expect("transform");
     assert_eq!(tr.offset, Vec2::new(0.5, 0.0));
@@ -182,7 +184,11 @@ fn textures_read_back_as_written() {
     assert!((uv - tr.apply(Vec2::new(0.3, 0.4))).length() < 1e-7);
 
     // metallicRoughness: linear, sampler 1 (no mips), glTF's default for unset wraps.
-    let mr = m.textures.metallic_roughness.as_ref().expect("metallicRoughness");
+    let mr = m
+        .textures
+        .metallic_roughness
+        .as_ref()
+        .expect("metallicRoughness");
     assert_eq!(mr.texture.sampler.min, MinFilter::Linear);
     assert_eq!(mr.texture.sampler.wrap_s, Wrap::Repeat);
     assert!(mr.texture.mips.is_empty());
@@ -218,14 +224,29 @@ fn textures_read_back_as_written() {
         assert!((t.truncate() - Vec3::X).length() < 1e-5, "{t}");
         assert_eq!(t.w, 1.0, "dP/dv = +y = n × t");
     }
-    assert!(other.mesh.tangents.is_none(), "no normal texture, no tangents");
+    assert!(
+        other.mesh.tangents.is_none(),
+        "no normal texture, no tangents"
+    );
     assert_eq!(panel.mesh.uvs1.as_ref().unwrap()[2], Vec2::new(2.0, 2.0));
 
     // What is not supported is reported, naming the material.
-    assert!(panel.material_warnings.is_empty(), "{:?}", panel.material_warnings);
-    assert_eq!(other.material_warnings.len(), 1, "{:?}", other.material_warnings);
+    assert!(
+        panel.material_warnings.is_empty(),
+        "{:?}",
+        panel.material_warnings
+    );
+    assert_eq!(
+        other.material_warnings.len(),
+        1,
+        "{:?}",
+        other.material_warnings
+    );
     let w = &other.material_warnings[0];
-    assert!(w.contains("material \"shared\": alphaMode Blend drawn opaque"), "{w}");
+    assert!(
+        w.contains("material \"shared\": alphaMode Blend drawn opaque"),
+        "{w}"
+    );
     assert!(w.starts_with(&path.display().to_string()), "{w}");
 }
 
@@ -245,7 +266,10 @@ fn texture_errors_name_the_file_material_slot_and_image() {
     let path = write_model(&models, "tex/nothere.png", None);
     let m = load_error(&path);
     // (Either material may be read first: both name the image.)
-    assert!(m.starts_with(&format!("{}: material \"", path.display())), "{m}");
+    assert!(
+        m.starts_with(&format!("{}: material \"", path.display())),
+        "{m}"
+    );
     assert!(
         m.contains("\", baseColorTexture, images[0] `tex/nothere.png`: "),
         "{m}"
@@ -257,7 +281,10 @@ fn texture_errors_name_the_file_material_slot_and_image() {
     junk.extend([7u8; 40]);
     let path = write_model(&models, "tex/broken.png", Some(("tex/broken.png", junk)));
     let m = load_error(&path);
-    assert!(m.starts_with(&format!("{}: material \"", path.display())), "{m}");
+    assert!(
+        m.starts_with(&format!("{}: material \"", path.display())),
+        "{m}"
+    );
     assert!(
         m.contains("\", baseColorTexture, images[0] `tex/broken.png`: cannot decode"),
         "{m}"
@@ -275,7 +302,10 @@ fn texture_errors_name_the_file_material_slot_and_image() {
     std::fs::write(dir.path().join("outside.png"), png(8, 8, &checker())).unwrap();
     let path = write_model(&models, "../outside.png", None);
     let m = load_error(&path);
-    assert!(m.starts_with(&format!("{}: material \"", path.display())), "{m}");
+    assert!(
+        m.starts_with(&format!("{}: material \"", path.display())),
+        "{m}"
+    );
     assert!(
         m.contains("\", baseColorTexture, images[0] `../outside.png`: "),
         "{m}"
@@ -288,7 +318,10 @@ fn texture_errors_name_the_file_material_slot_and_image() {
     )
     .unwrap();
     let e = scene::load(dir.path().join("s.toml")).expect_err("the texture is outside");
-    assert!(e.to_string().contains("leads out of the model's folder"), "{e}");
+    assert!(
+        e.to_string().contains("leads out of the model's folder"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -301,7 +334,9 @@ fn file_tangents_are_used_and_broken_ones_replaced() {
         let mut g = Gltf::default();
         let img = g.image_data_uri(&png(4, 4, &normals()), "image/png");
         let t = g.texture(img, None);
-        let m = g.material(&format!(r#"{{"name": "bumpy", "normalTexture": {{"index": {t}}}}}"#));
+        let m = g.material(&format!(
+            r#"{{"name": "bumpy", "normalTexture": {{"index": {t}}}}}"#
+        ));
         g.mesh(
             "q",
             &Vertices {
@@ -320,13 +355,19 @@ fn file_tangents_are_used_and_broken_ones_replaced() {
     let prims = gltf::from_slice(build(&given).as_bytes(), Some(dir.path()), Normals::Auto)
         .unwrap_or_else(|e| panic!("{e}"));
     let t = prims[0].mesh.tangents.as_ref().unwrap();
-    assert!(t.iter().all(|t| *t == glam::Vec4::new(0.0, 1.0, 0.0, -1.0)), "{t:?}");
+    assert!(
+        t.iter().all(|t| *t == glam::Vec4::new(0.0, 1.0, 0.0, -1.0)),
+        "{t:?}"
+    );
     // Zero tangents: replaced by MikkTSpace's, with a warning.
     let zero = vec![glam::Vec4::ZERO; 4];
     let prims = gltf::from_slice(build(&zero).as_bytes(), Some(dir.path()), Normals::Auto)
         .unwrap_or_else(|e| panic!("{e}"));
     let t = prims[0].mesh.tangents.as_ref().unwrap();
-    assert!(t.iter().all(|t| (t.truncate() - Vec3::X).length() < 1e-5), "{t:?}");
+    assert!(
+        t.iter().all(|t| (t.truncate() - Vec3::X).length() < 1e-5),
+        "{t:?}"
+    );
     assert!(
         prims[0].mesh_warnings[0].contains("MikkTSpace tangents used instead"),
         "{:?}",

@@ -114,10 +114,19 @@ fn linear_weights_the_four_texels_around_u_minus_a_half() {
 fn mip_sizes_follow_gl_and_every_level_keeps_the_mean() {
     // A checker of 8-texel squares, 0.2 and 0.8: every level's mean is 0.5, and levels
     // down to 8x8 texels are still exact two-value checkers averaged to 0.5 below.
-    let s = sampler(Wrap::Repeat, MagFilter::Linear, MinFilter::LinearMipmapLinear);
-    let t = texture(64, 64, s, |i, j| {
-        if (i / 8 + j / 8) % 2 == 0 { 0.2 } else { 0.8 }
-    });
+    let s = sampler(
+        Wrap::Repeat,
+        MagFilter::Linear,
+        MinFilter::LinearMipmapLinear,
+    );
+    let t = texture(
+        64,
+        64,
+        s,
+        |i, j| {
+            if (i / 8 + j / 8) % 2 == 0 { 0.2 } else { 0.8 }
+        },
+    );
     assert_eq!(t.level_count(), 7, "64 → 32 → … → 1");
     for d in 0..t.level_count() {
         let (w, h, texels) = t.level(d);
@@ -156,7 +165,11 @@ fn mip_sizes_follow_gl_and_every_level_keeps_the_mean() {
 
 #[test]
 fn level_of_detail_is_gl_formula() {
-    let s = sampler(Wrap::Repeat, MagFilter::Linear, MinFilter::LinearMipmapLinear);
+    let s = sampler(
+        Wrap::Repeat,
+        MagFilter::Linear,
+        MinFilter::LinearMipmapLinear,
+    );
     let t = texture(64, 32, s, |i, j| ((i * 5 + j * 3) % 11) as f32);
     // The GL formula in f64 on known and pseudo-random derivatives.
     let mut x = 0x1234_5678u32;
@@ -191,7 +204,10 @@ fn level_of_detail_is_gl_formula() {
     let uv = Vec2::new(0.3, 0.6);
     let halfway = 0.5 * (t.sample_lod(uv, 1.0) + t.sample_lod(uv, 2.0));
     let got = t.sample_grad(uv, dx, dy);
-    assert!((got - halfway).abs().max_element() < 1e-4, "{got} vs {halfway}");
+    assert!(
+        (got - halfway).abs().max_element() < 1e-4,
+        "{got} vs {halfway}"
+    );
     // Magnification (λ ≤ 0) reads level 0 with the mag filter, as `sample` does.
     let tiny = Vec2::new(0.1 / 64.0, 0.0);
     assert_eq!(t.sample_grad(uv, tiny, tiny), t.sample(uv));
@@ -210,12 +226,8 @@ fn mipmap_nearest_picks_ceil_lambda_plus_half_minus_one_and_c_is_half() {
             m.texels.fill(Vec4::splat((d + 1) as f32));
         }
         let rho = 2f32.powf(lambda);
-        t.sample_grad(
-            Vec2::splat(0.3),
-            Vec2::new(rho / 16.0, 0.0),
-            Vec2::ZERO,
-        )
-        .x
+        t.sample_grad(Vec2::splat(0.3), Vec2::new(rho / 16.0, 0.0), Vec2::ZERO)
+            .x
     };
     // d = ⌈λ + ½⌉ − 1: λ 1.4 → 1, 1.6 → 2, 0.6 → 1, 9 → 4 (the last level).
     for (lambda, want) in [(1.4, 1.0), (1.6, 2.0), (0.6, 1.0), (9.0, 4.0)] {
@@ -228,9 +240,18 @@ fn mipmap_nearest_picks_ceil_lambda_plus_half_minus_one_and_c_is_half() {
     // c = 0.5 for LINEAR magnification with a NEAREST_MIPMAP_* minification: λ 0.4 is
     // still magnification (level 0); with NEAREST magnification c = 0, so λ 0.4 is
     // minification with d = ⌈0.9⌉ − 1 = 0, and λ 0.6 reads level 1 in both.
-    assert_eq!(check(MinFilter::NearestMipmapNearest, MagFilter::Linear, 0.4), 0.0);
-    assert_eq!(check(MinFilter::NearestMipmapNearest, MagFilter::Nearest, 0.4), 0.0);
-    assert_eq!(check(MinFilter::NearestMipmapNearest, MagFilter::Linear, 0.6), 1.0);
+    assert_eq!(
+        check(MinFilter::NearestMipmapNearest, MagFilter::Linear, 0.4),
+        0.0
+    );
+    assert_eq!(
+        check(MinFilter::NearestMipmapNearest, MagFilter::Nearest, 0.4),
+        0.0
+    );
+    assert_eq!(
+        check(MinFilter::NearestMipmapNearest, MagFilter::Linear, 0.6),
+        1.0
+    );
     assert_eq!(
         TextureSampler {
             mag: MagFilter::Linear,
@@ -341,7 +362,11 @@ fn texture_transform_picks_the_set_and_transforms_points_and_derivatives() {
     let t = Arc::new(texture(
         4,
         4,
-        sampler(Wrap::Repeat, MagFilter::Linear, MinFilter::LinearMipmapLinear),
+        sampler(
+            Wrap::Repeat,
+            MagFilter::Linear,
+            MinFilter::LinearMipmapLinear,
+        ),
         |i, j| (i + 4 * j) as f32,
     ));
     let rotate = TextureTransform {
@@ -458,17 +483,17 @@ fn mikktspace_tangents_are_dp_du() {
         assert_eq!(tk.w, -1.0, "{p}");
         let phi = p.x.atan2(p.z);
         let want = Vec3::new(phi.cos(), 0.0, -phi.sin());
-        assert!((tk.truncate() - want).length() < 0.02, "{p}: {tk} vs {want}");
+        assert!(
+            (tk.truncate() - want).length() < 0.02,
+            "{p}: {tk} vs {want}"
+        );
         checked += 1;
     }
     assert!(checked > 400, "{checked}");
     // No uvs: an error, not a panic.
-    let mut bare = Mesh::with_smooth_normals(
-        vec![Vec3::ZERO, Vec3::X, Vec3::Y],
-        None,
-        vec![[0, 1, 2]],
-    )
-    .unwrap();
+    let mut bare =
+        Mesh::with_smooth_normals(vec![Vec3::ZERO, Vec3::X, Vec3::Y], None, vec![[0, 1, 2]])
+            .unwrap();
     assert!(bare.generate_tangents().is_err());
 }
 
@@ -493,7 +518,13 @@ fn tangents_are_validated_like_normals() {
     let mut m = good.clone();
     m.transform(glam::Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)));
     m.validate().unwrap();
-    for (a, b) in m.tangents.as_ref().unwrap().iter().zip(good.tangents.as_ref().unwrap()) {
+    for (a, b) in m
+        .tangents
+        .as_ref()
+        .unwrap()
+        .iter()
+        .zip(good.tangents.as_ref().unwrap())
+    {
         assert_eq!(a.w, -b.w);
     }
 }
