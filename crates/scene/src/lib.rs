@@ -44,6 +44,7 @@ pub mod mirror;
 pub mod object;
 pub mod optics;
 pub mod pbr;
+pub mod pbr_textured;
 pub mod scene_environment;
 pub mod settings;
 mod summary;
@@ -66,11 +67,12 @@ pub use mesh::{Aabb, Mesh};
 pub use mirror::{Mirror, TintMode};
 pub use object::Object;
 pub use pbr::{PbrSample, PbrTextures, Volume};
+pub use pbr_textured::PbrPoint;
 pub use scene_environment::{EnvironmentError, IblProvenance, MapShape, SceneEnvironment};
 pub use settings::{
     EnvProjection, EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size,
 };
-pub use texture::{Texture, TextureRef, TextureSampler, TextureTransform};
+pub use texture::{TexCoords, TexCoords4, Texture, TextureRef, TextureSampler, TextureTransform};
 
 /// Everything to render: a camera, the environment at infinity, lights, objects and planar
 /// mirrors, and settings.

@@ -1,5 +1,5 @@
-//! What a scene takes in memory before any renderer adds its own buffers: its meshes (read
-//! already) and the environment maps it names (from their headers, before they are loaded).
+//! What a scene takes in memory before any renderer adds its own buffers: its meshes and
+//! material textures (read already) and the environment maps it names (from their headers, before they are loaded).
 //! The rasterizer and the ray tracer each add what they allocate on top
 //! (`render::memory`, `trace::memory`) and check the sum against the job's limit
 //! ([`budget::Estimate::check`]).
@@ -33,6 +33,23 @@ pub fn estimate(scene: &Scene) -> Result<Estimate, EnvironmentError> {
         }
     }
     e.add(format!("{count} meshes"), bytes);
+    // Material textures (decoded with their mips when the scene was read), each shared
+    // texture once.
+    let mut textures = HashSet::new();
+    let (mut tcount, mut tbytes) = (0usize, 0u64);
+    for o in &scene.objects {
+        if let crate::Material::Pbr(p) = &o.material {
+            for (_, t) in p.textures.iter() {
+                if textures.insert(Arc::as_ptr(&t.texture)) {
+                    tcount += 1;
+                    tbytes += t.texture.heap_bytes();
+                }
+            }
+        }
+    }
+    if tcount > 0 {
+        e.add(format!("{tcount} material textures"), tbytes);
+    }
     match &scene.environment.source {
         EnvironmentSource::File { path, origin, .. } => {
             let pixels = envmap::io::envmap_pixels(path)

@@ -222,7 +222,8 @@ fn textures_read_back_as_written() {
     let tangents = panel.mesh.tangents.as_ref().expect("tangents generated");
     for t in tangents {
         assert!((t.truncate() - Vec3::X).length() < 1e-5, "{t}");
-        assert_eq!(t.w, 1.0, "dP/dv = +y = n × t");
+        // v rises along +y here, so the image's up (−v) is −y = −(n × t).
+        assert_eq!(t.w, -1.0, "dP/dv = +y = n × t");
     }
     assert!(
         other.mesh.tangents.is_none(),

@@ -435,7 +435,8 @@ fn texture_transform_picks_the_set_and_transforms_points_and_derivatives() {
 #[test]
 fn mikktspace_tangents_are_dp_du() {
     // A planar patch P(u, v) = u a + v b (a, b not orthogonal): dP/du = a exactly, and the
-    // bitangent's side is b's: w = +1 here, −1 with v mirrored.
+    // bitangent w · (n × t) points toward decreasing v (glTF's image up), −b's side:
+    // w = −1 here, +1 with v mirrored.
     let a = Vec3::new(2.0, 1.0, 0.0);
     let b = Vec3::new(-0.5, 1.5, 0.0);
     for mirrored in [false, true] {
@@ -463,14 +464,14 @@ fn mikktspace_tangents_are_dp_du() {
                 (tk.truncate() - a.normalize()).length() < 1e-5,
                 "{mirrored}: tangent {k} {tk}"
             );
-            assert_eq!(tk.w, if mirrored { -1.0 } else { 1.0 }, "{mirrored}");
+            assert_eq!(tk.w, if mirrored { 1.0 } else { -1.0 }, "{mirrored}");
         }
     }
     // The UV sphere: u = j / segments runs along φ, so the tangent is ∂P/∂φ normalized,
     // (cos φ, 0, −sin φ), at every vertex but the poles' rings (whose corners average in
     // the pole triangles, where u is degenerate) and the seam's (whose triangles lie on one
-    // side only, so their chords lean by half a segment); v runs south, against n × t, so
-    // w = −1.
+    // side only, so their chords lean by half a segment); v runs south, so the bitangent
+    // points north, along n × t: w = +1.
     let mut s = scene::mesh::primitives::uv_sphere(1.0, 32, 16);
     s.generate_tangents().unwrap();
     s.validate().unwrap();
@@ -480,7 +481,7 @@ fn mikktspace_tangents_are_dp_du() {
         if p.y.abs() > 0.95 || (p.x.abs() < 1e-4 && p.z > 0.0) {
             continue;
         }
-        assert_eq!(tk.w, -1.0, "{p}");
+        assert_eq!(tk.w, 1.0, "{p}");
         let phi = p.x.atan2(p.z);
         let want = Vec3::new(phi.cos(), 0.0, -phi.sin());
         assert!(
@@ -526,5 +527,110 @@ fn tangents_are_validated_like_normals() {
         .zip(good.tangents.as_ref().unwrap())
     {
         assert_eq!(a.w, -b.w);
+    }
+}
+
+/// A 1x1 texture of `c` (coded), nearest, no mips.
+fn constant(c: Vec4) -> TextureRef {
+    TextureRef {
+        texture: Arc::new(
+            Texture::new(
+                "c",
+                1,
+                1,
+                vec![c],
+                sampler(Wrap::Repeat, MagFilter::Nearest, MinFilter::Nearest),
+            )
+            .unwrap(),
+        ),
+        tex_coord: 0,
+        transform: None,
+    }
+}
+
+#[test]
+fn pbr_textures_multiply_their_factors_and_the_normal_map_tilts_in_the_tangent_frame() {
+    use scene::Pbr;
+    let mut m = Pbr {
+        base_color: Vec3::new(0.8, 0.5, 1.0),
+        metallic: 0.5,
+        roughness: 0.6,
+        emissive: Vec3::new(2.0, 1.0, 0.0),
+        occlusion_strength: 0.5,
+        transmission: 0.4,
+        normal_scale: 1.0,
+        ..Pbr::default()
+    };
+    let tc = TexCoords::default();
+    // Without textures: the factors.
+    let p = m.sample_at(&tc);
+    assert_eq!(p.sample.base_color, m.base_color);
+    assert_eq!((p.occlusion, p.transmission), (1.0, 0.4));
+    m.textures.base_color = Some(constant(Vec4::new(0.5, 0.5, 0.25, 1.0)));
+    m.textures.metallic_roughness = Some(constant(Vec4::new(0.0, 0.5, 0.25, 1.0)));
+    m.textures.occlusion = Some(constant(Vec4::new(0.2, 0.0, 0.0, 1.0)));
+    m.textures.emissive = Some(constant(Vec4::new(0.5, 1.0, 1.0, 1.0)));
+    m.textures.transmission = Some(constant(Vec4::new(0.5, 0.0, 0.0, 1.0)));
+    let p = m.sample_at(&tc);
+    assert_eq!(p.sample.base_color, Vec3::new(0.4, 0.25, 0.25));
+    assert_eq!((p.sample.roughness, p.sample.metallic), (0.3, 0.125));
+    // 1 + 0.5 (0.2 − 1) = 0.6.
+    assert!((p.occlusion - 0.6).abs() < 1e-6);
+    assert_eq!(p.emissive, Vec3::new(1.0, 1.0, 0.0));
+    assert_eq!(p.transmission, 0.2);
+    // The normal map: (0.5, 0.5, 1) is the unperturbed normal; (1, 0.5, 0.5) is +t;
+    // (0.5, 1, 0.5) is +b = w (n × t).
+    let n = Vec3::Z;
+    let tangent = Vec4::new(1.0, 0.0, 0.0, -1.0);
+    assert_eq!(m.shading_normal(n, tangent, &tc), n, "no normal texture");
+    for (c, want) in [
+        (Vec4::new(0.5, 0.5, 1.0, 1.0), n),
+        (Vec4::new(1.0, 0.5, 0.5, 1.0), Vec3::X),
+        (Vec4::new(0.5, 1.0, 0.5, 1.0), -Vec3::Y), // w = −1: b = −(z × x)
+    ] {
+        m.textures.normal = Some(constant(c));
+        let got = m.shading_normal(n, tangent, &tc);
+        assert!((got - want).length() < 1e-6, "{c}: {got}");
+    }
+    // A 45° tilt toward +t, halved by normal_scale 0.5: atan(0.5).
+    m.textures.normal = Some(constant(Vec4::new(1.0, 0.5, 1.0, 1.0)));
+    m.normal_scale = 0.5;
+    let got = m.shading_normal(n, tangent, &tc);
+    assert!((got - Vec3::new(0.5, 0.0, 1.0).normalize()).length() < 1e-6);
+    // Four lanes, bit for bit.
+    m.textures.normal = Some(TextureRef {
+        texture: Arc::new(texture(8, 8, TextureSampler::default(), |i, j| {
+            (i * 8 + j) as f32 / 64.0
+        })),
+        tex_coord: 0,
+        transform: None,
+    });
+    let mut rng = Rng(99);
+    for _ in 0..50 {
+        let tc4 = TexCoords4 {
+            u: [rng.vec4(1.0), rng.vec4(1.0)],
+            v: [rng.vec4(1.0), rng.vec4(1.0)],
+            dudx: [rng.vec4(0.2); 2],
+            dvdx: [rng.vec4(0.2); 2],
+            dudy: [rng.vec4(0.2); 2],
+            dvdy: [rng.vec4(0.2); 2],
+        };
+        let ns = [0, 1, 2, 3].map(|_| Vec3::new(rng.next(1.0), rng.next(1.0), 1.0).normalize());
+        let ts = [0, 1, 2, 3].map(|_| Vec4::new(1.0, rng.next(0.3), 0.0, 1.0));
+        let lanes = m.sample_at4(&tc4);
+        let normals = m.shading_normal4(ns, ts, &tc4);
+        for k in 0..4 {
+            let tc = TexCoords {
+                uv: [0, 1].map(|s| Vec2::new(tc4.u[s][k], tc4.v[s][k])),
+                duv_dx: [0, 1].map(|s| Vec2::new(tc4.dudx[s][k], tc4.dvdx[s][k])),
+                duv_dy: [0, 1].map(|s| Vec2::new(tc4.dudy[s][k], tc4.dvdy[s][k])),
+            };
+            assert_eq!(lanes[k], m.sample_at(&tc));
+            let one = m.shading_normal(ns[k], ts[k], &tc);
+            assert_eq!(
+                normals[k].to_array().map(f32::to_bits),
+                one.to_array().map(f32::to_bits)
+            );
+        }
     }
 }

@@ -77,7 +77,8 @@ pub struct Mesh {
     pub uvs1: Option<Vec<Vec2>>,
     /// Tangents, one per position, when the mesh has them (glTF `TANGENT`): `xyz` a unit
     /// vector along increasing u (of `uvs`), `w = ±1` the handedness, the bitangent being
-    /// `w · (normal × xyz)`. From the file, or [`Mesh::generate_tangents`] (MikkTSpace).
+    /// `w · (normal × xyz)` and pointing toward decreasing v (the image's up, a normal
+    /// texture's +Y). From the file, or [`Mesh::generate_tangents`] (MikkTSpace).
     pub tangents: Option<Vec<Vec4>>,
     /// Triangles as vertex indices, counter-clockwise seen from the front (outside).
     pub triangles: Vec<[u32; 3]>,

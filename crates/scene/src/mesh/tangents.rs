@@ -4,6 +4,12 @@
 //! `TANGENT` (§3.7.2.1: "client implementations SHOULD calculate tangents using default
 //! MikkTSpace algorithms").
 //!
+//! The handedness follows glTF's files: the bitangent `w · (n × t)` points toward
+//! decreasing v, the image's up, which is +Y of a normal texture ("+Y is up", glTF 2.0
+//! §3.9.3). glTF's v runs down the image, so MikkTSpace is given `(u, 1 − v)`: that is what
+//! exporters compute in their v-up space before writing glTF's v (Blender's exporter does),
+//! and it changes only the sign of `w`.
+//!
 //! MikkTSpace gives one tangent per triangle corner. Corners that share a vertex get the
 //! same tangent except where the tangent frame is discontinuous (a uv seam, a mirrored
 //! half); there the vertex is split, as a glTF exporter does, so every vertex carries one
@@ -53,7 +59,8 @@ impl mikktspace::Geometry for Geometry<'_> {
     }
     fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
         let i = self.vertex(face, vert);
-        self.uvs.get(i).copied().unwrap_or(Vec2::ZERO).to_array()
+        let uv = self.uvs.get(i).copied().unwrap_or(Vec2::ZERO);
+        [uv.x, 1.0 - uv.y]
     }
     fn set_tangent_encoded(&mut self, tangent: [f32; 4], face: usize, vert: usize) {
         if let Some(c) = self.out.get_mut(face).and_then(|t| t.get_mut(vert)) {

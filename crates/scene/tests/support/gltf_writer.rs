@@ -70,6 +70,17 @@ impl Gltf {
     /// A mesh of one primitive with `material`, placed by a node of its own; returns the
     /// mesh index.
     pub fn mesh(&mut self, name: &str, v: &Vertices, material: Option<usize>) -> usize {
+        self.mesh_at(name, v, material, Vec3::ZERO)
+    }
+
+    /// [`Gltf::mesh`], its node translated by `at`.
+    pub fn mesh_at(
+        &mut self,
+        name: &str,
+        v: &Vertices,
+        material: Option<usize>,
+        at: Vec3,
+    ) -> usize {
         let mut attrs = Vec::new();
         let flat3 = |a: &[Vec3]| a.iter().flat_map(|p| p.to_array()).collect::<Vec<f32>>();
         let flat2 = |a: &[Vec2]| a.iter().flat_map(|p| p.to_array()).collect::<Vec<f32>>();
@@ -110,8 +121,13 @@ impl Gltf {
             attrs.join(", ")
         ));
         let mesh = self.meshes.len() - 1;
+        let t = if at == Vec3::ZERO {
+            String::new()
+        } else {
+            format!(r#", "translation": [{}, {}, {}]"#, at.x, at.y, at.z)
+        };
         self.nodes
-            .push(format!(r#"{{"name": "{name}", "mesh": {mesh}}}"#));
+            .push(format!(r#"{{"name": "{name}", "mesh": {mesh}{t}}}"#));
         mesh
     }
 
