@@ -3,6 +3,10 @@
 //! (`docs/scene-format.md`), with built-in primitives, Wavefront OBJ and glTF meshes, and a
 //! built-in default scene.
 //!
+//! Material textures live here too ([`texture`]: GL's sampling, mip chains and level of
+//! detail; [`pbr_textured`]: a pbr material's textures applied at a point, and its normal
+//! map), read from glTF files with the meshes.
+//!
 //! This crate describes; it does not rasterize or trace. Environment maps are named (a
 //! resolved path, the embedded HDRI's bytes, or a procedural function) and loaded here with
 //! the envmap crate ([`SceneEnvironment`]), so that the rasterizer and the ray tracer sample
