@@ -396,7 +396,7 @@ impl Texture {
     ) -> Result<Texture, TextureError> {
         let name = name.into();
         Self::check_size(&name, width, height, rgba.len() as u64 / 4, "bytes")?;
-        if rgba.len() % 4 != 0 {
+        if !rgba.len().is_multiple_of(4) {
             return Err(TextureError::WrongLength {
                 name,
                 width,
@@ -533,8 +533,8 @@ impl Texture {
     /// Which levels a lookup at level of detail `lambda` reads (GL §8.14.3, §8.15).
     fn choose(&self, lambda: f32) -> Choice {
         let s = self.sampler;
-        // `!(λ > c)`: NaN derivatives magnify rather than read an undefined level.
-        if !(lambda > s.mag_threshold()) {
+        // NaN derivatives magnify rather than read an undefined level.
+        if lambda.is_nan() || lambda <= s.mag_threshold() {
             return Choice::One {
                 level: 0,
                 linear: s.mag == MagFilter::Linear,

@@ -2,6 +2,7 @@
 //! values worked out by hand), the level of detail against the GL 4.6 formula (§8.14), the
 //! mip chain's sizes and means, the sRGB EOTF, the 4-lane lookups bit for bit against the
 //! scalar ones, `KHR_texture_transform`, and MikkTSpace tangents against dP/du.
+#![allow(clippy::needless_range_loop)] // lane k of several arrays side by side
 
 use std::f32::consts::FRAC_PI_2;
 use std::sync::Arc;

@@ -33,7 +33,7 @@ pub struct Vertices<'a> {
 impl Gltf {
     /// A buffer view of `bytes` (4-byte aligned).
     pub fn view(&mut self, bytes: &[u8]) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
