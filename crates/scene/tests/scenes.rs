@@ -181,25 +181,24 @@ fn technique_scenes_say_what_they_demonstrate() {
         .filter(|o| o.name.starts_with("cubes/"))
         .collect();
     assert_eq!(parts.len(), 2);
-    // The glass cube has KHR_materials_transmission and no KHR_materials_volume: thin, so
-    // unbent (index 1), and its index of 1.45 named in the warning that says so.
+    // Both map to pbr: the glass cube transmits (KHR_materials_transmission, the index
+    // 1.45 of KHR_materials_ior) without KHR_materials_volume, so it is thin-walled; the
+    // other is a polished metal. Nothing is simplified, so nothing is reported.
+    let pbr = |o: &&scene::Object| match &o.material {
+        Material::Pbr(p) => (**p).clone(),
+        m => panic!("{}: {m:?}", o.name),
+    };
+    assert!(parts.iter().map(pbr).any(|p| p.transmission == 1.0
+        && p.ior == 1.45
+        && p.volume.is_none()
+        && p.roughness == 0.0));
     assert!(
         parts
             .iter()
-            .any(|o| matches!(o.material, Material::Glass(ref g) if g.ior.mean() == 1.0))
+            .map(pbr)
+            .any(|p| p.metallic == 1.0 && p.roughness == 0.2 && p.transmission == 0.0)
     );
-    assert!(
-        gltf.warnings
-            .iter()
-            .any(|w| w.contains("thin-walled") && w.contains("index 1.45")),
-        "{:?}",
-        gltf.warnings
-    );
-    assert!(
-        parts
-            .iter()
-            .any(|o| matches!(o.material, Material::Mirror(_)))
-    );
+    assert!(gltf.warnings.is_empty(), "{:?}", gltf.warnings);
 }
 
 /// `T(c) Ry(deg) S(s)` as gl_reference.py builds it, in f64, rounded once.
