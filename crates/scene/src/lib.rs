@@ -3,6 +3,10 @@
 //! (`docs/scene-format.md`), with built-in primitives, Wavefront OBJ and glTF meshes, and a
 //! built-in default scene.
 //!
+//! Material textures live here too ([`texture`]: GL's sampling, mip chains and level of
+//! detail; [`pbr_textured`]: a pbr material's textures applied at a point, and its normal
+//! map), read from glTF files with the meshes.
+//!
 //! This crate describes; it does not rasterize or trace. Environment maps are named (a
 //! resolved path, the embedded HDRI's bytes, or a procedural function) and loaded here with
 //! the envmap crate ([`SceneEnvironment`]), so that the rasterizer and the ray tracer sample
@@ -44,6 +48,7 @@ pub mod mirror;
 pub mod object;
 pub mod optics;
 pub mod pbr;
+pub mod pbr_textured;
 pub mod scene_environment;
 pub mod settings;
 mod summary;
@@ -66,11 +71,12 @@ pub use mesh::{Aabb, Mesh};
 pub use mirror::{Mirror, TintMode};
 pub use object::Object;
 pub use pbr::{PbrSample, PbrTextures, Volume};
+pub use pbr_textured::PbrPoint;
 pub use scene_environment::{EnvironmentError, IblProvenance, MapShape, SceneEnvironment};
 pub use settings::{
     EnvProjection, EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size,
 };
-pub use texture::{Texture, TextureRef, TextureSampler, TextureTransform};
+pub use texture::{TexCoords, TexCoords4, Texture, TextureRef, TextureSampler, TextureTransform};
 
 /// Everything to render: a camera, the environment at infinity, lights, objects and planar
 /// mirrors, and settings.
