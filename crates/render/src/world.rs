@@ -155,6 +155,11 @@ pub(crate) fn draw_world<'a>(
                     sky: ctx.sky,
                     sampler: ctx.sampler,
                     dfg: ibl.dfg.row(material.roughness),
+                    handedness: if front_face(model_matrix) == Winding::Clockwise {
+                        -1.0
+                    } else {
+                        1.0
+                    },
                 };
                 frame.draw(&state, shader, count, tris)?;
                 continue;

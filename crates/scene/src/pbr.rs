@@ -300,8 +300,9 @@ mod tests {
                 }
             }
             assert!(sum.max_element() <= 1.01, "{metallic} {roughness}: {sum}");
-            // And it is not nothing: a white metal reflects most of the light.
-            assert!(sum.min_element() >= 0.6, "{metallic} {roughness}: {sum}");
+            // And it is not nothing: even the roughest white metal keeps its single-scattering
+            // albedo (about 0.4 at N·V = 0.8 for roughness 1).
+            assert!(sum.min_element() >= 0.3, "{metallic} {roughness}: {sum}");
         }
     }
 

@@ -30,7 +30,9 @@
 use std::f32::consts::PI;
 use std::sync::OnceLock;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
+use scene::pbr_textured::PbrPoint;
+use scene::texture::TexCoords;
 use scene::{Pbr, PbrSample, optics};
 
 use crate::ray::Ray;
@@ -113,12 +115,19 @@ pub fn integrate_albedo(nov: f32, alpha: f32, samples: u32) -> f32 {
     (sum / samples as f64) as f32
 }
 
-/// The inputs of the BRDF at a hit. **The one place textures enter:** today the factors
-/// alone (`PbrSample::of`); the textured sample will be built here from the hit's `uv`
-/// ([`SurfaceHit::uv`]) and `m.textures`.
-fn material_at(m: &Pbr, hit: &SurfaceHit) -> PbrSample {
-    let _ = hit.uv;
-    PbrSample::of(m)
+/// The material at a hit, its textures read at the hit's first uv set
+/// ([`SurfaceHit::uv`]; a texture of the second set reads the first too) at their finest
+/// level: a ray has no screen footprint (the pixel's samples average instead). Occlusion
+/// is left out: the tracer finds what occludes.
+fn material_at(m: &Pbr, hit: &SurfaceHit) -> PbrPoint {
+    if !m.textures.any() {
+        return m.sample_at(&TexCoords::default());
+    }
+    let uv = hit.uv.unwrap_or(Vec2::ZERO);
+    m.sample_at(&TexCoords {
+        uv: [uv, uv],
+        ..TexCoords::default()
+    })
 }
 
 /// The lobes at one shading point, for evaluation and sampling.
@@ -134,7 +143,7 @@ struct Lobes {
 }
 
 impl Lobes {
-    fn new(m: &Pbr, mat: PbrSample, nov: f32) -> Lobes {
+    fn new(m: &Pbr, mat: PbrSample, transmission: f32, nov: f32) -> Lobes {
         let f0 = mat.f0();
         let comp = if m.energy_compensation {
             let e = specular_albedo(nov, mat.roughness).max(1e-3);
@@ -142,7 +151,7 @@ impl Lobes {
         } else {
             Vec3::ONE
         };
-        let transmission = m.transmission.clamp(0.0, 1.0);
+        let transmission = transmission.clamp(0.0, 1.0);
         let f = scene::pbr::fresnel_schlick(f0, nov);
         let ws = (f * comp).element_sum();
         let wd = ((Vec3::ONE - f) * mat.diffuse_color()).element_sum() * (1.0 - transmission);
@@ -221,13 +230,14 @@ impl Integrator<'_> {
         // A smooth normal turned away from the viewer (near silhouettes) gives way to the
         // face's.
         let n = if sn.dot(v) > 0.0 { sn } else { ng };
-        let mut out = m.emissive;
+        let point = material_at(m, hit);
+        let mut out = point.emissive;
         let nov = n.dot(v);
         if nov <= 0.0 {
             return out;
         }
-        let mat = material_at(m, hit);
-        let lobes = Lobes::new(m, mat, nov);
+        let mat = point.sample;
+        let lobes = Lobes::new(m, mat, point.transmission, nov);
 
         for light in &self.scene.lights {
             let (l, c) = light.incident(p);
@@ -370,7 +380,7 @@ impl Integrator<'_> {
             ..s
         };
         let reflect = keep_above(optics::reflect_incident(d, n), ng);
-        let ior = material_at(m, hit).ior.max(1.0);
+        let ior = material_at(m, hit).sample.ior.max(1.0);
         let inner = match interface(d, n, false, ior, true) {
             (_, None) => self.radiance(&spawn(hit.point, ng, reflect), next, rng, rays),
             (f, Some(t)) => {

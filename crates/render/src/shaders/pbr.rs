@@ -25,9 +25,11 @@ use envmap::ibl::dfg::{DfgRow, DfgTable, energy_compensation};
 use envmap::ibl::sh::Sh9;
 use envmap::lanes::Vec3x4;
 use envmap::{CubeMap, Environment, Filter, Sampler};
-use glam::{Mat3, Vec3, Vec3A, Vec4};
+use glam::{Mat3, Vec2, Vec3, Vec3A, Vec4};
 use raster::{ClipVertex, Fragment, Quad, Shader};
-use scene::{Mesh, Pbr, PbrSample};
+use scene::pbr_textured::PbrPoint;
+use scene::texture::{TexCoords, TexCoords4};
+use scene::{Mesh, Pbr};
 
 use super::{Lights, ModelUniforms, ViewUniforms};
 
@@ -86,47 +88,97 @@ pub struct PbrShader<'a> {
     pub sky: &'a dyn Environment,
     /// Its filtering.
     pub sampler: Sampler,
-    /// The DFG table at the material's roughness.
+    /// The DFG table at the material's roughness factor (for untextured materials).
     pub dfg: DfgRow,
+    /// −1 when the model matrix reflects (the tangent frame's handedness flips), else 1.
+    pub handedness: f32,
+}
+
+/// One quad's texture coordinates and tangents, when the material has textures.
+pub(crate) struct Textured {
+    coords: TexCoords4,
+    tangents: [Vec4; 4],
+}
+
+impl Textured {
+    /// From the four pixels' varyings (uv sets in `xy`/`zw`, the world tangent): the
+    /// coordinates and their fine derivatives along the quad's rows and columns.
+    #[inline(always)]
+    fn of(uv: [Vec4; 4], tangents: [Vec4; 4]) -> Self {
+        let lanes = |f: fn(Vec4) -> f32| Vec4::from_array(uv.map(f));
+        let ddx = |a: Vec4| {
+            let d0 = a.y - a.x;
+            let d1 = a.w - a.z;
+            Vec4::new(d0, d0, d1, d1)
+        };
+        let ddy = |a: Vec4| {
+            let d0 = a.z - a.x;
+            let d1 = a.w - a.y;
+            Vec4::new(d0, d1, d0, d1)
+        };
+        let (u0, v0, u1, v1) = (
+            lanes(|t| t.x),
+            lanes(|t| t.y),
+            lanes(|t| t.z),
+            lanes(|t| t.w),
+        );
+        Textured {
+            coords: TexCoords4 {
+                u: [u0, u1],
+                v: [v0, v1],
+                dudx: [ddx(u0), ddx(u1)],
+                dvdx: [ddx(v0), ddx(v1)],
+                dudy: [ddy(u0), ddy(u1)],
+                dvdy: [ddy(v0), ddy(v1)],
+            },
+            tangents,
+        }
+    }
 }
 
 impl PbrShader<'_> {
     /// Shades four points (a quad's pixels) from their world positions and unit normals in
     /// lanes, the reflection vector's screen derivatives coming from the lanes' differences
-    /// (fine derivatives, as GLSL's).
+    /// (fine derivatives, as GLSL's); `textured` carries the quad's texture coordinates
+    /// when the material reads textures.
     #[inline(always)]
-    fn shade4(&self, p: &Vec3x4, n: &Vec3x4) -> [Vec3A; 4] {
+    fn shade4(&self, p: &Vec3x4, n: &Vec3x4, textured: Option<&Textured>) -> [Vec3A; 4] {
         let ibl = self.ibl;
         let m = self.material;
+        // The material at each pixel: its factors, or its textures at the quad's coordinates.
+        let (points, n) = match textured {
+            None => ([m.sample_at(&TexCoords::default()); 4], *n),
+            Some(t) => {
+                let points = m.sample_at4(&t.coords);
+                let shading = m.shading_normal4(n.to_array(), t.tangents, &t.coords);
+                (points, Vec3x4::from_array(shading))
+            }
+        };
+        let n = &n;
         let v = (Vec3x4::splat(self.view.eye) - *p).normalize_or(Vec3::ZERO);
         let nov = n.dot(v);
+        let rough = Vec4::from_array(points.map(|q| q.sample.roughness.clamp(0.0, 1.0)));
         // R = reflect(−V, N) = 2 (N·V) N − V, turned toward N as the lobe widens: the
         // dominant direction of the GGX lobe, `mix(R, N, α²)` (Filament's
         // `getSpecularDominantDirection`, after Lagarde & de Rousiers 2014, "Moving
         // Frostbite to PBR", §4.9.3): at α = 1 the cosine-weighted lobe is centred on N,
         // not R, which the chain's N = V = R filtering cannot know.
-        let alpha = {
-            let r = self.material.roughness.clamp(0.0, 1.0);
-            r * r
-        };
+        let alpha = rough * rough;
+        let toward_n = alpha * alpha;
         let r = (n.scale(nov + nov) - v)
-            .mix(
-                Vec4::splat(1.0 - alpha * alpha),
-                *n,
-                Vec4::splat(alpha * alpha),
-            )
+            .mix(Vec4::ONE - toward_n, *n, toward_n)
             .normalize_or(Vec3::Z);
         let to_source = ibl.source_from_world * self.env_from_world;
         let r_src = r.transform(&to_source);
-        let sample = PbrSample::of(m);
-        let rough_lod = sample.roughness.clamp(0.0, 1.0) * ibl.max_lod;
-        let prefiltered = self.specular4(&r, &r_src, rough_lod);
-        let transmitted = (m.transmission > 0.0).then(|| self.transmission4(&v, n, &sample));
+        let prefiltered = self.specular4(&r, &r_src, rough * ibl.max_lod);
+        let transmits = points.iter().any(|q| q.transmission > 0.0);
+        let transmitted = transmits.then(|| self.transmission4(&v, n, &points));
         let (pa, na, va, nova) = (p.to_array(), n.to_array(), v.to_array(), nov.to_array());
-        let f0 = sample.f0();
-        let c_diff = sample.diffuse_color();
         // A metal has no diffuse part to light (nor anything transmitted).
-        let irradiance = if c_diff != Vec3::ZERO {
+        let diffuse_lit = points
+            .iter()
+            .any(|q| q.sample.diffuse_color() != Vec3::ZERO);
+        let irradiance = if diffuse_lit {
             ibl.sh
                 .eval4(&n.transform(&to_source))
                 .to_array()
@@ -134,24 +186,32 @@ impl PbrShader<'_> {
         } else {
             [Vec3::ZERO; 4]
         };
+        let scale = ibl.scale;
         std::array::from_fn(|i| {
+            let q = &points[i];
+            let sample = &q.sample;
             let (n, v) = (na[i], va[i]);
             let nov = nova[i].max(1e-4);
-            let (a, b) = self.dfg.lookup(nov);
+            let (a, b) = match textured {
+                None => self.dfg.lookup(nov),
+                Some(_) => ibl.dfg.lookup(nov, sample.roughness),
+            };
+            let f0 = sample.f0();
             let e = f0 * a + Vec3::splat(b);
             let ec = if m.energy_compensation {
                 energy_compensation(f0, a, b)
             } else {
                 Vec3::ONE
             };
-            let mut diffuse = c_diff * (Vec3::ONE - e) * irradiance[i];
+            let mut diffuse = sample.diffuse_color() * (Vec3::ONE - e) * irradiance[i] * scale;
             if let Some(t) = &transmitted {
                 // KHR_materials_transmission: that share of the dielectric's diffuse part is
                 // light from behind instead, through the surface (its Fresnel 1 − E).
                 let through = (Vec3::ONE - e) * (1.0 - sample.metallic) * Vec3::from(t[i]);
-                diffuse = diffuse.lerp(through, m.transmission);
+                diffuse = diffuse.lerp(through, q.transmission);
             }
-            let mut c = m.emissive + (e * ec * Vec3::from(prefiltered[i]) + diffuse) * ibl.scale;
+            // Occlusion darkens the environment's light, not the lights' (glTF 2.0 §3.9.3).
+            let mut c = q.emissive + (e * ec * Vec3::from(prefiltered[i]) + diffuse) * q.occlusion;
             for light in self.lights.iter() {
                 let (l, lc) = light.incident(pa[i]);
                 let (fd, fs) = sample.brdf_cos(n, v, l);
@@ -171,14 +231,15 @@ impl PbrShader<'_> {
     /// to 1, as trilinear filtering between the two levels would. So roughness 0 is the
     /// mirror material's lookup exactly.
     #[inline(always)]
-    fn specular4(&self, r: &Vec3x4, r_src: &Vec3x4, lod: f32) -> [Vec3A; 4] {
+    fn specular4(&self, r: &Vec3x4, r_src: &Vec3x4, lod: Vec4) -> [Vec3A; 4] {
         let ibl = self.ibl;
         let scale = Vec3A::splat(ibl.scale);
-        if lod >= 1.0 {
-            return ibl
-                .specular
-                .sample4_lod(r_src, Filter::Trilinear, Vec4::splat(lod))
-                .map(|c| c * scale);
+        let chain = ibl
+            .specular
+            .sample4_lod(r_src, Filter::Trilinear, lod.max(Vec4::ONE))
+            .map(|c| c * scale);
+        if lod.cmpge(Vec4::ONE).all() {
+            return chain;
         }
         let d = r.transform(&self.env_from_world);
         let sharp = if self.sky.levels() > 1 {
@@ -187,14 +248,16 @@ impl PbrShader<'_> {
         } else {
             self.sky.sample4(&d)
         };
-        if lod <= 0.0 {
-            return sharp;
-        }
-        let blurred = ibl
-            .specular
-            .sample4_lod(r_src, Filter::Trilinear, Vec4::ONE);
-        let t = Vec3A::splat(lod);
-        std::array::from_fn(|i| sharp[i] + (blurred[i] * scale - sharp[i]) * t)
+        let t = lod.to_array();
+        std::array::from_fn(|i| {
+            if t[i] >= 1.0 {
+                chain[i]
+            } else if t[i] <= 0.0 {
+                sharp[i]
+            } else {
+                sharp[i] + (chain[i] - sharp[i]) * t[i]
+            }
+        })
     }
 
     /// What a transmissive surface lets through from behind, before its Fresnel weight:
@@ -205,53 +268,77 @@ impl PbrShader<'_> {
     /// by the base colour and blurred by the roughness scaled as the glTF Sample Viewer
     /// does (`roughness · clamp(2 ior − 2, 0, 1)`), read from the specular chain.
     #[inline(never)]
-    fn transmission4(&self, v: &Vec3x4, n: &Vec3x4, sample: &PbrSample) -> [Vec3A; 4] {
+    fn transmission4(&self, v: &Vec3x4, n: &Vec3x4, points: &[PbrPoint; 4]) -> [Vec3A; 4] {
         let ibl = self.ibl;
         let m = self.material;
         let to_source = ibl.source_from_world * self.env_from_world;
         let (va, na) = (v.to_array(), n.to_array());
         let dirs: [Vec3; 4] = std::array::from_fn(|i| match &m.volume {
             None => -va[i],
-            Some(_) => scene::optics::refract(-va[i], na[i], 1.0 / sample.ior)
+            Some(_) => scene::optics::refract(-va[i], na[i], 1.0 / points[i].sample.ior)
                 .unwrap_or(-va[i])
                 .normalize_or_zero(),
         });
         let d = Vec3x4::from_array(dirs).transform(&to_source);
-        let rough = sample.roughness * (2.0 * sample.ior - 2.0).clamp(0.0, 1.0);
-        let lod = Vec4::splat(rough.clamp(0.0, 1.0) * ibl.max_lod);
+        let lod = Vec4::from_array(points.map(|q| {
+            let rough = q.sample.roughness * (2.0 * q.sample.ior - 2.0).clamp(0.0, 1.0);
+            rough.clamp(0.0, 1.0) * ibl.max_lod
+        }));
         let seen = ibl.specular.sample4_lod(&d, Filter::Trilinear, lod);
-        let tint = sample.base_color
-            * m.volume
-                .as_ref()
-                .map_or(Vec3::ONE, |vol| vol.transmittance(vol.thickness));
-        let tint = Vec3A::from(tint);
-        seen.map(|c| c * tint)
+        let absorbed = m
+            .volume
+            .as_ref()
+            .map_or(Vec3::ONE, |vol| vol.transmittance(vol.thickness));
+        std::array::from_fn(|i| seen[i] * Vec3A::from(points[i].sample.base_color * absorbed))
     }
 }
 
 impl Shader for PbrShader<'_> {
-    /// World position and world normal.
-    type Varyings = (Vec3, Vec3);
+    /// World position, world normal, the two uv sets (`xy`, `zw`) and the world tangent
+    /// (`w` the handedness).
+    type Varyings = (Vec3, Vec3, Vec4, Vec4);
 
     #[inline]
     fn vertex(&self, i: u32) -> ClipVertex<Self::Varyings> {
-        let p = self.mesh.positions[i as usize];
-        let n = self.mesh.normals[i as usize];
+        let k = i as usize;
+        let mesh = self.mesh;
+        let p = mesh.positions[k];
+        let n = mesh.normals[k];
         let world = self.model.model.transform_point3(p);
+        let uv0 = mesh.uvs.as_ref().map_or(Vec2::ZERO, |u| u[k]);
+        let uv1 = mesh.uvs1.as_ref().map_or(uv0, |u| u[k]);
+        let tangent = mesh.tangents.as_ref().map_or(Vec4::ZERO, |t| {
+            let t = t[k];
+            // The tangent follows the surface (the model matrix, not the normals'); a
+            // reflection in the model (a mirror's world) flips the frame's handedness.
+            let dir = glam::Mat3::from_mat4(self.model.model) * t.truncate();
+            dir.extend(t.w * self.handedness)
+        });
         ClipVertex {
             position: self.view.view_proj * world.extend(1.0),
-            varyings: (world, self.model.normal * n),
+            varyings: (
+                world,
+                self.model.normal * n,
+                Vec4::new(uv0.x, uv0.y, uv1.x, uv1.y),
+                tangent,
+            ),
         }
     }
 
     /// One pixel: the quad of it and its neighbours one derivative away, shaded as the
     /// rasterizer's quads are, lane 0 kept.
     fn fragment(&self, f: &Fragment<Self::Varyings>) -> Option<Vec4> {
-        let (p, n) = f.varyings;
-        let (dp, dn) = (f.ddx, f.ddy);
-        let ps = Vec3x4::from_array([p, p + dp.0, p + dn.0, p + dp.0 + dn.0]);
-        let ns = Vec3x4::from_array([n, n + dp.1, n + dn.1, n + dp.1 + dn.1]);
-        Some(self.shade4(&ps, &ns.normalize_or(Vec3::ZERO))[0].extend(1.0))
+        let (p, n, uv, t) = f.varyings;
+        let (dx, dy) = (f.ddx, f.ddy);
+        let ps = Vec3x4::from_array([p, p + dx.0, p + dy.0, p + dx.0 + dy.0]);
+        let ns = Vec3x4::from_array([n, n + dx.1, n + dy.1, n + dx.1 + dy.1]);
+        let textured = self.material.textures.any().then(|| {
+            Textured::of(
+                [uv, uv + dx.2, uv + dy.2, uv + dx.2 + dy.2],
+                [t, t + dx.3, t + dy.3, t + dx.3 + dy.3],
+            )
+        });
+        Some(self.shade4(&ps, &ns.normalize_or(Vec3::ZERO), textured.as_ref())[0].extend(1.0))
     }
 
     #[inline]
@@ -259,7 +346,11 @@ impl Shader for PbrShader<'_> {
         let w = &quad.weights;
         let p = Vec3x4::interpolate(w.base.0, w.d1.0, w.w1, w.d2.0, w.w2);
         let n = Vec3x4::interpolate(w.base.1, w.d1.1, w.w1, w.d2.1, w.w2).normalize_or(Vec3::ZERO);
-        let c = self.shade4(&p, &n);
+        let textured = self.material.textures.any().then(|| {
+            let v = &quad.varyings;
+            Textured::of(v.map(|v| v.2), v.map(|v| v.3))
+        });
+        let c = self.shade4(&p, &n, textured.as_ref());
         for (slot, c) in out.iter_mut().zip(c) {
             *slot = c.extend(1.0);
         }
