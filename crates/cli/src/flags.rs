@@ -1,11 +1,13 @@
 //! The flags several subcommands share, each written once and flattened into every command
 //! where it makes sense (`#[command(flatten)]`), so that a name means one thing everywhere:
-//! the technique choices of every command that renders a scene, `--exposure` of every
-//! command that writes a picture, and `-q/--quiet`.
+//! the technique choices of every command that renders a scene, `--tonemap` and
+//! `--exposure` of every command that makes a picture of one, `--exposure` of the commands
+//! that write environment maps, and `-q/--quiet`.
 
 use envmap::Filter;
 use render::{EnvProjection, FrameOptions};
 use scene::{EnvmapInterp, MirrorAlgorithm, Scene};
+use tonemap::{Look, ToneMap};
 
 use crate::vocab_arg::names;
 
@@ -53,14 +55,14 @@ pub struct TechniqueArgs {
     pub ior: Option<IorChoice>,
 }
 
-/// What every command that renders a scene and writes a picture takes: the technique,
-/// `--exposure` and `-q`.
+/// What every command that renders a scene and makes a picture of it takes: the technique,
+/// `--tonemap`, `--exposure` and `-q`.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct RenderFlags {
     #[command(flatten)]
     pub technique: TechniqueArgs,
     #[command(flatten)]
-    pub exposure: ExposureArg,
+    pub look: LookArgs,
     #[command(flatten)]
     pub quiet: QuietArg,
 }
@@ -133,12 +135,55 @@ impl TechniqueArgs {
     }
 }
 
-/// `--exposure`, for every command that writes a picture.
+/// `--tonemap` and `--exposure`, for every command that makes a picture of a scene
+/// (`render`, `trace`, `compare`, `view`); each overrides the scene's `[settings]`.
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+#[command(next_help_heading = "Picture (each overrides the scene file)")]
+pub struct LookArgs {
+    /// Tone mapper from linear radiance to the 8-bit picture (PNG, JPEG, GIF, the window);
+    /// .hdr and .exr keep linear values [default: `tonemap` in [settings], else pbr-neutral
+    /// for a scene with a pbr material, none (clamp) otherwise].
+    #[arg(long, value_name = "OPERATOR", value_parser = names::<ToneMap>())]
+    pub tonemap: Option<ToneMap>,
+    /// Exposure in stops: linear values are scaled by 2^EV before the tone mapper, in every
+    /// format [default: `exposure` in [settings], else 0].
+    #[arg(
+        long,
+        value_name = "EV",
+        allow_hyphen_values = true,
+        value_parser = parse_exposure
+    )]
+    pub exposure: Option<f32>,
+}
+
+impl LookArgs {
+    /// The picture's exposure and tone mapper: the flags, else the scene's.
+    pub fn look(self, scene: &Scene) -> Look {
+        let default = scene.look();
+        Look {
+            tone_map: self.tonemap.unwrap_or(default.tone_map),
+            exposure: self.exposure.unwrap_or(default.exposure),
+        }
+    }
+
+    /// The save options of the scene's pictures.
+    pub fn save_options(self, scene: &Scene) -> envmap::io::SaveOptions {
+        let look = self.look(scene);
+        envmap::io::SaveOptions {
+            exposure: look.exposure,
+            tone_map: look.tone_map,
+            ..envmap::io::SaveOptions::default()
+        }
+    }
+}
+
+/// `--exposure` of the commands that write environment maps (`convert`, `bake`): a linear
+/// scale, no tone mapper (the maps are radiance, read back as such).
 #[derive(clap::Args, Clone, Copy, Debug, Default)]
 #[command(next_help_heading = "Options")]
 pub struct ExposureArg {
-    /// Exposure in stops: linear values are scaled by 2^EV before the picture is written
-    /// (by `view`: shown).
+    /// Exposure in stops: linear values are scaled by 2^EV before the map is written, in
+    /// every format.
     #[arg(
         long,
         value_name = "EV",
@@ -160,10 +205,10 @@ impl ExposureArg {
 }
 
 /// Parses `--exposure`: a finite number of stops within ±64 (2^64 already turns any HDR
-/// value into infinity or zero).
+/// value into infinity or zero), the range `[settings] exposure` takes.
 fn parse_exposure(s: &str) -> Result<f32, String> {
     match s.trim().parse::<f32>() {
-        Ok(ev) if ev.is_finite() && ev.abs() <= 64.0 => Ok(ev),
+        Ok(ev) if ev.is_finite() && ev.abs() <= scene::settings::MAX_EXPOSURE => Ok(ev),
         Ok(_) => Err(format!(
             "an exposure is a number of stops from -64 to 64, got {s}"
         )),
@@ -183,8 +228,8 @@ pub struct QuietArg {
 /// The help of an image output: its format follows the extension, from the one list.
 pub fn image_output_help(what: &str) -> String {
     format!(
-        "{what}; the format follows the extension: {} (PNG and JPEG are sRGB and clip \
-         radiance above 1, there is no tone mapping yet; .hdr and .exr keep it linear)",
+        "{what}; the format follows the extension: {} (PNG and JPEG are sRGB, through \
+         --tonemap; .hdr and .exr keep radiance linear, scaled by --exposure alone)",
         envmap::io::Format::list()
     )
 }

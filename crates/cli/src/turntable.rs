@@ -125,8 +125,8 @@ pub struct Job {
     pub size: Size,
     /// GIF frame delay in milliseconds (GIF stores hundredths of a second).
     pub delay_ms: u32,
-    /// Exposure in stops.
-    pub exposure: f32,
+    /// Exposure and tone mapper of the frames.
+    pub look: tonemap::Look,
     /// No progress bar, no summary.
     pub quiet: bool,
     /// Leave frames (or the GIF) already written in place and render only the missing ones.
@@ -155,7 +155,8 @@ pub fn render(renderer: &Renderer<'_>, options: &FrameOptions, job: &Job) -> Res
                 .unzip();
             crate::common::check_outputs(&paths)?;
             let save = envmap::io::SaveOptions {
-                exposure: job.exposure,
+                exposure: job.look.exposure,
+                tone_map: job.look.tone_map,
                 ..envmap::io::SaveOptions::default()
             };
             let skipped = job.range.len() - todo.len();
@@ -239,8 +240,8 @@ struct GifWriter {
     height: u16,
     /// Hundredths of a second.
     delay: u16,
-    /// Exposure in stops.
-    exposure: f32,
+    /// Exposure and tone mapper.
+    look: tonemap::Look,
     batch: Vec<(u32, image::RgbImage)>,
     batch_len: usize,
 }
@@ -263,7 +264,7 @@ impl GifWriter {
             width,
             height,
             delay: u16::try_from(job.delay_ms / 10).unwrap_or(u16::MAX),
-            exposure: job.exposure,
+            look: job.look,
             batch: Vec::new(),
             batch_len: 2 * rayon::current_num_threads(),
         })
@@ -272,7 +273,7 @@ impl GifWriter {
     /// Adds frame `i` (linear colour).
     fn push(&mut self, i: u32, img: &image::Rgb32FImage) -> Result<()> {
         self.batch
-            .push((i, envmap::io::encode_srgb8(img, self.exposure)));
+            .push((i, envmap::io::encode_srgb8_look(img, self.look)));
         if self.batch.len() >= self.batch_len {
             self.flush()?;
         }

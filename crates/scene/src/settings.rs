@@ -148,6 +148,49 @@ pub struct Settings {
     /// The most lookups the rasterizer's anisotropic filter spreads along a stretched
     /// footprint (GL's `TEXTURE_MAX_ANISOTROPY`, 1 to 16; 1 is plain trilinear): 16.
     pub anisotropy: u32,
+    /// The tone mapper of the scene's pictures (8-bit outputs and the viewer; `--tonemap`
+    /// overrides it). `None`: [`Scene::tone_map`]'s default, `pbr-neutral` when the scene
+    /// has a `pbr` material, else `none`.
+    pub tone_map: Option<tonemap::ToneMap>,
+    /// The camera's exposure in stops: the scene's pictures are scaled by `2^exposure`
+    /// before the tone mapper (`--exposure` overrides it): 0. Unlike `[environment]
+    /// exposure` it scales everything the camera sees, lights included.
+    pub exposure: f32,
+}
+
+/// The largest `|[settings] exposure|` (as `--exposure`): 2^64 already turns any radiance
+/// into infinity or zero.
+pub const MAX_EXPOSURE: f32 = 64.0;
+
+impl crate::Scene {
+    /// The tone mapper of the scene's pictures: `[settings] tonemap` when it is given, else
+    /// `pbr-neutral` when any object has a `pbr` material and `none` otherwise. The
+    /// default keeps the lecture's scenes (Phong, chrome and glass, compared byte for byte
+    /// with OpenGL, which clamps) exactly as they were, and gives physically based scenes,
+    /// whose radiance goes well above 1 under image-based lighting, the operator made for
+    /// them (Khronos PBR Neutral keeps base colours as authored below 0.76).
+    pub fn tone_map(&self) -> tonemap::ToneMap {
+        self.settings.tone_map.unwrap_or_else(|| {
+            if self
+                .objects
+                .iter()
+                .any(|o| matches!(o.material, crate::Material::Pbr(_)))
+            {
+                tonemap::ToneMap::PbrNeutral
+            } else {
+                tonemap::ToneMap::None
+            }
+        })
+    }
+
+    /// The exposure and tone mapper of the scene's pictures ([`Scene::tone_map`],
+    /// `[settings] exposure`).
+    pub fn look(&self) -> tonemap::Look {
+        tonemap::Look {
+            tone_map: self.tone_map(),
+            exposure: self.settings.exposure,
+        }
+    }
 }
 
 /// The most pixels an image may have ([`Settings::size`], a render, a trace): the
@@ -203,6 +246,8 @@ impl Default for Settings {
             projection: None,
             projection_size: None,
             anisotropy: envmap::MAX_ANISOTROPY,
+            tone_map: None,
+            exposure: 0.0,
         }
     }
 }

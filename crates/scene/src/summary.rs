@@ -215,7 +215,7 @@ pub(crate) fn summary(s: &Scene) -> String {
     let st = &s.settings;
     let _ = writeln!(
         o,
-        "settings: mirrors {:?}, depth {}, env-map coordinates per {:?}, background {}{}, shadows {}, trace depth {}",
+        "settings: mirrors {:?}, depth {}, env-map coordinates per {:?}, background {}{}, shadows {}, trace depth {}, tone map {}{}{}",
         st.mirrors,
         st.mirror_depth,
         st.envmap_interp,
@@ -224,7 +224,18 @@ pub(crate) fn summary(s: &Scene) -> String {
             .map(|(w, h)| format!(", size {w}x{h}"))
             .unwrap_or_default(),
         if st.shadows { "on" } else { "off" },
-        st.trace_depth
+        st.trace_depth,
+        s.tone_map(),
+        if st.tone_map.is_none() {
+            " (the default for its materials)"
+        } else {
+            ""
+        },
+        if st.exposure != 0.0 {
+            format!(", exposure {:+} EV", st.exposure)
+        } else {
+            String::new()
+        }
     );
     for w in &s.warnings {
         let _ = writeln!(o, "warning: {w}");

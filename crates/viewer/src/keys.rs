@@ -47,6 +47,12 @@ pub enum Action {
     DepthDigit,
     /// Next IOR preset (the scene's own, then the seed's named indices).
     CycleIor,
+    /// Next tone mapper (in the order `--tonemap` lists them).
+    CycleToneMap,
+    /// Exposure − [`crate::techniques::EXPOSURE_STEP`] stops.
+    ExposureDown,
+    /// Exposure + [`crate::techniques::EXPOSURE_STEP`] stops.
+    ExposureUp,
     /// Show colour, depth or stencil.
     CycleBuffer,
     /// Back to the scene's camera.
@@ -159,6 +165,24 @@ pub const BINDINGS: &[Binding] = &[
         "n",
         Action::CycleIor,
         "index of refraction of glass: the scene's, vacuum, air, water, glass, diamond",
+    ),
+    bind(
+        &[C('o')],
+        "o",
+        Action::CycleToneMap,
+        "tone mapper: the next of those `--tonemap` takes, in its order",
+    ),
+    bind(
+        &[C('['), C('{')],
+        "[ {",
+        Action::ExposureDown,
+        "exposure - 0.5 EV",
+    ),
+    bind(
+        &[C(']'), C('}')],
+        "] }",
+        Action::ExposureUp,
+        "exposure + 0.5 EV",
     ),
     bind(
         &[C('b')],
@@ -289,6 +313,9 @@ mod tests {
             Action::DepthDown,
             Action::DepthDigit,
             Action::CycleIor,
+            Action::CycleToneMap,
+            Action::ExposureDown,
+            Action::ExposureUp,
             Action::CycleBuffer,
             Action::ResetCamera,
             Action::OrbitLeft,

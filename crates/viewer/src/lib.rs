@@ -85,8 +85,6 @@ pub struct ViewerOptions {
     /// Print the settings to stdout when a key changes them (for window managers that show
     /// no title).
     pub echo_settings: bool,
-    /// Exposure in stops: the colour shown (and a screenshot) is scaled by 2^EV.
-    pub exposure: f32,
 }
 
 impl Default for ViewerOptions {
@@ -101,7 +99,6 @@ impl Default for ViewerOptions {
             frames: None,
             screenshot: None,
             echo_settings: true,
-            exposure: 0.0,
         }
     }
 }

@@ -8,6 +8,7 @@ use raster::Framebuffer;
 use rayon::prelude::*;
 
 use crate::techniques::Shown;
+use tonemap::{Look, ToneMap};
 
 /// `0x00RRGGBB`, softbuffer's pixel format.
 #[inline]
@@ -22,24 +23,29 @@ pub fn unpack(p: u32) -> [u8; 3] {
 }
 
 /// Fills `out` (resized to width x height, row-major, row 0 at the top) with the buffer
-/// `shown` of `fb`, colour scaled by `2^exposure`.
-pub fn framebuffer_pixels(fb: &Framebuffer, shown: Shown, exposure: f32, out: &mut Vec<u32>) {
+/// `shown` of `fb`, colour through `look` (scaled by `2^exposure`, then tone mapped).
+pub fn framebuffer_pixels(fb: &Framebuffer, shown: Shown, look: Look, out: &mut Vec<u32>) {
     let (w, h) = (fb.width() as usize, fb.height() as usize);
     out.resize(w * h, 0);
     match shown {
         Shown::Color => {
             // The row-major copy is a memcpy per tile row, far cheaper than addressing the
             // tiled buffer pixel by pixel. Encoded exactly as `envmap::io::save_image`
-            // encodes a PNG (exposure 0), so a screenshot equals `speculum render`'s PNG
-            // byte for byte.
+            // encodes a PNG through the same look, so a screenshot equals `speculum render`'s
+            // PNG byte for byte.
             let color = fb.color_buffer();
             let enc = SrgbEncoder::get();
-            let k = exposure.exp2();
+            let k = tonemap::exposure_scale(look.exposure);
+            let tone_map = look.tone_map;
             out.par_chunks_mut(w.max(1))
                 .zip(color.par_chunks(w.max(1)))
                 .for_each(|(o, c)| {
                     for (o, c) in o.iter_mut().zip(c) {
-                        let c = *c * k;
+                        let mut c = c.truncate() * k;
+                        // `none` is the encoder's own clamp: skipped, as the PNG path does.
+                        if tone_map != ToneMap::None {
+                            c = tone_map.apply(c);
+                        }
                         *o = pack(enc.encode(c.x), enc.encode(c.y), enc.encode(c.z));
                     }
                 });
@@ -195,14 +201,21 @@ mod tests {
             );
         }
         let mut px = Vec::new();
-        framebuffer_pixels(&fb, Shown::Color, 0.0, &mut px);
+        framebuffer_pixels(&fb, Shown::Color, Look::default(), &mut px);
         let expect = envmap::io::encode_srgb8(&render::color_image(&fb), 0.0);
         assert_eq!(pixels_to_rgb(&px, 3, 2).unwrap(), expect);
-        // With an exposure: exactly what `speculum render --exposure` writes.
-        let mut lit = Vec::new();
-        framebuffer_pixels(&fb, Shown::Color, -1.5, &mut lit);
-        let expect = envmap::io::encode_srgb8(&render::color_image(&fb), -1.5);
-        assert_eq!(pixels_to_rgb(&lit, 3, 2).unwrap(), expect);
+        // With an exposure and each tone mapper: exactly what `speculum render --exposure
+        // EV --tonemap OPERATOR` writes.
+        for &tone_map in <ToneMap as vocab::Vocabulary>::ALL {
+            let look = Look {
+                tone_map,
+                exposure: -1.5,
+            };
+            let mut lit = Vec::new();
+            framebuffer_pixels(&fb, Shown::Color, look, &mut lit);
+            let expect = envmap::io::encode_srgb8_look(&render::color_image(&fb), look);
+            assert_eq!(pixels_to_rgb(&lit, 3, 2).unwrap(), expect, "{tone_map}");
+        }
         // 18 % grey is sRGB 118 (0.18 -> 0.4614 -> 117.66).
         assert_eq!(unpack(px[2])[0], 118);
     }
@@ -214,9 +227,9 @@ mod tests {
         fb.set_depth(2, 1, 0.9);
         fb.set_stencil(3, 3, 2);
         let mut px = Vec::new();
-        framebuffer_pixels(&fb, Shown::Depth, 0.0, &mut px);
+        framebuffer_pixels(&fb, Shown::Depth, Look::default(), &mut px);
         assert_eq!(pixels_to_rgb(&px, 4, 4).unwrap(), render::depth_image(&fb));
-        framebuffer_pixels(&fb, Shown::Stencil, 0.0, &mut px);
+        framebuffer_pixels(&fb, Shown::Stencil, Look::default(), &mut px);
         assert_eq!(
             pixels_to_rgb(&px, 4, 4).unwrap(),
             render::stencil_image(&fb)

@@ -1,5 +1,6 @@
 //! The rendering techniques the viewer's keys switch between: env-map projection and
-//! interpolation, mirror algorithm and depth, index of refraction, and the buffer shown.
+//! interpolation, mirror algorithm and depth, index of refraction, the tone mapper and
+//! exposure, and the buffer shown.
 
 use render::EnvProjection;
 use scene::{EnvmapInterp, MirrorAlgorithm, Scene};
@@ -78,9 +79,16 @@ pub struct Techniques {
     pub filter: Option<envmap::Filter>,
     /// The most anisotropic lookups (`None`: the scene's setting).
     pub anisotropy: Option<u32>,
+    /// The tone mapper of the colour shown.
+    pub tone_map: tonemap::ToneMap,
+    /// The exposure of the colour shown, in stops.
+    pub exposure: f32,
     /// The buffer shown.
     pub shown: Shown,
 }
+
+/// How far `[` and `]` change the exposure, in stops.
+pub const EXPOSURE_STEP: f32 = 0.5;
 
 impl Techniques {
     /// The scene's own settings, the environment as loaded, colour shown.
@@ -97,7 +105,17 @@ impl Techniques {
             ior: None,
             filter: None,
             anisotropy: None,
+            tone_map: scene.tone_map(),
+            exposure: scene.settings.exposure,
             shown: Shown::Color,
+        }
+    }
+
+    /// The exposure and tone mapper of the colour shown.
+    pub fn look(&self) -> tonemap::Look {
+        tonemap::Look {
+            tone_map: self.tone_map,
+            exposure: self.exposure,
         }
     }
 
@@ -116,17 +134,23 @@ impl Techniques {
     }
 
     /// The choices as the title bar lists them: `cube, per-pixel, stencil depth 3, IOR
-    /// glass, colour`.
+    /// glass, tone map none, colour` (`, +1 EV` after the tone map when exposed).
     pub fn describe(&self) -> String {
-        // The names `--projection`, `--envmap-interp` and `--mirrors` take.
+        // The names `--projection`, `--envmap-interp`, `--mirrors` and `--tonemap` take.
         let ior = self.ior.map_or("scene's", |p| p.name);
+        let exposure = if self.exposure == 0.0 {
+            String::new()
+        } else {
+            format!(" {:+} EV", self.exposure)
+        };
         format!(
-            "{}, per-{}, {} depth {}, IOR {ior}, {}",
+            "{}, per-{}, {} depth {}, IOR {ior}, tone map {}{exposure}, {}",
             self.projection
                 .map_or("auto".to_string(), |p| p.to_string()),
             self.interp,
             self.mirrors,
             self.mirror_depth,
+            self.tone_map,
             self.shown.name()
         )
     }

@@ -9,7 +9,7 @@ use vocab::Vocabulary;
 
 use crate::keys::{Action, KEY_ORBIT_DEGREES, Key, action_for};
 use crate::orbit_camera::{ORBIT_RADIANS_PER_PIXEL, OrbitCamera};
-use crate::techniques::{Techniques, ior_presets};
+use crate::techniques::{EXPOSURE_STEP, Techniques, ior_presets};
 
 /// What the window should do after an input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -226,6 +226,20 @@ impl ViewState {
                     }
                 };
             }
+            Action::CycleToneMap => s.tone_map = s.tone_map.next(),
+            Action::ExposureDown | Action::ExposureUp => {
+                let step = if action == Action::ExposureUp {
+                    EXPOSURE_STEP
+                } else {
+                    -EXPOSURE_STEP
+                };
+                let ev = s.exposure + step;
+                // Within `--exposure`'s range (beyond it every pixel is black or white).
+                if ev.abs() > scene::settings::MAX_EXPOSURE {
+                    return Effect::None;
+                }
+                s.exposure = ev;
+            }
             Action::CycleBuffer => s.shown = s.shown.next(),
             Action::ResetCamera => {
                 self.spin = None;
@@ -409,6 +423,32 @@ mod tests {
     }
 
     #[test]
+    fn o_cycles_the_tone_mappers_and_brackets_step_the_exposure() {
+        let mut s = state();
+        // The default scene has no pbr material: its default is none.
+        assert_eq!(s.techniques.tone_map, tonemap::ToneMap::None);
+        let mut seen = vec![];
+        for _ in 0..<tonemap::ToneMap as Vocabulary>::ALL.len() {
+            assert_eq!(s.on_key(Key::Char('o')), Effect::Redraw);
+            seen.push(s.techniques.tone_map);
+        }
+        let mut want = <tonemap::ToneMap as Vocabulary>::ALL.to_vec();
+        want.rotate_left(1);
+        assert_eq!(seen, want, "every operator once, then back to none");
+        assert_eq!(s.techniques.exposure, 0.0);
+        s.on_key(Key::Char(']'));
+        s.on_key(Key::Char(']'));
+        assert_eq!(s.techniques.look().exposure, 1.0);
+        s.on_key(Key::Char('['));
+        assert_eq!(s.techniques.exposure, 0.5);
+        assert!(s.title("x", None, 1.0).contains("tone map none +0.5 EV"));
+        // Not beyond --exposure's range.
+        s.techniques.exposure = 64.0;
+        assert_eq!(s.on_key(Key::Char('}')), Effect::None);
+        assert_eq!(s.techniques.exposure, 64.0);
+    }
+
+    #[test]
     fn i_and_m_toggle() {
         let mut s = state();
         assert_eq!(s.on_key(Key::Char('i')), Effect::Redraw);
@@ -503,14 +543,14 @@ mod tests {
         }
         assert_eq!(
             s.title("default scene", Some(23.44), 1.0),
-            "speculum — default scene — 23.4 ms — cube, per-pixel, stencil depth 3, IOR glass, colour"
+            "speculum — default scene — 23.4 ms — cube, per-pixel, stencil depth 3, IOR glass, tone map none, colour"
         );
         s.on_key(Key::Char('b'));
         s.on_key(Key::Char('m'));
         s.on_key(Key::Char('i'));
         assert!(
             s.title("x", None, 0.5)
-                .ends_with("per-vertex, reflect-first depth 3, IOR glass, depth — 50 % resolution")
+                .ends_with("per-vertex, reflect-first depth 3, IOR glass, tone map none, depth — 50 % resolution")
         );
     }
 

@@ -146,7 +146,7 @@ impl App<'_, '_> {
         framebuffer_pixels(
             fb,
             self.state.techniques.shown,
-            self.options.exposure,
+            self.state.techniques.look(),
             &mut self.pixels,
         );
         surface.resize(nw, nh)?;

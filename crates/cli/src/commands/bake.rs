@@ -11,7 +11,7 @@ use glam::Vec3;
 use render::Renderer;
 
 use crate::common::{duration, load_scene};
-use crate::flags::{RenderFlags, image_output_help};
+use crate::flags::{ExposureArg, QuietArg, TechniqueArgs, image_output_help};
 use crate::progress::{Bar, Units};
 
 /// Arguments of `speculum bake`.
@@ -45,7 +45,13 @@ pub struct Args {
     #[arg(long, value_name = "LAYOUT", value_parser = crate::vocab_arg::names::<Layout>())]
     pub to: Option<Layout>,
     #[command(flatten)]
-    pub flags: RenderFlags,
+    pub technique: TechniqueArgs,
+    // The map is radiance, read back as an environment: a linear --exposure, no tone
+    // mapper (nor the scene's picture settings).
+    #[command(flatten)]
+    pub exposure: ExposureArg,
+    #[command(flatten)]
+    pub quiet: QuietArg,
 }
 
 /// `X,Y,Z` as a point.
@@ -85,7 +91,7 @@ pub fn run(args: Args) -> Result<()> {
         envmap::io::check_destination(&args.output)?;
     }
     let size = envmap::equivalent_size(args.face_size, layout.projection());
-    let options = args.flags.technique.frame_options();
+    let options = args.technique.frame_options();
     let mut bake = budget::Estimate::new();
     bake.add(
         format!("the {0}x{0} cube map", args.face_size),
@@ -96,7 +102,7 @@ pub fn run(args: Args) -> Result<()> {
         envmap::io::written_map_bytes(layout, size),
     );
     render::memory::check(&scene, args.face_size, args.face_size, &options, bake)?;
-    let quiet = args.flags.quiet.quiet;
+    let quiet = args.quiet.quiet;
     let bar = Bar::spinner(quiet, "resampling", Units::Percent, "baking");
     let renderer = Renderer::new(&scene)?;
     bar.suspend(|| crate::common::warn_clamped(renderer.clamped_inputs()));
@@ -110,7 +116,7 @@ pub fn run(args: Args) -> Result<()> {
             progress: &bar,
             ..ConvertOptions::default()
         },
-        &args.flags.exposure.save_options(),
+        &args.exposure.save_options(),
     )?;
     bar.finish();
     if quiet {

@@ -25,8 +25,9 @@ use crate::progress::{Bar, Units};
     after_help = "The technique flags choose the rasterizer's technique; those that \
 describe the world (--ior, --mirror-depth) change both pictures. The tracer samples the finest \
 level of the environment bilinearly, so with mip levels (image environments) small bright \
-features differ a little by --envmap-filter alone. --exposure applies to both pictures before \
-they are compared: the numbers are of what the PNGs show."
+features differ a little by --envmap-filter alone. --exposure and --tonemap (else the scene's \
+[settings]) apply to both pictures alike before they are compared: the numbers are of what the \
+PNGs show."
 )]
 pub struct Args {
     /// Scene file (TOML); the built-in default scene when omitted.
@@ -108,10 +109,13 @@ pub fn run(args: Args) -> Result<()> {
     bar.phase("measuring");
     let census = tracer.census(&scene.camera, size.width, size.height);
 
-    let ev = args.flags.exposure.exposure;
+    // Both pictures through the same exposure and tone mapper, then measured as 8-bit sRGB
+    // (the compare crate's one convention: what the PNGs hold).
+    let look = args.flags.look.look(&scene);
+    let ev = look.exposure;
     let (r8, t8) = (
-        envmap::io::encode_srgb8(&raster, ev),
-        envmap::io::encode_srgb8(&traced.image, ev),
+        envmap::io::encode_srgb8_look(&raster, look),
+        envmap::io::encode_srgb8_look(&traced.image, look),
     );
     let whole = Metrics::of_rgb8(&r8, &t8, args.threshold)?;
     let map = ErrorMap::of_rgb8(&r8, &t8)?;
@@ -128,7 +132,7 @@ pub fn run(args: Args) -> Result<()> {
     writeln!(
         report,
         "size {size}; raster: {} environment lookups; trace: 1 sample per pixel centre, \
-         max depth {}, mirror depth {}, shadows {}{}",
+         max depth {}, mirror depth {}, shadows {}; tone map {}{}",
         args.flags
             .technique
             .envmap_filter
@@ -136,6 +140,7 @@ pub fn run(args: Args) -> Result<()> {
         args.max_depth.unwrap_or(settings.trace_depth),
         settings.mirror_depth,
         if settings.shadows { "on" } else { "off" },
+        look.tone_map,
         if ev == 0.0 {
             String::new()
         } else {
@@ -162,7 +167,7 @@ pub fn run(args: Args) -> Result<()> {
     writeln!(report)?;
     writeln!(
         report,
-        "Whole image (sRGB 8-bit values in 0-1, as the PNGs hold):"
+        "Whole image (sRGB 8-bit values in 0-1, as the PNGs hold, after the tone map):"
     )?;
     report.push_str(&super::diff::describe(&whole));
     writeln!(report)?;

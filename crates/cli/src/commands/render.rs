@@ -138,7 +138,7 @@ pub fn run(args: Args) -> Result<()> {
             output: turntable::Output::from_path(&output)?,
             size,
             delay_ms: args.delay,
-            exposure: args.flags.exposure.exposure,
+            look: args.flags.look.look(&scene),
             quiet: args.flags.quiet.quiet,
             skip_existing: args.skip_existing,
         };
@@ -177,7 +177,7 @@ pub fn run(args: Args) -> Result<()> {
     let passes_dir = args.passes.as_deref().map(ensure_dir).transpose()?;
     render::memory::check(&scene, size.width, size.height, &options, Estimate::new())?;
     let quiet = args.flags.quiet.quiet;
-    let save = args.flags.exposure.save_options();
+    let save = args.flags.look.save_options(&scene);
     let bar = Bar::spinner(quiet, "rendering", Units::Percent, "rendering");
     let renderer = Renderer::new(&scene)?;
     bar.suspend(|| warn_clamped(renderer.clamped_inputs()));

@@ -62,7 +62,7 @@ pub fn run(args: Args) -> Result<()> {
     envmap::io::save_image_with(
         &args.output,
         &traced.image,
-        &args.flags.exposure.save_options(),
+        &args.flags.look.save_options(&scene),
     )
     .with_context(|| format!("cannot write {}", args.output.display()))?;
     bar.finish();

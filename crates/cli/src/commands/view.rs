@@ -17,7 +17,7 @@ pub struct Args {
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
     // Also the starting point of the keys: p cycles the projection, n the index of
-    // refraction.
+    // refraction, o the tone mapper, [ and ] the exposure.
     #[command(flatten)]
     pub flags: RenderFlags,
     /// Buffer to show to start with (key b cycles).
@@ -93,6 +93,9 @@ pub fn run(args: Args) -> Result<()> {
         name: i.name,
         value: i.value,
     });
+    let look = args.flags.look.look(&scene);
+    settings.tone_map = look.tone_map;
+    settings.exposure = look.exposure;
     settings.shown = match args.show {
         ShowArg::Color => viewer::Shown::Color,
         ShowArg::Depth => viewer::Shown::Depth,
@@ -109,7 +112,6 @@ pub fn run(args: Args) -> Result<()> {
         frames: args.frame_count,
         screenshot: args.screenshot,
         echo_settings: !args.flags.quiet.quiet,
-        exposure: args.flags.exposure.exposure,
     };
     if args.flags.quiet.quiet {
         viewer::run(&scene, &options)?;

@@ -129,8 +129,12 @@ impl Format {
 /// How images are written.
 #[derive(Clone, Copy, Debug)]
 pub struct SaveOptions {
-    /// Exposure in stops: every value is scaled by `2^exposure` before encoding.
+    /// Exposure in stops: every value is scaled by `2^exposure` before encoding, in every
+    /// format.
     pub exposure: f32,
+    /// The tone mapper applied after the exposure, for the 8-bit formats (PNG, JPEG) only:
+    /// `.hdr` and `.exr` keep the linear values.
+    pub tone_map: tonemap::ToneMap,
     /// JPEG quality, 1..=100.
     pub jpeg_quality: u8,
     /// File names of the six faces when writing a [`crate::Layout::Faces`] folder.
@@ -143,9 +147,20 @@ impl Default for SaveOptions {
     fn default() -> Self {
         Self {
             exposure: 0.0,
+            tone_map: tonemap::ToneMap::None,
             jpeg_quality: 95,
             face_names: FaceNames::Short,
             face_format: Format::Png,
+        }
+    }
+}
+
+impl SaveOptions {
+    /// The exposure and tone mapper of the 8-bit formats.
+    pub fn look(&self) -> tonemap::Look {
+        tonemap::Look {
+            tone_map: self.tone_map,
+            exposure: self.exposure,
         }
     }
 }
@@ -412,6 +427,25 @@ pub fn encode_srgb8(img: &Rgb32FImage, exposure: f32) -> RgbImage {
     RgbImage::from_raw(img.width(), img.height(), raw).expect("same size")
 }
 
+/// sRGB-encodes a linear image to 8 bits through a [`tonemap::Look`]: each pixel scaled by
+/// `2^exposure`, tone mapped, then correctly rounded to sRGB bytes. With
+/// [`tonemap::ToneMap::None`] this is [`encode_srgb8`] exactly.
+pub fn encode_srgb8_look(img: &Rgb32FImage, look: tonemap::Look) -> RgbImage {
+    if look.tone_map == tonemap::ToneMap::None {
+        return encode_srgb8(img, look.exposure);
+    }
+    let raw: Vec<u8> = img
+        .as_raw()
+        .par_chunks_exact(3)
+        .flat_map_iter(|p| {
+            look.apply(glam::Vec3::from_slice(p))
+                .to_array()
+                .map(srgb::encode_u8)
+        })
+        .collect();
+    RgbImage::from_raw(img.width(), img.height(), raw).expect("same size")
+}
+
 /// Saves a linear image; format from the extension; sRGB-encoded for PNG and JPEG.
 pub fn save_image(path: impl AsRef<Path>, img: &Rgb32FImage) -> Result<()> {
     save_image_with(path.as_ref(), img, &SaveOptions::default())
@@ -496,13 +530,13 @@ fn encode_to_memory(
     let enc = |e: image::ImageError| EnvMapError::encode(path, e);
     match format {
         Format::Png => {
-            let rgb = encode_srgb8(img, opts.exposure);
+            let rgb = encode_srgb8_look(img, opts.look());
             image::codecs::png::PngEncoder::new(&mut buf)
                 .write_image(rgb.as_raw(), w, h, image::ExtendedColorType::Rgb8)
                 .map_err(enc)?;
         }
         Format::Jpeg => {
-            let rgb = encode_srgb8(img, opts.exposure);
+            let rgb = encode_srgb8_look(img, opts.look());
             image::codecs::jpeg::JpegEncoder::new_with_quality(&mut buf, opts.jpeg_quality)
                 .write_image(rgb.as_raw(), w, h, image::ExtendedColorType::Rgb8)
                 .map_err(enc)?;

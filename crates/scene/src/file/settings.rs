@@ -1,8 +1,8 @@
 //! `[settings]`: rendering choices (the mirror algorithm and depth, env-map interpolation,
-//! background, image size, ray-tracer options).
+//! background, image size, ray-tracer options, the pictures' tone mapper and exposure).
 
 use super::reader::{Result, Table, Value};
-use crate::settings::{MAX_IMAGE_PIXELS, MAX_MIRROR_DEPTH, Settings};
+use crate::settings::{MAX_EXPOSURE, MAX_IMAGE_PIXELS, MAX_MIRROR_DEPTH, Settings};
 
 /// The `[settings]` table.
 pub(super) fn read(t: &Table) -> Result<Settings> {
@@ -25,9 +25,19 @@ pub(super) fn read(t: &Table) -> Result<Settings> {
         anisotropy: t.opt("anisotropy", d.anisotropy, |v| {
             v.u32_in(1, envmap::MAX_ANISOTROPY)
         })?,
+        tone_map: t.opt("tonemap", d.tone_map, |v| v.vocab().map(Some))?,
+        exposure: t.opt("exposure", d.exposure, read_exposure)?,
     };
     t.finish()?;
     Ok(settings)
+}
+
+/// `exposure = EV`: a number of stops within ±[`MAX_EXPOSURE`] (as `--exposure`).
+fn read_exposure(v: &Value) -> Result<f32> {
+    v.f32_where(
+        |ev| ev.abs() <= MAX_EXPOSURE,
+        "must be a number of stops from -64 to 64",
+    )
 }
 
 /// `size = [width, height]`, within what the rasterizer takes.
