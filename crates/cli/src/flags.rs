@@ -228,8 +228,9 @@ pub struct QuietArg {
 /// The help of an image output: its format follows the extension, from the one list.
 pub fn image_output_help(what: &str) -> String {
     format!(
-        "{what}; the format follows the extension: {} (PNG and JPEG are sRGB, through \
-         --tonemap; .hdr and .exr keep radiance linear, scaled by --exposure alone)",
+        "{what}; the format follows the extension: {} (PNG and JPEG are 8-bit sRGB, \
+         through the tone mapper where the command has --tonemap, else clamped; .hdr and .exr \
+         keep radiance linear, scaled by --exposure alone)",
         envmap::io::Format::list()
     )
 }
