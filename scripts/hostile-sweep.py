@@ -255,6 +255,11 @@ def scene_texts():
         ("size 16385", "[settings]\nsize = [16385, 1]\n"),
         ("size 2^32+1", "[settings]\nsize = [4294967297, 1]\n"),
         ("size three values", "[settings]\nsize = [1, 2, 3]\n"),
+        ("tonemap bogus", "[settings]\ntonemap = \"bogus\"\n"),
+        ("tonemap number", "[settings]\ntonemap = 3\n"),
+        ("settings exposure 1e15", "[settings]\nexposure = 1e15\n" + obj),
+        ("settings exposure nan", "[settings]\nexposure = nan\n" + obj),
+        ("agx at exposure 64", "[settings]\ntonemap = \"agx\"\nexposure = 64\n" + obj),
         ("size floats", "[settings]\nsize = [1.5, 2]\n"),
         ("animation 0 frames", "[camera]\nanimation = { frames = 0 }\n"),
         ("animation 2^32 frames", "[camera]\nanimation = { frames = 4294967296 }\n"),
@@ -863,6 +868,8 @@ def cli_cases():
         "--ior": ["nan", "inf", "-1", "0", "0.5", "1e30", "diamnod", "", "1e-45"],
         "--turntable": ["0", "-1", "4294967296"],
         "--delay": ["0", "4294967296", "-1"],
+        "--tonemap": ["bogus", "", "agx", "pbr-neutral"],
+        "--exposure": ["nan", "inf", "65", "-1e30", "64"],
     }.items():
         for v in values:
             case(f"render {flag} {v!r}", small + [flag, v], old=["out.png"])

@@ -3,6 +3,9 @@
 //! environment seen from inside), that `.exr` outputs stay linear, the default by material,
 //! and that bad values are refused with the vocabulary's names.
 
+// The reference's numbers as scripts/tonemap-reference.py prints them (9 digits).
+#![allow(clippy::excessive_precision)]
+
 mod common;
 
 use std::path::Path;
@@ -139,7 +142,12 @@ fn the_default_follows_the_materials_and_flags_override_the_scene() {
     run("render", &plain, &[], &png("plain"));
     run("render", &plain, &["--tonemap", "none"], &png("plain-none"));
     run("trace", &pbr, &[], &png("pbr"));
-    run("trace", &pbr, &["--tonemap", "pbr-neutral"], &png("pbr-neutral"));
+    run(
+        "trace",
+        &pbr,
+        &["--tonemap", "pbr-neutral"],
+        &png("pbr-neutral"),
+    );
     run("trace", &pbr, &["--tonemap", "none"], &png("pbr-none"));
     run("render", &set, &[], &png("set"));
     run(
@@ -189,7 +197,15 @@ fn every_picture_command_takes_the_flags_and_agrees_with_render() {
     let mut c = speculum();
     c.arg("render")
         .arg(&scene)
-        .args(["-q", "--size", "24x16", "--turntable", "4", "--frames", "0..1"])
+        .args([
+            "-q",
+            "--size",
+            "24x16",
+            "--turntable",
+            "4",
+            "--frames",
+            "0..1",
+        ])
         .args(flags)
         .arg("-o")
         .arg(&frames);
@@ -202,13 +218,19 @@ fn every_picture_command_takes_the_flags_and_agrees_with_render() {
     run("trace", &scene, &flags, &traced);
     assert_eq!(load(&cmp.join("trace.png")), load(&traced));
     let report = std::fs::read_to_string(cmp.join("report.txt")).unwrap();
-    assert!(report.contains("tone map agx; exposure -0.5 EV"), "{report}");
+    assert!(
+        report.contains("tone map agx; exposure -0.5 EV"),
+        "{report}"
+    );
     for command in ["render", "trace", "compare", "view"] {
         let mut c = speculum();
         c.args([command, "--help"]);
         let h = ok(c);
         assert!(h.contains("--tonemap <OPERATOR>"), "{command}");
-        assert!(h.contains("pbr-neutral"), "{command} help lists the operators");
+        assert!(
+            h.contains("pbr-neutral"),
+            "{command} help lists the operators"
+        );
     }
     // Environment-map writers scale, but do not tone map.
     for command in ["bake", "convert"] {
@@ -256,5 +278,8 @@ fn bad_values_are_refused_with_the_vocabulary() {
     let mut c = speculum();
     c.arg("render").arg(&bad).args(["-o"]).arg(d.join("x.png"));
     let err = fails(c);
-    assert!(err.contains("exposure") && err.contains("-64 to 64"), "{err}");
+    assert!(
+        err.contains("exposure") && err.contains("-64 to 64"),
+        "{err}"
+    );
 }

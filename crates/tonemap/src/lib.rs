@@ -206,6 +206,8 @@ const ACES_OUTPUT: Mat3 = glsl_mat3([
 
 /// ACES filmic, as three.js's `ACESFilmicToneMapping` (without its exposure uniform, which
 /// [`Look`] applies before).
+// The fit's constants as its source writes them (`0.4329510`), not rounded to f32's digits.
+#[allow(clippy::excessive_precision)]
 fn aces(c: Vec3) -> Vec3 {
     // three.js: "the scale factor of 1/0.6 is subjective" (its issue #19621), for a
     // brighter viewing environment than ACES's reference.
@@ -259,8 +261,8 @@ fn agx_contrast(x: Vec3) -> Vec3 {
 fn agx(c: Vec3) -> Vec3 {
     let v = (SRGB_TO_REC2020 * c).max(Vec3::ZERO);
     let v = (AGX_INSET * v).max(Vec3::splat(1e-10));
-    let v = (Vec3::new(v.x.log2(), v.y.log2(), v.z.log2()) - AGX_MIN_EV)
-        / (AGX_MAX_EV - AGX_MIN_EV);
+    let v =
+        (Vec3::new(v.x.log2(), v.y.log2(), v.z.log2()) - AGX_MIN_EV) / (AGX_MAX_EV - AGX_MIN_EV);
     let v = agx_contrast(v.clamp(Vec3::ZERO, Vec3::ONE));
     let v = (AGX_OUTSET * v).max(Vec3::ZERO);
     REC2020_TO_SRGB * v.powf(2.2)

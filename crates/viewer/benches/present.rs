@@ -54,7 +54,12 @@ fn present(c: &mut Criterion) {
     });
     g.bench_function("framebuffer_pixels", |b| {
         b.iter(|| {
-            framebuffer_pixels(&fb, viewer::Shown::Color, tonemap::Look::default(), &mut out);
+            framebuffer_pixels(
+                &fb,
+                viewer::Shown::Color,
+                tonemap::Look::default(),
+                &mut out,
+            );
             black_box(&out);
         })
     });

@@ -548,10 +548,9 @@ mod tests {
         s.on_key(Key::Char('b'));
         s.on_key(Key::Char('m'));
         s.on_key(Key::Char('i'));
-        assert!(
-            s.title("x", None, 0.5)
-                .ends_with("per-vertex, reflect-first depth 3, IOR glass, tone map none, depth — 50 % resolution")
-        );
+        assert!(s.title("x", None, 0.5).ends_with(
+            "per-vertex, reflect-first depth 3, IOR glass, tone map none, depth — 50 % resolution"
+        ));
     }
 
     #[test]
