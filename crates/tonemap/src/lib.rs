@@ -90,7 +90,7 @@ impl vocab::Vocabulary for ToneMap {
             }
             ToneMap::Agx => "AgX base contrast (Sobotka), as three.js",
             ToneMap::PbrNeutral => {
-                "Khronos PBR Neutral: base colours kept below 0.76, highlights compressed"
+                "Khronos PBR Neutral: colours under 0.76 kept (less a 0.04 offset), highlights compressed"
             }
         }
     }

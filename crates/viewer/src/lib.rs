@@ -85,6 +85,8 @@ pub struct ViewerOptions {
     /// Print the settings to stdout when a key changes them (for window managers that show
     /// no title).
     pub echo_settings: bool,
+    /// Where the image-based lighting of `pbr` materials is cached.
+    pub ibl_cache: scene::ibl_cache::IblCache,
 }
 
 impl Default for ViewerOptions {
@@ -99,6 +101,7 @@ impl Default for ViewerOptions {
             frames: None,
             screenshot: None,
             echo_settings: true,
+            ibl_cache: scene::ibl_cache::IblCache::disabled(),
         }
     }
 }
@@ -204,6 +207,11 @@ pub fn run(scene: &scene::Scene, options: &ViewerOptions) -> Result<ViewerReport
     raster::check_size(options.size.0, options.size.1)?;
     check_display()?;
     let renderer = render::Renderer::new(scene)?;
+    // Made before the window opens (it may take seconds): from the cache when it is there.
+    renderer
+        .environment()
+        .ibl(&options.ibl_cache)
+        .map_err(render::RenderError::from)?;
     let mut state = ViewState::new(scene);
     if let Some(s) = &options.techniques {
         state.techniques = s.clone();

@@ -20,6 +20,8 @@ pub struct Args {
     // refraction, o the tone mapper, [ and ] the exposure.
     #[command(flatten)]
     pub flags: RenderFlags,
+    #[command(flatten)]
+    pub cache: crate::ibl_prep::CacheArgs,
     /// Buffer to show to start with (key b cycles).
     #[arg(long, value_enum, value_name = "BUFFER", default_value = "color")]
     pub show: ShowArg,
@@ -112,6 +114,7 @@ pub fn run(args: Args) -> Result<()> {
         frames: args.frame_count,
         screenshot: args.screenshot,
         echo_settings: !args.flags.quiet.quiet,
+        ibl_cache: args.cache.cache(),
     };
     if args.flags.quiet.quiet {
         viewer::run(&scene, &options)?;
