@@ -425,23 +425,28 @@ mod tests {
     #[test]
     fn o_cycles_the_tone_mappers_and_brackets_step_the_exposure() {
         let mut s = state();
-        // The default scene has no pbr material: its default is none.
-        assert_eq!(s.techniques.tone_map, tonemap::ToneMap::None);
+        // The default scene has pbr materials: its default is pbr-neutral, the last.
+        assert_eq!(s.techniques.tone_map, tonemap::ToneMap::PbrNeutral);
         let mut seen = vec![];
         for _ in 0..<tonemap::ToneMap as Vocabulary>::ALL.len() {
             assert_eq!(s.on_key(Key::Char('o')), Effect::Redraw);
             seen.push(s.techniques.tone_map);
         }
-        let mut want = <tonemap::ToneMap as Vocabulary>::ALL.to_vec();
-        want.rotate_left(1);
-        assert_eq!(seen, want, "every operator once, then back to none");
+        let want = <tonemap::ToneMap as Vocabulary>::ALL.to_vec();
+        assert_eq!(
+            seen, want,
+            "every operator once from none, back to pbr-neutral"
+        );
         assert_eq!(s.techniques.exposure, 0.0);
         s.on_key(Key::Char(']'));
         s.on_key(Key::Char(']'));
         assert_eq!(s.techniques.look().exposure, 1.0);
         s.on_key(Key::Char('['));
         assert_eq!(s.techniques.exposure, 0.5);
-        assert!(s.title("x", None, 1.0).contains("tone map none +0.5 EV"));
+        assert!(
+            s.title("x", None, 1.0)
+                .contains("tone map pbr-neutral +0.5 EV")
+        );
         // Not beyond --exposure's range.
         s.techniques.exposure = 64.0;
         assert_eq!(s.on_key(Key::Char('}')), Effect::None);
@@ -543,13 +548,13 @@ mod tests {
         }
         assert_eq!(
             s.title("default scene", Some(23.44), 1.0),
-            "speculum — default scene — 23.4 ms — cube, per-pixel, stencil depth 3, IOR glass, tone map none, colour"
+            "speculum — default scene — 23.4 ms — cube, per-pixel, stencil depth 3, IOR glass, tone map pbr-neutral, colour"
         );
         s.on_key(Key::Char('b'));
         s.on_key(Key::Char('m'));
         s.on_key(Key::Char('i'));
         assert!(s.title("x", None, 0.5).ends_with(
-            "per-vertex, reflect-first depth 3, IOR glass, tone map none, depth — 50 % resolution"
+            "per-vertex, reflect-first depth 3, IOR glass, tone map pbr-neutral, depth — 50 % resolution"
         ));
     }
 
