@@ -85,8 +85,6 @@ pub struct ViewerOptions {
     /// Print the settings to stdout when a key changes them (for window managers that show
     /// no title).
     pub echo_settings: bool,
-    /// Exposure in stops: the colour shown (and a screenshot) is scaled by 2^EV.
-    pub exposure: f32,
     /// Where the image-based lighting of `pbr` materials is cached.
     pub ibl_cache: scene::ibl_cache::IblCache,
 }
@@ -103,7 +101,6 @@ impl Default for ViewerOptions {
             frames: None,
             screenshot: None,
             echo_settings: true,
-            exposure: 0.0,
             ibl_cache: scene::ibl_cache::IblCache::disabled(),
         }
     }

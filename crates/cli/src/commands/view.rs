@@ -17,7 +17,7 @@ pub struct Args {
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
     // Also the starting point of the keys: p cycles the projection, n the index of
-    // refraction.
+    // refraction, o the tone mapper, [ and ] the exposure.
     #[command(flatten)]
     pub flags: RenderFlags,
     #[command(flatten)]
@@ -95,6 +95,9 @@ pub fn run(args: Args) -> Result<()> {
         name: i.name,
         value: i.value,
     });
+    let look = args.flags.look.look(&scene);
+    settings.tone_map = look.tone_map;
+    settings.exposure = look.exposure;
     settings.shown = match args.show {
         ShowArg::Color => viewer::Shown::Color,
         ShowArg::Depth => viewer::Shown::Depth,
@@ -112,7 +115,6 @@ pub fn run(args: Args) -> Result<()> {
         screenshot: args.screenshot,
         echo_settings: !args.flags.quiet.quiet,
         ibl_cache: args.cache.cache(),
-        exposure: args.flags.exposure.exposure,
     };
     if args.flags.quiet.quiet {
         viewer::run(&scene, &options)?;
