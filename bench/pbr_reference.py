@@ -22,7 +22,7 @@ table (dfg.exr) as a 2D texture. The shading is the split sum of glTF 2.0 Append
 
 with R = normalize(mix(reflect(-V, N), N, alpha^2)) (the lobe's dominant direction, as
 Filament's getSpecularDominantDirection), alpha = roughness^2, the irradiance E/pi from the
-order-2 SH, N.V clamped to [0, 1], and the multiple-scattering energy
+irradiance cube, N.V clamped to [0, 1], and the multiple-scattering energy
 compensation of Fdez-Aguera 2019 as Filament applies it (`energyCompensation`). The sky is the
 chain's level 0 (`textureLod(chain, d, 0)`), drawn last at LEQUAL as every benchmark sky.
 The frame is an RGBA16F colour buffer; --save writes it as speculum writes a PNG (sRGB
@@ -379,9 +379,9 @@ def main():
                     "folder instead of filtering afresh (it must have the scene's size, levels, samples)")
     ap.add_argument("--texture-format", choices=("rgba16f", "rgba32f"), default="rgba16f",
                     help="internal format of the two cube maps (default rgba16f, as a GPU holds them)")
-    ap.add_argument("--diffuse", choices=("cube", "sh"), default="sh",
-                    help="E/pi from sh.json's 9 coefficients (default: as speculum and Filament light "
-                    "diffuse) or from the irradiance cube, to tell the two apart")
+    ap.add_argument("--diffuse", choices=("cube", "sh"), default="cube",
+                    help="E/pi from the irradiance cube (default, as speculum) or from sh.json's 9 "
+                    "coefficients (as Filament lights diffuse), to tell the two apart")
     ap.add_argument("--no-diffuse-fresnel", dest="diffuse_fresnel", action="store_false",
                     help="leave the diffuse term unweighted, c_diff x irradiance (default: weighted by "
                     "(1 - E), E = F0 A + B, as speculum's and Filament's shaders do)")

@@ -9,8 +9,9 @@
 //!   `speculum ibl`, docs/ibl.md), `(A, B)` the DFG table at `(N·V, roughness)` and `ec` the
 //!   multiple-scattering energy compensation `1 + F0 (1/(A + B) − 1)` (Fdez-Agüera 2019) when
 //!   the material has it on;
-//! - diffuse `Fd = c_diff · (1 − (F0·A + B)) · E(N)/π`, the irradiance from the order-2
-//!   spherical harmonics of the environment (Ramamoorthi & Hanrahan 2001);
+//! - diffuse `Fd = c_diff · (1 − (F0·A + B)) · E(N)/π`, the irradiance from the exact
+//!   cosine-convolved cube of `speculum ibl` (its order-2 spherical harmonics ring on an HDRI
+//!   of small bright lamps, Filament's choice; the cube does not);
 //! - every light through the BRDF of glTF 2.0 Appendix B ([`scene::PbrSample::brdf_cos`]),
 //!   the specular part times `ec`;
 //! - plus the emission.
@@ -22,7 +23,6 @@
 
 use envmap::ibl::Ibl;
 use envmap::ibl::dfg::{DfgRow, DfgTable, energy_compensation};
-use envmap::ibl::sh::Sh9;
 use envmap::lanes::Vec3x4;
 use envmap::{CubeMap, Environment, Filter, Sampler};
 use glam::{Mat3, Vec2, Vec3, Vec3A, Vec4};
@@ -41,8 +41,10 @@ pub struct ShaderIbl {
     pub specular: CubeMap,
     /// `L − 1`: the level of roughness 1.
     pub max_lod: f32,
-    /// The diffuse lighting `E/π` as order-2 SH.
-    pub sh: Sh9,
+    /// The diffuse lighting `E/π`, the exact cosine convolution on a small cube (order-2
+    /// SH ring on an HDRI with small bright lamps: 4× too bright on faces turned away from
+    /// them, black on others).
+    pub irradiance: CubeMap,
     /// The split-sum table.
     pub dfg: DfgTable,
     /// World direction to the source's direction (the environment's rotation).
@@ -58,7 +60,7 @@ impl ShaderIbl {
         ShaderIbl {
             specular: ibl.specular.to_cube(),
             max_lod: (ibl.specular.level_count() - 1) as f32,
-            sh: ibl.sh,
+            irradiance: ibl.irradiance.clone(),
             dfg: ibl.dfg.clone(),
             source_from_world,
             scale,
@@ -179,10 +181,9 @@ impl PbrShader<'_> {
             .iter()
             .any(|q| q.sample.diffuse_color() != Vec3::ZERO);
         let irradiance = if diffuse_lit {
-            ibl.sh
-                .eval4(&n.transform(&to_source))
-                .to_array()
-                .map(|e| e.max(Vec3::ZERO))
+            ibl.irradiance
+                .sample4(&n.transform(&to_source))
+                .map(Vec3::from)
         } else {
             [Vec3::ZERO; 4]
         };
