@@ -2,9 +2,9 @@
 //! normal map on a flat quad shades as the quad whose normals are the ones it encodes, and a
 //! base-colour texture is sRGB (a texel coded 128 is the factor 0.2159, not 0.502).
 
+mod common;
 #[path = "../../scene/tests/support/gltf_writer.rs"]
 mod gltf_writer;
-mod common;
 
 use glam::{Vec2, Vec3, Vec4};
 use gltf_writer::{Gltf, Vertices, png};
@@ -101,7 +101,12 @@ fn render(model: &std::path::Path) -> image::Rgb32FImage {
 fn max_diff(a: &image::Rgb32FImage, b: &image::Rgb32FImage) -> f32 {
     a.pixels()
         .zip(b.pixels())
-        .flat_map(|(p, q)| p.0.iter().zip(q.0).map(|(x, y)| (x - y).abs()).collect::<Vec<_>>())
+        .flat_map(|(p, q)| {
+            p.0.iter()
+                .zip(q.0)
+                .map(|(x, y)| (x - y).abs())
+                .collect::<Vec<_>>()
+        })
         .fold(0.0, f32::max)
 }
 
@@ -119,14 +124,35 @@ fn a_normal_map_shades_as_the_normals_it_encodes() {
     let material = r#"{"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1], "metallicFactor": 0, "roughnessFactor": 0.5}, "normalTexture": {"index": 0}}"#;
     let plain = r#"{"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1], "metallicFactor": 0, "roughnessFactor": 0.5}}"#;
     let sampler = r#""magFilter": 9729, "minFilter": 9987"#;
-    let mapped = render(&write_quad(dir.path(), "mapped", Vec3::Z, material, &[map], sampler));
+    let mapped = render(&write_quad(
+        dir.path(),
+        "mapped",
+        Vec3::Z,
+        material,
+        &[map],
+        sampler,
+    ));
     // The tangent frame of the quad: t = +x, b = w (n × t) = +y (toward the image's up, as
     // uv's v runs down), n = +z; so the map's normal is (m.x, m.y, m.z) in world space.
-    let tilted = render(&write_quad(dir.path(), "tilted", decoded, plain, &[], sampler));
-    let flat = render(&write_quad(dir.path(), "flat", Vec3::Z, plain, &[], sampler));
+    let tilted = render(&write_quad(
+        dir.path(),
+        "tilted",
+        decoded,
+        plain,
+        &[],
+        sampler,
+    ));
+    let flat = render(&write_quad(
+        dir.path(),
+        "flat",
+        Vec3::Z,
+        plain,
+        &[],
+        sampler,
+    ));
     let (same, apart) = (max_diff(&mapped, &tilted), max_diff(&mapped, &flat));
     println!("normal-mapped vs tilted normals: {same:e}; vs the flat quad: {apart}");
-    // Measured: 1.2e-7 (the same normal, up to rounding) against 0.23 for the flat quad.
+    // Measured: 1.8e-7 (the same normal, up to rounding) against 0.117 for the flat quad.
     assert!(same <= 1e-4, "{same}");
     assert!(apart >= 0.1, "{apart}");
     // A map read with its green channel flipped (a DirectX-convention map) would not match.
@@ -138,7 +164,10 @@ fn a_normal_map_shades_as_the_normals_it_encodes() {
         &[],
         sampler,
     ));
-    assert!(max_diff(&mapped, &flipped) >= 0.05);
+    // Measured: 0.225.
+    let wrong = max_diff(&mapped, &flipped);
+    println!("vs the green channel flipped: {wrong}");
+    assert!(wrong >= 0.15, "{wrong}");
 }
 
 #[test]
@@ -185,9 +214,15 @@ fn a_base_colour_texture_is_srgb() {
         let (got, want) = (at(&textured, x, y), at(want, x, y));
         println!("{what}: {got} vs factor {want}");
         // Measured: equal to rounding (the same decoded value as the factor).
-        assert!((got - want).abs().max_element() <= 1e-4, "{what}: {got} vs {want}");
+        assert!(
+            (got - want).abs().max_element() <= 1e-4,
+            "{what}: {got} vs {want}"
+        );
     }
-    let (got, misread) = (at(&textured, W / 4, H / 4), at(&linear_misread, W / 4, H / 4));
+    let (got, misread) = (
+        at(&textured, W / 4, H / 4),
+        at(&linear_misread, W / 4, H / 4),
+    );
     assert!(
         (got - misread).abs().max_element() >= 0.05,
         "the texel reads as if linear: {got} vs {misread}"
