@@ -13,7 +13,8 @@ import argparse
 import os
 import statistics
 import sys
-import time
+
+from gl_common import time_frames
 
 
 def main():
@@ -37,15 +38,7 @@ def main():
         view, viewproj, eye = r._camera(ref.MIRROR_CAM)
         r.draw_world(boxes, ref.np.eye(4), viewproj, eye, (0.0, 0.0, 0.0, 1.0))
 
-    for _ in range(args.warmup):
-        frame()
-        GL.glFinish()
-    times = []
-    for _ in range(args.frames):
-        t0 = time.perf_counter()
-        frame()
-        GL.glFinish()
-        times.append((time.perf_counter() - t0) * 1e3)
+    times = time_frames(GL, frame, args.warmup, args.frames)
     if args.save:
         from PIL import Image
         Image.fromarray(r.read_rgba()).save(args.save)

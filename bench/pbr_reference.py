@@ -43,8 +43,9 @@ import struct
 import subprocess
 import sys
 import tempfile
-import time
 import tomllib
+
+from gl_common import float_fbo, srgb8, time_frames
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
@@ -116,7 +117,10 @@ class Scene:
         if not self.spheres:
             raise SystemExit("%s: no [[object]] to draw" % path)
         settings = doc.get("settings", {})
-        self._known(settings, "[settings]", {"background", "size", "projection_size"})
+        self._known(settings, "[settings]", {"background", "size", "projection_size", "tonemap"})
+        if settings.get("tonemap", "none") != "none":
+            raise SystemExit("%s: [settings] tonemap = %r is not drawn (the frame stays linear: "
+                             "use \"none\")" % (path, settings["tonemap"]))
         if not settings.get("background", True):
             raise SystemExit("%s: [settings] background = false is not drawn (the sky is)" % path)
         self.size = tuple(int(v) for v in settings.get("size", (1280, 720)))
@@ -342,30 +346,8 @@ def sphere_vao(GL, np, ref, radius, segments, rings):
     return vao, idx.size
 
 
-def float_fbo(GL, w, h):
-    """RGBA16F colour + DEPTH24_STENCIL8: values above 1 are kept, as in speculum's f32
-    framebuffer, and nothing is encoded while timing."""
-    fbo = GL.glGenFramebuffers(1)
-    GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-    color, ds = GL.glGenRenderbuffers(2)
-    GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, color)
-    GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA16F, w, h)
-    GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER, color)
-    GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, ds)
-    GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_DEPTH24_STENCIL8, w, h)
-    GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_STENCIL_ATTACHMENT, GL.GL_RENDERBUFFER, ds)
-    status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
-    if status != GL.GL_FRAMEBUFFER_COMPLETE:
-        raise SystemExit("RGBA16F FBO incomplete: 0x%x" % status)
-    return fbo
 
 
-def srgb8(linear, np):
-    """Linear -> sRGB bytes (IEC 61966-2-1), clamped to [0, 1] and rounded to nearest, as
-    speculum writes PNG (envmap::io::srgb::encode_u8)."""
-    l = np.clip(np.nan_to_num(linear.astype(np.float64), nan=0.0), 0.0, 1.0)
-    s = np.where(l <= 0.0031308, 12.92 * l, 1.055 * np.power(l, 1.0 / 2.4) - 0.055)
-    return np.round(s * 255.0).astype(np.uint8)
 
 
 def main():
@@ -491,15 +473,7 @@ def main():
         GL.glBindVertexArray(empty_vao)
         GL.glDrawArrays(GL.GL_TRIANGLES, 0, 3)
 
-    for _ in range(args.warmup):
-        frame()
-        GL.glFinish()
-    times = []
-    for _ in range(args.frames):
-        t0 = time.perf_counter()
-        frame()
-        GL.glFinish()
-        times.append((time.perf_counter() - t0) * 1e3)
+    times = time_frames(GL, frame, args.warmup, args.frames)
     err = GL.glGetError()
     if err != GL.GL_NO_ERROR:
         raise SystemExit("GL error 0x%x while drawing" % err)

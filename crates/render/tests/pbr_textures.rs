@@ -6,67 +6,11 @@ mod common;
 #[path = "../../scene/tests/support/gltf_writer.rs"]
 mod gltf_writer;
 
-use glam::{Vec2, Vec3, Vec4};
-use gltf_writer::{Gltf, Vertices, png};
+use glam::Vec3;
+use gltf_writer::{NormalMapCase, max_diff, png, write_quad};
 
 const W: u32 = 64;
 const H: u32 = 64;
-
-/// A 2×2 quad in the z = 0 plane facing +z, uv (0, 0) at its top left (glTF's origin), the
-/// tangent along +u.
-fn quad(normal: Vec3) -> ([Vec3; 4], [Vec3; 4], [Vec2; 4], [Vec4; 4]) {
-    (
-        [
-            Vec3::new(-1.0, -1.0, 0.0),
-            Vec3::new(1.0, -1.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(-1.0, 1.0, 0.0),
-        ],
-        [normal; 4],
-        [
-            Vec2::new(0.0, 1.0),
-            Vec2::new(1.0, 1.0),
-            Vec2::new(1.0, 0.0),
-            Vec2::new(0.0, 0.0),
-        ],
-        [Vec4::new(1.0, 0.0, 0.0, 1.0); 4],
-    )
-}
-
-/// Writes a glTF file of the quad with `material` (JSON) and `images` (PNG bytes, each its
-/// own texture with the sampler `sampler`) into `dir`; returns its path.
-fn write_quad(
-    dir: &std::path::Path,
-    name: &str,
-    normal: Vec3,
-    material: &str,
-    images: &[Vec<u8>],
-    sampler: &str,
-) -> std::path::PathBuf {
-    let (p, n, uv, t) = quad(normal);
-    let mut g = Gltf::default();
-    let s = g.sampler(sampler);
-    for img in images {
-        let i = g.image_in_buffer(img, "image/png");
-        g.texture(i, Some(s));
-    }
-    let m = g.material(material);
-    g.mesh(
-        "quad",
-        &Vertices {
-            positions: &p,
-            normals: Some(&n),
-            uvs: Some(&uv),
-            uvs1: None,
-            tangents: Some(&t),
-            triangles: &[[0, 1, 2], [0, 2, 3]],
-        },
-        Some(m),
-    );
-    let path = dir.join(format!("{name}.gltf"));
-    std::fs::write(&path, g.json(None)).unwrap();
-    path
-}
 
 /// The quad seen straight on, filling the frame, a directional light and a dim constant
 /// environment (so both the lights and the image-based lighting see the normal).
@@ -98,32 +42,12 @@ fn render(model: &std::path::Path) -> image::Rgb32FImage {
     common::render(&scene, W, H, &render::FrameOptions::default())
 }
 
-fn max_diff(a: &image::Rgb32FImage, b: &image::Rgb32FImage) -> f32 {
-    a.pixels()
-        .zip(b.pixels())
-        .flat_map(|(p, q)| {
-            p.0.iter()
-                .zip(q.0)
-                .map(|(x, y)| (x - y).abs())
-                .collect::<Vec<_>>()
-        })
-        .fold(0.0, f32::max)
-}
-
 #[test]
 fn a_normal_map_shades_as_the_normals_it_encodes() {
     let dir = tempfile::tempdir().unwrap();
-    // A tangent-space normal tilted toward +u (x) and toward the image's up (+y of the map).
-    let m = Vec3::new(0.35, 0.45, 0.82).normalize();
-    let code = ((m + Vec3::ONE) * 0.5 * 255.0).round();
-    let texel = [code.x as u8, code.y as u8, code.z as u8, 255];
-    let decoded = (Vec3::new(texel[0] as f32, texel[1] as f32, texel[2] as f32) / 255.0 * 2.0
-        - Vec3::ONE)
-        .normalize();
-    let map = png(2, 2, &texel.repeat(4));
-    let material = r#"{"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1], "metallicFactor": 0, "roughnessFactor": 0.5}, "normalTexture": {"index": 0}}"#;
-    let plain = r#"{"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1], "metallicFactor": 0, "roughnessFactor": 0.5}}"#;
-    let sampler = r#""magFilter": 9729, "minFilter": 9987"#;
+    let case = NormalMapCase::new();
+    let (decoded, sampler) = (case.decoded, case.sampler);
+    let (material, plain, map) = (case.mapped, case.plain, case.map);
     let mapped = render(&write_quad(
         dir.path(),
         "mapped",

@@ -227,39 +227,20 @@ pub fn fresnel_schlick(f0: Vec3, cos: f32) -> Vec3 {
     f0 + (Vec3::ONE - f0) * (k2 * k2 * k)
 }
 
-/// The GGX distribution `α² / (π ((n·h)² (α² − 1) + 1)²)` (glTF 2.0 Appendix B).
-#[inline]
-pub fn d_ggx(noh: f32, alpha: f32) -> f32 {
-    let a2 = alpha * alpha;
-    let k = noh * noh * (a2 - 1.0) + 1.0;
-    a2 / (PI * k * k)
-}
-
-/// The height-correlated Smith visibility
-/// `0.5 / (n·l √((n·v)²(1 − α²) + α²) + n·v √((n·l)²(1 − α²) + α²))` (glTF 2.0 Appendix B).
-#[inline]
-pub fn v_smith(nov: f32, nol: f32, alpha: f32) -> f32 {
-    let a2 = alpha * alpha;
-    let gv = nol * (nov * nov * (1.0 - a2) + a2).sqrt();
-    let gl = nov * (nol * nol * (1.0 - a2) + a2).sqrt();
-    let s = gv + gl;
-    if s > 0.0 { 0.5 / s } else { 0.0 }
-}
+/// The GGX distribution and the height-correlated Smith visibility of glTF 2.0 Appendix B,
+/// defined once, where the environment's filtering defines them.
+pub use envmap::ibl::ggx::{d_ggx, v_smith};
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The scalar D and V agree with envmap's (the filtering's) to rounding: one BRDF.
+    /// The f32 visibility agrees with the f64 one the exact references use.
     #[test]
-    fn same_d_and_v_as_the_filtering() {
+    fn v_agrees_with_its_f64_form() {
         for &alpha in &[0.01f32, 0.1, 0.5, 1.0] {
             for k in 0..=20 {
-                let c = k as f32 / 20.0;
-                let a = d_ggx(c, alpha);
-                let b = envmap::ibl::ggx::d_ggx(c, alpha);
-                assert!((a - b).abs() <= 1e-5 * b.abs().max(1.0), "D {c} {alpha}");
-                let c2 = (c * 0.9 + 0.05) as f64;
+                let c2 = ((k as f32 / 20.0) * 0.9 + 0.05) as f64;
                 let v = v_smith(c2 as f32, 0.7, alpha);
                 let w = envmap::ibl::ggx::v_smith_correlated(c2, 0.7, alpha as f64) as f32;
                 assert!(

@@ -115,19 +115,33 @@ pub fn integrate_albedo(nov: f32, alpha: f32, samples: u32) -> f32 {
     (sum / samples as f64) as f32
 }
 
-/// The material at a hit, its textures read at the hit's first uv set
-/// ([`SurfaceHit::uv`]; a texture of the second set reads the first too) at their finest
-/// level: a ray has no screen footprint (the pixel's samples average instead). Occlusion
-/// is left out: the tracer finds what occludes.
-fn material_at(m: &Pbr, hit: &SurfaceHit) -> PbrPoint {
+/// Where a hit reads its textures: both uv sets, at their finest level (a ray has no
+/// screen footprint: the pixel's samples average instead).
+fn coords_at(hit: &SurfaceHit) -> TexCoords {
+    let uv = hit.uv.unwrap_or(Vec2::ZERO);
+    TexCoords {
+        uv: [uv, hit.uv1.unwrap_or(uv)],
+        ..TexCoords::default()
+    }
+}
+
+/// The material at a hit, its textures read at [`coords_at`]. Occlusion is left out: the
+/// tracer finds what occludes.
+fn material_at(m: &Pbr, tc: &TexCoords) -> PbrPoint {
     if !m.textures.any() {
         return m.sample_at(&TexCoords::default());
     }
-    let uv = hit.uv.unwrap_or(Vec2::ZERO);
-    m.sample_at(&TexCoords {
-        uv: [uv, uv],
-        ..TexCoords::default()
-    })
+    m.sample_at(tc)
+}
+
+/// The interpolated normal at a hit, bent by the material's normal map where it has one
+/// and the mesh has tangents (the rasterizer's [`Pbr::shading_normal`], at the finest
+/// level).
+fn mapped_normal(m: &Pbr, hit: &SurfaceHit, tc: &TexCoords) -> Vec3 {
+    match hit.tangent {
+        Some(t) if m.textures.normal.is_some() => m.shading_normal(hit.shading_normal, t, tc),
+        _ => hit.shading_normal,
+    }
 }
 
 /// The lobes at one shading point, for evaluation and sampling.
@@ -222,15 +236,17 @@ impl Integrator<'_> {
         let p = hit.point;
         // The side the ray arrived on: a two-sided (transmissive) surface seen from behind
         // is a thin wall shaded from that side.
+        let tc = coords_at(hit);
+        let mapped = mapped_normal(m, hit, &tc);
         let (ng, sn) = if hit.front {
-            (hit.geometric_normal, hit.shading_normal)
+            (hit.geometric_normal, mapped)
         } else {
-            (-hit.geometric_normal, -hit.shading_normal)
+            (-hit.geometric_normal, -mapped)
         };
         // A smooth normal turned away from the viewer (near silhouettes) gives way to the
         // face's.
         let n = if sn.dot(v) > 0.0 { sn } else { ng };
-        let point = material_at(m, hit);
+        let point = material_at(m, &tc);
         let mut out = point.emissive;
         let nov = n.dot(v);
         if nov <= 0.0 {
@@ -368,8 +384,9 @@ impl Integrator<'_> {
     ) -> Vec3 {
         let d = ray.dir;
         let att = volume.transmittance(hit.t);
+        let tc = coords_at(hit);
         let ng = -hit.geometric_normal;
-        let mut n = -hit.shading_normal;
+        let mut n = -mapped_normal(m, hit, &tc);
         if n.dot(d) >= 0.0 {
             n = ng;
         }
@@ -380,7 +397,7 @@ impl Integrator<'_> {
             ..s
         };
         let reflect = keep_above(optics::reflect_incident(d, n), ng);
-        let ior = material_at(m, hit).sample.ior.max(1.0);
+        let ior = material_at(m, &tc).sample.ior.max(1.0);
         let inner = match interface(d, n, false, ior, true) {
             (_, None) => self.radiance(&spawn(hit.point, ng, reflect), next, rng, rays),
             (f, Some(t)) => {

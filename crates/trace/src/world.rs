@@ -2,7 +2,7 @@
 //! their interpolated-normal data and materials, the planar mirrors as convex polygons, and
 //! the lights.
 
-use glam::{Mat3, Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use scene::{Light, Material, Scene};
 
 use crate::bvh::Bvh;
@@ -17,12 +17,15 @@ struct TriGeom {
     e2: Vec3,
 }
 
-/// What shading needs of a triangle: its world-space vertex normals, its texture
-/// coordinates when the mesh has them, and its object.
+/// What shading needs of a triangle: its world-space vertex normals, its two sets of
+/// texture coordinates when the mesh has them (`xy` the first, `zw` the second, which is
+/// the first where the mesh has no second, as the rasterizer reads it), its world-space
+/// tangents when the mesh has them, and its object.
 #[derive(Clone, Copy, Debug)]
 struct TriAttr {
     normals: [Vec3; 3],
-    uvs: Option<[Vec2; 3]>,
+    uvs: Option<[Vec4; 3]>,
+    tangents: Option<[Vec4; 3]>,
     object: u32,
 }
 
@@ -94,6 +97,12 @@ pub struct SurfaceHit {
     /// The texture coordinates interpolated barycentrically from the vertices' (`None`
     /// when the mesh has none).
     pub uv: Option<Vec2>,
+    /// The second set (`TEXCOORD_1`), interpolated the same way; the first where the mesh
+    /// has no second.
+    pub uv1: Option<Vec2>,
+    /// The world-space tangent interpolated from the vertices' (`w` the handedness, already
+    /// flipped where the object's transform mirrors), `None` when the mesh has none.
+    pub tangent: Option<Vec4>,
     /// The object.
     pub object: usize,
 }
@@ -151,10 +160,25 @@ impl TraceScene {
                     let face = face.normalize();
                     let normals = idx.map(|i| (normal_matrix * mesh.normals[i]).normalize_or(face));
                     tris.push(TriGeom { a: p[0], e1, e2 });
-                    let uvs = mesh.uvs.as_ref().map(|uv| idx.map(|i| uv[i]));
+                    let uvs = mesh.uvs.as_ref().map(|uv| {
+                        idx.map(|i| {
+                            let uv1 = mesh.uvs1.as_ref().map_or(uv[i], |u| u[i]);
+                            Vec4::new(uv[i].x, uv[i].y, uv1.x, uv1.y)
+                        })
+                    });
+                    // The tangent follows the surface (the model matrix, not the normals'),
+                    // and a mirroring transform flips the frame's handedness, as in the
+                    // rasterizer's physically based shader.
+                    let tangents = mesh.tangents.as_ref().map(|tan| {
+                        idx.map(|i| {
+                            let t = tan[i];
+                            (Mat3::from_mat4(m) * t.truncate()).extend(t.w * det.signum())
+                        })
+                    });
                     attrs.push(TriAttr {
                         normals,
                         uvs,
+                        tangents,
                         object: index as u32,
                     });
                 }
@@ -268,16 +292,21 @@ impl TraceScene {
                 let a = &self.attrs[k];
                 let face = g.e1.cross(g.e2).normalize_or(Vec3::Y);
                 let n = a.normals[0] * (1.0 - u - v) + a.normals[1] * u + a.normals[2] * v;
-                let uv = a
+                let uvs = a
                     .uvs
                     .map(|uv| uv[0] * (1.0 - u - v) + uv[1] * u + uv[2] * v);
+                let tangent = a
+                    .tangents
+                    .map(|t| t[0] * (1.0 - u - v) + t[1] * u + t[2] * v);
                 Some(SurfaceHit {
                     t,
                     point: ray.at(t),
                     geometric_normal: face,
                     shading_normal: n.normalize_or(face),
                     front,
-                    uv,
+                    uv: uvs.map(|uv| uv.truncate().truncate()),
+                    uv1: uvs.map(|uv| Vec2::new(uv.z, uv.w)),
+                    tangent,
                     object: a.object as usize,
                 })
             })

@@ -41,6 +41,16 @@ pub fn v_smith_correlated(nov: f64, nol: f64, alpha: f64) -> f64 {
     if s > 0.0 { 0.5 / s } else { 0.0 }
 }
 
+/// [`v_smith_correlated`] in f32, for shading.
+#[inline]
+pub fn v_smith(nov: f32, nol: f32, alpha: f32) -> f32 {
+    let a2 = alpha * alpha;
+    let gv = nol * (nov * nov * (1.0 - a2) + a2).sqrt();
+    let gl = nov * (nol * nol * (1.0 - a2) + a2).sqrt();
+    let s = gv + gl;
+    if s > 0.0 { 0.5 / s } else { 0.0 }
+}
+
 /// Point `i` of the `n`-point Hammersley set in `[0, 1)²`: `(i/n, radical inverse of i in
 /// base 2)` (Van der Corput's sequence by bit reversal).
 #[inline]

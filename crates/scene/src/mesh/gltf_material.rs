@@ -176,30 +176,18 @@ impl<'a> Materials<'a> {
         let normal = m.normal_texture();
         let normal_scale = normal.as_ref().map_or(1.0, |n| n.scale());
         textures.normal = load(
-            normal.map(|n| Slot {
-                name: "normalTexture",
-                texture: n.texture(),
-                tex_coord: n.tex_coord(),
-                transform: n
-                    .extension_value("KHR_texture_transform")
-                    .map(parse_transform)
-                    .transpose(),
-                srgb: false,
+            normal.map(|n| {
+                let ext = n.extension_value("KHR_texture_transform");
+                json_slot("normalTexture", n.texture(), n.tex_coord(), ext)
             }),
             &mut notes,
         )?;
         let occlusion = m.occlusion_texture();
         let occlusion_strength = occlusion.as_ref().map_or(1.0, |o| o.strength());
         textures.occlusion = load(
-            occlusion.map(|o| Slot {
-                name: "occlusionTexture",
-                texture: o.texture(),
-                tex_coord: o.tex_coord(),
-                transform: o
-                    .extension_value("KHR_texture_transform")
-                    .map(parse_transform)
-                    .transpose(),
-                srgb: false,
+            occlusion.map(|o| {
+                let ext = o.extension_value("KHR_texture_transform");
+                json_slot("occlusionTexture", o.texture(), o.tex_coord(), ext)
             }),
             &mut notes,
         )?;
@@ -408,6 +396,23 @@ fn sampler_of(s: &gltf::texture::Sampler) -> TextureSampler {
             Some(Gm::NearestMipmapLinear) => MinFilter::NearestMipmapLinear,
             Some(Gm::LinearMipmapLinear) | None => MinFilter::LinearMipmapLinear,
         },
+    }
+}
+
+/// A linear slot whose `KHR_texture_transform` the gltf crate leaves as JSON (the normal
+/// and occlusion infos).
+fn json_slot<'a>(
+    name: &'static str,
+    texture: gltf::Texture<'a>,
+    tex_coord: u32,
+    transform: Option<&Value>,
+) -> Slot<'a> {
+    Slot {
+        name,
+        texture,
+        tex_coord,
+        transform: transform.map(parse_transform).transpose(),
+        srgb: false,
     }
 }
 

@@ -273,3 +273,97 @@ pub fn base64(bytes: &[u8]) -> String {
     }
     out
 }
+
+/// A 2×2 quad in the z = 0 plane facing +z, uv (0, 0) at its top left (glTF's origin), the
+/// tangent along +u.
+pub fn quad(normal: Vec3) -> ([Vec3; 4], [Vec3; 4], [Vec2; 4], [Vec4; 4]) {
+    (
+        [
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(-1.0, 1.0, 0.0),
+        ],
+        [normal; 4],
+        [
+            Vec2::new(0.0, 1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 0.0),
+        ],
+        [Vec4::new(1.0, 0.0, 0.0, 1.0); 4],
+    )
+}
+
+/// Writes a glTF file of the quad with `material` (JSON) and `images` (PNG bytes, each its
+/// own texture with the sampler `sampler`) into `dir`; returns its path.
+pub fn write_quad(
+    dir: &std::path::Path,
+    name: &str,
+    normal: Vec3,
+    material: &str,
+    images: &[Vec<u8>],
+    sampler: &str,
+) -> std::path::PathBuf {
+    let (p, n, uv, t) = quad(normal);
+    let mut g = Gltf::default();
+    let s = g.sampler(sampler);
+    for img in images {
+        let i = g.image_in_buffer(img, "image/png");
+        g.texture(i, Some(s));
+    }
+    let m = g.material(material);
+    g.mesh(
+        "quad",
+        &Vertices {
+            positions: &p,
+            normals: Some(&n),
+            uvs: Some(&uv),
+            uvs1: None,
+            tangents: Some(&t),
+            triangles: &[[0, 1, 2], [0, 2, 3]],
+        },
+        Some(m),
+    );
+    let path = dir.join(format!("{name}.gltf"));
+    std::fs::write(&path, g.json(None)).unwrap();
+    path
+}
+
+/// The normal-map oracle's inputs, shared by the rasterizer's and the tracer's tests: a 2×2
+/// normal map of one texel tilted toward +u and toward the image's up, the normal that texel
+/// decodes to, the material with the map and the same material without it (grey dielectric,
+/// roughness 0.5), and a trilinear sampler.
+pub struct NormalMapCase {
+    pub map: Vec<u8>,
+    pub decoded: Vec3,
+    pub mapped: &'static str,
+    pub plain: &'static str,
+    pub sampler: &'static str,
+}
+
+impl NormalMapCase {
+    pub fn new() -> NormalMapCase {
+        let m = Vec3::new(0.35, 0.45, 0.82).normalize();
+        let code = ((m + Vec3::ONE) * 0.5 * 255.0).round();
+        let texel = [code.x as u8, code.y as u8, code.z as u8, 255];
+        let decoded = (Vec3::new(texel[0] as f32, texel[1] as f32, texel[2] as f32) / 255.0 * 2.0
+            - Vec3::ONE)
+            .normalize();
+        NormalMapCase {
+            map: png(2, 2, &texel.repeat(4)),
+            decoded,
+            mapped: r#"{"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1], "metallicFactor": 0, "roughnessFactor": 0.5}, "normalTexture": {"index": 0}}"#,
+            plain: r#"{"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1], "metallicFactor": 0, "roughnessFactor": 0.5}}"#,
+            sampler: r#""magFilter": 9729, "minFilter": 9987"#,
+        }
+    }
+}
+
+/// The largest difference of any channel of any pixel.
+pub fn max_diff(a: &image::Rgb32FImage, b: &image::Rgb32FImage) -> f32 {
+    a.pixels()
+        .zip(b.pixels())
+        .flat_map(|(p, q)| p.0.into_iter().zip(q.0).map(|(x, y)| (x - y).abs()))
+        .fold(0.0, f32::max)
+}
