@@ -5,6 +5,7 @@
 //! that write environment maps, and `-q/--quiet`.
 
 use envmap::Filter;
+use raster::SampleCount;
 use render::{EnvProjection, FrameOptions};
 use scene::{EnvmapInterp, MirrorAlgorithm, Scene};
 use tonemap::{Look, ToneMap};
@@ -53,6 +54,12 @@ pub struct TechniqueArgs {
     /// (vacuum, air, water, glass, plastic, diamond).
     #[arg(long, value_name = "IOR", value_parser = parse_ior)]
     pub ior: Option<IorChoice>,
+    /// Multisample antialiasing: samples per pixel of the rasterizer, 1 (off), 2, 4 or 8,
+    /// at the standard positions (coverage, depth and stencil per sample, shading once per
+    /// pixel, resolved in linear light before the tone map) [default: `msaa` in [settings],
+    /// else 1]. `compare` traces the same positions.
+    #[arg(long, value_name = "N", value_parser = names::<SampleCount>())]
+    pub msaa: Option<SampleCount>,
 }
 
 /// What every command that renders a scene and makes a picture of it takes: the technique,
@@ -110,6 +117,7 @@ impl TechniqueArgs {
             projection: self.projection,
             projection_size: self.projection_size,
             ior: self.ior.map(|i| scene::Ior::Scalar(i.value)),
+            msaa: self.msaa,
         }
     }
 

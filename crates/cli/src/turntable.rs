@@ -9,7 +9,6 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail, ensure};
-use raster::Framebuffer;
 use render::{FrameOptions, Renderer};
 
 use crate::common::{Size, duration, ensure_dir, is_finished, ms};
@@ -318,7 +317,7 @@ fn render_frames(
     mut emit: impl FnMut(u32, &image::Rgb32FImage) -> Result<()>,
 ) -> Result<Duration> {
     let camera = &renderer.scene().camera;
-    let mut fb = Framebuffer::new(job.size.width, job.size.height)?;
+    let mut fb = options.framebuffer(&renderer.scene().settings, job.size.width, job.size.height)?;
     let bar = Bar::new(job.quiet, "rendering", Units::Counted("frames"));
     envmap::Progress::start(&bar, todo.len() as u64);
     let mut times = Vec::with_capacity(todo.len());

@@ -311,6 +311,7 @@ impl<'a> Frame<'a> {
             bounds: (sx0.min(w), sy0.min(h), sx1.min(w), sy1.min(h)),
             cull: state.cull,
             front_face: state.front_face,
+            multisampled: self.fb.samples() != samples::SampleCount::X1,
         };
 
         // Primitive assembly, clipping and setup, in parallel chunks kept in order.
@@ -367,7 +368,12 @@ impl<'a> Frame<'a> {
         let stencil = state.stencil;
         let stages = Stages {
             shader,
-            depth_stencil: resolve_depth_stencil(depth_func, depth_write, stencil.is_some()),
+            depth_stencil: resolve_depth_stencil(
+                depth_func,
+                depth_write,
+                stencil.is_some(),
+                self.fb.samples() != samples::SampleCount::X1,
+            ),
             ds_config: DepthStencilConfig {
                 stencil: stencil.unwrap_or_else(|| {
                     StencilState::new(crate::CompareFunc::Always, 0, StencilOp::Keep)
@@ -406,16 +412,27 @@ impl<'a> Frame<'a> {
 
     /// Executes everything recorded so far, so the framebuffer can be read.
     pub fn flush(&mut self) {
+        self.run(false);
+    }
+
+    /// Runs the recorded commands; `resolve`: and resolves each multisampled tile in place
+    /// as it is written back (see [`Frame::finish_resolved`]).
+    fn run(&mut self, resolve: bool) {
         if self.commands.is_empty() {
             return;
         }
         let commands = std::mem::take(&mut self.commands);
         self.pending_entries = 0;
         self.pending_bytes = 0;
+        let samples = self.fb.samples().count() as usize;
+        let resolve = resolve && samples > 1;
         let mut tiles = self.fb.tile_targets();
-        tiles
-            .par_iter_mut()
-            .for_each_init(LocalTile::new, |local, tile| local.run(&commands, tile));
+        tiles.par_iter_mut().for_each_init(
+            || LocalTile::new(TILE_PIXELS * samples),
+            |local, tile| local.run(&commands, tile, resolve),
+        );
+        drop(tiles);
+        self.fb.resolved = resolve;
     }
 
     /// The framebuffer as of the last flush.
@@ -433,6 +450,17 @@ impl<'a> Frame<'a> {
         self.flush();
         self.stats
     }
+
+    /// [`Frame::finish`], resolving a multisampled framebuffer in place, tile by tile while
+    /// each is in the cache: each pixel keeps its resolved colour and sample 0's depth and
+    /// stencil, and only those are written back (a quarter of the memory traffic at 4x),
+    /// after which every sample of the pixel reads as them. A later frame that does not
+    /// begin by clearing starts from those values in every sample. For the last frame of an
+    /// image; the same as `finish` for one sample.
+    pub fn finish_resolved(mut self) -> FrameStats {
+        self.run(true);
+        self.stats
+    }
 }
 
 /// One worker's copy of the tile it is running: the commands run on it, where it stays in
@@ -447,17 +475,19 @@ struct LocalTile {
 }
 
 impl LocalTile {
-    fn new() -> Self {
+    /// A copy of `len` samples (a tile's pixels times its samples).
+    fn new(len: usize) -> Self {
         LocalTile {
-            color: vec![Vec4::ZERO; TILE_PIXELS],
-            depth: vec![0.0; TILE_PIXELS],
-            stencil: vec![0; TILE_PIXELS],
-            stencil_noted: vec![0; TILE_PIXELS],
+            color: vec![Vec4::ZERO; len],
+            depth: vec![0.0; len],
+            stencil: vec![0; len],
+            stencil_noted: vec![0; len],
         }
     }
 
-    /// Runs `commands` on `tile` through this copy.
-    fn run(&mut self, commands: &[Command<'_>], tile: &mut TileTarget<'_>) {
+    /// Runs `commands` on `tile` through this copy; `resolve`: writes back only plane 0, each
+    /// pixel's samples resolved into its colour.
+    fn run(&mut self, commands: &[Command<'_>], tile: &mut TileTarget<'_>, resolve: bool) {
         // What the leading clear sets needs no copying in.
         let (mut color, mut depth, mut stencil) = (true, true, true);
         if let Some(Command::Clear {
@@ -468,15 +498,26 @@ impl LocalTile {
         {
             (color, depth, stencil) = (c.is_none(), d.is_none(), s.is_none());
         }
+        // A tile resolved in place holds plane 0 only: each sample starts from it.
+        fn load<T: Copy>(dst: &mut [T], src: &[T], resolved: bool) {
+            if resolved {
+                for plane in dst.chunks_exact_mut(TILE_PIXELS) {
+                    plane.copy_from_slice(&src[..TILE_PIXELS]);
+                }
+            } else {
+                dst.copy_from_slice(src);
+            }
+        }
+        let resolved = tile.resolved;
         if color {
-            self.color.copy_from_slice(tile.color);
+            load(&mut self.color, tile.color, resolved);
         }
         if depth {
-            self.depth.copy_from_slice(tile.depth);
+            load(&mut self.depth, tile.depth, resolved);
         }
         if stencil {
-            self.stencil.copy_from_slice(tile.stencil);
-            self.stencil_noted.copy_from_slice(tile.stencil_noted);
+            load(&mut self.stencil, tile.stencil, resolved);
+            load(&mut self.stencil_noted, tile.stencil_noted, resolved);
         }
         let mut local = TileTarget {
             index: tile.index,
@@ -484,6 +525,8 @@ impl LocalTile {
             y0: tile.y0,
             x1: tile.x1,
             y1: tile.y1,
+            samples: tile.samples,
+            resolved: false,
             color: &mut self.color,
             depth: &mut self.depth,
             stencil: &mut self.stencil,
@@ -491,6 +534,18 @@ impl LocalTile {
         };
         for c in commands {
             c.run(&mut local);
+        }
+        if resolve {
+            let n = self.color.len() / TILE_PIXELS;
+            for i in 0..TILE_PIXELS {
+                self.color[i] = crate::framebuffer::resolve_samples(&self.color, i, n);
+            }
+            let p = ..TILE_PIXELS;
+            stream_copy(&mut tile.color[p], &self.color[p]);
+            tile.depth[p].copy_from_slice(&self.depth[p]);
+            tile.stencil[p].copy_from_slice(&self.stencil[p]);
+            tile.stencil_noted[p].copy_from_slice(&self.stencil_noted[p]);
+            return;
         }
         stream_copy(tile.color, &self.color);
         tile.depth.copy_from_slice(&self.depth);

@@ -1,7 +1,11 @@
 //! The framebuffer: linear RGBA colour, f32 depth and 8-bit stencil, stored tile by tile so
-//! each worker thread owns contiguous memory while it rasterizes a tile.
+//! each worker thread owns contiguous memory while it rasterizes a tile. A multisampled
+//! framebuffer holds colour, depth and stencil per sample: within a tile, one plane per
+//! sample (sample `s` of the tile's pixel `p` at `s · TILE² + p`), so every per-pixel stage
+//! runs on a sample's plane as on a one-sample tile.
 
 use glam::Vec4;
+use samples::SampleCount;
 
 use crate::error::RasterError;
 
@@ -15,17 +19,23 @@ pub const MAX_SIDE: u32 = 16384;
 /// Largest framebuffer pixel count accepted (8192², about 1.4 GB of buffers).
 pub const MAX_PIXELS: u64 = 8192 * 8192;
 
-/// Colour, depth and stencil buffers of one size.
+/// Colour, depth and stencil buffers of one size and sample count.
 ///
 /// Colour is linear RGBA in f32, depth f32 (NDC z: 0 near, 1 far with glam's projection),
-/// stencil u8. Memory is tile-major; use the accessors, which take `(x, y)` with `y` down
-/// from the top row.
+/// stencil u8, each per sample. Memory is tile-major; use the accessors, which take `(x, y)`
+/// with `y` down from the top row. A pixel's colour is the resolve of its samples (their
+/// mean, a box filter in linear light); its depth and stencil are sample 0's.
 #[derive(Clone)]
 pub struct Framebuffer {
     width: u32,
     height: u32,
     tiles_x: u32,
     tiles_y: u32,
+    samples: SampleCount,
+    /// The samples have been resolved in place ([`crate::Frame::finish_resolved`]): plane
+    /// 0 of each tile holds the pixels' resolved colours and sample 0's depth and stencil,
+    /// and every sample reads as that.
+    pub(crate) resolved: bool,
     pub(crate) color: Vec<Vec4>,
     pub(crate) depth: Vec<f32>,
     pub(crate) stencil: Vec<u8>,
@@ -36,7 +46,13 @@ pub struct Framebuffer {
 
 impl std::fmt::Debug for Framebuffer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Framebuffer({}x{})", self.width, self.height)
+        write!(
+            f,
+            "Framebuffer({}x{}, {} samples)",
+            self.width,
+            self.height,
+            self.samples.count()
+        )
     }
 }
 
@@ -58,18 +74,38 @@ pub fn check_size(width: u32, height: u32) -> Result<(), RasterError> {
     Ok(())
 }
 
+/// Bytes a `width` x `height` framebuffer of `samples` takes (tiles are whole, so the edges
+/// are rounded up to a tile): colour, depth, stencil and the stencil notes per sample.
+pub fn framebuffer_bytes(width: u32, height: u32, samples: SampleCount) -> u64 {
+    let tiles = u64::from(width.div_ceil(TILE)) * u64::from(height.div_ceil(TILE));
+    let per_sample = (std::mem::size_of::<Vec4>() + 4 + 1 + 1) as u64;
+    tiles * TILE_PIXELS as u64 * u64::from(samples.count()) * per_sample
+}
+
 impl Framebuffer {
-    /// A framebuffer cleared to transparent black, depth 1.0 and stencil 0.
+    /// A one-sample framebuffer cleared to transparent black, depth 1.0 and stencil 0.
     pub fn new(width: u32, height: u32) -> Result<Self, RasterError> {
+        Self::with_samples(width, height, SampleCount::X1)
+    }
+
+    /// A framebuffer of `samples` per pixel, cleared to transparent black, depth 1.0 and
+    /// stencil 0.
+    pub fn with_samples(
+        width: u32,
+        height: u32,
+        samples: SampleCount,
+    ) -> Result<Self, RasterError> {
         check_size(width, height)?;
         let tiles_x = width.div_ceil(TILE);
         let tiles_y = height.div_ceil(TILE);
-        let n = (tiles_x * tiles_y) as usize * TILE_PIXELS;
+        let n = (tiles_x * tiles_y) as usize * TILE_PIXELS * samples.count() as usize;
         Ok(Framebuffer {
             width,
             height,
             tiles_x,
             tiles_y,
+            samples,
+            resolved: false,
             color: vec![Vec4::ZERO; n],
             depth: vec![1.0; n],
             stencil: vec![0; n],
@@ -92,6 +128,17 @@ impl Framebuffer {
         (self.tiles_x, self.tiles_y)
     }
 
+    /// Samples per pixel.
+    pub fn samples(&self) -> SampleCount {
+        self.samples
+    }
+
+    /// Storage elements of one tile: a plane of `TILE²` per sample.
+    fn tile_len(&self) -> usize {
+        TILE_PIXELS * self.samples.count() as usize
+    }
+
+    /// Where sample 0 of pixel `(x, y)` is stored; sample `s` is `s · TILE²` further.
     #[inline]
     fn index(&self, x: u32, y: u32) -> usize {
         assert!(
@@ -101,79 +148,127 @@ impl Framebuffer {
             self.height
         );
         let tile = (y / TILE) * self.tiles_x + x / TILE;
-        tile as usize * TILE_PIXELS + ((y % TILE) * TILE + x % TILE) as usize
+        tile as usize * self.tile_len() + ((y % TILE) * TILE + x % TILE) as usize
     }
 
-    /// The colour of pixel `(x, y)`.
+    /// The storage indices of every sample of pixel `(x, y)`.
+    fn sample_indices(&self, x: u32, y: u32) -> impl Iterator<Item = usize> + use<> {
+        let i = self.index(x, y);
+        (0..self.samples.count() as usize).map(move |s| i + s * TILE_PIXELS)
+    }
+
+    /// Where sample `s` of pixel `(x, y)` is stored (plane 0 once resolved in place).
+    fn sample_index(&self, x: u32, y: u32, s: usize) -> usize {
+        assert!(
+            s < self.samples.count() as usize,
+            "sample {s} of a {}-sample framebuffer",
+            self.samples.count()
+        );
+        let s = if self.resolved { 0 } else { s };
+        self.index(x, y) + s * TILE_PIXELS
+    }
+
+    /// The colour of pixel `(x, y)`: its samples resolved (their mean).
     pub fn color(&self, x: u32, y: u32) -> Vec4 {
-        self.color[self.index(x, y)]
+        let i = self.index(x, y);
+        self.resolve(i)
     }
 
-    /// The depth of pixel `(x, y)`.
+    /// The mean of the samples of the pixel whose sample 0 is at `i`; a one-sample pixel's
+    /// colour exactly.
+    #[inline]
+    fn resolve(&self, i: usize) -> Vec4 {
+        let n = self.samples.count() as usize;
+        if n == 1 || self.resolved {
+            return self.color[i];
+        }
+        resolve_samples(&self.color, i, n)
+    }
+
+    /// The colour of sample `s` of pixel `(x, y)`.
+    pub fn color_sample(&self, x: u32, y: u32, s: usize) -> Vec4 {
+        self.color[self.sample_index(x, y, s)]
+    }
+
+    /// The depth of pixel `(x, y)` (its sample 0).
     pub fn depth(&self, x: u32, y: u32) -> f32 {
         self.depth[self.index(x, y)]
     }
 
-    /// The stencil value of pixel `(x, y)`.
+    /// The depth of sample `s` of pixel `(x, y)`.
+    pub fn depth_sample(&self, x: u32, y: u32, s: usize) -> f32 {
+        self.depth[self.sample_index(x, y, s)]
+    }
+
+    /// The stencil value of pixel `(x, y)` (its sample 0).
     pub fn stencil(&self, x: u32, y: u32) -> u8 {
         self.stencil[self.index(x, y)]
     }
 
-    /// Sets the colour of pixel `(x, y)`.
+    /// The stencil value of sample `s` of pixel `(x, y)`.
+    pub fn stencil_sample(&self, x: u32, y: u32, s: usize) -> u8 {
+        self.stencil[self.sample_index(x, y, s)]
+    }
+
+    /// Sets the colour of every sample of pixel `(x, y)`.
     pub fn set_color(&mut self, x: u32, y: u32, value: Vec4) {
-        let i = self.index(x, y);
-        self.color[i] = value;
+        for i in self.sample_indices(x, y) {
+            self.color[i] = value;
+        }
     }
 
-    /// Sets the depth of pixel `(x, y)`.
+    /// Sets the depth of every sample of pixel `(x, y)`.
     pub fn set_depth(&mut self, x: u32, y: u32, value: f32) {
-        let i = self.index(x, y);
-        self.depth[i] = value;
+        for i in self.sample_indices(x, y) {
+            self.depth[i] = value;
+        }
     }
 
-    /// Sets the stencil value of pixel `(x, y)`.
+    /// Sets the stencil value of every sample of pixel `(x, y)`.
     pub fn set_stencil(&mut self, x: u32, y: u32, value: u8) {
-        let i = self.index(x, y);
-        self.stencil[i] = value;
+        for i in self.sample_indices(x, y) {
+            self.stencil[i] = value;
+        }
     }
 
-    /// Visits every pixel in row-major order with its tile-major storage index.
-    fn row_major<T: Copy>(&self, data: &[T]) -> Vec<T> {
+    /// Every pixel in row-major order, `at` taking the storage index of its sample 0.
+    fn row_major<T>(&self, at: impl Fn(usize) -> T) -> Vec<T> {
         let mut out = Vec::with_capacity((self.width * self.height) as usize);
         for y in 0..self.height {
             for tx in 0..self.tiles_x {
-                let tile = ((y / TILE) * self.tiles_x + tx) as usize * TILE_PIXELS;
+                let tile = ((y / TILE) * self.tiles_x + tx) as usize * self.tile_len();
                 let row = tile + ((y % TILE) * TILE) as usize;
                 let cols = (self.width - tx * TILE).min(TILE) as usize;
-                out.extend_from_slice(&data[row..row + cols]);
+                out.extend((row..row + cols).map(&at));
             }
         }
         out
     }
 
-    /// The colour buffer in row-major order, row 0 at the top.
+    /// The colour buffer, resolved, in row-major order, row 0 at the top.
     pub fn color_buffer(&self) -> Vec<Vec4> {
-        self.row_major(&self.color)
+        self.row_major(|i| self.resolve(i))
     }
 
-    /// The depth buffer in row-major order, row 0 at the top.
+    /// The depth buffer (sample 0 of each pixel) in row-major order, row 0 at the top.
     pub fn depth_buffer(&self) -> Vec<f32> {
-        self.row_major(&self.depth)
+        self.row_major(|i| self.depth[i])
     }
 
-    /// The stencil buffer in row-major order, row 0 at the top.
+    /// The stencil buffer (sample 0 of each pixel) in row-major order, row 0 at the top.
     pub fn stencil_buffer(&self) -> Vec<u8> {
-        self.row_major(&self.stencil)
+        self.row_major(|i| self.stencil[i])
     }
 
     /// Splits the buffers into per-tile targets for parallel rasterization.
     pub(crate) fn tile_targets(&mut self) -> Vec<TileTarget<'_>> {
         let (w, h, tx) = (self.width, self.height, self.tiles_x);
+        let (len, samples, resolved) = (self.tile_len(), self.samples, self.resolved);
         self.color
-            .chunks_exact_mut(TILE_PIXELS)
-            .zip(self.depth.chunks_exact_mut(TILE_PIXELS))
-            .zip(self.stencil.chunks_exact_mut(TILE_PIXELS))
-            .zip(self.stencil_noted.chunks_exact_mut(TILE_PIXELS))
+            .chunks_exact_mut(len)
+            .zip(self.depth.chunks_exact_mut(len))
+            .zip(self.stencil.chunks_exact_mut(len))
+            .zip(self.stencil_noted.chunks_exact_mut(len))
             .enumerate()
             .map(|(i, (((color, depth), stencil), stencil_noted))| {
                 let i = i as u32;
@@ -185,6 +280,8 @@ impl Framebuffer {
                     y0,
                     x1: (x0 + TILE).min(w),
                     y1: (y0 + TILE).min(h),
+                    samples,
+                    resolved,
                     color,
                     depth,
                     stencil,
@@ -193,6 +290,16 @@ impl Framebuffer {
             })
             .collect()
     }
+}
+
+/// The mean of the `n` samples of the pixel whose sample 0 is at `color[i]` (planes of
+/// `TILE²`), summed in sample order: the box-filter resolve, in linear light. The one
+/// formula of both the framebuffer's accessors and the in-tile resolve, so both give the
+/// same bits.
+#[inline]
+pub(crate) fn resolve_samples(color: &[Vec4], i: usize, n: usize) -> Vec4 {
+    let sum = (1..n).fold(color[i], |acc, s| acc + color[i + s * TILE_PIXELS]);
+    sum / n as f32
 }
 
 /// One tile's buffers, owned by one worker while a frame executes.
@@ -207,7 +314,12 @@ pub(crate) struct TileTarget<'a> {
     pub x1: u32,
     /// One past the last row inside the framebuffer.
     pub y1: u32,
-    /// `TILE × TILE` colours, row-major within the tile.
+    /// Samples per pixel: the buffers hold one plane of `TILE × TILE` per sample.
+    pub samples: SampleCount,
+    /// Only plane 0 holds data (the framebuffer was resolved in place): every sample is
+    /// that.
+    pub resolved: bool,
+    /// `TILE × TILE` colours per sample, row-major within the tile.
     pub color: &'a mut [Vec4],
     /// Depths, same layout.
     pub depth: &'a mut [f32],

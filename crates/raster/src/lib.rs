@@ -26,7 +26,8 @@ mod state;
 
 pub use error::RasterError;
 pub use frame::{Frame, FrameStats, MAX_BIN_ENTRIES, MAX_PENDING_BYTES, draw_bytes};
-pub use framebuffer::{Framebuffer, MAX_PIXELS, MAX_SIDE, TILE, check_size};
+pub use framebuffer::{Framebuffer, MAX_PIXELS, MAX_SIDE, TILE, check_size, framebuffer_bytes};
+pub use samples::SampleCount;
 pub use shader::{Block, ClipVertex, Fragment, Quad, QuadWeights, Shader, Varyings, vec3_at};
 pub use state::{
     Blend, BlendFactor, ClipPlane, ColorMask, CompareFunc, CullMode, DepthState, DrawState,

@@ -32,9 +32,18 @@ pub(crate) struct DepthStencilConfig {
 }
 
 /// Tests and updates depth and stencil for the pixels of `mask` (bit `8·row + column` of the
-/// block whose top-left pixel is at storage index `base`); returns those that passed.
-pub(crate) type DepthStencilFn =
-    fn(&DepthStencilConfig, &mut [f32], &mut [u8], usize, &[f32; BLOCK_PIXELS], u64) -> u64;
+/// block whose top-left pixel is at storage index `base`) at depths `z` (plus `offset`, the
+/// move from the pixel centres to a sample, in the multisampled variants); returns those
+/// that passed.
+pub(crate) type DepthStencilFn = fn(
+    &DepthStencilConfig,
+    &mut [f32],
+    &mut [u8],
+    usize,
+    &[f32; BLOCK_PIXELS],
+    f32,
+    u64,
+) -> u64;
 
 #[inline(always)]
 fn depth_test<const F: u8>(incoming: f32, stored: f32) -> bool {
@@ -135,12 +144,13 @@ fn depth_test4<const F: u8>(incoming: Vec4, stored: Vec4) -> BVec4A {
     }
 }
 
-fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool>(
+fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool, const OFFSET: bool>(
     cfg: &DepthStencilConfig,
     depth: &mut [f32],
     stencil: &mut [u8],
     base: usize,
     z: &[f32; BLOCK_PIXELS],
+    offset: f32,
     mask: u64,
 ) -> u64 {
     let mut pass = 0u64;
@@ -171,9 +181,10 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool>(
             let ds = &mut depth[at..at + 8];
             let mut bits = 0u8;
             for c in 0..8 {
-                if row_bits & (1 << c) != 0 && depth_test::<F>(zs[c], ds[c]) {
+                let zc = if OFFSET { zs[c] + offset } else { zs[c] };
+                if row_bits & (1 << c) != 0 && depth_test::<F>(zc, ds[c]) {
                     if WRITE {
-                        ds[c] = zs[c];
+                        ds[c] = zc;
                     }
                     bits |= 1 << c;
                 }
@@ -196,7 +207,10 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool>(
             let ds = &mut depth[at..at + 8];
             let mut bits = 0u32;
             for half in 0..2 {
-                let zv = Vec4::from_slice(&zs[half * 4..half * 4 + 4]);
+                let mut zv = Vec4::from_slice(&zs[half * 4..half * 4 + 4]);
+                if OFFSET {
+                    zv += Vec4::splat(offset);
+                }
                 let dv = Vec4::from_slice(&ds[half * 4..half * 4 + 4]);
                 let covered = LANES[usize::from(row_bits >> (4 * half)) & 0xF];
                 let test = depth_test4::<F>(zv, dv) & Vec4::from_array(covered).cmpgt(Vec4::ZERO);
@@ -211,19 +225,25 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool>(
     pass
 }
 
-/// The specialised depth/stencil block function for a state.
+/// The specialised depth/stencil block function for a state; `offset`: the variant that
+/// moves the depths to a sample (multisampling).
 pub(crate) fn resolve_depth_stencil(
     func: CompareFunc,
     write: bool,
     stencil: bool,
+    offset: bool,
 ) -> DepthStencilFn {
     macro_rules! pick {
         ($f:literal) => {
-            match (write, stencil) {
-                (false, false) => depth_stencil_block::<$f, false, false>,
-                (true, false) => depth_stencil_block::<$f, true, false>,
-                (false, true) => depth_stencil_block::<$f, false, true>,
-                (true, true) => depth_stencil_block::<$f, true, true>,
+            match (write, stencil, offset) {
+                (false, false, false) => depth_stencil_block::<$f, false, false, false>,
+                (true, false, false) => depth_stencil_block::<$f, true, false, false>,
+                (false, true, false) => depth_stencil_block::<$f, false, true, false>,
+                (true, true, false) => depth_stencil_block::<$f, true, true, false>,
+                (false, false, true) => depth_stencil_block::<$f, false, false, true>,
+                (true, false, true) => depth_stencil_block::<$f, true, false, true>,
+                (false, true, true) => depth_stencil_block::<$f, false, true, true>,
+                (true, true, true) => depth_stencil_block::<$f, true, true, true>,
             }
         };
     }
@@ -337,6 +357,7 @@ pub(crate) fn raster_triangle<S: Shader>(
     if x0 >= x1 || y0 >= y1 {
         return;
     }
+    let pattern = tile.samples.grid_positions();
     // Blocks are aligned to the tile's 8-pixel grid (tiles are multiples of 8).
     let mut by = y0 & !(BLOCK - 1);
     while by < y1 {
@@ -345,7 +366,11 @@ pub(crate) fn raster_triangle<S: Shader>(
         while bx < x1 {
             let cols = span_mask(bx, x0, x1);
             let bounds = block_mask(rows, cols);
-            raster_block(tri, stages, tile, (bx, by), bounds, scratch);
+            if pattern.len() == 1 {
+                raster_block(tri, stages, tile, (bx, by), bounds, scratch);
+            } else {
+                raster_block_msaa(tri, stages, tile, (bx, by), bounds, scratch, pattern);
+            }
             bx += BLOCK;
         }
         by += BLOCK;
@@ -459,7 +484,7 @@ fn raster_block<S: Shader>(
     let early = !S::MAY_DISCARD;
     let mut live = mask;
     if early {
-        live = (stages.depth_stencil)(&stages.ds_config, tile.depth, tile.stencil, base, &z, live);
+        live = (stages.depth_stencil)(&stages.ds_config, tile.depth, tile.stencil, base, &z, 0.0, live);
         if live == 0 || stages.color.is_none() {
             return;
         }
@@ -512,6 +537,7 @@ fn raster_block<S: Shader>(
                 qmask,
                 &z,
                 p0 as usize,
+                None,
             );
             let (out, k) = q;
             let p0 = p0 as usize;
@@ -538,13 +564,210 @@ fn raster_block<S: Shader>(
         live &= kept;
     }
     if !early {
-        live = (stages.depth_stencil)(&stages.ds_config, tile.depth, tile.stencil, base, &z, live);
+        live = (stages.depth_stencil)(&stages.ds_config, tile.depth, tile.stencil, base, &z, 0.0, live);
     }
     if live != 0
         && !direct
         && let Some((f, cfg)) = &stages.color
     {
         f(cfg, tile.color, base, colors, live);
+    }
+}
+
+/// The coverage of the block's 64 pixel positions offset by `(ox, oy)` sixteenths of a
+/// pixel from their centres (bit `8·row + column`). The edge functions are integers on the
+/// 1/256-pixel grid and `a`, `b` are multiples of 256, so the offset moves them exactly.
+#[inline(always)]
+fn coverage_at(tri: &Triangle<impl Varyings>, e0: &[i64; 3], ox: i64, oy: i64) -> u64 {
+    let mut cover = 0u64;
+    let start = [0, 1, 2].map(|k| e0[k] + (tri.a[k] >> 4) * ox + (tri.b[k] >> 4) * oy);
+    for r in 0..8 {
+        let mut e = [0, 1, 2].map(|k| start[k] + tri.b[k] * r);
+        for c in 0..8 {
+            let inside = (e[0] | e[1] | e[2]) >= 0;
+            cover |= u64::from(inside) << (r * 8 + c);
+            for (e, a) in e.iter_mut().zip(tri.a) {
+                *e += a;
+            }
+        }
+    }
+    cover
+}
+
+/// [`raster_block`] for a multisampled tile: coverage, depth and stencil at each of the
+/// `pattern`'s samples (plane `s` of the tile holds sample `s`), the fragment shader once per
+/// pixel that any sample of keeps (at the centre, or at a covered sample when the centre is
+/// outside the triangle: centroid sampling), and its colour written to each sample that
+/// passed.
+#[inline(never)]
+fn raster_block_msaa<S: Shader>(
+    tri: &Triangle<S::Varyings>,
+    stages: &Stages<S>,
+    tile: &mut TileTarget<'_>,
+    (bx, by): (u32, u32),
+    bounds: u64,
+    scratch: &mut [Vec4; BLOCK_PIXELS],
+    pattern: &[(i8, i8)],
+) {
+    // Samples lie within half a pixel of the centres: the block is rejected (accepted) when
+    // every edge is negative (non-negative) over the centres' extremes widened by that.
+    let span = i64::from(BLOCK - 1);
+    let mut full = true;
+    let mut e0 = [0i64; 3];
+    for (k, e0) in e0.iter_mut().enumerate() {
+        let e = edge_at(tri, k, bx, by);
+        let (a, b) = (tri.a[k] * span, tri.b[k] * span);
+        let half = (tri.a[k].abs() + tri.b[k].abs()) / 2;
+        if e + a.max(0) + b.max(0) + half < 0 {
+            return;
+        }
+        full &= e + a.min(0) + b.min(0) - half >= 0;
+        *e0 = e;
+    }
+    let n = pattern.len();
+    let mut cover = [bounds; 8];
+    let mut centre = bounds;
+    if !full {
+        for (c, &(ox, oy)) in cover.iter_mut().zip(pattern) {
+            *c &= coverage_at(tri, &e0, i64::from(ox), i64::from(oy));
+        }
+        centre &= coverage_at(tri, &e0, 0, 0);
+    }
+    let any = cover[..n].iter().fold(0, |a, c| a | c);
+    if any == 0 {
+        return;
+    }
+
+    // Depth: the plane at each pixel centre.
+    let dx0 = bx as f32 + 0.5 - tri.origin[0];
+    let dy0 = by as f32 + 0.5 - tri.origin[1];
+    let dzdx = tri.l1[0] * tri.z[1] + tri.l2[0] * tri.z[2];
+    let dzdy = tri.l1[1] * tri.z[1] + tri.l2[1] * tri.z[2];
+    let z00 = tri.z[0]
+        + (tri.l1[0] * dx0 + tri.l1[1] * dy0) * tri.z[1]
+        + (tri.l2[0] * dx0 + tri.l2[1] * dy0) * tri.z[2];
+    const COLUMNS: [f32; 8] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
+    let mut z = [0.0f32; BLOCK_PIXELS];
+    for (r, row) in z.chunks_exact_mut(8).enumerate() {
+        let zr = z00 + dzdy * r as f32;
+        for (zc, c) in row.iter_mut().zip(COLUMNS) {
+            *zc = zr + dzdx * c;
+        }
+    }
+    let sixteenth = 1.0 / samples::GRID as f32;
+    // Each sample's depth is the centre's moved along the plane to the sample.
+    let z_offset = |s: usize| {
+        let (ox, oy) = pattern[s];
+        dzdx * (f32::from(ox) * sixteenth) + dzdy * (f32::from(oy) * sixteenth)
+    };
+
+    let base = ((by - tile.y0) as usize) * STRIDE + (bx - tile.x0) as usize;
+    let plane = TILE as usize * TILE as usize;
+    let early = !S::MAY_DISCARD;
+    let mut pass = [0u64; 8];
+    let mut live = any;
+    if early {
+        live = 0;
+        for s in 0..n {
+            let (d, st) = (
+                &mut tile.depth[s * plane..(s + 1) * plane],
+                &mut tile.stencil[s * plane..(s + 1) * plane],
+            );
+            let off = z_offset(s);
+            pass[s] = (stages.depth_stencil)(&stages.ds_config, d, st, base, &z, off, cover[s]);
+            live |= pass[s];
+        }
+        if live == 0 || stages.color.is_none() {
+            return;
+        }
+    }
+
+    let colors = &mut *scratch;
+    let mut kept = live;
+    // Where every pixel to shade has its centre covered, an affine triangle's block may be
+    // shaded at once, as in the one-sample path.
+    let centred = live & !centre == 0;
+    let mut shaded = false;
+    if early && tri.affine && centred {
+        let l1 = tri.l1[0] * dx0 + tri.l1[1] * dy0;
+        let l2 = tri.l2[0] * dx0 + tri.l2[1] * dy0;
+        let zero = S::Varyings::zero();
+        let block = Block {
+            origin: tri.v0.combine(tri.d1, l1, tri.d2, l2),
+            ddx: zero.combine(tri.d1, tri.l1[0], tri.d2, tri.l2[0]),
+            ddy: zero.combine(tri.d1, tri.l1[1], tri.d2, tri.l2[1]),
+            mask: live,
+            x: bx,
+            y: by,
+            depth: &z,
+            front_facing: tri.front_facing,
+        };
+        shaded = stages.shader.fragment_block(&block, colors);
+    }
+    if !shaded {
+        kept = 0;
+        for qy in 0..4u32 {
+            for qx in 0..4u32 {
+                let p0 = (2 * qy * 8 + 2 * qx) as usize;
+                let lanes = [p0, p0 + 1, p0 + 8, p0 + 9];
+                let qmask = lanes
+                    .iter()
+                    .enumerate()
+                    .fold(0u8, |m, (i, &p)| m | (((live >> p) & 1) as u8) << i);
+                if qmask == 0 {
+                    continue;
+                }
+                // A lane whose centre is outside is shaded at its first covered sample.
+                let mut centroid = None;
+                if !centred {
+                    let mut ox = Vec4::new(0.0, 1.0, 0.0, 1.0).to_array();
+                    let mut oy = Vec4::new(0.0, 0.0, 1.0, 1.0).to_array();
+                    for (i, &p) in lanes.iter().enumerate() {
+                        if (live & !centre) >> p & 1 == 0 {
+                            continue;
+                        }
+                        if let Some(s) = (0..n).find(|&s| cover[s] >> p & 1 != 0) {
+                            ox[i] += f32::from(pattern[s].0) * sixteenth;
+                            oy[i] += f32::from(pattern[s].1) * sixteenth;
+                        }
+                    }
+                    centroid = Some((Vec4::from_array(ox), Vec4::from_array(oy)));
+                }
+                let (out, k) = shade_quad(
+                    tri,
+                    stages,
+                    bx + 2 * qx,
+                    by + 2 * qy,
+                    qmask,
+                    &z,
+                    p0,
+                    centroid,
+                );
+                for (i, &p) in lanes.iter().enumerate() {
+                    colors[p] = out[i];
+                    kept |= u64::from(k >> i & 1) << p;
+                }
+            }
+        }
+    }
+    if !early {
+        for s in 0..n {
+            let (d, st) = (
+                &mut tile.depth[s * plane..(s + 1) * plane],
+                &mut tile.stencil[s * plane..(s + 1) * plane],
+            );
+            let m = cover[s] & kept;
+            let off = z_offset(s);
+            pass[s] = (stages.depth_stencil)(&stages.ds_config, d, st, base, &z, off, m);
+        }
+    }
+    if let Some((f, cfg)) = &stages.color {
+        for (s, &p) in pass[..n].iter().enumerate() {
+            let m = p & kept;
+            if m != 0 {
+                f(cfg, &mut tile.color[s * plane..(s + 1) * plane], base, colors, m);
+            }
+        }
     }
 }
 
@@ -558,14 +781,25 @@ fn shade_quad<S: Shader>(
     mask: u8,
     z: &[f32; BLOCK_PIXELS],
     p0: usize,
+    centroid: Option<(Vec4, Vec4)>,
 ) -> ([Vec4; 4], u8) {
     // Screen-space barycentrics at the four pixel centres, relative to vertex 0.
     let dx = qx as f32 + 0.5 - tri.origin[0];
     let dy = qy as f32 + 0.5 - tri.origin[1];
     let l1_00 = tri.l1[0] * dx + tri.l1[1] * dy;
     let l2_00 = tri.l2[0] * dx + tri.l2[1] * dy;
-    let l1 = Vec4::splat(l1_00) + Vec4::new(0.0, tri.l1[0], tri.l1[1], tri.l1[0] + tri.l1[1]);
-    let l2 = Vec4::splat(l2_00) + Vec4::new(0.0, tri.l2[0], tri.l2[1], tri.l2[0] + tri.l2[1]);
+    let (l1, l2) = match centroid {
+        None => (
+            Vec4::splat(l1_00) + Vec4::new(0.0, tri.l1[0], tri.l1[1], tri.l1[0] + tri.l1[1]),
+            Vec4::splat(l2_00) + Vec4::new(0.0, tri.l2[0], tri.l2[1], tri.l2[0] + tri.l2[1]),
+        ),
+        // Each lane at its own point: the centre, or a covered sample where the centre is
+        // outside the triangle (the offsets in pixels from the quad's top-left centre).
+        Some((ox, oy)) => (
+            Vec4::splat(l1_00) + ox * tri.l1[0] + oy * tri.l1[1],
+            Vec4::splat(l2_00) + ox * tri.l2[0] + oy * tri.l2[1],
+        ),
+    };
     let (b1, b2) = if tri.affine {
         (l1, l2)
     } else {

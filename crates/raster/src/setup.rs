@@ -64,6 +64,9 @@ pub(crate) struct SetupParams {
     pub bounds: (u32, u32, u32, u32),
     pub cull: CullMode,
     pub front_face: Winding,
+    /// The framebuffer has several samples per pixel: a pixel is a candidate when any point
+    /// of it may be covered, not only its centre.
+    pub multisampled: bool,
 }
 
 struct Snapped<V> {
@@ -129,11 +132,13 @@ pub(crate) fn setup<V: Varyings>(tri: &[ClipVertex<V>; 3], params: &SetupParams)
     let xmax = v[0].x.max(v[1].x).max(v[2].x);
     let ymin = v[0].y.min(v[1].y).min(v[2].y);
     let ymax = v[0].y.max(v[1].y).max(v[2].y);
-    // Pixel x is a candidate when its centre 256x + 128 lies within [xmin, xmax].
-    let px0 = (xmin - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS;
-    let px1 = ((xmax - HALF) >> SUBPIXEL_BITS) + 1;
-    let py0 = (ymin - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS;
-    let py1 = ((ymax - HALF) >> SUBPIXEL_BITS) + 1;
+    // Pixel x is a candidate when its centre 256x + 128 lies within [xmin, xmax]; with
+    // several samples, when any point of it within half a pixel of the centre does.
+    let pad = if params.multisampled { HALF } else { 0 };
+    let px0 = (xmin - HALF - pad + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS;
+    let px1 = ((xmax - HALF + pad) >> SUBPIXEL_BITS) + 1;
+    let py0 = (ymin - HALF - pad + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS;
+    let py1 = ((ymax - HALF + pad) >> SUBPIXEL_BITS) + 1;
     let x0 = px0.max(i64::from(bx0));
     let x1 = px1.min(i64::from(bx1));
     let y0 = py0.max(i64::from(by0));

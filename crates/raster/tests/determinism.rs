@@ -1,12 +1,12 @@
-//! The image is bit-identical for any number of worker threads.
+//! The image is bit-identical for any number of worker threads, multisampled or not.
 
 mod common;
 
 use common::Colored;
 use glam::Vec4;
 use raster::{
-    Blend, CompareFunc, CullMode, DepthState, DrawState, Frame, Framebuffer, StencilOp,
-    StencilState,
+    Blend, CompareFunc, CullMode, DepthState, DrawState, Frame, Framebuffer, SampleCount,
+    StencilOp, StencilState,
 };
 
 /// A deterministic pseudo-random sequence (SplitMix64).
@@ -21,7 +21,7 @@ impl Rng {
     }
 }
 
-fn render() -> (Vec<Vec4>, Vec<f32>, Vec<u8>) {
+fn render(samples: SampleCount) -> (Vec<Vec4>, Vec<f32>, Vec<u8>) {
     let mut rng = Rng(7);
     let n = 3000;
     let mut positions = Vec::new();
@@ -43,7 +43,7 @@ fn render() -> (Vec<Vec4>, Vec<f32>, Vec<u8>) {
     let tris: Vec<[u32; 3]> = (0..n as u32)
         .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
         .collect();
-    let mut fb = Framebuffer::new(333, 217).unwrap();
+    let mut fb = Framebuffer::with_samples(333, 217, samples).unwrap();
     let mut frame = Frame::new(&mut fb);
     frame.clear(Some(Vec4::ZERO), Some(1.0), Some(0));
     // Order-dependent state on purpose: blending without depth, stencil wrapping counts.
@@ -81,17 +81,38 @@ fn render() -> (Vec<Vec4>, Vec<f32>, Vec<u8>) {
         )
         .unwrap();
     frame.finish();
-    (fb.color_buffer(), fb.depth_buffer(), fb.stencil_buffer())
+    // Every sample of every pixel, not only the resolve and sample 0.
+    let n = samples.count() as usize;
+    let every = |f: &dyn Fn(u32, u32, usize) -> Vec4| {
+        (0..217)
+            .flat_map(|y| (0..333).flat_map(move |x| (0..n).map(move |k| (x, y, k))))
+            .map(|(x, y, k)| f(x, y, k))
+            .collect::<Vec<_>>()
+    };
+    let mut color = fb.color_buffer();
+    if n > 1 {
+        color.extend(every(&|x, y, k| fb.color_sample(x, y, k)));
+        color.extend(every(&|x, y, k| {
+            Vec4::new(fb.depth_sample(x, y, k), fb.stencil_sample(x, y, k) as f32, 0.0, 0.0)
+        }));
+    }
+    (color, fb.depth_buffer(), fb.stencil_buffer())
 }
 
 #[test]
 fn identical_for_one_and_many_threads() {
+    for samples in [SampleCount::X1, SampleCount::X4, SampleCount::X8] {
+        identical_for_one_and_many_threads_at(samples);
+    }
+}
+
+fn identical_for_one_and_many_threads_at(samples: SampleCount) {
     let run = |threads| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(render)
+            .install(|| render(samples))
     };
     let one = run(1);
     let bits = |img: &[Vec4]| {

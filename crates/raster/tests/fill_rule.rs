@@ -1,12 +1,15 @@
 //! The top-left fill rule: triangles sharing edges cover every pixel inside their union
-//! exactly once and nothing outside. Coverage is counted with stencil increments.
+//! exactly once and nothing outside, and with multisampling every sample of every pixel (each
+//! standard pattern's points tested against the shapes' edges). Coverage is counted with
+//! stencil increments, which are per sample.
 
 mod common;
 
 use common::{Colored, at};
 use glam::{Vec2, Vec4};
 use raster::{
-    ColorMask, CompareFunc, DepthState, DrawState, Frame, Framebuffer, StencilOp, StencilState,
+    ColorMask, CompareFunc, DepthState, DrawState, Frame, Framebuffer, SampleCount, StencilOp,
+    StencilState,
 };
 
 const W: u32 = 96;
@@ -14,7 +17,13 @@ const H: u32 = 80;
 
 /// Draws the triangles (window coordinates) counting coverage in the stencil buffer.
 fn coverage(verts: &[Vec2], tris: &[[u32; 3]]) -> Vec<u8> {
-    let mut fb = Framebuffer::new(W, H).unwrap();
+    let fb = coverage_samples(verts, tris, SampleCount::X1);
+    fb.stencil_buffer()
+}
+
+/// [`coverage`] into a framebuffer of `samples`, which is returned.
+fn coverage_samples(verts: &[Vec2], tris: &[[u32; 3]], samples: SampleCount) -> Framebuffer {
+    let mut fb = Framebuffer::with_samples(W, H, samples).unwrap();
     let shader = Colored::flat(
         verts.iter().map(|p| at(p.x, p.y, 0.5, W, H)).collect(),
         Vec4::ONE,
@@ -35,7 +44,7 @@ fn coverage(verts: &[Vec2], tris: &[[u32; 3]]) -> Vec<u8> {
         .draw(&state, &shader, verts.len() as u32, tris)
         .unwrap();
     frame.finish();
-    fb.stencil_buffer()
+    fb
 }
 
 /// Signed distance from `p` to the boundary of a convex CCW (y down: clockwise on screen)
@@ -54,22 +63,38 @@ fn inside_distance(poly: &[Vec2], p: Vec2) -> f32 {
 }
 
 fn check_union(counts: &[u8], hull: &[Vec2]) {
+    check_union_at(|x, y| counts[(y * W + x) as usize], (0.5, 0.5), hull);
+}
+
+/// [`check_union`] at the point `(x, y) + offset` of each pixel, its count `count(x, y)`.
+fn check_union_at(count: impl Fn(u32, u32) -> u8, offset: (f32, f32), hull: &[Vec2]) {
     let mut inside = 0;
     for y in 0..H {
         for x in 0..W {
-            let c = counts[(y * W + x) as usize];
-            let p = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+            let c = count(x, y);
+            let p = Vec2::new(x as f32 + offset.0, y as f32 + offset.1);
             let d = inside_distance(hull, p);
-            assert!(c <= 1, "pixel ({x}, {y}) covered {c} times");
+            assert!(c <= 1, "{p} covered {c} times");
             if d > 1e-3 {
-                assert_eq!(c, 1, "pixel ({x}, {y}) inside (d = {d}) not covered");
+                assert_eq!(c, 1, "{p} inside (d = {d}) not covered");
                 inside += 1;
             } else if d < -1e-3 {
-                assert_eq!(c, 0, "pixel ({x}, {y}) outside (d = {d}) covered");
+                assert_eq!(c, 0, "{p} outside (d = {d}) covered");
             }
         }
     }
-    assert!(inside > 1000, "the test shape covers only {inside} pixels");
+    assert!(inside > 1000, "the test shape covers only {inside} points");
+}
+
+/// Every sample of every standard pattern, each checked as [`check_union`] checks pixels.
+fn check_union_per_sample(verts: &[Vec2], tris: &[[u32; 3]], hull: &[Vec2]) {
+    for n in [SampleCount::X1, SampleCount::X2, SampleCount::X4, SampleCount::X8] {
+        let fb = coverage_samples(verts, tris, n);
+        for k in 0..n.count() as usize {
+            let count = |x, y| fb.stencil_sample(x, y, k);
+            check_union_at(count, n.position(k), hull);
+        }
+    }
 }
 
 #[test]
@@ -97,6 +122,7 @@ fn fan_covers_each_inside_pixel_once() {
     // The rim polygon, listed clockwise on screen (angles grow clockwise with y down).
     let hull: Vec<Vec2> = verts[1..].to_vec();
     check_union(&counts, &hull);
+    check_union_per_sample(&verts, &tris, &hull);
 }
 
 #[test]
@@ -142,6 +168,7 @@ fn grid_covers_each_inside_pixel_once() {
         verts[id(0, ny) as usize],
     ];
     check_union(&counts, &hull);
+    check_union_per_sample(&verts, &tris, &hull);
 }
 
 #[test]

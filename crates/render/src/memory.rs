@@ -5,23 +5,13 @@
 //! ([`budget::Estimate::check`]) and is refused with it, instead of running out of memory.
 
 use budget::Estimate;
-use raster::{MAX_PENDING_BYTES, TILE};
+use raster::MAX_PENDING_BYTES;
 use scene::memory::{cube_map_bytes, map_with_mips_bytes, sphere_map_bytes};
 use scene::{ObjectEnvironment, Scene, SphereMapSource, SphereMapView};
 
 use crate::{FrameOptions, RenderError};
 
-/// Bytes per pixel of a framebuffer (RGBA f32 colour, f32 depth, u8 stencil).
-const FRAMEBUFFER_BYTES_PER_PIXEL: u64 = 16 + 4 + 1;
-
-/// A `w` x `h` framebuffer (tiles are whole, so the edges are rounded up to a tile).
-pub fn framebuffer_bytes(width: u32, height: u32) -> u64 {
-    let (tw, th) = (
-        u64::from(width.div_ceil(TILE) * TILE),
-        u64::from(height.div_ceil(TILE) * TILE),
-    );
-    tw * th * FRAMEBUFFER_BYTES_PER_PIXEL
-}
+use raster::{SampleCount, framebuffer_bytes};
 
 /// One draw of a mesh, with the largest varyings of our shaders (the per-vertex lookup's).
 fn draw_bytes(vertices: usize, triangles: usize) -> u64 {
@@ -57,9 +47,13 @@ pub fn estimate(
 ) -> Result<Estimate, RenderError> {
     let mut e = scene::memory::estimate(scene)?;
     e.add(
-        format!("the {width}x{height} framebuffer and its image"),
+        format!(
+            "the {width}x{height} framebuffer ({} samples per pixel) and its image",
+            options.samples(&scene.settings).count()
+        ),
         // The image written from it: RGB f32.
-        framebuffer_bytes(width, height) + u64::from(width) * u64::from(height) * 12,
+        framebuffer_bytes(width, height, options.samples(&scene.settings))
+            + u64::from(width) * u64::from(height) * 12,
     );
     // Draws are set up whole, and set-up triangles are held until the frame runs them (at
     // most MAX_PENDING_BYTES of them beside the draw being set up).
@@ -128,7 +122,7 @@ pub fn estimate(
         // A cube is rendered into one framebuffer of its face size, face after face.
         e.add(
             format!("the {largest_cube}x{largest_cube} framebuffer of a dynamic cube map"),
-            framebuffer_bytes(largest_cube, largest_cube),
+            framebuffer_bytes(largest_cube, largest_cube, SampleCount::X1),
         );
     }
     Ok(e)

@@ -43,6 +43,28 @@ pub struct FrameOptions {
     pub projection_size: Option<u32>,
     /// Give every glass material this index of refraction instead of its own.
     pub ior: Option<scene::Ior>,
+    /// Samples per pixel of the framebuffer (the scene's `msaa` by default): see
+    /// [`FrameOptions::samples`] and [`FrameOptions::framebuffer`].
+    pub msaa: Option<raster::SampleCount>,
+}
+
+impl FrameOptions {
+    /// The samples per pixel a frame of `scene` is drawn with: these options', else the
+    /// scene's `[settings] msaa`.
+    pub fn samples(&self, settings: &scene::Settings) -> raster::SampleCount {
+        self.msaa.unwrap_or(settings.msaa)
+    }
+
+    /// A framebuffer of `width` x `height` with [`FrameOptions::samples`] per pixel, for
+    /// drawing `scene` into.
+    pub fn framebuffer(
+        &self,
+        settings: &scene::Settings,
+        width: u32,
+        height: u32,
+    ) -> Result<Framebuffer, raster::RasterError> {
+        Framebuffer::with_samples(width, height, self.samples(settings))
+    }
 }
 
 /// The projection and size (a cube map's face edge) a frame holds the scene's environment
@@ -527,7 +549,9 @@ impl<'s> Renderer<'s> {
                 frame.stencil_from_notes();
             }
         }
-        Ok(frame.finish())
+        // The frame's samples are resolved as they are written back: what is read of the
+        // framebuffer now is the image (and sample 0's depth and stencil).
+        Ok(frame.finish_resolved())
     }
 }
 

@@ -7,7 +7,9 @@
 //! pixel centres on or next to an edge, where one covers and the other does not. Those
 //! pixels are left out (any pixel whose traced 3x3 neighbourhood spans more than 0.02 in
 //! some channel), and over the rest the images must agree to within 2 dB of what they measure
-//! (86-96 dB, printed).
+//! (86-96 dB, printed). Multisampled at 4x, each scene is compared with the trace through
+//! the same four sample positions per pixel, over the whole image: the stencil algorithm per
+//! sample must see what the four rays see, edges included.
 
 mod common;
 
@@ -19,9 +21,10 @@ use trace::{TraceOptions, Tracer, progress::NoProgress};
 const W: u32 = 320;
 const H: u32 = 180;
 
-fn trace(s: &scene::Scene) -> Rgb32FImage {
+fn trace(s: &scene::Scene, spp: u32) -> Rgb32FImage {
     let options = TraceOptions {
         max_depth: Some(0),
+        spp,
         ..TraceOptions::default()
     };
     Tracer::new(s)
@@ -61,7 +64,7 @@ fn compare(name: &str, s: &scene::Scene) -> Metrics {
     s.settings.projection = Some(scene::EnvProjection(None));
     let s = &s;
     let raster = common::rasterize(s, W, H);
-    let traced = trace(s);
+    let traced = trace(s, 1);
     let mask = away_from_edges(&traced);
     let kept = mask.iter().filter(|&&m| m).count();
     assert!(
@@ -78,6 +81,19 @@ fn compare(name: &str, s: &scene::Scene) -> Metrics {
     m
 }
 
+/// The scene rasterized at 4x against the trace through the same four positions per pixel,
+/// over every pixel.
+fn compare_4x(name: &str, s: &scene::Scene) -> Metrics {
+    let mut s = s.clone();
+    s.settings.projection = Some(scene::EnvProjection(None));
+    s.settings.msaa = raster::SampleCount::X4;
+    let raster = common::rasterize(&s, W, H);
+    let traced = trace(&s, 4);
+    let m = Metrics::of_linear(&raster, &traced, 0.05).unwrap();
+    println!("{name} at 4x: {m}");
+    m
+}
+
 #[test]
 fn a_single_mirror_matches_the_tracer() {
     let s = scene::load(concat!(
@@ -88,6 +104,8 @@ fn a_single_mirror_matches_the_tracer() {
     assert_eq!(s.mirrors.len(), 1);
     // measured 86.0 dB; 84 dB allows 1.58x the squared error of today's render
     assert!(compare("single mirror", &s).psnr >= 84.0);
+    // measured MSAA1 dB
+    assert!(compare_4x("single mirror", &s).psnr >= MSAA1);
 }
 
 #[test]
@@ -135,6 +153,8 @@ fn two_mirrors_at_an_angle_match_the_tracer() {
     // 0.2 of flat tint hid a fifth of each level's difference); 92 dB allows 1.55x the
     // squared error of today's render
     assert!(compare("two mirrors at 90°", &s).psnr >= 92.0);
+    // measured MSAA2 dB
+    assert!(compare_4x("two mirrors at 90°", &s).psnr >= MSAA2);
 }
 
 #[test]
@@ -147,4 +167,6 @@ fn two_facing_mirrors_four_deep_match_the_tracer() {
     s.settings.mirror_depth = 4;
     // measured 96.0 dB; 94 dB allows 1.58x the squared error of today's render
     assert!(compare("facing mirrors, depth 4", &s).psnr >= 94.0);
+    // measured MSAA3 dB
+    assert!(compare_4x("facing mirrors, depth 4", &s).psnr >= MSAA3);
 }

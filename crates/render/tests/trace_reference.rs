@@ -34,46 +34,7 @@ fn rasterized_and_traced_diffuse_scenes_agree() {
     // perspective-correct interpolation against ray barycentrics). Today no pixel is off by
     // more than 0.0039 and the images agree to 82.7 dB; any shading difference (a wrong
     // light, normal or checker) is far more.
-    let scene = common::scene(
-        r#"
-        [camera]
-        eye = [0, 2.2, 6]
-        target = [0, 0.5, 0]
-        fov_y = 50
-        [environment]
-        procedural = "sky"
-        [[light]]
-        type = "directional"
-        direction = [-0.4, 1.0, 0.6]
-        [[light]]
-        type = "point"
-        position = [2, 3, 2]
-        color = [1.0, 0.9, 0.8]
-        intensity = 0.4
-        [[object]]
-        name = "floor"
-        mesh = { primitive = "plane", size = [8, 8] }
-        material = { type = "phong", checker = { size = 1.0 } }
-        [[object]]
-        name = "red"
-        mesh = { primitive = "box" }
-        translate = [-1.3, 0.5, 0.2]
-        rotate = [0, 20, 0]
-        material = { type = "phong", color = [0.85, 0.2, 0.15] }
-        [[object]]
-        name = "green"
-        mesh = { primitive = "box", size = [0.8, 1.2, 0.8] }
-        translate = [1.4, 0.6, -0.4]
-        rotate = [0, -30, 0]
-        material = { type = "phong", color = [0.2, 0.7, 0.25] }
-        [[object]]
-        name = "ball"
-        mesh = { primitive = "uv-sphere", segments = 48, rings = 24 }
-        translate = [0.1, 0.5, 1.2]
-        scale = 0.5
-        material = { type = "phong", color = [0.2, 0.35, 0.9], shininess = 64 }
-        "#,
-    );
+    let scene = common::scene(include_str!("data/lit-boxes.toml"));
     let raster = common::rasterize(&scene, W, H);
     let traced = common::trace(&scene, W, H);
     common::dump("diffuse_raster.png", &raster);

@@ -148,6 +148,10 @@ pub struct Settings {
     /// The most lookups the rasterizer's anisotropic filter spreads along a stretched
     /// footprint (GL's `TEXTURE_MAX_ANISOTROPY`, 1 to 16; 1 is plain trilinear): 16.
     pub anisotropy: u32,
+    /// Samples per pixel of the rasterizer's framebuffer (`msaa`, 1, 2, 4 or 8; `--msaa`
+    /// overrides it): 1, no multisampling, so that a picture is the pixel centres the
+    /// tracer's one sample sees unless antialiasing is asked for.
+    pub msaa: samples::SampleCount,
     /// The tone mapper of the scene's pictures (8-bit outputs and the viewer; `--tonemap`
     /// overrides it). `None`: [`Scene::tone_map`]'s default, `pbr-neutral` when the scene
     /// has a `pbr` material, else `none`.
@@ -246,6 +250,7 @@ impl Default for Settings {
             projection: None,
             projection_size: None,
             anisotropy: envmap::MAX_ANISOTROPY,
+            msaa: samples::SampleCount::X1,
             tone_map: None,
             exposure: 0.0,
         }

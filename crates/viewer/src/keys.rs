@@ -55,6 +55,8 @@ pub enum Action {
     ExposureUp,
     /// Show colour, depth or stencil.
     CycleBuffer,
+    /// Next multisample count: 1, 2, 4, 8, then 1 again.
+    CycleMsaa,
     /// Back to the scene's camera.
     ResetCamera,
     /// Orbit the eye left by [`KEY_ORBIT_DEGREES`].
@@ -188,7 +190,13 @@ pub const BINDINGS: &[Binding] = &[
         &[C('b')],
         "b",
         Action::CycleBuffer,
-        "buffer shown: colour, depth, stencil",
+        "buffer shown: colour, depth, stencil (sample 0 of each pixel when multisampled)",
+    ),
+    bind(
+        &[C('a')],
+        "a",
+        Action::CycleMsaa,
+        "antialiasing: 1 (off), 2, 4, 8 samples per pixel (MSAA)",
     ),
     bind(
         &[C('r'), Key::Home],

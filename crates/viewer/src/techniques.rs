@@ -79,6 +79,8 @@ pub struct Techniques {
     pub filter: Option<envmap::Filter>,
     /// The most anisotropic lookups (`None`: the scene's setting).
     pub anisotropy: Option<u32>,
+    /// Samples per pixel of the framebuffer (multisample antialiasing).
+    pub msaa: raster::SampleCount,
     /// The tone mapper of the colour shown.
     pub tone_map: tonemap::ToneMap,
     /// The exposure of the colour shown, in stops.
@@ -105,6 +107,7 @@ impl Techniques {
             ior: None,
             filter: None,
             anisotropy: None,
+            msaa: scene.settings.msaa,
             tone_map: scene.tone_map(),
             exposure: scene.settings.exposure,
             shown: Shown::Color,
@@ -130,11 +133,13 @@ impl Techniques {
             ior: self.ior.map(|p| scene::Ior::Scalar(p.value)),
             filter: self.filter,
             anisotropy: self.anisotropy,
+            msaa: Some(self.msaa),
         }
     }
 
     /// The choices as the title bar lists them: `cube, per-pixel, stencil depth 3, IOR
-    /// glass, tone map none, colour` (`, +1 EV` after the tone map when exposed).
+    /// glass, tone map none, colour` (`, +1 EV` after the tone map when exposed, `, 4x
+    /// MSAA` after the buffer when multisampled).
     pub fn describe(&self) -> String {
         // The names `--projection`, `--envmap-interp`, `--mirrors` and `--tonemap` take.
         let ior = self.ior.map_or("scene's", |p| p.name);
@@ -143,8 +148,12 @@ impl Techniques {
         } else {
             format!(" {:+} EV", self.exposure)
         };
+        let msaa = match self.msaa.count() {
+            1 => String::new(),
+            n => format!(", {n}x MSAA"),
+        };
         format!(
-            "{}, per-{}, {} depth {}, IOR {ior}, tone map {}{exposure}, {}",
+            "{}, per-{}, {} depth {}, IOR {ior}, tone map {}{exposure}, {}{msaa}",
             self.projection
                 .map_or("auto".to_string(), |p| p.to_string()),
             self.interp,

@@ -241,6 +241,12 @@ impl ViewState {
                 s.exposure = ev;
             }
             Action::CycleBuffer => s.shown = s.shown.next(),
+            Action::CycleMsaa => {
+                use vocab::Vocabulary;
+                let all = raster::SampleCount::ALL;
+                let at = all.iter().position(|&n| n == s.msaa).unwrap_or(0);
+                s.msaa = all[(at + 1) % all.len()];
+            }
             Action::ResetCamera => {
                 self.spin = None;
                 self.camera.reset();

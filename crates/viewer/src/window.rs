@@ -130,11 +130,12 @@ impl App<'_, '_> {
         } else {
             &mut self.reduced
         };
+        let samples = self.state.techniques.msaa;
         if slot
             .as_ref()
-            .is_none_or(|fb| (fb.width(), fb.height()) != (rw, rh))
+            .is_none_or(|fb| (fb.width(), fb.height(), fb.samples()) != (rw, rh, samples))
         {
-            *slot = Some(Framebuffer::new(rw, rh)?);
+            *slot = Some(Framebuffer::with_samples(rw, rh, samples)?);
         }
         let fb = slot.as_mut().expect("made above");
         let camera = self.state.frame_camera();

@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
-use raster::Framebuffer;
 use render::Renderer;
 
 use crate::common::{Size, frame_size, load_scene};
@@ -52,7 +51,7 @@ pub fn run(args: Args) -> Result<()> {
     )?;
     let renderer = Renderer::new(&scene)?;
     crate::ibl_prep::prepare_ibl(&renderer, &args.cache, args.quiet.quiet, None)?;
-    let mut fb = Framebuffer::new(size.width, size.height)?;
+    let mut fb = options.framebuffer(&scene.settings, size.width, size.height)?;
     let bar = Bar::new(args.quiet.quiet, "benchmarking", Units::Counted("frames"));
     bar.start(u64::from(args.warmup) + u64::from(args.frame_count));
     for _ in 0..args.warmup {

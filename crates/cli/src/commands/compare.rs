@@ -10,7 +10,6 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use compare::{DEFAULT_HEATMAP_SCALE, DEFAULT_THRESHOLD, ErrorMap, Metrics, SurfaceReport};
 use envmap::Progress;
-use raster::Framebuffer;
 use render::Renderer;
 use scene::Scene;
 use trace::{TraceOptions, Tracer};
@@ -102,7 +101,7 @@ pub fn run(args: Args) -> Result<()> {
     let renderer = Renderer::new(&scene)?;
     bar.suspend(|| crate::common::warn_clamped(renderer.clamped_inputs()));
     crate::ibl_prep::prepare_ibl(&renderer, &args.cache, quiet, Some(&bar))?;
-    let mut fb = Framebuffer::new(size.width, size.height)?;
+    let mut fb = frame.framebuffer(&scene.settings, size.width, size.height)?;
     renderer.render(&mut fb, &scene.camera, &frame)?;
     let raster = render::color_image(&fb);
     let raster_time = t.elapsed();

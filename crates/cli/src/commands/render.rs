@@ -128,7 +128,7 @@ pub fn run(args: Args) -> Result<()> {
     let renderer = Renderer::new(&scene)?;
     bar.suspend(|| warn_clamped(renderer.clamped_inputs()));
     crate::ibl_prep::prepare_ibl(&renderer, &args.cache, quiet, Some(&bar))?;
-    let mut fb = Framebuffer::new(size.width, size.height)?;
+    let mut fb = options.framebuffer(&scene.settings, size.width, size.height)?;
     let mut set = envmap::io::FileSet::new();
     let mut passes = 0;
     let t = Instant::now();

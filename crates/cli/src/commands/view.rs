@@ -91,6 +91,9 @@ pub fn run(args: Args) -> Result<()> {
     settings.projection_size = technique.projection_size;
     settings.filter = technique.filter;
     settings.anisotropy = technique.anisotropy;
+    if let Some(n) = technique.msaa {
+        settings.msaa = n;
+    }
     settings.ior = args.flags.technique.ior.map(|i| viewer::IorPreset {
         name: i.name,
         value: i.value,

@@ -6,7 +6,6 @@ use std::path::Path;
 
 use glam::{Vec2, Vec3};
 use image::Rgb32FImage;
-use raster::Framebuffer;
 use render::{FrameOptions, Renderer};
 
 /// A scene from TOML text, paths relative to the repository root.
@@ -18,7 +17,7 @@ pub fn scene(text: &str) -> scene::Scene {
 /// Renders `scene` at `w x h` with `options` to a linear image.
 pub fn render(scene: &scene::Scene, w: u32, h: u32, options: &FrameOptions) -> Rgb32FImage {
     let renderer = Renderer::new(scene).unwrap();
-    let mut fb = Framebuffer::new(w, h).unwrap();
+    let mut fb = options.framebuffer(&scene.settings, w, h).unwrap();
     renderer.render(&mut fb, &scene.camera, options).unwrap();
     render::color_image(&fb)
 }

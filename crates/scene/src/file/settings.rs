@@ -25,11 +25,19 @@ pub(super) fn read(t: &Table) -> Result<Settings> {
         anisotropy: t.opt("anisotropy", d.anisotropy, |v| {
             v.u32_in(1, envmap::MAX_ANISOTROPY)
         })?,
+        msaa: t.opt("msaa", d.msaa, read_msaa)?,
         tone_map: t.opt("tonemap", d.tone_map, |v| v.vocab().map(Some))?,
         exposure: t.opt("exposure", d.exposure, read_exposure)?,
     };
     t.finish()?;
     Ok(settings)
+}
+
+/// `msaa = N`: samples per pixel, 1, 2, 4 or 8 (as `--msaa`).
+fn read_msaa(v: &Value) -> Result<samples::SampleCount> {
+    let n = v.u32_in(1, 8)?;
+    samples::SampleCount::from_count(n)
+        .ok_or_else(|| v.invalid(format!("{n} samples per pixel: use 1, 2, 4 or 8")))
 }
 
 /// `exposure = EV`: a number of stops within ±[`MAX_EXPOSURE`] (as `--exposure`).
