@@ -1,4 +1,5 @@
-"""What speculum's own OpenGL references share: the float framebuffer they draw into, the
+"""What speculum's own OpenGL references share: the float framebuffer they draw into (and
+its multisampled twin with the resolve blit, for `--msaa N`), the
 timing loop (draw + glFinish only), and the sRGB encoding of what they save. Imported by the
 scripts beside it (each puts this folder on sys.path first, as Python does for a script)."""
 
@@ -44,3 +45,58 @@ def srgb8(linear, np):
     l = np.clip(np.nan_to_num(linear.astype(np.float64), nan=0.0), 0.0, 1.0)
     s = np.where(l <= 0.0031308, 12.92 * l, 1.055 * np.power(l, 1.0 / 2.4) - 0.055)
     return np.round(s * 255.0).astype(np.uint8)
+
+
+def add_msaa_option(ap):
+    """The `--msaa N` option every reference takes (1, the default, draws single-sampled as
+    before)."""
+    ap.add_argument("--msaa", type=int, default=1, metavar="N",
+                    help="samples per pixel: draw into an N-times multisampled framebuffer and "
+                         "resolve it every frame, inside the timed loop (default 1: no multisampling)")
+
+
+def max_samples(GL):
+    """GL_MAX_SAMPLES: the most samples a multisampled renderbuffer may have here."""
+    return int(GL.glGetIntegerv(GL.GL_MAX_SAMPLES))
+
+
+def msaa_fbo(GL, w, h, samples, color_format=None):
+    """A `samples`-times multisampled colour (RGBA16F unless `color_format` says otherwise:
+    the single-sampled frame's own format, so that only the sample count changes) +
+    DEPTH24_STENCIL8 framebuffer, by glRenderbufferStorageMultisample. Refuses a count above
+    GL_MAX_SAMPLES, and one the driver would round to another (the comparison with speculum
+    needs the count asked for)."""
+    top = max_samples(GL)
+    if samples < 1:
+        raise SystemExit("--msaa %d: the sample count must be at least 1" % samples)
+    if samples > top:
+        raise SystemExit("--msaa %d is above this GL's GL_MAX_SAMPLES (%d): ask for %d or fewer"
+                         % (samples, top, top))
+    fmt = GL.GL_RGBA16F if color_format is None else color_format
+    fbo = GL.glGenFramebuffers(1)
+    GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
+    color, ds = GL.glGenRenderbuffers(2)
+    for rb, internal, attachment in ((color, fmt, GL.GL_COLOR_ATTACHMENT0),
+                                     (ds, GL.GL_DEPTH24_STENCIL8, GL.GL_DEPTH_STENCIL_ATTACHMENT)):
+        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
+        GL.glRenderbufferStorageMultisample(GL.GL_RENDERBUFFER, samples, internal, w, h)
+        got = int(GL.glGetRenderbufferParameteriv(GL.GL_RENDERBUFFER, GL.GL_RENDERBUFFER_SAMPLES))
+        if got != samples:
+            raise SystemExit("--msaa %d: this GL made a renderbuffer of %d samples instead; "
+                             "ask for a count it supports (GL_MAX_SAMPLES is %d)" % (samples, got, top))
+        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, attachment, GL.GL_RENDERBUFFER, rb)
+    status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
+    if status != GL.GL_FRAMEBUFFER_COMPLETE:
+        raise SystemExit("%dx multisampled FBO incomplete: 0x%x" % (samples, status))
+    return fbo
+
+
+def resolve(GL, src_fbo, dst_fbo, w, h):
+    """Resolves the multisampled `src_fbo` into the single-sampled `dst_fbo` of the same
+    colour format (glBlitFramebuffer, GL_COLOR_BUFFER_BIT, GL_NEAREST: each pixel the mean of
+    its samples, a box filter as speculum's resolve). Part of the timed frame: a multisampled
+    frame is not shown or read before it."""
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, src_fbo)
+    GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, dst_fbo)
+    GL.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
+    GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, dst_fbo)

@@ -6,7 +6,9 @@ worlds. speculum renders the same frame from `scenes/bench/boxes.toml`.
 
 Usage (after ../shared/bench/setup.sh):
     LP_NUM_THREADS=2 ~/.cache/speculum-bench/venv/bin/python bench/lit_boxes_reference.py \
-        --bench-dir ../shared/bench --frames 20 [--save out.png]
+        --bench-dir ../shared/bench --frames 20 [--msaa 4] [--save out.png]
+With --msaa N the frame is drawn into an N-times multisampled RGBA8 framebuffer (the
+reference's own format) and resolved into the single-sampled one inside the timed frame.
 Prints min / median / max ms per frame (glFinish included), the last line `median_ms=...`.
 """
 import argparse
@@ -14,7 +16,7 @@ import os
 import statistics
 import sys
 
-from gl_common import time_frames
+from gl_common import add_msaa_option, msaa_fbo, resolve, time_frames
 
 
 def main():
@@ -24,26 +26,36 @@ def main():
     ap.add_argument("--height", type=int, default=1080)
     ap.add_argument("--frames", type=int, default=20)
     ap.add_argument("--warmup", type=int, default=3)
-    ap.add_argument("--save", help="also write the frame as a PNG (linear RGBA8, as the reference does)")
+    ap.add_argument("--save", help="also write the frame as a PNG (linear RGBA8, as the reference does; "
+                                   "the resolved frame with --msaa)")
+    add_msaa_option(ap)
     args = ap.parse_args()
+    if args.msaa < 1:
+        ap.error("--msaa must be at least 1")
     sys.path.insert(0, os.path.abspath(args.bench_dir))
     import gl_reference as ref  # noqa: E402
 
     r = ref.Renderer(args.width, args.height)
     boxes = [o for o in ref.MIRROR_OBJECTS if o[0] == "box"]
     GL = ref.GL
+    single = r.fbo
+    if args.msaa > 1:
+        r.fbo = msaa_fbo(GL, r.w, r.h, args.msaa, GL.GL_RGBA8)  # begin_frame binds r.fbo
 
     def frame():
         r.begin_frame()
         view, viewproj, eye = r._camera(ref.MIRROR_CAM)
         r.draw_world(boxes, ref.np.eye(4), viewproj, eye, (0.0, 0.0, 0.0, 1.0))
+        if args.msaa > 1:
+            resolve(GL, r.fbo, single, r.w, r.h)
 
     times = time_frames(GL, frame, args.warmup, args.frames)
+    r.fbo = single  # read_rgba reads r.fbo: the resolved frame
     if args.save:
         from PIL import Image
         Image.fromarray(r.read_rgba()).save(args.save)
-    print("lit boxes %dx%d LP_NUM_THREADS=%s: min %.2f ms, median %.2f ms, max %.2f ms per frame"
-          % (args.width, args.height, os.environ.get("LP_NUM_THREADS", "(unset)"),
+    print("lit boxes %dx%d, %dx MSAA, LP_NUM_THREADS=%s: min %.2f ms, median %.2f ms, max %.2f ms per frame"
+          % (args.width, args.height, args.msaa, os.environ.get("LP_NUM_THREADS", "(unset)"),
              min(times), statistics.median(times), max(times)))
     print("median_ms=%.3f" % statistics.median(times))
 

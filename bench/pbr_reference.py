@@ -26,12 +26,14 @@ irradiance cube, N.V clamped to [0, 1], and the multiple-scattering energy
 compensation of Fdez-Aguera 2019 as Filament applies it (`energyCompensation`). The sky is the
 chain's level 0 (`textureLod(chain, d, 0)`), drawn last at LEQUAL as every benchmark sky.
 The frame is an RGBA16F colour buffer; --save writes it as speculum writes a PNG (sRGB
-8-bit, clamped), --save-exr as linear float.
+8-bit, clamped), --save-exr as linear float. With --msaa N the frame is drawn into an
+N-times multisampled RGBA16F framebuffer and resolved (glBlitFramebuffer) into that one
+inside the timed frame; both saves write the resolved frame.
 
 Usage (after ../shared/bench/setup.sh and cargo build --release):
     LP_NUM_THREADS=2 ~/.cache/speculum-bench/venv/bin/python bench/pbr_reference.py \
-        --bench-dir ../shared/bench --frames 20 [--save out.png] [--save-exr out.exr]
-Prints min / median / max ms per frame (the draws + glFinish; the IBL filtering, the uploads
+        --bench-dir ../shared/bench --frames 20 [--msaa 4] [--save out.png] [--save-exr out.exr]
+Prints min / median / max ms per frame (the draws [+ resolve] + glFinish; the IBL filtering, the uploads
 and the shader compilation are not timed), the last line `median_ms=...`.
 """
 import argparse
@@ -45,7 +47,7 @@ import sys
 import tempfile
 import tomllib
 
-from gl_common import float_fbo, srgb8, time_frames
+from gl_common import add_msaa_option, float_fbo, msaa_fbo, resolve, srgb8, time_frames
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
@@ -370,11 +372,15 @@ def main():
     ap.add_argument("--size", help="WIDTHxHEIGHT (default: the scene's)")
     ap.add_argument("--frames", type=int, default=20)
     ap.add_argument("--warmup", type=int, default=3)
-    ap.add_argument("--save", help="also write the frame as a PNG (sRGB 8-bit, clamped, as speculum writes)")
+    ap.add_argument("--save", help="also write the frame as a PNG (sRGB 8-bit, clamped, as speculum writes; "
+                                   "the resolved frame with --msaa)")
+    add_msaa_option(ap)
     ap.add_argument("--save-exr", help="also write the frame as a linear float OpenEXR")
     args = ap.parse_args()
     if args.frames < 1 or args.warmup < 0:
         ap.error("--frames must be at least 1 and --warmup at least 0")
+    if args.msaa < 1:
+        ap.error("--msaa must be at least 1")
     scene = Scene(args.scene)
     w, h = scene.size
     if args.size:
@@ -408,6 +414,8 @@ def main():
     r = ref.Renderer(w, h)  # the EGL context, llvmpipe checked
     GL = ref.GL
     fbo = float_fbo(GL, w, h)
+    # With --msaa the frame is drawn multisampled (RGBA16F too) and resolved into `fbo`.
+    draw_fbo = msaa_fbo(GL, w, h, args.msaa) if args.msaa > 1 else fbo
     internal = GL.GL_RGBA16F if args.texture_format == "rgba16f" else GL.GL_RGBA32F
     upload_cube(GL, chain, internal, 0, mipmapped=True)
     upload_cube(GL, irradiance, internal, 1, mipmapped=len(irradiance) > 1)
@@ -447,7 +455,7 @@ def main():
         raise SystemExit("GL error 0x%x while setting up" % err)
 
     def frame():
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, draw_fbo)
         GL.glViewport(0, 0, w, h)
         GL.glClearColor(0.0, 0.0, 0.0, 1.0)
         GL.glClearDepth(1.0)
@@ -472,6 +480,8 @@ def main():
         GL.glDisable(GL.GL_CULL_FACE)
         GL.glBindVertexArray(empty_vao)
         GL.glDrawArrays(GL.GL_TRIANGLES, 0, 3)
+        if args.msaa > 1:
+            resolve(GL, draw_fbo, fbo, w, h)
 
     times = time_frames(GL, frame, args.warmup, args.frames)
     err = GL.glGetError()
@@ -491,9 +501,9 @@ def main():
             header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
             OpenEXR.File(header, {"RGB": np.ascontiguousarray(rgb)}).write(args.save_exr)
     tris = sum(meshes[(s["radius"], s["segments"], s["rings"])][1] // 3 for s in scene.spheres)
-    print("pbr %dx%d, %d spheres (%d triangles), chain %d² x %d levels %s, diffuse %s%s, LP_NUM_THREADS=%s: "
+    print("pbr %dx%d, %dx MSAA, %d spheres (%d triangles), chain %d² x %d levels %s, diffuse %s%s, LP_NUM_THREADS=%s: "
           "min %.2f ms, median %.2f ms, max %.2f ms per frame"
-          % (w, h, len(scene.spheres), tris, chain[0].shape[1], len(chain), args.texture_format.upper(),
+          % (w, h, args.msaa, len(scene.spheres), tris, chain[0].shape[1], len(chain), args.texture_format.upper(),
              args.diffuse, " x (1 - E)" if args.diffuse_fresnel else "", os.environ.get("LP_NUM_THREADS", "(unset)"), min(times), statistics.median(times), max(times)))
     print("median_ms=%.3f" % statistics.median(times))
 

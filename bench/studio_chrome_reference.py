@@ -18,9 +18,11 @@ it, but compare images at `--anisotropy 1`.
 
 Usage (after ../shared/bench/setup.sh and cargo build --release):
     LP_NUM_THREADS=2 ~/.cache/speculum-bench/venv/bin/python bench/studio_chrome_reference.py \
-        --bench-dir ../shared/bench --frames 20 [--anisotropy 16] [--save out.png]
+        --bench-dir ../shared/bench --frames 20 [--anisotropy 16] [--msaa 4] [--save out.png]
+With --msaa N the frame is drawn into an N-times multisampled RGBA16F framebuffer and resolved
+(glBlitFramebuffer) into the single-sampled one inside the timed frame.
 Prints what llvmpipe offers for anisotropic filtering, then min / median / max ms per frame
-(draw + glFinish; the upload and the mip generation are not timed), the last line
+(draw [+ resolve] + glFinish; the upload and the mip generation are not timed), the last line
 `median_ms=...`.
 """
 import argparse
@@ -30,7 +32,7 @@ import subprocess
 import sys
 import tempfile
 
-from gl_common import float_fbo, srgb8, time_frames
+from gl_common import add_msaa_option, float_fbo, msaa_fbo, resolve, srgb8, time_frames
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
@@ -189,7 +191,9 @@ def main():
     ap.add_argument("--height", type=int, default=1080)
     ap.add_argument("--frames", type=int, default=20)
     ap.add_argument("--warmup", type=int, default=3)
-    ap.add_argument("--save", help="also write the frame as a PNG (sRGB 8-bit, clamped, as speculum writes)")
+    ap.add_argument("--save", help="also write the frame as a PNG (sRGB 8-bit, clamped, as speculum writes; "
+                                   "the resolved frame with --msaa)")
+    add_msaa_option(ap)
     args = ap.parse_args()
     if args.face_size < 1 or args.face_size > 8192:
         ap.error("--face-size must be 1..8192")
@@ -197,6 +201,8 @@ def main():
         ap.error("--anisotropy must be at least 1 (1 is off)")
     if args.frames < 1 or args.warmup < 0:
         ap.error("--frames must be at least 1 and --warmup at least 0")
+    if args.msaa < 1:
+        ap.error("--msaa must be at least 1")
     if not os.access(args.speculum, os.X_OK):
         ap.error("%s is not an executable: run `cargo build --release` or pass --speculum PATH" % args.speculum)
     sys.path.insert(0, os.path.abspath(args.bench_dir))
@@ -214,25 +220,29 @@ def main():
                          % args.anisotropy)
     if args.anisotropy > top:
         raise SystemExit("--anisotropy %g is above this GL's maximum %.0f" % (args.anisotropy, top))
-    r.fbo = float_fbo(GL, r.w, r.h)  # begin_frame binds r.fbo
+    single = float_fbo(GL, r.w, r.h)
+    # begin_frame binds r.fbo: the multisampled RGBA16F one with --msaa, resolved into `single`.
+    r.fbo = msaa_fbo(GL, r.w, r.h, args.msaa) if args.msaa > 1 else single
     _, levels = upload_cube(GL, np, faces, args.anisotropy)
 
     def frame():
         r.begin_frame()
         r.scene_sphere("envsphere")  # the sphere (reflect), then the sky at LEQUAL
+        if args.msaa > 1:
+            resolve(GL, r.fbo, single, r.w, r.h)
 
     times = time_frames(GL, frame, args.warmup, args.frames)
     if args.save:
         from PIL import Image
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, r.fbo)
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, single)
         GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT0)
         GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 4)
         buf = GL.glReadPixels(0, 0, r.w, r.h, GL.GL_RGB, GL.GL_FLOAT)
         rgb = np.frombuffer(buf, np.float32).reshape(r.h, r.w, 3)[::-1]  # GL rows run bottom-up
         Image.fromarray(srgb8(rgb, np)).save(args.save)
-    print("studio chrome %dx%d, cube %d² x %d levels RGBA16F trilinear, anisotropy %g, LP_NUM_THREADS=%s: "
+    print("studio chrome %dx%d, %dx MSAA, cube %d² x %d levels RGBA16F trilinear, anisotropy %g, LP_NUM_THREADS=%s: "
           "min %.2f ms, median %.2f ms, max %.2f ms per frame"
-          % (args.width, args.height, args.face_size, levels, args.anisotropy,
+          % (args.width, args.height, args.msaa, args.face_size, levels, args.anisotropy,
              os.environ.get("LP_NUM_THREADS", "(unset)"), min(times), statistics.median(times), max(times)))
     print("median_ms=%.3f" % statistics.median(times))
 

@@ -78,14 +78,25 @@ pub enum TraceError {
 #[derive(Clone, Debug, PartialEq)]
 pub struct TraceOptions {
     /// Samples per pixel (at least 1). 1 traces the pixel centre, exactly where the
-    /// rasterizer samples; more are stratified over the pixel (a jittered grid) and averaged
-    /// (a box filter), which antialiases. Each sample draws its own Monte Carlo estimate on
+    /// rasterizer samples. 2, 4 and 8 go through the standard multisample positions
+    /// ([`samples::SampleCount::position`], sample `k` at position `k`), where the
+    /// rasterizer's MSAA samples, so the two can be compared sample for sample; other counts
+    /// are stratified over the pixel (a jittered grid). The samples are averaged (a box
+    /// filter), which antialiases. Each sample draws its own Monte Carlo estimate on
     /// physically based surfaces, which need hundreds (docs/trace.md).
     pub spp: u32,
-    /// Spread the samples over the pixel (`true`, antialiased), or send every one through
-    /// the pixel centre (`false`: Monte Carlo samples only, the image pixel for pixel where
-    /// the rasterizer samples, as `speculum compare` wants).
+    /// Spread the samples over the pixel (`true`, antialiased, as [`TraceOptions::spp`]
+    /// says), or send every one through the pixel centre (`false`: Monte Carlo samples only,
+    /// the image pixel for pixel where the rasterizer samples, as `speculum compare` wants).
+    /// Ignored when [`TraceOptions::positions`] is set.
     pub jitter: bool,
+    /// Send the samples through the standard positions of this count, round-robin: sample
+    /// `k` through position `k mod n`, never jittered, whatever `jitter` says. With `spp` a
+    /// multiple of `n`, each position gets `spp / n` Monte Carlo samples: the traced
+    /// counterpart of an `n`-times multisampled raster (`speculum compare --msaa n`). With
+    /// `spp` not a multiple, the extra samples still cycle, so the first positions weigh a
+    /// little more. `None` (the default): `spp` and `jitter` decide.
+    pub positions: Option<samples::SampleCount>,
     /// Which strategies physically based surfaces reach the environment by (both, by
     /// multiple importance sampling, unless a test asks for one).
     pub pbr_sampling: PbrSampling,
@@ -101,6 +112,7 @@ impl Default for TraceOptions {
         TraceOptions {
             spp: 1,
             jitter: true,
+            positions: None,
             max_depth: None,
             shadows: None,
             pbr_sampling: PbrSampling::Mis,
@@ -248,9 +260,7 @@ impl Tracer {
         let integrator = self.integrator(options);
         let rays = CameraRays::new(camera, width, height);
         let spp = options.spp;
-        // A jittered grid of nx × ny cells, the first `spp` of them used.
-        let nx = (spp as f32).sqrt().ceil() as u32;
-        let ny = spp.div_ceil(nx);
+        let pattern = SamplePattern::new(options);
         let counter = AtomicU64::new(0);
         progress.start(height as u64);
         let mut data = vec![0.0f32; 3 * width as usize * height as usize];
@@ -260,30 +270,28 @@ impl Tracer {
                 let mut cast = 0u64;
                 for x in 0..width as usize {
                     let (xu, yu) = (x as u32, y as u32);
-                    let c = if spp == 1 || !options.jitter {
-                        let ray = rays.pixel_center(xu, yu);
-                        let mut sum = Vec3::ZERO;
-                        for s in 0..spp {
-                            let mut rng = Rng::for_sample(xu, yu, s);
-                            sum +=
-                                integrator.radiance(&ray, PathState::CAMERA, &mut rng, &mut cast);
-                        }
-                        sum / spp as f32
-                    } else {
-                        let mut sum = Vec3::ZERO;
-                        for s in 0..spp {
-                            let (cx, cy) = (s % nx, s / nx);
-                            let jx = hash01(xu, yu, s, 0);
-                            let jy = hash01(xu, yu, s, 1);
-                            let px = x as f32 + (cx as f32 + jx) / nx as f32;
-                            let py = y as f32 + (cy as f32 + jy) / ny as f32;
-                            let ray = rays.ray(px, py);
-                            let mut rng = Rng::for_sample(xu, yu, s);
-                            sum +=
-                                integrator.radiance(&ray, PathState::CAMERA, &mut rng, &mut cast);
-                        }
-                        sum / spp as f32
-                    };
+                    let centre = rays.pixel_center(xu, yu);
+                    let mut sum = Vec3::ZERO;
+                    for s in 0..spp {
+                        let ray = match pattern {
+                            SamplePattern::Centre => centre,
+                            SamplePattern::Standard(n) => {
+                                let (px, py) = n.position((s % n.count()) as usize);
+                                rays.ray(x as f32 + px, y as f32 + py)
+                            }
+                            SamplePattern::Jittered { nx, ny } => {
+                                let (cx, cy) = (s % nx, s / nx);
+                                let jx = hash01(xu, yu, s, 0);
+                                let jy = hash01(xu, yu, s, 1);
+                                let px = x as f32 + (cx as f32 + jx) / nx as f32;
+                                let py = y as f32 + (cy as f32 + jy) / ny as f32;
+                                rays.ray(px, py)
+                            }
+                        };
+                        let mut rng = Rng::for_sample(xu, yu, s);
+                        sum += integrator.radiance(&ray, PathState::CAMERA, &mut rng, &mut cast);
+                    }
+                    let c = sum / spp as f32;
                     // A NaN from degenerate input would spread through filters downstream.
                     let c = if c.is_finite() { c } else { Vec3::ZERO };
                     row[3 * x..3 * x + 3].copy_from_slice(&c.to_array());
@@ -297,6 +305,38 @@ impl Tracer {
             rays: counter.into_inner(),
             elapsed: start.elapsed(),
         })
+    }
+}
+
+/// Where the samples of a pixel go through it.
+#[derive(Clone, Copy, Debug)]
+enum SamplePattern {
+    /// Every sample through the pixel centre.
+    Centre,
+    /// Sample `k` through standard position `k mod n`.
+    Standard(samples::SampleCount),
+    /// A jittered grid of `nx` × `ny` cells, the first `spp` of them used.
+    Jittered { nx: u32, ny: u32 },
+}
+
+impl SamplePattern {
+    /// The pattern `options` ask for (see [`TraceOptions::spp`]).
+    fn new(options: &TraceOptions) -> SamplePattern {
+        let spp = options.spp;
+        if let Some(n) = options.positions {
+            return SamplePattern::Standard(n);
+        }
+        if spp == 1 || !options.jitter {
+            return SamplePattern::Centre;
+        }
+        if let Some(n) = samples::SampleCount::from_count(spp) {
+            return SamplePattern::Standard(n);
+        }
+        let nx = (spp as f32).sqrt().ceil() as u32;
+        SamplePattern::Jittered {
+            nx,
+            ny: spp.div_ceil(nx),
+        }
     }
 }
 
