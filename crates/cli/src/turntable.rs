@@ -317,7 +317,8 @@ fn render_frames(
     mut emit: impl FnMut(u32, &image::Rgb32FImage) -> Result<()>,
 ) -> Result<Duration> {
     let camera = &renderer.scene().camera;
-    let mut fb = options.framebuffer(&renderer.scene().settings, job.size.width, job.size.height)?;
+    let mut fb =
+        options.framebuffer(&renderer.scene().settings, job.size.width, job.size.height)?;
     let bar = Bar::new(job.quiet, "rendering", Units::Counted("frames"));
     envmap::Progress::start(&bar, todo.len() as u64);
     let mut times = Vec::with_capacity(todo.len());

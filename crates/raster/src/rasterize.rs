@@ -35,15 +35,8 @@ pub(crate) struct DepthStencilConfig {
 /// block whose top-left pixel is at storage index `base`) at depths `z` (plus `offset`, the
 /// move from the pixel centres to a sample, in the multisampled variants); returns those
 /// that passed.
-pub(crate) type DepthStencilFn = fn(
-    &DepthStencilConfig,
-    &mut [f32],
-    &mut [u8],
-    usize,
-    &[f32; BLOCK_PIXELS],
-    f32,
-    u64,
-) -> u64;
+pub(crate) type DepthStencilFn =
+    fn(&DepthStencilConfig, &mut [f32], &mut [u8], usize, &[f32; BLOCK_PIXELS], f32, u64) -> u64;
 
 #[inline(always)]
 fn depth_test<const F: u8>(incoming: f32, stored: f32) -> bool {
@@ -484,7 +477,15 @@ fn raster_block<S: Shader>(
     let early = !S::MAY_DISCARD;
     let mut live = mask;
     if early {
-        live = (stages.depth_stencil)(&stages.ds_config, tile.depth, tile.stencil, base, &z, 0.0, live);
+        live = (stages.depth_stencil)(
+            &stages.ds_config,
+            tile.depth,
+            tile.stencil,
+            base,
+            &z,
+            0.0,
+            live,
+        );
         if live == 0 || stages.color.is_none() {
             return;
         }
@@ -532,8 +533,7 @@ fn raster_block<S: Shader>(
             let q = shade_quad(
                 tri,
                 stages,
-                bx + 2 * qx,
-                by + 2 * qy,
+                (bx + 2 * qx, by + 2 * qy),
                 qmask,
                 &z,
                 p0 as usize,
@@ -564,7 +564,15 @@ fn raster_block<S: Shader>(
         live &= kept;
     }
     if !early {
-        live = (stages.depth_stencil)(&stages.ds_config, tile.depth, tile.stencil, base, &z, 0.0, live);
+        live = (stages.depth_stencil)(
+            &stages.ds_config,
+            tile.depth,
+            tile.stencil,
+            base,
+            &z,
+            0.0,
+            live,
+        );
     }
     if live != 0
         && !direct
@@ -577,19 +585,27 @@ fn raster_block<S: Shader>(
 /// The coverage of the block's 64 pixel positions offset by `(ox, oy)` sixteenths of a
 /// pixel from their centres (bit `8·row + column`). The edge functions are integers on the
 /// 1/256-pixel grid and `a`, `b` are multiples of 256, so the offset moves them exactly.
+/// `steps[k][c]` is `a[k]·c`: a row's eight columns are independent sums, which vectorize.
 #[inline(always)]
-fn coverage_at(tri: &Triangle<impl Varyings>, e0: &[i64; 3], ox: i64, oy: i64) -> u64 {
-    let mut cover = 0u64;
+fn coverage_at(
+    tri: &Triangle<impl Varyings>,
+    e0: &[i64; 3],
+    steps: &[[i64; 8]; 3],
+    ox: i64,
+    oy: i64,
+) -> u64 {
     let start = [0, 1, 2].map(|k| e0[k] + (tri.a[k] >> 4) * ox + (tri.b[k] >> 4) * oy);
+    let mut cover = 0u64;
     for r in 0..8 {
-        let mut e = [0, 1, 2].map(|k| start[k] + tri.b[k] * r);
-        for c in 0..8 {
-            let inside = (e[0] | e[1] | e[2]) >= 0;
-            cover |= u64::from(inside) << (r * 8 + c);
-            for (e, a) in e.iter_mut().zip(tri.a) {
-                *e += a;
-            }
+        let row = [0, 1, 2].map(|k| start[k] + tri.b[k] * r);
+        let mut bits = 0u8;
+        let columns = steps[0].iter().zip(&steps[1]).zip(&steps[2]);
+        for (c, ((s0, s1), s2)) in columns.enumerate() {
+            // Inside when no edge function is negative: the sign bit of their OR.
+            let e = (row[0] + s0) | (row[1] + s1) | (row[2] + s2);
+            bits |= u8::from(e >= 0) << c;
         }
+        cover |= u64::from(bits) << (r * 8);
     }
     cover
 }
@@ -626,16 +642,31 @@ fn raster_block_msaa<S: Shader>(
     }
     let n = pattern.len();
     let mut cover = [bounds; 8];
-    let mut centre = bounds;
     if !full {
+        let steps = [0, 1, 2].map(|k| std::array::from_fn(|c| tri.a[k] * c as i64));
         for (c, &(ox, oy)) in cover.iter_mut().zip(pattern) {
-            *c &= coverage_at(tri, &e0, i64::from(ox), i64::from(oy));
+            *c &= coverage_at(tri, &e0, &steps, i64::from(ox), i64::from(oy));
         }
-        centre &= coverage_at(tri, &e0, 0, 0);
     }
-    let any = cover[..n].iter().fold(0, |a, c| a | c);
+    let (any, all) = cover[..n]
+        .iter()
+        .fold((0, u64::MAX), |(o, a), &c| (o | c, a & c));
     if any == 0 {
         return;
+    }
+    // Pixels whose samples are all covered have their centre covered too (each standard
+    // pattern surrounds the centre, and a triangle is convex); the others' centres are
+    // tested one by one, for centroid sampling.
+    let mut centre = all;
+    let mut partial = any & !all;
+    while partial != 0 {
+        let p = partial.trailing_zeros();
+        partial &= partial - 1;
+        let (r, c) = (i64::from(p / 8), i64::from(p % 8));
+        let e = [0, 1, 2].map(|k| e0[k] + tri.a[k] * c + tri.b[k] * r);
+        if (e[0] | e[1] | e[2]) >= 0 {
+            centre |= 1 << p;
+        }
     }
 
     // Depth: the plane at each pixel centre.
@@ -736,8 +767,7 @@ fn raster_block_msaa<S: Shader>(
                 let (out, k) = shade_quad(
                     tri,
                     stages,
-                    bx + 2 * qx,
-                    by + 2 * qy,
+                    (bx + 2 * qx, by + 2 * qy),
                     qmask,
                     &z,
                     p0,
@@ -765,7 +795,13 @@ fn raster_block_msaa<S: Shader>(
         for (s, &p) in pass[..n].iter().enumerate() {
             let m = p & kept;
             if m != 0 {
-                f(cfg, &mut tile.color[s * plane..(s + 1) * plane], base, colors, m);
+                f(
+                    cfg,
+                    &mut tile.color[s * plane..(s + 1) * plane],
+                    base,
+                    colors,
+                    m,
+                );
             }
         }
     }
@@ -776,8 +812,7 @@ fn raster_block_msaa<S: Shader>(
 fn shade_quad<S: Shader>(
     tri: &Triangle<S::Varyings>,
     stages: &Stages<S>,
-    qx: u32,
-    qy: u32,
+    (qx, qy): (u32, u32),
     mask: u8,
     z: &[f32; BLOCK_PIXELS],
     p0: usize,

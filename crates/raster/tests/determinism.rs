@@ -93,7 +93,12 @@ fn render(samples: SampleCount) -> (Vec<Vec4>, Vec<f32>, Vec<u8>) {
     if n > 1 {
         color.extend(every(&|x, y, k| fb.color_sample(x, y, k)));
         color.extend(every(&|x, y, k| {
-            Vec4::new(fb.depth_sample(x, y, k), fb.stencil_sample(x, y, k) as f32, 0.0, 0.0)
+            Vec4::new(
+                fb.depth_sample(x, y, k),
+                fb.stencil_sample(x, y, k) as f32,
+                0.0,
+                0.0,
+            )
         }));
     }
     (color, fb.depth_buffer(), fb.stencil_buffer())

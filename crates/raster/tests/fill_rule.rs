@@ -88,7 +88,12 @@ fn check_union_at(count: impl Fn(u32, u32) -> u8, offset: (f32, f32), hull: &[Ve
 
 /// Every sample of every standard pattern, each checked as [`check_union`] checks pixels.
 fn check_union_per_sample(verts: &[Vec2], tris: &[[u32; 3]], hull: &[Vec2]) {
-    for n in [SampleCount::X1, SampleCount::X2, SampleCount::X4, SampleCount::X8] {
+    for n in [
+        SampleCount::X1,
+        SampleCount::X2,
+        SampleCount::X4,
+        SampleCount::X8,
+    ] {
         let fb = coverage_samples(verts, tris, n);
         for k in 0..n.count() as usize {
             let count = |x, y| fb.stencil_sample(x, y, k);

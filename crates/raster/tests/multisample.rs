@@ -114,7 +114,11 @@ fn depth_is_tested_at_each_sample() {
         let tilted_nearer = z(x) < z(8.5);
         let expected = if tilted_nearer { z(x) } else { z(8.5) };
         worst = worst.max((d - expected).abs());
-        assert_eq!(c, if tilted_nearer { Vec4::X } else { Vec4::Y }, "sample {k}");
+        assert_eq!(
+            c,
+            if tilted_nearer { Vec4::X } else { Vec4::Y },
+            "sample {k}"
+        );
     }
     println!("stored depth vs the plane at the sample: {worst:e}");
     assert!(worst < 1e-6, "{worst}");
@@ -186,7 +190,10 @@ fn shading_is_once_per_pixel_at_the_centre_or_the_centroid() {
         assert!(left_of(0.4) > 0);
         // Column 5: at its centre (to the rounding of the interpolation).
         let c = fb.color_sample(5, 5, 0);
-        assert!((c.x - 5.5).abs() < 2e-3 && (c.y - 5.5).abs() < 2e-3, "{n}: {c}");
+        assert!(
+            (c.x - 5.5).abs() < 2e-3 && (c.y - 5.5).abs() < 2e-3,
+            "{n}: {c}"
+        );
         // Once per pixel: the 8 columns by 7 rows covered, and no more than the 2x2 quads
         // that hold them (helper lanes run too), whatever the sample count; per sample
         // would be `n` times as many.
@@ -263,7 +270,9 @@ fn resolving_in_place_is_the_accessors_resolve() {
     let edge = (0..W)
         .flat_map(|x| (0..H).map(move |y| (x, y)))
         .find(|&(x, y)| {
-            let covered = (0..4).filter(|&k| kept.stencil_sample(x, y, k) == 1).count();
+            let covered = (0..4)
+                .filter(|&k| kept.stencil_sample(x, y, k) == 1)
+                .count();
             (1..4).contains(&covered)
         })
         .expect("an edge pixel, partly covered");
@@ -280,14 +289,16 @@ fn resolving_in_place_is_the_accessors_resolve() {
         ..stencil_count()
     };
     frame
-        .draw(&state, Colored::flat(fullscreen(0.5), Vec4::ONE), 3, &list(3))
+        .draw(
+            &state,
+            Colored::flat(fullscreen(0.5), Vec4::ONE),
+            3,
+            &list(3),
+        )
         .unwrap();
     frame.finish();
     for k in 0..4 {
         assert_eq!(fb.color_sample(x, y, k), kept.color(x, y));
-        assert_eq!(
-            fb.stencil_sample(x, y, k),
-            kept.stencil_sample(x, y, 0) + 1
-        );
+        assert_eq!(fb.stencil_sample(x, y, k), kept.stencil_sample(x, y, 0) + 1);
     }
 }

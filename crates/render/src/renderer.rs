@@ -492,6 +492,7 @@ impl<'s> Renderer<'s> {
                 .unwrap_or(self.scene.settings.envmap_interp),
             hidden,
             ior: options.ior,
+            samples: fb.samples(),
         };
         let settings = &self.scene.settings;
         let algorithm = options.mirrors.unwrap_or(settings.mirrors);

@@ -47,6 +47,9 @@ pub struct FrameContext<'a> {
     pub ior: Option<scene::Ior>,
     /// The image-based lighting of `pbr` materials (`None` when the scene has none).
     pub ibl: Option<&'a ShaderIbl>,
+    /// The framebuffer's samples per pixel: the positions procedural patterns are evaluated
+    /// at.
+    pub samples: raster::SampleCount,
 }
 
 /// A world seen through mirrors: the product of their reflections and, when drawn inside a
@@ -133,6 +136,7 @@ pub(crate) fn draw_world<'a>(
                     view: ctx.view,
                     lights: lights.clone(),
                     material,
+                    samples: ctx.samples,
                 };
                 frame.draw(&state, shader, count, tris)?;
                 continue;

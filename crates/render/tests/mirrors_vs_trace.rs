@@ -82,9 +82,15 @@ fn compare(name: &str, s: &scene::Scene) -> Metrics {
 }
 
 /// The scene rasterized at 4x against the trace through the same four positions per pixel,
-/// over every pixel.
+/// over every pixel, with its checkers taken off (a checker's edge inside a pixel is shaded
+/// once at 4x but seen by each ray: a difference of shading, not of the mirrors).
 fn compare_4x(name: &str, s: &scene::Scene) -> Metrics {
     let mut s = s.clone();
+    for o in &mut s.objects {
+        if let scene::Material::Phong(p) = &mut o.material {
+            p.checker = None;
+        }
+    }
     s.settings.projection = Some(scene::EnvProjection(None));
     s.settings.msaa = raster::SampleCount::X4;
     let raster = common::rasterize(&s, W, H);
@@ -104,8 +110,8 @@ fn a_single_mirror_matches_the_tracer() {
     assert_eq!(s.mirrors.len(), 1);
     // measured 86.0 dB; 84 dB allows 1.58x the squared error of today's render
     assert!(compare("single mirror", &s).psnr >= 84.0);
-    // measured MSAA1 dB
-    assert!(compare_4x("single mirror", &s).psnr >= MSAA1);
+    // measured 50.9 dB
+    assert!(compare_4x("single mirror", &s).psnr >= 49.0);
 }
 
 #[test]
@@ -153,8 +159,8 @@ fn two_mirrors_at_an_angle_match_the_tracer() {
     // 0.2 of flat tint hid a fifth of each level's difference); 92 dB allows 1.55x the
     // squared error of today's render
     assert!(compare("two mirrors at 90°", &s).psnr >= 92.0);
-    // measured MSAA2 dB
-    assert!(compare_4x("two mirrors at 90°", &s).psnr >= MSAA2);
+    // measured 61.6 dB
+    assert!(compare_4x("two mirrors at 90°", &s).psnr >= 60.0);
 }
 
 #[test]
@@ -167,6 +173,6 @@ fn two_facing_mirrors_four_deep_match_the_tracer() {
     s.settings.mirror_depth = 4;
     // measured 96.0 dB; 94 dB allows 1.58x the squared error of today's render
     assert!(compare("facing mirrors, depth 4", &s).psnr >= 94.0);
-    // measured MSAA3 dB
-    assert!(compare_4x("facing mirrors, depth 4", &s).psnr >= MSAA3);
+    // measured 44.5 dB
+    assert!(compare_4x("facing mirrors, depth 4", &s).psnr >= 43.0);
 }

@@ -133,7 +133,10 @@ mod tests {
     fn patterns_are_inside_distinct_and_centred() {
         for &n in SampleCount::ALL {
             let p = n.grid_positions();
-            assert!(p.iter().all(|&(x, y)| (-8..8).contains(&x) && (-8..8).contains(&y)));
+            assert!(
+                p.iter()
+                    .all(|&(x, y)| (-8..8).contains(&x) && (-8..8).contains(&y))
+            );
             for (i, a) in p.iter().enumerate() {
                 assert!(p[i + 1..].iter().all(|b| b != a), "{n}: repeated {a:?}");
             }

@@ -42,7 +42,9 @@ pub struct Args {
     pub max_depth: Option<u32>,
     /// Monte Carlo samples the trace takes per pixel, all through the pixel centre (so the
     /// comparison stays pixel for pixel): physically based (`pbr`) surfaces need 256 or
-    /// more; other surfaces are exact at 1.
+    /// more; other surfaces are exact at 1. With `--msaa N` the trace sends them through
+    /// the rasterizer's N sample positions in turn (at least N, rounded up to a multiple of
+    /// N), so the two are compared sample for sample.
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub spp: u32,
     /// A pixel counts as different when a channel is off by more than this (sRGB, 0-1).
@@ -108,9 +110,14 @@ pub fn run(args: Args) -> Result<()> {
 
     let t = Instant::now();
     let tracer = Tracer::new(&scene)?;
+    // Multisampled, the trace goes through the same sample positions, each as often.
+    let samples = frame.samples(&scene.settings);
+    let n = samples.count();
+    let spp = args.spp.max(n).div_ceil(n) * n;
     let options = TraceOptions {
-        spp: args.spp,
+        spp,
         jitter: false,
+        positions: (n > 1).then_some(samples),
         max_depth: args.max_depth,
         ..TraceOptions::default()
     };
@@ -118,13 +125,13 @@ pub fn run(args: Args) -> Result<()> {
         .objects
         .iter()
         .any(|o| matches!(o.material, scene::Material::Pbr(_)));
-    if has_pbr && args.spp < 256 && !quiet {
+    if has_pbr && spp < 256 && !quiet {
         bar.suspend(|| {
             crate::out::errln!(
                 "note: the physically based surfaces are traced by Monte Carlo: at {} sample{} \
                  per pixel their noise is in the figures; use --spp 256 or more",
-                args.spp,
-                if args.spp == 1 { "" } else { "s" }
+                spp,
+                if spp == 1 { "" } else { "s" }
             )
         });
     }
@@ -155,14 +162,24 @@ pub fn run(args: Args) -> Result<()> {
     writeln!(report, "speculum compare: {name}")?;
     writeln!(
         report,
-        "size {size}; raster: {} environment lookups; trace: {} sample{} per pixel centre, \
+        "size {size}; raster: {} environment lookups, {}; trace: {} sample{} per pixel {}, \
          max depth {}, mirror depth {}, shadows {}; tone map {}{}",
         args.flags
             .technique
             .envmap_filter
             .unwrap_or(envmap::Filter::Trilinear),
-        args.spp,
-        if args.spp == 1 { "" } else { "s" },
+        if n == 1 {
+            "1 sample per pixel".to_string()
+        } else {
+            format!("{n}x MSAA")
+        },
+        spp,
+        if spp == 1 { "" } else { "s" },
+        if n == 1 {
+            "centre".to_string()
+        } else {
+            format!("through the rasterizer's {n} sample positions")
+        },
         args.max_depth.unwrap_or(settings.trace_depth),
         settings.mirror_depth,
         if settings.shadows { "on" } else { "off" },
@@ -210,7 +227,7 @@ pub fn run(args: Args) -> Result<()> {
         args.threshold,
         args.max_depth.unwrap_or(settings.trace_depth),
     )?
-    .with_trace_spp(args.spp);
+    .with_trace_spp(spp);
     write!(report, "{}", surfaces.table())?;
     writeln!(report)?;
     if !surfaces.pbr.is_empty() {

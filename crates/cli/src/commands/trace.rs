@@ -24,8 +24,10 @@ pub struct Args {
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
     /// Samples per pixel: 1 traces each pixel centre (where the rasterizer samples, for
-    /// pixel-exact comparisons); more are stratified over the pixel and averaged (antialiased).
-    /// Physically based (`pbr`) surfaces are Monte Carlo estimates: they need 256 or more.
+    /// pixel-exact comparisons); 2, 4 and 8 go through the standard multisample positions
+    /// (where `render --msaa N` samples); other counts are stratified over the pixel
+    /// (jittered). All are averaged (a box filter: antialiased). Physically based (`pbr`)
+    /// surfaces are Monte Carlo estimates: they need 256 or more.
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub spp: u32,
     /// Maximum chrome and glass bounces (default: the scene's `trace_depth`, 8); rays beyond

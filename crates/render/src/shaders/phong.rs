@@ -20,6 +20,9 @@ pub struct PhongShader<'a> {
     pub lights: Lights,
     /// The material.
     pub material: &'a Phong,
+    /// The framebuffer's samples per pixel: a checker is evaluated at each sample's
+    /// position and averaged.
+    pub samples: raster::SampleCount,
 }
 
 impl Shader for PhongShader<'_> {
@@ -72,7 +75,23 @@ impl Shader for PhongShader<'_> {
             None => Vec3x4::splat(m.color),
             Some(c) => {
                 let o = Vec3x4::interpolate(w.base.2, w.d1.2, w.w1, w.d2.2, w.w2).to_array();
-                Vec3x4::from_array(o.map(|o| c.color_at(o)))
+                let n = self.samples.count() as usize;
+                if n == 1 {
+                    Vec3x4::from_array(o.map(|o| c.color_at(o)))
+                } else {
+                    // Multisampled, the checker's cells are seen at each sample, as the
+                    // coverage is: sample-rate shading of the pattern alone (GL's
+                    // ARB_sample_shading would shade everything per sample), its colour at
+                    // each sample position (moved along the quad's derivatives of the
+                    // object-space point), averaged. Lighting stays once per pixel.
+                    let (ddx, ddy) = (o[1] - o[0], o[2] - o[0]);
+                    Vec3x4::from_array(o.map(|o| {
+                        (0..n).fold(Vec3::ZERO, |acc, k| {
+                            let (sx, sy) = self.samples.position(k);
+                            acc + c.color_at(o + ddx * (sx - 0.5) + ddy * (sy - 0.5))
+                        }) / n as f32
+                    }))
+                }
             }
         };
         let mut diffuse = Vec3x4::splat(Vec3::splat(m.ambient));

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Makes the README's pictures of what speculum renders, multisampled 4x (`--msaa 4`), and
+# docs/images/msaa.png, the showroom's chrome sphere at 1x beside 4x (a window of it, each
+# pixel shown 3x3):
+#
+#   docs/images/default.png    speculum render --size 960x540 --msaa 4
+#   docs/images/chrome.png     scenes/chrome.toml, 480x270       (glass, dynamic, mirrors2 alike)
+#   docs/images/pbr.png        scenes/pbr.toml, 960x360
+#   docs/images/textured.png   scenes/textured.toml, 960x540 (its model made first)
+#
+#   scripts/readme-figures.sh
+#
+# SPECULUM names the binary (default: target/release/speculum, built first). Needs only
+# python3's standard library to set the 1x/4x panels side by side.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if [ -z "${SPECULUM:-}" ]; then
+  cargo build --release --quiet
+  SPECULUM=$PWD/target/release/speculum
+fi
+img=docs/images
+render() { "$SPECULUM" render "$@" --msaa 4 --quiet >/dev/null; echo "wrote ${*: -1}"; }
+
+render --size 960x540 -o "$img/default.png"
+for s in chrome glass dynamic mirrors2; do
+  render "scenes/$s.toml" --size 480x270 -o "$img/$s.png"
+done
+render scenes/pbr.toml --size 960x360 -o "$img/pbr.png"
+[ -f scenes/models/textured/tiles.gltf ] || cargo run --release --quiet -p scene --example textured_model
+render scenes/textured.toml --size 960x540 -o "$img/textured.png"
+
+dir=$(mktemp -d); trap 'rm -rf "$dir"' EXIT
+"$SPECULUM" render --size 960x540 --msaa 1 --quiet -o "$dir/1x.png" >/dev/null
+python3 - "$img/msaa.png" "$dir/1x.png" "$img/default.png" <<'PY'
+import sys
+sys.path.insert(0, "scripts/lib")
+from png_rgb8 import crop, read_rgb8, write_side_by_side
+
+out, one, four = sys.argv[1], read_rgb8(sys.argv[2]), read_rgb8(sys.argv[3])
+window = (290, 250, 110, 80)  # the chrome sphere's right edge over the checker floor
+w, h = write_side_by_side(out, [crop(one, *window, zoom=3), crop(four, *window, zoom=3)])
+print(f"wrote {out} ({w}x{h}: 1x, 4x)")
+PY
