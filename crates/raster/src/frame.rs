@@ -147,7 +147,13 @@ impl Command<'_> {
                 stencil,
             } => {
                 if let Some(c) = color {
-                    tile.color.fill(*c);
+                    if tile.uniform.is_empty() {
+                        tile.color.fill(*c);
+                    } else {
+                        // Multisampled: every pixel one colour, held in plane 0.
+                        tile.color[..TILE_PIXELS].fill(*c);
+                        tile.uniform.fill(u64::MAX);
+                    }
                 }
                 if let Some(d) = depth {
                     tile.depth.fill(*d);
@@ -472,17 +478,31 @@ struct LocalTile {
     depth: Vec<f32>,
     stencil: Vec<u8>,
     stencil_noted: Vec<u8>,
+    /// [`TileTarget::uniform`]: one mask per 8x8 block, when multisampled.
+    uniform: Vec<u64>,
 }
+
+/// 8x8 blocks in a tile.
+const TILE_BLOCKS: usize = TILE_PIXELS / 64;
 
 impl LocalTile {
     /// A copy of `len` samples (a tile's pixels times its samples).
     fn new(len: usize) -> Self {
+        let multisampled = len > TILE_PIXELS;
         LocalTile {
             color: vec![Vec4::ZERO; len],
             depth: vec![0.0; len],
             stencil: vec![0; len],
             stencil_noted: vec![0; len],
+            uniform: vec![0; if multisampled { TILE_BLOCKS } else { 0 }],
         }
+    }
+
+    /// Whether pixel `i` of the tile (row-major) is held in plane 0 alone.
+    fn is_uniform(&self, i: usize) -> bool {
+        let (x, y) = (i % TILE as usize, i / TILE as usize);
+        let block = (y / 8) * (TILE as usize / 8) + x / 8;
+        self.uniform[block] >> ((y % 8) * 8 + x % 8) & 1 != 0
     }
 
     /// Runs `commands` on `tile` through this copy; `resolve`: writes back only plane 0, each
@@ -510,7 +530,14 @@ impl LocalTile {
         }
         let resolved = tile.resolved;
         if color {
-            load(&mut self.color, tile.color, resolved);
+            if resolved && !self.uniform.is_empty() {
+                // One colour per pixel: plane 0, every pixel uniform.
+                self.color[..TILE_PIXELS].copy_from_slice(&tile.color[..TILE_PIXELS]);
+                self.uniform.fill(u64::MAX);
+            } else {
+                load(&mut self.color, tile.color, resolved);
+                self.uniform.fill(0);
+            }
         }
         if depth {
             load(&mut self.depth, tile.depth, resolved);
@@ -527,6 +554,7 @@ impl LocalTile {
             y1: tile.y1,
             samples: tile.samples,
             resolved: false,
+            uniform: &mut self.uniform,
             color: &mut self.color,
             depth: &mut self.depth,
             stencil: &mut self.stencil,
@@ -535,10 +563,12 @@ impl LocalTile {
         for c in commands {
             c.run(&mut local);
         }
+        let n = self.color.len() / TILE_PIXELS;
         if resolve {
-            let n = self.color.len() / TILE_PIXELS;
             for i in 0..TILE_PIXELS {
-                self.color[i] = crate::framebuffer::resolve_samples(&self.color, i, n);
+                if !self.is_uniform(i) {
+                    self.color[i] = crate::framebuffer::resolve_samples(&self.color, i, n);
+                }
             }
             let p = ..TILE_PIXELS;
             stream_copy(&mut tile.color[p], &self.color[p]);
@@ -546,6 +576,17 @@ impl LocalTile {
             tile.stencil[p].copy_from_slice(&self.stencil[p]);
             tile.stencil_noted[p].copy_from_slice(&self.stencil_noted[p]);
             return;
+        }
+        // The framebuffer holds every plane: a uniform pixel's colour goes to all of them.
+        if n > 1 {
+            for i in 0..TILE_PIXELS {
+                if self.is_uniform(i) {
+                    let c = self.color[i];
+                    for s in 1..n {
+                        self.color[s * TILE_PIXELS + i] = c;
+                    }
+                }
+            }
         }
         stream_copy(tile.color, &self.color);
         tile.depth.copy_from_slice(&self.depth);

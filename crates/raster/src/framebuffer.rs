@@ -282,6 +282,7 @@ impl Framebuffer {
                     y1: (y0 + TILE).min(h),
                     samples,
                     resolved,
+                    uniform: &mut [],
                     color,
                     depth,
                     stencil,
@@ -319,6 +320,12 @@ pub(crate) struct TileTarget<'a> {
     /// Only plane 0 holds data (the framebuffer was resolved in place): every sample is
     /// that.
     pub resolved: bool,
+    /// Multisampled colour, compressed as GPUs compress it: per 8x8 block of the tile (bit
+    /// `8·row + column`), the pixels whose samples all hold one colour, stored in plane 0
+    /// alone (the other planes are stale). Writes that cover every sample of a pixel keep
+    /// it so, and a partial write expands it first. Empty for a framebuffer's own tiles
+    /// (they hold every plane) and for one sample.
+    pub uniform: &'a mut [u64],
     /// `TILE × TILE` colours per sample, row-major within the tile.
     pub color: &'a mut [Vec4],
     /// Depths, same layout.

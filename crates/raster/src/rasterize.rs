@@ -792,8 +792,40 @@ fn raster_block_msaa<S: Shader>(
         }
     }
     if let Some((f, cfg)) = &stages.color {
+        let (all, some) = pass[..n]
+            .iter()
+            .fold((u64::MAX, 0), |(a, o), &p| (a & p, o | p));
+        let (all, some) = (all & kept, some & kept);
+        let block = ((by - tile.y0) / BLOCK * (TILE / BLOCK) + (bx - tile.x0) / BLOCK) as usize;
+        // A uniform pixel written on some samples only holds several colours from now on:
+        // its colour goes to every plane first.
+        let expand = tile.uniform[block] & some & !all;
+        if expand != 0 {
+            let mut bits = expand;
+            while bits != 0 {
+                let p = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let at = base + (p / 8) * STRIDE + p % 8;
+                let c = tile.color[at];
+                for s in 1..n {
+                    tile.color[s * plane + at] = c;
+                }
+            }
+            tile.uniform[block] &= !expand;
+        }
+        // Written on every sample: once, in plane 0, where the pixel is uniform or becomes
+        // so (a plain store gives every sample the same colour).
+        let whole = if cfg.plain {
+            all
+        } else {
+            all & tile.uniform[block]
+        };
+        if whole != 0 {
+            f(cfg, &mut tile.color[..plane], base, colors, whole);
+            tile.uniform[block] |= whole;
+        }
         for (s, &p) in pass[..n].iter().enumerate() {
-            let m = p & kept;
+            let m = p & kept & !whole;
             if m != 0 {
                 f(
                     cfg,

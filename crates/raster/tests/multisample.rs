@@ -302,3 +302,92 @@ fn resolving_in_place_is_the_accessors_resolve() {
         assert_eq!(fb.stencil_sample(x, y, k), kept.stencil_sample(x, y, 0) + 1);
     }
 }
+
+/// Each sample of a multisampled frame is the one-sample frame whose pixel centres are moved
+/// onto that sample (the viewport shifted by the sample's offset, a multiple of the 1/256
+/// grid, so the snapped triangles move exactly): flat-coloured, overlapping, blended and
+/// depth-tested triangles, drawn in several orders, must give every sample's colour, depth
+/// and stencil bit for bit. This checks coverage, per-sample depth, blending per sample and
+/// the compressed storage of pixels whose samples agree, against the one-sample pipeline.
+#[test]
+fn every_sample_is_the_one_sample_frame_moved_onto_it() {
+    let (w, h) = (40u32, 28u32);
+    // Triangles in window coordinates, each flat-coloured, translucent, at its own depth.
+    let mut state = 12345u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let tris: Vec<([Vec2; 3], Vec4, f32)> = (0..60)
+        .map(|_| {
+            let c = Vec2::new(next() * w as f32, next() * h as f32);
+            let r = 2.0 + next() * 10.0;
+            let v = [0, 1, 2].map(|_| c + Vec2::new(next() - 0.5, next() - 0.5) * 2.0 * r);
+            let color = Vec4::new(next(), next(), next(), 0.3 + 0.6 * next());
+            (v, color, 0.1 + 0.8 * next())
+        })
+        .collect();
+    let draw = |fb: &mut Framebuffer, shift: Vec2| {
+        let mut frame = Frame::new(fb);
+        frame.clear(Some(Vec4::new(0.1, 0.2, 0.3, 1.0)), Some(1.0), Some(0));
+        let viewport = raster::Viewport {
+            x: shift.x,
+            y: shift.y,
+            width: w as f32,
+            height: h as f32,
+        };
+        for (i, (v, color, z)) in tris.iter().enumerate() {
+            let positions = v.iter().map(|p| at(p.x, p.y, *z, w, h)).collect();
+            let state = DrawState {
+                viewport: Some(viewport),
+                blend: (i % 3 != 0).then_some(raster::Blend::ALPHA_OVER),
+                depth: if i % 2 == 0 {
+                    DepthState::default()
+                } else {
+                    DepthState::DISABLED
+                },
+                cull: raster::CullMode::None,
+                stencil: Some(StencilState::new(
+                    CompareFunc::Always,
+                    0,
+                    StencilOp::IncrClamp,
+                )),
+                ..DrawState::default()
+            };
+            frame
+                .draw(&state, Colored::flat(positions, *color), 3, &list(3))
+                .unwrap();
+        }
+        frame.finish();
+    };
+    for n in COUNTS {
+        let mut multi = Framebuffer::with_samples(w, h, n).unwrap();
+        draw(&mut multi, Vec2::ZERO);
+        let mut partial = 0;
+        for k in 0..n.count() as usize {
+            let (sx, sy) = n.position(k);
+            // The one-sample centre (0.5, 0.5) lands on the sample when the image moves by
+            // its offset the other way.
+            let mut one = Framebuffer::new(w, h).unwrap();
+            draw(&mut one, Vec2::new(0.5 - sx, 0.5 - sy));
+            for y in 0..h {
+                for x in 0..w {
+                    let (a, b) = (multi.color_sample(x, y, k), one.color(x, y));
+                    assert_eq!(a, b, "{n}: colour of sample {k} of ({x}, {y})");
+                    assert_eq!(
+                        multi.stencil_sample(x, y, k),
+                        one.stencil(x, y),
+                        "{n}: stencil of sample {k} of ({x}, {y})"
+                    );
+                    let (da, db) = (multi.depth_sample(x, y, k), one.depth(x, y));
+                    assert!((da - db).abs() <= 1e-6, "{n}: depth {da} vs {db}");
+                    partial += usize::from(multi.color_sample(x, y, k) != multi.color(x, y));
+                }
+            }
+        }
+        // Edges everywhere: many pixels' samples differ.
+        assert!(partial > 500, "{n}: {partial}");
+    }
+}
