@@ -164,9 +164,15 @@ impl Command<'_> {
                 }
             }
             Command::ClearDepthWhere { value, stencil } => {
-                for (d, s) in tile.depth.iter_mut().zip(tile.stencil.iter()) {
-                    if stencil.test(*s) {
-                        *d = *value;
+                // Eight at a time: the row's stencil test once, then a branch-free select.
+                let rows = tile
+                    .depth
+                    .chunks_exact_mut(8)
+                    .zip(tile.stencil.chunks_exact(8));
+                for (d, s) in rows {
+                    let pass = crate::rasterize::stencil_row(stencil, s);
+                    for (k, d) in d.iter_mut().enumerate() {
+                        *d = if pass >> k & 1 != 0 { *value } else { *d };
                     }
                 }
             }

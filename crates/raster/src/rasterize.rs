@@ -38,24 +38,10 @@ pub(crate) struct DepthStencilConfig {
 pub(crate) type DepthStencilFn =
     fn(&DepthStencilConfig, &mut [f32], &mut [u8], usize, &[f32; BLOCK_PIXELS], f32, u64) -> u64;
 
-#[inline(always)]
-fn depth_test<const F: u8>(incoming: f32, stored: f32) -> bool {
-    match F {
-        0 => false,
-        1 => incoming < stored,
-        2 => incoming == stored,
-        3 => incoming <= stored,
-        4 => incoming > stored,
-        5 => incoming != stored,
-        6 => incoming >= stored,
-        _ => true,
-    }
-}
-
 /// The stencil test of eight stored values (bit `c` set: value `c` passes), with the
 /// comparison resolved once for the row.
 #[inline(always)]
-fn stencil_row(st: &StencilState, values: &[u8]) -> u8 {
+pub(crate) fn stencil_row(st: &StencilState, values: &[u8]) -> u8 {
     let reference = st.reference & st.read_mask;
     let mask = st.read_mask;
     macro_rules! row {
@@ -122,7 +108,7 @@ const LANES: [[f32; 4]; 16] = {
     t
 };
 
-/// [`depth_test`] on four lanes.
+/// The depth test `F` (the index of a [`CompareFunc`]) on four lanes.
 #[inline(always)]
 fn depth_test4<const F: u8>(incoming: Vec4, stored: Vec4) -> BVec4A {
     match F {
@@ -171,16 +157,21 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool, cons
             if row_bits == 0 {
                 continue;
             }
+            // The depth test of the pixels that passed the stencil, four lanes at a time.
             let ds = &mut depth[at..at + 8];
             let mut bits = 0u8;
-            for c in 0..8 {
-                let zc = if OFFSET { zs[c] + offset } else { zs[c] };
-                if row_bits & (1 << c) != 0 && depth_test::<F>(zc, ds[c]) {
-                    if WRITE {
-                        ds[c] = zc;
-                    }
-                    bits |= 1 << c;
+            for half in 0..2 {
+                let mut zv = Vec4::from_slice(&zs[half * 4..half * 4 + 4]);
+                if OFFSET {
+                    zv += Vec4::splat(offset);
                 }
+                let dv = Vec4::from_slice(&ds[half * 4..half * 4 + 4]);
+                let covered = LANES[usize::from(row_bits >> (4 * half)) & 0xF];
+                let test = depth_test4::<F>(zv, dv) & Vec4::from_array(covered).cmpgt(Vec4::ZERO);
+                if WRITE {
+                    Vec4::select(test, zv, dv).write_to_slice(&mut ds[half * 4..half * 4 + 4]);
+                }
+                bits |= (test.bitmask() as u8) << (half * 4);
             }
             if cfg.stencil_writes {
                 for (c, v) in ss.iter_mut().enumerate() {

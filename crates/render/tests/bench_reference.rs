@@ -3,11 +3,13 @@
 //!
 //! Both renderers rasterize the same geometry with the same formulas, so they may differ only
 //! along edges (sub-pixel coverage) and by texture-filtering rounding. The images match to
-//! 56-58.5 dB (printed); each test requires about 1.5 dB less than its scene measures.
+//! 56-58.5 dB (printed); each test requires about 1.5 dB less than its scene measures. At 4x
+//! MSAA (`tests/data/gl_reference/msaa4`, llvmpipe's multisampled framebuffer resolved by a
+//! blit) both sample the same standard positions and resolve in linear light.
 
 use std::path::PathBuf;
 
-use raster::Framebuffer;
+use raster::{Framebuffer, SampleCount};
 use render::{FrameOptions, Renderer};
 
 fn root() -> PathBuf {
@@ -27,16 +29,21 @@ fn srgb(c: f64) -> f64 {
 /// PSNR in dB of our render against the reference, both as sRGB values in [0, 1], with 8-bit
 /// quantization of ours as our PNGs have it.
 fn psnr_against_reference(name: &str) -> f64 {
+    psnr_at(name, SampleCount::X1, "")
+}
+
+/// [`psnr_against_reference`] at `samples`, against the reference images in `folder`.
+fn psnr_at(name: &str, samples: SampleCount, folder: &str) -> f64 {
     let scene = scene::load(root().join(format!("scenes/bench/{name}.toml"))).unwrap();
     let renderer = Renderer::new(&scene).unwrap();
-    let mut fb = Framebuffer::new(1920, 1080).unwrap();
+    let mut fb = Framebuffer::with_samples(1920, 1080, samples).unwrap();
     renderer
         .render(&mut fb, &scene.camera, &FrameOptions::default())
         .unwrap();
     let ours = render::color_image(&fb);
     let reference = image::open(
         PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join(format!("tests/data/gl_reference/{name}.png")),
+            .join(format!("tests/data/gl_reference/{folder}{name}.png")),
     )
     .unwrap()
     .to_rgb8();
@@ -52,7 +59,10 @@ fn psnr_against_reference(name: &str) -> f64 {
         .map(|&b| srgb(f64::from(b) / 255.0))
         .collect();
     let psnr = compare::psnr(&ours, &theirs, 1.0);
-    println!("{name}: {psnr:.2} dB against llvmpipe");
+    println!(
+        "{name} at {} sample(s): {psnr:.2} dB against llvmpipe",
+        samples.count()
+    );
     psnr
 }
 
@@ -84,4 +94,21 @@ fn mirror_matches_llvmpipe() {
 fn mirrors2_matches_llvmpipe() {
     // measured 55.94 dB; 54.5 dB allows 1.39x the squared error of today's render
     assert!(psnr_against_reference("mirrors2") >= 54.5);
+}
+
+#[test]
+fn the_benchmark_scenes_at_4x_match_llvmpipe_at_4x() {
+    // measured 55.16, 56.21, 56.15, 51.10, 43.38 dB; each bound about 1.5 dB under. The
+    // mirror scenes differ most where their checker floors' cells cross a pixel: llvmpipe
+    // shades the checker once per pixel, speculum looks its cells up at each sample.
+    for (name, min) in [
+        ("envsphere", 53.5),
+        ("spheremap", 54.5),
+        ("refract", 54.5),
+        ("mirror", 49.5),
+        ("mirrors2", 42.0),
+    ] {
+        let psnr = psnr_at(name, SampleCount::X4, "msaa4/");
+        assert!(psnr >= min, "{name}: {psnr:.2} dB");
+    }
 }

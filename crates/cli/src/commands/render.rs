@@ -32,10 +32,11 @@ pub struct Args {
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
     /// Also write the final depth buffer and the stencil as the mirrors left it (the level each
-    /// pixel reached) as viewable PNGs into this folder.
+    /// pixel reached) as viewable PNGs into this folder (sample 0 of each pixel with --msaa).
     #[arg(long, value_name = "DIR")]
     pub buffers: Option<PathBuf>,
-    /// Write the colour, depth and stencil buffers after every pass into this folder.
+    /// Write the colour, depth and stencil buffers after every pass into this folder (with
+    /// --msaa: the colour resolved, depth and stencil of sample 0).
     #[arg(long, value_name = "DIR")]
     pub passes: Option<PathBuf>,
     /// Render N frames orbiting the camera's target, a full turn (frame i turned by
