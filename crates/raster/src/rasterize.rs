@@ -123,6 +123,33 @@ fn depth_test4<const F: u8>(incoming: Vec4, stored: Vec4) -> BVec4A {
     }
 }
 
+/// The depth test `F` of one row of eight: stored depths `ds`, incoming `zs` (plus `offset`
+/// when `OFFSET`), for the pixels of `row_bits`; writes the passing depths when `WRITE` and
+/// returns their bits. Four lanes at a time, no branches: the row's coverage is a lane mask.
+#[inline(always)]
+fn depth_row<const F: u8, const WRITE: bool, const OFFSET: bool>(
+    ds: &mut [f32],
+    zs: &[f32],
+    offset: f32,
+    row_bits: u8,
+) -> u8 {
+    let mut bits = 0u8;
+    for half in 0..2 {
+        let mut zv = Vec4::from_slice(&zs[half * 4..half * 4 + 4]);
+        if OFFSET {
+            zv += Vec4::splat(offset);
+        }
+        let dv = Vec4::from_slice(&ds[half * 4..half * 4 + 4]);
+        let covered = LANES[usize::from(row_bits >> (4 * half)) & 0xF];
+        let test = depth_test4::<F>(zv, dv) & Vec4::from_array(covered).cmpgt(Vec4::ZERO);
+        if WRITE {
+            Vec4::select(test, zv, dv).write_to_slice(&mut ds[half * 4..half * 4 + 4]);
+        }
+        bits |= (test.bitmask() as u8) << (half * 4);
+    }
+    bits
+}
+
 fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool, const OFFSET: bool>(
     cfg: &DepthStencilConfig,
     depth: &mut [f32],
@@ -157,22 +184,8 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool, cons
             if row_bits == 0 {
                 continue;
             }
-            // The depth test of the pixels that passed the stencil, four lanes at a time.
-            let ds = &mut depth[at..at + 8];
-            let mut bits = 0u8;
-            for half in 0..2 {
-                let mut zv = Vec4::from_slice(&zs[half * 4..half * 4 + 4]);
-                if OFFSET {
-                    zv += Vec4::splat(offset);
-                }
-                let dv = Vec4::from_slice(&ds[half * 4..half * 4 + 4]);
-                let covered = LANES[usize::from(row_bits >> (4 * half)) & 0xF];
-                let test = depth_test4::<F>(zv, dv) & Vec4::from_array(covered).cmpgt(Vec4::ZERO);
-                if WRITE {
-                    Vec4::select(test, zv, dv).write_to_slice(&mut ds[half * 4..half * 4 + 4]);
-                }
-                bits |= (test.bitmask() as u8) << (half * 4);
-            }
+            // The depth test of the pixels that passed the stencil.
+            let bits = depth_row::<F, WRITE, OFFSET>(&mut depth[at..at + 8], zs, offset, row_bits);
             if cfg.stencil_writes {
                 for (c, v) in ss.iter_mut().enumerate() {
                     if row_bits & (1 << c) != 0 {
@@ -187,22 +200,7 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool, cons
             }
             pass |= u64::from(bits) << (r * 8);
         } else {
-            // Four lanes at a time, no branches: the row's coverage is a lane mask.
-            let ds = &mut depth[at..at + 8];
-            let mut bits = 0u32;
-            for half in 0..2 {
-                let mut zv = Vec4::from_slice(&zs[half * 4..half * 4 + 4]);
-                if OFFSET {
-                    zv += Vec4::splat(offset);
-                }
-                let dv = Vec4::from_slice(&ds[half * 4..half * 4 + 4]);
-                let covered = LANES[usize::from(row_bits >> (4 * half)) & 0xF];
-                let test = depth_test4::<F>(zv, dv) & Vec4::from_array(covered).cmpgt(Vec4::ZERO);
-                if WRITE {
-                    Vec4::select(test, zv, dv).write_to_slice(&mut ds[half * 4..half * 4 + 4]);
-                }
-                bits |= test.bitmask() << (half * 4);
-            }
+            let bits = depth_row::<F, WRITE, OFFSET>(&mut depth[at..at + 8], zs, offset, row_bits);
             pass |= u64::from(bits) << (r * 8);
         }
     }
@@ -399,6 +397,61 @@ fn edge_at(tri: &Triangle<impl Varyings>, k: usize, x: u32, y: u32) -> i64 {
     tri.a[k] * i64::from(x) + tri.b[k] * i64::from(y) + tri.c[k]
 }
 
+/// A triangle's depth over a block: its screen-space linear plane at each pixel centre, and
+/// the plane's slopes per pixel.
+struct DepthPlane {
+    z: [f32; BLOCK_PIXELS],
+    dzdx: f32,
+    dzdy: f32,
+}
+
+#[inline(always)]
+fn depth_plane(tri: &Triangle<impl Varyings>, bx: u32, by: u32) -> DepthPlane {
+    let dx0 = bx as f32 + 0.5 - tri.origin[0];
+    let dy0 = by as f32 + 0.5 - tri.origin[1];
+    let dzdx = tri.l1[0] * tri.z[1] + tri.l2[0] * tri.z[2];
+    let dzdy = tri.l1[1] * tri.z[1] + tri.l2[1] * tri.z[2];
+    let z00 = tri.z[0]
+        + (tri.l1[0] * dx0 + tri.l1[1] * dy0) * tri.z[1]
+        + (tri.l2[0] * dx0 + tri.l2[1] * dy0) * tri.z[2];
+    // Row by row, eight lanes at a time (array `from_fn` closures do not always inline).
+    const COLUMNS: [f32; 8] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
+    let mut z = [0.0f32; BLOCK_PIXELS];
+    for (r, row) in z.chunks_exact_mut(8).enumerate() {
+        let zr = z00 + dzdy * r as f32;
+        for (zc, c) in row.iter_mut().zip(COLUMNS) {
+            *zc = zr + dzdx * c;
+        }
+    }
+    DepthPlane { z, dzdx, dzdy }
+}
+
+/// The block at `(bx, by)` of an affine triangle for [`Shader::fragment_block`]: its varyings
+/// at the top-left pixel centre and their steps per pixel, the pixels of `mask`, depths `z`.
+#[inline(always)]
+fn affine_block<'a, V: Varyings>(
+    tri: &Triangle<V>,
+    (bx, by): (u32, u32),
+    mask: u64,
+    z: &'a [f32; BLOCK_PIXELS],
+) -> Block<'a, V> {
+    let dx0 = bx as f32 + 0.5 - tri.origin[0];
+    let dy0 = by as f32 + 0.5 - tri.origin[1];
+    let l1 = tri.l1[0] * dx0 + tri.l1[1] * dy0;
+    let l2 = tri.l2[0] * dx0 + tri.l2[1] * dy0;
+    let zero = V::zero();
+    Block {
+        origin: tri.v0.combine(tri.d1, l1, tri.d2, l2),
+        ddx: zero.combine(tri.d1, tri.l1[0], tri.d2, tri.l2[0]),
+        ddy: zero.combine(tri.d1, tri.l1[1], tri.d2, tri.l2[1]),
+        mask,
+        x: bx,
+        y: by,
+        depth: z,
+        front_facing: tri.front_facing,
+    }
+}
+
 #[inline(always)]
 fn raster_block<S: Shader>(
     tri: &Triangle<S::Varyings>,
@@ -446,23 +499,7 @@ fn raster_block<S: Shader>(
         return;
     }
 
-    // Depth: the screen-space linear plane, evaluated at each pixel centre.
-    let dx0 = bx as f32 + 0.5 - tri.origin[0];
-    let dy0 = by as f32 + 0.5 - tri.origin[1];
-    let dzdx = tri.l1[0] * tri.z[1] + tri.l2[0] * tri.z[2];
-    let dzdy = tri.l1[1] * tri.z[1] + tri.l2[1] * tri.z[2];
-    let z00 = tri.z[0]
-        + (tri.l1[0] * dx0 + tri.l1[1] * dy0) * tri.z[1]
-        + (tri.l2[0] * dx0 + tri.l2[1] * dy0) * tri.z[2];
-    // Row by row, eight lanes at a time (array `from_fn` closures do not always inline).
-    const COLUMNS: [f32; 8] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
-    let mut z = [0.0f32; BLOCK_PIXELS];
-    for (r, row) in z.chunks_exact_mut(8).enumerate() {
-        let zr = z00 + dzdy * r as f32;
-        for (zc, c) in row.iter_mut().zip(COLUMNS) {
-            *zc = zr + dzdx * c;
-        }
-    }
+    let z = depth_plane(tri, bx, by).z;
 
     let base = ((by - tile.y0) as usize) * STRIDE + (bx - tile.x0) as usize;
     let early = !S::MAY_DISCARD;
@@ -491,21 +528,7 @@ fn raster_block<S: Shader>(
     // An affine triangle's varyings are linear in screen space: a shader may take the whole
     // block at once from its corner value and per-pixel steps.
     if early && tri.affine {
-        let dx0 = bx as f32 + 0.5 - tri.origin[0];
-        let dy0 = by as f32 + 0.5 - tri.origin[1];
-        let l1 = tri.l1[0] * dx0 + tri.l1[1] * dy0;
-        let l2 = tri.l2[0] * dx0 + tri.l2[1] * dy0;
-        let zero = S::Varyings::zero();
-        let block = Block {
-            origin: tri.v0.combine(tri.d1, l1, tri.d2, l2),
-            ddx: zero.combine(tri.d1, tri.l1[0], tri.d2, tri.l2[0]),
-            ddy: zero.combine(tri.d1, tri.l1[1], tri.d2, tri.l2[1]),
-            mask: live,
-            x: bx,
-            y: by,
-            depth: &z,
-            front_facing: tri.front_facing,
-        };
+        let block = affine_block(tri, (bx, by), live, &z);
         if stages.shader.fragment_block(&block, colors) {
             if let Some((f, cfg)) = &stages.color {
                 f(cfg, tile.color, base, colors, live);
@@ -661,21 +684,7 @@ fn raster_block_msaa<S: Shader>(
     }
 
     // Depth: the plane at each pixel centre.
-    let dx0 = bx as f32 + 0.5 - tri.origin[0];
-    let dy0 = by as f32 + 0.5 - tri.origin[1];
-    let dzdx = tri.l1[0] * tri.z[1] + tri.l2[0] * tri.z[2];
-    let dzdy = tri.l1[1] * tri.z[1] + tri.l2[1] * tri.z[2];
-    let z00 = tri.z[0]
-        + (tri.l1[0] * dx0 + tri.l1[1] * dy0) * tri.z[1]
-        + (tri.l2[0] * dx0 + tri.l2[1] * dy0) * tri.z[2];
-    const COLUMNS: [f32; 8] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
-    let mut z = [0.0f32; BLOCK_PIXELS];
-    for (r, row) in z.chunks_exact_mut(8).enumerate() {
-        let zr = z00 + dzdy * r as f32;
-        for (zc, c) in row.iter_mut().zip(COLUMNS) {
-            *zc = zr + dzdx * c;
-        }
-    }
+    let DepthPlane { z, dzdx, dzdy } = depth_plane(tri, bx, by);
     let sixteenth = 1.0 / samples::GRID as f32;
     // Each sample's depth is the centre's moved along the plane to the sample.
     let z_offset = |s: usize| {
@@ -711,19 +720,7 @@ fn raster_block_msaa<S: Shader>(
     let centred = live & !centre == 0;
     let mut shaded = false;
     if early && tri.affine && centred {
-        let l1 = tri.l1[0] * dx0 + tri.l1[1] * dy0;
-        let l2 = tri.l2[0] * dx0 + tri.l2[1] * dy0;
-        let zero = S::Varyings::zero();
-        let block = Block {
-            origin: tri.v0.combine(tri.d1, l1, tri.d2, l2),
-            ddx: zero.combine(tri.d1, tri.l1[0], tri.d2, tri.l2[0]),
-            ddy: zero.combine(tri.d1, tri.l1[1], tri.d2, tri.l2[1]),
-            mask: live,
-            x: bx,
-            y: by,
-            depth: &z,
-            front_facing: tri.front_facing,
-        };
+        let block = affine_block(tri, (bx, by), live, &z);
         shaded = stages.shader.fragment_block(&block, colors);
     }
     if !shaded {
