@@ -248,6 +248,10 @@ def scene_texts():
         ("integer overflow", "[settings]\nmirror_depth = 99999999999999999999\n"),
         ("mirror depth i64 max", "[settings]\nmirror_depth = 9223372036854775807\n"),
         ("mirror depth negative", "[settings]\nmirror_depth = -1\n"),
+        ("msaa 3", "[settings]\nmsaa = 3\n"),
+        ("msaa 1e9", "[settings]\nmsaa = 1000000000\n"),
+        ("msaa string", "[settings]\nmsaa = \"4x\"\n"),
+        ("msaa nan", "[settings]\nmsaa = nan\n"),
         ("trace depth i64 min", "[settings]\ntrace_depth = -9223372036854775808\n"),
         ("trace depth 64", "[settings]\ntrace_depth = 64\n" + obj),
         ("size 0x0", "[settings]\nsize = [0, 0]\n"),
@@ -396,6 +400,10 @@ def budget_cases():
         cases.append(Case("budget", f"{name}: trace",
                           ["trace", "s.toml", "--size", "16x9", "-q", "-o", "out.hdr"],
                           files, old=["out.hdr"]))
+    # 8 samples of colour, depth and stencil for 8192x8192 pixels: 11.8 GB of framebuffer.
+    cases.append(Case("budget", "render 8192x8192 at 8x MSAA",
+                      ["render", "s.toml", "--size", "8192x8192", "--msaa", "8", "-q", "-o", "out.png"],
+                      {"s.toml": obj.encode()}, old=["out.png"]))
     cases.append(Case("budget", "bake --face-size 4096 to an 8192-wide panorama",
                       ["bake", "--at", "0,0,0", "--face-size", "4096", "--to", "equirect",
                        "-o", "out.exr"], {}, old=["out.exr"]))
@@ -870,6 +878,7 @@ def cli_cases():
         "--delay": ["0", "4294967296", "-1"],
         "--tonemap": ["bogus", "", "agx", "pbr-neutral"],
         "--exposure": ["nan", "inf", "65", "-1e30", "64"],
+        "--msaa": ["0", "3", "16", "-4", "4x", "8", ""],
     }.items():
         for v in values:
             case(f"render {flag} {v!r}", small + [flag, v], old=["out.png"])
