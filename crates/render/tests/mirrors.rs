@@ -168,6 +168,13 @@ fn nothing_behind_the_mirror_is_reflected() {
 
 #[test]
 fn reflect_first_leaks_outside_the_mirror_and_stencil_does_not() {
+    // One sample per pixel, and multisampled: both algorithms work per sample.
+    for samples in [raster::SampleCount::X1, raster::SampleCount::X4] {
+        reflect_first_leaks_at(samples);
+    }
+}
+
+fn reflect_first_leaks_at(samples: raster::SampleCount) {
     // scenes/reflect-first.toml: a free-standing mirror (no wall), a red box beside it in
     // front, a green box behind it, a black background.
     let path = concat!(
@@ -182,7 +189,10 @@ fn reflect_first_leaks_outside_the_mirror_and_stencil_does_not() {
         },
         W,
         H,
-        &FrameOptions::default(),
+        &FrameOptions {
+            msaa: Some(samples),
+            ..FrameOptions::default()
+        },
     );
     let m = &s.mirrors[0];
     // Pixels clearly outside the mirror (one pixel of margin for its edges).
@@ -200,13 +210,14 @@ fn reflect_first_leaks_outside_the_mirror_and_stencil_does_not() {
     };
     let with = |algorithm| FrameOptions {
         mirrors: Some(algorithm),
+        msaa: Some(samples),
         ..FrameOptions::default()
     };
     let stencil = render(&s, W, H, &with(MirrorAlgorithm::Stencil));
     assert_eq!(
         differing(&stencil, &plain, &outside),
         0,
-        "stencil drew outside the mirror"
+        "{samples} samples: stencil drew outside the mirror"
     );
     let leaky = render(&s, W, H, &with(MirrorAlgorithm::ReflectFirst));
     // The leak: reflected world where the real one has only background.
@@ -217,14 +228,33 @@ fn reflect_first_leaks_outside_the_mirror_and_stencil_does_not() {
             outside(*x, *y) && q.0 == [0.0; 3] && p.0 != [0.0; 3]
         })
         .count();
-    println!("reflect-first: {leaked} pixels of reflected world outside the mirror");
-    assert!(leaked > 1000, "no leak: {leaked} pixels");
+    println!(
+        "reflect-first, {samples} samples: {leaked} pixels of reflected world outside the mirror"
+    );
+    assert!(leaked > 1000, "{samples} samples: no leak: {leaked} pixels");
     // Everything else outside the mirror is the real world, as it should be.
-    let elsewhere = |x: u32, y: u32| outside(x, y) && plain.get_pixel(x, y).0 != [0.0; 3];
+    // Multisampled, a real surface's edge pixels mix it with whatever their other samples
+    // show, the leak included: only pixels whose 3x3 neighbourhood is real surface count.
+    let real = |x: i32, y: i32| {
+        x >= 0
+            && y >= 0
+            && x < W as i32
+            && y < H as i32
+            && plain.get_pixel(x as u32, y as u32).0 != [0.0; 3]
+    };
+    let elsewhere = |x: u32, y: u32| {
+        let (x, y) = (x as i32, y as i32);
+        outside(x as u32, y as u32) && (-1..=1).all(|dy| (-1..=1).all(|dx| real(x + dx, y + dy)))
+    };
     let overdrawn = differing(&leaky, &plain, &elsewhere);
-    println!("reflect-first: {overdrawn} real pixels outside the mirror changed");
-    // measured 0: the bound allows none
-    assert_eq!(overdrawn, 0, "{overdrawn} real pixels changed");
+    println!(
+        "reflect-first, {samples} samples: {overdrawn} real pixels outside the mirror changed"
+    );
+    // measured 0 at 1x and 4x: the bound allows none
+    assert_eq!(
+        overdrawn, 0,
+        "{samples} samples: {overdrawn} real pixels changed"
+    );
 }
 
 /// Renders with every pass recorded: (name, colour, stencil) after each.
