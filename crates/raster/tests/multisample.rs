@@ -204,6 +204,18 @@ fn shading_is_once_per_pixel_at_the_centre_or_the_centroid() {
     }
 }
 
+/// A triangle across the frame, tilted in depth, red, green and blue at its corners.
+fn rgb_triangle() -> Colored {
+    Colored {
+        positions: vec![
+            at(1.3, 10.7, 0.2, W, H),
+            at(14.2, 9.1, 0.6, W, H),
+            at(6.6, 0.4, 0.9, W, H),
+        ],
+        colors: vec![Vec4::X, Vec4::Y, Vec4::Z],
+    }
+}
+
 /// One sample is the old pipeline: a framebuffer made with one sample draws what
 /// `Framebuffer::new` draws, bit for bit.
 #[test]
@@ -211,14 +223,7 @@ fn one_sample_is_the_plain_framebuffer() {
     let draw = |mut fb: Framebuffer| {
         let mut frame = Frame::new(&mut fb);
         frame.clear(Some(Vec4::ZERO), Some(1.0), Some(0));
-        let shader = Colored {
-            positions: vec![
-                at(1.3, 10.7, 0.2, W, H),
-                at(14.2, 9.1, 0.6, W, H),
-                at(6.6, 0.4, 0.9, W, H),
-            ],
-            colors: vec![Vec4::X, Vec4::Y, Vec4::Z],
-        };
+        let shader = rgb_triangle();
         frame
             .draw(&DrawState::default(), shader, 3, &list(3))
             .unwrap();
@@ -241,14 +246,7 @@ fn resolving_in_place_is_the_accessors_resolve() {
         let mut fb = Framebuffer::with_samples(W, H, n).unwrap();
         let mut frame = Frame::new(&mut fb);
         frame.clear(Some(Vec4::ZERO), Some(1.0), Some(0));
-        let shader = Colored {
-            positions: vec![
-                at(1.3, 10.7, 0.2, W, H),
-                at(14.2, 9.1, 0.6, W, H),
-                at(6.6, 0.4, 0.9, W, H),
-            ],
-            colors: vec![Vec4::X, Vec4::Y, Vec4::Z],
-        };
+        let shader = rgb_triangle();
         frame.draw(&stencil_count(), shader, 3, &list(3)).unwrap();
         if resolved {
             frame.finish_resolved();

@@ -4,11 +4,14 @@
 //! KHR_materials_volume, and what is not supported is reported. Broken files are errors,
 //! never panics. (Textures: tests/gltf_textures.rs.)
 
+mod support;
+
 use glam::{Mat4, Quat, Vec3};
 use scene::mesh::gltf::{self, GltfPrimitive};
 use scene::mesh::obj::Normals;
 use scene::mesh::primitives;
 use scene::{ErrorKind, Material, MeshError, Pbr};
+use support::gltf_writer::base64;
 
 /// The primitive's material, which must be `Material::Pbr`.
 fn pbr(m: &Option<Material>) -> &Pbr {
@@ -16,24 +19,6 @@ fn pbr(m: &Option<Material>) -> &Pbr {
         Some(Material::Pbr(p)) => p,
         m => panic!("a glTF material maps to pbr: {m:?}"),
     }
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for c in bytes.chunks(3) {
-        let n = (c[0] as u32) << 16
-            | (*c.get(1).unwrap_or(&0) as u32) << 8
-            | *c.get(2).unwrap_or(&0) as u32;
-        for k in 0..4 {
-            if k <= c.len() {
-                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
 }
 
 /// The unit box as a glTF buffer: positions, normals, u16 indices.

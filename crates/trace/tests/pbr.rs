@@ -10,7 +10,6 @@ use std::f32::consts::PI;
 
 use glam::Vec3;
 use scene::PbrSample;
-use trace::progress::NoProgress;
 use trace::{PbrSampling, Ray, TraceOptions, Tracer};
 
 /// A unit sphere at the origin of material `material` (inline TOML) under `environment`.
@@ -280,18 +279,7 @@ fn pbr_traces_the_same_on_one_thread_and_on_two() {
         spp: 4,
         ..TraceOptions::default()
     };
-    let render = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                tracer
-                    .render(&scene.camera, 64, 40, &options, &NoProgress)
-                    .unwrap()
-                    .image
-            })
-    };
+    let render = |threads| common::trace_on(threads, &tracer, &scene, (64, 40), &options);
     let one = render(1);
     let two = render(2);
     common::dump("pbr_scene.png", &one);

@@ -11,7 +11,6 @@ use image::Rgb32FImage;
 use samples::SampleCount;
 use scene::Scene;
 use trace::TraceOptions;
-use trace::progress::NoProgress;
 
 /// The plane's colour: `phong` with `ambient = 1` and no lights is `kd` exactly.
 const PLANE: Vec3 = Vec3::new(1.0, 0.5, 0.25);
@@ -310,18 +309,7 @@ fn standard_positions_trace_the_same_on_any_number_of_threads() {
             ..TraceOptions::default()
         },
     ] {
-        let render = |threads: usize| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| {
-                    tracer
-                        .render(&scene.camera, 48, 32, &options, &NoProgress)
-                        .unwrap()
-                        .image
-                })
-        };
+        let render = |threads| common::trace_on(threads, &tracer, &scene, (48, 32), &options);
         let one = render(1);
         assert!(
             one == render(3),

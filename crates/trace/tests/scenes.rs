@@ -45,18 +45,7 @@ fn the_default_scene_traces_the_same_on_one_thread_and_on_many() {
         spp: 2,
         ..TraceOptions::default()
     };
-    let render = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                tracer
-                    .render(&scene.camera, 96, 54, &options, &NoProgress)
-                    .unwrap()
-                    .image
-            })
-    };
+    let render = |threads| common::trace_on(threads, &tracer, &scene, (96, 54), &options);
     let one = render(1);
     let three = render(3);
     common::dump("default_trace.png", &one);

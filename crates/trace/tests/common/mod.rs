@@ -31,6 +31,27 @@ pub fn trace_with(scene: &Scene, w: u32, h: u32, options: &TraceOptions) -> Rgb3
         .image
 }
 
+/// Traces `scene` at `w` × `h` with `options` on a pool of `threads` workers (for the
+/// thread-count independence tests).
+pub fn trace_on(
+    threads: usize,
+    tracer: &Tracer,
+    scene: &Scene,
+    (w, h): (u32, u32),
+    options: &TraceOptions,
+) -> Rgb32FImage {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| {
+            tracer
+                .render(&scene.camera, w, h, options, &NoProgress)
+                .unwrap()
+                .image
+        })
+}
+
 /// Writes an image to the temp folder when SPECULUM_TEST_IMAGES is set, for looking at.
 pub fn dump(name: &str, img: &Rgb32FImage) {
     compare::save_for_inspection(name, img);
