@@ -57,7 +57,8 @@ pub struct TechniqueArgs {
     /// Multisample antialiasing: samples per pixel of the rasterizer, 1 (off), 2, 4 or 8,
     /// at the standard positions (coverage, depth and stencil per sample, shading once per
     /// pixel, resolved in linear light before the tone map) [default: `msaa` in [settings],
-    /// else 1]. `compare` traces the same positions.
+    /// else 1]. `compare` traces the same positions; `trace` takes `--spp` instead, and
+    /// `bake`'s cube and sphere maps are drawn at 1 sample.
     #[arg(long, value_name = "N", value_parser = names::<SampleCount>())]
     pub msaa: Option<SampleCount>,
 }
