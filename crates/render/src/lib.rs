@@ -7,6 +7,7 @@ mod error;
 pub mod memory;
 pub mod mirrors;
 mod output;
+pub mod probes;
 mod renderer;
 pub mod shaders;
 mod world;

@@ -16,6 +16,7 @@ use crate::mirrors::{
     MAX_REFLECTED_WORLDS, MAX_TRIANGLES_PER_FRAME, MirrorPasses, PassLog, count_worlds,
     draw_reflect_first, draw_stencil,
 };
+use crate::probes::{LocalMap, LocalMaps, MAX_PROBES_PER_OBJECT};
 use crate::shaders::{Coordinates, ShaderIbl, ViewUniforms};
 use crate::world::{FrameContext, MirrorTransform, ObjectEnv, draw_world, lights};
 
@@ -130,8 +131,12 @@ enum EnvPlan {
     Fixed(ObjectEnv),
     /// A sphere map re-made for each view.
     PerViewSphere { size: u32, bits: Option<u32> },
-    /// A cube map rendered from the object's centre.
-    DynamicCube { size: u32, refresh: bool },
+    /// A cube map rendered from the object's centre, looked up through `proxy` if any.
+    DynamicCube {
+        size: u32,
+        refresh: bool,
+        proxy: Option<scene::ProbeShape>,
+    },
 }
 
 /// A scene prepared for rasterizing.
@@ -149,6 +154,10 @@ pub struct Renderer<'s> {
     clamped: Vec<(std::path::PathBuf, u64)>,
     /// The image-based lighting of `pbr` materials, once made.
     ibl: std::sync::Mutex<Option<Arc<ShaderIbl>>>,
+    /// The probes each object blends (at most [`MAX_PROBES_PER_OBJECT`], the nearest).
+    probe_users: Vec<Vec<usize>>,
+    /// Probes captured once (`refresh = "once"`), by probe.
+    captured: std::sync::Mutex<Vec<Option<Arc<LocalMap>>>>,
 }
 
 /// What a resampled environment was made for.
@@ -232,17 +241,37 @@ impl<'s> Renderer<'s> {
                         size: *size,
                         bits: *quantize,
                     },
-                    ObjectEnvironment::DynamicCube { size, refresh } => EnvPlan::DynamicCube {
+                    ObjectEnvironment::DynamicCube {
+                        size,
+                        refresh,
+                        proxy,
+                    } => EnvPlan::DynamicCube {
                         size: *size,
                         refresh: *refresh,
+                        proxy: *proxy,
                     },
                 }
             };
             plans.push(plan);
         }
+        let probe_users = (0..scene.objects.len())
+            .map(|i| {
+                let mut users = scene.probes_of(i);
+                // The nearest influence centres to the object's centre first.
+                let c = scene.objects[i].center();
+                users.sort_by(|&a, &b| {
+                    let d = |k: usize| scene.probes[k].influence.center().distance_squared(c);
+                    d(a).total_cmp(&d(b))
+                });
+                users.truncate(MAX_PROBES_PER_OBJECT);
+                users
+            })
+            .collect();
         Ok(Renderer {
             scene,
             env,
+            probe_users,
+            captured: std::sync::Mutex::new(vec![None; scene.probes.len()]),
             cached_cubes: std::sync::Mutex::new(vec![None; plans.len()]),
             cached_projection: std::sync::Mutex::new(None),
             plans,
@@ -346,8 +375,9 @@ impl<'s> Renderer<'s> {
         camera: &Camera,
         options: &FrameOptions,
         scene_env: &ObjectEnv,
-    ) -> Result<Vec<Option<ObjectEnv>>, RenderError> {
+    ) -> Result<(Vec<Option<ObjectEnv>>, Vec<Option<Arc<CubeMap>>>), RenderError> {
         let mut envs = Vec::with_capacity(self.plans.len());
+        let mut cubes = vec![None; self.plans.len()];
         for (index, plan) in self.plans.iter().enumerate() {
             envs.push(match plan {
                 EnvPlan::None => None,
@@ -357,8 +387,9 @@ impl<'s> Renderer<'s> {
                     let view = view_rotation(camera.eye, camera.target, camera.up)?;
                     Some(sphere_env(self.env.sphere_map(*size, view, *bits)?))
                 }
-                EnvPlan::DynamicCube { size, refresh } => {
+                EnvPlan::DynamicCube { size, refresh, .. } => {
                     let cube = self.dynamic_cube(index, *size, *refresh, options)?;
+                    cubes[index] = Some(cube.clone());
                     Some(ObjectEnv {
                         env: cube,
                         coordinates: Coordinates::Direction,
@@ -366,7 +397,7 @@ impl<'s> Renderer<'s> {
                 }
             });
         }
-        Ok(envs)
+        Ok((envs, cubes))
     }
 
     /// The dynamic cube map of object `index`: rendered from its centre, itself hidden.
@@ -381,7 +412,7 @@ impl<'s> Renderer<'s> {
             return Ok(c.clone());
         }
         let centre = self.scene.objects[index].center();
-        let cube = Arc::new(self.bake_cube(centre, size, Some(index), options)?);
+        let cube = Arc::new(self.bake_cube(centre, size, &[index], options)?);
         if !refresh {
             self.cached_cubes.lock().expect("cache lock")[index] = Some(cube.clone());
         }
@@ -389,17 +420,32 @@ impl<'s> Renderer<'s> {
     }
 
     /// Renders the scene six times (90° square views along ±x, ±y, ±z) from `at` into a
-    /// cube map in the OpenGL face convention, leaving out object `hidden`. Env-mapped
-    /// objects in these views see the static environment (no recursion).
+    /// cube map in the OpenGL face convention, leaving out the objects `hidden`. Env-mapped
+    /// objects in these views see the static environment (no recursion, no probes).
     pub fn bake_cube(
         &self,
         at: Vec3,
         size: u32,
-        hidden: Option<usize>,
+        hidden: &[usize],
         options: &FrameOptions,
     ) -> Result<CubeMap, RenderError> {
+        self.render_cube(at, size, hidden, options, &mut PassLog::none(), "")
+    }
+
+    /// [`Renderer::bake_cube`], handing each face to `log` as pass `{name}-{face}` when it
+    /// records.
+    fn render_cube(
+        &self,
+        at: Vec3,
+        size: u32,
+        hidden: &[usize],
+        options: &FrameOptions,
+        log: &mut PassLog<'_>,
+        name: &str,
+    ) -> Result<CubeMap, RenderError> {
         let mut fb = Framebuffer::new(size, size)?;
-        let faces = crate::cubemap::FACE_VIEWS.map(|(forward, up)| -> Result<_, RenderError> {
+        let mut faces = Vec::with_capacity(6);
+        for (face, (forward, up)) in crate::cubemap::FACE_VIEWS.into_iter().enumerate() {
             let camera = Camera {
                 eye: at,
                 target: at + forward,
@@ -417,12 +463,118 @@ impl<'s> Renderer<'s> {
                 false,
                 &mut PassLog::none(),
             )?;
-            Ok(crate::cubemap::face_from_framebuffer(&fb))
-        });
-        let [a, b, c, d, e, f] = faces;
-        let mut cube = CubeMap::from_faces([a?, b?, c?, d?, e?, f?])?;
+            log.image(&fb, &format!("{name}-{}", crate::cubemap::FACE_NAMES[face]));
+            faces.push(crate::cubemap::face_from_framebuffer(&fb));
+        }
+        let faces: [envmap::FaceImage; 6] = faces
+            .try_into()
+            .map_err(|_| RenderError::Unsupported("a cube map has six faces".to_owned()))?;
+        let mut cube = CubeMap::from_faces(faces)?;
         cube.build_mips();
         Ok(cube)
+    }
+
+    /// The index of the probe named `name` in [`Scene::probes`].
+    pub fn probe_index(&self, name: &str) -> Option<usize> {
+        self.scene.probes.iter().position(|p| p.name == name)
+    }
+
+    /// Captures probe `k` of the scene: six views from its capture point without the
+    /// objects that use it ([`Scene::hidden_from_probe`]), mirrors to the probe's
+    /// `mirror_depth`, each face handed to `log`; with `ibl`, its prefiltered set too
+    /// ([`scene::Probe::ibl`]).
+    pub fn capture_probe(
+        &self,
+        k: usize,
+        options: &FrameOptions,
+        ibl: bool,
+        log: &mut PassLog<'_>,
+    ) -> Result<(CubeMap, Option<envmap::ibl::Ibl>), RenderError> {
+        let probe = &self.scene.probes[k];
+        let mut options = options.clone();
+        if let Some(depth) = probe.mirror_depth {
+            options.mirror_depth = Some(depth);
+        }
+        let hidden = self.scene.hidden_from_probe(k);
+        let name = format!("probe-{}", probe.name);
+        let cube = self.render_cube(probe.position, probe.size, &hidden, &options, log, &name)?;
+        let ibl = if ibl {
+            Some(envmap::ibl::compute_from_cube(
+                &cube,
+                &probe.ibl.options(),
+                &envmap::NoProgress,
+            )?)
+        } else {
+            None
+        };
+        Ok((cube, ibl))
+    }
+
+    /// Probe `k` as the shaders read it: captured now, or as captured at an earlier frame
+    /// when it is captured once.
+    fn probe_map(
+        &self,
+        k: usize,
+        options: &FrameOptions,
+        log: &mut PassLog<'_>,
+    ) -> Result<Arc<LocalMap>, RenderError> {
+        let probe = &self.scene.probes[k];
+        let once = probe.refresh == scene::ProbeRefresh::Once;
+        if once && let Some(m) = &self.captured.lock().expect("cache lock")[k] {
+            return Ok(m.clone());
+        }
+        let needs_ibl = self.probe_users.iter().enumerate().any(|(i, users)| {
+            users.contains(&k) && matches!(self.scene.objects[i].material, Material::Pbr(_))
+        });
+        let (cube, ibl) = self.capture_probe(k, options, needs_ibl, log)?;
+        let map = Arc::new(LocalMap {
+            cube: Arc::new(cube),
+            ibl: ibl.map(|i| ShaderIbl::new(&i, Mat3::IDENTITY, 1.0)),
+            position: probe.position,
+            proxy: probe.proxy,
+            influence: Some((probe.influence, probe.blend)),
+        });
+        if once {
+            self.captured.lock().expect("cache lock")[k] = Some(map.clone());
+        }
+        Ok(map)
+    }
+
+    /// The local maps of every object for a frame: its probes (captured as needed), or its
+    /// dynamic cube map when that has a proxy.
+    fn object_probes(
+        &self,
+        options: &FrameOptions,
+        dynamic_cubes: &[Option<Arc<CubeMap>>],
+        log: &mut PassLog<'_>,
+    ) -> Result<Vec<LocalMaps>, RenderError> {
+        let mut maps: Vec<Option<Arc<LocalMap>>> = vec![None; self.scene.probes.len()];
+        let mut out = Vec::with_capacity(self.plans.len());
+        for (index, plan) in self.plans.iter().enumerate() {
+            if let EnvPlan::DynamicCube {
+                proxy: Some(proxy), ..
+            } = plan
+                && let Some(Some(cube)) = dynamic_cubes.get(index)
+            {
+                out.push(LocalMaps::from(vec![Arc::new(LocalMap {
+                    cube: cube.clone(),
+                    ibl: None,
+                    position: self.scene.objects[index].center(),
+                    proxy: Some(*proxy),
+                    influence: None,
+                })]));
+                continue;
+            }
+            let mut list = Vec::new();
+            for &k in &self.probe_users[index] {
+                if maps[k].is_none() {
+                    maps[k] = Some(self.probe_map(k, options, log)?);
+                }
+                list.extend(maps[k].clone());
+            }
+            out.push(LocalMaps::from(list));
+        }
+        Ok(out)
     }
 
     /// Renders one frame of the scene from `camera` into `fb` (cleared first).
@@ -432,7 +584,7 @@ impl<'s> Renderer<'s> {
         camera: &Camera,
         options: &FrameOptions,
     ) -> Result<FrameStats, RenderError> {
-        self.render_with(fb, camera, options, None, true, &mut PassLog::none())
+        self.render_with(fb, camera, options, &[], true, &mut PassLog::none())
     }
 
     /// [`Renderer::render`], handing the framebuffer to `on_pass` after every pass (named
@@ -444,7 +596,7 @@ impl<'s> Renderer<'s> {
         options: &FrameOptions,
         on_pass: &mut dyn FnMut(&str, &Framebuffer),
     ) -> Result<FrameStats, RenderError> {
-        self.render_with(fb, camera, options, None, true, &mut PassLog::new(on_pass))
+        self.render_with(fb, camera, options, &[], true, &mut PassLog::new(on_pass))
     }
 
     fn render_with(
@@ -452,23 +604,28 @@ impl<'s> Renderer<'s> {
         fb: &mut Framebuffer,
         camera: &Camera,
         options: &FrameOptions,
-        hidden: Option<usize>,
+        hidden: &[usize],
         dynamic: bool,
         log: &mut PassLog<'_>,
     ) -> Result<FrameStats, RenderError> {
         let scene_env = self.scene_env(camera, options)?;
-        let object_envs = if dynamic {
-            self.object_envs(camera, options, &scene_env)?
+        let (object_envs, object_probes) = if dynamic {
+            let (envs, cubes) = self.object_envs(camera, options, &scene_env)?;
+            let probes = self.object_probes(options, &cubes, log)?;
+            (envs, probes)
         } else {
-            // Inside a cube-map bake: env-mapped objects reflect the static environment.
-            self.plans
+            // Inside a cube-map bake or a probe's capture: env-mapped objects reflect the
+            // static environment, with no probes.
+            let envs = self
+                .plans
                 .iter()
                 .map(|p| match p {
                     EnvPlan::None => None,
                     EnvPlan::Fixed(e) => Some(e.clone()),
                     _ => Some(scene_env.clone()),
                 })
-                .collect()
+                .collect();
+            (envs, Vec::new())
         };
         let ibl = self.shader_ibl()?;
         let aspect = fb.width() as f32 / fb.height() as f32;
@@ -491,6 +648,7 @@ impl<'s> Renderer<'s> {
                 .envmap_interp
                 .unwrap_or(self.scene.settings.envmap_interp),
             hidden,
+            object_probes: &object_probes,
             ior: options.ior,
             samples: fb.samples(),
         };

@@ -41,8 +41,12 @@ pub struct FrameContext<'a> {
     pub sampler: Sampler,
     /// Env-map coordinates per pixel or per vertex.
     pub interp: EnvmapInterp,
-    /// An object left out (the one a dynamic cube map is being rendered for).
-    pub hidden: Option<usize>,
+    /// Objects left out (the one a dynamic cube map is rendered for, the users of a
+    /// probe being captured).
+    pub hidden: &'a [usize],
+    /// The local cube maps each object blends with its environment (reflection probes,
+    /// a parallax-corrected dynamic cube map); empty for most.
+    pub object_probes: &'a [crate::probes::LocalMaps],
     /// Overrides the index of refraction of every glass material.
     pub ior: Option<scene::Ior>,
     /// The image-based lighting of `pbr` materials (`None` when the scene has none).
@@ -116,10 +120,13 @@ pub(crate) fn draw_world<'a>(
 ) -> Result<(), RenderError> {
     let base_state = mesh_state(ctx, world, stencil);
     let env_from_world = Mat3::from_mat4(world.reflection).transpose();
+    // A mirror's reflection is its own inverse, but a chain of them is not.
+    let env_from_world_point = world.reflection.inverse();
     for (index, object) in ctx.scene.objects.iter().enumerate() {
-        if ctx.hidden == Some(index) {
+        if ctx.hidden.contains(&index) {
             continue;
         }
+        let probes: &[_] = ctx.object_probes.get(index).map_or(&[], |p| &p[..]);
         let model_matrix = world.reflection * object.transform;
         let state = DrawState {
             front_face: front_face(model_matrix),
@@ -159,6 +166,8 @@ pub(crate) fn draw_world<'a>(
                     sky: ctx.sky,
                     sampler: ctx.sampler,
                     dfg: ibl.dfg.row(material.roughness),
+                    probes,
+                    env_from_world_point,
                     handedness: if front_face(model_matrix) == Winding::Clockwise {
                         -1.0
                     } else {
@@ -199,6 +208,8 @@ pub(crate) fn draw_world<'a>(
             optics,
             coordinates: oe.coordinates,
             sampler: ctx.sampler,
+            probes,
+            env_from_world_point,
         };
         match ctx.interp {
             EnvmapInterp::Pixel => frame.draw(&state, PerPixel(shader), count, tris)?,

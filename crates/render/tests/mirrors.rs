@@ -435,12 +435,7 @@ fn chrome_on_a_mirror_floor_shows_in_it_and_the_mirror_in_its_cube_map() {
     let down = |s: &scene::Scene| {
         let renderer = Renderer::new(s).unwrap();
         let cube = renderer
-            .bake_cube(
-                Vec3::new(0.0, 1.0, 0.0),
-                64,
-                Some(1),
-                &FrameOptions::default(),
-            )
+            .bake_cube(Vec3::new(0.0, 1.0, 0.0), 64, &[1], &FrameOptions::default())
             .unwrap();
         cube.face_image(envmap::Face::NegY)
     };

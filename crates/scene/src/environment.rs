@@ -240,6 +240,9 @@ pub enum ObjectEnvironment {
         size: u32,
         /// Re-render it every frame (`true`), or once at the first frame.
         refresh: bool,
+        /// A parallax proxy to look it up through, as a [`crate::Probe`]'s (`None`: the
+        /// map at infinity, the lecture's lookup).
+        proxy: Option<crate::probe::ProbeShape>,
     },
     /// A sphere map (for [`crate::MirrorShading::SphereMap`]).
     SphereMap(SphereMapSource),

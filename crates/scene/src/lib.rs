@@ -49,6 +49,7 @@ pub mod object;
 pub mod optics;
 pub mod pbr;
 pub mod pbr_textured;
+pub mod probe;
 pub mod scene_environment;
 pub mod settings;
 mod summary;
@@ -72,6 +73,7 @@ pub use mirror::{Mirror, TintMode};
 pub use object::Object;
 pub use pbr::{PbrSample, PbrTextures, Volume};
 pub use pbr_textured::PbrPoint;
+pub use probe::{Probe, ProbeRefresh, ProbeShape};
 pub use scene_environment::{EnvironmentError, IblProvenance, MapShape, SceneEnvironment};
 pub use settings::{
     EnvProjection, EnvmapInterp, ImageSizeError, MirrorAlgorithm, Settings, check_image_size,
@@ -92,6 +94,8 @@ pub struct Scene {
     pub objects: Vec<Object>,
     /// The planar mirrors, in file order.
     pub mirrors: Vec<Mirror>,
+    /// The reflection probes, in file order.
+    pub probes: Vec<Probe>,
     /// Rendering settings.
     pub settings: Settings,
     /// The file it was read from (`None` for the default scene and text).
@@ -118,6 +122,36 @@ impl Scene {
     /// Total triangles over all objects.
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
+    }
+
+    /// The reflection probes object `index` looks up (indices into [`Scene::probes`]): a
+    /// mirror, glass or `pbr` object that sees the scene's environment (not a dynamic cube
+    /// map or a sphere map of its own) uses every probe whose influence volume may meet its
+    /// bounds, weighing each per shaded point ([`Probe::weight`]).
+    pub fn probes_of(&self, index: usize) -> Vec<usize> {
+        let Some(object) = self.objects.get(index) else {
+            return Vec::new();
+        };
+        let looks_up =
+            object.material.uses_environment() || matches!(object.material, Material::Pbr(_));
+        if !looks_up || object.environment != ObjectEnvironment::Scene {
+            return Vec::new();
+        }
+        let bounds = object.world_bounds();
+        (0..self.probes.len())
+            .filter(|&k| self.probes[k].influence.may_meet(&bounds))
+            .collect()
+    }
+
+    /// The objects left out of probe `probe`'s capture: those that look it up
+    /// ([`Scene::probes_of`]). Each would reflect a picture of itself taken from the
+    /// capture point, which no surface of it sees (a convex mirror never sees itself), so a
+    /// probe holds everything but its users, as a dynamic cube map holds everything but
+    /// its object.
+    pub fn hidden_from_probe(&self, probe: usize) -> Vec<usize> {
+        (0..self.objects.len())
+            .filter(|&i| self.probes_of(i).contains(&probe))
+            .collect()
     }
 
     /// A human-readable summary: camera, environment, objects with triangle counts and

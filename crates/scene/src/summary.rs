@@ -81,9 +81,18 @@ fn material(m: &Material) -> String {
 fn object_env(e: &ObjectEnvironment) -> Option<String> {
     match e {
         ObjectEnvironment::Scene => None,
-        ObjectEnvironment::DynamicCube { size, refresh } => Some(format!(
-            "dynamic cube map {size}², {}",
-            if *refresh { "every frame" } else { "once" }
+        ObjectEnvironment::DynamicCube {
+            size,
+            refresh,
+            proxy,
+        } => Some(format!(
+            "dynamic cube map {size}², {}{}",
+            if *refresh { "every frame" } else { "once" },
+            if proxy.is_some() {
+                ", parallax-corrected"
+            } else {
+                ""
+            }
         )),
         ObjectEnvironment::SphereMap(SphereMapSource::File { path, .. }) => {
             Some(format!("sphere map {}", path.display()))
@@ -225,6 +234,41 @@ pub(crate) fn summary(s: &Scene) -> String {
             match m.tint_mode {
                 crate::TintMode::Multiply => "multiplied".to_owned(),
                 crate::TintMode::Blend => format!("blended at {}", m.tint_alpha),
+            }
+        );
+    }
+    if !s.probes.is_empty() {
+        let _ = writeln!(o, "probes: {}", s.probes.len());
+    }
+    for (k, p) in s.probes.iter().enumerate() {
+        let shape = |sh: &crate::ProbeShape| match sh {
+            crate::ProbeShape::Box { half_size, .. } => {
+                format!("box of half size {}", v(*half_size))
+            }
+            crate::ProbeShape::Sphere { radius, .. } => {
+                format!("sphere of radius {}", num(*radius))
+            }
+        };
+        let users: Vec<String> = (0..s.objects.len())
+            .filter(|&i| s.probes_of(i).contains(&k))
+            .map(|i| crate::error::printable(&s.objects[i].name))
+            .collect();
+        let _ = writeln!(
+            o,
+            "  {}: captured at {} ({}² faces, {}), proxy {}, influence {} blended over {}; used by {}",
+            crate::error::printable(&p.name),
+            v(p.position),
+            p.size,
+            vocab::Vocabulary::name(p.refresh),
+            p.proxy
+                .as_ref()
+                .map_or_else(|| "none (at infinity)".to_owned(), shape),
+            shape(&p.influence),
+            num(p.blend),
+            if users.is_empty() {
+                "no object".to_owned()
+            } else {
+                users.join(", ")
             }
         );
     }

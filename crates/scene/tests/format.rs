@@ -385,14 +385,16 @@ environment = { kind = "sphere-map", file = "openexr_envmaps/WavyLinesSphere.exr
         *envs[0],
         ObjectEnvironment::DynamicCube {
             size: 256,
-            refresh: true
+            refresh: true,
+            proxy: None
         }
     );
     assert_eq!(
         *envs[1],
         ObjectEnvironment::DynamicCube {
             size: 64,
-            refresh: false
+            refresh: false,
+            proxy: None
         }
     );
     // Sphere-map shading without an environment: baked for the scene camera.

@@ -114,7 +114,8 @@ fn technique_scenes_say_what_they_demonstrate() {
         sphere.environment,
         ObjectEnvironment::DynamicCube {
             size: 256,
-            refresh: true
+            refresh: true,
+            proxy: None
         }
     );
 

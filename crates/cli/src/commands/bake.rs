@@ -109,7 +109,7 @@ pub fn run(args: Args) -> Result<()> {
     let renderer = Renderer::new(&scene)?;
     bar.suspend(|| crate::common::warn_clamped(renderer.clamped_inputs()));
     crate::ibl_prep::prepare_ibl(&renderer, &args.cache, quiet, Some(&bar))?;
-    let cube = renderer.bake_cube(at, args.face_size, hidden, &options)?;
+    let cube = renderer.bake_cube(at, args.face_size, hidden.as_slice(), &options)?;
     let written = envmap::io::write_envmap(
         &cube,
         &args.output,

@@ -61,25 +61,40 @@ impl<'a> PassLog<'a> {
         }
     }
 
+    /// Hands over a finished framebuffer (a face of a capture) as pass `NN-name`, when
+    /// recording.
+    pub(crate) fn image(&mut self, fb: &Framebuffer, name: &str) {
+        if let Some(sink) = self.sink.as_mut() {
+            self.count += 1;
+            sink(&format!("{:02}-{}", self.count, safe_name(name)), fb);
+        }
+    }
+
     /// Ends a pass: when recording, executes what the frame holds and hands it over, named
     /// `NN-name` with anything but letters, digits and `-` turned into `-` (file-name safe).
     pub(crate) fn pass(&mut self, frame: &mut Frame<'_>, name: &str) {
         if let Some(sink) = self.sink.as_mut() {
             frame.flush();
             self.count += 1;
-            let safe: String = name
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || c == '-' {
-                        c
-                    } else {
-                        '-'
-                    }
-                })
-                .collect();
-            sink(&format!("{:02}-{safe}", self.count), frame.framebuffer());
+            sink(
+                &format!("{:02}-{}", self.count, safe_name(name)),
+                frame.framebuffer(),
+            );
         }
     }
+}
+
+/// A pass name with anything but letters, digits and `-` turned into `-` (file-name safe).
+fn safe_name(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect()
 }
 
 /// The mirror transform of the world seen in mirror `m` from the world `world`: `X · M_m`, clipped

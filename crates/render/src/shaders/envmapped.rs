@@ -5,11 +5,12 @@
 
 use envmap::lanes::Vec3x4;
 use envmap::{Environment, Sampler, sphere_direction, sphere_uv};
-use glam::{Mat3, Vec3, Vec3A, Vec4};
+use glam::{Mat3, Mat4, Vec3, Vec3A, Vec4};
 use raster::{ClipVertex, Fragment, Quad, Shader};
 use scene::{Mesh, optics};
 
 use super::{ModelUniforms, ViewUniforms};
+use crate::probes::{LocalMap, Weights4, blend4};
 
 /// What an env-mapped surface does with light.
 #[derive(Clone, Copy, Debug)]
@@ -64,6 +65,12 @@ pub struct EnvMappedShader<'a> {
     pub coordinates: Coordinates,
     /// Texture filtering.
     pub sampler: Sampler,
+    /// Local cube maps (reflection probes, a parallax-corrected dynamic cube map) blended
+    /// with `env` by their weights at each point; empty: `env` alone.
+    pub probes: &'a [std::sync::Arc<LocalMap>],
+    /// Maps points of the world being drawn back to the environment's world (the inverse
+    /// of the mirror transform), where the probes are.
+    pub env_from_world_point: Mat4,
 }
 
 /// The lookup directions of one shading point: reflection, refraction per channel, and the
@@ -261,26 +268,49 @@ fn exit_sphere(p: Vec3, t: Vec3, c: Vec3, radius: f32, eta: f32) -> Option<Vec3>
     Some(exit_direction(t, -n_out, eta))
 }
 
-/// Per-vertex lookup data: reflection, refraction per channel, Fresnel weight.
-pub(crate) type VertexLookup = ((Vec3, Vec3), (Vec3, Vec3), f32);
+/// Per-vertex lookup data: reflection, refraction per channel, Fresnel weight, and the
+/// world position (where local maps are weighed and their proxies entered).
+pub(crate) type VertexLookup = ((Vec3, Vec3), (Vec3, Vec3), (Vec3, f32));
 
 impl EnvMappedShader<'_> {
     /// Shades a quad from the lookup directions at its four pixels (helpers too): their
     /// differences along the quad's rows and columns are the footprints the mip levels are
     /// chosen from (GLSL's fine derivatives), and every lookup of a kind is one call with
     /// the four directions in the lanes they were computed in.
+    ///
+    /// With local maps, each lookup is the blend of theirs along the directions corrected
+    /// through their proxies from the quad's points `p` (in the world being drawn) and of
+    /// the environment's, by their weights at those points.
     #[inline(always)]
-    fn shade_quad(&self, l: &Lookup4, mask: u8, out: &mut [Vec4; 4]) -> u8 {
+    fn shade_quad(&self, l: &Lookup4, p: &Vec3x4, mask: u8, out: &mut [Vec4; 4]) -> u8 {
         let env = self.env;
         // Without mip levels the footprint changes nothing: skip computing it.
         let mipmapped = env.levels() > 1;
         let sampler = self.sampler;
-        let look = |d: &Vec3x4| {
-            if mipmapped {
+        let plain = |env: &dyn Environment, d: &Vec3x4| {
+            if mipmapped || env.levels() > 1 {
                 env.sample4_grad(d, &d.quad_ddx(), &d.quad_ddy(), sampler)
             } else {
                 env.sample4(d)
             }
+        };
+        let local = (!self.probes.is_empty()).then(|| {
+            let points = p
+                .to_array()
+                .map(|q| self.env_from_world_point.transform_point3(q));
+            (points, Weights4::new(self.probes, &points))
+        });
+        let look = |d: &Vec3x4| match &local {
+            None => plain(env, d),
+            Some((points, weights)) => blend4(
+                self.probes,
+                weights,
+                points,
+                d,
+                true,
+                |map, d| plain(&*map.cube, d),
+                |d| plain(env, d),
+            ),
         };
         let colors: [Vec3A; 4] = match self.optics {
             Optics::Reflect { tint } => {
@@ -343,9 +373,14 @@ impl Shader for PerPixel<'_> {
 
     fn fragment(&self, f: &Fragment<Self::Varyings>) -> Option<Vec4> {
         let mut out = [Vec4::ZERO; 4];
-        let l = self.0.lookup(f.varyings.0, f.varyings.1);
+        let (p, n) = f.varyings;
+        let l = self.0.lookup(p, n);
+        // The quad of this pixel and its neighbours one derivative away, as the
+        // rasterizer's quads are shaded, so the footprint is the same.
+        let (dx, dy) = (f.ddx.0, f.ddy.0);
+        let ps = Vec3x4::from_array([p, p + dx, p + dy, p + dx + dy]);
         self.0
-            .shade_quad(&Lookup4::from_lookups([l; 4]), 1, &mut out);
+            .shade_quad(&Lookup4::from_lookups([l; 4]), &ps, 1, &mut out);
         Some(out[0])
     }
 
@@ -356,7 +391,7 @@ impl Shader for PerPixel<'_> {
         let p = Vec3x4::interpolate(w.base.0, w.d1.0, w.w1, w.d2.0, w.w2);
         let n = Vec3x4::interpolate(w.base.1, w.d1.1, w.w1, w.d2.1, w.w2);
         let l = self.0.lookup4(p, n);
-        self.0.shade_quad(&l, quad.mask, out)
+        self.0.shade_quad(&l, &p, quad.mask, out)
     }
 }
 
@@ -378,7 +413,7 @@ impl Shader for PerVertex<'_> {
             varyings: (
                 (s.to_coords(l.r), s.to_coords(l.t[0])),
                 (s.to_coords(l.t[1]), s.to_coords(l.t[2])),
-                l.f,
+                (world, l.f),
             ),
         }
     }
@@ -386,8 +421,9 @@ impl Shader for PerVertex<'_> {
     fn fragment(&self, f: &Fragment<Self::Varyings>) -> Option<Vec4> {
         let mut out = [Vec4::ZERO; 4];
         let l = self.lookup_at(&f.varyings);
+        let p = Vec3x4::splat(f.varyings.2.0);
         self.0
-            .shade_quad(&Lookup4::from_lookups([l; 4]), 1, &mut out);
+            .shade_quad(&Lookup4::from_lookups([l; 4]), &p, 1, &mut out);
         Some(out[0])
     }
 
@@ -395,7 +431,8 @@ impl Shader for PerVertex<'_> {
     fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
         let v = &quad.varyings;
         let l = Lookup4::from_lookups(std::array::from_fn(|i| self.lookup_at(&v[i])));
-        self.0.shade_quad(&l, quad.mask, out)
+        let p = Vec3x4::from_array(v.map(|v| v.2.0));
+        self.0.shade_quad(&l, &p, quad.mask, out)
     }
 }
 
@@ -403,7 +440,7 @@ impl PerVertex<'_> {
     #[inline(always)]
     fn lookup_at(&self, v: &VertexLookup) -> Lookup {
         let s = &self.0;
-        let ((r, t0), (t1, t2), f) = *v;
+        let ((r, t0), (t1, t2), (_, f)) = *v;
         Lookup {
             r: s.direction_of(r),
             t: [s.direction_of(t0), s.direction_of(t1), s.direction_of(t2)],

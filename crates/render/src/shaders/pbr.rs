@@ -25,13 +25,14 @@ use envmap::ibl::Ibl;
 use envmap::ibl::dfg::{DfgRow, DfgTable, energy_compensation};
 use envmap::lanes::Vec3x4;
 use envmap::{CubeMap, Environment, Filter, Sampler};
-use glam::{Mat3, Vec2, Vec3, Vec3A, Vec4};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A, Vec4};
 use raster::{ClipVertex, Fragment, Quad, Shader};
 use scene::pbr_textured::PbrPoint;
 use scene::texture::{TexCoords, TexCoords4};
 use scene::{Mesh, Pbr};
 
 use super::{Lights, ModelUniforms, ViewUniforms};
+use crate::probes::{LocalMap, Weights4, blend4};
 
 /// An environment's image-based lighting as the shader reads it: the prefiltered chain as
 /// one mipmapped cube map, the irradiance's SH, the DFG table, and the environment's
@@ -94,6 +95,12 @@ pub struct PbrShader<'a> {
     pub dfg: DfgRow,
     /// −1 when the model matrix reflects (the tangent frame's handedness flips), else 1.
     pub handedness: f32,
+    /// Reflection probes blended with the environment's lighting by their weights at each
+    /// point: each one's prefiltered chain along the dominant direction corrected through
+    /// its proxy, its irradiance along the normal (uncorrected: the cosine lobe is wide).
+    pub probes: &'a [std::sync::Arc<LocalMap>],
+    /// Maps points of the world being drawn back to the environment's world.
+    pub env_from_world_point: Mat4,
 }
 
 /// One quad's texture coordinates and tangents, when the material has textures.
@@ -172,7 +179,36 @@ impl PbrShader<'_> {
             .normalize_or(Vec3::Z);
         let to_source = ibl.source_from_world * self.env_from_world;
         let r_src = r.transform(&to_source);
-        let prefiltered = self.specular4(&r, &r_src, rough * ibl.max_lod);
+        let local = (!self.probes.is_empty()).then(|| {
+            let points = p
+                .to_array()
+                .map(|q| self.env_from_world_point.transform_point3(q));
+            (points, Weights4::new(self.probes, &points))
+        });
+        let env_specular = || {
+            let d = r.transform(&self.env_from_world);
+            split_sum4(
+                &ibl.specular,
+                &r_src,
+                ibl.scale,
+                self.sky,
+                &d,
+                rough * ibl.max_lod,
+                self.sampler,
+            )
+        };
+        let prefiltered = match &local {
+            None => env_specular(),
+            Some((points, weights)) => blend4(
+                self.probes,
+                weights,
+                points,
+                &r.transform(&self.env_from_world),
+                true,
+                |map, d| probe_specular4(map, d, rough, self.sampler),
+                |_| env_specular(),
+            ),
+        };
         let transmits = points.iter().any(|q| q.transmission > 0.0);
         let transmitted = transmits.then(|| self.transmission4(&v, n, &points));
         let (pa, na, va, nova) = (p.to_array(), n.to_array(), v.to_array(), nov.to_array());
@@ -180,14 +216,31 @@ impl PbrShader<'_> {
         let diffuse_lit = points
             .iter()
             .any(|q| q.sample.diffuse_color() != Vec3::ZERO);
-        let irradiance = if diffuse_lit {
+        let env_irradiance = || {
+            let scale = Vec3A::splat(ibl.scale);
             ibl.irradiance
                 .sample4(&n.transform(&to_source))
-                .map(Vec3::from)
-        } else {
-            [Vec3::ZERO; 4]
+                .map(|c| c * scale)
         };
-        let scale = ibl.scale;
+        let irradiance = match &local {
+            _ if !diffuse_lit => [Vec3::ZERO; 4],
+            None => env_irradiance().map(Vec3::from),
+            Some((points, weights)) => blend4(
+                self.probes,
+                weights,
+                points,
+                &n.transform(&self.env_from_world),
+                false,
+                |map, d| match &map.ibl {
+                    Some(pibl) => pibl.irradiance.sample4(d),
+                    None => map
+                        .cube
+                        .sample4_lod(d, Filter::Trilinear, Vec4::splat(99.0)),
+                },
+                |_| env_irradiance(),
+            )
+            .map(Vec3::from),
+        };
         std::array::from_fn(|i| {
             let q = &points[i];
             let sample = &q.sample;
@@ -204,7 +257,7 @@ impl PbrShader<'_> {
             } else {
                 Vec3::ONE
             };
-            let mut diffuse = sample.diffuse_color() * (Vec3::ONE - e) * irradiance[i] * scale;
+            let mut diffuse = sample.diffuse_color() * (Vec3::ONE - e) * irradiance[i];
             if let Some(t) = &transmitted {
                 // KHR_materials_transmission: that share of the dielectric's diffuse part is
                 // light from behind instead, through the surface (its Fresnel 1 − E).
@@ -223,44 +276,71 @@ impl PbrShader<'_> {
     }
 }
 
-impl PbrShader<'_> {
-    /// The prefiltered radiance along the reflection vectors `r` (world) / `r_src` (the
-    /// source's frame) at chain level `lod`, exposure applied. Level 0 of the chain is the
-    /// unfiltered map, which a minified polished surface would alias in: there the lookup
-    /// is the environment as the sky and the mirror material read it, filtered by the
-    /// footprint (`textureGrad`), and blended linearly toward level 1 as `lod` goes from 0
-    /// to 1, as trilinear filtering between the two levels would. So roughness 0 is the
-    /// mirror material's lookup exactly.
-    #[inline(always)]
-    fn specular4(&self, r: &Vec3x4, r_src: &Vec3x4, lod: Vec4) -> [Vec3A; 4] {
-        let ibl = self.ibl;
-        let scale = Vec3A::splat(ibl.scale);
-        let chain = ibl
-            .specular
-            .sample4_lod(r_src, Filter::Trilinear, lod.max(Vec4::ONE))
-            .map(|c| c * scale);
-        if lod.cmpge(Vec4::ONE).all() {
-            return chain;
-        }
-        let d = r.transform(&self.env_from_world);
-        let sharp = if self.sky.levels() > 1 {
-            self.sky
-                .sample4_grad(&d, &d.quad_ddx(), &d.quad_ddy(), self.sampler)
-        } else {
-            self.sky.sample4(&d)
-        };
-        let t = lod.to_array();
-        std::array::from_fn(|i| {
-            if t[i] >= 1.0 {
-                chain[i]
-            } else if t[i] <= 0.0 {
-                sharp[i]
-            } else {
-                sharp[i] + (chain[i] - sharp[i]) * t[i]
-            }
-        })
+/// The prefiltered radiance of a split sum at chain level `lod`, `scale` applied: the chain
+/// along `chain_dir`, and below level 1 the unfiltered map `sharp` along `sharp_dir`. Level 0
+/// of the chain is the unfiltered map, which a minified polished surface would alias in:
+/// there the lookup is the map as the sky and the mirror material read it, filtered by the
+/// footprint (`textureGrad`), and blended linearly toward level 1 as `lod` goes from 0 to 1,
+/// as trilinear filtering between the two levels would. So roughness 0 is the mirror
+/// material's lookup exactly.
+#[inline(always)]
+fn split_sum4(
+    chain: &CubeMap,
+    chain_dir: &Vec3x4,
+    scale: f32,
+    sharp: &dyn Environment,
+    sharp_dir: &Vec3x4,
+    lod: Vec4,
+    sampler: Sampler,
+) -> [Vec3A; 4] {
+    let scale = Vec3A::splat(scale);
+    let filtered = chain
+        .sample4_lod(chain_dir, Filter::Trilinear, lod.max(Vec4::ONE))
+        .map(|c| c * scale);
+    if lod.cmpge(Vec4::ONE).all() {
+        return filtered;
     }
+    let d = sharp_dir;
+    let sharp = if sharp.levels() > 1 {
+        sharp.sample4_grad(d, &d.quad_ddx(), &d.quad_ddy(), sampler)
+    } else {
+        sharp.sample4(d)
+    };
+    let t = lod.to_array();
+    std::array::from_fn(|i| {
+        if t[i] >= 1.0 {
+            filtered[i]
+        } else if t[i] <= 0.0 {
+            sharp[i]
+        } else {
+            sharp[i] + (filtered[i] - sharp[i]) * t[i]
+        }
+    })
+}
 
+/// A probe's split-sum specular along the corrected directions `d` at roughness `rough`:
+/// its chain, and its capture itself below level 1 ([`split_sum4`]). A probe without a chain
+/// (none is made unless a `pbr` material uses it) reads its capture's mip levels instead.
+#[inline(always)]
+fn probe_specular4(map: &LocalMap, d: &Vec3x4, rough: Vec4, sampler: Sampler) -> [Vec3A; 4] {
+    match &map.ibl {
+        Some(ibl) => split_sum4(
+            &ibl.specular,
+            d,
+            1.0,
+            &map.cube,
+            d,
+            rough * ibl.max_lod,
+            sampler,
+        ),
+        None => {
+            let top = (map.cube.levels() - 1) as f32;
+            map.cube.sample4_lod(d, Filter::Trilinear, rough * top)
+        }
+    }
+}
+
+impl PbrShader<'_> {
     /// What a transmissive surface lets through from behind, before its Fresnel weight:
     /// the environment along `−V` for a thin surface (`KHR_materials_transmission` alone:
     /// no refraction), or along the ray refracted into the body

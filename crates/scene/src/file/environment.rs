@@ -96,7 +96,9 @@ pub(super) fn read(t: &Table) -> Result<EnvironmentSpec> {
         read_rotation(&v).map(|m| Quat::from_mat3(&m))
     })?;
     let bake = bake.map(|v| read_bake(&v.table()?)).transpose()?;
-    let ibl = ibl.map(|v| read_ibl(&v.table()?)).transpose()?;
+    let ibl = ibl
+        .map(|v| read_ibl(&v.table()?, IblSpec::default()))
+        .transpose()?;
     Ok(EnvironmentSpec {
         source,
         exposure,
@@ -117,9 +119,9 @@ fn read_bake(t: &Table) -> Result<EnvironmentBake> {
     Ok(bake)
 }
 
-/// `ibl = { size, levels, samples }`: each key optional, each checked where it is written.
-fn read_ibl(t: &Table) -> Result<IblSpec> {
-    let default = IblSpec::default();
+/// `ibl = { size, levels, samples }`: each key optional (`default`'s size and samples, all
+/// the levels of the size), each checked where it is written.
+pub(super) fn read_ibl(t: &Table, default: IblSpec) -> Result<IblSpec> {
     let size = t.opt("size", default.size, |v| v.u32_in(1, 4096))?;
     let max = envmap::ibl::specular::max_levels(size);
     let levels = t.opt("levels", max, |v| {

@@ -12,6 +12,7 @@ mod mesh;
 mod mirror;
 mod object;
 mod object_environment;
+mod probe;
 pub(crate) mod reader;
 mod settings;
 mod transform;
@@ -84,6 +85,7 @@ pub fn parse(text: &str, name: &str, base_dir: &Path) -> std::result::Result<Sce
     let lights = array_of_tables(&top, "light")?;
     let objects = array_of_tables(&top, "object")?;
     let mirrors = array_of_tables(&top, "mirror")?;
+    let probes = array_of_tables(&top, "probe")?;
     let settings = top.get("settings");
     top.finish()?;
 
@@ -110,6 +112,25 @@ pub fn parse(text: &str, name: &str, base_dir: &Path) -> std::result::Result<Sce
         .enumerate()
         .map(|(i, t)| mirror::read(t, i))
         .collect::<Result<Vec<_>>>()?;
+    let probe_tables = probes;
+    let probe_list = probe_tables
+        .iter()
+        .enumerate()
+        .map(|(i, t)| probe::read(t, i))
+        .collect::<Result<Vec<_>>>()?;
+    // `speculum bake --probe NAME` picks a probe by name.
+    for (i, p) in probe_list.iter().enumerate() {
+        if probe_list[..i].iter().any(|q| q.name == p.name) {
+            let t = probe_tables.get(i).expect("one table per probe");
+            return Err(t.error(ErrorKind::Conflict {
+                context: t.ctx.clone(),
+                message: format!(
+                    "another [[probe]] is named \"{}\" too; give each probe its own name",
+                    crate::error::printable(&p.name)
+                ),
+            }));
+        }
+    }
     let warnings = loader.warnings;
     Ok(Scene {
         camera,
@@ -117,6 +138,7 @@ pub fn parse(text: &str, name: &str, base_dir: &Path) -> std::result::Result<Sce
         lights,
         objects: objects_out,
         mirrors,
+        probes: probe_list,
         settings,
         source: None,
         warnings,

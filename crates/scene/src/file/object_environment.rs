@@ -28,6 +28,7 @@ pub(super) fn read(v: &Value, camera: &Camera) -> Result<ObjectEnvironment> {
             "dynamic" => ObjectEnvironment::DynamicCube {
                 size: 256,
                 refresh: true,
+                proxy: None,
             },
             _ => ObjectEnvironment::SphereMap(SphereMapSource::Baked {
                 view: fixed_camera(),
@@ -53,6 +54,7 @@ pub(super) fn read(v: &Value, camera: &Camera) -> Result<ObjectEnvironment> {
             let env = ObjectEnvironment::DynamicCube {
                 size: t.opt("size", 256, |v| v.u32_in(1, 4096))?,
                 refresh: t.opt("refresh", true, |v| v.bool())?,
+                proxy: t.opt("proxy", None, |v| super::probe::read_shape(v).map(Some))?,
             };
             t.finish_kind(&owner)?;
             Ok(env)

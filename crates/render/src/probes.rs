@@ -1,0 +1,126 @@
+//! Local cube maps as the shaders read them: a reflection probe's capture (or an object's
+//! dynamic cube map with a parallax proxy), looked up through its proxy
+//! ([`scene::probe::parallax_direction`]) and weighed by its influence volume
+//! ([`scene::probe::influence_weight`]), blended with the other probes at the point and with
+//! the environment ([`scene::probe::blend_weights`]).
+
+use std::sync::Arc;
+
+use envmap::CubeMap;
+use envmap::lanes::Vec3x4;
+use glam::{Vec3, Vec3A, Vec4};
+use scene::ProbeShape;
+
+use crate::shaders::ShaderIbl;
+
+/// The most local maps one object blends: the nearest of those whose influence may meet it.
+/// Four cover a point where two boxes' corners meet with the environment; more would be
+/// lookups few pixels need.
+pub const MAX_PROBES_PER_OBJECT: usize = 4;
+
+/// A captured local cube map.
+pub struct LocalMap {
+    /// The capture, with its mip levels.
+    pub cube: Arc<CubeMap>,
+    /// Its prefiltered chain and irradiance, for `pbr` materials (`None` when no `pbr`
+    /// material uses it).
+    pub ibl: Option<ShaderIbl>,
+    /// Where it was captured.
+    pub position: Vec3,
+    /// The parallax proxy (`None`: at infinity).
+    pub proxy: Option<ProbeShape>,
+    /// The influence volume and its blend distance (`None`: weight 1 everywhere, an
+    /// object's own dynamic cube map).
+    pub influence: Option<(ProbeShape, f32)>,
+}
+
+impl LocalMap {
+    /// The map's weight at `p`.
+    #[inline]
+    pub fn weight(&self, p: Vec3) -> f32 {
+        match &self.influence {
+            None => 1.0,
+            Some((shape, blend)) => scene::probe::influence_weight(shape, *blend, p),
+        }
+    }
+
+    /// The lookup direction for a ray from `p` along `d`, through the proxy.
+    #[inline]
+    pub fn direction(&self, p: Vec3, d: Vec3) -> Vec3 {
+        scene::probe::parallax_direction(self.proxy.as_ref(), self.position, p, d)
+    }
+
+    /// [`LocalMap::direction`] for four points and directions.
+    #[inline]
+    pub(crate) fn directions4(&self, p: &[Vec3; 4], d: &Vec3x4) -> Vec3x4 {
+        if self.proxy.is_none() {
+            return *d;
+        }
+        let d = d.to_array();
+        Vec3x4::from_array(std::array::from_fn(|i| self.direction(p[i], d[i])))
+    }
+}
+
+/// The local maps an object blends, shared by every frame that uses them.
+pub type LocalMaps = Arc<[Arc<LocalMap>]>;
+
+/// The weights of up to [`MAX_PROBES_PER_OBJECT`] maps and of the environment at the four
+/// points of a quad, blended so that each lane sums to 1.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Weights4 {
+    /// Per map, per lane.
+    pub maps: [Vec4; MAX_PROBES_PER_OBJECT],
+    /// The environment's, per lane.
+    pub env: Vec4,
+}
+
+impl Weights4 {
+    /// The blended weights of `maps` at the points `p`.
+    pub(crate) fn new(maps: &[Arc<LocalMap>], p: &[Vec3; 4]) -> Self {
+        let mut lanes = [[0.0f32; MAX_PROBES_PER_OBJECT]; 4];
+        let mut env = [0.0f32; 4];
+        for (lane, (w, e)) in lanes.iter_mut().zip(env.iter_mut()).enumerate() {
+            let n = maps.len().min(MAX_PROBES_PER_OBJECT);
+            for (slot, map) in w.iter_mut().zip(&maps[..n]) {
+                *slot = map.weight(p[lane]);
+            }
+            *e = scene::probe::blend_weights(&mut w[..n]);
+        }
+        Weights4 {
+            maps: std::array::from_fn(|k| Vec4::from_array(lanes.map(|l| l[k]))),
+            env: Vec4::from_array(env),
+        }
+    }
+}
+
+/// The blend of lookups at a quad's four points: each map with weight in some lane looked
+/// up by `sample_map` along its directions (corrected through its proxy when `parallax`),
+/// the environment (where it has weight) by `sample_env` along `d`, summed by weight.
+#[inline(always)]
+pub(crate) fn blend4(
+    maps: &[Arc<LocalMap>],
+    weights: &Weights4,
+    p: &[Vec3; 4],
+    d: &Vec3x4,
+    parallax: bool,
+    sample_map: impl Fn(&LocalMap, &Vec3x4) -> [Vec3A; 4],
+    sample_env: impl Fn(&Vec3x4) -> [Vec3A; 4],
+) -> [Vec3A; 4] {
+    let mut out = [Vec3A::ZERO; 4];
+    let mut add = |c: [Vec3A; 4], w: Vec4| {
+        let w = w.to_array();
+        for i in 0..4 {
+            out[i] += c[i] * w[i];
+        }
+    };
+    for (map, w) in maps.iter().zip(weights.maps) {
+        if w.cmpgt(Vec4::ZERO).any() {
+            let dirs = if parallax { map.directions4(p, d) } else { *d };
+            add(sample_map(map, &dirs), w);
+        }
+    }
+    if weights.env.cmpgt(Vec4::ZERO).any() {
+        add(sample_env(d), weights.env);
+    }
+    out
+}
