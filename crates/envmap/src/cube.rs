@@ -508,6 +508,14 @@ impl CubeMap {
         Ok(Self { levels: out })
     }
 
+    /// Mip level `l` as a cube map of its own (no chain), `None` past the last level: a
+    /// box-filtered copy at a coarser size, for filtering the map again at that size.
+    pub fn level(&self, l: usize) -> Option<CubeMap> {
+        self.levels.get(l).map(|planes| CubeMap {
+            levels: vec![planes.clone()],
+        })
+    }
+
     /// Builds the mip chain down to 1x1 (box filter per face, borders rebuilt per level).
     pub fn build_mips(&mut self) {
         self.levels.truncate(1);

@@ -479,13 +479,15 @@ impl<'s> Renderer<'s> {
         self.scene.probes.iter().position(|p| p.name == name)
     }
 
-    /// Captures probe `k` of the scene: six views from its capture point without the
-    /// objects that use it ([`Scene::hidden_from_probe`]), mirrors to the probe's
-    /// `mirror_depth`, each face handed to `log`; with `ibl`, its prefiltered set too
+    /// Captures probe `k` of the scene with faces of `size` (the renderer uses the probe's
+    /// own [`scene::Probe::size`]): six views from its capture point without the objects
+    /// that use it ([`Scene::hidden_from_probe`]), mirrors to the probe's `mirror_depth`,
+    /// each face handed to `log`; with `ibl`, its prefiltered set too
     /// ([`scene::Probe::ibl`]).
     pub fn capture_probe(
         &self,
         k: usize,
+        size: u32,
         options: &FrameOptions,
         ibl: bool,
         log: &mut PassLog<'_>,
@@ -497,10 +499,19 @@ impl<'s> Renderer<'s> {
         }
         let hidden = self.scene.hidden_from_probe(k);
         let name = format!("probe-{}", probe.name);
-        let cube = self.render_cube(probe.position, probe.size, &hidden, &options, log, &name)?;
+        let cube = self.render_cube(probe.position, size, &hidden, &options, log, &name)?;
         let ibl = if ibl {
+            // The chain's level 0 is the capture at the chain's size: its box-filtered mip
+            // level when the sizes are a power of two apart, else resampled.
+            let want = probe.ibl.size;
+            let source = match (0..envmap::Environment::levels(&cube) as usize)
+                .find_map(|l| cube.level(l).filter(|c| c.size() == want))
+            {
+                Some(level) => level,
+                None => CubeMap::from_env(&cube, want)?,
+            };
             Some(envmap::ibl::compute_from_cube(
-                &cube,
+                &source,
                 &probe.ibl.options(),
                 &envmap::NoProgress,
             )?)
@@ -526,7 +537,7 @@ impl<'s> Renderer<'s> {
         let needs_ibl = self.probe_users.iter().enumerate().any(|(i, users)| {
             users.contains(&k) && matches!(self.scene.objects[i].material, Material::Pbr(_))
         });
-        let (cube, ibl) = self.capture_probe(k, options, needs_ibl, log)?;
+        let (cube, ibl) = self.capture_probe(k, probe.size, options, needs_ibl, log)?;
         let map = Arc::new(LocalMap {
             cube: Arc::new(cube),
             ibl: ibl.map(|i| ShaderIbl::new(&i, Mat3::IDENTITY, 1.0)),

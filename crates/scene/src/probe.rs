@@ -129,9 +129,13 @@ impl ProbeShape {
         }
     }
 
-    /// Whether the shape may meet the box `b` (their world-axis bounds overlap: a
-    /// conservative test, which is all choosing the probes an object may use needs).
+    /// Whether the shape may meet the box `b`: exactly for a sphere (the box's nearest
+    /// point within the radius), by the world-axis bounds for a turned box (conservative,
+    /// which is all choosing the probes an object may use needs).
     pub fn may_meet(&self, b: &Aabb) -> bool {
+        if let ProbeShape::Sphere { center, radius } = *self {
+            return center.clamp(b.min, b.max).distance_squared(center) <= radius * radius;
+        }
         let s = self.bounds();
         s.min.cmple(b.max).all() && b.min.cmple(s.max).all()
     }

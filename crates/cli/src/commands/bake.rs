@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use envmap::{ConvertOptions, Layout};
+use envmap::{ConvertOptions, Layout, Progress as _};
 use glam::Vec3;
 use render::Renderer;
 
@@ -18,7 +18,8 @@ use crate::progress::{Bar, Units};
 #[derive(clap::Args)]
 #[command(after_help = "Examples:\n  speculum bake --at 0,1,0 -o cube/\n  \
 speculum bake scenes/dynamic.toml --at 0,0.8,0 --face-size 256 -o probe.hdr --to equirect\n  \
-speculum bake --object \"chrome sphere\" -o cross.png --to hcross")]
+speculum bake --object \"chrome sphere\" -o cross.png --to hcross\n  \
+speculum bake --probe showroom -o probe.exr --to equirect --ibl probe-ibl/")]
 pub struct Args {
     /// Scene file (TOML); the built-in default scene when omitted.
     pub scene: Option<PathBuf>,
@@ -29,11 +30,20 @@ pub struct Args {
     /// cube map of that object sees).
     #[arg(long, value_name = "NAME", conflicts_with = "at")]
     pub object: Option<String>,
+    /// Capture this `[[probe]]` of the scene: from its capture point, without the objects
+    /// that use it, mirrors to its `mirror_depth` (what the renderer's probe holds).
+    #[arg(long, value_name = "NAME", conflicts_with_all = ["at", "object"])]
+    pub probe: Option<String>,
+    /// With --probe: also write the probe's prefiltered set (the specular chain and
+    /// irradiance `pbr` materials read, by its `ibl` key) into this folder, as `speculum
+    /// ibl` writes one (KTX2). The cube and the set are written all or none.
+    #[arg(long, value_name = "DIR", requires = "probe")]
+    pub ibl: Option<PathBuf>,
     /// Face edge in texels of the rendered cube (the other layouts are written at the
-    /// equivalent resolution: an equirect 4x as wide).
-    #[arg(long, value_name = "N", default_value_t = 512,
-          value_parser = clap::value_parser!(u32).range(1..=4096))]
-    pub face_size: u32,
+    /// equivalent resolution: an equirect 4x as wide) [default: 512; with --probe, the
+    /// probe's `size`].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub face_size: Option<u32>,
     /// The old name of `--face-size` (`--size` is WIDTHxHEIGHT everywhere else).
     #[arg(long = "size", hide = true, value_parser = crate::flags::renamed(
         "--face-size N (a cube face's edge; --size is an image's WIDTHxHEIGHT)"))]
@@ -66,9 +76,27 @@ fn parse_point(s: &str) -> Result<Vec3, String> {
 pub fn run(args: Args) -> Result<()> {
     let start = Instant::now();
     let scene = load_scene(args.scene.as_deref())?;
-    let (at, hidden) = match (&args.at, &args.object) {
-        (Some(p), _) => (*p, None),
-        (None, Some(name)) => {
+    let probe = match &args.probe {
+        None => None,
+        Some(name) => Some(
+            scene
+                .probes
+                .iter()
+                .position(|p| &p.name == name)
+                .with_context(|| {
+                    let names: Vec<&str> = scene.probes.iter().map(|p| p.name.as_str()).collect();
+                    if names.is_empty() {
+                        format!("no probe named {name:?}: the scene has no [[probe]]")
+                    } else {
+                        format!("no probe named {name:?} (probes: {})", names.join(", "))
+                    }
+                })?,
+        ),
+    };
+    let (at, hidden) = match (&args.at, &args.object, probe) {
+        (_, _, Some(k)) => (scene.probes[k].position, None),
+        (Some(p), _, _) => (*p, None),
+        (None, Some(name), _) => {
             let (i, o) = scene
                 .objects
                 .iter()
@@ -80,8 +108,14 @@ pub fn run(args: Args) -> Result<()> {
                 })?;
             (o.center(), Some(i))
         }
-        (None, None) => anyhow::bail!("say where to bake from: --at X,Y,Z or --object NAME"),
+        (None, None, None) => {
+            anyhow::bail!("say where to bake from: --at X,Y,Z, --object NAME or --probe NAME")
+        }
     };
+    let face_size = args
+        .face_size
+        .or(probe.map(|k| scene.probes[k].size))
+        .unwrap_or(512);
     let layout = match args.to {
         Some(layout) => layout,
         None if args.output.extension().is_none() => Layout::Faces,
@@ -92,24 +126,66 @@ pub fn run(args: Args) -> Result<()> {
         // A bad destination fails before the bake rather than after it.
         envmap::io::check_destination(&args.output)?;
     }
-    let size = envmap::equivalent_size(args.face_size, layout.projection());
+    let ibl_write = envmap::ibl::files::WriteOptions::default();
+    if let (Some(dir), Some(k)) = (&args.ibl, probe) {
+        if dir.exists() && !dir.is_dir() {
+            anyhow::bail!(
+                "{}: exists and is not a folder; --ibl names the folder the probe's                  prefiltered set goes into",
+                dir.display()
+            );
+        }
+        let levels = scene.probes[k].ibl.levels;
+        envmap::io::FileSet::check_all(
+            envmap::ibl::files::output_paths(dir, levels, &ibl_write)
+                .iter()
+                .map(PathBuf::as_path),
+        )?;
+    }
+    let size = envmap::equivalent_size(face_size, layout.projection());
     let options = args.technique.frame_options();
     let mut bake = budget::Estimate::new();
     bake.add(
-        format!("the {0}x{0} cube map", args.face_size),
-        scene::memory::cube_map_bytes(args.face_size),
+        format!("the {0}x{0} cube map", face_size),
+        scene::memory::cube_map_bytes(face_size),
     )
     .add(
         format!("the {layout} written"),
         envmap::io::written_map_bytes(layout, size),
     );
-    render::memory::check(&scene, args.face_size, args.face_size, &options, bake)?;
+    if args.ibl.is_some() {
+        bake.add(
+            "the probe's prefiltered set",
+            2 * scene::memory::cube_map_bytes(face_size),
+        );
+    }
+    render::memory::check(&scene, face_size, face_size, &options, bake)?;
     let quiet = args.quiet.quiet;
     let bar = Bar::spinner(quiet, "resampling", Units::Percent, "baking");
     let renderer = Renderer::new(&scene)?;
     bar.suspend(|| crate::common::warn_clamped(renderer.clamped_inputs()));
     crate::ibl_prep::prepare_ibl(&renderer, &args.cache, quiet, Some(&bar))?;
-    let cube = renderer.bake_cube(at, args.face_size, hidden.as_slice(), &options)?;
+    let (cube, ibl) = match probe {
+        Some(k) => {
+            bar.phase(&format!("capturing probe {:?}", scene.probes[k].name));
+            renderer.capture_probe(
+                k,
+                face_size,
+                &options,
+                args.ibl.is_some(),
+                &mut render::mirrors::PassLog::none(),
+            )?
+        }
+        None => (
+            renderer.bake_cube(at, face_size, hidden.as_slice(), &options)?,
+            None,
+        ),
+    };
+    // The probe's set is staged first and committed after the cube is written: a failure
+    // before leaves every old file as it was.
+    let mut ibl_set = envmap::io::FileSet::new();
+    if let (Some(dir), Some(ibl)) = (&args.ibl, &ibl) {
+        envmap::ibl::files::stage_ibl(ibl, dir, &ibl_write, &mut ibl_set)?;
+    }
     let written = envmap::io::write_envmap(
         &cube,
         &args.output,
@@ -121,13 +197,21 @@ pub fn run(args: Args) -> Result<()> {
         },
         &args.exposure.save_options(),
     )?;
+    let ibl_files = ibl_set.commit()?;
     bar.finish();
     if quiet {
         return Ok(());
     }
+    if let Some(dir) = &args.ibl {
+        outln!(
+            "wrote the probe's prefiltered set ({} files) into {}",
+            ibl_files.len(),
+            dir.display()
+        )?;
+    }
     outln!(
         "baked a {0}x{0} cube map at ({1}, {2}, {3}) into {4} ({layout}, {5} file{6}) in {7}",
-        args.face_size,
+        face_size,
         at.x,
         at.y,
         at.z,

@@ -180,11 +180,18 @@ fn manifest(ibl: &Ibl, paths: &[PathBuf], opts: &WriteOptions) -> String {
 
 /// Writes every file of `ibl` into `dir` (created if needed), all or none; returns them.
 pub fn write_ibl(ibl: &Ibl, dir: &Path, opts: &WriteOptions) -> Result<Vec<PathBuf>> {
+    let mut set = FileSet::new();
+    stage_ibl(ibl, dir, opts, &mut set)?;
+    set.commit()
+}
+
+/// [`write_ibl`]'s files written into `set` (creating `dir`), to be committed with other
+/// files as one set (`speculum bake --probe --ibl`: the cube and its set, all or none).
+pub fn stage_ibl(ibl: &Ibl, dir: &Path, opts: &WriteOptions, set: &mut FileSet) -> Result<()> {
     opts.check()?;
     std::fs::create_dir_all(dir).map_err(|e| EnvMapError::io(dir, e))?;
     let paths = output_paths(dir, ibl.specular.level_count(), opts);
     FileSet::check_all(paths.iter().map(PathBuf::as_path))?;
-    let mut set = FileSet::new();
     let save = crate::io::SaveOptions::default();
     let pairs = [(ROUGHNESS_KEY, ROUGHNESS_CONVENTION)];
     let mut k = 0;
@@ -212,5 +219,5 @@ pub fn write_ibl(ibl: &Ibl, dir: &Path, opts: &WriteOptions) -> Result<Vec<PathB
     )?;
     set.add_bytes(&paths[k + 2], &dfg_png(&paths[k + 2], &dfg)?)?;
     set.add_bytes(&paths[k + 3], manifest(ibl, &paths, opts).as_bytes())?;
-    set.commit()
+    Ok(())
 }
