@@ -111,6 +111,8 @@ pub enum Technique {
     DynamicCube,
     /// Chrome with a sphere map (right only for the view it was made for).
     SphereMap,
+    /// Chrome looking up reflection probes (parallax-corrected where they have a proxy).
+    Probe,
     /// Chrome under the scene's environment map.
     EnvMap,
 }
@@ -264,6 +266,7 @@ fn env_mapped(scene: &Scene, census: &Census, i: usize) -> EnvMapped {
         },
         (_, ObjectEnvironment::DynamicCube { .. }) => Technique::DynamicCube,
         (_, ObjectEnvironment::SphereMap(_)) => Technique::SphereMap,
+        _ if !scene.probes_of(i).is_empty() => Technique::Probe,
         _ => Technique::EnvMap,
     };
     let seen = census.seen_by(i);
@@ -407,6 +410,11 @@ impl fmt::Display for Misses<'_> {
                 Technique::SphereMap => {
                     "chrome with a sphere map, right only for the view it was made for".to_string()
                 }
+                Technique::Probe => "chrome with a reflection probe: the probe holds the \
+                     scene seen from its capture point, looked up toward where the reflected ray \
+                     leaves its proxy, so what lies on the proxy is in place and what stands \
+                     off it is shifted (parallax), and the object itself is never in it"
+                    .to_string(),
                 Technique::EnvMap => "chrome, env-mapped: the map is the world at infinity, \
                      so nearby objects and the object itself are missing from its reflection"
                     .to_string(),

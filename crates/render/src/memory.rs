@@ -118,10 +118,29 @@ pub fn estimate(
         per_view.1,
     );
     e.add(format!("{} dynamic cube maps", cubes.0), cubes.1);
+    // Each probe with users: its capture with mips, and its prefiltered chain and
+    // irradiance when a pbr material reads it (bounded by a second cube of its size).
+    let mut probes = (0usize, 0u64);
+    for (k, p) in scene.probes.iter().enumerate() {
+        let users = scene.hidden_from_probe(k);
+        if users.is_empty() {
+            continue;
+        }
+        probes.0 += 1;
+        probes.1 += cube_map_bytes(p.size);
+        if users
+            .iter()
+            .any(|&i| matches!(scene.objects[i].material, scene::Material::Pbr(_)))
+        {
+            probes.1 += 2 * cube_map_bytes(p.ibl.size);
+        }
+        largest_cube = largest_cube.max(p.size);
+    }
+    e.add(format!("{} reflection probes", probes.0), probes.1);
     if largest_cube > 0 {
         // A cube is rendered into one framebuffer of its face size, face after face.
         e.add(
-            format!("the {largest_cube}x{largest_cube} framebuffer of a dynamic cube map"),
+            format!("the {largest_cube}x{largest_cube} framebuffer of a cube-map capture"),
             framebuffer_bytes(largest_cube, largest_cube, SampleCount::X1),
         );
     }

@@ -10,6 +10,7 @@
 
 pub mod keys;
 pub mod orbit_camera;
+pub mod overlay;
 pub mod present;
 pub mod techniques;
 pub mod view_state;

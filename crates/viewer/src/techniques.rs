@@ -87,6 +87,8 @@ pub struct Techniques {
     pub exposure: f32,
     /// The buffer shown.
     pub shown: Shown,
+    /// Whether the reflection probes' volumes are drawn over the picture.
+    pub probe_volumes: bool,
 }
 
 /// How far `[` and `]` change the exposure, in stops.
@@ -111,6 +113,7 @@ impl Techniques {
             tone_map: scene.tone_map(),
             exposure: scene.settings.exposure,
             shown: Shown::Color,
+            probe_volumes: false,
         }
     }
 
@@ -139,7 +142,7 @@ impl Techniques {
 
     /// The choices as the title bar lists them: `cube, per-pixel, stencil depth 3, IOR
     /// glass, tone map none, colour` (`, +1 EV` after the tone map when exposed, `, 4x
-    /// MSAA` after the buffer when multisampled).
+    /// MSAA` after the buffer when multisampled, `, probe volumes` when they are drawn).
     pub fn describe(&self) -> String {
         // The names `--projection`, `--envmap-interp`, `--mirrors` and `--tonemap` take.
         let ior = self.ior.map_or("scene's", |p| p.name);
@@ -152,8 +155,13 @@ impl Techniques {
             1 => String::new(),
             n => format!(", {n}x MSAA"),
         };
+        let volumes = if self.probe_volumes {
+            ", probe volumes"
+        } else {
+            ""
+        };
         format!(
-            "{}, per-{}, {} depth {}, IOR {ior}, tone map {}{exposure}, {}{msaa}",
+            "{}, per-{}, {} depth {}, IOR {ior}, tone map {}{exposure}, {}{msaa}{volumes}",
             self.projection
                 .map_or("auto".to_string(), |p| p.to_string()),
             self.interp,

@@ -241,6 +241,7 @@ impl ViewState {
                 s.exposure = ev;
             }
             Action::CycleBuffer => s.shown = s.shown.next(),
+            Action::ToggleProbeVolumes => s.probe_volumes = !s.probe_volumes,
             Action::CycleMsaa => {
                 use vocab::Vocabulary;
                 let all = raster::SampleCount::ALL;

@@ -150,6 +150,15 @@ impl App<'_, '_> {
             self.state.techniques.look(),
             &mut self.pixels,
         );
+        if self.state.techniques.probe_volumes {
+            crate::overlay::draw_probes(
+                &mut self.pixels,
+                rw,
+                rh,
+                camera.view_projection(rw as f32 / rh as f32),
+                &self.renderer.scene().probes,
+            );
+        }
         surface.resize(nw, nh)?;
         let mut buffer = surface.buffer_mut()?;
         blit_scaled(&self.pixels, rw, rh, &mut buffer, w, h);
