@@ -34,3 +34,19 @@ pub fn face_from_framebuffer(fb: &Framebuffer) -> FaceImage {
     }
     FaceImage::from_raw(w, h, data).expect("buffer size matches")
 }
+
+/// A copy of `fb` (colour, depth and stencil of each pixel) with its rows reversed: a
+/// rendered face the right way up, for showing it.
+pub fn flipped(fb: &Framebuffer) -> Result<Framebuffer, raster::RasterError> {
+    let (w, h) = (fb.width(), fb.height());
+    let mut out = Framebuffer::new(w, h)?;
+    for y in 0..h {
+        for x in 0..w {
+            let from = h - 1 - y;
+            out.set_color(x, y, fb.color(x, from));
+            out.set_depth(x, y, fb.depth(x, from));
+            out.set_stencil(x, y, fb.stencil(x, from));
+        }
+    }
+    Ok(out)
+}

@@ -463,7 +463,14 @@ impl<'s> Renderer<'s> {
                 false,
                 &mut PassLog::none(),
             )?;
-            log.image(&fb, &format!("{name}-{}", crate::cubemap::FACE_NAMES[face]));
+            if log.is_recording() {
+                // Shown upright, as the face image holds it (the frame is upside down).
+                let upright = crate::cubemap::flipped(&fb)?;
+                log.image(
+                    &upright,
+                    &format!("{name}-{}", crate::cubemap::FACE_NAMES[face]),
+                );
+            }
             faces.push(crate::cubemap::face_from_framebuffer(&fb));
         }
         let faces: [envmap::FaceImage; 6] = faces

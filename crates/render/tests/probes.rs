@@ -37,6 +37,8 @@ fov_y = 40
 
 [environment]
 procedural = "sky"
+# For the pbr spheres: a small chain is enough under a smooth sky.
+ibl = { size = 32, samples = 64 }
 
 [[light]]
 type = "point"
@@ -273,4 +275,137 @@ fn an_influence_edge_sweeping_over_the_sphere_leaves_no_seam() {
     assert!(soft_jump <= 0.16 * span, "{soft_jump} of {span}");
     // The hard edge is the seam the blend removes: a pixel jumps by most of its change.
     assert!(hard_jump >= 0.7 * span, "{hard_jump} of {span}");
+}
+
+/// The room with the sphere's material (and what follows it in its table) replaced.
+fn room_with(material: &str, probe: &str) -> scene::Scene {
+    let mut s = room(probe);
+    let given = scene(&format!(
+        "[[object]]\nmesh = {{ primitive = \"uv-sphere\" }}\nmaterial = {material}\n"
+    ))
+    .objects
+    .remove(0);
+    let sphere = s
+        .objects
+        .iter_mut()
+        .find(|o| o.name == "chrome sphere")
+        .expect("sphere");
+    sphere.material = given.material;
+    sphere.environment = given.environment;
+    s
+}
+
+#[test]
+fn a_polished_pbr_metal_reads_the_probe_as_the_mirror_does() {
+    // Roughness 0, metallic 1, white: the split sum's level 0 is the probe's capture read as
+    // the mirror reads it, through the same proxy, so the two agree as they do under the
+    // environment (pbr.rs: polished_metal_equals_the_mirror_material).
+    let (w, h) = (160, 120);
+    let probe = ROOM_PROBE.replace("size = 512", "size = 128");
+    // The light left out of both: the mirror material has no highlight.
+    let unlit = |mut s: scene::Scene| {
+        s.lights.clear();
+        s
+    };
+    let polished = "{ type = \"pbr\", base_color = [1, 1, 1], metallic = 1, roughness = 0 }";
+    let pbr = unlit(room_with(polished, &probe));
+    let mirror = unlit(room(&probe));
+    let (mask, _) = sphere_pixels(&mirror, w, h);
+    let on = |x: u32, y: u32| mask[(y * w + x) as usize];
+    let a = render(&pbr, w, h);
+    let b = render(&mirror, w, h);
+    let worst = common::max_error(&a, &b, &on);
+    // And it is the probe it reads: without one the sphere shows the sky.
+    let sky = render(&unlit(room_with(polished, "")), w, h);
+    let apart = psnr(&sky, &b, &on);
+    println!(
+        "polished pbr against chrome, both with the probe: worst {worst:e}; without the probe {apart:.1} dB"
+    );
+    assert!(worst <= 1e-4, "{worst}");
+    assert!(apart < 15.0, "{apart}");
+}
+
+#[test]
+fn a_dynamic_cube_map_with_the_room_as_its_proxy_is_parallax_corrected() {
+    // The object's own dynamic cube map, rendered from its centre, looked up through the
+    // room's box: a probe at the object's centre.
+    let (w, h) = (320, 240);
+    let dynamic = |proxy: &str| {
+        room_with(
+            &format!(
+                "{{ type = \"mirror\" }}\nenvironment = {{ kind = \"dynamic\", size = 512{proxy} }}"
+            ),
+            "",
+        )
+    };
+    let corrected =
+        dynamic(", proxy = { shape = \"box\", center = [0, 1.5, 0], half_size = [3, 1.5, 3] }");
+    let plain = dynamic("");
+    let truth = common::tracer(&corrected)
+        .render(
+            &corrected.camera,
+            w,
+            h,
+            &trace::TraceOptions {
+                spp: 16,
+                ..trace::TraceOptions::default()
+            },
+            &trace::progress::NoProgress,
+        )
+        .expect("trace")
+        .image;
+    let (mask, _) = sphere_pixels(&corrected, w, h);
+    let on = |x: u32, y: u32| mask[(y * w + x) as usize];
+    let (p_box, p_plain) = (
+        psnr(&render(&corrected, w, h), &truth, &on),
+        psnr(&render(&plain, w, h), &truth, &on),
+    );
+    println!("dynamic cube map: with the room as proxy {p_box:.1} dB, at infinity {p_plain:.1} dB");
+    assert!(p_box >= 32.0, "{p_box}");
+    assert!(p_box > p_plain + 5.0, "{p_box} against {p_plain}");
+}
+
+#[test]
+fn a_rough_pbr_metal_is_lit_by_the_probe_as_the_trace_lights_it() {
+    // Roughness 0.35: the probe's prefiltered chain along the corrected dominant direction,
+    // against the trace's Monte Carlo integral over the room (no light: the walls and the
+    // sky are all it sees).
+    let (w, h) = (120, 90);
+    let rough =
+        "{ type = \"pbr\", base_color = [0.95, 0.93, 0.88], metallic = 1, roughness = 0.35 }";
+    let unlit = |mut s: scene::Scene| {
+        s.lights.clear();
+        s
+    };
+    let with_probe = unlit(room_with(
+        rough,
+        &ROOM_PROBE.replace("size = 512", "size = 128"),
+    ));
+    let without = unlit(room_with(rough, ""));
+    let truth = common::tracer(&with_probe)
+        .render(
+            &with_probe.camera,
+            w,
+            h,
+            &trace::TraceOptions {
+                spp: 256,
+                ..trace::TraceOptions::default()
+            },
+            &trace::progress::NoProgress,
+        )
+        .expect("trace")
+        .image;
+    let (mask, _) = sphere_pixels(&with_probe, w, h);
+    let on = |x: u32, y: u32| mask[(y * w + x) as usize];
+    let a = render(&with_probe, w, h);
+    let b = render(&without, w, h);
+    common::dump("probe-rough-trace.png", &truth);
+    common::dump("probe-rough-raster.png", &a);
+    let (p_probe, p_env) = (psnr(&a, &truth, &on), psnr(&b, &truth, &on));
+    println!(
+        "rough metal (0.35) against the trace: with the probe {p_probe:.1} dB, the sky alone {p_env:.1} dB"
+    );
+    // Measured 33.4 dB against 9.6 dB.
+    assert!(p_probe >= 31.0, "{p_probe}");
+    assert!(p_probe > p_env + 8.0, "{p_probe} against {p_env}");
 }

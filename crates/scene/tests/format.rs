@@ -599,3 +599,102 @@ fn unknown_keys_list_the_keys_the_table_reads() {
         "{e}"
     );
 }
+
+#[test]
+fn probes_their_volumes_defaults_users_and_errors() {
+    let s = parse(
+        r#"
+[[object]]
+name = "ball"
+mesh = { primitive = "uv-sphere" }
+translate = [1, 1, 0]
+scale = 0.5
+material = { type = "mirror" }
+
+[[object]]
+name = "far ball"
+mesh = { primitive = "uv-sphere" }
+translate = [9, 1, 0]
+material = { type = "mirror" }
+
+[[object]]
+name = "floor"
+mesh = { primitive = "plane", size = [4, 4] }
+material = { type = "phong" }
+
+[[probe]]
+name = "room"
+proxy = { shape = "box", center = [0, 1.5, 0], half_size = [3, 1.5, 2], rotate = [0, 90, 0] }
+
+[[probe]]
+position = [1, 1, 0]
+proxy = "none"
+influence = { shape = "sphere", center = [1, 1, 0], radius = 1 }
+blend = 0.25
+size = 64
+refresh = "every-frame"
+mirror_depth = 2
+ibl = { size = 16, samples = 8 }
+"#,
+    );
+    let [room, second] = &s.probes[..] else {
+        panic!("two probes");
+    };
+    // The proxy is the influence too, and its centre the capture point.
+    assert_eq!(room.name, "room");
+    assert_eq!(room.influence, room.proxy.unwrap());
+    assert!(close(room.position, Vec3::new(0.0, 1.5, 0.0)));
+    assert_eq!((room.size, room.blend, room.mirror_depth), (256, 0.0, None));
+    assert_eq!(room.refresh, scene::ProbeRefresh::Once);
+    // Turned 90° about y, the box's x half size lies along world z.
+    let b = room.influence.bounds();
+    assert!(close(b.max, Vec3::new(2.0, 3.0, 3.0)), "{:?}", b);
+    assert_eq!(second.name, "probe 2");
+    assert_eq!(second.proxy, None);
+    assert_eq!((second.size, second.blend), (64, 0.25));
+    assert_eq!(second.refresh, scene::ProbeRefresh::EveryFrame);
+    assert_eq!(second.mirror_depth, Some(2));
+    assert_eq!(
+        (second.ibl.size, second.ibl.samples, second.ibl.levels),
+        (16, 8, 5)
+    );
+    // Who uses which: the near ball both, the far one neither, the Phong floor none.
+    assert_eq!(s.probes_of(0), vec![0, 1]);
+    assert_eq!(s.probes_of(1), Vec::<usize>::new());
+    assert_eq!(s.probes_of(2), Vec::<usize>::new());
+    assert_eq!(s.hidden_from_probe(1), vec![0]);
+
+    for (text, wanted) in [
+        ("[[probe]]\nname = \"p\"\n", "missing key `influence`"),
+        (
+            "[[probe]]\nposition = [9, 0, 0]\nproxy = { shape = \"sphere\", radius = 1 }\n",
+            "the capture point is outside the probe's proxy",
+        ),
+        ("[[probe]]\ninfluence = { shape = \"cone\" }\n", "cone"),
+        (
+            "[[probe]]\ninfluence = { shape = \"box\", half_size = [1, 0, 1] }\n",
+            "every half size must be more than 0",
+        ),
+        (
+            "[[probe]]\ninfluence = { shape = \"sphere\", radius = 1, half_size = [1, 1, 1] }\n",
+            "half_size",
+        ),
+        (
+            "[[probe]]\ninfluence = { shape = \"sphere\", radius = 1 }\nrefresh = \"always\"\n",
+            "every-frame",
+        ),
+        (
+            "[[probe]]\nname = \"a\"\ninfluence = { shape = \"sphere\", radius = 1 }\n\
+             [[probe]]\nname = \"a\"\ninfluence = { shape = \"sphere\", radius = 1 }\n",
+            "another [[probe]] is named \"a\" too",
+        ),
+        (
+            "[[probe]]\ninfluence = { shape = \"sphere\", radius = 1 }\nblend = -1\n",
+            "blend",
+        ),
+    ] {
+        let e = parse_err(text).to_string();
+        println!("{e}");
+        assert!(e.contains(wanted), "{text}: {e}");
+    }
+}

@@ -61,6 +61,11 @@ impl<'a> PassLog<'a> {
         }
     }
 
+    /// Whether passes are being recorded.
+    pub(crate) fn is_recording(&self) -> bool {
+        self.sink.is_some()
+    }
+
     /// Hands over a finished framebuffer (a face of a capture) as pass `NN-name`, when
     /// recording.
     pub(crate) fn image(&mut self, fb: &Framebuffer, name: &str) {

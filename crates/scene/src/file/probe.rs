@@ -29,10 +29,28 @@ pub(super) fn read(t: &Table, index: usize) -> Result<Probe> {
     let mirror_depth = t.opt("mirror_depth", None, |v| {
         v.u32_in(0, MAX_MIRROR_DEPTH).map(Some)
     })?;
-    let ibl = match t.get("ibl") {
+    let ibl_v = t.get("ibl");
+    let ibl = match &ibl_v {
         Some(v) => super::environment::read_ibl(&v.table()?, DEFAULT_PROBE_IBL)?,
-        None => DEFAULT_PROBE_IBL,
+        // The default chain, no larger than the capture.
+        None => {
+            let size = DEFAULT_PROBE_IBL.size.min(size);
+            IblSpec {
+                size,
+                levels: envmap::ibl::specular::max_levels(size),
+                samples: DEFAULT_PROBE_IBL.samples,
+            }
+        }
     };
+    if let Some(v) = &ibl_v
+        && ibl.size > size
+    {
+        return Err(v.invalid(format!(
+            "the chain's faces ({0}x{0}) are larger than the capture's ({size}x{size}): it is \
+             made from the capture, so give `ibl.size` at most `size`",
+            ibl.size
+        )));
+    }
     t.finish()?;
     // `proxy = "none"` keeps the map at infinity; a missing proxy is the influence volume.
     let proxy = match &proxy_v {
