@@ -50,14 +50,36 @@ impl LocalMap {
         scene::probe::parallax_direction(self.proxy.as_ref(), self.position, p, d)
     }
 
-    /// [`LocalMap::direction`] for four points and directions.
-    #[inline]
-    pub(crate) fn directions4(&self, p: &[Vec3; 4], d: &Vec3x4) -> Vec3x4 {
-        if self.proxy.is_none() {
-            return *d;
+    /// [`LocalMap::weight`] of four points in SIMD lanes.
+    #[inline(always)]
+    pub(crate) fn weight4(&self, p: &Vec3x4) -> Vec4 {
+        match &self.influence {
+            None => Vec4::ONE,
+            Some((shape, blend)) => scene::probe::influence_weight4(shape, *blend, p),
         }
-        let d = d.to_array();
-        Vec3x4::from_array(std::array::from_fn(|i| self.direction(p[i], d[i])))
+    }
+
+    /// [`LocalMap::direction`] for four points and unit directions, in SIMD lanes.
+    #[inline(always)]
+    pub(crate) fn directions4(&self, p: &Vec3x4, d: &Vec3x4) -> Vec3x4 {
+        scene::probe::parallax_direction4(self.proxy.as_ref(), self.position, p, d)
+    }
+}
+
+/// Four points of the world being drawn in the environment's world (`m` the inverse of
+/// the mirror transform; the identity in the real world, skipped).
+#[inline(always)]
+pub(crate) fn points_back4(m: &glam::Mat4, p: &Vec3x4) -> Vec3x4 {
+    if *m == glam::Mat4::IDENTITY {
+        return *p;
+    }
+    let t = Vec3x4::splat(m.w_axis.truncate());
+    let r = glam::Mat3::from_mat4(*m);
+    let moved = p.transform(&r);
+    Vec3x4 {
+        x: moved.x + t.x,
+        y: moved.y + t.y,
+        z: moved.z + t.z,
     }
 }
 
@@ -76,20 +98,15 @@ pub(crate) struct Weights4 {
 
 impl Weights4 {
     /// The blended weights of `maps` at the points `p`.
-    pub(crate) fn new(maps: &[Arc<LocalMap>], p: &[Vec3; 4]) -> Self {
-        let mut lanes = [[0.0f32; MAX_PROBES_PER_OBJECT]; 4];
-        let mut env = [0.0f32; 4];
-        for (lane, (w, e)) in lanes.iter_mut().zip(env.iter_mut()).enumerate() {
-            let n = maps.len().min(MAX_PROBES_PER_OBJECT);
-            for (slot, map) in w.iter_mut().zip(&maps[..n]) {
-                *slot = map.weight(p[lane]);
-            }
-            *e = scene::probe::blend_weights(&mut w[..n]);
+    #[inline(always)]
+    pub(crate) fn new(maps: &[Arc<LocalMap>], p: &Vec3x4) -> Self {
+        let n = maps.len().min(MAX_PROBES_PER_OBJECT);
+        let mut w = [Vec4::ZERO; MAX_PROBES_PER_OBJECT];
+        for (slot, map) in w.iter_mut().zip(&maps[..n]) {
+            *slot = map.weight4(p);
         }
-        Weights4 {
-            maps: std::array::from_fn(|k| Vec4::from_array(lanes.map(|l| l[k]))),
-            env: Vec4::from_array(env),
-        }
+        let env = scene::probe::blend_weights4(&mut w[..n]);
+        Weights4 { maps: w, env }
     }
 }
 
@@ -100,7 +117,7 @@ impl Weights4 {
 pub(crate) fn blend4(
     maps: &[Arc<LocalMap>],
     weights: &Weights4,
-    p: &[Vec3; 4],
+    p: &Vec3x4,
     d: &Vec3x4,
     parallax: bool,
     sample_map: impl Fn(&LocalMap, &Vec3x4) -> [Vec3A; 4],
@@ -108,6 +125,12 @@ pub(crate) fn blend4(
 ) -> [Vec3A; 4] {
     let mut out = [Vec3A::ZERO; 4];
     let mut add = |c: [Vec3A; 4], w: Vec4| {
+        // A lone map of full weight (inside its influence, past the blend band) is the
+        // lookup itself.
+        if w.cmpeq(Vec4::ONE).all() && out == [Vec3A::ZERO; 4] {
+            out = c;
+            return;
+        }
         let w = w.to_array();
         for i in 0..4 {
             out[i] += c[i] * w[i];

@@ -7,7 +7,8 @@
 //! This module holds the geometry (volumes, the corrected direction, the weights) once, for
 //! every renderer: `render` captures and samples the cube maps.
 
-use glam::{Mat3, Vec3};
+use envmap::lanes::Vec3x4;
+use glam::{BVec4A, Mat3, Vec3, Vec4};
 
 use crate::environment::IblSpec;
 use crate::mesh::Aabb;
@@ -98,6 +99,69 @@ impl ProbeShape {
                 }
                 let b = oc.dot(d);
                 Some((-b + (b * b - c).max(0.0).sqrt()).max(0.0))
+            }
+        }
+    }
+
+    /// [`ProbeShape::inner_distance`] of four points in SIMD lanes (a shader's quad).
+    #[inline(always)]
+    pub fn inner_distance4(&self, p: &Vec3x4) -> Vec4 {
+        match *self {
+            ProbeShape::Box {
+                center,
+                half_size,
+                rotation,
+            } => {
+                let q = local4(p, center, rotation);
+                let dx = Vec4::splat(half_size.x) - q.x.abs();
+                let dy = Vec4::splat(half_size.y) - q.y.abs();
+                let dz = Vec4::splat(half_size.z) - q.z.abs();
+                dx.min(dy).min(dz)
+            }
+            ProbeShape::Sphere { center, radius } => {
+                let oc = *p - Vec3x4::splat(center);
+                Vec4::splat(radius) - oc.dot(oc).sqrt()
+            }
+        }
+    }
+
+    /// [`ProbeShape::exit_distance`] of four rays in SIMD lanes, unit directions `d`: the
+    /// distances, and which lanes start inside (the others' distances are meaningless).
+    #[inline(always)]
+    pub fn exit_distance4(&self, p: &Vec3x4, d: &Vec3x4) -> (Vec4, BVec4A) {
+        match *self {
+            ProbeShape::Box {
+                center,
+                half_size,
+                rotation,
+            } => {
+                let q = local4(p, center, rotation);
+                let r = if rotation == Mat3::IDENTITY {
+                    *d
+                } else {
+                    d.transform(&rotation.transpose())
+                };
+                // The slab method, one axis at a time: a zero component divides into ±inf
+                // for both planes, and max keeps +inf, so that axis never bounds the ray.
+                let far = |h: f32, q: Vec4, r: Vec4| {
+                    let inv = Vec4::ONE / r;
+                    ((Vec4::splat(h) - q) * inv).max((Vec4::splat(-h) - q) * inv)
+                };
+                let t = far(half_size.x, q.x, r.x)
+                    .min(far(half_size.y, q.y, r.y))
+                    .min(far(half_size.z, q.z, r.z));
+                let inside = (Vec4::splat(half_size.x) - q.x.abs())
+                    .min(Vec4::splat(half_size.y) - q.y.abs())
+                    .min(Vec4::splat(half_size.z) - q.z.abs())
+                    .cmpge(Vec4::ZERO);
+                (t.max(Vec4::ZERO), inside & t.is_finite_mask())
+            }
+            ProbeShape::Sphere { center, radius } => {
+                let oc = *p - Vec3x4::splat(center);
+                let c = oc.dot(oc) - Vec4::splat(radius * radius);
+                let b = oc.dot(*d);
+                let t = -b + (b * b - c).max(Vec4::ZERO).sqrt();
+                (t.max(Vec4::ZERO), c.cmple(Vec4::ZERO))
             }
         }
     }
@@ -265,6 +329,60 @@ pub fn parallax_direction(proxy: Option<&ProbeShape>, capture: Vec3, p: Vec3, d:
     }
 }
 
+/// [`influence_weight`] of four points in SIMD lanes.
+#[inline(always)]
+pub fn influence_weight4(influence: &ProbeShape, blend: f32, p: &Vec3x4) -> Vec4 {
+    let depth = influence.inner_distance4(p);
+    if blend <= 0.0 {
+        return Vec4::select(depth.cmpge(Vec4::ZERO), Vec4::ONE, Vec4::ZERO);
+    }
+    let x = (depth / blend).clamp(Vec4::ZERO, Vec4::ONE);
+    x * x * (Vec4::splat(3.0) - 2.0 * x)
+}
+
+/// [`parallax_direction`] of four rays in SIMD lanes, unit directions `d`; the results are
+/// unit vectors (lanes outside the proxy keep `d`).
+#[inline(always)]
+pub fn parallax_direction4(
+    proxy: Option<&ProbeShape>,
+    capture: Vec3,
+    p: &Vec3x4,
+    d: &Vec3x4,
+) -> Vec3x4 {
+    let Some(proxy) = proxy else {
+        return *d;
+    };
+    let (t, inside) = proxy.exit_distance4(p, d);
+    let hit = p.add_scaled(*d, t) - Vec3x4::splat(capture);
+    let len2 = hit.dot(hit);
+    let ok = inside & len2.cmpgt(Vec4::ZERO);
+    Vec3x4::select(ok, hit.scale(Vec4::ONE / len2.sqrt()), *d)
+}
+
+/// [`blend_weights`] in SIMD lanes: `weights` scaled in place where they sum to more than 1;
+/// returns the environment's weight per lane.
+#[inline(always)]
+pub fn blend_weights4(weights: &mut [Vec4]) -> Vec4 {
+    let sum = weights.iter().fold(Vec4::ZERO, |a, &w| a + w);
+    let over = sum.cmpgt(Vec4::ONE);
+    let scale = Vec4::select(over, Vec4::ONE / sum, Vec4::ONE);
+    for w in weights.iter_mut() {
+        *w *= scale;
+    }
+    Vec4::select(over, Vec4::ZERO, Vec4::ONE - sum)
+}
+
+/// Four points in a box's frame.
+#[inline(always)]
+fn local4(p: &Vec3x4, center: Vec3, rotation: Mat3) -> Vec3x4 {
+    let q = *p - Vec3x4::splat(center);
+    if rotation == Mat3::IDENTITY {
+        q
+    } else {
+        q.transform(&rotation.transpose())
+    }
+}
+
 /// Blends the weights of the probes at a point: when they sum to more than 1 they are
 /// scaled to sum to 1; otherwise the environment takes what is left. Returns the
 /// environment's weight, so that the probes' and the environment's always sum to 1. This
@@ -369,6 +487,65 @@ mod tests {
         let bounds = b.bounds();
         for c in b.corners().unwrap() {
             assert!(c.cmpge(bounds.min - 1e-5).all() && c.cmple(bounds.max + 1e-5).all());
+        }
+    }
+
+    #[test]
+    fn the_lanes_compute_what_the_scalar_formulas_do() {
+        let rotation = crate::object::euler_xyz_degrees(Vec3::new(10.0, 35.0, -20.0));
+        let shapes = [
+            ProbeShape::Box {
+                center: Vec3::new(0.2, 1.0, -0.3),
+                half_size: Vec3::new(2.0, 1.0, 1.5),
+                rotation,
+            },
+            ProbeShape::Box {
+                center: Vec3::new(0.2, 1.0, -0.3),
+                half_size: Vec3::new(2.0, 1.0, 1.5),
+                rotation: Mat3::IDENTITY,
+            },
+            ProbeShape::Sphere {
+                center: Vec3::new(0.5, 0.8, 0.0),
+                radius: 1.7,
+            },
+        ];
+        let mut seed = 0x9e37_79b9_u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32 * 2.0 - 1.0
+        };
+        let capture = Vec3::new(0.1, 1.1, 0.0);
+        let mut worst = 0.0f32;
+        for shape in &shapes {
+            for _ in 0..500 {
+                let p: [Vec3; 4] = std::array::from_fn(|_| {
+                    Vec3::new(2.5 * next(), 1.0 + 1.2 * next(), 2.0 * next())
+                });
+                let d: [Vec3; 4] = std::array::from_fn(|_| {
+                    Vec3::new(next(), next(), next()).normalize_or(Vec3::X)
+                });
+                let (pl, dl) = (Vec3x4::from_array(p), Vec3x4::from_array(d));
+                let dirs = parallax_direction4(Some(shape), capture, &pl, &dl).to_array();
+                let weights = influence_weight4(shape, 0.3, &pl).to_array();
+                for i in 0..4 {
+                    let want = parallax_direction(Some(shape), capture, p[i], d[i]);
+                    worst = worst.max((dirs[i] - want.normalize()).length());
+                    let w = influence_weight(shape, 0.3, p[i]);
+                    worst = worst.max((weights[i] - w).abs());
+                }
+            }
+        }
+        println!("largest difference between lanes and scalar: {worst:e}");
+        assert!(worst < 1e-4, "{worst}");
+        let mut w = [Vec4::new(0.2, 0.9, 0.0, 1.0), Vec4::new(0.3, 0.6, 0.0, 1.0)];
+        let env = blend_weights4(&mut w);
+        for lane in 0..4 {
+            let mut s = [w[0][lane], w[1][lane]];
+            let sum: f32 = s.iter().sum::<f32>() + env[lane];
+            assert!((sum - 1.0).abs() < 1e-6, "{lane}: {sum}");
+            let _ = blend_weights(&mut s);
         }
     }
 

@@ -10,7 +10,7 @@ use raster::{ClipVertex, Fragment, Quad, Shader};
 use scene::{Mesh, optics};
 
 use super::{ModelUniforms, ViewUniforms};
-use crate::probes::{LocalMap, Weights4, blend4};
+use crate::probes::{LocalMap, Weights4, blend4, points_back4};
 
 /// What an env-mapped surface does with light.
 #[derive(Clone, Copy, Debug)]
@@ -295,9 +295,7 @@ impl EnvMappedShader<'_> {
             }
         };
         let local = (!self.probes.is_empty()).then(|| {
-            let points = p
-                .to_array()
-                .map(|q| self.env_from_world_point.transform_point3(q));
+            let points = points_back4(&self.env_from_world_point, p);
             (points, Weights4::new(self.probes, &points))
         });
         let look = |d: &Vec3x4| match &local {

@@ -32,7 +32,7 @@ use scene::texture::{TexCoords, TexCoords4};
 use scene::{Mesh, Pbr};
 
 use super::{Lights, ModelUniforms, ViewUniforms};
-use crate::probes::{LocalMap, Weights4, blend4};
+use crate::probes::{LocalMap, Weights4, blend4, points_back4};
 
 /// An environment's image-based lighting as the shader reads it: the prefiltered chain as
 /// one mipmapped cube map, the irradiance's SH, the DFG table, and the environment's
@@ -180,9 +180,7 @@ impl PbrShader<'_> {
         let to_source = ibl.source_from_world * self.env_from_world;
         let r_src = r.transform(&to_source);
         let local = (!self.probes.is_empty()).then(|| {
-            let points = p
-                .to_array()
-                .map(|q| self.env_from_world_point.transform_point3(q));
+            let points = points_back4(&self.env_from_world_point, p);
             (points, Weights4::new(self.probes, &points))
         });
         let env_specular = || {
