@@ -33,9 +33,15 @@ fn lookups(c: &mut Criterion) {
         let renderer = Renderer::new(&s).expect("renderer");
         let mut fb = options.framebuffer(&s.settings, 1920, 1080).expect("fb");
         // The first frame captures the probe (once); what is timed is the lookups.
-        renderer.render(&mut fb, &s.camera, &options).expect("frame");
+        renderer
+            .render(&mut fb, &s.camera, &options)
+            .expect("frame");
         g.bench_function(name, |b| {
-            b.iter(|| renderer.render(&mut fb, &s.camera, &options).expect("frame"))
+            b.iter(|| {
+                renderer
+                    .render(&mut fb, &s.camera, &options)
+                    .expect("frame")
+            })
         });
     }
     g.finish();
@@ -46,7 +52,9 @@ fn capture(c: &mut Criterion) {
     // The showroom: its probe is captured among the floor, the objects and the mirror.
     let s = scene::default_scene();
     let renderer = Renderer::new(&s).expect("renderer");
-    let k = renderer.probe_index("showroom").expect("the showroom's probe");
+    let k = renderer
+        .probe_index("showroom")
+        .expect("the showroom's probe");
     let at = s.probes[k].position;
     let hidden = s.hidden_from_probe(k);
     let mut g = c.benchmark_group("showroom probe at 256x256");
@@ -54,7 +62,13 @@ fn capture(c: &mut Criterion) {
     g.bench_function("capture", |b| {
         b.iter(|| {
             renderer
-                .capture_probe(k, 256, &options, false, &mut render::mirrors::PassLog::none())
+                .capture_probe(
+                    k,
+                    256,
+                    &options,
+                    false,
+                    &mut render::mirrors::PassLog::none(),
+                )
                 .expect("capture")
         })
     });
