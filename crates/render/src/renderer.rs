@@ -139,6 +139,9 @@ enum EnvPlan {
     },
 }
 
+/// The dynamic cube maps of a frame, by object (`None` for the others).
+type DynamicCubes = Vec<Option<Arc<CubeMap>>>;
+
 /// A scene prepared for rasterizing.
 pub struct Renderer<'s> {
     scene: &'s Scene,
@@ -375,7 +378,7 @@ impl<'s> Renderer<'s> {
         camera: &Camera,
         options: &FrameOptions,
         scene_env: &ObjectEnv,
-    ) -> Result<(Vec<Option<ObjectEnv>>, Vec<Option<Arc<CubeMap>>>), RenderError> {
+    ) -> Result<(Vec<Option<ObjectEnv>>, DynamicCubes), RenderError> {
         let mut envs = Vec::with_capacity(self.plans.len());
         let mut cubes = vec![None; self.plans.len()];
         for (index, plan) in self.plans.iter().enumerate() {

@@ -82,7 +82,8 @@ pub fn run(args: Args) -> Result<()> {
             scene
                 .probes
                 .iter()
-                .position(|p| &p.name == name)
+                .enumerate()
+                .find(|(_, p)| &p.name == name)
                 .with_context(|| {
                     let names: Vec<&str> = scene.probes.iter().map(|p| p.name.as_str()).collect();
                     if names.is_empty() {
@@ -94,7 +95,7 @@ pub fn run(args: Args) -> Result<()> {
         ),
     };
     let (at, hidden) = match (&args.at, &args.object, probe) {
-        (_, _, Some(k)) => (scene.probes[k].position, None),
+        (_, _, Some((_, p))) => (p.position, None),
         (Some(p), _, _) => (*p, None),
         (None, Some(name), _) => {
             let (i, o) = scene
@@ -112,10 +113,7 @@ pub fn run(args: Args) -> Result<()> {
             anyhow::bail!("say where to bake from: --at X,Y,Z, --object NAME or --probe NAME")
         }
     };
-    let face_size = args
-        .face_size
-        .or(probe.map(|k| scene.probes[k].size))
-        .unwrap_or(512);
+    let face_size = args.face_size.or(probe.map(|(_, p)| p.size)).unwrap_or(512);
     let layout = match args.to {
         Some(layout) => layout,
         None if args.output.extension().is_none() => Layout::Faces,
@@ -127,14 +125,14 @@ pub fn run(args: Args) -> Result<()> {
         envmap::io::check_destination(&args.output)?;
     }
     let ibl_write = envmap::ibl::files::WriteOptions::default();
-    if let (Some(dir), Some(k)) = (&args.ibl, probe) {
+    if let (Some(dir), Some((_, p))) = (&args.ibl, probe) {
         if dir.exists() && !dir.is_dir() {
             anyhow::bail!(
                 "{}: exists and is not a folder; --ibl names the folder the probe's                  prefiltered set goes into",
                 dir.display()
             );
         }
-        let levels = scene.probes[k].ibl.levels;
+        let levels = p.ibl.levels;
         envmap::io::FileSet::check_all(
             envmap::ibl::files::output_paths(dir, levels, &ibl_write)
                 .iter()
@@ -165,8 +163,8 @@ pub fn run(args: Args) -> Result<()> {
     bar.suspend(|| crate::common::warn_clamped(renderer.clamped_inputs()));
     crate::ibl_prep::prepare_ibl(&renderer, &args.cache, quiet, Some(&bar))?;
     let (cube, ibl) = match probe {
-        Some(k) => {
-            bar.phase(&format!("capturing probe {:?}", scene.probes[k].name));
+        Some((k, p)) => {
+            bar.phase(&format!("capturing probe {:?}", p.name));
             renderer.capture_probe(
                 k,
                 face_size,

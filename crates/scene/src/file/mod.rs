@@ -120,7 +120,7 @@ pub fn parse(text: &str, name: &str, base_dir: &Path) -> std::result::Result<Sce
         .collect::<Result<Vec<_>>>()?;
     // `speculum bake --probe NAME` picks a probe by name.
     for (i, p) in probe_list.iter().enumerate() {
-        if probe_list[..i].iter().any(|q| q.name == p.name) {
+        if probe_list.iter().take(i).any(|q| q.name == p.name) {
             let t = probe_tables.get(i).expect("one table per probe");
             return Err(t.error(ErrorKind::Conflict {
                 context: t.ctx.clone(),
