@@ -145,6 +145,23 @@ fn sphere_pixels(s: &scene::Scene, w: u32, h: u32) -> (Vec<bool>, usize) {
     (mask, self_seen)
 }
 
+/// The trace of `s` at `spp` jittered samples a pixel.
+fn traced(s: &scene::Scene, w: u32, h: u32, spp: u32) -> Rgb32FImage {
+    common::tracer(s)
+        .render(
+            &s.camera,
+            w,
+            h,
+            &trace::TraceOptions {
+                spp,
+                ..trace::TraceOptions::default()
+            },
+            &trace::progress::NoProgress,
+        )
+        .expect("trace")
+        .image
+}
+
 fn render(s: &scene::Scene, w: u32, h: u32) -> Rgb32FImage {
     common::render(s, w, h, &FrameOptions::default())
 }
@@ -155,19 +172,7 @@ fn a_box_projected_probe_reflects_the_room_as_the_trace_does() {
     let with_probe = room(ROOM_PROBE);
     // Supersampled: the raster's lookups are filtered over each pixel's footprint (mip
     // levels), so the truth is the pixel's average, not its centre.
-    let truth = common::tracer(&with_probe)
-        .render(
-            &with_probe.camera,
-            w,
-            h,
-            &trace::TraceOptions {
-                spp: 16,
-                ..trace::TraceOptions::default()
-            },
-            &trace::progress::NoProgress,
-        )
-        .expect("trace")
-        .image;
+    let truth = traced(&with_probe, w, h, 16);
     let (mask, self_seen) = sphere_pixels(&with_probe, w, h);
     let on_sphere = |x: u32, y: u32| mask[(y * w + x) as usize];
     let count = mask.iter().filter(|&&m| m).count();
@@ -341,19 +346,7 @@ fn a_dynamic_cube_map_with_the_room_as_its_proxy_is_parallax_corrected() {
     let corrected =
         dynamic(", proxy = { shape = \"box\", center = [0, 1.5, 0], half_size = [3, 1.5, 3] }");
     let plain = dynamic("");
-    let truth = common::tracer(&corrected)
-        .render(
-            &corrected.camera,
-            w,
-            h,
-            &trace::TraceOptions {
-                spp: 16,
-                ..trace::TraceOptions::default()
-            },
-            &trace::progress::NoProgress,
-        )
-        .expect("trace")
-        .image;
+    let truth = traced(&corrected, w, h, 16);
     let (mask, _) = sphere_pixels(&corrected, w, h);
     let on = |x: u32, y: u32| mask[(y * w + x) as usize];
     let (p_box, p_plain) = (
@@ -382,19 +375,7 @@ fn a_rough_pbr_metal_is_lit_by_the_probe_as_the_trace_lights_it() {
         &ROOM_PROBE.replace("size = 512", "size = 128"),
     ));
     let without = unlit(room_with(rough, ""));
-    let truth = common::tracer(&with_probe)
-        .render(
-            &with_probe.camera,
-            w,
-            h,
-            &trace::TraceOptions {
-                spp: 256,
-                ..trace::TraceOptions::default()
-            },
-            &trace::progress::NoProgress,
-        )
-        .expect("trace")
-        .image;
+    let truth = traced(&with_probe, w, h, 256);
     let (mask, _) = sphere_pixels(&with_probe, w, h);
     let on = |x: u32, y: u32| mask[(y * w + x) as usize];
     let a = render(&with_probe, w, h);

@@ -111,13 +111,7 @@ impl ProbeShape {
                 center,
                 half_size,
                 rotation,
-            } => {
-                let q = local4(p, center, rotation);
-                let dx = Vec4::splat(half_size.x) - q.x.abs();
-                let dy = Vec4::splat(half_size.y) - q.y.abs();
-                let dz = Vec4::splat(half_size.z) - q.z.abs();
-                dx.min(dy).min(dz)
-            }
+            } => box_depth4(&local4(p, center, rotation), half_size),
             ProbeShape::Sphere { center, radius } => {
                 let oc = *p - Vec3x4::splat(center);
                 Vec4::splat(radius) - oc.dot(oc).sqrt()
@@ -150,10 +144,7 @@ impl ProbeShape {
                 let t = far(half_size.x, q.x, r.x)
                     .min(far(half_size.y, q.y, r.y))
                     .min(far(half_size.z, q.z, r.z));
-                let inside = (Vec4::splat(half_size.x) - q.x.abs())
-                    .min(Vec4::splat(half_size.y) - q.y.abs())
-                    .min(Vec4::splat(half_size.z) - q.z.abs())
-                    .cmpge(Vec4::ZERO);
+                let inside = box_depth4(&q, half_size).cmpge(Vec4::ZERO);
                 (t.max(Vec4::ZERO), inside & t.is_finite_mask())
             }
             ProbeShape::Sphere { center, radius } => {
@@ -370,6 +361,14 @@ pub fn blend_weights4(weights: &mut [Vec4]) -> Vec4 {
         *w *= scale;
     }
     Vec4::select(over, Vec4::ZERO, Vec4::ONE - sum)
+}
+
+/// How far four points in a box's frame are inside it (to the nearest face).
+#[inline(always)]
+fn box_depth4(q: &Vec3x4, half_size: Vec3) -> Vec4 {
+    (Vec4::splat(half_size.x) - q.x.abs())
+        .min(Vec4::splat(half_size.y) - q.y.abs())
+        .min(Vec4::splat(half_size.z) - q.z.abs())
 }
 
 /// Four points in a box's frame.
