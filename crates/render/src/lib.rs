@@ -1,6 +1,6 @@
 //! The reflection techniques, built on the `raster` pipeline, the `envmap` samplers and the
 //! `scene` description: lit surfaces, the skybox, env-mapped chrome and glass, and the
-//! planar-mirror algorithms, with every pass's buffers inspectable.
+//! planar-mirror algorithms, shadow maps, with every pass's buffers inspectable.
 
 mod cubemap;
 mod error;
@@ -9,6 +9,7 @@ pub mod mirrors;
 mod output;
 mod renderer;
 pub mod shaders;
+pub mod shadows;
 mod world;
 
 pub use cubemap::FACE_VIEWS;

@@ -17,6 +17,7 @@ use crate::mirrors::{
     draw_reflect_first, draw_stencil,
 };
 use crate::shaders::{Coordinates, ShaderIbl, ViewUniforms};
+use crate::shadows::ShadowMaps;
 use crate::world::{FrameContext, MirrorTransform, ObjectEnv, draw_world, lights};
 
 /// Per-frame choices; the scene's settings fill in what is `None`.
@@ -46,6 +47,9 @@ pub struct FrameOptions {
     /// Samples per pixel of the framebuffer (the scene's `msaa` by default): see
     /// [`FrameOptions::samples`] and [`FrameOptions::framebuffer`].
     pub msaa: Option<raster::SampleCount>,
+    /// Shadow maps for the lights (the scene's `shadows` setting by default): see
+    /// [`crate::shadows`].
+    pub shadows: Option<bool>,
 }
 
 impl FrameOptions {
@@ -53,6 +57,12 @@ impl FrameOptions {
     /// scene's `[settings] msaa`.
     pub fn samples(&self, settings: &scene::Settings) -> raster::SampleCount {
         self.msaa.unwrap_or(settings.msaa)
+    }
+
+    /// Whether a frame of a scene with `settings` casts shadows: these options', else the
+    /// scene's `[settings] shadows`.
+    pub fn shadows(&self, settings: &scene::Settings) -> bool {
+        self.shadows.unwrap_or(settings.shadows)
     }
 
     /// A framebuffer of `width` x `height` with [`FrameOptions::samples`] per pixel, for
@@ -141,8 +151,9 @@ pub struct Renderer<'s> {
     plans: Vec<EnvPlan>,
     /// The mirrors' polygons as triangle fans.
     mirror_meshes: Vec<Mesh>,
-    /// Dynamic cube maps rendered once (`refresh = false`), by object.
-    cached_cubes: std::sync::Mutex<Vec<Option<Arc<CubeMap>>>>,
+    /// Dynamic cube maps rendered once (`refresh = false`), by object, with whether they
+    /// were drawn with shadows.
+    cached_cubes: std::sync::Mutex<Vec<Option<(bool, Arc<CubeMap>)>>>,
     /// The environment resampled into a projection: the last one asked for.
     cached_projection: std::sync::Mutex<Option<(ProjectionKey, ObjectEnv)>>,
     /// Map files with values clamped on reading, and how many.
@@ -346,6 +357,7 @@ impl<'s> Renderer<'s> {
         camera: &Camera,
         options: &FrameOptions,
         scene_env: &ObjectEnv,
+        shadows: Option<&ShadowMaps>,
     ) -> Result<Vec<Option<ObjectEnv>>, RenderError> {
         let mut envs = Vec::with_capacity(self.plans.len());
         for (index, plan) in self.plans.iter().enumerate() {
@@ -358,7 +370,7 @@ impl<'s> Renderer<'s> {
                     Some(sphere_env(self.env.sphere_map(*size, view, *bits)?))
                 }
                 EnvPlan::DynamicCube { size, refresh } => {
-                    let cube = self.dynamic_cube(index, *size, *refresh, options)?;
+                    let cube = self.dynamic_cube(index, *size, *refresh, options, shadows)?;
                     Some(ObjectEnv {
                         env: cube,
                         coordinates: Coordinates::Direction,
@@ -376,16 +388,52 @@ impl<'s> Renderer<'s> {
         size: u32,
         refresh: bool,
         options: &FrameOptions,
+        shadows: Option<&ShadowMaps>,
     ) -> Result<Arc<CubeMap>, RenderError> {
-        if !refresh && let Some(c) = &self.cached_cubes.lock().expect("cache lock")[index] {
+        let shadowed = shadows.is_some();
+        if !refresh
+            && let Some((s, c)) = &self.cached_cubes.lock().expect("cache lock")[index]
+            && *s == shadowed
+        {
             return Ok(c.clone());
         }
         let centre = self.scene.objects[index].center();
-        let cube = Arc::new(self.bake_cube(centre, size, Some(index), options)?);
+        let cube = Arc::new(self.bake_cube_with(centre, size, Some(index), options, shadows)?);
         if !refresh {
-            self.cached_cubes.lock().expect("cache lock")[index] = Some(cube.clone());
+            self.cached_cubes.lock().expect("cache lock")[index] = Some((shadowed, cube.clone()));
         }
         Ok(cube)
+    }
+
+    /// Whether a frame shows only what its camera's frustum holds (no mirrors, no dynamic
+    /// cube maps): a directional light's map may then be fitted to the frustum.
+    fn sees_only_the_frustum(&self) -> bool {
+        self.scene.mirrors.is_empty()
+            && !self
+                .plans
+                .iter()
+                .any(|p| matches!(p, EnvPlan::DynamicCube { .. }))
+    }
+
+    /// The shadow maps of a frame seen from `camera` (with its `aspect`), `None` when shadows
+    /// are off; each map is handed to `log` as a pass. A directional light's map is fitted
+    /// to the frustum when the frame shows nothing beyond it, else to the whole scene.
+    pub fn shadow_maps(
+        &self,
+        camera: Option<(&Camera, f32)>,
+        options: &FrameOptions,
+        log: &mut PassLog<'_>,
+    ) -> Result<Option<ShadowMaps>, RenderError> {
+        if !options.shadows(&self.scene.settings) || self.scene.lights.is_empty() {
+            return Ok(None);
+        }
+        let fit = camera.filter(|_| self.sees_only_the_frustum());
+        Ok(Some(ShadowMaps::build(
+            self.scene,
+            &self.mirror_meshes,
+            fit,
+            log,
+        )?))
     }
 
     /// Renders the scene six times (90° square views along ±x, ±y, ±z) from `at` into a
@@ -397,6 +445,19 @@ impl<'s> Renderer<'s> {
         size: u32,
         hidden: Option<usize>,
         options: &FrameOptions,
+    ) -> Result<CubeMap, RenderError> {
+        let maps = self.shadow_maps(None, options, &mut PassLog::none())?;
+        self.bake_cube_with(at, size, hidden, options, maps.as_ref())
+    }
+
+    /// [`Renderer::bake_cube`] with the frame's shadow maps.
+    fn bake_cube_with(
+        &self,
+        at: Vec3,
+        size: u32,
+        hidden: Option<usize>,
+        options: &FrameOptions,
+        shadows: Option<&ShadowMaps>,
     ) -> Result<CubeMap, RenderError> {
         let mut fb = Framebuffer::new(size, size)?;
         let faces = crate::cubemap::FACE_VIEWS.map(|(forward, up)| -> Result<_, RenderError> {
@@ -416,6 +477,7 @@ impl<'s> Renderer<'s> {
                 hidden,
                 false,
                 &mut PassLog::none(),
+                Some(shadows),
             )?;
             Ok(crate::cubemap::face_from_framebuffer(&fb))
         });
@@ -432,7 +494,7 @@ impl<'s> Renderer<'s> {
         camera: &Camera,
         options: &FrameOptions,
     ) -> Result<FrameStats, RenderError> {
-        self.render_with(fb, camera, options, None, true, &mut PassLog::none())
+        self.render_with(fb, camera, options, None, true, &mut PassLog::none(), None)
     }
 
     /// [`Renderer::render`], handing the framebuffer to `on_pass` after every pass (named
@@ -444,7 +506,15 @@ impl<'s> Renderer<'s> {
         options: &FrameOptions,
         on_pass: &mut dyn FnMut(&str, &Framebuffer),
     ) -> Result<FrameStats, RenderError> {
-        self.render_with(fb, camera, options, None, true, &mut PassLog::new(on_pass))
+        self.render_with(
+            fb,
+            camera,
+            options,
+            None,
+            true,
+            &mut PassLog::new(on_pass),
+            None,
+        )
     }
 
     fn render_with(
@@ -455,10 +525,22 @@ impl<'s> Renderer<'s> {
         hidden: Option<usize>,
         dynamic: bool,
         log: &mut PassLog<'_>,
+        shadows: Option<Option<&ShadowMaps>>,
     ) -> Result<FrameStats, RenderError> {
+        let aspect = fb.width() as f32 / fb.height() as f32;
+        // The maps are drawn once a frame, before everything that is lit by them (dynamic
+        // cube maps included); a cube map's faces take the frame's.
+        let built;
+        let shadows = match shadows {
+            Some(maps) => maps,
+            None => {
+                built = self.shadow_maps(Some((camera, aspect)), options, log)?;
+                built.as_ref()
+            }
+        };
         let scene_env = self.scene_env(camera, options)?;
         let object_envs = if dynamic {
-            self.object_envs(camera, options, &scene_env)?
+            self.object_envs(camera, options, &scene_env, shadows)?
         } else {
             // Inside a cube-map bake: env-mapped objects reflect the static environment.
             self.plans
@@ -471,7 +553,6 @@ impl<'s> Renderer<'s> {
                 .collect()
         };
         let ibl = self.shader_ibl()?;
-        let aspect = fb.width() as f32 / fb.height() as f32;
         let view_proj = camera.view_projection(aspect);
         let ctx = FrameContext {
             ibl: ibl.as_deref(),
@@ -493,6 +574,7 @@ impl<'s> Renderer<'s> {
             hidden,
             ior: options.ior,
             samples: fb.samples(),
+            shadows,
         };
         let settings = &self.scene.settings;
         let algorithm = options.mirrors.unwrap_or(settings.mirrors);

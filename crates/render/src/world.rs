@@ -15,6 +15,7 @@ use crate::shaders::{
     Coordinates, EnvMappedShader, Lights, ModelUniforms, Optics, PbrShader, PerPixel, PerVertex,
     PhongShader, ShaderIbl, ShaderLight, SkyShader, ViewUniforms,
 };
+use crate::shadows::ShadowLookup;
 
 /// The environment an env-mapped object looks up in this frame.
 #[derive(Clone)]
@@ -50,6 +51,8 @@ pub struct FrameContext<'a> {
     /// The framebuffer's samples per pixel: the positions procedural patterns are evaluated
     /// at.
     pub samples: raster::SampleCount,
+    /// The lights' shadow maps (`None` when shadows are off).
+    pub shadows: Option<&'a crate::shadows::ShadowMaps>,
 }
 
 /// A world seen through mirrors: the product of their reflections and, when drawn inside a
@@ -116,6 +119,11 @@ pub(crate) fn draw_world<'a>(
 ) -> Result<(), RenderError> {
     let base_state = mesh_state(ctx, world, stencil);
     let env_from_world = Mat3::from_mat4(world.reflection).transpose();
+    // The reflected world is lit as the real one: its shadows are looked up there.
+    let shadows = ctx.shadows.filter(|m| m.any()).map(|maps| ShadowLookup {
+        maps,
+        real_from_drawn: world.reflection.inverse(),
+    });
     for (index, object) in ctx.scene.objects.iter().enumerate() {
         if ctx.hidden == Some(index) {
             continue;
@@ -137,6 +145,7 @@ pub(crate) fn draw_world<'a>(
                     lights: lights.clone(),
                     material,
                     samples: ctx.samples,
+                    shadows,
                 };
                 frame.draw(&state, shader, count, tris)?;
                 continue;
@@ -153,6 +162,7 @@ pub(crate) fn draw_world<'a>(
                     model,
                     view: ctx.view,
                     lights: lights.clone(),
+                    shadows,
                     material,
                     ibl,
                     env_from_world,

@@ -63,7 +63,7 @@ pub use environment::{
     ObjectEnvironment, Procedural, SphereMapSource, SphereMapView,
 };
 pub use error::{ErrorKind, FileOrigin, Location, MeshError, SceneError};
-pub use light::{Attenuation, Light};
+pub use light::{Attenuation, Light, ShadowFilter, ShadowSpec};
 pub use material::{
     Checker, Glass, Interfaces, Ior, Material, MirrorMaterial, MirrorShading, Pbr, Phong,
 };
@@ -88,6 +88,10 @@ pub struct Scene {
     pub environment: EnvironmentSpec,
     /// Lights for the Phong materials.
     pub lights: Vec<Light>,
+    /// Each light's shadow map in the rasterizer, by index of `lights`: `None` where the
+    /// light casts no shadow (`shadow = false`); a light past the end of this list has
+    /// [`ShadowSpec::default_for`] (see [`Scene::light_shadow`]).
+    pub light_shadows: Vec<Option<ShadowSpec>>,
     /// The objects, in file order (a glTF file gives one object per primitive).
     pub objects: Vec<Object>,
     /// The planar mirrors, in file order.
@@ -113,6 +117,15 @@ impl Scene {
             || "the default scene".to_owned(),
             |p| p.display().to_string(),
         )
+    }
+
+    /// The shadow map of light `index` (`None`: it casts none): its `shadow` key, else the
+    /// defaults for its type.
+    pub fn light_shadow(&self, index: usize) -> Option<ShadowSpec> {
+        match self.light_shadows.get(index) {
+            Some(spec) => *spec,
+            None => self.lights.get(index).map(ShadowSpec::default_for),
+        }
     }
 
     /// Total triangles over all objects.

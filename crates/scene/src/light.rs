@@ -1,5 +1,5 @@
 //! Lights for the Phong and physically based materials: directional (the sun, at infinity),
-//! point and spot lights.
+//! point and spot lights, and how each casts shadows in the rasterizer ([`ShadowSpec`]).
 
 use glam::Vec3;
 
@@ -125,6 +125,114 @@ impl Light {
             Light::Point { position, .. } | Light::Spot { position, .. } => {
                 (*position - p).length()
             }
+        }
+    }
+}
+
+/// How a shadow map is filtered when it is looked up (percentage-closer filtering, Reeves,
+/// Salesin & Cook 1987: the depth comparisons are filtered, never the depths).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ShadowFilter {
+    /// One comparison with the nearest texel: hard, aliased edges (the tracer's look).
+    Hard,
+    /// The four nearest comparisons, bilinearly weighted: what GPUs' hardware PCF gives
+    /// (`sampler2DShadow` with linear filtering).
+    Bilinear,
+    /// Nine bilinear lookups one texel apart, averaged: a 4x4-texel footprint with weights
+    /// `[1 − f, 1, 1, f]/3` along each axis (a 3-texel box convolved with the bilinear tent).
+    #[default]
+    Pcf3,
+    /// Twenty-five bilinear lookups: a 6x6-texel footprint, `[1 − f, 1, 1, 1, 1, f]/5`.
+    Pcf5,
+}
+
+impl ShadowFilter {
+    /// The width in texels of the box the bilinear lookups are averaged over (0 for the
+    /// nearest texel alone).
+    pub fn box_width(self) -> u32 {
+        match self {
+            ShadowFilter::Hard => 0,
+            ShadowFilter::Bilinear => 1,
+            ShadowFilter::Pcf3 => 3,
+            ShadowFilter::Pcf5 => 5,
+        }
+    }
+
+    /// How far (in texels) from the looked-up point the filter reads: the border a map
+    /// needs beyond what it must cover.
+    pub fn reach(self) -> u32 {
+        self.box_width().div_ceil(2) + 1
+    }
+}
+
+impl vocab::Vocabulary for ShadowFilter {
+    const CONCEPT: &'static str = "shadow filter";
+    const ALL: &'static [Self] = &[
+        ShadowFilter::Hard,
+        ShadowFilter::Bilinear,
+        ShadowFilter::Pcf3,
+        ShadowFilter::Pcf5,
+    ];
+
+    fn name(self) -> &'static str {
+        match self {
+            ShadowFilter::Hard => "hard",
+            ShadowFilter::Bilinear => "bilinear",
+            ShadowFilter::Pcf3 => "pcf3",
+            ShadowFilter::Pcf5 => "pcf5",
+        }
+    }
+
+    fn aliases(self) -> &'static [&'static str] {
+        match self {
+            ShadowFilter::Hard => &["none", "nearest"],
+            ShadowFilter::Bilinear => &["pcf", "hardware"],
+            _ => &[],
+        }
+    }
+
+    fn description(self) -> &'static str {
+        match self {
+            ShadowFilter::Hard => "the nearest texel's comparison: hard, aliased edges",
+            ShadowFilter::Bilinear => "four comparisons bilinearly weighted (hardware PCF)",
+            ShadowFilter::Pcf3 => "3x3 bilinear lookups averaged (a 4x4-texel footprint)",
+            ShadowFilter::Pcf5 => "5x5 bilinear lookups averaged (a 6x6-texel footprint)",
+        }
+    }
+}
+vocab::display_and_from_str!(ShadowFilter);
+
+/// The largest shadow map side (a directional or spot light's map; a point light's face).
+pub const MAX_SHADOW_SIZE: u32 = 8192;
+
+/// A light's shadow map in the rasterizer (`shadow = { size, bias, filter }`); the tracer
+/// casts exact shadow rays instead. Used when `[settings] shadows` (or `--shadows`) is on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowSpec {
+    /// The map's side in texels (a point light's cube: each face's).
+    pub size: u32,
+    /// The constant depth bias in texels of the map (their world size at the receiver): what
+    /// the receiver's own plane, extrapolated under each filter tap, does not cover
+    /// (curved receivers, depth rounding). 1 by default.
+    pub bias: f32,
+    /// The percentage-closer filter.
+    pub filter: ShadowFilter,
+}
+
+impl ShadowSpec {
+    /// The defaults for `light`: 2048 texels for a directional light's map (fitted to what
+    /// the camera sees), 1024 for a spot light's, 512 per face of a point light's cube;
+    /// bias 1 texel; the 3x3 bilinear filter.
+    pub fn default_for(light: &Light) -> Self {
+        let size = match light {
+            Light::Directional { .. } => 2048,
+            Light::Spot { .. } => 1024,
+            Light::Point { .. } => 512,
+        };
+        ShadowSpec {
+            size,
+            bias: 1.0,
+            filter: ShadowFilter::default(),
         }
     }
 }

@@ -64,8 +64,15 @@ impl<'a> PassLog<'a> {
     /// Ends a pass: when recording, executes what the frame holds and hands it over, named
     /// `NN-name` with anything but letters, digits and `-` turned into `-` (file-name safe).
     pub(crate) fn pass(&mut self, frame: &mut Frame<'_>, name: &str) {
-        if let Some(sink) = self.sink.as_mut() {
+        if self.sink.is_some() {
             frame.flush();
+            self.framebuffer(name, frame.framebuffer());
+        }
+    }
+
+    /// Hands over a framebuffer drawn outside the frame (a shadow map) as the next pass.
+    pub(crate) fn framebuffer(&mut self, name: &str, fb: &Framebuffer) {
+        if let Some(sink) = self.sink.as_mut() {
             self.count += 1;
             let safe: String = name
                 .chars()
@@ -77,7 +84,7 @@ impl<'a> PassLog<'a> {
                     }
                 })
                 .collect();
-            sink(&format!("{:02}-{safe}", self.count), frame.framebuffer());
+            sink(&format!("{:02}-{safe}", self.count), fb);
         }
     }
 }

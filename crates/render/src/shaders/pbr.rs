@@ -32,6 +32,7 @@ use scene::texture::{TexCoords, TexCoords4};
 use scene::{Mesh, Pbr};
 
 use super::{Lights, ModelUniforms, ViewUniforms};
+use crate::shadows::ShadowLookup;
 
 /// An environment's image-based lighting as the shader reads it: the prefiltered chain as
 /// one mipmapped cube map, the irradiance's SH, the DFG table, and the environment's
@@ -78,6 +79,9 @@ pub struct PbrShader<'a> {
     pub view: ViewUniforms,
     /// Lights in the coordinates of the world being drawn.
     pub lights: Lights,
+    /// The lights' shadow maps, when shadows are on: they scale the lights' direct terms
+    /// only (the image-based lighting is the environment's, unshadowed).
+    pub shadows: Option<ShadowLookup<'a>>,
     /// The material.
     pub material: &'a Pbr,
     /// The environment's lighting.
@@ -188,6 +192,9 @@ impl PbrShader<'_> {
             [Vec3::ZERO; 4]
         };
         let scale = ibl.scale;
+        // The quad's triangle: its edges are the lanes' differences (receiver plane of the
+        // shadow lookups).
+        let (e1, e2) = (pa[1] - pa[0], pa[2] - pa[0]);
         std::array::from_fn(|i| {
             let q = &points[i];
             let sample = &q.sample;
@@ -213,9 +220,15 @@ impl PbrShader<'_> {
             }
             // Occlusion darkens the environment's light, not the lights' (glTF 2.0 §3.9.3).
             let mut c = q.emissive + (e * ec * Vec3::from(prefiltered[i]) + diffuse) * q.occlusion;
-            for light in self.lights.iter() {
+            for (index, light) in self.lights.iter().enumerate() {
                 let (l, lc) = light.incident(pa[i]);
                 let (fd, fs) = sample.brdf_cos(n, v, l);
+                let lc = match &self.shadows {
+                    Some(s) if s.casts(index) && n.dot(l) > 0.0 => {
+                        lc * s.visibility(index, pa[i], e1, e2, n)
+                    }
+                    _ => lc,
+                };
                 c += lc * (fd + fs * ec);
             }
             Vec3A::from(c)

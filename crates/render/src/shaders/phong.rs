@@ -6,6 +6,7 @@ use raster::{ClipVertex, Fragment, Quad, Shader};
 use scene::{Mesh, Phong};
 
 use super::{Lights, ModelUniforms, ViewUniforms};
+use crate::shadows::ShadowLookup;
 
 /// Phong-lit mesh: `kd (ambient + Σ c max(N·L, 0)) + ks Σ c max(R·V, 0)^n`, with
 /// `R = reflect(−L, N)` and no specular where `N·L <= 0` (docs/bench-scenes.md, "Phong").
@@ -23,6 +24,9 @@ pub struct PhongShader<'a> {
     /// The framebuffer's samples per pixel: a checker is evaluated at each sample's
     /// position and averaged.
     pub samples: raster::SampleCount,
+    /// The lights' shadow maps, when shadows are on: each light's colour is scaled by how
+    /// much of it reaches the point (diffuse and specular alike, as a shadow ray cuts both).
+    pub shadows: Option<ShadowLookup<'a>>,
 }
 
 impl Shader for PhongShader<'_> {
@@ -49,10 +53,14 @@ impl Shader for PhongShader<'_> {
         let kd = m.diffuse_at(object);
         let mut diffuse = Vec3::splat(m.ambient);
         let mut specular = Vec3::ZERO;
-        for light in self.lights.iter() {
+        for (index, light) in self.lights.iter().enumerate() {
             let (l, c) = light.incident(p);
             let ndl = n.dot(l);
             if ndl > 0.0 {
+                let c = match &self.shadows {
+                    Some(s) if s.casts(index) => c * s.visibility(index, p, f.ddx.0, f.ddy.0, n),
+                    _ => c,
+                };
                 diffuse += c * ndl;
                 // reflect(−L, N) = −L + 2(N·L)N
                 let r = 2.0 * ndl * n - l;
@@ -96,13 +104,17 @@ impl Shader for PhongShader<'_> {
         };
         let mut diffuse = Vec3x4::splat(Vec3::splat(m.ambient));
         let mut specular = Vec3x4::splat(Vec3::ZERO);
-        for light in self.lights.iter() {
+        for (index, light) in self.lights.iter().enumerate() {
             let (l, c) = light.incident4(&p);
             let ndl = n.dot(l);
             let lit = ndl.cmpgt(Vec4::ZERO);
             if !lit.any() {
                 continue;
             }
+            let c = match &self.shadows {
+                Some(s) if s.casts(index) => c.scale(shadow4(s, index, &p, &n, lit, quad.mask)),
+                _ => c,
+            };
             diffuse = Vec3x4::select(lit, diffuse.mix(Vec4::ONE, c, ndl), diffuse);
             // reflect(−L, N) = −L + 2(N·L)N
             let r = n.scale(2.0 * ndl) - l;
@@ -120,4 +132,27 @@ impl Shader for PhongShader<'_> {
         }
         quad.mask
     }
+}
+
+/// How much of light `index` reaches the four points `p` of a quad (one triangle: its
+/// edges are the lanes' differences), looked up where `lit` and `mask` say it matters.
+#[inline]
+pub(crate) fn shadow4(
+    s: &ShadowLookup<'_>,
+    index: usize,
+    p: &Vec3x4,
+    n: &Vec3x4,
+    lit: glam::BVec4A,
+    mask: u8,
+) -> Vec4 {
+    let (pa, na) = (p.to_array(), n.to_array());
+    let (e1, e2) = (pa[1] - pa[0], pa[2] - pa[0]);
+    let lit = lit.bitmask() as u8 & mask;
+    Vec4::from_array(std::array::from_fn(|i| {
+        if lit & (1 << i) != 0 {
+            s.visibility(index, pa[i], e1, e2, na[i])
+        } else {
+            1.0
+        }
+    }))
 }

@@ -3,11 +3,50 @@
 use glam::Vec3;
 
 use super::read_name;
-use super::reader::{Result, Table};
-use crate::light::{Attenuation, Light};
+use super::reader::{Result, Table, Value};
+use crate::light::{Attenuation, Light, MAX_SHADOW_SIZE, ShadowSpec};
 
-/// One `[[light]]` table.
-pub(super) fn read(t: &Table) -> Result<Light> {
+/// One `[[light]]` table: the light and its shadow map (`None`: `shadow = false`).
+pub(super) fn read(t: &Table) -> Result<(Light, Option<ShadowSpec>)> {
+    let mut shadow = None;
+    let light = read_light(t, &mut shadow)?;
+    let spec = match shadow {
+        None => Some(ShadowSpec::default_for(&light)),
+        Some(v) => read_shadow(&v, &light)?,
+    };
+    Ok((light, spec))
+}
+
+/// `shadow = true | false | { size, bias, filter }` (each key optional).
+fn read_shadow(v: &Value, light: &Light) -> Result<Option<ShadowSpec>> {
+    let default = ShadowSpec::default_for(light);
+    if !v.is_table() {
+        return Ok(v.bool()?.then_some(default));
+    }
+    let t = v.table()?;
+    // A point light's six faces: 4096² each is already 400 MB of depth.
+    let max = match light {
+        Light::Point { .. } => MAX_SHADOW_SIZE / 2,
+        _ => MAX_SHADOW_SIZE,
+    };
+    let spec = ShadowSpec {
+        size: t.opt("size", default.size, |v| v.u32_in(16, max))?,
+        bias: t.opt("bias", default.bias, |v| {
+            v.f32_where(
+                |b| (0.0..=100.0).contains(&b),
+                "a depth bias in texels of the map, from 0 to 100",
+            )
+        })?,
+        filter: t.opt("filter", default.filter, Value::vocab)?,
+    };
+    t.finish()?;
+    Ok(Some(spec))
+}
+
+/// The light itself.
+/// The light itself; `shadow` receives its `shadow` key (taken last, before the table is
+/// finished, so that messages list it after the light's own keys).
+fn read_light<'a, 's>(t: &Table<'a, 's>, shadow: &mut Option<Value<'a, 's>>) -> Result<Light> {
     // Lights have no name of their own; it is checked, and names the table in messages.
     read_name(t, String::new)?;
     let kind = t
@@ -26,6 +65,7 @@ pub(super) fn read(t: &Table) -> Result<Light> {
             Some("the direction TOWARD the light, [x, y, z]"),
         );
         let color = read_color(t)?;
+        *shadow = t.get("shadow");
         t.finish_kind("a directional light")?;
         Ok(Light::Directional {
             direction: direction.get()?.direction()?,
@@ -36,6 +76,7 @@ pub(super) fn read(t: &Table) -> Result<Light> {
         let color = read_color(t)?;
         let attenuation = read_attenuation(t)?;
         if kind == "point" {
+            *shadow = t.get("shadow");
             t.finish_kind("a point light")?;
             return Ok(Light::Point {
                 position: position.get()?.vec3()?,
@@ -68,6 +109,7 @@ pub(super) fn read(t: &Table) -> Result<Light> {
                 &format!("less than outer_angle ({outer}): the light fades between the two"),
             ));
         }
+        *shadow = t.get("shadow");
         t.finish_kind("a spot light")?;
         let position = position.get()?.vec3()?;
         let target_value = target.get()?;

@@ -99,7 +99,12 @@ pub fn parse(text: &str, name: &str, base_dir: &Path) -> std::result::Result<Sce
         Some(v) => settings::read(&single_table(&v, "[settings]")?)?,
         None => Settings::default(),
     };
-    let lights = lights.iter().map(light::read).collect::<Result<Vec<_>>>()?;
+    let (lights, light_shadows) = lights
+        .iter()
+        .map(light::read)
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .unzip();
     let mut loader = object::Loader::new(&camera);
     let mut objects_out = Vec::new();
     for (i, t) in objects.iter().enumerate() {
@@ -115,6 +120,7 @@ pub fn parse(text: &str, name: &str, base_dir: &Path) -> std::result::Result<Sce
         camera,
         environment,
         lights,
+        light_shadows,
         objects: objects_out,
         mirrors,
         settings,

@@ -1,0 +1,654 @@
+//! Shadow maps (Williams 1978, "Casting curved shadows on curved surfaces"): each light's
+//! view of the scene's depth, drawn with the rasterizer, and the lookup that tells a lit
+//! shader how much of a light reaches a point.
+//!
+//! - **Directional**: one orthographic map along the light, fitted to what the frame can
+//!   show ([`fit_directional`]): in the light's frame, the box of the scene's world bounds
+//!   intersected with the camera frustum's bounds (the whole scene when the frame also shows
+//!   reflected worlds or dynamic cube maps, which see beyond the frustum), its depth range
+//!   the whole scene's, so that occluders outside the view still cast into it; the window is
+//!   snapped to whole texels so a moving camera does not make its edges crawl.
+//! - **Spot**: one perspective map from the light along its axis, its field of view the
+//!   outer cone's (plus the filter's border); a cone wider than 60° (a single perspective map
+//!   would stretch) is drawn as a point light's cube.
+//! - **Point**: a depth cube, the six 90° views of [`crate::FACE_VIEWS`] (the cube-map
+//!   generation of `Renderer::bake_cube`, applied to depth). Each face is drawn with a border
+//!   of as many texels as the filter reaches (its field of view widened to match), and a
+//!   point is looked up in the face of its direction's major axis (the cube-map
+//!   convention's table), so the filter's taps never leave the face: no seams.
+//!
+//! Depth is drawn by the rasterizer (a depth-only draw, no culling: shadow rays in the
+//! tracer are blocked by either side of anything, mirrors included) and read back as the
+//! framebuffer's NDC depth.
+//!
+//! **Bias** — receiver plane depth bias (Isidoro 2006, "Shadow Mapping: GPU-based Tips and
+//! Techniques", GDC; the slope-scaled bias of `glPolygonOffset` made exact per tap): the
+//! receiver is the plane of the triangle being shaded (its face normal, from the screen
+//! derivatives of the world position), and each filter tap compares the map's texel with
+//! the depth that plane has *under that texel's centre*. NDC depth is linear in the map's
+//! coordinates for orthographic and perspective projections alike, so with the plane
+//! `P = (n, −n·p)` and `Q = (M⁻¹)ᵀ P` (`M` the light's world-to-clip matrix) the plane's
+//! depth is `d(x, y) = −(Qx·x + Qy·y + Qw)/Qz`, exact for a flat receiver at any slope: no
+//! acne on a plane at grazing light, and no bias that grows with the slope to push shadows
+//! away from their casters (peter-panning). The slope is clamped at 16 (86°), where the
+//! light is almost gone (`N·L < 0.07`). What the plane does not cover — curved receivers,
+//! the rounding of depths — the constant `bias` covers, in texels of the map (their world
+//! size at the receiver, along the light's axis): 1 by default. A normal offset (moving the
+//! lookup off the surface) was not used: it moves the shadow's edges by the offset too and
+//! it is only an approximation of what the receiver plane gives exactly.
+//!
+//! **Filter** — percentage-closer filtering (Reeves, Salesin & Cook 1987) with the box of
+//! bilinear comparisons ([`ShadowFilter`]): the default `pcf3` averages nine bilinearly
+//! weighted lookups one texel apart, i.e. the texels of a 4x4 footprint with the separable
+//! weights `[1 − f, 1, 1, f]/3` (`f` the lookup's fraction). Bilinear weighting makes the
+//! result continuous as the point moves (a plain 3x3 of nearest comparisons steps by 1/9 per
+//! texel crossed), and 3 texels of blur is what it takes to hide a 2048-texel map's stairs
+//! at 1280x720 while costing 16 comparisons, what GPUs' hardware PCF (2x2 bilinear per fetch)
+//! does in 4 fetches with `textureGather`.
+
+use glam::{Mat3, Mat4, Vec3, Vec4};
+use raster::{
+    ClipVertex, ColorMask, CullMode, DepthState, DrawState, Fragment, Frame, Framebuffer, Shader,
+};
+use scene::mesh::Aabb;
+use scene::{Camera, Light, Mesh, Scene, ShadowSpec};
+
+use crate::RenderError;
+use crate::mirrors::PassLog;
+
+/// The steepest receiver slope (depth change per unit across the light) the receiver-plane
+/// bias extrapolates: tan 86.4°.
+const MAX_SLOPE: f32 = 16.0;
+
+/// A spot light whose outer cone is wider than this (degrees) casts through a cube.
+const MAX_SPOT_MAP_ANGLE: f32 = 60.0;
+
+/// One depth view of a light: its matrices and the depths drawn.
+#[derive(Clone, Debug)]
+pub struct DepthView {
+    /// World to the light's clip space.
+    pub view_proj: Mat4,
+    /// `(M⁻¹)ᵀ`: takes a world plane to the light's clip space (the receiver plane).
+    plane_to_clip: Mat4,
+    /// Side in texels (a cube face's, its border included).
+    pub size: u32,
+    /// NDC depth per texel, row-major, row 0 at the top (NDC y = +1).
+    pub depth: Vec<f32>,
+    /// The projection: orthographic or perspective with its clip planes.
+    projection: ViewProjection,
+}
+
+/// How a view projects, for the bias's world-to-depth scale.
+#[derive(Clone, Copy, Debug)]
+enum ViewProjection {
+    /// Orthographic: one texel is `texel` world units; depth is linear over `range`.
+    Ortho { texel: f32, range: f32 },
+    /// Perspective: `tan_half` of the field of view, the near and far planes.
+    Perspective { tan_half: f32, near: f32, far: f32 },
+}
+
+impl DepthView {
+    fn new(view_proj: Mat4, size: u32, projection: ViewProjection) -> Self {
+        DepthView {
+            view_proj,
+            plane_to_clip: view_proj.inverse().transpose(),
+            size,
+            depth: Vec::new(),
+            projection,
+        }
+    }
+
+    /// The NDC depth one texel's world size along the light's axis makes at NDC depth `d`:
+    /// the unit of the bias and of the slope clamp.
+    #[inline]
+    fn texel_depth(&self, d: f32) -> f32 {
+        match self.projection {
+            ViewProjection::Ortho { texel, range } => texel / range,
+            ViewProjection::Perspective {
+                tan_half,
+                near,
+                far,
+            } => {
+                // glam's right-handed directx perspective: d = far/(far − near) − near·far/((far − near) Z),
+                // so Z = near·far/(far − d (far − near)) and ∂d/∂Z = near·far/((far − near) Z²);
+                // a texel is 2 Z tan_half / size wide at Z.
+                let z = near * far / (far - d * (far - near)).max(1e-20);
+                2.0 * tan_half / self.size as f32 * near * far / ((far - near) * z)
+            }
+        }
+    }
+
+    /// How much of the light reaches world point `p` on a receiver with face normal `n`
+    /// (any sign): 1 lit, 0 in shadow, between on a filtered edge.
+    #[inline]
+    fn visibility(&self, p: Vec3, n: Vec3, spec: &ShadowSpec) -> f32 {
+        let clip = self.view_proj * p.extend(1.0);
+        if clip.w <= 0.0 {
+            return 1.0;
+        }
+        let ndc = clip.truncate() / clip.w;
+        if !(0.0..=1.0).contains(&ndc.z) {
+            // Outside the depth range nothing was drawn in front of it.
+            return 1.0;
+        }
+        let size = self.size as f32;
+        // Map coordinates in texels: x right, y down (row 0 is NDC y = +1).
+        let u = (ndc.x + 1.0) * 0.5 * size;
+        let v = (1.0 - ndc.y) * 0.5 * size;
+        if !(0.0..size).contains(&u) || !(0.0..size).contains(&v) {
+            return 1.0;
+        }
+        let unit = self.texel_depth(ndc.z);
+        // The receiver's plane in clip space, its depth's slope per texel (y flips).
+        let q = self.plane_to_clip * n.extend(-n.dot(p));
+        let max = MAX_SLOPE * unit;
+        let (gx, gy) = if q.z.abs() > 1e-30 {
+            let per_texel = 2.0 / size;
+            (
+                (-q.x / q.z * per_texel).clamp(-max, max),
+                (q.y / q.z * per_texel).clamp(-max, max),
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        let receiver = ndc.z - spec.bias * unit;
+        let n_side = self.size as i32;
+        let lit_at = |i: i32, j: i32| -> f32 {
+            if i < 0 || j < 0 || i >= n_side || j >= n_side {
+                return 1.0;
+            }
+            let stored = self.depth[(j * n_side + i) as usize];
+            let d = receiver + gx * (i as f32 + 0.5 - u) + gy * (j as f32 + 0.5 - v);
+            if stored >= d { 1.0 } else { 0.0 }
+        };
+        let w = spec.filter.box_width() as i32;
+        if w == 0 {
+            return lit_at(u as i32, v as i32);
+        }
+        // Texels base − (w − 1)/2 ..= base + (w + 1)/2 along each axis, weights
+        // [1 − f, 1, …, 1, f]/w: the box of w bilinear lookups one texel apart.
+        let (bu, bv) = ((u - 0.5).floor(), (v - 0.5).floor());
+        let (fu, fv) = (u - 0.5 - bu, v - 0.5 - bv);
+        let weight = |k: i32, f: f32| -> f32 {
+            if k == 0 {
+                1.0 - f
+            } else if k == w {
+                f
+            } else {
+                1.0
+            }
+        };
+        let (i0, j0) = (bu as i32 - (w - 1) / 2, bv as i32 - (w - 1) / 2);
+        let mut sum = 0.0;
+        for b in 0..=w {
+            let wy = weight(b, fv);
+            let mut row = 0.0;
+            for a in 0..=w {
+                row += weight(a, fu) * lit_at(i0 + a, j0 + b);
+            }
+            sum += wy * row;
+        }
+        sum / (w * w) as f32
+    }
+}
+
+/// One light's shadow map.
+#[derive(Clone, Debug)]
+pub enum LightMap {
+    /// One view (a directional or spot light).
+    Single(DepthView),
+    /// Six views from `position` in the order of [`crate::FACE_VIEWS`] (a point light, a
+    /// wide spot light).
+    Cube {
+        /// Where the light is.
+        position: Vec3,
+        /// The faces.
+        faces: Box<[DepthView; 6]>,
+    },
+}
+
+/// The shadow maps of a frame, by light (`None` for a light that casts none).
+#[derive(Clone, Debug, Default)]
+pub struct ShadowMaps {
+    /// Each light's map and its settings.
+    pub lights: Vec<Option<(LightMap, ShadowSpec)>>,
+}
+
+/// The cube face a direction falls in: the major axis (ties z over y over x, the cube-map
+/// convention), in the order +X −X +Y −Y +Z −Z.
+#[inline]
+fn cube_face(d: Vec3) -> usize {
+    let a = d.abs();
+    if a.z >= a.x && a.z >= a.y {
+        if d.z >= 0.0 { 4 } else { 5 }
+    } else if a.y >= a.x {
+        if d.y >= 0.0 { 2 } else { 3 }
+    } else if d.x >= 0.0 {
+        0
+    } else {
+        1
+    }
+}
+
+impl ShadowMaps {
+    /// How much of light `index` reaches real-world point `p` on a receiver of face normal
+    /// `n`: 1 where the light has no map.
+    #[inline]
+    pub fn visibility(&self, index: usize, p: Vec3, n: Vec3) -> f32 {
+        match self.lights.get(index) {
+            Some(Some((LightMap::Single(view), spec))) => view.visibility(p, n, spec),
+            Some(Some((LightMap::Cube { position, faces }, spec))) => {
+                faces[cube_face(p - *position)].visibility(p, n, spec)
+            }
+            _ => 1.0,
+        }
+    }
+
+    /// Whether any light has a map.
+    pub fn any(&self) -> bool {
+        self.lights.iter().any(Option::is_some)
+    }
+
+    /// The world size of one texel of light `index`'s map at `p` (across the light): what
+    /// "within a texel" means for its shadows. `None` without a map.
+    pub fn texel_size(&self, index: usize, p: Vec3) -> Option<f32> {
+        let (map, _) = self.lights.get(index)?.as_ref()?;
+        let view = match map {
+            LightMap::Single(v) => v,
+            LightMap::Cube { position, faces } => &faces[cube_face(p - *position)],
+        };
+        Some(match view.projection {
+            ViewProjection::Ortho { texel, .. } => texel,
+            ViewProjection::Perspective { tan_half, .. } => {
+                let clip = view.view_proj * p.extend(1.0);
+                2.0 * clip.w * tan_half / view.size as f32
+            }
+        })
+    }
+
+    /// Bytes the maps of `scene` take while a frame is drawn: each view's depths and the
+    /// one-sample framebuffer it is drawn in (the largest, drawn one after another).
+    pub fn estimate_bytes(scene: &Scene) -> u64 {
+        let (mut depths, mut largest) = (0u64, 0u32);
+        for (i, light) in scene.lights.iter().enumerate() {
+            let Some(spec) = scene.light_shadow(i) else {
+                continue;
+            };
+            let (side, views) = view_layout(light, &spec);
+            depths += u64::from(views) * u64::from(side) * u64::from(side) * 4;
+            largest = largest.max(side);
+        }
+        if largest == 0 {
+            return 0;
+        }
+        depths + raster::framebuffer_bytes(largest, largest, raster::SampleCount::X1)
+    }
+
+    /// Draws the maps of `scene`'s lights with `mirrors` (the mirrors' polygons, which block
+    /// light as the tracer's shadow rays find), fitted to `view` (the camera and its aspect
+    /// ratio) or, with `None`, to the whole scene. Each map is handed to `log` as a pass
+    /// (`shadow-lightN`, a point light's faces `shadow-lightN-px` …).
+    pub fn build(
+        scene: &Scene,
+        mirrors: &[Mesh],
+        view: Option<(&Camera, f32)>,
+        log: &mut PassLog<'_>,
+    ) -> Result<Self, RenderError> {
+        let bounds = scene_bounds(scene, mirrors);
+        let mut lights = Vec::with_capacity(scene.lights.len());
+        for (index, light) in scene.lights.iter().enumerate() {
+            let (Some(spec), Some(bounds)) = (scene.light_shadow(index), bounds) else {
+                lights.push(None);
+                continue;
+            };
+            let reach = spec.filter.reach();
+            let map = match *light {
+                Light::Directional { direction, .. } => {
+                    let mut v = fit_directional(direction, &bounds, view, spec.size, reach);
+                    draw_depth(scene, mirrors, &mut v, log, &format!("shadow-light{index}"))?;
+                    LightMap::Single(v)
+                }
+                Light::Spot {
+                    position,
+                    axis,
+                    cos_outer,
+                    ..
+                } if cos_outer.acos().to_degrees() <= MAX_SPOT_MAP_ANGLE => {
+                    let tan_half =
+                        cos_outer.acos().tan() * spec.size as f32 / (spec.size - 2 * reach) as f32;
+                    let mut v = perspective_view(
+                        position,
+                        axis,
+                        up_for(axis),
+                        tan_half,
+                        spec.size,
+                        &bounds,
+                    );
+                    draw_depth(scene, mirrors, &mut v, log, &format!("shadow-light{index}"))?;
+                    LightMap::Single(v)
+                }
+                Light::Point { position, .. } | Light::Spot { position, .. } => {
+                    // The face's `size` texels span 90°; `reach` more on each side.
+                    let side = spec.size + 2 * reach;
+                    let tan_half = side as f32 / spec.size as f32;
+                    const NAMES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
+                    let mut faces = Vec::with_capacity(6);
+                    for (k, (forward, up)) in crate::FACE_VIEWS.iter().enumerate() {
+                        let mut v =
+                            perspective_view(position, *forward, *up, tan_half, side, &bounds);
+                        let name = format!("shadow-light{index}-{}", NAMES[k]);
+                        draw_depth(scene, mirrors, &mut v, log, &name)?;
+                        faces.push(v);
+                    }
+                    let faces: [DepthView; 6] = faces.try_into().expect("six faces");
+                    LightMap::Cube {
+                        position,
+                        faces: Box::new(faces),
+                    }
+                }
+            };
+            lights.push(Some((map, spec)));
+        }
+        Ok(ShadowMaps { lights })
+    }
+}
+
+/// The side of each view and how many views a light's map has.
+fn view_layout(light: &Light, spec: &ShadowSpec) -> (u32, u32) {
+    let cube = match light {
+        Light::Directional { .. } => false,
+        Light::Spot { cos_outer, .. } => cos_outer.acos().to_degrees() > MAX_SPOT_MAP_ANGLE,
+        Light::Point { .. } => true,
+    };
+    if cube {
+        (spec.size + 2 * spec.filter.reach(), 6)
+    } else {
+        (spec.size, 1)
+    }
+}
+
+/// The box around everything that casts shadows: the objects and the mirrors.
+fn scene_bounds(scene: &Scene, mirrors: &[Mesh]) -> Option<Aabb> {
+    let mut min = Vec3::splat(f32::INFINITY);
+    let mut max = Vec3::splat(f32::NEG_INFINITY);
+    for o in &scene.objects {
+        let b = o.world_bounds();
+        min = min.min(b.min);
+        max = max.max(b.max);
+    }
+    for p in mirrors.iter().flat_map(|m| m.positions.iter()) {
+        min = min.min(*p);
+        max = max.max(*p);
+    }
+    (min.cmple(max).all() && min.is_finite() && max.is_finite()).then_some(Aabb { min, max })
+}
+
+/// An up vector not parallel to `forward`.
+fn up_for(forward: Vec3) -> Vec3 {
+    if forward.y.abs() < 0.99 {
+        Vec3::Y
+    } else {
+        Vec3::Z
+    }
+}
+
+fn corners(b: &Aabb) -> [Vec3; 8] {
+    std::array::from_fn(|i| {
+        Vec3::new(
+            if i & 1 == 0 { b.min.x } else { b.max.x },
+            if i & 2 == 0 { b.min.y } else { b.max.y },
+            if i & 4 == 0 { b.min.z } else { b.max.z },
+        )
+    })
+}
+
+/// A perspective view from `eye` along `forward` with `tan_half` of its (square) field of
+/// view, its depth range covering `bounds`.
+fn perspective_view(
+    eye: Vec3,
+    forward: Vec3,
+    up: Vec3,
+    tan_half: f32,
+    size: u32,
+    bounds: &Aabb,
+) -> DepthView {
+    let far_point = corners(bounds)
+        .iter()
+        .map(|c| (*c - eye).length())
+        .fold(0.0f32, f32::max);
+    let far = (far_point * 1.01).max(1e-3);
+    // The nearest occluder is at least the distance to the box (0 inside it); a near plane
+    // a thousandth of the far keeps 24 bits of NDC depth ample at the far end.
+    let outside = (eye - eye.clamp(bounds.min, bounds.max)).length();
+    let near = (outside * 0.9).max(far * 1e-3);
+    let view = glam::camera::rh::view::look_at_mat4(eye, eye + forward, up);
+    let proj = glam::camera::rh::proj::directx::perspective(2.0 * tan_half.atan(), 1.0, near, far);
+    DepthView::new(
+        proj * view,
+        size,
+        ViewProjection::Perspective {
+            tan_half,
+            near,
+            far,
+        },
+    )
+}
+
+/// The orthographic view of a directional light (`toward` the light) fitted to what the
+/// frame shows (see the module documentation), `reach` texels of border for the filter.
+pub fn fit_directional(
+    toward: Vec3,
+    bounds: &Aabb,
+    view: Option<(&Camera, f32)>,
+    size: u32,
+    reach: u32,
+) -> DepthView {
+    let dir = toward.normalize_or(Vec3::Y);
+    let light_view = glam::camera::rh::view::look_at_mat4(Vec3::ZERO, -dir, up_for(dir));
+    // The receivers: the scene's box, cut to the frustum's box when given.
+    let mut receivers = *bounds;
+    if let Some((camera, aspect)) = view {
+        let inv = camera.view_projection(aspect).inverse();
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for i in 0..8 {
+            let ndc = Vec3::new(
+                if i & 1 == 0 { -1.0 } else { 1.0 },
+                if i & 2 == 0 { -1.0 } else { 1.0 },
+                if i & 4 == 0 { 0.0 } else { 1.0 },
+            );
+            let p = inv.project_point3(ndc);
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        let (min, max) = (receivers.min.max(lo), receivers.max.min(hi));
+        if min.cmple(max).all() {
+            receivers = Aabb { min, max };
+        }
+    }
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for c in corners(&receivers) {
+        let q = light_view.transform_point3(c);
+        lo = lo.min(q);
+        hi = hi.max(q);
+    }
+    // Depth: the whole scene (view space looks down −z).
+    let (mut zlo, mut zhi) = (f32::INFINITY, f32::NEG_INFINITY);
+    for c in corners(bounds) {
+        let z = light_view.transform_point3(c).z;
+        zlo = zlo.min(z);
+        zhi = zhi.max(z);
+    }
+    let margin = 0.01 * (zhi - zlo) + 1e-3;
+    let (near, far) = (-zhi - margin, -zlo + margin);
+    // Square texels over the larger side, `reach` of them outside the receivers.
+    let extent = (hi.x - lo.x).max(hi.y - lo.y).max(1e-4);
+    let texel = extent / (size - 2 * reach) as f32;
+    let half = 0.5 * texel * size as f32;
+    // The window's centre on the texel grid: a camera moving by less than a texel moves no
+    // edge.
+    let snap = |c: f32| (c / texel).round() * texel;
+    let (cx, cy) = (snap(0.5 * (lo.x + hi.x)), snap(0.5 * (lo.y + hi.y)));
+    let proj = glam::camera::rh::proj::directx::orthographic(
+        cx - half,
+        cx + half,
+        cy - half,
+        cy + half,
+        near,
+        far,
+    );
+    DepthView::new(
+        proj * light_view,
+        size,
+        ViewProjection::Ortho {
+            texel,
+            range: far - near,
+        },
+    )
+}
+
+/// Depth only: world positions through the light's matrix, nothing written but depth.
+struct DepthShader<'a> {
+    positions: &'a [Vec3],
+    clip_from_object: Mat4,
+}
+
+impl Shader for DepthShader<'_> {
+    type Varyings = ();
+
+    #[inline]
+    fn vertex(&self, i: u32) -> ClipVertex<()> {
+        ClipVertex {
+            position: self.clip_from_object * self.positions[i as usize].extend(1.0),
+            varyings: (),
+        }
+    }
+
+    #[inline]
+    fn fragment(&self, _: &Fragment<()>) -> Option<Vec4> {
+        Some(Vec4::ZERO)
+    }
+}
+
+/// Draws the scene's depth into `view` and logs it as pass `name`.
+fn draw_depth(
+    scene: &Scene,
+    mirrors: &[Mesh],
+    view: &mut DepthView,
+    log: &mut PassLog<'_>,
+    name: &str,
+) -> Result<(), RenderError> {
+    let mut fb = Framebuffer::new(view.size, view.size)?;
+    let state = DrawState {
+        depth: DepthState::LESS,
+        color_mask: ColorMask::NONE,
+        cull: CullMode::None,
+        ..DrawState::default()
+    };
+    {
+        let mut frame = Frame::new(&mut fb);
+        frame.clear(Some(Vec4::ZERO), Some(1.0), Some(0));
+        for o in &scene.objects {
+            let shader = DepthShader {
+                positions: &o.mesh.positions,
+                clip_from_object: view.view_proj * o.transform,
+            };
+            frame.draw(
+                &state,
+                shader,
+                o.mesh.positions.len() as u32,
+                &o.mesh.triangles,
+            )?;
+        }
+        for m in mirrors {
+            let shader = DepthShader {
+                positions: &m.positions,
+                clip_from_object: view.view_proj,
+            };
+            frame.draw(&state, shader, m.positions.len() as u32, &m.triangles)?;
+        }
+        frame.finish();
+    }
+    log.framebuffer(name, &fb);
+    view.depth = fb.depth_buffer();
+    Ok(())
+}
+
+/// What a lit shader needs to look its lights' shadows up: the maps, and the way back from
+/// the world being drawn to the real one (a point drawn at `X·p` in a reflected world is the
+/// real point `p`, lit as it is there).
+#[derive(Clone, Copy)]
+pub struct ShadowLookup<'a> {
+    /// The frame's maps.
+    pub maps: &'a ShadowMaps,
+    /// `X⁻¹`: drawn world to real world.
+    pub real_from_drawn: Mat4,
+}
+
+impl ShadowLookup<'_> {
+    /// How much of light `index` reaches the drawn point `p` of a triangle whose edges
+    /// (drawn world) include `e1` and `e2` (the screen derivatives of the position), `n` its
+    /// shading normal, used where the edges are degenerate.
+    #[inline]
+    pub fn visibility(&self, index: usize, p: Vec3, e1: Vec3, e2: Vec3, n: Vec3) -> f32 {
+        let face = e1.cross(e2);
+        let face = if face.length_squared() > 1e-24 {
+            face
+        } else {
+            n
+        };
+        let real = self.real_from_drawn.transform_point3(p);
+        let normal = Mat3::from_mat4(self.real_from_drawn) * face;
+        self.maps.visibility(index, real, normal)
+    }
+
+    /// Whether light `index` has a map (when not, its light is not looked up).
+    #[inline]
+    pub fn casts(&self, index: usize) -> bool {
+        matches!(self.maps.lights.get(index), Some(Some(_)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use scene::ShadowFilter;
+
+    #[test]
+    fn faces_follow_the_cube_convention() {
+        assert_eq!(cube_face(Vec3::new(0.3, 0.2, 0.8)), 4);
+        assert_eq!(cube_face(Vec3::new(-0.9, 0.2, 0.1)), 1);
+        assert_eq!(cube_face(Vec3::new(0.1, -0.9, 0.1)), 3);
+        // Ties: z over y over x.
+        assert_eq!(cube_face(Vec3::new(1.0, 1.0, 1.0)), 4);
+        assert_eq!(cube_face(Vec3::new(1.0, 1.0, 0.0)), 2);
+        // Each face's view looks along its axis.
+        for (k, (forward, _)) in crate::FACE_VIEWS.iter().enumerate() {
+            assert_eq!(cube_face(*forward), k);
+        }
+    }
+
+    #[test]
+    fn the_filter_weights_sum_to_one() {
+        // A map of all-far depths lights every point fully, whatever the filter.
+        let b = Aabb {
+            min: Vec3::splat(-1.0),
+            max: Vec3::splat(1.0),
+        };
+        let mut v = fit_directional(Vec3::Y, &b, None, 64, 3);
+        v.depth = vec![1.0; 64 * 64];
+        for filter in [
+            ShadowFilter::Hard,
+            ShadowFilter::Bilinear,
+            ShadowFilter::Pcf3,
+            ShadowFilter::Pcf5,
+        ] {
+            let spec = ShadowSpec {
+                size: 64,
+                bias: 1.0,
+                filter,
+            };
+            let lit = v.visibility(Vec3::new(0.137, 0.0, -0.42), Vec3::Y, &spec);
+            assert!((lit - 1.0).abs() < 1e-6, "{filter}: {lit}");
+        }
+    }
+}
