@@ -61,6 +61,14 @@ pub struct TechniqueArgs {
     /// `bake`'s cube and sphere maps are drawn at 1 sample.
     #[arg(long, value_name = "N", value_parser = names::<SampleCount>())]
     pub msaa: Option<SampleCount>,
+    /// Shadows from the lights, in both renderers: the rasterizer's shadow maps (each
+    /// light's `shadow = { size, bias, filter }`), the tracer's shadow rays [default:
+    /// `shadows` in [settings], else off].
+    #[arg(long, overrides_with = "no_shadows")]
+    pub shadows: bool,
+    /// No shadows, whatever the scene's `shadows` setting says.
+    #[arg(long, overrides_with = "shadows")]
+    pub no_shadows: bool,
 }
 
 /// What every command that renders a scene and makes a picture of it takes: the technique,
@@ -119,6 +127,16 @@ impl TechniqueArgs {
             projection_size: self.projection_size,
             ior: self.ior.map(|i| scene::Ior::Scalar(i.value)),
             msaa: self.msaa,
+            shadows: self.shadows_choice(),
+        }
+    }
+
+    /// `--shadows` (true), `--no-shadows` (false), neither (`None`: the scene's setting).
+    pub fn shadows_choice(&self) -> Option<bool> {
+        match (self.shadows, self.no_shadows) {
+            (true, _) => Some(true),
+            (_, true) => Some(false),
+            _ => None,
         }
     }
 
@@ -133,6 +151,9 @@ impl TechniqueArgs {
         }
         if let Some(i) = self.envmap_interp {
             scene.settings.envmap_interp = i;
+        }
+        if let Some(on) = self.shadows_choice() {
+            scene.settings.shadows = on;
         }
         if let Some(ior) = self.ior {
             for object in &mut scene.objects {

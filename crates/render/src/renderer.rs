@@ -160,6 +160,8 @@ pub struct Renderer<'s> {
     clamped: Vec<(std::path::PathBuf, u64)>,
     /// The image-based lighting of `pbr` materials, once made.
     ibl: std::sync::Mutex<Option<Arc<ShaderIbl>>>,
+    /// The framebuffers shadow maps are drawn in.
+    shadow_targets: crate::shadows::Pool,
 }
 
 /// What a resampled environment was made for.
@@ -260,6 +262,7 @@ impl<'s> Renderer<'s> {
             mirror_meshes: scene.mirrors.iter().map(|m| m.to_mesh()).collect(),
             clamped,
             ibl: std::sync::Mutex::new(None),
+            shadow_targets: Default::default(),
         })
     }
 
@@ -433,6 +436,7 @@ impl<'s> Renderer<'s> {
             &self.mirror_meshes,
             fit,
             log,
+            &self.shadow_targets,
         )?))
     }
 

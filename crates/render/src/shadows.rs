@@ -51,7 +51,7 @@ use raster::{
     ClipVertex, ColorMask, CullMode, DepthState, DrawState, Fragment, Frame, Framebuffer, Shader,
 };
 use scene::mesh::Aabb;
-use scene::{Camera, Light, Mesh, Scene, ShadowSpec};
+use scene::{Camera, Light, Mesh, Scene, ShadowFilter, ShadowSpec};
 
 use crate::RenderError;
 use crate::mirrors::PassLog;
@@ -59,6 +59,12 @@ use crate::mirrors::PassLog;
 /// The steepest receiver slope (depth change per unit across the light) the receiver-plane
 /// bias extrapolates: tan 86.4°.
 const MAX_SLOPE: f32 = 16.0;
+
+/// Framebuffers the maps are drawn in, kept from one frame to the next.
+pub type Pool = std::sync::Mutex<Vec<Framebuffer>>;
+
+/// The side of the blocks a map's depths are summarised in.
+const BLOCK: usize = 8;
 
 /// A spot light whose outer cone is wider than this (degrees) casts through a cube.
 const MAX_SPOT_MAP_ANGLE: f32 = 60.0;
@@ -74,6 +80,9 @@ pub struct DepthView {
     pub size: u32,
     /// NDC depth per texel, row-major, row 0 at the top (NDC y = +1).
     pub depth: Vec<f32>,
+    /// The least and greatest depth of each [`BLOCK`]² block of texels, row-major: a lookup
+    /// whose whole footprint is nearer than a block's least depth is lit without its taps.
+    blocks: Vec<(f32, f32)>,
     /// The projection: orthographic or perspective with its clip planes.
     projection: ViewProjection,
 }
@@ -94,8 +103,45 @@ impl DepthView {
             plane_to_clip: view_proj.inverse().transpose(),
             size,
             depth: Vec::new(),
+            blocks: Vec::new(),
             projection,
         }
+    }
+
+    /// Takes the depths drawn and summarises them in blocks.
+    fn set_depth(&mut self, depth: Vec<f32>) {
+        let n = self.size as usize;
+        let nb = n.div_ceil(BLOCK);
+        let mut blocks = vec![(f32::INFINITY, f32::NEG_INFINITY); nb * nb];
+        for (j, row) in depth.chunks_exact(n).enumerate() {
+            let out = &mut blocks[(j / BLOCK) * nb..(j / BLOCK + 1) * nb];
+            for (b, texels) in out.iter_mut().zip(row.chunks(BLOCK)) {
+                for &d in texels {
+                    b.0 = b.0.min(d);
+                    b.1 = b.1.max(d);
+                }
+            }
+        }
+        self.depth = depth;
+        self.blocks = blocks;
+    }
+
+    /// The least and greatest depth over texels `i0 ..= i1`, `j0 ..= j1` (clamped to the
+    /// map), from the blocks that cover them.
+    #[inline]
+    fn range(&self, i0: i32, j0: i32, i1: i32, j1: i32) -> (f32, f32) {
+        let last = self.size as i32 - 1;
+        let nb = self.size.div_ceil(BLOCK as u32) as usize;
+        let b = |t: i32| t.clamp(0, last) as usize / BLOCK;
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for by in b(j0)..=b(j1) {
+            for bx in b(i0)..=b(i1) {
+                let (l, h) = self.blocks[by * nb + bx];
+                lo = lo.min(l);
+                hi = hi.max(h);
+            }
+        }
+        (lo, hi)
     }
 
     /// The NDC depth one texel's world size along the light's axis makes at NDC depth `d`:
@@ -122,6 +168,18 @@ impl DepthView {
     /// (any sign): 1 lit, 0 in shadow, between on a filtered edge.
     #[inline]
     fn visibility(&self, p: Vec3, n: Vec3, spec: &ShadowSpec) -> f32 {
+        self.visibility_q(p, self.clip_plane(n.extend(-n.dot(p))), spec)
+    }
+
+    /// The world plane `plane` in this view's clip space: `(M⁻¹)ᵀ plane`.
+    #[inline]
+    fn clip_plane(&self, plane: Vec4) -> Vec4 {
+        self.plane_to_clip * plane
+    }
+
+    /// [`DepthView::visibility`] with the receiver's plane already in clip space.
+    #[inline]
+    fn visibility_q(&self, p: Vec3, q: Vec4, spec: &ShadowSpec) -> f32 {
         let clip = self.view_proj * p.extend(1.0);
         if clip.w <= 0.0 {
             return 1.0;
@@ -139,8 +197,7 @@ impl DepthView {
             return 1.0;
         }
         let unit = self.texel_depth(ndc.z);
-        // The receiver's plane in clip space, its depth's slope per texel (y flips).
-        let q = self.plane_to_clip * n.extend(-n.dot(p));
+        // The receiver's depth's slope per texel (y flips).
         let max = MAX_SLOPE * unit;
         let (gx, gy) = if q.z.abs() > 1e-30 {
             let per_texel = 2.0 / size;
@@ -152,43 +209,102 @@ impl DepthView {
             (0.0, 0.0)
         };
         let receiver = ndc.z - spec.bias * unit;
-        let n_side = self.size as i32;
-        let lit_at = |i: i32, j: i32| -> f32 {
-            if i < 0 || j < 0 || i >= n_side || j >= n_side {
+        match spec.filter {
+            ShadowFilter::Hard => self.pcf::<0, 1>(u, v, receiver, gx, gy),
+            ShadowFilter::Bilinear => self.pcf::<1, 2>(u, v, receiver, gx, gy),
+            ShadowFilter::Pcf3 => self.pcf::<3, 4>(u, v, receiver, gx, gy),
+            ShadowFilter::Pcf5 => self.pcf::<5, 6>(u, v, receiver, gx, gy),
+        }
+    }
+
+    /// The filtered comparison at map point `(u, v)` (texels) of a receiver at NDC depth
+    /// `receiver` (bias applied) whose depth changes by `gx`, `gy` per texel: `W` the
+    /// filter's box width (0: the nearest texel alone), `N = max(W + 1, 1)` the texels of its
+    /// footprint along each axis. Texels `base − (W − 1)/2 ..= base + (W + 1)/2`
+    /// (`base = ⌊u − ½⌋`) weighted `[1 − f, 1, …, 1, f]/W`: the box of `W` bilinear lookups
+    /// one texel apart. Texels outside the map are lit.
+    #[inline(always)]
+    fn pcf<const W: usize, const N: usize>(
+        &self,
+        u: f32,
+        v: f32,
+        receiver: f32,
+        gx: f32,
+        gy: f32,
+    ) -> f32 {
+        let n = self.size as i32;
+        let (i0, j0, wx, wy) = if W == 0 {
+            let mut one = [0.0; N];
+            one[0] = 1.0;
+            (u as i32, v as i32, one, one)
+        } else {
+            let (bu, bv) = ((u - 0.5).floor(), (v - 0.5).floor());
+            let (fu, fv) = (u - 0.5 - bu, v - 0.5 - bv);
+            let weights = |f: f32| -> [f32; N] {
+                std::array::from_fn(|k| {
+                    if k == 0 {
+                        1.0 - f
+                    } else if k == W {
+                        f
+                    } else {
+                        1.0
+                    }
+                })
+            };
+            let back = (W as i32 - 1) / 2;
+            (bu as i32 - back, bv as i32 - back, weights(fu), weights(fv))
+        };
+        let last = N as i32 - 1;
+        // The receiver's depth under the footprint's first texel centre.
+        let r0 = receiver + gx * (i0 as f32 + 0.5 - u) + gy * (j0 as f32 + 0.5 - v);
+        let inside = i0 >= 0 && j0 >= 0 && i0 + last < n && j0 + last < n;
+        if W > 0 {
+            // Most lookups are wholly lit or wholly shadowed: the receiver's depths under
+            // the footprint against the least and greatest depth stored around it decide
+            // them without the taps.
+            let spread = (gx.abs() + gy.abs()) * N as f32;
+            let (lo, hi) = self.range(i0, j0, i0 + last, j0 + last);
+            if r0 + spread <= lo {
                 return 1.0;
             }
-            let stored = self.depth[(j * n_side + i) as usize];
-            let d = receiver + gx * (i as f32 + 0.5 - u) + gy * (j as f32 + 0.5 - v);
-            if stored >= d { 1.0 } else { 0.0 }
-        };
-        let w = spec.filter.box_width() as i32;
-        if w == 0 {
-            return lit_at(u as i32, v as i32);
-        }
-        // Texels base − (w − 1)/2 ..= base + (w + 1)/2 along each axis, weights
-        // [1 − f, 1, …, 1, f]/w: the box of w bilinear lookups one texel apart.
-        let (bu, bv) = ((u - 0.5).floor(), (v - 0.5).floor());
-        let (fu, fv) = (u - 0.5 - bu, v - 0.5 - bv);
-        let weight = |k: i32, f: f32| -> f32 {
-            if k == 0 {
-                1.0 - f
-            } else if k == w {
-                f
-            } else {
-                1.0
+            if inside && r0 - spread > hi {
+                return 0.0;
             }
-        };
-        let (i0, j0) = (bu as i32 - (w - 1) / 2, bv as i32 - (w - 1) / 2);
+        }
+        let gxs: [f32; N] = std::array::from_fn(|a| gx * a as f32);
         let mut sum = 0.0;
-        for b in 0..=w {
-            let wy = weight(b, fv);
-            let mut row = 0.0;
-            for a in 0..=w {
-                row += weight(a, fu) * lit_at(i0 + a, j0 + b);
+        if inside {
+            let stride = n as usize;
+            let base = j0 as usize * stride + i0 as usize;
+            for (b, wyb) in wy.iter().enumerate() {
+                let row: &[f32; N] = self.depth[base + b * stride..][..N]
+                    .try_into()
+                    .expect("N texels");
+                let rb = r0 + gy * b as f32;
+                let mut acc = 0.0;
+                for a in 0..N {
+                    acc += if row[a] >= rb + gxs[a] { wx[a] } else { 0.0 };
+                }
+                sum += wyb * acc;
             }
-            sum += wy * row;
+        } else {
+            for (b, wyb) in wy.iter().enumerate() {
+                let j = j0 + b as i32;
+                let rb = r0 + gy * b as f32;
+                let mut acc = 0.0;
+                for a in 0..N {
+                    let i = i0 + a as i32;
+                    let lit = i < 0
+                        || j < 0
+                        || i >= n
+                        || j >= n
+                        || self.depth[(j * n + i) as usize] >= rb + gxs[a];
+                    acc += if lit { wx[a] } else { 0.0 };
+                }
+                sum += wyb * acc;
+            }
         }
-        sum / (w * w) as f32
+        if W == 0 { sum } else { sum / (W * W) as f32 }
     }
 }
 
@@ -244,6 +360,34 @@ impl ShadowMaps {
         }
     }
 
+    /// [`ShadowMaps::visibility`] at the four points of a quad of one triangle, whose plane
+    /// (real world) is `plane`, where `mask` has a bit (1 elsewhere): the plane is taken
+    /// to the light's clip space once.
+    #[inline]
+    pub fn visibility4(&self, index: usize, p: &[Vec3; 4], plane: Vec4, mask: u8) -> [f32; 4] {
+        let mut out = [1.0; 4];
+        match self.lights.get(index) {
+            Some(Some((LightMap::Single(view), spec))) => {
+                let q = view.clip_plane(plane);
+                for (i, o) in out.iter_mut().enumerate() {
+                    if mask & (1 << i) != 0 {
+                        *o = view.visibility_q(p[i], q, spec);
+                    }
+                }
+            }
+            Some(Some((LightMap::Cube { position, faces }, spec))) => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    if mask & (1 << i) != 0 {
+                        let view = &faces[cube_face(p[i] - *position)];
+                        *o = view.visibility_q(p[i], view.clip_plane(plane), spec);
+                    }
+                }
+            }
+            _ => {}
+        }
+        out
+    }
+
     /// Whether any light has a map.
     pub fn any(&self) -> bool {
         self.lights.iter().any(Option::is_some)
@@ -293,6 +437,7 @@ impl ShadowMaps {
         mirrors: &[Mesh],
         view: Option<(&Camera, f32)>,
         log: &mut PassLog<'_>,
+        pool: &Pool,
     ) -> Result<Self, RenderError> {
         let bounds = scene_bounds(scene, mirrors);
         let mut lights = Vec::with_capacity(scene.lights.len());
@@ -305,7 +450,14 @@ impl ShadowMaps {
             let map = match *light {
                 Light::Directional { direction, .. } => {
                     let mut v = fit_directional(direction, &bounds, view, spec.size, reach);
-                    draw_depth(scene, mirrors, &mut v, log, &format!("shadow-light{index}"))?;
+                    draw_depth(
+                        scene,
+                        mirrors,
+                        &mut v,
+                        log,
+                        &format!("shadow-light{index}"),
+                        pool,
+                    )?;
                     LightMap::Single(v)
                 }
                 Light::Spot {
@@ -324,7 +476,14 @@ impl ShadowMaps {
                         spec.size,
                         &bounds,
                     );
-                    draw_depth(scene, mirrors, &mut v, log, &format!("shadow-light{index}"))?;
+                    draw_depth(
+                        scene,
+                        mirrors,
+                        &mut v,
+                        log,
+                        &format!("shadow-light{index}"),
+                        pool,
+                    )?;
                     LightMap::Single(v)
                 }
                 Light::Point { position, .. } | Light::Spot { position, .. } => {
@@ -337,7 +496,7 @@ impl ShadowMaps {
                         let mut v =
                             perspective_view(position, *forward, *up, tan_half, side, &bounds);
                         let name = format!("shadow-light{index}-{}", NAMES[k]);
-                        draw_depth(scene, mirrors, &mut v, log, &name)?;
+                        draw_depth(scene, mirrors, &mut v, log, &name, pool)?;
                         faces.push(v);
                     }
                     let faces: [DepthView; 6] = faces.try_into().expect("six faces");
@@ -536,8 +695,22 @@ fn draw_depth(
     view: &mut DepthView,
     log: &mut PassLog<'_>,
     name: &str,
+    pool: &Pool,
 ) -> Result<(), RenderError> {
-    let mut fb = Framebuffer::new(view.size, view.size)?;
+    // Framebuffers are kept between frames: a 2048² one is 92 MB, and only its depth is
+    // touched (the colour is neither cleared nor written), so reusing it saves the page
+    // faults of a fresh one.
+    let reused = {
+        let mut pool = pool.lock().unwrap_or_else(|p| p.into_inner());
+        let at = pool
+            .iter()
+            .position(|f| f.width() == view.size && f.height() == view.size);
+        at.map(|i| pool.swap_remove(i))
+    };
+    let mut fb = match reused {
+        Some(fb) => fb,
+        None => Framebuffer::new(view.size, view.size)?,
+    };
     let state = DrawState {
         depth: DepthState::LESS,
         color_mask: ColorMask::NONE,
@@ -546,7 +719,7 @@ fn draw_depth(
     };
     {
         let mut frame = Frame::new(&mut fb);
-        frame.clear(Some(Vec4::ZERO), Some(1.0), Some(0));
+        frame.clear(None, Some(1.0), None);
         for o in &scene.objects {
             let shader = DepthShader {
                 positions: &o.mesh.positions,
@@ -569,7 +742,8 @@ fn draw_depth(
         frame.finish();
     }
     log.framebuffer(name, &fb);
-    view.depth = fb.depth_buffer();
+    view.set_depth(fb.depth_buffer());
+    pool.lock().unwrap_or_else(|p| p.into_inner()).push(fb);
     Ok(())
 }
 
@@ -601,6 +775,24 @@ impl ShadowLookup<'_> {
         self.maps.visibility(index, real, normal)
     }
 
+    /// [`ShadowLookup::visibility`] at the four drawn points `p` of a quad of one triangle
+    /// (its edges the lanes' differences) where `mask` has a bit; `n` a shading normal for a
+    /// degenerate quad.
+    #[inline]
+    pub fn visibility4(&self, index: usize, p: &[Vec3; 4], n: Vec3, mask: u8) -> [f32; 4] {
+        let face = (p[1] - p[0]).cross(p[2] - p[0]);
+        let face = if face.length_squared() > 1e-24 {
+            face
+        } else {
+            n
+        };
+        let x = self.real_from_drawn;
+        let real = p.map(|q| x.transform_point3(q));
+        let normal = Mat3::from_mat4(x) * face;
+        let plane = normal.extend(-normal.dot(real[0]));
+        self.maps.visibility4(index, &real, plane, mask)
+    }
+
     /// Whether light `index` has a map (when not, its light is not looked up).
     #[inline]
     pub fn casts(&self, index: usize) -> bool {
@@ -611,7 +803,6 @@ impl ShadowLookup<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use scene::ShadowFilter;
 
     #[test]
     fn faces_follow_the_cube_convention() {

@@ -10,6 +10,7 @@
 mod common;
 
 use compare::Metrics;
+use glam::Vec3;
 use image::Rgb32FImage;
 
 const W: u32 = 320;
@@ -194,4 +195,352 @@ material = {{ type = "phong", color = [0.8, 0.8, 0.8], ambient = 0.0, specular =
         assert!(lit > 10_000, "{lit}");
         assert_eq!(shadowed, 0, "{filter}: acne on {shadowed} pixels");
     }
+}
+
+/// The shadow maps of `scene` (fitted to the whole scene), through the renderer.
+fn maps(scene: &scene::Scene) -> render::shadows::ShadowMaps {
+    let renderer = render::Renderer::new(scene).unwrap();
+    renderer
+        .shadow_maps(
+            None,
+            &render::FrameOptions::default(),
+            &mut render::mirrors::PassLog::none(),
+        )
+        .unwrap()
+        .expect("shadows are on")
+}
+
+#[test]
+fn a_box_on_the_plane_has_its_shadow_at_its_foot() {
+    // A unit box on the floor, the sun 30° above the horizon toward −x: its shadow runs
+    // from the box's +x face (x = 0.5) to x = 0.5 + 1/tan 30° = 2.23 on the floor. Peter-
+    // panning would leave the floor lit for some distance beyond x = 0.5.
+    let elevation = 30f32.to_radians();
+    let scene = common::scene(&format!(
+        r#"
+[settings]
+shadows = true
+[[light]]
+type = "directional"
+direction = [{x}, {y}, 0]
+[[object]]
+name = "floor"
+mesh = {{ primitive = "plane", size = [10, 10] }}
+material = {{ type = "phong" }}
+[[object]]
+name = "box"
+mesh = {{ primitive = "box" }}
+translate = [0, 0.5, 0]
+material = {{ type = "phong" }}
+"#,
+        x = -elevation.cos(),
+        y = elevation.sin(),
+    ));
+    let maps = maps(&scene);
+    let at = |x: f32| Vec3::new(x, 0.0, 0.1);
+    let texel = maps.texel_size(0, at(0.5)).unwrap();
+    // The first point beyond the foot (in steps of a tenth of a texel) where the floor is
+    // at most half lit.
+    let step = texel / 10.0;
+    let first_dark = (0..100)
+        .map(|k| 0.5 + step * k as f32)
+        .find(|&x| maps.visibility(0, at(x), Vec3::Y) <= 0.5)
+        .expect("a shadow beyond the box");
+    let gap = (first_dark - 0.5) / texel;
+    // Where it ends: the first point past x = 1.5 that is more than half lit.
+    let end = 0.5 + 1.0 / elevation.tan();
+    let last = (0..4000)
+        .map(|k| 1.5 + step * k as f32)
+        .find(|&x| maps.visibility(0, at(x), Vec3::Y) > 0.5)
+        .expect("the shadow ends");
+    let off = (last - end) / texel;
+    println!(
+        "box on the floor: texel {texel:.4}; the shadow starts {gap:.2} texels beyond the foot \
+         and ends {off:+.2} texels from x = {end:.3}"
+    );
+    assert!(gap <= 1.0, "peter-panning: {gap:.2} texels");
+    assert!(off.abs() <= 1.5, "{off:.2} texels");
+}
+
+/// A closed room of six inward planes 6 units wide around the origin (floor at y = 0),
+/// lit by a point light at `light`, off the room's centre so that the cube map's face edges
+/// cross the walls; `extra` appended.
+fn room(light: Vec3, extra: &str) -> scene::Scene {
+    let wall = |name: &str, t: [f32; 3], r: [f32; 3]| {
+        format!(
+            r#"
+[[object]]
+name = "{name}"
+mesh = {{ primitive = "plane", size = [6, 6] }}
+translate = [{}, {}, {}]
+rotate = [{}, {}, {}]
+material = {{ type = "phong", color = [0.8, 0.8, 0.8], ambient = 0.0, specular = 0.0 }}
+"#,
+            t[0], t[1], t[2], r[0], r[1], r[2]
+        )
+    };
+    let walls = [
+        wall("floor", [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]),
+        wall("ceiling", [0.0, 6.0, 0.0], [180.0, 0.0, 0.0]),
+        wall("west", [-3.0, 3.0, 0.0], [0.0, 0.0, -90.0]),
+        wall("east", [3.0, 3.0, 0.0], [0.0, 0.0, 90.0]),
+        wall("north", [0.0, 3.0, -3.0], [90.0, 0.0, 0.0]),
+        wall("south", [0.0, 3.0, 3.0], [-90.0, 0.0, 0.0]),
+    ]
+    .concat();
+    common::scene(&format!(
+        r#"
+[camera]
+eye = [0.3, 2.5, 2.8]
+target = [-0.5, 2.2, -3]
+fov_y = 100
+[settings]
+shadows = true
+background = false
+[[light]]
+type = "point"
+position = [{}, {}, {}]
+{walls}
+{extra}
+"#,
+        light.x, light.y, light.z
+    ))
+}
+
+/// Points on the six walls of [`room`], with their inward normals: a grid, and every
+/// point where a line through the light at 45° to two axes (a cube face edge) meets a
+/// wall, where seams would show.
+fn wall_points(light: Vec3) -> Vec<(Vec3, Vec3)> {
+    let mut points = Vec::new();
+    let walls: [(Vec3, Vec3); 6] = [
+        (Vec3::new(0.0, 0.0, 0.0), Vec3::Y),
+        (Vec3::new(0.0, 6.0, 0.0), Vec3::NEG_Y),
+        (Vec3::new(-3.0, 3.0, 0.0), Vec3::X),
+        (Vec3::new(3.0, 3.0, 0.0), Vec3::NEG_X),
+        (Vec3::new(0.0, 3.0, -3.0), Vec3::Z),
+        (Vec3::new(0.0, 3.0, 3.0), Vec3::NEG_Z),
+    ];
+    for (centre, n) in walls {
+        // Two axes in the wall.
+        let a = if n.x.abs() > 0.5 { Vec3::Y } else { Vec3::X };
+        let b = n.cross(a);
+        for i in 0..=58 {
+            for j in 0..=58 {
+                let (s, t) = (-2.9 + 0.1 * i as f32, -2.9 + 0.1 * j as f32);
+                points.push((centre + a * s + b * t, n));
+            }
+        }
+        // The face edges: directions (±1, ±1, 0) and permutations from the light.
+        for k in 0..12 {
+            let (e1, e2) = [(0, 1), (1, 2), (0, 2)][k / 4];
+            let mut d = [0.0f32; 3];
+            d[e1] = if k & 1 == 0 { 1.0 } else { -1.0 };
+            d[e2] = if k & 2 == 0 { 1.0 } else { -1.0 };
+            // Sweep a line across the edge: d plus a bit of the third axis.
+            for m in -40..=40 {
+                let mut dd = d;
+                dd[3 - e1 - e2] = m as f32 * 0.02;
+                let dir = Vec3::from_array(dd);
+                let t = (centre - light).dot(n) / dir.dot(n);
+                if dir.dot(n) < 0.0 && t > 0.0 {
+                    let p = light + dir * t;
+                    if (p - centre).abs().max_element() < 2.9 {
+                        points.push((p, n));
+                    }
+                }
+            }
+        }
+    }
+    points
+}
+
+#[test]
+fn a_point_light_in_an_empty_room_shadows_nothing_even_at_the_cube_edges() {
+    let light = Vec3::new(0.7, 2.4, -0.5);
+    let scene = room(light, "");
+    let maps = maps(&scene);
+    let points = wall_points(light);
+    let shadowed: Vec<_> = points
+        .iter()
+        .filter(|(p, n)| maps.visibility(0, *p, *n) < 1.0)
+        .collect();
+    println!(
+        "empty room: {} of {} wall points shadowed",
+        shadowed.len(),
+        points.len()
+    );
+    assert!(
+        shadowed.is_empty(),
+        "{:?}",
+        &shadowed[..shadowed.len().min(5)]
+    );
+    // And the render is the unshadowed one, but along the room's concave edges, where the
+    // filter's taps beyond one wall land on the next one, nearer the light than the first
+    // wall's plane continued (the contact darkening every PCF has).
+    let on = common::rasterize(&scene, W, H);
+    let off = common::rasterize(&with_shadows(&scene, false), W, H);
+    common::dump("shadows_room_on.png", &on);
+    common::dump("shadows_room_off.png", &off);
+    let (mut differ, mut near_edges, mut edge_error) = (0, 0, 0.0f32);
+    for (x, y, a) in on.enumerate_pixels() {
+        let b = off.get_pixel(x, y);
+        let e = (0..3).map(|c| (a.0[c] - b.0[c]).abs()).fold(0.0, f32::max);
+        // The wall point seen: the ray's exit from the room's box, and how far it is from
+        // the nearest edge (the second smallest distance to the box's planes).
+        let d = common::pixel_ray(&scene.camera, W, H, x, y);
+        let o = scene.camera.eye;
+        let (lo, hi) = (Vec3::new(-3.0, 0.0, -3.0), Vec3::new(3.0, 6.0, 3.0));
+        let t = (0..3)
+            .map(|i| {
+                let bound = if d[i] > 0.0 { hi[i] } else { lo[i] };
+                (bound - o[i]) / d[i]
+            })
+            .fold(f32::INFINITY, f32::min);
+        let p = o + d * t;
+        let mut dist: Vec<f32> = (0..3).map(|i| (p[i] - lo[i]).min(hi[i] - p[i])).collect();
+        dist.sort_by(f32::total_cmp);
+        if dist[1] < 0.1 {
+            near_edges += 1;
+            edge_error = edge_error.max(e);
+        } else if e > 1e-6 {
+            differ += 1;
+        }
+    }
+    println!(
+        "empty room: {differ} pixels away from the room's edges differ from the unshadowed \
+         render; within 0.1 of an edge ({near_edges} pixels) up to {edge_error:.3}"
+    );
+    assert_eq!(differ, 0);
+}
+
+#[test]
+fn a_point_light_in_a_room_casts_on_all_six_walls_without_seams() {
+    // One small ball toward each wall, and one toward a corner of the cube's faces (its
+    // shadow straddles three faces): every wall point agrees with the analytic hard shadow
+    // (a ray from the point to the light through a ball), but within the filter's reach of
+    // a shadow edge.
+    let light = Vec3::new(0.7, 2.4, -0.5);
+    let r = 0.25;
+    let balls: Vec<Vec3> = [
+        Vec3::X,
+        Vec3::NEG_X,
+        Vec3::Y,
+        Vec3::NEG_Y,
+        Vec3::Z,
+        Vec3::NEG_Z,
+        Vec3::new(1.0, 1.0, 1.0).normalize(),
+    ]
+    .iter()
+    .map(|d| light + *d * 1.2)
+    .collect();
+    let extra: String = balls
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            format!(
+                "[[object]]\nname = \"ball{i}\"\nmesh = {{ primitive = \"icosphere\", subdivisions = 4 }}\n\
+                 translate = [{}, {}, {}]\nscale = {r}\nmaterial = {{ type = \"phong\" }}\n",
+                c.x, c.y, c.z
+            )
+        })
+        .collect();
+    let scene = room(light, &extra);
+    let maps = maps(&scene);
+    // Within `margin` of a ball's silhouette the filter may blur: its reach is 4 texels of
+    // the 512-texel faces (90°/512 each: 0.012 rad, 0.015 units at a ball 1.2 away), and
+    // the icosphere's facets lie inside the sphere by up to 0.3 % of its radius; twice that.
+    let blocked = |p: Vec3, radius: f32| {
+        let to_light = light - p;
+        let d = to_light.normalize();
+        balls.iter().any(|c| {
+            common::hit_sphere(p, d, *c, radius).is_some_and(|h| {
+                let t = (h - p).dot(d);
+                t > 0.0 && t < to_light.length()
+            })
+        })
+    };
+    let (mut checked, mut wrong, mut dark_walls) = (0, Vec::new(), [0usize; 6]);
+    for (p, n) in wall_points(light) {
+        let v = maps.visibility(0, p, n);
+        let margin = 0.03;
+        let (inner, outer) = (blocked(p, r - margin), blocked(p, r + margin));
+        if inner == outer {
+            checked += 1;
+            let want = if inner { 0.0 } else { 1.0 };
+            if (v - want).abs() > 1e-6 {
+                wrong.push((p, v, want));
+            }
+            if inner {
+                dark_walls[wall_index(n)] += 1;
+            }
+        }
+    }
+    println!(
+        "room with balls: {checked} wall points away from shadow edges, {} wrong; points in \
+         shadow per wall {dark_walls:?}",
+        wrong.len()
+    );
+    for w in wrong.iter().step_by((wrong.len() / 12).max(1)) {
+        println!("  {w:?}");
+    }
+    assert!(wrong.is_empty(), "{:?}", &wrong[..wrong.len().min(5)]);
+    assert!(dark_walls.iter().all(|&d| d > 0), "{dark_walls:?}");
+}
+
+/// Which of [`wall_points`]' walls has inward normal `n`.
+fn wall_index(n: Vec3) -> usize {
+    [
+        Vec3::Y,
+        Vec3::NEG_Y,
+        Vec3::X,
+        Vec3::NEG_X,
+        Vec3::Z,
+        Vec3::NEG_Z,
+    ]
+    .iter()
+    .position(|w| w.dot(n) > 0.5)
+    .unwrap()
+}
+
+#[test]
+fn the_world_in_a_planar_mirror_shows_the_shadows() {
+    // The lit scene with a mirror standing behind it: the reflected world's shadows are
+    // looked up in the real world. Against the trace (which reflects exactly), and the
+    // mirror's pixels alone.
+    let mirror = r#"
+[[mirror]]
+name = "back"
+quad = { center = [0, 1.2, -2.0], u = [2.5, 0, 0], v = [0, 1.2, 0] }
+tint = [0.9, 0.9, 0.9]
+"#;
+    let scene = lit_scene(
+        r#"type = "directional"
+direction = [-0.5, 1.0, 0.8]"#,
+        mirror,
+    );
+    let (m, _, _, _, rest) = against_trace("mirror", &scene);
+    assert!(m.psnr >= 30.0, "{m}");
+    assert!(rest >= 30.0, "{rest}");
+    // Over the mirror: the shadows there must be the trace's too (without them the
+    // reflected floor would be lit where the trace's is dark).
+    let census = common::tracer(&scene).census(&scene.camera, W, H);
+    let mask = census.mask(trace::Surface::Mirror(0));
+    let raster = common::rasterize(&scene, W, H);
+    let traced = common::trace(&scene, W, H);
+    let unshadowed = common::rasterize(
+        &scene::Scene {
+            light_shadows: vec![None],
+            ..scene.clone()
+        },
+        W,
+        H,
+    );
+    let s = Metrics::of_linear_masked(&raster, &traced, &mask, 0.05).unwrap();
+    let u = Metrics::of_linear_masked(&unshadowed, &traced, &mask, 0.05).unwrap();
+    println!("  over the mirror: {s}; with no shadow maps: {u}");
+    assert!(s.psnr >= 30.0, "{s}");
+    assert!(
+        s.psnr > u.psnr + 3.0,
+        "the shadows in the mirror: {s} against {u}"
+    );
 }

@@ -57,6 +57,8 @@ pub enum Action {
     CycleBuffer,
     /// Next multisample count: 1, 2, 4, 8, then 1 again.
     CycleMsaa,
+    /// Shadow maps on / off.
+    ToggleShadows,
     /// Back to the scene's camera.
     ResetCamera,
     /// Orbit the eye left by [`KEY_ORBIT_DEGREES`].
@@ -197,6 +199,12 @@ pub const BINDINGS: &[Binding] = &[
         "a",
         Action::CycleMsaa,
         "antialiasing: 1 (off), 2, 4, 8 samples per pixel (MSAA)",
+    ),
+    bind(
+        &[C('s')],
+        "s",
+        Action::ToggleShadows,
+        "shadows (shadow maps) on / off",
     ),
     bind(
         &[C('r'), Key::Home],

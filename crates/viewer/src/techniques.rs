@@ -81,6 +81,8 @@ pub struct Techniques {
     pub anisotropy: Option<u32>,
     /// Samples per pixel of the framebuffer (multisample antialiasing).
     pub msaa: raster::SampleCount,
+    /// Shadow maps for the lights.
+    pub shadows: bool,
     /// The tone mapper of the colour shown.
     pub tone_map: tonemap::ToneMap,
     /// The exposure of the colour shown, in stops.
@@ -108,6 +110,7 @@ impl Techniques {
             filter: None,
             anisotropy: None,
             msaa: scene.settings.msaa,
+            shadows: scene.settings.shadows,
             tone_map: scene.tone_map(),
             exposure: scene.settings.exposure,
             shown: Shown::Color,
@@ -134,12 +137,13 @@ impl Techniques {
             filter: self.filter,
             anisotropy: self.anisotropy,
             msaa: Some(self.msaa),
+            shadows: Some(self.shadows),
         }
     }
 
     /// The choices as the title bar lists them: `cube, per-pixel, stencil depth 3, IOR
     /// glass, tone map none, colour` (`, +1 EV` after the tone map when exposed, `, 4x
-    /// MSAA` after the buffer when multisampled).
+    /// MSAA` after the buffer when multisampled, `, shadows` when they are on).
     pub fn describe(&self) -> String {
         // The names `--projection`, `--envmap-interp`, `--mirrors` and `--tonemap` take.
         let ior = self.ior.map_or("scene's", |p| p.name);
@@ -152,8 +156,9 @@ impl Techniques {
             1 => String::new(),
             n => format!(", {n}x MSAA"),
         };
+        let shadows = if self.shadows { ", shadows" } else { "" };
         format!(
-            "{}, per-{}, {} depth {}, IOR {ior}, tone map {}{exposure}, {}{msaa}",
+            "{}, per-{}, {} depth {}, IOR {ior}, tone map {}{exposure}, {}{msaa}{shadows}",
             self.projection
                 .map_or("auto".to_string(), |p| p.to_string()),
             self.interp,

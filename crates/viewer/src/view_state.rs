@@ -247,6 +247,7 @@ impl ViewState {
                 let at = all.iter().position(|&n| n == s.msaa).unwrap_or(0);
                 s.msaa = all[(at + 1) % all.len()];
             }
+            Action::ToggleShadows => s.shadows = !s.shadows,
             Action::ResetCamera => {
                 self.spin = None;
                 self.camera.reset();
@@ -457,6 +458,16 @@ mod tests {
         s.techniques.exposure = 64.0;
         assert_eq!(s.on_key(Key::Char('}')), Effect::None);
         assert_eq!(s.techniques.exposure, 64.0);
+    }
+
+    #[test]
+    fn s_toggles_shadows() {
+        let mut s = state();
+        let before = s.frame_options().shadows;
+        assert_eq!(s.on_key(Key::Char('s')), Effect::Redraw);
+        assert_eq!(s.frame_options().shadows, before.map(|b| !b));
+        s.on_key(Key::Char('S'));
+        assert_eq!(s.frame_options().shadows, before);
     }
 
     #[test]

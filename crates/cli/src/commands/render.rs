@@ -36,7 +36,9 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     pub buffers: Option<PathBuf>,
     /// Write the colour, depth and stencil buffers after every pass into this folder (with
-    /// --msaa: the colour resolved, depth and stencil of sample 0).
+    /// --msaa: the colour resolved, depth and stencil of sample 0); with shadows, each
+    /// light's shadow map first, as a depth image (NN-shadow-lightK-depth.png, a point
+    /// light's six faces NN-shadow-lightK-px-depth.png …).
     #[arg(long, value_name = "DIR")]
     pub passes: Option<PathBuf>,
     /// Render N frames orbiting the camera's target, a full turn (frame i turned by
@@ -189,6 +191,12 @@ fn stage_buffers(
     fb: &Framebuffer,
     save: &SaveOptions,
 ) -> Result<()> {
+    if name.contains("-shadow-") {
+        // A shadow map is depth alone: its colour and stencil hold nothing.
+        let depth = dir.join(format!("{name}-depth.png"));
+        set.add_bytes(&depth, &encode_rgb8(&depth, &render::depth_image(fb))?)?;
+        return Ok(());
+    }
     let color = dir.join(format!("{name}-color.png"));
     let bytes = envmap::io::encode_image(&color, &render::color_image(fb), save)?;
     set.add_bytes(&color, &bytes)?;

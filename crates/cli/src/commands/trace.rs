@@ -34,10 +34,6 @@ pub struct Args {
     /// it see the environment, so 0 gives environment mapping's look.
     #[arg(long, value_name = "N")]
     pub max_depth: Option<u32>,
-    /// Cast shadow rays toward the lights (the scene's `shadows` setting by default; the
-    /// rasterizer has no shadows).
-    #[arg(long)]
-    pub shadows: bool,
     #[command(flatten)]
     pub flags: RenderFlags,
 }
@@ -56,7 +52,6 @@ pub fn run(args: Args) -> Result<()> {
     let options = TraceOptions {
         spp: args.spp,
         max_depth: args.max_depth,
-        shadows: args.shadows.then_some(true),
         ..TraceOptions::default()
     };
     let quiet = args.flags.quiet.quiet;

@@ -94,6 +94,9 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(n) = technique.msaa {
         settings.msaa = n;
     }
+    if let Some(on) = technique.shadows {
+        settings.shadows = on;
+    }
     settings.ior = args.flags.technique.ior.map(|i| viewer::IorPreset {
         name: i.name,
         value: i.value,

@@ -192,9 +192,24 @@ impl PbrShader<'_> {
             [Vec3::ZERO; 4]
         };
         let scale = ibl.scale;
-        // The quad's triangle: its edges are the lanes' differences (receiver plane of the
-        // shadow lookups).
-        let (e1, e2) = (pa[1] - pa[0], pa[2] - pa[0]);
+        // Each light's shadow at the four points, where it shines on them.
+        let shadowed: Vec<Option<[f32; 4]>> = match &self.shadows {
+            None => Vec::new(),
+            Some(s) => (0..self.lights.len())
+                .map(|index| {
+                    s.casts(index).then(|| {
+                        let mut lit = 0u8;
+                        for (i, (p, n)) in pa.iter().zip(&na).enumerate() {
+                            let (l, _) = self.lights[index].incident(*p);
+                            if n.dot(l) > 0.0 {
+                                lit |= 1 << i;
+                            }
+                        }
+                        s.visibility4(index, &pa, na[0], lit)
+                    })
+                })
+                .collect(),
+        };
         std::array::from_fn(|i| {
             let q = &points[i];
             let sample = &q.sample;
@@ -223,10 +238,8 @@ impl PbrShader<'_> {
             for (index, light) in self.lights.iter().enumerate() {
                 let (l, lc) = light.incident(pa[i]);
                 let (fd, fs) = sample.brdf_cos(n, v, l);
-                let lc = match &self.shadows {
-                    Some(s) if s.casts(index) && n.dot(l) > 0.0 => {
-                        lc * s.visibility(index, pa[i], e1, e2, n)
-                    }
+                let lc = match shadowed.get(index) {
+                    Some(Some(v)) => lc * v[i],
                     _ => lc,
                 };
                 c += lc * (fd + fs * ec);

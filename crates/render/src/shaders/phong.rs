@@ -145,14 +145,6 @@ pub(crate) fn shadow4(
     lit: glam::BVec4A,
     mask: u8,
 ) -> Vec4 {
-    let (pa, na) = (p.to_array(), n.to_array());
-    let (e1, e2) = (pa[1] - pa[0], pa[2] - pa[0]);
     let lit = lit.bitmask() as u8 & mask;
-    Vec4::from_array(std::array::from_fn(|i| {
-        if lit & (1 << i) != 0 {
-            s.visibility(index, pa[i], e1, e2, na[i])
-        } else {
-            1.0
-        }
-    }))
+    Vec4::from_array(s.visibility4(index, &p.to_array(), n.to_array()[0], lit))
 }
