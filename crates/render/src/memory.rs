@@ -1,7 +1,7 @@
 //! What rasterizing a scene takes in memory, estimated before anything large is allocated:
 //! the scene's own part ([`scene::memory::estimate`]: meshes, environment maps) and the
 //! renderer's — the framebuffer, the triangles of the draws, resampled projections, sphere
-//! maps made per view and dynamic cube maps. A job checks the sum against its limit
+//! maps made per view, dynamic cube maps and the lights' shadow maps. A job checks the sum against its limit
 //! ([`budget::Estimate::check`]) and is refused with it, instead of running out of memory.
 
 use budget::Estimate;
@@ -82,6 +82,15 @@ pub fn estimate(
             "the triangles held between draws",
             held.min(MAX_PENDING_BYTES),
         );
+    }
+    if options.shadows(&scene.settings) {
+        let bytes = crate::shadows::ShadowMaps::estimate_bytes(scene);
+        if bytes > 0 {
+            e.add(
+                "the lights' shadow maps and the framebuffer they are drawn in",
+                bytes,
+            );
+        }
     }
     if let Some((p, size)) = crate::held_projection(&scene.settings, options, shape(scene)) {
         let size = envmap::equivalent_size(size, p);

@@ -410,22 +410,23 @@ impl ShadowMaps {
         })
     }
 
-    /// Bytes the maps of `scene` take while a frame is drawn: each view's depths and the
-    /// one-sample framebuffer it is drawn in (the largest, drawn one after another).
+    /// Bytes the maps of `scene` take while a frame is drawn: each view's depths, its
+    /// blocks, and a one-sample framebuffer of each side drawn (kept between frames).
     pub fn estimate_bytes(scene: &Scene) -> u64 {
-        let (mut depths, mut largest) = (0u64, 0u32);
+        let (mut bytes, mut sides) = (0u64, Vec::new());
         for (i, light) in scene.lights.iter().enumerate() {
             let Some(spec) = scene.light_shadow(i) else {
                 continue;
             };
             let (side, views) = view_layout(light, &spec);
-            depths += u64::from(views) * u64::from(side) * u64::from(side) * 4;
-            largest = largest.max(side);
+            let blocks = u64::from(side.div_ceil(BLOCK as u32)).pow(2) * 8;
+            bytes += u64::from(views) * (u64::from(side) * u64::from(side) * 4 + blocks);
+            if !sides.contains(&side) {
+                sides.push(side);
+                bytes += raster::framebuffer_bytes(side, side, raster::SampleCount::X1);
+            }
         }
-        if largest == 0 {
-            return 0;
-        }
-        depths + raster::framebuffer_bytes(largest, largest, raster::SampleCount::X1)
+        bytes
     }
 
     /// Draws the maps of `scene`'s lights with `mirrors` (the mirrors' polygons, which block

@@ -220,13 +220,14 @@ pub struct ShadowSpec {
 }
 
 impl ShadowSpec {
-    /// The defaults for `light`: 2048 texels for a directional light's map (fitted to what
-    /// the camera sees), 1024 for a spot light's, 512 per face of a point light's cube;
-    /// bias 1 texel; the 3x3 bilinear filter.
+    /// The defaults for `light`: 1024 texels for a directional light's map (fitted to what
+    /// the camera sees) and a spot light's, 512 per face of a point light's cube (six of
+    /// them: 1.5 times a 1024² map); bias 1 texel; the 3x3 bilinear filter. A software
+    /// rasterizer pays for every texel drawn: 2048² costs the showroom's frame about as
+    /// much again as 1024² (docs/conventions.md, shadow maps).
     pub fn default_for(light: &Light) -> Self {
         let size = match light {
-            Light::Directional { .. } => 2048,
-            Light::Spot { .. } => 1024,
+            Light::Directional { .. } | Light::Spot { .. } => 1024,
             Light::Point { .. } => 512,
         };
         ShadowSpec {

@@ -181,7 +181,7 @@ pub(crate) fn summary(s: &Scene) -> String {
         );
     }
     let _ = writeln!(o, "lights: {}", s.lights.len());
-    for l in &s.lights {
+    for (index, l) in s.lights.iter().enumerate() {
         let _ = match l {
             Light::Directional { direction, color } => {
                 writeln!(
@@ -210,6 +210,16 @@ pub(crate) fn summary(s: &Scene) -> String {
                 num(cos_outer.clamp(-1.0, 1.0).acos().to_degrees()),
                 v(*color)
             ),
+        };
+        let _ = match s.light_shadow(index) {
+            Some(sh) => writeln!(
+                o,
+                "    shadow map {0}x{0}, bias {1} texels, filter {2}",
+                sh.size,
+                num(sh.bias),
+                sh.filter
+            ),
+            None => writeln!(o, "    casts no shadow"),
         };
     }
     let _ = writeln!(o, "mirrors: {}", s.mirrors.len());

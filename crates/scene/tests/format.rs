@@ -570,11 +570,12 @@ fn unknown_keys_list_the_keys_the_table_reads() {
         }
         k => panic!("{k:?}"),
     }
-    let e = parse_err("[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\nshadow = true\n");
+    let e = parse_err("[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\ntarget = [0, 0, 0]\n");
     assert!(
         matches!(e.kind(), ErrorKind::KeyNotApplicable { key, allowed, .. }
-            if key == "shadow"
-                && allowed == &["name", "type", "position", "color", "intensity", "attenuation"]),
+            if key == "target"
+                && allowed
+                    == &["name", "type", "position", "color", "intensity", "attenuation", "shadow"]),
         "{e}"
     );
     // A misspelt required key is reported as the misspelling, not as the key missing.
@@ -596,4 +597,54 @@ fn unknown_keys_list_the_keys_the_table_reads() {
         matches!(e.kind(), ErrorKind::UnknownKey { key, .. } if key == "traget"),
         "{e}"
     );
+}
+
+#[test]
+fn lights_take_a_shadow_key() {
+    use scene::{ShadowFilter, ShadowSpec};
+    let s = parse(
+        r#"
+[[light]]
+type = "directional"
+direction = [0, 1, 0]
+shadow = { size = 512, bias = 2.5, filter = "bilinear" }
+[[light]]
+type = "point"
+position = [0, 1, 0]
+shadow = false
+[[light]]
+type = "spot"
+position = [0, 2, 0]
+target = [0, 0, 0]
+"#,
+    );
+    assert_eq!(
+        s.light_shadow(0),
+        Some(ShadowSpec {
+            size: 512,
+            bias: 2.5,
+            filter: ShadowFilter::Bilinear
+        })
+    );
+    assert_eq!(s.light_shadow(1), None);
+    assert_eq!(
+        s.light_shadow(2),
+        Some(ShadowSpec::default_for(&s.lights[2]))
+    );
+    // Each bad value names its key.
+    for (shadow, key) in [
+        ("{ size = 8 }", "size"),
+        ("{ size = 5000 }", "size"),
+        ("{ bias = -1 }", "bias"),
+        ("{ filter = \"gaussian\" }", "filter"),
+        ("{ sise = 512 }", "sise"),
+        ("\"yes\"", "shadow"),
+    ] {
+        let e = parse_err(&format!(
+            "[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\nshadow = {shadow}\n"
+        ));
+        let text = e.to_string();
+        assert!(text.contains(key), "{shadow}: {text}");
+        println!("shadow = {shadow}: {text}");
+    }
 }

@@ -21,7 +21,10 @@ pub(super) fn read(t: &Table) -> Result<(Light, Option<ShadowSpec>)> {
 fn read_shadow(v: &Value, light: &Light) -> Result<Option<ShadowSpec>> {
     let default = ShadowSpec::default_for(light);
     if !v.is_table() {
-        return Ok(v.bool()?.then_some(default));
+        return match v.bool() {
+            Ok(on) => Ok(on.then_some(default)),
+            Err(_) => Err(v.wrong("true, false or a table { size, bias, filter }")),
+        };
     }
     let t = v.table()?;
     // A point light's six faces: 4096² each is already 400 MB of depth.
