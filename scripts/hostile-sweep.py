@@ -194,6 +194,13 @@ def scene_texts():
     """(name, bytes) of hostile scene files."""
     big = 30_000_000
     obj = mesh('primitive = "box"')
+
+    def shadowed(light):
+        return "[settings]\nshadows = true\n[[light]]\n" + light + obj
+
+    def lit_shadow(shadow, kind="directional"):
+        where = "direction = [0, 1, 0]" if kind == "directional" else "position = [0, 3, 0]"
+        return shadowed(f'type = "{kind}"\n{where}\nshadow = {shadow}\n')
     facing = (
         '[[mirror]]\nquad = { center = [0, 1, -2], u = [1, 0, 0], v = [0, 1, 0] }\n'
         '[[mirror]]\nquad = { center = [0, 1, 2], u = [-1, 0, 0], v = [0, 1, 0] }\n'
@@ -342,6 +349,24 @@ def scene_texts():
         ("mesh link to /dev/zero glb", mesh('file = "zero.glb"')),
         ("mesh the scene folder", mesh('file = "."')),
         ("sphere-map file fifo", obj + 'material = { type = "mirror", shading = "sphere-map" }\nenvironment = { kind = "sphere-map", file = "fifo.hdr" }\n'),
+        # shadow maps: each bad `shadow` key is refused, naming it; odd lights still render
+        ("shadow size 0", lit_shadow("{ size = 0 }")),
+        ("shadow size 1e9", lit_shadow("{ size = 1000000000 }")),
+        ("shadow size 2^32+16", lit_shadow("{ size = 4294967312 }")),
+        ("shadow bias nan", lit_shadow("{ bias = nan }")),
+        ("shadow bias -inf", lit_shadow("{ bias = -inf }")),
+        ("shadow bias 1e30", lit_shadow("{ bias = 1e30 }")),
+        ("shadow filter bogus", lit_shadow('{ filter = "gaussian" }')),
+        ("shadow string", lit_shadow('"yes"')),
+        ("shadow array", lit_shadow("[1024, 1, 1]")),
+        ("shadow unknown key", lit_shadow("{ resolution = 512 }")),
+        ("point shadow 8192", lit_shadow("{ size = 8192 }", "point")),
+        ("shadows on, light inside the object", shadowed('type = "point"\nposition = [0, 0, 0]\n')),
+        ("shadows on, spot 90 degrees",
+         shadowed('type = "spot"\nposition = [0, 3, 0]\ntarget = [0, 0, 0]\nouter_angle = 90\n')),
+        ("shadows on, light at 1e30", shadowed('type = "point"\nposition = [1e30, 0, 0]\n')),
+        ("shadows on, no objects",
+         "[settings]\nshadows = true\n[[light]]\ntype = \"directional\"\ndirection = [0, 1, 0]\n"),
     ]
     return [(n, s.encode() if isinstance(s, str) else s) for n, s in t]
 

@@ -267,7 +267,7 @@ impl DepthView {
             if r0 + spread <= lo {
                 return 1.0;
             }
-            if inside && r0 - spread > hi {
+            if inside && hi < 1.0 && r0 - spread > hi {
                 return 0.0;
             }
         }
@@ -283,7 +283,12 @@ impl DepthView {
                 let rb = r0 + gy * b as f32;
                 let mut acc = 0.0;
                 for a in 0..N {
-                    acc += if row[a] >= rb + gxs[a] { wx[a] } else { 0.0 };
+                    // A receiver continued past the far plane meets the clear depth 1: lit.
+                    acc += if row[a] >= (rb + gxs[a]).min(1.0) {
+                        wx[a]
+                    } else {
+                        0.0
+                    };
                 }
                 sum += wyb * acc;
             }
@@ -298,7 +303,7 @@ impl DepthView {
                         || j < 0
                         || i >= n
                         || j >= n
-                        || self.depth[(j * n + i) as usize] >= rb + gxs[a];
+                        || self.depth[(j * n + i) as usize] >= (rb + gxs[a]).min(1.0);
                     acc += if lit { wx[a] } else { 0.0 };
                 }
                 sum += wyb * acc;
@@ -827,7 +832,7 @@ mod tests {
             max: Vec3::splat(1.0),
         };
         let mut v = fit_directional(Vec3::Y, &b, None, 64, 3);
-        v.depth = vec![1.0; 64 * 64];
+        v.set_depth(vec![1.0; 64 * 64]);
         for filter in [
             ShadowFilter::Hard,
             ShadowFilter::Bilinear,

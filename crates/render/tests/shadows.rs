@@ -88,10 +88,33 @@ fn boundary(mask: &[bool], w: u32, h: u32) -> Vec<bool> {
         .collect()
 }
 
+/// What [`against_trace`] measures.
+struct Measured {
+    /// Over the whole image.
+    overall: Metrics,
+    /// Off the trace's shadow boundaries (PSNR, dB).
+    rest: f64,
+    /// Inside the trace's shadows, off their boundaries (PSNR, dB): where a raster without
+    /// shadows is wrong by the light's whole contribution.
+    umbra: f64,
+}
+
+impl Measured {
+    /// Fails below the given PSNRs (overall, off the boundaries, inside the shadows).
+    fn check(&self, overall: f64, rest: f64, umbra: f64) {
+        assert!(self.overall.psnr >= overall, "{}", self.overall);
+        assert!(self.rest >= rest, "off the boundaries {:.2} dB", self.rest);
+        assert!(
+            self.umbra >= umbra,
+            "inside the shadows {:.2} dB",
+            self.umbra
+        );
+    }
+}
+
 /// The raster with shadows against the trace with shadow rays: overall, on the trace's
-/// shadow boundaries and off them. Returns (overall, boundary pixels, boundary PSNR,
-/// boundary max error, off-boundary PSNR).
-fn against_trace(name: &str, scene: &scene::Scene) -> (Metrics, usize, f64, f32, f64) {
+/// shadow boundaries, off them, and inside the shadows.
+fn against_trace(name: &str, scene: &scene::Scene) -> Measured {
     let raster = common::rasterize(scene, W, H);
     let traced = common::trace(scene, W, H);
     let traced_lit = common::trace(&with_shadows(scene, false), W, H);
@@ -110,11 +133,20 @@ fn against_trace(name: &str, scene: &scene::Scene) -> (Metrics, usize, f64, f32,
     let p_edge = common::psnr(&raster, &traced, &on);
     let e_edge = common::max_error(&raster, &traced, &on);
     let p_rest = common::psnr(&raster, &traced, &|x, y| !on(x, y));
+    let inside = |x: u32, y: u32| mask[(y * W + x) as usize] && !on(x, y);
+    let umbra = common::psnr(&raster, &traced, &inside);
+    let unshadowed = common::rasterize(&with_shadows(scene, false), W, H);
+    let umbra_off = common::psnr(&unshadowed, &traced, &inside);
     println!(
         "{name}: raster vs trace {m}; shadowed {shadowed} px; boundary {count} px: {p_edge:.2} dB, \
-         max error {e_edge:.3}; elsewhere {p_rest:.2} dB"
+         max error {e_edge:.3}; elsewhere {p_rest:.2} dB; inside the shadows {umbra:.2} dB \
+         ({umbra_off:.2} dB without shadow maps)"
     );
-    (m, count, p_edge, e_edge, p_rest)
+    Measured {
+        overall: m,
+        rest: p_rest,
+        umbra,
+    }
 }
 
 #[test]
@@ -124,9 +156,10 @@ fn a_directional_light_shadows_as_the_trace_does() {
 direction = [-0.5, 1.0, 0.4]"#,
         "",
     );
-    let (m, _, _, _, rest) = against_trace("directional", &scene);
-    assert!(m.psnr >= 30.0, "{m}");
-    assert!(rest >= 30.0, "{rest}");
+    let r = against_trace("directional", &scene);
+    // Measured 41.86 dB overall, 49.41 dB off the shadows' boundaries, no error inside them
+    // (a raster without shadow maps: under 5 dB there); the issue asks 30 dB overall.
+    r.check(40.0, 48.0, 40.0);
 }
 
 #[test]
@@ -140,9 +173,10 @@ inner_angle = 30
 intensity = 1.2"#,
         "",
     );
-    let (m, _, _, _, rest) = against_trace("spot", &scene);
-    assert!(m.psnr >= 30.0, "{m}");
-    assert!(rest >= 30.0, "{rest}");
+    let r = against_trace("spot", &scene);
+    // Measured 43.07 dB overall, 53.76 dB off the shadows' boundaries, no error inside them
+    // (a raster without shadow maps: under 5 dB there); the issue asks 30 dB overall.
+    r.check(41.5, 52.0, 40.0);
 }
 
 #[test]
@@ -153,9 +187,10 @@ position = [0.5, 2.5, 1.5]
 intensity = 1.0"#,
         "",
     );
-    let (m, _, _, _, rest) = against_trace("point", &scene);
-    assert!(m.psnr >= 30.0, "{m}");
-    assert!(rest >= 30.0, "{rest}");
+    let r = against_trace("point", &scene);
+    // Measured 42.46 dB overall, 57.59 dB off the shadows' boundaries, no error inside them
+    // (a raster without shadow maps: under 5 dB there); the issue asks 30 dB overall.
+    r.check(41.0, 56.0, 40.0);
 }
 
 #[test]
@@ -191,6 +226,7 @@ material = {{ type = "phong", color = [0.8, 0.8, 0.8], ambient = 0.0, specular =
             .filter(|(a, b)| (0..3).any(|c| (a.0[c] - b.0[c]).abs() > 1e-6))
             .count();
         let lit = off.pixels().filter(|p| p.0[0] > 0.0).count();
+
         println!("grazing plane, {filter}: {shadowed} of {lit} lit pixels shadowed");
         assert!(lit > 10_000, "{lit}");
         assert_eq!(shadowed, 0, "{filter}: acne on {shadowed} pixels");
@@ -518,9 +554,10 @@ tint = [0.9, 0.9, 0.9]
 direction = [-0.5, 1.0, 0.8]"#,
         mirror,
     );
-    let (m, _, _, _, rest) = against_trace("mirror", &scene);
-    assert!(m.psnr >= 30.0, "{m}");
-    assert!(rest >= 30.0, "{rest}");
+    let r = against_trace("mirror", &scene);
+    // Measured 41.22 dB overall, 49.89 dB off the shadows' boundaries, no error inside them
+    // (a raster without shadow maps: under 5 dB there); the issue asks 30 dB overall.
+    r.check(39.5, 48.0, 40.0);
     // Over the mirror: the shadows there must be the trace's too (without them the
     // reflected floor would be lit where the trace's is dark).
     let census = common::tracer(&scene).census(&scene.camera, W, H);
@@ -538,7 +575,8 @@ direction = [-0.5, 1.0, 0.8]"#,
     let s = Metrics::of_linear_masked(&raster, &traced, &mask, 0.05).unwrap();
     let u = Metrics::of_linear_masked(&unshadowed, &traced, &mask, 0.05).unwrap();
     println!("  over the mirror: {s}; with no shadow maps: {u}");
-    assert!(s.psnr >= 30.0, "{s}");
+    // measured 38.49 dB (22.45 dB without shadow maps)
+    assert!(s.psnr >= 37.0, "{s}");
     assert!(
         s.psnr > u.psnr + 3.0,
         "the shadows in the mirror: {s} against {u}"
