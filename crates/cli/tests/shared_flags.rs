@@ -59,6 +59,8 @@ fn every_command_that_renders_or_writes_has_the_shared_flags() {
             "--projection <PROJECTION>",
             "--projection-size <N>",
             "--ior <IOR>",
+            "--shadows",
+            "--no-shadows",
             "-q, --quiet",
         ] {
             assert!(h.contains(flag), "{command} lacks {flag}");

@@ -186,3 +186,65 @@ fn compare_report_follows_the_trace_depth() {
     assert!(!zero.contains("In the trace"), "{zero}");
     assert!(zero.contains("stopped at max depth 0"), "{zero}");
 }
+
+#[test]
+fn shadows_flags_switch_both_renderers_and_passes_write_the_maps() {
+    // The default scene casts its sun's shadow: --no-shadows takes it away in the raster and
+    // the trace alike, --shadows puts it back, and the two renderers agree on which.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let render = |name: &str, extra: &[&str]| {
+        let mut c = speculum();
+        c.args(["render", "--size", "160x90", "-q", "-o"])
+            .arg(d.join(name))
+            .args(extra);
+        ok(c);
+        load(&d.join(name))
+    };
+    let with = render("with.png", &[]);
+    let without = render("without.png", &["--no-shadows"]);
+    let forced = render("forced.png", &["--no-shadows", "--shadows"]);
+    assert_eq!(with, forced, "--shadows after --no-shadows");
+    let share = share_changed(&with, &without, 8);
+    println!(
+        "the showroom's shadows change {:.1} % of the pixels",
+        100.0 * share
+    );
+    assert!((0.005..0.3).contains(&share), "{share}");
+    let trace = |name: &str, extra: &[&str]| {
+        let mut c = speculum();
+        c.args(["trace", "--size", "160x90", "-q", "-o"])
+            .arg(d.join(name))
+            .args(extra);
+        ok(c);
+        load(&d.join(name))
+    };
+    let traced = trace("t.png", &[]);
+    let traced_without = trace("t0.png", &["--no-shadows"]);
+    let (with_db, _) = psnr(&with, &traced);
+    let (cross_db, _) = psnr(&without, &traced);
+    let (without_db, _) = psnr(&without, &traced_without);
+    println!(
+        "raster vs trace: shadows on both {with_db:.1} dB, off both {without_db:.1} dB, raster \
+         off against trace on {cross_db:.1} dB"
+    );
+    assert!(with_db > cross_db, "{with_db} against {cross_db}");
+    // --passes: each map as a depth image, before the frame's passes.
+    let passes = d.join("passes");
+    let mut c = speculum();
+    c.args(["render", "--size", "160x90", "-q", "-o"])
+        .arg(d.join("p.png"))
+        .arg("--passes")
+        .arg(&passes);
+    ok(c);
+    let names = common::names(&passes);
+    assert!(
+        names.iter().any(|n| n == "01-shadow-light0-depth.png"),
+        "{names:?}"
+    );
+    assert!(
+        !names
+            .iter()
+            .any(|n| n.contains("shadow") && n.contains("color"))
+    );
+}
