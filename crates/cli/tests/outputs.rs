@@ -104,7 +104,11 @@ fn render_with_passes_writes_no_pass_when_the_picture_cannot_be_written() {
         .arg(&passes);
     ok(c);
     let n = names(&passes);
-    assert!(n.len() >= 3 && n.len().is_multiple_of(3), "{n:?}");
+    // Each pass of the frame is its colour, depth and stencil; each shadow map (the default
+    // scene's sun casts one) its depth alone.
+    let (maps, frame): (Vec<_>, Vec<_>) = n.iter().partition(|f| f.contains("-shadow-"));
+    assert_eq!(maps, ["01-shadow-light0-depth.png"], "{n:?}");
+    assert!(frame.len() >= 3 && frame.len().is_multiple_of(3), "{n:?}");
     assert!(n.iter().all(|f| !f.ends_with(".tmp")), "{n:?}");
 }
 

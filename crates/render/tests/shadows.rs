@@ -582,3 +582,44 @@ direction = [-0.5, 1.0, 0.8]"#,
         "the shadows in the mirror: {s} against {u}"
     );
 }
+
+#[test]
+fn dynamic_cube_maps_see_the_shadows() {
+    // A cube map baked above a box's shadow: looking down it sees the shadowed floor (the
+    // light's 45° from +x: the shadow lies toward −x of the box), as the frame would.
+    let scene = common::scene(
+        r#"
+[settings]
+shadows = true
+[[light]]
+type = "directional"
+direction = [1, 1, 0]
+[[object]]
+name = "floor"
+mesh = { primitive = "plane", size = [10, 10] }
+material = { type = "phong", color = [0.8, 0.8, 0.8], ambient = 0.1, specular = 0.0 }
+[[object]]
+name = "box"
+mesh = { primitive = "box" }
+translate = [0, 0.5, 0]
+material = { type = "phong" }
+"#,
+    );
+    let renderer = render::Renderer::new(&scene).unwrap();
+    let bake = |shadows| {
+        let options = render::FrameOptions {
+            shadows: Some(shadows),
+            ..render::FrameOptions::default()
+        };
+        renderer
+            .bake_cube(Vec3::new(-1.0, 2.0, 0.0), 32, None, &options)
+            .unwrap()
+    };
+    use envmap::Environment;
+    let (on, off) = (bake(true), bake(false));
+    let (dark, lit) = (on.sample(Vec3::NEG_Y), off.sample(Vec3::NEG_Y));
+    // Lit: 0.8 (0.1 + cos 45°) = 0.646; in shadow the ambient alone, 0.08.
+    println!("cube map looking down at the shadow: {dark} with shadows, {lit} without");
+    assert!((dark.x - 0.08).abs() < 0.01, "{dark}");
+    assert!((lit.x - 0.646).abs() < 0.01, "{lit}");
+}

@@ -565,8 +565,11 @@ mod tests {
         }
         assert_eq!(
             s.title("default scene", Some(23.44), 1.0),
-            "speculum — default scene — 23.4 ms — cube, per-pixel, stencil depth 3, IOR glass, tone map pbr-neutral, colour"
+            "speculum — default scene — 23.4 ms — cube, per-pixel, stencil depth 3, IOR glass, tone map pbr-neutral, colour, shadows"
         );
+        // The default scene casts shadows; `s` turns them off, and the title says so.
+        s.on_key(Key::Char('s'));
+        assert!(!s.title("x", None, 1.0).contains("shadows"));
         s.on_key(Key::Char('b'));
         s.on_key(Key::Char('m'));
         s.on_key(Key::Char('i'));
