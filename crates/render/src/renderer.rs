@@ -144,6 +144,19 @@ enum EnvPlan {
     DynamicCube { size: u32, refresh: bool },
 }
 
+/// A dynamic cube map rendered once, and whether it was drawn with shadows.
+type CachedCube = Option<(bool, Arc<CubeMap>)>;
+
+/// Which frame [`Renderer::render_with`] draws.
+#[derive(Clone, Copy)]
+enum Pass<'m> {
+    /// A frame of its own: its dynamic cube maps rendered, its shadow maps drawn.
+    Frame,
+    /// A face of a cube map: env-mapped objects see the static environment, and the shadow
+    /// maps are the frame's (`None`: shadows off).
+    CubeFace(Option<&'m ShadowMaps>),
+}
+
 /// A scene prepared for rasterizing.
 pub struct Renderer<'s> {
     scene: &'s Scene,
@@ -153,7 +166,7 @@ pub struct Renderer<'s> {
     mirror_meshes: Vec<Mesh>,
     /// Dynamic cube maps rendered once (`refresh = false`), by object, with whether they
     /// were drawn with shadows.
-    cached_cubes: std::sync::Mutex<Vec<Option<(bool, Arc<CubeMap>)>>>,
+    cached_cubes: std::sync::Mutex<Vec<CachedCube>>,
     /// The environment resampled into a projection: the last one asked for.
     cached_projection: std::sync::Mutex<Option<(ProjectionKey, ObjectEnv)>>,
     /// Map files with values clamped on reading, and how many.
@@ -479,9 +492,8 @@ impl<'s> Renderer<'s> {
                 &camera,
                 options,
                 hidden,
-                false,
+                Pass::CubeFace(shadows),
                 &mut PassLog::none(),
-                Some(shadows),
             )?;
             Ok(crate::cubemap::face_from_framebuffer(&fb))
         });
@@ -498,7 +510,7 @@ impl<'s> Renderer<'s> {
         camera: &Camera,
         options: &FrameOptions,
     ) -> Result<FrameStats, RenderError> {
-        self.render_with(fb, camera, options, None, true, &mut PassLog::none(), None)
+        self.render_with(fb, camera, options, None, Pass::Frame, &mut PassLog::none())
     }
 
     /// [`Renderer::render`], handing the framebuffer to `on_pass` after every pass (named
@@ -515,9 +527,8 @@ impl<'s> Renderer<'s> {
             camera,
             options,
             None,
-            true,
+            Pass::Frame,
             &mut PassLog::new(on_pass),
-            None,
         )
     }
 
@@ -527,23 +538,22 @@ impl<'s> Renderer<'s> {
         camera: &Camera,
         options: &FrameOptions,
         hidden: Option<usize>,
-        dynamic: bool,
+        pass: Pass<'_>,
         log: &mut PassLog<'_>,
-        shadows: Option<Option<&ShadowMaps>>,
     ) -> Result<FrameStats, RenderError> {
         let aspect = fb.width() as f32 / fb.height() as f32;
         // The maps are drawn once a frame, before everything that is lit by them (dynamic
         // cube maps included); a cube map's faces take the frame's.
         let built;
-        let shadows = match shadows {
-            Some(maps) => maps,
-            None => {
+        let shadows = match pass {
+            Pass::CubeFace(maps) => maps,
+            Pass::Frame => {
                 built = self.shadow_maps(Some((camera, aspect)), options, log)?;
                 built.as_ref()
             }
         };
         let scene_env = self.scene_env(camera, options)?;
-        let object_envs = if dynamic {
+        let object_envs = if matches!(pass, Pass::Frame) {
             self.object_envs(camera, options, &scene_env, shadows)?
         } else {
             // Inside a cube-map bake: env-mapped objects reflect the static environment.
