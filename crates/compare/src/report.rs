@@ -487,7 +487,8 @@ impl fmt::Display for Misses<'_> {
             writeln!(
                 out,
                 "- nothing is env-mapped here: remaining differences are rasterization (pixel \
-                 coverage at edges) and the trace's shadows if enabled."
+                 coverage at edges) and, with shadows on, the shadow maps' filtered edges \
+                 against the trace's hard ones."
             )?;
         }
         f.write_str(&out)

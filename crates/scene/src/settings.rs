@@ -133,7 +133,8 @@ pub struct Settings {
     /// Default image size (width, height); `None` leaves it to the command line (which
     /// defaults to 1280 x 720).
     pub size: Option<(u32, u32)>,
-    /// Shadows from the lights, in the ray tracer (off: the rasterizer has none).
+    /// Shadows from the lights, in both renderers: shadow rays in the tracer, each light's
+    /// shadow map ([`crate::Scene::light_shadow`]) in the rasterizer (off).
     pub shadows: bool,
     /// Maximum ray depth (bounces) in the ray tracer (8).
     pub trace_depth: u32,
