@@ -14,7 +14,7 @@ mod world;
 
 pub use cubemap::FACE_VIEWS;
 pub use error::RenderError;
-pub use output::{color_image, depth_image, stencil_color, stencil_image};
+pub use output::{color_image, depth_image, shadow_depth_image, stencil_color, stencil_image};
 pub use renderer::{
     FrameOptions, MAX_DEFAULT_CUBE_SIZE, Renderer, default_cube_size, held_projection,
 };

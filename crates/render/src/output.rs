@@ -43,6 +43,35 @@ pub fn depth_image(fb: &Framebuffer) -> RgbImage {
     RgbImage::from_raw(fb.width(), fb.height(), data).expect("buffer size matches")
 }
 
+/// A shadow map's depth buffer as a grey image: near the light white, far black, linear in
+/// the stored depth between the least and greatest present (what nothing covers, at the
+/// clear depth 1.0, black). A directional light's orthographic depth is linear in distance,
+/// so [`depth_image`]'s reciprocal key would wash it out.
+pub fn shadow_depth_image(fb: &Framebuffer) -> RgbImage {
+    let depth = fb.depth_buffer();
+    let (lo, hi) = depth
+        .iter()
+        .copied()
+        .filter(|d| *d < 1.0 && d.is_finite())
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), d| {
+            (lo.min(d), hi.max(d))
+        });
+    let data = depth
+        .iter()
+        .flat_map(|&d| {
+            let g = if d >= 1.0 || !d.is_finite() || lo > hi {
+                0
+            } else if hi > lo {
+                (255.0 * (1.0 - 0.85 * (d - lo) / (hi - lo))).round() as u8
+            } else {
+                255
+            };
+            [g, g, g]
+        })
+        .collect();
+    RgbImage::from_raw(fb.width(), fb.height(), data).expect("buffer size matches")
+}
+
 /// A distinct colour per stencil level: 0 black, then well-separated hues.
 pub fn stencil_color(level: u8) -> Rgb<u8> {
     const PALETTE: [[u8; 3]; 8] = [

@@ -194,7 +194,10 @@ fn stage_buffers(
     if name.contains("-shadow-") {
         // A shadow map is depth alone: its colour and stencil hold nothing.
         let depth = dir.join(format!("{name}-depth.png"));
-        set.add_bytes(&depth, &encode_rgb8(&depth, &render::depth_image(fb))?)?;
+        set.add_bytes(
+            &depth,
+            &encode_rgb8(&depth, &render::shadow_depth_image(fb))?,
+        )?;
         return Ok(());
     }
     let color = dir.join(format!("{name}-color.png"));
