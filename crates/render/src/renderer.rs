@@ -18,6 +18,7 @@ use crate::mirrors::{
 };
 use crate::probes::{LocalMap, LocalMaps, MAX_PROBES_PER_OBJECT};
 use crate::shaders::{Coordinates, ShaderIbl, ViewUniforms};
+use crate::shadows::ShadowMaps;
 use crate::world::{FrameContext, MirrorTransform, ObjectEnv, draw_world, lights};
 
 /// Per-frame choices; the scene's settings fill in what is `None`.
@@ -47,6 +48,9 @@ pub struct FrameOptions {
     /// Samples per pixel of the framebuffer (the scene's `msaa` by default): see
     /// [`FrameOptions::samples`] and [`FrameOptions::framebuffer`].
     pub msaa: Option<raster::SampleCount>,
+    /// Shadow maps for the lights (the scene's `shadows` setting by default): see
+    /// [`crate::shadows`].
+    pub shadows: Option<bool>,
 }
 
 impl FrameOptions {
@@ -54,6 +58,12 @@ impl FrameOptions {
     /// scene's `[settings] msaa`.
     pub fn samples(&self, settings: &scene::Settings) -> raster::SampleCount {
         self.msaa.unwrap_or(settings.msaa)
+    }
+
+    /// Whether a frame of a scene with `settings` casts shadows: these options', else the
+    /// scene's `[settings] shadows`.
+    pub fn shadows(&self, settings: &scene::Settings) -> bool {
+        self.shadows.unwrap_or(settings.shadows)
     }
 
     /// A framebuffer of `width` x `height` with [`FrameOptions::samples`] per pixel, for
@@ -139,8 +149,21 @@ enum EnvPlan {
     },
 }
 
-/// The dynamic cube maps of a frame, by object (`None` for the others).
-type DynamicCubes = Vec<Option<Arc<CubeMap>>>;
+/// Each object's environment in a frame, and the dynamic cube maps rendered for it.
+type ObjectEnvs = (Vec<Option<ObjectEnv>>, Vec<Option<Arc<CubeMap>>>);
+
+/// A dynamic cube map rendered once, and whether it was drawn with shadows.
+type CachedCube = Option<(bool, Arc<CubeMap>)>;
+
+/// Which frame [`Renderer::render_with`] draws.
+#[derive(Clone, Copy)]
+enum Pass<'m> {
+    /// A frame of its own: its dynamic cube maps and probes rendered, its shadow maps drawn.
+    Frame,
+    /// A face of a cube map or a probe's capture: env-mapped objects see the static
+    /// environment, and the shadow maps are the frame's (`None`: shadows off).
+    CubeFace(Option<&'m ShadowMaps>),
+}
 
 /// A scene prepared for rasterizing.
 pub struct Renderer<'s> {
@@ -149,8 +172,9 @@ pub struct Renderer<'s> {
     plans: Vec<EnvPlan>,
     /// The mirrors' polygons as triangle fans.
     mirror_meshes: Vec<Mesh>,
-    /// Dynamic cube maps rendered once (`refresh = false`), by object.
-    cached_cubes: std::sync::Mutex<Vec<Option<Arc<CubeMap>>>>,
+    /// Dynamic cube maps rendered once (`refresh = false`), by object, with whether they
+    /// were drawn with shadows.
+    cached_cubes: std::sync::Mutex<Vec<CachedCube>>,
     /// The environment resampled into a projection: the last one asked for.
     cached_projection: std::sync::Mutex<Option<(ProjectionKey, ObjectEnv)>>,
     /// Map files with values clamped on reading, and how many.
@@ -161,6 +185,8 @@ pub struct Renderer<'s> {
     probe_users: Vec<Vec<usize>>,
     /// Probes captured once (`refresh = "once"`), by probe.
     captured: std::sync::Mutex<Vec<Option<Arc<LocalMap>>>>,
+    /// The framebuffers shadow maps are drawn in.
+    shadow_targets: crate::shadows::Pool,
 }
 
 /// What a resampled environment was made for.
@@ -281,6 +307,7 @@ impl<'s> Renderer<'s> {
             mirror_meshes: scene.mirrors.iter().map(|m| m.to_mesh()).collect(),
             clamped,
             ibl: std::sync::Mutex::new(None),
+            shadow_targets: Default::default(),
         })
     }
 
@@ -378,7 +405,8 @@ impl<'s> Renderer<'s> {
         camera: &Camera,
         options: &FrameOptions,
         scene_env: &ObjectEnv,
-    ) -> Result<(Vec<Option<ObjectEnv>>, DynamicCubes), RenderError> {
+        shadows: Option<&ShadowMaps>,
+    ) -> Result<ObjectEnvs, RenderError> {
         let mut envs = Vec::with_capacity(self.plans.len());
         let mut cubes = vec![None; self.plans.len()];
         for (index, plan) in self.plans.iter().enumerate() {
@@ -391,7 +419,7 @@ impl<'s> Renderer<'s> {
                     Some(sphere_env(self.env.sphere_map(*size, view, *bits)?))
                 }
                 EnvPlan::DynamicCube { size, refresh, .. } => {
-                    let cube = self.dynamic_cube(index, *size, *refresh, options)?;
+                    let cube = self.dynamic_cube(index, *size, *refresh, options, shadows)?;
                     cubes[index] = Some(cube.clone());
                     Some(ObjectEnv {
                         env: cube,
@@ -410,16 +438,62 @@ impl<'s> Renderer<'s> {
         size: u32,
         refresh: bool,
         options: &FrameOptions,
+        shadows: Option<&ShadowMaps>,
     ) -> Result<Arc<CubeMap>, RenderError> {
-        if !refresh && let Some(c) = &self.cached_cubes.lock().expect("cache lock")[index] {
+        let shadowed = shadows.is_some();
+        if !refresh
+            && let Some((s, c)) = &self.cached_cubes.lock().expect("cache lock")[index]
+            && *s == shadowed
+        {
             return Ok(c.clone());
         }
         let centre = self.scene.objects[index].center();
-        let cube = Arc::new(self.bake_cube(centre, size, &[index], options)?);
+        let cube = Arc::new(self.render_cube(
+            centre,
+            size,
+            &[index],
+            options,
+            &mut PassLog::none(),
+            "",
+            shadows,
+        )?);
         if !refresh {
-            self.cached_cubes.lock().expect("cache lock")[index] = Some(cube.clone());
+            self.cached_cubes.lock().expect("cache lock")[index] = Some((shadowed, cube.clone()));
         }
         Ok(cube)
+    }
+
+    /// Whether a frame shows only what its camera's frustum holds (no mirrors, no dynamic
+    /// cube maps, no probes): a directional light's map may then be fitted to the frustum.
+    fn sees_only_the_frustum(&self) -> bool {
+        self.scene.mirrors.is_empty()
+            && self.scene.probes.is_empty()
+            && !self
+                .plans
+                .iter()
+                .any(|p| matches!(p, EnvPlan::DynamicCube { .. }))
+    }
+
+    /// The shadow maps of a frame seen from `camera` (with its `aspect`), `None` when shadows
+    /// are off; each map is handed to `log` as a pass. A directional light's map is fitted
+    /// to the frustum when the frame shows nothing beyond it, else to the whole scene.
+    pub fn shadow_maps(
+        &self,
+        camera: Option<(&Camera, f32)>,
+        options: &FrameOptions,
+        log: &mut PassLog<'_>,
+    ) -> Result<Option<ShadowMaps>, RenderError> {
+        if !options.shadows(&self.scene.settings) || self.scene.lights.is_empty() {
+            return Ok(None);
+        }
+        let fit = camera.filter(|_| self.sees_only_the_frustum());
+        Ok(Some(ShadowMaps::build(
+            self.scene,
+            &self.mirror_meshes,
+            fit,
+            log,
+            &self.shadow_targets,
+        )?))
     }
 
     /// Renders the scene six times (90° square views along ±x, ±y, ±z) from `at` into a
@@ -432,11 +506,21 @@ impl<'s> Renderer<'s> {
         hidden: &[usize],
         options: &FrameOptions,
     ) -> Result<CubeMap, RenderError> {
-        self.render_cube(at, size, hidden, options, &mut PassLog::none(), "")
+        let maps = self.shadow_maps(None, options, &mut PassLog::none())?;
+        self.render_cube(
+            at,
+            size,
+            hidden,
+            options,
+            &mut PassLog::none(),
+            "",
+            maps.as_ref(),
+        )
     }
 
-    /// [`Renderer::bake_cube`], handing each face to `log` as pass `{name}-{face}` when it
-    /// records.
+    /// [`Renderer::bake_cube`] with the frame's shadow maps, handing each face to `log` as
+    /// pass `{name}-{face}` when it records.
+    #[allow(clippy::too_many_arguments)]
     fn render_cube(
         &self,
         at: Vec3,
@@ -445,6 +529,7 @@ impl<'s> Renderer<'s> {
         options: &FrameOptions,
         log: &mut PassLog<'_>,
         name: &str,
+        shadows: Option<&ShadowMaps>,
     ) -> Result<CubeMap, RenderError> {
         let mut fb = Framebuffer::new(size, size)?;
         let mut faces = Vec::with_capacity(6);
@@ -463,7 +548,7 @@ impl<'s> Renderer<'s> {
                 &camera,
                 options,
                 hidden,
-                false,
+                Pass::CubeFace(shadows),
                 &mut PassLog::none(),
             )?;
             if log.is_recording() {
@@ -502,6 +587,20 @@ impl<'s> Renderer<'s> {
         ibl: bool,
         log: &mut PassLog<'_>,
     ) -> Result<(CubeMap, Option<envmap::ibl::Ibl>), RenderError> {
+        let maps = self.shadow_maps(None, options, &mut PassLog::none())?;
+        self.capture_probe_with(k, size, options, ibl, log, maps.as_ref())
+    }
+
+    /// [`Renderer::capture_probe`] lit by a frame's shadow maps.
+    fn capture_probe_with(
+        &self,
+        k: usize,
+        size: u32,
+        options: &FrameOptions,
+        ibl: bool,
+        log: &mut PassLog<'_>,
+        shadows: Option<&ShadowMaps>,
+    ) -> Result<(CubeMap, Option<envmap::ibl::Ibl>), RenderError> {
         let probe = &self.scene.probes[k];
         let mut options = options.clone();
         if let Some(depth) = probe.mirror_depth {
@@ -509,7 +608,8 @@ impl<'s> Renderer<'s> {
         }
         let hidden = self.scene.hidden_from_probe(k);
         let name = format!("probe-{}", probe.name);
-        let cube = self.render_cube(probe.position, size, &hidden, &options, log, &name)?;
+        let cube =
+            self.render_cube(probe.position, size, &hidden, &options, log, &name, shadows)?;
         let ibl = if ibl {
             // The chain's level 0 is the capture at the chain's size: its box-filtered mip
             // level when the sizes are a power of two apart, else resampled.
@@ -538,6 +638,7 @@ impl<'s> Renderer<'s> {
         k: usize,
         options: &FrameOptions,
         log: &mut PassLog<'_>,
+        shadows: Option<&ShadowMaps>,
     ) -> Result<Arc<LocalMap>, RenderError> {
         let probe = &self.scene.probes[k];
         let once = probe.refresh == scene::ProbeRefresh::Once;
@@ -547,7 +648,8 @@ impl<'s> Renderer<'s> {
         let needs_ibl = self.probe_users.iter().enumerate().any(|(i, users)| {
             users.contains(&k) && matches!(self.scene.objects[i].material, Material::Pbr(_))
         });
-        let (cube, ibl) = self.capture_probe(k, probe.size, options, needs_ibl, log)?;
+        let (cube, ibl) =
+            self.capture_probe_with(k, probe.size, options, needs_ibl, log, shadows)?;
         let map = Arc::new(LocalMap {
             cube: Arc::new(cube),
             ibl: ibl.map(|i| ShaderIbl::new(&i, Mat3::IDENTITY, 1.0)),
@@ -568,6 +670,7 @@ impl<'s> Renderer<'s> {
         options: &FrameOptions,
         dynamic_cubes: &[Option<Arc<CubeMap>>],
         log: &mut PassLog<'_>,
+        shadows: Option<&ShadowMaps>,
     ) -> Result<Vec<LocalMaps>, RenderError> {
         let mut maps: Vec<Option<Arc<LocalMap>>> = vec![None; self.scene.probes.len()];
         let mut out = Vec::with_capacity(self.plans.len());
@@ -589,7 +692,7 @@ impl<'s> Renderer<'s> {
             let mut list = Vec::new();
             for &k in &self.probe_users[index] {
                 if maps[k].is_none() {
-                    maps[k] = Some(self.probe_map(k, options, log)?);
+                    maps[k] = Some(self.probe_map(k, options, log, shadows)?);
                 }
                 list.extend(maps[k].clone());
             }
@@ -605,7 +708,7 @@ impl<'s> Renderer<'s> {
         camera: &Camera,
         options: &FrameOptions,
     ) -> Result<FrameStats, RenderError> {
-        self.render_with(fb, camera, options, &[], true, &mut PassLog::none())
+        self.render_with(fb, camera, options, &[], Pass::Frame, &mut PassLog::none())
     }
 
     /// [`Renderer::render`], handing the framebuffer to `on_pass` after every pass (named
@@ -617,7 +720,14 @@ impl<'s> Renderer<'s> {
         options: &FrameOptions,
         on_pass: &mut dyn FnMut(&str, &Framebuffer),
     ) -> Result<FrameStats, RenderError> {
-        self.render_with(fb, camera, options, &[], true, &mut PassLog::new(on_pass))
+        self.render_with(
+            fb,
+            camera,
+            options,
+            &[],
+            Pass::Frame,
+            &mut PassLog::new(on_pass),
+        )
     }
 
     fn render_with(
@@ -626,13 +736,24 @@ impl<'s> Renderer<'s> {
         camera: &Camera,
         options: &FrameOptions,
         hidden: &[usize],
-        dynamic: bool,
+        pass: Pass<'_>,
         log: &mut PassLog<'_>,
     ) -> Result<FrameStats, RenderError> {
+        let aspect = fb.width() as f32 / fb.height() as f32;
+        // The maps are drawn once a frame, before everything that is lit by them (dynamic
+        // cube maps and probe captures included); a cube map's faces take the frame's.
+        let built;
+        let shadows = match pass {
+            Pass::CubeFace(maps) => maps,
+            Pass::Frame => {
+                built = self.shadow_maps(Some((camera, aspect)), options, log)?;
+                built.as_ref()
+            }
+        };
         let scene_env = self.scene_env(camera, options)?;
-        let (object_envs, object_probes) = if dynamic {
-            let (envs, cubes) = self.object_envs(camera, options, &scene_env)?;
-            let probes = self.object_probes(options, &cubes, log)?;
+        let (object_envs, object_probes) = if matches!(pass, Pass::Frame) {
+            let (envs, cubes) = self.object_envs(camera, options, &scene_env, shadows)?;
+            let probes = self.object_probes(options, &cubes, log, shadows)?;
             (envs, probes)
         } else {
             // Inside a cube-map bake or a probe's capture: env-mapped objects reflect the
@@ -649,7 +770,6 @@ impl<'s> Renderer<'s> {
             (envs, Vec::new())
         };
         let ibl = self.shader_ibl()?;
-        let aspect = fb.width() as f32 / fb.height() as f32;
         let view_proj = camera.view_projection(aspect);
         let ctx = FrameContext {
             ibl: ibl.as_deref(),
@@ -672,6 +792,7 @@ impl<'s> Renderer<'s> {
             object_probes: &object_probes,
             ior: options.ior,
             samples: fb.samples(),
+            shadows,
         };
         let settings = &self.scene.settings;
         let algorithm = options.mirrors.unwrap_or(settings.mirrors);

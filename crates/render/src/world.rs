@@ -15,6 +15,7 @@ use crate::shaders::{
     Coordinates, EnvMappedShader, Lights, ModelUniforms, Optics, PbrShader, PerPixel, PerVertex,
     PhongShader, ShaderIbl, ShaderLight, SkyShader, ViewUniforms,
 };
+use crate::shadows::ShadowLookup;
 
 /// The environment an env-mapped object looks up in this frame.
 #[derive(Clone)]
@@ -54,6 +55,8 @@ pub struct FrameContext<'a> {
     /// The framebuffer's samples per pixel: the positions procedural patterns are evaluated
     /// at.
     pub samples: raster::SampleCount,
+    /// The lights' shadow maps (`None` when shadows are off).
+    pub shadows: Option<&'a crate::shadows::ShadowMaps>,
 }
 
 /// A world seen through mirrors: the product of their reflections and, when drawn inside a
@@ -122,6 +125,11 @@ pub(crate) fn draw_world<'a>(
     let env_from_world = Mat3::from_mat4(world.reflection).transpose();
     // A mirror's reflection is its own inverse, but a chain of them is not.
     let env_from_world_point = world.reflection.inverse();
+    // The reflected world is lit as the real one: its shadows are looked up there.
+    let shadows = ctx.shadows.filter(|m| m.any()).map(|maps| ShadowLookup {
+        maps,
+        real_from_drawn: env_from_world_point,
+    });
     for (index, object) in ctx.scene.objects.iter().enumerate() {
         if ctx.hidden.contains(&index) {
             continue;
@@ -144,6 +152,7 @@ pub(crate) fn draw_world<'a>(
                     lights: lights.clone(),
                     material,
                     samples: ctx.samples,
+                    shadows,
                 };
                 frame.draw(&state, shader, count, tris)?;
                 continue;
@@ -160,6 +169,7 @@ pub(crate) fn draw_world<'a>(
                     model,
                     view: ctx.view,
                     lights: lights.clone(),
+                    shadows,
                     material,
                     ibl,
                     env_from_world,

@@ -57,6 +57,8 @@ pub enum Action {
     CycleBuffer,
     /// Next multisample count: 1, 2, 4, 8, then 1 again.
     CycleMsaa,
+    /// Shadow maps on / off.
+    ToggleShadows,
     /// Show / hide the reflection probes' volumes.
     ToggleProbeVolumes,
     /// Back to the scene's camera.
@@ -199,6 +201,12 @@ pub const BINDINGS: &[Binding] = &[
         "a",
         Action::CycleMsaa,
         "antialiasing: 1 (off), 2, 4, 8 samples per pixel (MSAA)",
+    ),
+    bind(
+        &[C('s')],
+        "s",
+        Action::ToggleShadows,
+        "shadows (shadow maps) on / off",
     ),
     bind(
         &[C('v')],

@@ -81,6 +81,8 @@ pub struct Techniques {
     pub anisotropy: Option<u32>,
     /// Samples per pixel of the framebuffer (multisample antialiasing).
     pub msaa: raster::SampleCount,
+    /// Shadow maps for the lights.
+    pub shadows: bool,
     /// The tone mapper of the colour shown.
     pub tone_map: tonemap::ToneMap,
     /// The exposure of the colour shown, in stops.
@@ -110,6 +112,7 @@ impl Techniques {
             filter: None,
             anisotropy: None,
             msaa: scene.settings.msaa,
+            shadows: scene.settings.shadows,
             tone_map: scene.tone_map(),
             exposure: scene.settings.exposure,
             shown: Shown::Color,
@@ -137,12 +140,14 @@ impl Techniques {
             filter: self.filter,
             anisotropy: self.anisotropy,
             msaa: Some(self.msaa),
+            shadows: Some(self.shadows),
         }
     }
 
     /// The choices as the title bar lists them: `cube, per-pixel, stencil depth 3, IOR
     /// glass, tone map none, colour` (`, +1 EV` after the tone map when exposed, `, 4x
-    /// MSAA` after the buffer when multisampled, `, probe volumes` when they are drawn).
+    /// MSAA` after the buffer when multisampled, `, shadows` when they are on, `, probe
+    /// volumes` when they are drawn).
     pub fn describe(&self) -> String {
         // The names `--projection`, `--envmap-interp`, `--mirrors` and `--tonemap` take.
         let ior = self.ior.map_or("scene's", |p| p.name);
@@ -155,13 +160,14 @@ impl Techniques {
             1 => String::new(),
             n => format!(", {n}x MSAA"),
         };
+        let shadows = if self.shadows { ", shadows" } else { "" };
         let volumes = if self.probe_volumes {
             ", probe volumes"
         } else {
             ""
         };
         format!(
-            "{}, per-{}, {} depth {}, IOR {ior}, tone map {}{exposure}, {}{msaa}{volumes}",
+            "{}, per-{}, {} depth {}, IOR {ior}, tone map {}{exposure}, {}{msaa}{shadows}{volumes}",
             self.projection
                 .map_or("auto".to_string(), |p| p.to_string()),
             self.interp,

@@ -248,6 +248,7 @@ impl ViewState {
                 let at = all.iter().position(|&n| n == s.msaa).unwrap_or(0);
                 s.msaa = all[(at + 1) % all.len()];
             }
+            Action::ToggleShadows => s.shadows = !s.shadows,
             Action::ResetCamera => {
                 self.spin = None;
                 self.camera.reset();
@@ -461,6 +462,16 @@ mod tests {
     }
 
     #[test]
+    fn s_toggles_shadows() {
+        let mut s = state();
+        let before = s.frame_options().shadows;
+        assert_eq!(s.on_key(Key::Char('s')), Effect::Redraw);
+        assert_eq!(s.frame_options().shadows, before.map(|b| !b));
+        s.on_key(Key::Char('S'));
+        assert_eq!(s.frame_options().shadows, before);
+    }
+
+    #[test]
     fn i_and_m_toggle() {
         let mut s = state();
         assert_eq!(s.on_key(Key::Char('i')), Effect::Redraw);
@@ -555,8 +566,11 @@ mod tests {
         }
         assert_eq!(
             s.title("default scene", Some(23.44), 1.0),
-            "speculum — default scene — 23.4 ms — cube, per-pixel, stencil depth 3, IOR glass, tone map pbr-neutral, colour"
+            "speculum — default scene — 23.4 ms — cube, per-pixel, stencil depth 3, IOR glass, tone map pbr-neutral, colour, shadows"
         );
+        // The default scene casts shadows; `s` turns them off, and the title says so.
+        s.on_key(Key::Char('s'));
+        assert!(!s.title("x", None, 1.0).contains("shadows"));
         s.on_key(Key::Char('b'));
         s.on_key(Key::Char('m'));
         s.on_key(Key::Char('i'));

@@ -33,6 +33,7 @@ use scene::{Mesh, Pbr};
 
 use super::{Lights, ModelUniforms, ViewUniforms};
 use crate::probes::{LocalMap, Weights4, blend4, points_back4};
+use crate::shadows::ShadowLookup;
 
 /// An environment's image-based lighting as the shader reads it: the prefiltered chain as
 /// one mipmapped cube map, the irradiance's SH, the DFG table, and the environment's
@@ -79,6 +80,9 @@ pub struct PbrShader<'a> {
     pub view: ViewUniforms,
     /// Lights in the coordinates of the world being drawn.
     pub lights: Lights,
+    /// The lights' shadow maps, when shadows are on: they scale the lights' direct terms
+    /// only (the image-based lighting is the environment's, unshadowed).
+    pub shadows: Option<ShadowLookup<'a>>,
     /// The material.
     pub material: &'a Pbr,
     /// The environment's lighting.
@@ -239,6 +243,24 @@ impl PbrShader<'_> {
             )
             .map(Vec3::from),
         };
+        // Each light's shadow at the four points, where it shines on them.
+        let shadowed: Vec<Option<[f32; 4]>> = match &self.shadows {
+            None => Vec::new(),
+            Some(s) => (0..self.lights.len())
+                .map(|index| {
+                    s.casts(index).then(|| {
+                        let mut lit = 0u8;
+                        for (i, (p, n)) in pa.iter().zip(&na).enumerate() {
+                            let (l, _) = self.lights[index].incident(*p);
+                            if n.dot(l) > 0.0 {
+                                lit |= 1 << i;
+                            }
+                        }
+                        s.visibility4(index, &pa, na[0], lit)
+                    })
+                })
+                .collect(),
+        };
         std::array::from_fn(|i| {
             let q = &points[i];
             let sample = &q.sample;
@@ -264,9 +286,13 @@ impl PbrShader<'_> {
             }
             // Occlusion darkens the environment's light, not the lights' (glTF 2.0 §3.9.3).
             let mut c = q.emissive + (e * ec * Vec3::from(prefiltered[i]) + diffuse) * q.occlusion;
-            for light in self.lights.iter() {
+            for (index, light) in self.lights.iter().enumerate() {
                 let (l, lc) = light.incident(pa[i]);
                 let (fd, fs) = sample.brdf_cos(n, v, l);
+                let lc = match shadowed.get(index) {
+                    Some(Some(v)) => lc * v[i],
+                    _ => lc,
+                };
                 c += lc * (fd + fs * ec);
             }
             Vec3A::from(c)
