@@ -163,7 +163,8 @@ fn edges_gain_at_4x_against_a_64_sample_trace() {
     // as it is: the gain is smaller, and reported.
     // Without its reflection probe: the probe puts the floor's checker into the chrome
     // sphere, more shading that varies within a pixel (the full showroom is measured and
-    // reported too: +2.1 dB).
+    // reported too: +2.1 dB, 14.20 -> 16.31; without the probe, with the sun's shadow,
+    // 16.01 -> 20.65 dB, +4.6, and +2.8 at geometric edges).
     let full = gain(&scene::default_scene(), 256, 144);
     println!("default scene as it is: {full}");
     let mut without_probe = scene::default_scene();
