@@ -38,7 +38,8 @@ pub struct Args {
     /// Write the colour, depth and stencil buffers after every pass into this folder (with
     /// --msaa: the colour resolved, depth and stencil of sample 0); with shadows, each
     /// light's shadow map first, as a depth image (NN-shadow-lightK-depth.png, a point
-    /// light's six faces NN-shadow-lightK-px-depth.png …).
+    /// light's six faces NN-shadow-lightK-px-depth.png …), then each face of each
+    /// reflection probe's capture (NN-probe-NAME-px-color.png …, shown upright).
     #[arg(long, value_name = "DIR")]
     pub passes: Option<PathBuf>,
     /// Render N frames orbiting the camera's target, a full turn (frame i turned by
