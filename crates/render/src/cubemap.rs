@@ -17,9 +17,6 @@ pub const FACE_VIEWS: [(Vec3, Vec3); 6] = [
     (Vec3::NEG_Z, Vec3::NEG_Y),
 ];
 
-/// The faces' names in [`FACE_VIEWS`]' order, as pass and file names give them.
-pub const FACE_NAMES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
-
 /// A rendered face as a cube-map face image. With the up vectors of [`FACE_VIEWS`] the
 /// rendered picture is the face turned upside down (OpenGL reads its render targets from the
 /// bottom row), so rows are reversed: row 0 of the face is the bottom row of the frame.

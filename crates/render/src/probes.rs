@@ -35,22 +35,7 @@ pub struct LocalMap {
 }
 
 impl LocalMap {
-    /// The map's weight at `p`.
-    #[inline]
-    pub fn weight(&self, p: Vec3) -> f32 {
-        match &self.influence {
-            None => 1.0,
-            Some((shape, blend)) => scene::probe::influence_weight(shape, *blend, p),
-        }
-    }
-
-    /// The lookup direction for a ray from `p` along `d`, through the proxy.
-    #[inline]
-    pub fn direction(&self, p: Vec3, d: Vec3) -> Vec3 {
-        scene::probe::parallax_direction(self.proxy.as_ref(), self.position, p, d)
-    }
-
-    /// [`LocalMap::weight`] of four points in SIMD lanes.
+    /// The map's weight at four points, in SIMD lanes ([`scene::probe::influence_weight4`]).
     #[inline(always)]
     pub(crate) fn weight4(&self, p: &Vec3x4) -> Vec4 {
         match &self.influence {
@@ -59,7 +44,8 @@ impl LocalMap {
         }
     }
 
-    /// [`LocalMap::direction`] for four points and unit directions, in SIMD lanes.
+    /// The lookup directions for rays from four points along unit directions, through the
+    /// proxy, in SIMD lanes ([`scene::probe::parallax_direction4`]).
     #[inline(always)]
     pub(crate) fn directions4(&self, p: &Vec3x4, d: &Vec3x4) -> Vec3x4 {
         scene::probe::parallax_direction4(self.proxy.as_ref(), self.position, p, d)

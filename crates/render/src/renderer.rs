@@ -556,7 +556,7 @@ impl<'s> Renderer<'s> {
                 let upright = crate::cubemap::flipped(&fb)?;
                 log.image(
                     &upright,
-                    &format!("{name}-{}", crate::cubemap::FACE_NAMES[face]),
+                    &format!("{name}-{}", envmap::Face::from_index(face).short_name()),
                 );
             }
             faces.push(crate::cubemap::face_from_framebuffer(&fb));

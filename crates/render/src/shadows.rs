@@ -453,17 +453,11 @@ impl ShadowMaps {
                 continue;
             };
             let reach = spec.filter.reach();
+            let single = format!("shadow-light{index}");
             let map = match *light {
                 Light::Directional { direction, .. } => {
                     let mut v = fit_directional(direction, &bounds, view, spec.size, reach);
-                    draw_depth(
-                        scene,
-                        mirrors,
-                        &mut v,
-                        log,
-                        &format!("shadow-light{index}"),
-                        pool,
-                    )?;
+                    draw_depth(scene, mirrors, &mut v, log, &single, pool)?;
                     LightMap::Single(v)
                 }
                 Light::Spot {
@@ -482,26 +476,19 @@ impl ShadowMaps {
                         spec.size,
                         &bounds,
                     );
-                    draw_depth(
-                        scene,
-                        mirrors,
-                        &mut v,
-                        log,
-                        &format!("shadow-light{index}"),
-                        pool,
-                    )?;
+                    draw_depth(scene, mirrors, &mut v, log, &single, pool)?;
                     LightMap::Single(v)
                 }
                 Light::Point { position, .. } | Light::Spot { position, .. } => {
                     // The face's `size` texels span 90°; `reach` more on each side.
                     let side = spec.size + 2 * reach;
                     let tan_half = side as f32 / spec.size as f32;
-                    const NAMES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
                     let mut faces = Vec::with_capacity(6);
                     for (k, (forward, up)) in crate::FACE_VIEWS.iter().enumerate() {
                         let mut v =
                             perspective_view(position, *forward, *up, tan_half, side, &bounds);
-                        let name = format!("shadow-light{index}-{}", NAMES[k]);
+                        let face = envmap::Face::from_index(k).short_name();
+                        let name = format!("shadow-light{index}-{face}");
                         draw_depth(scene, mirrors, &mut v, log, &name, pool)?;
                         faces.push(v);
                     }
