@@ -78,6 +78,27 @@ pub fn draw_bytes<V: crate::shader::Varyings>(vertices: u64, triangles: u64) -> 
 /// A recorded draw, type-erased over its shader.
 trait TileJob: Sync {
     fn run(&self, tile: &mut TileTarget<'_>);
+    /// The buffers besides depth the draw reads or writes.
+    fn touches(&self) -> Touches;
+}
+
+/// Which of a tile's buffers besides depth a run of commands reads or writes: those it does
+/// not are neither copied into the worker's tile nor back. A shadow map's depth-only frame
+/// would otherwise move 16 bytes of untouched colour per texel twice.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct Touches {
+    color: bool,
+    stencil: bool,
+}
+
+impl std::ops::BitOr for Touches {
+    type Output = Touches;
+    fn bitor(self, o: Touches) -> Touches {
+        Touches {
+            color: self.color || o.color,
+            stencil: self.stencil || o.stencil,
+        }
+    }
 }
 
 /// Triangle indices per tile, in submission order (compressed rows).
@@ -90,6 +111,7 @@ struct DrawJob<S: Shader> {
     stages: Stages<S>,
     triangles: Vec<Triangle<S::Varyings>>,
     bins: Bins,
+    touches: Touches,
 }
 
 impl<S: Shader> TileJob for DrawJob<S> {
@@ -119,6 +141,10 @@ impl<S: Shader> TileJob for DrawJob<S> {
             );
         }
     }
+
+    fn touches(&self) -> Touches {
+        self.touches
+    }
 }
 
 enum Command<'a> {
@@ -139,6 +165,23 @@ enum Command<'a> {
 }
 
 impl Command<'_> {
+    /// The buffers besides depth this command reads or writes.
+    fn touches(&self) -> Touches {
+        match self {
+            Command::Clear { color, stencil, .. } => Touches {
+                color: color.is_some(),
+                stencil: stencil.is_some(),
+            },
+            Command::ClearDepthWhere { .. } | Command::NoteStencil | Command::StencilFromNoted => {
+                Touches {
+                    color: false,
+                    stencil: true,
+                }
+            }
+            Command::Draw(job) => job.touches(),
+        }
+    }
+
     fn run(&self, tile: &mut TileTarget<'_>) {
         match self {
             Command::Clear {
@@ -401,10 +444,15 @@ impl<'a> Frame<'a> {
             },
             color: resolve_color(state.blend, state.color_mask),
         };
+        let touches = Touches {
+            color: stages.color.is_some(),
+            stencil: stencil.is_some(),
+        };
         self.commands.push(Command::Draw(Box::new(DrawJob {
             stages,
             triangles: tris,
             bins,
+            touches,
         })));
         Ok(())
     }
@@ -438,10 +486,21 @@ impl<'a> Frame<'a> {
         self.pending_bytes = 0;
         let samples = self.fb.samples().count() as usize;
         let resolve = resolve && samples > 1;
+        let mut touches = commands
+            .iter()
+            .fold(Touches::default(), |t, c| t | c.touches());
+        // Resolving reads every sample's colour; a multisampled framebuffer resolved in
+        // place holds plane 0 alone, and each of its buffers must be spread to every plane.
+        if resolve || (samples > 1 && self.fb.resolved) {
+            touches = Touches {
+                color: true,
+                stencil: true,
+            };
+        }
         let mut tiles = self.fb.tile_targets();
         tiles.par_iter_mut().for_each_init(
             || LocalTile::new(TILE_PIXELS * samples),
-            |local, tile| local.run(&commands, tile, resolve),
+            |local, tile| local.run(&commands, tile, resolve, touches),
         );
         drop(tiles);
         self.fb.resolved = resolve;
@@ -512,17 +571,26 @@ impl LocalTile {
     }
 
     /// Runs `commands` on `tile` through this copy; `resolve`: writes back only plane 0, each
-    /// pixel's samples resolved into its colour.
-    fn run(&mut self, commands: &[Command<'_>], tile: &mut TileTarget<'_>, resolve: bool) {
+    /// pixel's samples resolved into its colour. Only the buffers of `touches` (and depth)
+    /// are copied in and back.
+    fn run(
+        &mut self,
+        commands: &[Command<'_>],
+        tile: &mut TileTarget<'_>,
+        resolve: bool,
+        touches: Touches,
+    ) {
         // What the leading clear sets needs no copying in.
-        let (mut color, mut depth, mut stencil) = (true, true, true);
+        let (mut color, mut depth, mut stencil) = (touches.color, true, touches.stencil);
         if let Some(Command::Clear {
             color: c,
             depth: d,
             stencil: s,
         }) = commands.first()
         {
-            (color, depth, stencil) = (c.is_none(), d.is_none(), s.is_none());
+            color &= c.is_none();
+            depth = d.is_none();
+            stencil &= s.is_none();
         }
         // A tile resolved in place holds plane 0 only: each sample starts from it.
         fn load<T: Copy>(dst: &mut [T], src: &[T], resolved: bool) {
@@ -579,8 +647,18 @@ impl LocalTile {
             let p = ..TILE_PIXELS;
             stream_copy(&mut tile.color[p], &self.color[p]);
             tile.depth[p].copy_from_slice(&self.depth[p]);
-            tile.stencil[p].copy_from_slice(&self.stencil[p]);
-            tile.stencil_noted[p].copy_from_slice(&self.stencil_noted[p]);
+            if touches.stencil {
+                tile.stencil[p].copy_from_slice(&self.stencil[p]);
+                tile.stencil_noted[p].copy_from_slice(&self.stencil_noted[p]);
+            }
+            return;
+        }
+        tile.depth.copy_from_slice(&self.depth);
+        if touches.stencil {
+            tile.stencil.copy_from_slice(&self.stencil);
+            tile.stencil_noted.copy_from_slice(&self.stencil_noted);
+        }
+        if !touches.color {
             return;
         }
         // The framebuffer holds every plane: a uniform pixel's colour goes to all of them.
@@ -595,9 +673,6 @@ impl LocalTile {
             }
         }
         stream_copy(tile.color, &self.color);
-        tile.depth.copy_from_slice(&self.depth);
-        tile.stencil.copy_from_slice(&self.stencil);
-        tile.stencil_noted.copy_from_slice(&self.stencil_noted);
     }
 }
 

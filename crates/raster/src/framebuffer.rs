@@ -234,15 +234,21 @@ impl Framebuffer {
     /// Every pixel in row-major order, `at` taking the storage index of its sample 0.
     fn row_major<T>(&self, at: impl Fn(usize) -> T) -> Vec<T> {
         let mut out = Vec::with_capacity((self.width * self.height) as usize);
+        self.row_spans(|span| out.extend(span.map(&at)));
+        out
+    }
+
+    /// The storage indices of the image's rows in row-major order, as the spans of
+    /// consecutive indices each tile holds of a row (sample 0).
+    fn row_spans(&self, mut span: impl FnMut(std::ops::Range<usize>)) {
         for y in 0..self.height {
             for tx in 0..self.tiles_x {
                 let tile = ((y / TILE) * self.tiles_x + tx) as usize * self.tile_len();
                 let row = tile + ((y % TILE) * TILE) as usize;
                 let cols = (self.width - tx * TILE).min(TILE) as usize;
-                out.extend((row..row + cols).map(&at));
+                span(row..row + cols);
             }
         }
-        out
     }
 
     /// The colour buffer, resolved, in row-major order, row 0 at the top.
@@ -252,7 +258,10 @@ impl Framebuffer {
 
     /// The depth buffer (sample 0 of each pixel) in row-major order, row 0 at the top.
     pub fn depth_buffer(&self) -> Vec<f32> {
-        self.row_major(|i| self.depth[i])
+        // Copied span by span: a shadow map's depth is read back whenever it is drawn.
+        let mut out = Vec::with_capacity((self.width * self.height) as usize);
+        self.row_spans(|span| out.extend_from_slice(&self.depth[span]));
+        out
     }
 
     /// The stencil buffer (sample 0 of each pixel) in row-major order, row 0 at the top.

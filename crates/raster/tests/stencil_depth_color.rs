@@ -471,3 +471,64 @@ fn each_pixel_is_shaded_once() {
         assert_eq!(shader.calls.load(Ordering::Relaxed), w * h, "{w}x{h}");
     }
 }
+
+#[test]
+fn a_depth_only_frame_keeps_colour_and_stencil_as_they_were() {
+    // A frame whose draws write neither colour nor stencil (a shadow map's) does not copy
+    // those buffers through its tiles: what they held before must still be there, per
+    // sample, also after a multisampled frame resolved in place (whose tiles hold plane 0
+    // alone, the other planes still their samples' colours until spread again).
+    for samples in [raster::SampleCount::X1, raster::SampleCount::X4] {
+        let mut fb = Framebuffer::with_samples(80, 70, samples).unwrap();
+        for y in 0..70 {
+            for x in 0..80 {
+                fb.set_color(x, y, Vec4::new(x as f32, y as f32, 0.5, 1.0));
+                fb.set_stencil(x, y, (x + y) as u8);
+            }
+        }
+        // A triangle whose edges cut pixels, so that their samples differ, resolved in place.
+        let slanted = Colored::flat(
+            vec![
+                Vec4::new(-0.9, -0.8, 0.5, 1.0),
+                Vec4::new(0.7, -0.3, 0.5, 1.0),
+                Vec4::new(-0.2, 0.9, 0.5, 1.0),
+            ],
+            Vec4::new(0.0, 1.0, 0.0, 1.0),
+        );
+        let mut frame = Frame::new(&mut fb);
+        frame
+            .draw(&DrawState::default(), &slanted, 3, &list(3))
+            .unwrap();
+        frame.finish_resolved();
+        let before: Vec<(Vec4, u8)> = (0..70)
+            .flat_map(|y| (0..80).map(move |x| (x, y)))
+            .flat_map(|(x, y)| (0..samples.count() as usize).map(move |s| (x, y, s)))
+            .map(|(x, y, s)| (fb.color_sample(x, y, s), fb.stencil_sample(x, y, s)))
+            .collect();
+        let depth_only = DrawState {
+            color_mask: ColorMask::NONE,
+            ..DrawState::default()
+        };
+        let shader = Colored::flat(fullscreen(0.25), Vec4::ONE);
+        let mut frame = Frame::new(&mut fb);
+        frame.clear(None, Some(1.0), None);
+        frame.draw(&depth_only, &shader, 3, &list(3)).unwrap();
+        frame.finish();
+        let mut k = 0;
+        for y in 0..70 {
+            for x in 0..80 {
+                for s in 0..samples.count() as usize {
+                    let (color, stencil) = before[k];
+                    k += 1;
+                    assert_eq!(
+                        fb.color_sample(x, y, s),
+                        color,
+                        "{samples:?} ({x}, {y}) #{s}"
+                    );
+                    assert_eq!(fb.stencil_sample(x, y, s), stencil);
+                    assert_eq!(fb.depth_sample(x, y, s), 0.25);
+                }
+            }
+        }
+    }
+}

@@ -187,7 +187,17 @@ pub struct Renderer<'s> {
     captured: std::sync::Mutex<Vec<Option<Arc<LocalMap>>>>,
     /// The framebuffers shadow maps are drawn in.
     shadow_targets: crate::shadows::Pool,
+    /// The last shadow maps drawn and the camera they were fitted to (`None`: the whole
+    /// scene). The scene does not change while it is rendered, so maps fitted the same way
+    /// are the same maps: a frame, its dynamic cube maps and probe captures, and every later
+    /// frame that fits them the same way (all of them, where mirrors or probes make the
+    /// maps cover the whole scene) share one drawing.
+    cached_shadows: std::sync::Mutex<Option<(ShadowFit, Arc<ShadowMaps>)>>,
 }
+
+/// What a frame's shadow maps were fitted to: the camera and its aspect ratio, or (`None`)
+/// the whole scene.
+type ShadowFit = Option<(Camera, f32)>;
 
 /// What a resampled environment was made for.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -308,6 +318,7 @@ impl<'s> Renderer<'s> {
             clamped,
             ibl: std::sync::Mutex::new(None),
             shadow_targets: Default::default(),
+            cached_shadows: Default::default(),
         })
     }
 
@@ -476,24 +487,52 @@ impl<'s> Renderer<'s> {
 
     /// The shadow maps of a frame seen from `camera` (with its `aspect`), `None` when shadows
     /// are off; each map is handed to `log` as a pass. A directional light's map is fitted
-    /// to the frustum when the frame shows nothing beyond it, else to the whole scene.
+    /// to the frustum when the frame shows nothing beyond it, else to the whole scene. Maps
+    /// fitted as the last ones were are those maps, not drawn again, except while passes are
+    /// recorded (each frame's passes are complete).
     pub fn shadow_maps(
         &self,
         camera: Option<(&Camera, f32)>,
         options: &FrameOptions,
         log: &mut PassLog<'_>,
-    ) -> Result<Option<ShadowMaps>, RenderError> {
+    ) -> Result<Option<Arc<ShadowMaps>>, RenderError> {
         if !options.shadows(&self.scene.settings) || self.scene.lights.is_empty() {
             return Ok(None);
         }
         let fit = camera.filter(|_| self.sees_only_the_frustum());
-        Ok(Some(ShadowMaps::build(
+        let key: ShadowFit = fit.map(|(c, a)| (c.clone(), a));
+        let mut cache = self
+            .cached_shadows
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
+        if !log.is_recording()
+            && let Some((k, maps)) = cache.as_ref()
+            && *k == key
+        {
+            return Ok(Some(maps.clone()));
+        }
+        // The old maps go before the new are drawn: one set is held at a time.
+        *cache = None;
+        let maps = Arc::new(self.draw_shadow_maps(fit, log)?);
+        *cache = Some((key, maps.clone()));
+        Ok(Some(maps))
+    }
+
+    /// Draws the shadow maps of the scene's lights anew, fitted to `fit` (a camera and its
+    /// aspect ratio) or, with `None`, to the whole scene, each handed to `log`: what
+    /// [`Renderer::shadow_maps`] does when it has no maps fitted the same way.
+    pub fn draw_shadow_maps(
+        &self,
+        fit: Option<(&Camera, f32)>,
+        log: &mut PassLog<'_>,
+    ) -> Result<ShadowMaps, RenderError> {
+        ShadowMaps::build(
             self.scene,
             &self.mirror_meshes,
             fit,
             log,
             &self.shadow_targets,
-        )?))
+        )
     }
 
     /// Renders the scene six times (90° square views along ±x, ±y, ±z) from `at` into a
@@ -514,7 +553,7 @@ impl<'s> Renderer<'s> {
             options,
             &mut PassLog::none(),
             "",
-            maps.as_ref(),
+            maps.as_deref(),
         )
     }
 
@@ -588,7 +627,7 @@ impl<'s> Renderer<'s> {
         log: &mut PassLog<'_>,
     ) -> Result<(CubeMap, Option<envmap::ibl::Ibl>), RenderError> {
         let maps = self.shadow_maps(None, options, &mut PassLog::none())?;
-        self.capture_probe_with(k, size, options, ibl, log, maps.as_ref())
+        self.capture_probe_with(k, size, options, ibl, log, maps.as_deref())
     }
 
     /// [`Renderer::capture_probe`] lit by a frame's shadow maps.
@@ -747,7 +786,7 @@ impl<'s> Renderer<'s> {
             Pass::CubeFace(maps) => maps,
             Pass::Frame => {
                 built = self.shadow_maps(Some((camera, aspect)), options, log)?;
-                built.as_ref()
+                built.as_deref()
             }
         };
         let scene_env = self.scene_env(camera, options)?;

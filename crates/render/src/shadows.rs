@@ -45,7 +45,13 @@
 //! texel crossed), and 3 texels of blur is what it takes to hide a 2048-texel map's stairs
 //! at 1280x720 while costing 16 comparisons, what GPUs' hardware PCF (2x2 bilinear per fetch)
 //! does in 4 fetches with `textureGather`.
+//!
+//! **Cost** — a quad's four lookups are projected, tested and biased in SIMD lanes
+//! ([`ShadowMaps::visibility4`]) and `pcf3`'s footprint is compared a row of four texels at a
+//! time. The renderer keeps a frame's maps and draws them again only when what they are
+//! fitted to changes (`Renderer::shadow_maps`): the scene does not change while it renders.
 
+use envmap::lanes::Vec3x4;
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use raster::{
     ClipVertex, ColorMask, CullMode, DepthState, DrawState, Fragment, Frame, Framebuffer, Shader,
@@ -69,6 +75,15 @@ const BLOCK: usize = 8;
 /// A spot light whose outer cone is wider than this (degrees) casts through a cube.
 const MAX_SPOT_MAP_ANGLE: f32 = 60.0;
 
+/// Whether `filter`'s lookups first test the block summary of the depths: only `pcf5`'s 36
+/// comparisons, made one by one, cost more than the test. The 16 of `pcf3` run four at a
+/// time, and a surface that is in the map itself (nearly every lit one) is rarely decided by
+/// the test: its own depths are stored under it, varying with its slope across the block
+/// (95 % of the showroom's lookups went on to the taps).
+fn summarised(filter: ShadowFilter) -> bool {
+    matches!(filter, ShadowFilter::Pcf5)
+}
+
 /// One depth view of a light: its matrices and the depths drawn.
 #[derive(Clone, Debug)]
 pub struct DepthView {
@@ -80,8 +95,9 @@ pub struct DepthView {
     pub size: u32,
     /// NDC depth per texel, row-major, row 0 at the top (NDC y = +1).
     pub depth: Vec<f32>,
-    /// The least and greatest depth of each [`BLOCK`]² block of texels, row-major: a lookup
-    /// whose whole footprint is nearer than a block's least depth is lit without its taps.
+    /// The least and greatest depth of each [`BLOCK`]² block of texels, row-major, for a
+    /// filter that reads them ([`summarised`]; else empty): a lookup whose whole footprint
+    /// is nearer than a block's least depth is lit without its taps.
     blocks: Vec<(f32, f32)>,
     /// The projection: orthographic or perspective with its clip planes.
     projection: ViewProjection,
@@ -108,20 +124,42 @@ impl DepthView {
         }
     }
 
-    /// Takes the depths drawn and summarises them in blocks.
-    fn set_depth(&mut self, depth: Vec<f32>) {
+    /// Takes the depths drawn and, for a filter that reads them ([`summarised`]), summarises
+    /// them in blocks.
+    fn set_depth(&mut self, depth: Vec<f32>, filter: ShadowFilter) {
+        use rayon::prelude::*;
+        if !summarised(filter) {
+            self.depth = depth;
+            self.blocks = Vec::new();
+            return;
+        }
         let n = self.size as usize;
         let nb = n.div_ceil(BLOCK);
         let mut blocks = vec![(f32::INFINITY, f32::NEG_INFINITY); nb * nb];
-        for (j, row) in depth.chunks_exact(n).enumerate() {
-            let out = &mut blocks[(j / BLOCK) * nb..(j / BLOCK + 1) * nb];
-            for (b, texels) in out.iter_mut().zip(row.chunks(BLOCK)) {
-                for &d in texels {
-                    b.0 = b.0.min(d);
-                    b.1 = b.1.max(d);
-                }
-            }
-        }
+        // Each band of BLOCK rows: the rows' least and greatest per column first (a loop
+        // that vectorises), then each block's span of columns.
+        blocks
+            .par_chunks_mut(nb)
+            .zip(depth.par_chunks(n * BLOCK))
+            .for_each_init(
+                || (vec![0.0f32; n], vec![0.0f32; n]),
+                |(lo, hi), (out, band)| {
+                    lo.fill(f32::INFINITY);
+                    hi.fill(f32::NEG_INFINITY);
+                    for row in band.chunks_exact(n) {
+                        for ((l, h), &d) in lo.iter_mut().zip(hi.iter_mut()).zip(row) {
+                            *l = l.min(d);
+                            *h = h.max(d);
+                        }
+                    }
+                    for ((b, l), h) in out.iter_mut().zip(lo.chunks(BLOCK)).zip(hi.chunks(BLOCK)) {
+                        *b = (
+                            l.iter().copied().fold(f32::INFINITY, f32::min),
+                            h.iter().copied().fold(f32::NEG_INFINITY, f32::max),
+                        );
+                    }
+                },
+            );
         self.depth = depth;
         self.blocks = blocks;
     }
@@ -209,11 +247,139 @@ impl DepthView {
             (0.0, 0.0)
         };
         let receiver = ndc.z - spec.bias * unit;
-        match spec.filter {
+        self.filtered(spec.filter, u, v, receiver, gx, gy)
+    }
+
+    /// [`DepthView::pcf`] with the filter's box.
+    #[inline(always)]
+    fn filtered(
+        &self,
+        filter: ShadowFilter,
+        u: f32,
+        v: f32,
+        receiver: f32,
+        gx: f32,
+        gy: f32,
+    ) -> f32 {
+        match filter {
             ShadowFilter::Hard => self.pcf::<0, 1>(u, v, receiver, gx, gy),
             ShadowFilter::Bilinear => self.pcf::<1, 2>(u, v, receiver, gx, gy),
             ShadowFilter::Pcf3 => self.pcf::<3, 4>(u, v, receiver, gx, gy),
             ShadowFilter::Pcf5 => self.pcf::<5, 6>(u, v, receiver, gx, gy),
+        }
+    }
+
+    /// [`DepthView::visibility_q`] at the four points of `p`'s lanes where `mask` has a bit
+    /// (1 elsewhere): the projection, the tests and the bias in SIMD lanes, the filter's
+    /// taps lane by lane.
+    #[inline]
+    fn visibility_q4(&self, p: &Vec3x4, q: Vec4, spec: &ShadowSpec, mask: u8) -> [f32; 4] {
+        let m = &self.view_proj;
+        // Row `c` of `M · (p, 1)`, in the order glam's `Mat4 * Vec4` sums.
+        let row = |c: usize| {
+            p.x * m.x_axis[c] + p.y * m.y_axis[c] + p.z * m.z_axis[c] + Vec4::splat(m.w_axis[c])
+        };
+        let (cx, cy, cz, cw) = (row(0), row(1), row(2), row(3));
+        let (nx, ny, nz) = (cx / cw, cy / cw, cz / cw);
+        let size = self.size as f32;
+        let (zero, sizes) = (Vec4::ZERO, Vec4::splat(size));
+        let u = (nx + 1.0) * 0.5 * size;
+        let v = (Vec4::ONE - ny) * 0.5 * size;
+        // NaN fails every comparison: such a lane is lit, as in the scalar lookup.
+        let inside = cw.cmpgt(zero)
+            & nz.cmpge(zero)
+            & nz.cmple(Vec4::ONE)
+            & u.cmpge(zero)
+            & u.cmplt(sizes)
+            & v.cmpge(zero)
+            & v.cmplt(sizes);
+        let mut out = [1.0; 4];
+        let live = inside.bitmask() as u8 & mask;
+        if live == 0 {
+            return out;
+        }
+        let unit = self.texel_depth4(nz);
+        let max = unit * MAX_SLOPE;
+        let (gx, gy) = if q.z.abs() > 1e-30 {
+            let per_texel = 2.0 / size;
+            (
+                Vec4::splat(-q.x / q.z * per_texel).max(-max).min(max),
+                Vec4::splat(q.y / q.z * per_texel).max(-max).min(max),
+            )
+        } else {
+            (zero, zero)
+        };
+        let receiver = nz - spec.bias * unit;
+        if spec.filter == ShadowFilter::Pcf3 {
+            return self.pcf3_lanes(u, v, receiver, gx, gy, live);
+        }
+        for (i, o) in out.iter_mut().enumerate() {
+            if live & (1 << i) != 0 {
+                *o = self.filtered(spec.filter, u[i], v[i], receiver[i], gx[i], gy[i]);
+            }
+        }
+        out
+    }
+
+    /// [`DepthView::pcf`] for `pcf3` at the lanes of `live`: the footprint, its weights and
+    /// the receiver's depth at its first texel in lanes, then each lane's taps; a lane whose
+    /// footprint crosses the map's edge takes the scalar path.
+    #[inline(always)]
+    fn pcf3_lanes(
+        &self,
+        u: Vec4,
+        v: Vec4,
+        receiver: Vec4,
+        gx: Vec4,
+        gy: Vec4,
+        live: u8,
+    ) -> [f32; 4] {
+        let half = Vec4::splat(0.5);
+        let (bu, bv) = ((u - half).floor(), (v - half).floor());
+        let (fu, fv) = (u - half - bu, v - half - bv);
+        // The footprint's first texel: one before the bilinear lookup's (`pcf`'s `back`).
+        let (i0, j0) = (bu - Vec4::ONE, bv - Vec4::ONE);
+        let r0 = receiver + gx * (i0 + half - u) + gy * (j0 + half - v);
+        let last = Vec4::splat(self.size as f32 - 3.0);
+        let inside = (i0.cmpge(Vec4::ZERO) & j0.cmpge(Vec4::ZERO) & i0.cmplt(last) & j0.cmplt(last))
+            .bitmask() as u8;
+        let mut out = [1.0; 4];
+        for (k, o) in out.iter_mut().enumerate() {
+            if live & (1 << k) == 0 {
+                continue;
+            }
+            *o = if inside & (1 << k) != 0 {
+                let wx = [1.0 - fu[k], 1.0, 1.0, fu[k]];
+                let wy = [1.0 - fv[k], 1.0, 1.0, fv[k]];
+                self.taps4(
+                    i0[k] as usize,
+                    j0[k] as usize,
+                    r0[k],
+                    gx[k],
+                    gy[k],
+                    &wx,
+                    &wy,
+                ) / 9.0
+            } else {
+                self.pcf::<3, 4>(u[k], v[k], receiver[k], gx[k], gy[k])
+            }
+        }
+        out
+    }
+
+    /// [`DepthView::texel_depth`] in lanes.
+    #[inline(always)]
+    fn texel_depth4(&self, d: Vec4) -> Vec4 {
+        match self.projection {
+            ViewProjection::Ortho { texel, range } => Vec4::splat(texel / range),
+            ViewProjection::Perspective {
+                tan_half,
+                near,
+                far,
+            } => {
+                let z = near * far / (Vec4::splat(far) - d * (far - near)).max(Vec4::splat(1e-20));
+                Vec4::splat(2.0 * tan_half / self.size as f32 * near * far) / (z * (far - near))
+            }
         }
     }
 
@@ -258,10 +424,10 @@ impl DepthView {
         // The receiver's depth under the footprint's first texel centre.
         let r0 = receiver + gx * (i0 as f32 + 0.5 - u) + gy * (j0 as f32 + 0.5 - v);
         let inside = i0 >= 0 && j0 >= 0 && i0 + last < n && j0 + last < n;
-        if W > 0 {
-            // Most lookups are wholly lit or wholly shadowed: the receiver's depths under
-            // the footprint against the least and greatest depth stored around it decide
-            // them without the taps.
+        if N > 4 && !self.blocks.is_empty() {
+            // The receiver's depths under the footprint against the least and greatest
+            // depth stored around it decide a lookup wholly lit or wholly shadowed without
+            // its taps ([`summarised`]).
             let spread = (gx.abs() + gy.abs()) * N as f32;
             let (lo, hi) = self.range(i0, j0, i0 + last, j0 + last);
             if r0 + spread <= lo {
@@ -270,6 +436,9 @@ impl DepthView {
             if inside && hi < 1.0 && r0 - spread > hi {
                 return 0.0;
             }
+        }
+        if inside && N == 4 {
+            return self.taps4(i0 as usize, j0 as usize, r0, gx, gy, &wx, &wy) / (W * W) as f32;
         }
         let gxs: [f32; N] = std::array::from_fn(|a| gx * a as f32);
         let mut sum = 0.0;
@@ -310,6 +479,39 @@ impl DepthView {
             }
         }
         if W == 0 { sum } else { sum / (W * W) as f32 }
+    }
+}
+
+impl DepthView {
+    /// The comparisons of a 4x4 footprint inside the map whose first texel is `(i0, j0)`,
+    /// weighted `wx` along rows and `wy` down columns, four texels of a row at once: the
+    /// default `pcf3` filter's taps, which nearly every lookup of a surface that is itself in
+    /// the map runs (its stored depths are its own, so no block summary decides them).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn taps4<const N: usize>(
+        &self,
+        i0: usize,
+        j0: usize,
+        r0: f32,
+        gx: f32,
+        gy: f32,
+        wx: &[f32; N],
+        wy: &[f32; N],
+    ) -> f32 {
+        debug_assert_eq!(N, 4);
+        let stride = self.size as usize;
+        let base = j0 * stride + i0;
+        let wx = Vec4::new(wx[0], wx[1], wx[2], wx[3]);
+        let cols = Vec4::new(0.0, gx, 2.0 * gx, 3.0 * gx);
+        let mut acc = Vec4::ZERO;
+        for (b, &wyb) in wy.iter().enumerate() {
+            let row = Vec4::from_slice(&self.depth[base + b * stride..][..4]);
+            // A receiver continued past the far plane meets the clear depth 1: lit.
+            let r = (Vec4::splat(r0 + gy * b as f32) + cols).min(Vec4::ONE);
+            acc += Vec4::select(row.cmpge(r), wx, Vec4::ZERO) * wyb;
+        }
+        acc.element_sum()
     }
 }
 
@@ -367,30 +569,33 @@ impl ShadowMaps {
 
     /// [`ShadowMaps::visibility`] at the four points of a quad of one triangle, whose plane
     /// (real world) is `plane`, where `mask` has a bit (1 elsewhere): the plane is taken
-    /// to the light's clip space once.
+    /// to the light's clip space once, and the points are projected in SIMD lanes (lane by
+    /// lane where a cube's faces differ among them).
     #[inline]
-    pub fn visibility4(&self, index: usize, p: &[Vec3; 4], plane: Vec4, mask: u8) -> [f32; 4] {
-        let mut out = [1.0; 4];
+    pub fn visibility4(&self, index: usize, p: &Vec3x4, plane: Vec4, mask: u8) -> [f32; 4] {
         match self.lights.get(index) {
             Some(Some((LightMap::Single(view), spec))) => {
-                let q = view.clip_plane(plane);
-                for (i, o) in out.iter_mut().enumerate() {
-                    if mask & (1 << i) != 0 {
-                        *o = view.visibility_q(p[i], q, spec);
-                    }
-                }
+                view.visibility_q4(p, view.clip_plane(plane), spec, mask)
             }
             Some(Some((LightMap::Cube { position, faces }, spec))) => {
+                let points = p.to_array();
+                let face: [usize; 4] = std::array::from_fn(|i| cube_face(points[i] - *position));
+                let first = face[(mask.trailing_zeros() as usize).min(3)];
+                if (0..4).all(|i| mask & (1 << i) == 0 || face[i] == first) {
+                    let view = &faces[first];
+                    return view.visibility_q4(p, view.clip_plane(plane), spec, mask);
+                }
+                let mut out = [1.0; 4];
                 for (i, o) in out.iter_mut().enumerate() {
                     if mask & (1 << i) != 0 {
-                        let view = &faces[cube_face(p[i] - *position)];
-                        *o = view.visibility_q(p[i], view.clip_plane(plane), spec);
+                        let view = &faces[face[i]];
+                        *o = view.visibility_q(points[i], view.clip_plane(plane), spec);
                     }
                 }
+                out
             }
-            _ => {}
+            _ => [1.0; 4],
         }
-        out
     }
 
     /// Whether any light has a map.
@@ -457,7 +662,7 @@ impl ShadowMaps {
             let map = match *light {
                 Light::Directional { direction, .. } => {
                     let mut v = fit_directional(direction, &bounds, view, spec.size, reach);
-                    draw_depth(scene, mirrors, &mut v, log, &single, pool)?;
+                    draw_depth(scene, mirrors, &mut v, spec.filter, log, &single, pool)?;
                     LightMap::Single(v)
                 }
                 Light::Spot {
@@ -476,7 +681,7 @@ impl ShadowMaps {
                         spec.size,
                         &bounds,
                     );
-                    draw_depth(scene, mirrors, &mut v, log, &single, pool)?;
+                    draw_depth(scene, mirrors, &mut v, spec.filter, log, &single, pool)?;
                     LightMap::Single(v)
                 }
                 Light::Point { position, .. } | Light::Spot { position, .. } => {
@@ -489,7 +694,7 @@ impl ShadowMaps {
                             perspective_view(position, *forward, *up, tan_half, side, &bounds);
                         let face = envmap::Face::from_index(k).short_name();
                         let name = format!("shadow-light{index}-{face}");
-                        draw_depth(scene, mirrors, &mut v, log, &name, pool)?;
+                        draw_depth(scene, mirrors, &mut v, spec.filter, log, &name, pool)?;
                         faces.push(v);
                     }
                     let faces: [DepthView; 6] = faces.try_into().expect("six faces");
@@ -681,11 +886,12 @@ impl Shader for DepthShader<'_> {
     }
 }
 
-/// Draws the scene's depth into `view` and logs it as pass `name`.
+/// Draws the scene's depth into `view` (summarised for `filter`) and logs it as pass `name`.
 fn draw_depth(
     scene: &Scene,
     mirrors: &[Mesh],
     view: &mut DepthView,
+    filter: ShadowFilter,
     log: &mut PassLog<'_>,
     name: &str,
     pool: &Pool,
@@ -735,7 +941,7 @@ fn draw_depth(
         frame.finish();
     }
     log.image(&fb, name);
-    view.set_depth(fb.depth_buffer());
+    view.set_depth(fb.depth_buffer(), filter);
     pool.lock().unwrap_or_else(|p| p.into_inner()).push(fb);
     Ok(())
 }
@@ -772,17 +978,25 @@ impl ShadowLookup<'_> {
     /// (its edges the lanes' differences) where `mask` has a bit; `n` a shading normal for a
     /// degenerate quad.
     #[inline]
-    pub fn visibility4(&self, index: usize, p: &[Vec3; 4], n: Vec3, mask: u8) -> [f32; 4] {
-        let face = (p[1] - p[0]).cross(p[2] - p[0]);
+    pub fn visibility4(&self, index: usize, p: &Vec3x4, n: Vec3, mask: u8) -> [f32; 4] {
+        let [p0, p1, p2, _] = p.to_array();
+        let face = (p1 - p0).cross(p2 - p0);
         let face = if face.length_squared() > 1e-24 {
             face
         } else {
             n
         };
         let x = self.real_from_drawn;
-        let real = p.map(|q| x.transform_point3(q));
-        let normal = Mat3::from_mat4(x) * face;
-        let plane = normal.extend(-normal.dot(real[0]));
+        let linear = Mat3::from_mat4(x);
+        let t = x.w_axis.truncate();
+        let moved = p.transform(&linear);
+        let real = Vec3x4 {
+            x: moved.x + t.x,
+            y: moved.y + t.y,
+            z: moved.z + t.z,
+        };
+        let normal = linear * face;
+        let plane = normal.extend(-normal.dot(x.transform_point3(p0)));
         self.maps.visibility4(index, &real, plane, mask)
     }
 
@@ -819,7 +1033,8 @@ mod tests {
             max: Vec3::splat(1.0),
         };
         let mut v = fit_directional(Vec3::Y, &b, None, 64, 3);
-        v.set_depth(vec![1.0; 64 * 64]);
+        // Unsummarised: every filter runs its taps.
+        v.set_depth(vec![1.0; 64 * 64], ShadowFilter::Hard);
         for filter in [
             ShadowFilter::Hard,
             ShadowFilter::Bilinear,
@@ -833,6 +1048,142 @@ mod tests {
             };
             let lit = v.visibility(Vec3::new(0.137, 0.0, -0.42), Vec3::Y, &spec);
             assert!((lit - 1.0).abs() < 1e-6, "{filter}: {lit}");
+        }
+    }
+
+    /// A small deterministic generator for the lane tests (no dependency for a few numbers).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f32 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        }
+        fn point(&mut self, r: f32) -> Vec3 {
+            Vec3::new(self.next(), self.next(), self.next()) * 2.0 * r - r
+        }
+    }
+
+    /// Depths of a `size`² view: a slanted plane from `lo` to `hi` with raised steps of
+    /// `step`, so that lookups come out lit, shadowed and in between.
+    fn stepped(size: usize, lo: f32, hi: f32, step: f32) -> Vec<f32> {
+        (0..size * size)
+            .map(|i| {
+                let (x, y) = (i % size, i / size);
+                let raised = if (x / 7 + y / 5) % 3 == 0 { step } else { 0.0 };
+                lo + (hi - lo) * x as f32 / size as f32 - raised
+            })
+            .collect()
+    }
+
+    /// The four points' lane lookups against the scalar one, each filter, `views` the maps.
+    fn check_lanes(maps: &ShadowMaps, rng: &mut Lcg, radius: f32) -> [usize; 3] {
+        // [lit, shadowed, between] among the lanes compared.
+        let mut seen = [0; 3];
+        for _ in 0..3000 {
+            // A quad's points near one another (mostly one cube face), sometimes far apart.
+            let centre = rng.point(radius);
+            let spread = if rng.next() < 0.8 { 0.05 } else { radius };
+            let n = rng.point(1.0).normalize_or(Vec3::Y);
+            // On one plane through the centre, as a triangle's quad is.
+            let p: [Vec3; 4] = std::array::from_fn(|_| {
+                let q = centre + rng.point(spread);
+                q - n * n.dot(q - centre)
+            });
+            let plane = n.extend(-n.dot(centre));
+            let mask = (rng.next() * 16.0) as u8 | 1;
+            let lanes = maps.visibility4(0, &Vec3x4::from_array(p), plane, mask);
+            for i in 0..4 {
+                if mask & (1 << i) == 0 {
+                    assert_eq!(lanes[i], 1.0);
+                    continue;
+                }
+                let scalar = maps.visibility(0, p[i], n);
+                assert!(
+                    (lanes[i] - scalar).abs() < 1e-5,
+                    "{:?} at {}: lanes {} scalar {scalar}",
+                    maps.lights[0].as_ref().map(|l| l.1.filter),
+                    p[i],
+                    lanes[i]
+                );
+                seen[if scalar >= 1.0 {
+                    0
+                } else if scalar <= 0.0 {
+                    1
+                } else {
+                    2
+                }] += 1;
+            }
+        }
+        seen
+    }
+
+    /// Whether the lanes compared were lit, shadowed and (filtered) in between often enough.
+    fn meaningful(filter: ShadowFilter, [lit, shadowed, between]: [usize; 3]) -> bool {
+        lit > 200 && shadowed > 200 && (filter == ShadowFilter::Hard || between > 200)
+    }
+
+    const FILTERS: [ShadowFilter; 4] = [
+        ShadowFilter::Hard,
+        ShadowFilter::Bilinear,
+        ShadowFilter::Pcf3,
+        ShadowFilter::Pcf5,
+    ];
+
+    #[test]
+    fn the_lanes_agree_with_the_scalar_lookup() {
+        let b = Aabb {
+            min: Vec3::splat(-1.0),
+            max: Vec3::splat(1.0),
+        };
+        let mut rng = Lcg(7);
+        for filter in FILTERS {
+            let spec = ShadowSpec {
+                size: 64,
+                bias: 1.0,
+                filter,
+            };
+            // A directional light's map; points beyond its edges included.
+            let mut v = fit_directional(Vec3::new(0.3, 1.0, 0.2), &b, None, 64, filter.reach());
+            v.set_depth(stepped(64, 0.45, 0.75, 0.25), filter);
+            let maps = ShadowMaps {
+                lights: vec![Some((LightMap::Single(v), spec))],
+            };
+            let seen = check_lanes(&maps, &mut rng, 1.3);
+            println!("{filter}, directional: lit/shadowed/between {seen:?}");
+            assert!(meaningful(filter, seen), "{filter}: {seen:?}");
+            // A point light's cube: quads across its faces' edges take the lane-by-lane path.
+            let side = 64 + 2 * filter.reach();
+            let faces: Vec<DepthView> = crate::FACE_VIEWS
+                .iter()
+                .map(|(forward, up)| {
+                    let mut v =
+                        perspective_view(Vec3::ZERO, *forward, *up, side as f32 / 64.0, side, &b);
+                    // Distances along the face's axis from 0.2 to 0.9 with steps of 0.3 taken
+                    // to the view's NDC depth.
+                    let ViewProjection::Perspective { near, far, .. } = v.projection else {
+                        unreachable!("a cube face is a perspective view")
+                    };
+                    let ndc = |z: f32| far / (far - near) - near * far / ((far - near) * z);
+                    let depth = stepped(side as usize, 0.2, 0.9, 0.3);
+                    v.set_depth(depth.into_iter().map(ndc).collect(), filter);
+                    v
+                })
+                .collect();
+            let maps = ShadowMaps {
+                lights: vec![Some((
+                    LightMap::Cube {
+                        position: Vec3::ZERO,
+                        faces: Box::new(faces.try_into().expect("six")),
+                    },
+                    spec,
+                ))],
+            };
+            let seen = check_lanes(&maps, &mut rng, 0.8);
+            println!("{filter}, point: lit/shadowed/between {seen:?}");
+            assert!(meaningful(filter, seen), "{filter}: {seen:?}");
         }
     }
 }

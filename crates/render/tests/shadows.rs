@@ -234,7 +234,7 @@ material = {{ type = "phong", color = [0.8, 0.8, 0.8], ambient = 0.0, specular =
 }
 
 /// The shadow maps of `scene` (fitted to the whole scene), through the renderer.
-fn maps(scene: &scene::Scene) -> render::shadows::ShadowMaps {
+fn maps(scene: &scene::Scene) -> std::sync::Arc<render::shadows::ShadowMaps> {
     let renderer = render::Renderer::new(scene).unwrap();
     renderer
         .shadow_maps(
@@ -622,4 +622,94 @@ material = { type = "phong" }
     println!("cube map looking down at the shadow: {dark} with shadows, {lit} without");
     assert!((dark.x - 0.08).abs() < 0.01, "{dark}");
     assert!((lit.x - 0.646).abs() < 0.01, "{lit}");
+}
+
+#[test]
+fn maps_fitted_the_same_way_are_drawn_once_and_are_those_a_fresh_drawing_makes() {
+    use std::sync::Arc;
+    let options = render::FrameOptions::default();
+    let none = || render::mirrors::PassLog::none();
+    let sun = r#"type = "directional"
+direction = [-0.5, 1.0, 0.8]"#;
+    // Fitted to the camera (nothing seen beyond the frustum): the same camera reuses the
+    // maps, a moved one draws them again, as a fresh renderer would.
+    let scene = lit_scene(sun, "");
+    let renderer = render::Renderer::new(&scene).unwrap();
+    let aspect = W as f32 / H as f32;
+    let at = |c: &scene::Camera| {
+        renderer
+            .shadow_maps(Some((c, aspect)), &options, &mut none())
+            .unwrap()
+            .expect("shadows are on")
+    };
+    let first = at(&scene.camera);
+    assert!(
+        Arc::ptr_eq(&first, &at(&scene.camera)),
+        "redrawn for the same camera"
+    );
+    let mut moved = scene.camera.clone();
+    moved.eye.x += 1.5;
+    let second = at(&moved);
+    assert!(!Arc::ptr_eq(&first, &second), "reused for a moved camera");
+    let fresh = render::Renderer::new(&scene)
+        .unwrap()
+        .draw_shadow_maps(Some((&moved, aspect)), &mut none())
+        .unwrap();
+    let depths = |m: &render::shadows::ShadowMaps| match &m.lights[0] {
+        Some((render::shadows::LightMap::Single(v), _)) => (v.view_proj, v.depth.clone()),
+        _ => panic!("the sun has one map"),
+    };
+    assert_eq!(
+        depths(&second),
+        depths(&fresh),
+        "the reused maps differ from a fresh drawing"
+    );
+    // Recording passes always draws (and logs) the maps.
+    let mut logged = Vec::new();
+    let mut sink = |name: &str, _: &raster::Framebuffer| logged.push(name.to_string());
+    let recorded = renderer
+        .shadow_maps(
+            Some((&moved, aspect)),
+            &options,
+            &mut render::mirrors::PassLog::new(&mut sink),
+        )
+        .unwrap()
+        .unwrap();
+    assert!(!Arc::ptr_eq(&second, &recorded));
+    assert_eq!(logged, ["01-shadow-light0"]);
+
+    // With a mirror the maps cover the whole scene: every frame, moved or not, and the
+    // frame's probe and cube-map captures share one drawing; the images are those of a
+    // fresh renderer.
+    let mirror = r#"
+[[mirror]]
+name = "back"
+quad = { center = [0, 1.2, -2.0], u = [2.5, 0, 0], v = [0, 1.2, 0] }
+"#;
+    let scene = lit_scene(sun, mirror);
+    let renderer = render::Renderer::new(&scene).unwrap();
+    let a = renderer
+        .shadow_maps(Some((&scene.camera, aspect)), &options, &mut none())
+        .unwrap()
+        .unwrap();
+    let b = renderer
+        .shadow_maps(Some((&moved, aspect)), &options, &mut none())
+        .unwrap()
+        .unwrap();
+    let c = renderer
+        .shadow_maps(None, &options, &mut none())
+        .unwrap()
+        .unwrap();
+    assert!(Arc::ptr_eq(&a, &b) && Arc::ptr_eq(&b, &c));
+    let mut fb = options.framebuffer(&scene.settings, W, H).unwrap();
+    for _ in 0..2 {
+        renderer.render(&mut fb, &moved, &options).unwrap();
+    }
+    let mut fresh = scene.clone();
+    fresh.camera = moved;
+    let want = common::render(&fresh, W, H, &options);
+    assert!(
+        render::color_image(&fb).as_raw() == want.as_raw(),
+        "a frame with reused maps differs"
+    );
 }

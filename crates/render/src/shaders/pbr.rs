@@ -256,7 +256,7 @@ impl PbrShader<'_> {
                                 lit |= 1 << i;
                             }
                         }
-                        s.visibility4(index, &pa, na[0], lit)
+                        s.visibility4(index, p, na[0], lit)
                     })
                 })
                 .collect(),

@@ -146,5 +146,5 @@ pub(crate) fn shadow4(
     mask: u8,
 ) -> Vec4 {
     let lit = lit.bitmask() as u8 & mask;
-    Vec4::from_array(s.visibility4(index, &p.to_array(), n.to_array()[0], lit))
+    Vec4::from_array(s.visibility4(index, p, n.to_array()[0], lit))
 }
