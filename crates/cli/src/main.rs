@@ -65,6 +65,8 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Frames free and allocate hundreds of MB each: keep it mapped between them.
+    budget::keep_freed_memory();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         // Help, the version, or a usage error: clap's own text, written without panicking.

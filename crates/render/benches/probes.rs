@@ -15,6 +15,7 @@ fn load(name: &str) -> scene::Scene {
 }
 
 fn lookups(c: &mut Criterion) {
+    budget::keep_freed_memory();
     let options = FrameOptions::default();
     let mut g = c.benchmark_group("envsphere 1920x1080");
     g.sample_size(20);
@@ -48,6 +49,7 @@ fn lookups(c: &mut Criterion) {
 }
 
 fn capture(c: &mut Criterion) {
+    budget::keep_freed_memory();
     let options = FrameOptions::default();
     // The showroom: its probe is captured among the floor, the objects and the mirror.
     let s = scene::default_scene();

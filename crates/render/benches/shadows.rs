@@ -40,6 +40,7 @@ fn showroom(kind: &str) -> Scene {
 }
 
 fn frames(c: &mut Criterion) {
+    budget::keep_freed_memory();
     let mut g = c.benchmark_group("showroom 1280x720");
     g.sample_size(20);
     let (with, without) = (

@@ -97,6 +97,18 @@ fn mirrors2_matches_llvmpipe() {
 }
 
 #[test]
+fn dense_matches_llvmpipe() {
+    // The lit icosphere of 1.3 M triangles, about one pixel each: every pixel is a few
+    // triangles' coverage and interpolation. measured 56.19 dB at 1 sample, 48.62 dB at 4:
+    // every pixel off by more than 0.02 at 4x (1,265) lies on the silhouette, within 2 px of
+    // the rim, whose nearly edge-on triangles llvmpipe shades at the pixel centre even where
+    // it lies outside them (interpolation extrapolated, as GL allows without `centroid`),
+    // speculum at a covered sample (centroid).
+    assert!(psnr_against_reference("dense") >= 54.5);
+    assert!(psnr_at("dense", SampleCount::X4, "msaa4/") >= 47.0);
+}
+
+#[test]
 fn the_benchmark_scenes_at_4x_match_llvmpipe_at_4x() {
     // measured 55.16, 56.21, 56.15, 51.10, 43.38 dB; each bound about 1.5 dB under. The
     // mirror scenes differ most where their checker floors' cells cross a pixel: llvmpipe
