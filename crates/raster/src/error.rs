@@ -38,4 +38,15 @@ pub enum RasterError {
         /// The most pairs one draw may bin ([`crate::MAX_BIN_ENTRIES`]).
         max: u64,
     },
+    /// A draw whose triangles, after clipping and culling, fill more chunks of set-up
+    /// triangles than a bin entry can name (billions of triangles).
+    #[error(
+        "a draw of {triangles} triangles (after clipping and culling) holds more than the          {max} one draw may: split the mesh into several objects"
+    )]
+    TooManyTriangles {
+        /// Triangles of the draw after clipping and culling.
+        triangles: u64,
+        /// The most one draw may hold, in full chunks.
+        max: u64,
+    },
 }

@@ -107,9 +107,22 @@ struct Bins {
     items: Vec<u32>,
 }
 
+/// Triangles set up per chunk of a draw: at most this many to a chunk.
+const CHUNK: usize = 256;
+
+/// The most chunks one draw may hold: a bin entry is `chunk · CHUNK + place` in a `u32`.
+const MAX_CHUNKS: usize = (u32::MAX as usize + 1) / CHUNK;
+
+/// The triangle a bin entry names: chunk `entry / CHUNK`, place `entry % CHUNK`.
+#[inline]
+fn binned<V>(chunks: &[Vec<Triangle<V>>], entry: u32) -> &Triangle<V> {
+    &chunks[entry as usize / CHUNK][entry as usize % CHUNK]
+}
+
 struct DrawJob<S: Shader> {
     stages: Stages<S>,
-    triangles: Vec<Triangle<S::Varyings>>,
+    /// The set-up triangles in submission order, in chunks of at most [`CHUNK`].
+    triangles: Vec<Vec<Triangle<S::Varyings>>>,
     bins: Bins,
     touches: Touches,
 }
@@ -133,12 +146,7 @@ impl<S: Shader> TileJob for DrawJob<S> {
         }
         let mut scratch: crate::rasterize::BlockColors = [Vec4::ZERO; 64];
         for &t in &self.bins.items[lo..hi] {
-            raster_triangle(
-                &self.triangles[t as usize],
-                &self.stages,
-                tile,
-                &mut scratch,
-            );
+            raster_triangle(binned(&self.triangles, t), &self.stages, tile, &mut scratch);
         }
     }
 
@@ -371,7 +379,7 @@ impl<'a> Frame<'a> {
 
         // Primitive assembly, clipping and setup, in parallel chunks kept in order.
         let chunks: Vec<(Vec<Triangle<S::Varyings>>, FrameStats)> = triangles
-            .par_chunks(256)
+            .par_chunks(CHUNK)
             .map(|chunk| {
                 let mut out = Vec::with_capacity(chunk.len());
                 let mut stats = FrameStats::default();
@@ -381,27 +389,43 @@ impl<'a> Frame<'a> {
                 (out, stats)
             })
             .collect();
-        let mut tris = Vec::with_capacity(triangles.len());
+        // The chunks are kept as they are (not copied into one list, which for a dense mesh
+        // is a few hundred MB written again each draw), each at most CHUNK triangles: a bin
+        // entry names a chunk and a place in it. Only clipping can make a chunk longer.
+        let mut tris: Vec<Vec<Triangle<S::Varyings>>> = Vec::with_capacity(chunks.len());
         let mut stats = FrameStats {
             draws: 1,
             triangles: triangles.len() as u64,
             ..FrameStats::default()
         };
-        for (t, s) in chunks {
-            tris.extend(t);
+        for (mut t, s) in chunks {
             stats += s;
+            stats.rasterized += t.len() as u64;
+            while t.len() > CHUNK {
+                let rest = t.split_off(CHUNK);
+                tris.push(t);
+                t = rest;
+            }
+            if !t.is_empty() {
+                tris.push(t);
+            }
         }
-        stats.rasterized = tris.len() as u64;
         self.stats += stats;
         if tris.is_empty() {
             return Ok(());
+        }
+        if tris.len() > MAX_CHUNKS {
+            return Err(RasterError::TooManyTriangles {
+                triangles: stats.rasterized,
+                max: (MAX_CHUNKS * CHUNK) as u64,
+            });
         }
 
         let tiles = self.fb.tiles();
         let entries = bin_entries(&tris);
         if entries > MAX_BIN_ENTRIES {
             return Err(RasterError::TooManyBinEntries {
-                triangles: tris.len() as u64,
+                triangles: stats.rasterized,
                 entries,
                 tiles: u64::from(tiles.0) * u64::from(tiles.1),
                 max: MAX_BIN_ENTRIES,
@@ -410,7 +434,7 @@ impl<'a> Frame<'a> {
         // Commands run per tile in submission order, so running the recorded ones now draws
         // the same image; it bounds what the frame's bins hold at once.
         let bytes =
-            (tris.len() * std::mem::size_of::<Triangle<S::Varyings>>()) as u64 + 4 * entries;
+            stats.rasterized * std::mem::size_of::<Triangle<S::Varyings>>() as u64 + 4 * entries;
         if self.pending_entries + entries > self.entry_budget
             || self.pending_bytes + bytes > self.byte_budget
         {
@@ -748,8 +772,9 @@ fn tile_range<V>(t: &Triangle<V>) -> (u32, u32, u32, u32) {
 }
 
 /// How many triangle-tile pairs [`bin`] will store, counted wide so that no sum wraps.
-fn bin_entries<V>(tris: &[Triangle<V>]) -> u64 {
+fn bin_entries<V>(tris: &[Vec<Triangle<V>>]) -> u64 {
     tris.iter()
+        .flatten()
         .map(|t| {
             let (tx0, ty0, tx1, ty1) = tile_range(t);
             u64::from(tx1 - tx0 + 1) * u64::from(ty1 - ty0 + 1)
@@ -759,12 +784,12 @@ fn bin_entries<V>(tris: &[Triangle<V>]) -> u64 {
 
 /// Sorts triangles into the tiles their bounding boxes touch, keeping submission order.
 /// `entries` is [`bin_entries`], at most [`MAX_BIN_ENTRIES`], so every count fits a `u32`.
-fn bin<V>(tris: &[Triangle<V>], (tiles_x, tiles_y): (u32, u32), entries: u64) -> Bins {
+fn bin<V>(tris: &[Vec<Triangle<V>>], (tiles_x, tiles_y): (u32, u32), entries: u64) -> Bins {
     debug_assert!(entries <= MAX_BIN_ENTRIES);
     let n = tiles_x as usize * tiles_y as usize;
     let range = tile_range::<V>;
     let mut offsets = vec![0u32; n + 1];
-    for t in tris {
+    for t in tris.iter().flatten() {
         let (tx0, ty0, tx1, ty1) = range(t);
         for ty in ty0..=ty1 {
             for tx in tx0..=tx1 {
@@ -778,12 +803,18 @@ fn bin<V>(tris: &[Triangle<V>], (tiles_x, tiles_y): (u32, u32), entries: u64) ->
     let mut cursor = offsets.clone();
     debug_assert_eq!(u64::from(offsets[n]), entries);
     let mut items = vec![0u32; offsets[n] as usize];
-    for (i, t) in tris.iter().enumerate() {
+    let numbered = tris.iter().enumerate().flat_map(|(c, chunk)| {
+        chunk
+            .iter()
+            .enumerate()
+            .map(move |(k, t)| ((c * CHUNK + k) as u32, t))
+    });
+    for (i, t) in numbered {
         let (tx0, ty0, tx1, ty1) = range(t);
         for ty in ty0..=ty1 {
             for tx in tx0..=tx1 {
                 let tile = (ty * tiles_x + tx) as usize;
-                items[cursor[tile] as usize] = i as u32;
+                items[cursor[tile] as usize] = i;
                 cursor[tile] += 1;
             }
         }

@@ -248,3 +248,51 @@ fn everything_behind_the_camera_is_dropped() {
     assert_eq!(stats.clipped_away, 1);
     assert!(fb.depth_buffer().iter().all(|&d| d == 1.0));
 }
+
+#[test]
+fn a_draw_whose_clipped_triangles_outnumber_its_input_draws_them_all_in_order() {
+    // 600 overlapping triangles, each with one corner behind the near plane: clipping turns
+    // each into two, so a chunk of set-up triangles holds more than it was given. Drawn with
+    // no depth test, the later of two overlapping triangles wins each pixel: one draw of all
+    // of them must give the image of 600 draws of one each (which clip no chunk over).
+    let n = 600usize;
+    let mut positions = Vec::with_capacity(3 * n);
+    let mut colors = Vec::with_capacity(3 * n);
+    for k in 0..n {
+        let t = k as f32 / n as f32;
+        let (x, y) = (-0.8 + 1.6 * t, 0.6 * (7.0 * t).sin());
+        // Two corners in front of the near plane (z ≥ 0), one behind it.
+        positions.extend([
+            Vec4::new(x - 0.3, y - 0.3, 0.5, 1.0),
+            Vec4::new(x + 0.3, y - 0.2, 0.5, 1.0),
+            Vec4::new(x, y + 0.4, -0.5, 1.0),
+        ]);
+        let c = Vec4::new(t, 1.0 - t, (k % 7) as f32 / 7.0, 1.0);
+        colors.extend([c; 3]);
+    }
+    let shader = Colored { positions, colors };
+    let state = DrawState {
+        depth: raster::DepthState::DISABLED,
+        ..DrawState::default()
+    };
+    let draw = |per_draw: usize| {
+        let mut fb = Framebuffer::new(W, H).unwrap();
+        let mut frame = Frame::new(&mut fb);
+        frame.clear(Some(Vec4::ZERO), Some(1.0), Some(0));
+        let tris = list(3 * n);
+        for group in tris.chunks(per_draw) {
+            frame.draw(&state, &shader, (3 * n) as u32, group).unwrap();
+        }
+        let stats = frame.finish();
+        assert_eq!(stats.clipped, n as u64);
+        assert!(stats.rasterized > n as u64, "{stats:?}");
+        fb.color_buffer()
+    };
+    let (together, apart) = (draw(n), draw(1));
+    let drawn = together.iter().filter(|c| c.w > 0.0).count();
+    assert!(drawn > 5_000, "{drawn} pixels drawn");
+    assert!(
+        together == apart,
+        "one draw differs from one draw per triangle"
+    );
+}
