@@ -31,9 +31,9 @@ pub const TARGETS: [(&str, Target); 7] = [
     ("ktx2", ktx2),
 ];
 
-/// The most pixels an image may claim for [`image`] to decode it (512 x 512).
+/// The most pixels an image may claim for [`image`](fn@image) to decode it (512 x 512).
 pub const MAX_DECODE_PIXELS: u64 = 1 << 18;
-/// The most pixels an image may claim for [`convert`] (and for [`image`]'s reading in
+/// The most pixels an image may claim for [`convert`] (and for [`image`](fn@image)'s reading in
 /// every layout): 128 x 128.
 pub const MAX_CONVERT_PIXELS: u64 = 1 << 14;
 

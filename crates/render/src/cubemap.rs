@@ -7,7 +7,7 @@ use raster::Framebuffer;
 /// View direction and up vector of each face, in GL order +X −X +Y −Y +Z −Z: the classic
 /// table for rendering cube faces (the up vectors point down the face's t axis, because a
 /// cube face's t grows downward while our camera's NDC y grows upward; see
-/// [`face_from_framebuffer`]).
+/// `face_from_framebuffer`).
 pub const FACE_VIEWS: [(Vec3, Vec3); 6] = [
     (Vec3::X, Vec3::NEG_Y),
     (Vec3::NEG_X, Vec3::NEG_Y),

@@ -11,7 +11,7 @@
 //!   (0.04 at the default index 1.5, `KHR_materials_ior`);
 //! - `α = roughness²` (perceptual roughness, as glTF stores it).
 //!
-//! Every renderer of speculum evaluates the same [`Pbr::brdf`]: the rasterizer for its
+//! Every renderer of speculum evaluates the same [`PbrSample::brdf`]: the rasterizer for its
 //! lights and, through the split sum, for the environment; the ray tracer by Monte Carlo.
 //! What differs between them is how the environment's integral is approximated, which is
 //! what `speculum compare` measures.
@@ -133,7 +133,7 @@ impl PbrTextures {
     }
 }
 
-/// The inputs of the BRDF at one point, after textures: what [`Pbr::brdf`] and the
+/// The inputs of the BRDF at one point, after textures: what [`PbrSample::brdf`] and the
 /// image-based lighting take.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PbrSample {

@@ -154,7 +154,7 @@ pub struct Settings {
     /// tracer's one sample sees unless antialiasing is asked for.
     pub msaa: samples::SampleCount,
     /// The tone mapper of the scene's pictures (8-bit outputs and the viewer; `--tonemap`
-    /// overrides it). `None`: [`Scene::tone_map`]'s default, `pbr-neutral` when the scene
+    /// overrides it). `None`: [`crate::Scene::tone_map`]'s default, `pbr-neutral` when the scene
     /// has a `pbr` material, else `none`.
     pub tone_map: Option<tonemap::ToneMap>,
     /// The camera's exposure in stops: the scene's pictures are scaled by `2^exposure`
@@ -188,7 +188,7 @@ impl crate::Scene {
         })
     }
 
-    /// The exposure and tone mapper of the scene's pictures ([`Scene::tone_map`],
+    /// The exposure and tone mapper of the scene's pictures ([`crate::Scene::tone_map`],
     /// `[settings] exposure`).
     pub fn look(&self) -> tonemap::Look {
         tonemap::Look {

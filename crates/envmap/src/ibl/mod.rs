@@ -7,7 +7,7 @@
 //! - [`sh`]: the same as 9 order-2 spherical-harmonic coefficients per channel;
 //! - [`dfg`]: the split-sum scale and bias table over (N·V, roughness);
 //! - [`ggx`]: the distribution, visibility and sampling they share; [`texels`]: cube texels
-//!   as quadrature points; [`reference`]: the brute-force references the tests measure
+//!   as quadrature points; [`reference`](mod@reference): the brute-force references the tests measure
 //!   the fast paths against.
 //!
 //! [`compute`] makes all four from any environment. `docs/ibl.md` states every convention.

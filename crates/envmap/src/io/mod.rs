@@ -7,7 +7,7 @@
 //! - [`write_atomic`] / [`FileSet`]: every file is written to a temporary file in the same
 //!   folder and renamed over the target only when complete (a set of files only when all
 //!   are), so a failed or interrupted write never leaves a half-written file or a partial
-//!   set; folders and devices are refused, symlinks written through (see [`write`]).
+//!   set; folders and devices are refused, symlinks written through (see [`write`](mod@write)).
 //! - [`load_envmap`] / [`save_envmap`] / [`write_envmap`]: environment maps in every
 //!   [`crate::Layout`], OpenEXR's `envmap` conventions included (see [`exr`]).
 //!

@@ -5,7 +5,7 @@
 //! A mirror's reflected world is the world drawn with the reflection matrix
 //! `M = T(p) R(n) S(1,1,−1) R(n)^−1 T(−p) = [I − 2nnᵀ | 2(p·n)n]` (the seed, "Reflecting
 //! Objects"), front faces flipped (det M = −1), and a user clip plane at the mirror so that
-//! nothing behind it is reflected. Both algorithms take a [`MirrorPasses`].
+//! nothing behind it is reflected. Both algorithms take a `MirrorPasses`.
 
 mod reflect_first;
 mod stencil;
