@@ -14,6 +14,9 @@
 //! they sit a little under what the process really uses; the quarter left over covers the
 //! rest.
 //!
+//! A program also sets, with [`keep_freed_memory`], that memory a frame frees is kept for
+//! the next one rather than handed back to the system and faulted in again.
+//!
 //! This crate depends on nothing of speculum's; every crate that allocates for a job uses it.
 
 use std::fmt;
