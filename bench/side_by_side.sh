@@ -15,7 +15,7 @@ FRAMES=${2:-20}
 shift $(( $# < 2 ? $# : 2 ))
 SCENES=("$@")
 if [ ${#SCENES[@]} -eq 0 ]; then
-  SCENES=(boxes envsphere spheremap refract mirror mirrors2 studio-chrome studio-chrome-trilinear pbr dense)
+  SCENES=(boxes envsphere spheremap refract mirror mirrors2 studio-chrome studio-chrome-trilinear pbr dense mirror-shadows)
 fi
 PY=${BENCH_VENV:-$HOME/.cache/speculum-bench/venv}/bin/python
 REF=${BENCH_DIR:-../shared/bench}
@@ -47,6 +47,8 @@ for round in $(seq "$ROUNDS"); do
       fi
       ref=$(LP_NUM_THREADS=2 "$PY" bench/studio_chrome_reference.py --bench-dir "$REF" --speculum "$BIN" \
         --frames "$FRAMES" --anisotropy "$aniso" "${msaa[@]}" | tail -1)
+    elif [ "$s" = mirror-shadows ]; then
+      ref=$(LP_NUM_THREADS=2 "$PY" bench/mirror_shadows_reference.py --bench-dir "$REF" --frames "$FRAMES" "${msaa[@]}" | tail -1)
     elif [ "$s" = dense ]; then
       ref=$(LP_NUM_THREADS=2 "$PY" bench/dense_reference.py --bench-dir "$REF" --frames "$FRAMES" "${msaa[@]}" | tail -1)
     elif [ "$s" = pbr ]; then

@@ -34,6 +34,18 @@ fn psnr_against_reference(name: &str) -> f64 {
 
 /// [`psnr_against_reference`] at `samples`, against the reference images in `folder`.
 fn psnr_at(name: &str, samples: SampleCount, folder: &str) -> f64 {
+    let (ours, theirs) = ours_and_theirs(name, samples, folder);
+    let psnr = compare::psnr(&ours, &theirs, 1.0);
+    println!(
+        "{name} at {} sample(s): {psnr:.2} dB against llvmpipe",
+        samples.count()
+    );
+    psnr
+}
+
+/// Our render of `scenes/bench/{name}.toml` at `samples` (8-bit sRGB, as our PNGs) and the
+/// reference image `{folder}{name}.png` (sRGB-encoded), as values in [0, 1], RGB per pixel.
+fn ours_and_theirs(name: &str, samples: SampleCount, folder: &str) -> (Vec<f64>, Vec<f64>) {
     let scene = scene::load(root().join(format!("scenes/bench/{name}.toml"))).unwrap();
     let renderer = Renderer::new(&scene).unwrap();
     let mut fb = Framebuffer::with_samples(1920, 1080, samples).unwrap();
@@ -41,12 +53,7 @@ fn psnr_at(name: &str, samples: SampleCount, folder: &str) -> f64 {
         .render(&mut fb, &scene.camera, &FrameOptions::default())
         .unwrap();
     let ours = render::color_image(&fb);
-    let reference = image::open(
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join(format!("tests/data/gl_reference/{folder}{name}.png")),
-    )
-    .unwrap()
-    .to_rgb8();
+    let reference = reference_image(&format!("{folder}{name}"));
     assert_eq!(reference.dimensions(), ours.dimensions());
     let ours: Vec<f64> = ours
         .as_raw()
@@ -58,12 +65,17 @@ fn psnr_at(name: &str, samples: SampleCount, folder: &str) -> f64 {
         .iter()
         .map(|&b| srgb(f64::from(b) / 255.0))
         .collect();
-    let psnr = compare::psnr(&ours, &theirs, 1.0);
-    println!(
-        "{name} at {} sample(s): {psnr:.2} dB against llvmpipe",
-        samples.count()
-    );
-    psnr
+    (ours, theirs)
+}
+
+/// The reference image `tests/data/gl_reference/{name}.png`.
+fn reference_image(name: &str) -> image::RgbImage {
+    image::open(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("tests/data/gl_reference/{name}.png")),
+    )
+    .unwrap()
+    .to_rgb8()
 }
 
 #[test]
@@ -94,6 +106,39 @@ fn mirror_matches_llvmpipe() {
 fn mirrors2_matches_llvmpipe() {
     // measured 55.94 dB; 54.5 dB allows 1.39x the squared error of today's render
     assert!(psnr_against_reference("mirrors2") >= 54.5);
+}
+
+#[test]
+fn mirror_shadows_match_llvmpipe() {
+    // Scene d with the sun's shadow map, against bench/mirror_shadows_reference.py (the same
+    // map fit and pcf3 lookup written in GLSL). Over the frame, and over the pixels the
+    // shadows change: where the reference with shadows differs from the one without (its
+    // `mirror.png`) by more than 5 of 255. measured 56.55 dB; 39.03 dB over 3,868 pixels
+    let (ours, theirs) = ours_and_theirs("mirror-shadows", SampleCount::X1, "");
+    let frame = compare::psnr(&ours, &theirs, 1.0);
+    let (with, without) = (reference_image("mirror-shadows"), reference_image("mirror"));
+    let changed: Vec<usize> = with
+        .pixels()
+        .zip(without.pixels())
+        .enumerate()
+        .filter(|(_, (a, b))| (0..3).any(|c| a[c].abs_diff(b[c]) > 5))
+        .map(|(i, _)| i)
+        .collect();
+    let pick = |v: &[f64]| -> Vec<f64> {
+        changed
+            .iter()
+            .flat_map(|&i| v[3 * i..3 * i + 3].iter().copied())
+            .collect()
+    };
+    let shadowed = compare::psnr(&pick(&ours), &pick(&theirs), 1.0);
+    println!(
+        "mirror-shadows: {frame:.2} dB against llvmpipe; {shadowed:.2} dB over the {} pixels \
+         its shadows change",
+        changed.len()
+    );
+    assert!(changed.len() > 3_000, "{} pixels", changed.len());
+    assert!(frame >= 55.0, "{frame:.2} dB");
+    assert!(shadowed >= 37.5, "{shadowed:.2} dB");
 }
 
 #[test]
