@@ -12,11 +12,8 @@ Usage (after ../shared/bench/setup.sh):
 Prints min / median / max ms per frame (glFinish included), the last line `median_ms=...`.
 """
 import argparse
-import os
-import statistics
-import sys
 
-from gl_common import add_msaa_option, msaa_fbo, resolve, time_frames
+from gl_common import kit_report, kit_reference_args, msaa_fbo, resolve, time_frames
 
 CAMERA = dict(eye=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0), fovy=50.0)
 RADIUS, SUBDIVISIONS = 1.2, 8
@@ -56,20 +53,7 @@ def icosphere(np, radius, subdivisions):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--bench-dir", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "bench"))
-    ap.add_argument("--width", type=int, default=1920)
-    ap.add_argument("--height", type=int, default=1080)
-    ap.add_argument("--frames", type=int, default=20)
-    ap.add_argument("--warmup", type=int, default=3)
-    ap.add_argument("--save", help="also write the frame as a PNG (linear RGBA8, as the reference does; "
-                                   "the resolved frame with --msaa)")
-    add_msaa_option(ap)
-    args = ap.parse_args()
-    if args.msaa < 1:
-        ap.error("--msaa must be at least 1")
-    sys.path.insert(0, os.path.abspath(args.bench_dir))
-    import gl_reference as ref  # noqa: E402
-
+    args, ref = kit_reference_args(ap)
     np = ref.np
     r = ref.Renderer(args.width, args.height)
     GL = ref.GL
@@ -91,14 +75,7 @@ def main():
             resolve(GL, r.fbo, single, r.w, r.h)
 
     times = time_frames(GL, frame, args.warmup, args.frames)
-    r.fbo = single  # read_rgba reads r.fbo: the resolved frame
-    if args.save:
-        from PIL import Image
-        Image.fromarray(r.read_rgba()).save(args.save)
-    print("dense %dx%d, %d triangles, %dx MSAA, LP_NUM_THREADS=%s: min %.2f ms, median %.2f ms, max %.2f ms per frame"
-          % (args.width, args.height, r.mesh["dense"][1] // 3, args.msaa, os.environ.get("LP_NUM_THREADS", "(unset)"),
-             min(times), statistics.median(times), max(times)))
-    print("median_ms=%.3f" % statistics.median(times))
+    kit_report(r, single, args, times, "dense, %d triangles," % (r.mesh["dense"][1] // 3))
 
 
 if __name__ == "__main__":

@@ -100,3 +100,41 @@ def resolve(GL, src_fbo, dst_fbo, w, h):
     GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, dst_fbo)
     GL.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
     GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, dst_fbo)
+
+
+def kit_reference_args(ap):
+    """The options of the references drawn with the kit's renderer (`--bench-dir`, the size,
+    `--frames`, `--warmup`, `--save`, `--msaa`), parsed, the kit put on sys.path; returns the
+    arguments and the kit's `gl_reference` module."""
+    import os
+    import sys
+    ap.add_argument("--bench-dir", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "bench"))
+    ap.add_argument("--width", type=int, default=1920)
+    ap.add_argument("--height", type=int, default=1080)
+    ap.add_argument("--frames", type=int, default=20)
+    ap.add_argument("--warmup", type=int, default=3)
+    ap.add_argument("--save", help="also write the frame as a PNG (linear RGBA8, as the reference does; "
+                                   "the resolved frame with --msaa)")
+    add_msaa_option(ap)
+    args = ap.parse_args()
+    if args.msaa < 1:
+        ap.error("--msaa must be at least 1")
+    sys.path.insert(0, os.path.abspath(args.bench_dir))
+    import gl_reference  # noqa: E402
+    return args, gl_reference
+
+
+def kit_report(r, single, args, times, what):
+    """Reads back the resolved frame (`single`, the kit renderer's own framebuffer) into
+    `--save`, and prints `what`'s min / median / max ms per frame, the last line
+    `median_ms=...`."""
+    import os
+    import statistics
+    r.fbo = single  # read_rgba reads r.fbo: the resolved frame
+    if args.save:
+        from PIL import Image
+        Image.fromarray(r.read_rgba()).save(args.save)
+    print("%s %dx%d, %dx MSAA, LP_NUM_THREADS=%s: min %.2f ms, median %.2f ms, max %.2f ms per frame"
+          % (what, args.width, args.height, args.msaa, os.environ.get("LP_NUM_THREADS", "(unset)"),
+             min(times), statistics.median(times), max(times)))
+    print("median_ms=%.3f" % statistics.median(times))

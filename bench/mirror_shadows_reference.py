@@ -23,11 +23,8 @@ Usage (after ../shared/bench/setup.sh):
 Prints min / median / max ms per frame (glFinish included), the last line `median_ms=...`.
 """
 import argparse
-import os
-import statistics
-import sys
 
-from gl_common import add_msaa_option, msaa_fbo, resolve, time_frames
+from gl_common import kit_report, kit_reference_args, msaa_fbo, resolve, time_frames
 
 MAP_SIZE, REACH, BIAS, MAX_SLOPE = 1024, 2, 1.0, 16.0
 
@@ -158,21 +155,8 @@ def light_view_proj(ref, np):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--bench-dir", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "bench"))
-    ap.add_argument("--width", type=int, default=1920)
-    ap.add_argument("--height", type=int, default=1080)
-    ap.add_argument("--frames", type=int, default=20)
-    ap.add_argument("--warmup", type=int, default=3)
     ap.add_argument("--redraw-map", action="store_true", help="draw the shadow map in every timed frame")
-    ap.add_argument("--save", help="also write the frame as a PNG (linear RGBA8, as the reference does; "
-                                   "the resolved frame with --msaa)")
-    add_msaa_option(ap)
-    args = ap.parse_args()
-    if args.msaa < 1:
-        ap.error("--msaa must be at least 1")
-    sys.path.insert(0, os.path.abspath(args.bench_dir))
-    import gl_reference as ref  # noqa: E402
-
+    args, ref = kit_reference_args(ap)
     np = ref.np
     r = ref.Renderer(args.width, args.height)
     GL = ref.GL
@@ -252,14 +236,8 @@ def main():
             resolve(GL, r.fbo, single, r.w, r.h)
 
     times = time_frames(GL, frame, args.warmup, args.frames)
-    r.fbo = single  # read_rgba reads r.fbo: the resolved frame
-    if args.save:
-        from PIL import Image
-        Image.fromarray(r.read_rgba()).save(args.save)
-    print("mirror-shadows %dx%d, %dx MSAA, map %s, LP_NUM_THREADS=%s: min %.2f ms, median %.2f ms, max %.2f ms per frame"
-          % (args.width, args.height, args.msaa, "redrawn every frame" if args.redraw_map else "drawn once",
-             os.environ.get("LP_NUM_THREADS", "(unset)"), min(times), statistics.median(times), max(times)))
-    print("median_ms=%.3f" % statistics.median(times))
+    kit_report(r, single, args, times,
+               "mirror-shadows (map %s)" % ("redrawn every frame" if args.redraw_map else "drawn once"))
 
 
 if __name__ == "__main__":
