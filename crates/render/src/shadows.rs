@@ -996,7 +996,8 @@ impl ShadowLookup<'_> {
             z: moved.z + t.z,
         };
         let normal = linear * face;
-        let plane = normal.extend(-normal.dot(x.transform_point3(p0)));
+        let real0 = Vec3::new(real.x.x, real.y.x, real.z.x);
+        let plane = normal.extend(-normal.dot(real0));
         self.maps.visibility4(index, &real, plane, mask)
     }
 
