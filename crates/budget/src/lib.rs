@@ -42,6 +42,25 @@ pub fn keep_freed_memory() {
     }
 }
 
+/// The most memory this process has held resident so far, in bytes: the kernel's high-water
+/// mark of its resident set (`VmHWM` in `/proc/self/status`, proc(5)). `None` where the
+/// system does not report it. What `speculum bench` prints as a job's peak memory: unlike an
+/// [`Estimate`] it counts everything, the program and its libraries included. Linux updates
+/// the mark lazily, so memory handed back to the system before the read may be missed; a
+/// program that calls [`keep_freed_memory`] hands none back, and its mark is its peak.
+pub fn peak_resident_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line
+        .trim_start_matches("VmHWM:")
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    kib.checked_mul(1024)
+}
+
 /// The limit set with [`set_limit`]; 0 while none is set (then [`default_limit`] applies).
 static LIMIT: AtomicU64 = AtomicU64::new(0);
 
@@ -320,6 +339,20 @@ impl std::error::Error for OverBudget {}
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn the_peak_counts_a_buffer_the_process_touched() {
+        let before = peak_resident_bytes().expect("Linux reports VmHWM");
+        // 96 MiB, every page written: resident at once, so the high-water mark rises by
+        // about that much whatever was resident before.
+        let v = vec![1u8; 96 << 20];
+        std::hint::black_box(&v);
+        let after = peak_resident_bytes().expect("Linux reports VmHWM");
+        drop(v);
+        assert!(before > 0);
+        assert!(after >= before + (90 << 20), "{before} -> {after}");
+    }
 
     #[test]
     fn sizes_are_read_as_people_write_them() {

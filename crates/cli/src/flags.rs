@@ -4,7 +4,7 @@
 //! `--exposure` of every command that makes a picture of one, `--exposure` of the commands
 //! that write environment maps, and `-q/--quiet`.
 
-use envmap::Filter;
+use envmap::{Filter, Texels};
 use raster::SampleCount;
 use render::{EnvProjection, FrameOptions};
 use scene::{EnvmapInterp, MirrorAlgorithm, Scene};
@@ -50,6 +50,12 @@ pub struct TechniqueArgs {
     /// 256 for 1024), at most 2048; 512 for a procedural sky].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub projection_size: Option<u32>,
+    /// How the scene's environment map is held in memory: the map file or bake once its mip
+    /// levels are built, and every map resampled from it, for both renderers [default:
+    /// `texels` in [environment], else f32]. f16 halves its memory and traffic, rounding
+    /// each value to within 2^-11 of itself.
+    #[arg(long, value_name = "FORMAT", value_parser = names::<Texels>())]
+    pub texels: Option<Texels>,
     /// Give every glass material this index of refraction: a number (1.33) or a name
     /// (vacuum, air, water, glass, plastic, diamond).
     #[arg(long, value_name = "IOR", value_parser = parse_ior)]
@@ -140,9 +146,18 @@ impl TechniqueArgs {
         }
     }
 
+    /// Writes how the scene's data are held (`--texels`) into the scene, before a renderer
+    /// is made from it: the scene's environment is loaded in that form.
+    pub fn apply_storage(&self, scene: &mut Scene) {
+        if let Some(t) = self.texels {
+            scene.environment.texels = t;
+        }
+    }
+
     /// Writes the choices that describe the world into the scene itself (its settings and
     /// its glass), for the ray tracer, which reads them from there.
     pub fn apply_to_scene(&self, scene: &mut Scene) {
+        self.apply_storage(scene);
         if let Some(m) = self.mirrors {
             scene.settings.mirrors = m;
         }

@@ -43,7 +43,8 @@ struct Cli {
 enum Command {
     /// Rasterize a scene (the built-in default scene when none is given) to a picture.
     Render(commands::render::Args),
-    /// Render frames repeatedly and print min / median / max milliseconds per frame.
+    /// Render frames repeatedly and print min / median / max milliseconds per frame and the
+    /// peak memory.
     Bench(commands::bench::Args),
     /// Convert an environment map between layouts and file formats.
     Convert(commands::convert::Args),

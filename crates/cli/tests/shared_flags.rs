@@ -58,6 +58,7 @@ fn every_command_that_renders_or_writes_has_the_shared_flags() {
             "--envmap-filter <FILTER>",
             "--projection <PROJECTION>",
             "--projection-size <N>",
+            "--texels <FORMAT>",
             "--ior <IOR>",
             "--shadows",
             "--no-shadows",

@@ -82,6 +82,21 @@ fn projection_flag_resamples_the_same_environment() {
 }
 
 #[test]
+fn texels_flag_holds_the_environment_in_half_floats() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = render(GLASS, &dir.path().join("f32.png"), &[]);
+    let half = render(GLASS, &dir.path().join("f16.png"), &["--texels", "f16"]);
+    let named = render(GLASS, &dir.path().join("half.png"), &["--texels", "half"]);
+    // Rounded to within 2^-11 of each value: the 8-bit picture moves by a level at most,
+    // here and there. Measured 62.6 dB, max 1 (of 255).
+    let (db, max) = psnr(&full, &half);
+    println!("f16 against f32: {db:.2} dB, max {max}");
+    assert!(db > 60.0 && max <= 1, "{db} dB, max {max}");
+    assert!(max > 0, "--texels f16 took no effect");
+    assert_eq!(psnr(&half, &named).1, 0, "`half` names f16");
+}
+
+#[test]
 fn bad_technique_values_are_refused_with_the_reason() {
     for (args, expect) in [
         (&["--ior", "0.5"][..], "at least 1"),
@@ -93,6 +108,7 @@ fn bad_technique_values_are_refused_with_the_reason() {
         ),
         (&["--anisotropy", "17"][..], "1..=16"),
         (&["--projection-size", "0"][..], "1..=4096"),
+        (&["--texels", "f8"][..], "[possible values: f32, f16]"),
     ] {
         let out = speculum()
             .args(["render", GLASS, "-o", "/nonexistent/never.png"])

@@ -82,6 +82,33 @@ impl EnvMapImage {
         }
     }
 
+    /// How the map holds its texels.
+    pub fn texels(&self) -> crate::texels::Texels {
+        match self {
+            EnvMapImage::Cube(m) => m.texels(),
+            EnvMapImage::Equirect(m) => m.texels(),
+            EnvMapImage::Sphere(m) => m.texels(),
+            EnvMapImage::Octahedral(m) => m.texels(),
+            EnvMapImage::Paraboloid(m) => m.texels(),
+            EnvMapImage::ExrLatLong(m) => m.texels(),
+            EnvMapImage::ExrCube(m) => m.texels(),
+        }
+    }
+
+    /// Holds the texels of whichever map this is in `format`, every mip level built so far
+    /// included (see [`crate::texels::Texels`]).
+    pub fn set_texels(&mut self, format: crate::texels::Texels) {
+        match self {
+            EnvMapImage::Cube(m) => m.set_texels(format),
+            EnvMapImage::Equirect(m) => m.set_texels(format),
+            EnvMapImage::Sphere(m) => m.set_texels(format),
+            EnvMapImage::Octahedral(m) => m.set_texels(format),
+            EnvMapImage::Paraboloid(m) => m.set_texels(format),
+            EnvMapImage::ExrLatLong(m) => m.set_texels(format),
+            EnvMapImage::ExrCube(m) => m.set_texels(format),
+        }
+    }
+
     /// Its size parameter as [`convert()`] takes it (face edge, panorama width, ...).
     pub fn size(&self) -> u32 {
         match self {

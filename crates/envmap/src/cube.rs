@@ -33,6 +33,7 @@ use crate::filter::{Filter, Sampler};
 use crate::lanes::Vec3x4;
 use crate::progress::{NoProgress, Progress};
 use crate::resample::{ConvertOptions, fill_plane};
+use crate::texels::Texels;
 use crate::texture::{
     Border, BorderedImage, border_ring, check_map_size, mip_sizes, sample_levels, sample_levels4,
     to_vec3,
@@ -526,6 +527,25 @@ impl CubeMap {
                 std::array::from_fn(|f| prev[f].downsample(m, m, Border::External));
             self.levels.push(next);
             self.fill_borders(k);
+        }
+        // The new levels are held as level 0 is.
+        self.set_texels(self.texels());
+    }
+
+    /// How the map holds its texels.
+    pub fn texels(&self) -> Texels {
+        self.levels[0][0].texels()
+    }
+
+    /// Holds the texels of every level and face in `format` (see [`Texels`]): to half
+    /// floats after the mip chain is built, so that each level is filtered from exact
+    /// texels; a chain built later is held as level 0 is. Borders are rounded as the texels
+    /// they copy, so lookups stay seamless.
+    pub fn set_texels(&mut self, format: Texels) {
+        for level in &mut self.levels {
+            for face in level.iter_mut() {
+                face.set_texels(format);
+            }
         }
     }
 

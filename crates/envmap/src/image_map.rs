@@ -10,6 +10,7 @@ use image::Rgb32FImage;
 use crate::environment::Environment;
 use crate::filter::Filter;
 use crate::lanes::Vec3x4;
+use crate::texels::Texels;
 use crate::texture::{BorderedImage, Mips, sample_levels4, to_vec3};
 
 /// The formulas of a single-image projection: where a direction lands in the image and back.
@@ -107,6 +108,18 @@ impl<P: ImageProjection> ImageMap<P> {
     /// projection's rule).
     pub fn build_mips(&mut self) {
         self.mips.build();
+    }
+
+    /// How the map holds its texels.
+    pub fn texels(&self) -> Texels {
+        self.mips.texels()
+    }
+
+    /// Holds the texels of every level in `format` (see [`Texels`]): to half floats after
+    /// the mip chain is built, so that each level is filtered from exact texels; a chain
+    /// built later is held as level 0 is.
+    pub fn set_texels(&mut self, format: Texels) {
+        self.mips.set_texels(format);
     }
 
     /// The world unit direction through continuous level-0 texel coordinates `(x, y)`

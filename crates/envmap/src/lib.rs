@@ -21,7 +21,8 @@
 //! The modules are layered; each uses only modules of lower layers (the test
 //! `tests/layers.rs` checks it), bottom-up:
 //!
-//! 1. foundations: `error`, `progress`, [`math`], [`lanes`], `filter` ([`Filter`]);
+//! 1. foundations: `error`, `progress`, [`math`], [`lanes`], `filter` ([`Filter`]), `texels`
+//!    ([`Texels`]);
 //! 2. `texture`: bordered images, their border rules, the lookup kernels, texel buffers,
 //!    mip chains;
 //! 3. `environment`: the [`Environment`] trait and [`Transformed`];
@@ -64,6 +65,7 @@ mod progress;
 mod projection;
 mod resample;
 mod sphere;
+mod texels;
 mod texture;
 
 pub use convert::{EnvMapImage, convert, convert_image, equivalent_size, texel_count};
@@ -81,6 +83,7 @@ pub use progress::{CountProgress, NoProgress, Progress};
 pub use projection::Projection;
 pub use resample::{ConvertOptions, Sampling};
 pub use sphere::{SphereMap, SphereView, sphere_direction, sphere_uv, view_rotation};
+pub use texels::Texels;
 pub use texture::{MAX_MAP_TEXELS, reused_texel_buffers};
 
 #[cfg(test)]

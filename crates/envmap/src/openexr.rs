@@ -190,6 +190,16 @@ impl ExrCube {
         self.cube.build_mips();
     }
 
+    /// How the map holds its texels.
+    pub fn texels(&self) -> crate::texels::Texels {
+        self.cube.texels()
+    }
+
+    /// Holds the texels in `format` (see [`CubeMap::set_texels`]).
+    pub fn set_texels(&mut self, format: crate::texels::Texels) {
+        self.cube.set_texels(format);
+    }
+
     /// The direction of pixel position `(c, r)` of face `face` (0..6 = +X −X +Y −Y +Z −Z) of
     /// an `n`-pixel face, OpenEXR's `CubeMap::direction`.
     pub fn pixel_direction(n: u32, face: usize, c: f32, r: f32) -> Vec3 {

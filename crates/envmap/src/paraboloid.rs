@@ -30,6 +30,7 @@ use crate::error::{EnvMapError, Result};
 use crate::filter::Filter;
 use crate::lanes::Vec3x4;
 use crate::resample::{ConvertOptions, fill_plane};
+use crate::texels::Texels;
 use crate::texture::{
     Border, BorderedImage, border_ring, check_map_size, mip_sizes, sample_levels, sample_levels4,
     to_vec3,
@@ -219,6 +220,23 @@ impl DualParaboloid {
             ];
             self.levels.push(next);
             self.refill_outside(l, false);
+        }
+        // The new levels are held as level 0 is.
+        self.set_texels(self.texels());
+    }
+
+    /// How the map holds its texels.
+    pub fn texels(&self) -> Texels {
+        self.levels[0][0].texels()
+    }
+
+    /// Holds the texels of every level and hemisphere in `format` (see [`Texels`]; as for
+    /// [`crate::CubeMap::set_texels`]).
+    pub fn set_texels(&mut self, format: Texels) {
+        for level in &mut self.levels {
+            for half in level.iter_mut() {
+                half.set_texels(format);
+            }
         }
     }
 

@@ -41,6 +41,19 @@ fn cube_lanes_equal_single_lookups_bit_for_bit() {
     check(&cube());
     // A cube without mip levels (what a bake is) takes the same paths at level 0.
     check(&CubeMap::from_fn(37, field).unwrap());
+    // Held in half floats: the lane fetches widen the same texels the single lookup reads.
+    let mut half = cube();
+    half.set_texels(envmap::Texels::F16);
+    assert_eq!(half.texels(), envmap::Texels::F16);
+    check(&half);
+}
+
+#[test]
+fn equirect_in_half_floats_lanes_equal_single_lookups_bit_for_bit() {
+    let mut m = Equirect::from_fn(70, 35, field).unwrap();
+    m.build_mips();
+    m.set_texels(envmap::Texels::F16);
+    check(&m);
 }
 
 #[test]

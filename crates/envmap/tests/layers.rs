@@ -8,7 +8,7 @@ use std::path::Path;
 
 /// The crate's layers, bottom-up. Modules in one layer are independent of each other.
 const LAYERS: &[&[&str]] = &[
-    &["error", "progress", "math", "lanes", "filter"],
+    &["error", "progress", "math", "lanes", "filter", "texels"],
     &["texture"],
     &["environment"],
     &["resample"],

@@ -398,6 +398,7 @@ impl<'s> Renderer<'s> {
             &opts,
         )?;
         map.build_mips();
+        map.set_texels(self.env.texels());
         let env = match map {
             envmap::EnvMapImage::Sphere(m) => sphere_env(m),
             other => ObjectEnv {

@@ -75,3 +75,55 @@ fn mipmapped_chrome_is_nearer_a_supersampled_truth_than_point_sampling() {
         assert!(m.psnr >= p.psnr + margin, "{file}: {m} against {p}");
     }
 }
+
+/// Half-float texels (`[environment] texels = "f16"`): each texel rounds to within 2⁻¹¹ of
+/// itself, and a lookup is a weighted mean of texels with non-negative weights, so every
+/// pixel of the chrome sphere and the sky stays within 2⁻¹¹ of the f32 frame's value for
+/// each of the two roundings (the panorama as loaded, then the cube resampled from it), and
+/// the frame is as near the supersampled truth as the f32 one.
+#[test]
+fn half_float_texels_stay_within_their_rounding_of_f32() {
+    for file in ["data/hdri/studio.hdr", "data/hdri/sunset.hdr"] {
+        let mut scene = common::scene(
+            &include_str!("../../trace/tests/data/chrome-sphere.toml")
+                .replace("SEGMENTS", "256")
+                .replace("RINGS", "128")
+                .replace("ENVIRONMENT", &format!("file = \"{file}\""))
+                .replace("EXTRA", ""),
+        );
+        let options = FrameOptions {
+            filter: Some(envmap::Filter::Trilinear),
+            ..FrameOptions::default()
+        };
+        let truth = box_down(&common::trace(&scene, W * SS, H * SS), SS);
+        let full = common::render(&scene, W, H, &options);
+        scene.environment.texels = envmap::Texels::F16;
+        let half = common::render(&scene, W, H, &options);
+        let mut worst = 0.0f32;
+        let mut differ = 0;
+        for (a, b) in full.pixels().zip(half.pixels()) {
+            for c in 0..3 {
+                if a.0[c] > 0.0 {
+                    worst = worst.max((b.0[c] - a.0[c]).abs() / a.0[c]);
+                }
+                differ += usize::from(a.0[c] != b.0[c]);
+            }
+        }
+        let everywhere = vec![true; (W * H) as usize];
+        let f = Metrics::of_linear_masked(&full, &truth, &everywhere, 0.05).unwrap();
+        let h = Metrics::of_linear_masked(&half, &truth, &everywhere, 0.05).unwrap();
+        let apart = Metrics::of_linear_masked(&half, &full, &everywhere, 0.05).unwrap();
+        println!(
+            "{file}: f16 against f32: largest relative difference {worst:.2e}, \
+             {differ} of {} values differ, {apart}\n  against the truth: f32 {f}, f16 {h}",
+            3 * W * H
+        );
+        // At most two roundings of 2^-11 each (9.8e-4); measured 3.9e-4 (studio) and 4.1e-4
+        // (sunset), f16 against f32 at 76.4 and 72.3 dB.
+        assert!(worst <= 4.5e-4, "{file}: {worst}");
+        assert!(apart.psnr >= 70.0, "{file}: {apart}");
+        // Rounding did happen: a map held in f32 would leave every value equal.
+        assert!(differ > 1000, "{file}: {differ}");
+        assert!((h.psnr - f.psnr).abs() < 0.05, "{file}: {h} against {f}");
+    }
+}

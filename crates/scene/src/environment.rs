@@ -32,6 +32,10 @@ pub struct EnvironmentSpec {
     /// Filter it for image-based lighting (`ibl = { size, levels, samples }`): computed on
     /// demand by [`crate::SceneEnvironment::ibl`], cached on disk.
     pub ibl: Option<IblSpec>,
+    /// How its map is held in memory (`texels = "f16"`): the map file or bake once its mip
+    /// levels are built, and every map the rasterizer resamples from it. A procedural
+    /// source has no texels; dynamic cube maps and probes are drawn in f32.
+    pub texels: envmap::Texels,
 }
 
 /// `[environment] ibl = { size, levels, samples }`: what `speculum ibl` makes from the
@@ -74,6 +78,7 @@ impl Default for EnvironmentSpec {
             rotation: Quat::IDENTITY,
             bake: None,
             ibl: None,
+            texels: envmap::Texels::F32,
         }
     }
 }

@@ -105,6 +105,8 @@ pub struct SceneEnvironment {
     clamped: Option<(PathBuf, u64)>,
     /// What is sampled, when it is a map (not a procedural sky).
     shape: Option<MapShape>,
+    /// How maps made from it are held (`[environment] texels`).
+    texels: envmap::Texels,
     /// What the scene asks for its image-based lighting, and where the source came from.
     ibl_spec: Option<(IblSpec, EnvironmentSource)>,
     /// The IBL once made (shared by clones).
@@ -195,6 +197,7 @@ impl SceneEnvironment {
                 }
                 let mut map = loaded.map;
                 map.build_mips();
+                map.set_texels(desc.texels);
                 shape = Some(MapShape::of(&map, false));
                 map.into_shared()
             }
@@ -203,6 +206,7 @@ impl SceneEnvironment {
                 let mut loaded =
                     envmap::io::load_envmap_bytes(b.bytes, name, Some(b.layout), None)?.map;
                 loaded.build_mips();
+                loaded.set_texels(desc.texels);
                 shape = Some(MapShape::of(&loaded, false));
                 loaded.into_shared()
             }
@@ -210,7 +214,8 @@ impl SceneEnvironment {
         let inner = match &desc.bake {
             None => source.clone(),
             Some(bake) => {
-                let map = Self::bake(&*source, bench, bake)?;
+                let mut map = Self::bake(&*source, bench, bake)?;
+                map.set_texels(desc.texels);
                 shape = Some(MapShape::of(&map, true));
                 map.into_shared()
             }
@@ -226,6 +231,7 @@ impl SceneEnvironment {
             bench,
             clamped,
             shape,
+            texels: desc.texels,
             ibl_spec: desc.ibl.map(|spec| (spec, desc.source.clone())),
             ibl: Arc::new(Mutex::new(None)),
         })
@@ -340,6 +346,24 @@ impl SceneEnvironment {
     /// A sphere map of this environment (rotation and exposure applied) for the view whose
     /// world-to-eye rotation is `view`.
     pub fn sphere_map(
+        &self,
+        size: u32,
+        view: Mat3,
+        bits: Option<u32>,
+    ) -> Result<SphereMap, EnvMapError> {
+        let mut map = self.sphere_map_f32(size, view, bits)?;
+        map.set_texels(self.texels);
+        Ok(map)
+    }
+
+    /// How the maps made from this environment are held (`[environment] texels`): the
+    /// loaded map or bake, per-view sphere maps, and what the rasterizer resamples from it.
+    pub fn texels(&self) -> envmap::Texels {
+        self.texels
+    }
+
+    /// [`Self::sphere_map`] in f32.
+    fn sphere_map_f32(
         &self,
         size: u32,
         view: Mat3,

@@ -145,7 +145,7 @@ pub(crate) fn summary(s: &Scene) -> String {
     };
     let _ = writeln!(
         o,
-        "environment: {source}{}{}",
+        "environment: {source}{}{}{}",
         if e.exposure != 0.0 {
             format!(", exposure {:+} stops", e.exposure)
         } else {
@@ -160,7 +160,11 @@ pub(crate) fn summary(s: &Scene) -> String {
                     .map(|q| format!(" at {q} bits"))
                     .unwrap_or_default()
             ))
-            .unwrap_or_default()
+            .unwrap_or_default(),
+        match e.texels {
+            envmap::Texels::F32 => "",
+            envmap::Texels::F16 => ", held in half floats (f16)",
+        }
     );
     let _ = writeln!(
         o,

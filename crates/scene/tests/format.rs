@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use envmap::Layout;
+use envmap::{Layout, Texels};
 use glam::{Mat4, Vec3};
 use scene::{
     Attenuation, BakeLayout, EnvironmentSource, EnvmapInterp, ErrorKind, Light, Material,
@@ -122,6 +122,29 @@ fn environment_sources_and_options() {
     );
     let e = parse_err("[environment]\nexposure = 1\n");
     assert!(matches!(e.kind(), ErrorKind::MissingKey { .. }), "{e}");
+    // How the map is held: f32 unless the scene says otherwise, every name of the envmap
+    // crate's list read, anything else refused with that list.
+    assert_eq!(
+        parse("[environment]\nbuiltin = \"studio\"\n")
+            .environment
+            .texels,
+        Texels::F32
+    );
+    for &t in <Texels as Vocabulary>::ALL {
+        for name in std::iter::once(t.name()).chain(t.aliases().iter().copied()) {
+            let s = parse(&format!(
+                "[environment]\nbuiltin = \"studio\"\ntexels = \"{name}\"\n"
+            ));
+            assert_eq!(s.environment.texels, t, "{name}");
+        }
+    }
+    let e = parse_err("[environment]\nbuiltin = \"studio\"\ntexels = \"f8\"\n");
+    assert!(
+        matches!(e.kind(), ErrorKind::UnknownName { expected, .. }
+            if expected.join(", ") == vocab::names::<Texels>()),
+        "{e}"
+    );
+    assert_eq!((e.line(), e.column()), (Some(3), Some(10)), "{e}");
 }
 
 #[test]

@@ -75,7 +75,8 @@ fn parse_point(s: &str) -> Result<Vec3, String> {
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     let start = Instant::now();
-    let scene = load_scene(args.scene.as_deref())?;
+    let mut scene = load_scene(args.scene.as_deref())?;
+    args.technique.apply_storage(&mut scene);
     let probe = match &args.probe {
         None => None,
         Some(name) => Some(

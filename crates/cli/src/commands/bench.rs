@@ -39,7 +39,8 @@ pub struct Args {
 /// Runs the subcommand. The last line printed is exactly `median_ms=<number>` (with
 /// `--quiet`, the only one).
 pub fn run(args: Args) -> Result<()> {
-    let scene = load_scene(args.scene.as_deref())?;
+    let mut scene = load_scene(args.scene.as_deref())?;
+    args.technique.apply_storage(&mut scene);
     let size = frame_size(args.size, &scene)?;
     let options = args.technique.frame_options();
     render::memory::check(
@@ -101,6 +102,12 @@ pub fn run(args: Args) -> Result<()> {
         median,
         max
     )?;
+    if let Some(peak) = budget::peak_resident_bytes() {
+        outln!(
+            "peak memory {:.1} MiB (resident, the whole process)",
+            peak as f64 / f64::from(1 << 20)
+        )?;
+    }
     outln!("median_ms={median:.3}")?;
     Ok(())
 }

@@ -73,7 +73,8 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     let start = Instant::now();
-    let scene = load_scene(args.scene.as_deref())?;
+    let mut scene = load_scene(args.scene.as_deref())?;
+    args.flags.technique.apply_storage(&mut scene);
     let size = frame_size(args.size, &scene)?;
     let options = args.flags.technique.frame_options();
     if let Some(frames) = args.turntable {

@@ -61,7 +61,8 @@ pub fn run(args: Args) -> Result<()> {
         args.drag_scale
     );
     // The scene first: a broken scene is the thing to fix whatever the display.
-    let scene = load_scene(args.scene.as_deref())?;
+    let mut scene = load_scene(args.scene.as_deref())?;
+    args.flags.technique.apply_storage(&mut scene);
     if let Some(shot) = &args.screenshot {
         // A screenshot that could not be written fails now, not after the window closes.
         envmap::io::Format::from_path(shot)?;

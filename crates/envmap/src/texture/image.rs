@@ -1,5 +1,5 @@
-//! [`BorderedImage`]: a float RGB image stored with a one-texel border, and its plain
-//! (checked) texel access.
+//! [`BorderedImage`]: a float RGB image stored with a one-texel border, in f32 or half
+//! floats ([`Texels`]), and its plain (checked) texel access.
 
 use glam::{Vec3, Vec3A};
 use image::Rgb32FImage;
@@ -7,18 +7,55 @@ use rayon::prelude::*;
 
 use super::alloc::{recycle, recycled_texels, zeroed_texels};
 use crate::progress::Progress;
+use crate::texels::Texels;
+
+/// A texel held in half floats: RGB as IEEE 754 binary16 bits and a zero pad, 8 bytes, so
+/// the two texels of a 2x2 block's row are one 16-byte load (what `RGBA16F` is to a GPU).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(C, align(8))]
+pub(crate) struct Half4(pub(crate) [u16; 4]);
+
+impl Half4 {
+    /// `v` rounded to the nearest half float (ties to even), each channel first clamped to
+    /// ±[`half::f16::MAX`] (65504) so that no finite texel becomes infinite.
+    #[inline]
+    pub(crate) fn encode(v: Vec3A) -> Self {
+        let max = f32::from(half::f16::MAX);
+        let h = |x: f32| half::f16::from_f32(x.clamp(-max, max)).to_bits();
+        Half4([h(v.x), h(v.y), h(v.z), 0])
+    }
+
+    /// The texel as f32: exact, every half float is an f32.
+    #[inline]
+    pub(crate) fn decode(self) -> Vec3A {
+        let f = |b: u16| f32::from(half::f16::from_bits(b));
+        Vec3A::new(f(self.0[0]), f(self.0[1]), f(self.0[2]))
+    }
+}
+
+/// The texels of a [`BorderedImage`], border included, in its [`Texels`] format.
+#[derive(Clone, Debug)]
+pub(crate) enum Store {
+    /// 16 bytes a texel (RGB f32 and a pad: glam's `Vec3A`).
+    F32(Vec<Vec3A>),
+    /// 8 bytes a texel.
+    F16(Vec<Half4>),
+}
 
 /// A `w` x `h` RGB float image stored with a one-texel border (`(w+2) x (h+2)` texels).
 /// Interior texel `(i, j)` is column `i` (left to right), row `j` (top to bottom).
 ///
+/// Images are made and filtered in f32; [`BorderedImage::set_texels`] then holds one in
+/// half floats for lookups, and anything that writes it again goes back to f32 first.
+///
 /// Invariant (the unchecked lookups of [`super::kernel`] rely on it): `stride == w + 2` and
-/// `data.len() == stride * (h + 2)`; only this module's constructors set the fields.
+/// `data.len() == stride * (h + 2)`, in either format; only this module sets the fields.
 #[derive(Clone, Debug)]
 pub(crate) struct BorderedImage {
     pub(crate) w: usize,
     pub(crate) h: usize,
     pub(super) stride: usize,
-    pub(super) data: Vec<Vec3A>,
+    pub(super) data: Store,
 }
 
 impl BorderedImage {
@@ -29,7 +66,7 @@ impl BorderedImage {
             w,
             h,
             stride,
-            data: zeroed_texels(stride * (h + 2)),
+            data: Store::F32(zeroed_texels(stride * (h + 2))),
         }
     }
 
@@ -43,7 +80,53 @@ impl BorderedImage {
             w,
             h,
             stride,
-            data: recycled_texels(n).unwrap_or_else(|| zeroed_texels(n)),
+            data: Store::F32(recycled_texels(n).unwrap_or_else(|| zeroed_texels(n))),
+        }
+    }
+
+    /// How the texels are held.
+    pub(crate) fn texels(&self) -> Texels {
+        match self.data {
+            Store::F32(_) => Texels::F32,
+            Store::F16(_) => Texels::F16,
+        }
+    }
+
+    /// Holds the texels, border included, in `format`: to half floats each rounds to the
+    /// nearest (see [`Half4::encode`]); back to f32 exactly. The border stays a copy of the
+    /// texels it continues, as both are rounded alike.
+    pub(crate) fn set_texels(&mut self, format: Texels) {
+        match (&self.data, format) {
+            (Store::F32(d), Texels::F16) => {
+                // The f32 texels are freed, not kept for reuse: holding them would keep the
+                // memory half floats are meant to save.
+                self.data = Store::F16(d.par_iter().map(|&v| Half4::encode(v)).collect());
+            }
+            (Store::F16(d), Texels::F32) => {
+                self.data = Store::F32(d.par_iter().map(|&t| t.decode()).collect());
+            }
+            _ => {}
+        }
+    }
+
+    /// The f32 texels, for writing: an image held in half floats goes back to f32 first.
+    #[inline]
+    pub(super) fn f32_mut(&mut self) -> &mut Vec<Vec3A> {
+        if let Store::F16(_) = self.data {
+            self.set_texels(Texels::F32);
+        }
+        match &mut self.data {
+            Store::F32(d) => d,
+            Store::F16(_) => unreachable!("set_texels(F32) just made the store f32"),
+        }
+    }
+
+    /// The texel at storage index `k`.
+    #[inline]
+    fn at(&self, k: usize) -> Vec3A {
+        match &self.data {
+            Store::F32(d) => d[k],
+            Store::F16(d) => d[k].decode(),
         }
     }
 
@@ -65,34 +148,36 @@ impl BorderedImage {
     /// Interior texel `(i, j)`.
     #[inline]
     pub(crate) fn get(&self, i: usize, j: usize) -> Vec3A {
-        self.data[(j + 1) * self.stride + i + 1]
+        self.at((j + 1) * self.stride + i + 1)
     }
 
     /// Sets interior texel `(i, j)`.
     #[inline]
     pub(crate) fn set(&mut self, i: usize, j: usize, v: Vec3A) {
-        self.data[(j + 1) * self.stride + i + 1] = v;
+        let k = (j + 1) * self.stride + i + 1;
+        self.f32_mut()[k] = v;
     }
 
     /// Texel at padded coordinates `(x, y)` = interior `(x − 1, y − 1)`.
     #[cfg(test)]
     pub(crate) fn padded(&self, x: usize, y: usize) -> Vec3A {
-        self.data[y * self.stride + x]
+        self.at(y * self.stride + x)
     }
 
     /// Sets padded texel `(x, y)`.
     #[inline]
     pub(crate) fn set_padded(&mut self, x: usize, y: usize, v: Vec3A) {
-        self.data[y * self.stride + x] = v;
+        let k = y * self.stride + x;
+        self.f32_mut()[k] = v;
     }
 
     /// The interior rows, in parallel, as `(row index, row texels)`.
     pub(crate) fn rows_mut(
         &mut self,
     ) -> impl IndexedParallelIterator<Item = (usize, &mut [Vec3A])> + '_ {
-        let (w, h) = (self.w, self.h);
-        self.data
-            .par_chunks_mut(self.stride)
+        let (w, h, stride) = (self.w, self.h, self.stride);
+        self.f32_mut()
+            .par_chunks_mut(stride)
             .skip(1)
             .take(h)
             .enumerate()
@@ -137,7 +222,9 @@ impl BorderedImage {
 
 impl Drop for BorderedImage {
     fn drop(&mut self) {
-        recycle(std::mem::take(&mut self.data));
+        if let Store::F32(d) = &mut self.data {
+            recycle(std::mem::take(d));
+        }
     }
 }
 

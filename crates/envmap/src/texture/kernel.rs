@@ -10,24 +10,87 @@
 use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
 
-use super::image::BorderedImage;
+use super::image::{BorderedImage, Half4, Store};
 
-/// The bilinear blend of the 2x2 texels at `p` (top left), `p + 1`, `p + stride` and
-/// `p + stride + 1` with weights `tx` across and `ty` down: down first, then across, one fused
-/// multiply-add each. With AVX the two texels of a row are one 32-byte load and both columns
-/// blend down in one instruction.
-///
-/// # Safety
-/// The four texels must lie inside one allocation.
+/// A texel as stored, which the 2x2 blend reads.
+trait Texel: Copy {
+    /// The bilinear blend of the 2x2 texels at `p` (top left), `p + 1`, `p + stride` and
+    /// `p + stride + 1` with weights `tx` across and `ty` down: down first, then across,
+    /// one fused multiply-add each, in f32.
+    ///
+    /// # Safety
+    /// The four texels must lie inside one allocation.
+    unsafe fn blend_2x2(p: *const Self, stride: usize, tx: f32, ty: f32) -> Vec3A;
+}
+
+impl Texel for Vec3A {
+    /// With AVX the two texels of a row are one 32-byte load and both columns blend down
+    /// in one instruction.
+    #[inline(always)]
+    unsafe fn blend_2x2(p: *const Self, stride: usize, tx: f32, ty: f32) -> Vec3A {
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
+        // SAFETY: the caller guarantees texels p, p + 1, p + stride, p + stride + 1 are in
+        // bounds: each row's pair is 32 contiguous bytes; AVX and FMA are enabled at compile
+        // time.
+        unsafe {
+            use std::arch::x86_64::*;
+            let top = _mm256_loadu_ps(p.cast::<f32>());
+            let bottom = _mm256_loadu_ps(p.add(stride).cast::<f32>());
+            blend_rows(top, bottom, tx, ty)
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma")))]
+        // SAFETY: as above.
+        unsafe {
+            blend_texels([*p, *p.add(1), *p.add(stride), *p.add(stride + 1)], tx, ty)
+        }
+    }
+}
+
+impl Texel for Half4 {
+    /// With F16C a row's two texels are one 16-byte load, widened to f32 in one
+    /// instruction (exactly: every half float is an f32); then the blend of f32 texels.
+    #[inline(always)]
+    unsafe fn blend_2x2(p: *const Self, stride: usize, tx: f32, ty: f32) -> Vec3A {
+        #[cfg(all(
+            target_arch = "x86_64",
+            target_feature = "avx",
+            target_feature = "fma",
+            target_feature = "f16c"
+        ))]
+        // SAFETY: the caller guarantees the four texels are in bounds: each row's pair is
+        // 16 contiguous bytes; AVX, FMA and F16C are enabled at compile time.
+        unsafe {
+            use std::arch::x86_64::*;
+            let top = _mm256_cvtph_ps(_mm_loadu_si128(p.cast::<__m128i>()));
+            let bottom = _mm256_cvtph_ps(_mm_loadu_si128(p.add(stride).cast::<__m128i>()));
+            blend_rows(top, bottom, tx, ty)
+        }
+        #[cfg(not(all(
+            target_arch = "x86_64",
+            target_feature = "avx",
+            target_feature = "fma",
+            target_feature = "f16c"
+        )))]
+        // SAFETY: as above.
+        unsafe {
+            let t = [*p, *p.add(1), *p.add(stride), *p.add(stride + 1)].map(Half4::decode);
+            blend_texels(t, tx, ty)
+        }
+    }
+}
+
+/// The blend of two rows of two f32 texels each (left texel in the low half).
+#[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
 #[inline(always)]
-unsafe fn blend_2x2(p: *const Vec3A, stride: usize, tx: f32, ty: f32) -> Vec3A {
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
-    // SAFETY: the caller guarantees texels p, p + 1, p + stride, p + stride + 1 are in
-    // bounds: each row's pair is 32 contiguous bytes; AVX and FMA are enabled at compile time.
+fn blend_rows(
+    top: std::arch::x86_64::__m256,
+    bottom: std::arch::x86_64::__m256,
+    tx: f32,
+    ty: f32,
+) -> Vec3A {
+    use std::arch::x86_64::*;
+    // SAFETY: AVX and FMA are enabled at compile time; these are register operations.
     unsafe {
-        use std::arch::x86_64::*;
-        let top = _mm256_loadu_ps(p.cast::<f32>());
-        let bottom = _mm256_loadu_ps(p.add(stride).cast::<f32>());
         let down = _mm256_fmadd_ps(_mm256_sub_ps(bottom, top), _mm256_set1_ps(ty), top);
         let (left, right) = (
             _mm256_castps256_ps128(down),
@@ -35,16 +98,16 @@ unsafe fn blend_2x2(p: *const Vec3A, stride: usize, tx: f32, ty: f32) -> Vec3A {
         );
         Vec3A::from(_mm_fmadd_ps(_mm_sub_ps(right, left), _mm_set1_ps(tx), left))
     }
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma")))]
-    // SAFETY: as above.
-    unsafe {
-        let (t0, t1) = (*p, *p.add(1));
-        let (b0, b1) = (*p.add(stride), *p.add(stride + 1));
-        let tyv = Vec3A::splat(ty);
-        let left = (b0 - t0).mul_add(tyv, t0);
-        let right = (b1 - t1).mul_add(tyv, t1);
-        (right - left).mul_add(Vec3A::splat(tx), left)
-    }
+}
+
+/// The same blend of four f32 texels, top left, top right, bottom left, bottom right.
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma")))]
+#[inline(always)]
+fn blend_texels([t0, t1, b0, b1]: [Vec3A; 4], tx: f32, ty: f32) -> Vec3A {
+    let tyv = Vec3A::splat(ty);
+    let left = (b0 - t0).mul_add(tyv, t0);
+    let right = (b1 - t1).mul_add(tyv, t1);
+    (right - left).mul_add(Vec3A::splat(tx), left)
 }
 
 /// Truncation of four floats known to lie in [0, 2^31): the floor for them. Two instructions
@@ -69,6 +132,12 @@ pub(crate) fn trunc_positive(v: Vec4) -> Vec4 {
 /// `clamp(v, 0, hi)` per lane, NaN lanes to 0.
 #[inline(always)]
 pub(crate) fn clamp_lanes(v: Vec4, hi: f32) -> Vec4 {
+    clamp_lanes_to(v, Vec4::splat(hi))
+}
+
+/// `clamp(v[i], 0, hi[i])` per lane, NaN lanes to 0.
+#[inline(always)]
+pub(crate) fn clamp_lanes_to(v: Vec4, hi: Vec4) -> Vec4 {
     #[cfg(target_arch = "x86_64")]
     // SAFETY: SSE is part of x86-64. MAXPS returns its second operand (here 0) where either
     // operand is NaN (Intel SDM, MAXPS), which is what turns NaN lanes into 0.
@@ -79,7 +148,7 @@ pub(crate) fn clamp_lanes(v: Vec4, hi: f32) -> Vec4 {
     // `cmpge` is false for NaN, so NaN lanes select 0.
     #[cfg(not(target_arch = "x86_64"))]
     let lo = Vec4::select(v.cmpge(Vec4::ZERO), v, Vec4::ZERO);
-    lo.min(Vec4::splat(hi))
+    lo.min(hi)
 }
 
 impl BorderedImage {
@@ -103,14 +172,66 @@ impl BorderedImage {
     /// blends per lane. The same values as four calls of `bilinear`.
     #[inline(always)]
     pub(crate) fn bilinear4(&self, x: Vec4, y: Vec4) -> [Vec3A; 4] {
+        match &self.data {
+            Store::F32(d) => self.bilinear4_in(d, x, y),
+            Store::F16(d) => self.bilinear4_in(d, x, y),
+        }
+    }
+
+    /// [`BorderedImage::bilinear`] of four lanes in four images, lane `i` in `planes[i]`
+    /// (the levels and faces of a quad whose lanes differ): the clamping, integer parts,
+    /// fractions and storage offsets in SIMD lanes, each lane's fetch and blend from its own
+    /// image. The same values as `planes[i].bilinear(x[i], y[i])`.
+    #[inline(always)]
+    pub(crate) fn bilinear4_each(planes: [&BorderedImage; 4], x: Vec4, y: Vec4) -> [Vec3A; 4] {
+        let (w, h) = (
+            Vec4::from_array(planes.map(|p| p.w as f32)),
+            Vec4::from_array(planes.map(|p| p.h as f32)),
+        );
+        let fx = clamp_lanes_to(x, w) + 0.5;
+        let fy = clamp_lanes_to(y, h) + 0.5;
+        if planes.iter().any(|p| p.stride * (p.h + 2) >= 1 << 24) {
+            let (fx, fy) = (fx.to_array(), fy.to_array());
+            // SAFETY: every lane was clamped to its image's [0.5, w + 0.5] x [0.5, h + 0.5].
+            return [0, 1, 2, 3].map(|i| unsafe { planes[i].bilinear_padded(fx[i], fy[i]) });
+        }
+        let (ix, iy) = (trunc_positive(fx), trunc_positive(fy));
+        let (tx, ty) = ((fx - ix).to_array(), (fy - iy).to_array());
+        let stride = Vec4::from_array(planes.map(|p| p.stride as u32 as f32));
+        let base = (iy * stride + ix).to_array();
+        let lane = |i: usize| {
+            let p = planes[i];
+            // SAFETY: as in `bilinear4`, per lane: fx, fy were clamped to lane i's image,
+            // so base is a whole number (exact below 2^24) with the 2x2 block at it inside
+            // that image's padded data.
+            unsafe {
+                let b: usize = base[i].to_int_unchecked::<i32>() as usize;
+                match &p.data {
+                    Store::F32(d) => {
+                        debug_assert!(b + p.stride + 1 < d.len());
+                        Texel::blend_2x2(d.as_ptr().add(b), p.stride, tx[i], ty[i])
+                    }
+                    Store::F16(d) => {
+                        debug_assert!(b + p.stride + 1 < d.len());
+                        Texel::blend_2x2(d.as_ptr().add(b), p.stride, tx[i], ty[i])
+                    }
+                }
+            }
+        };
+        [lane(0), lane(1), lane(2), lane(3)]
+    }
+
+    /// [`BorderedImage::bilinear4`] in `data`, this image's texels.
+    #[inline(always)]
+    fn bilinear4_in<T: Texel>(&self, data: &[T], x: Vec4, y: Vec4) -> [Vec3A; 4] {
         let fx = clamp_lanes(x, self.w as f32) + 0.5;
         let fy = clamp_lanes(y, self.h as f32) + 0.5;
         // Offsets are exact in f32 below 2^24 texels (faces up to 4094²); larger images take
         // the lane-by-lane path.
-        if self.data.len() >= 1 << 24 {
+        if data.len() >= 1 << 24 {
             let (fx, fy) = (fx.to_array(), fy.to_array());
             // SAFETY: every lane was clamped to [0.5, w + 0.5] x [0.5, h + 0.5] above.
-            return [0, 1, 2, 3].map(|i| unsafe { self.bilinear_padded(fx[i], fy[i]) });
+            return [0, 1, 2, 3].map(|i| unsafe { self.bilinear_padded_in(data, fx[i], fy[i]) });
         }
         let (ix, iy) = (trunc_positive(fx), trunc_positive(fy));
         let (tx, ty) = ((fx - ix).to_array(), (fy - iy).to_array());
@@ -121,8 +242,8 @@ impl BorderedImage {
             // 2x2 block at it inside the padded data.
             unsafe {
                 let b: usize = base[i].to_int_unchecked::<i32>() as usize;
-                debug_assert!(b + self.stride + 1 < self.data.len());
-                blend_2x2(self.data.as_ptr().add(b), self.stride, tx[i], ty[i])
+                debug_assert!(b + self.stride + 1 < data.len());
+                T::blend_2x2(data.as_ptr().add(b), self.stride, tx[i], ty[i])
             }
         };
         [lane(0), lane(1), lane(2), lane(3)]
@@ -134,6 +255,21 @@ impl BorderedImage {
     /// `fx` must lie in `[0.5, w + 0.5]` and `fy` in `[0.5, h + 0.5]` (so neither is NaN).
     #[inline(always)]
     unsafe fn bilinear_padded(&self, fx: f32, fy: f32) -> Vec3A {
+        // SAFETY: the caller's promise, passed on.
+        unsafe {
+            match &self.data {
+                Store::F32(d) => self.bilinear_padded_in(d, fx, fy),
+                Store::F16(d) => self.bilinear_padded_in(d, fx, fy),
+            }
+        }
+    }
+
+    /// [`BorderedImage::bilinear_padded`] in `data`, this image's texels.
+    ///
+    /// # Safety
+    /// As for `bilinear_padded`, and `data` must be this image's texels.
+    #[inline(always)]
+    unsafe fn bilinear_padded_in<T: Texel>(&self, data: &[T], fx: f32, fy: f32) -> Vec3A {
         debug_assert!(
             (0.5..=self.w as f32 + 0.5).contains(&fx) && (0.5..=self.h as f32 + 0.5).contains(&fy),
             "({fx}, {fy}) outside the clamped range of a {}x{} image",
@@ -150,9 +286,9 @@ impl BorderedImage {
             let iy: i32 = fy.to_int_unchecked();
             let (tx, ty) = (fx - ix as f32, fy - iy as f32);
             let base = iy as usize * self.stride + ix as usize;
-            debug_assert!(base + self.stride + 1 < self.data.len());
+            debug_assert!(base + self.stride + 1 < data.len());
             // The four-lane path blends the same way, so both give the same values.
-            blend_2x2(self.data.as_ptr().add(base), self.stride, tx, ty)
+            T::blend_2x2(data.as_ptr().add(base), self.stride, tx, ty)
         }
     }
 
@@ -160,7 +296,7 @@ impl BorderedImage {
     /// that walks each band in column strips to keep its reads local.
     pub(crate) fn bands_mut(&mut self, rows: usize) -> impl ParallelIterator<Item = Band<'_>> + '_ {
         let (w, h, stride) = (self.w, self.h, self.stride);
-        let interior = &mut self.data[stride..stride * (h + 1)];
+        let interior = &mut self.f32_mut()[stride..stride * (h + 1)];
         interior
             .par_chunks_mut(stride * rows.max(1))
             .enumerate()
@@ -259,5 +395,80 @@ mod tests {
         }
         assert_eq!(four[1].x, 20.0);
         assert_eq!(four[2].x, 0.0);
+    }
+
+    /// A pseudo-random number in [0, 1) (a 64-bit LCG's high bits).
+    fn next(state: &mut u64) -> f32 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    #[test]
+    fn half_texels_are_the_rounded_texels_looked_up_alike() {
+        use crate::texels::Texels;
+        let (w, h) = (37, 23);
+        let mut p = BorderedImage::new(w, h);
+        let mut rng = 7u64;
+        for j in 0..h {
+            for i in 0..w {
+                // Magnitudes from 1e-4 to 1e5: across half floats' whole range and past it.
+                let mut c = || 10f32.powf(9.0 * next(&mut rng) - 4.0);
+                p.set(i, j, Vec3A::new(c(), c(), c()));
+            }
+        }
+        p.fill_border(Border::Clamp);
+        // The oracle: the f32 image with every texel, border included, rounded to half.
+        let mut rounded = p.clone();
+        for y in 0..h + 2 {
+            for x in 0..w + 2 {
+                rounded.set_padded(x, y, Half4::encode(p.padded(x, y)).decode());
+            }
+        }
+        let mut half = p.clone();
+        half.set_texels(Texels::F16);
+        assert_eq!(half.texels(), Texels::F16);
+        // Rounding: within 2^-11 of each value up to 65504, larger ones held at 65504.
+        let mut held = 0;
+        for y in 0..h + 2 {
+            for x in 0..w + 2 {
+                let (exact, r) = (p.padded(x, y), half.padded(x, y));
+                for c in 0..3 {
+                    if exact[c] > 65504.0 {
+                        assert_eq!(r[c], 65504.0);
+                        held += 1;
+                    } else {
+                        let rel = (r[c] - exact[c]).abs() / exact[c];
+                        assert!(rel <= 1.0 / 2048.0, "{} -> {}", exact[c], r[c]);
+                    }
+                }
+            }
+        }
+        assert!(held > 10, "some values lie above half's range: {held}");
+        // Lookups: bit for bit those of the rounded f32 image, one point or four at a time,
+        // the clamped and NaN coordinates included.
+        for _ in 0..2000 {
+            let mut c = |n: usize| next(&mut rng) * (n as f32 + 2.0) - 1.0;
+            let (xs, ys) = (
+                Vec4::new(c(w), c(w), c(w), f32::NAN),
+                Vec4::new(c(h), c(h), -3.0, c(h)),
+            );
+            let (a, b) = (half.bilinear4(xs, ys), rounded.bilinear4(xs, ys));
+            for k in 0..4 {
+                assert_eq!(a[k].to_array(), b[k].to_array(), "({}, {})", xs[k], ys[k]);
+                let one = half.bilinear(xs[k], ys[k]);
+                assert_eq!(one.to_array(), b[k].to_array());
+            }
+        }
+        // Back to f32: exactly the rounded texels; and writing a half image makes it f32.
+        let mut back = half.clone();
+        back.set_texels(Texels::F32);
+        assert_eq!(back.texels(), Texels::F32);
+        assert_eq!(back.get(5, 7).to_array(), rounded.get(5, 7).to_array());
+        half.set(0, 0, Vec3A::ONE);
+        assert_eq!(half.texels(), Texels::F32);
+        assert_eq!(half.get(0, 0), Vec3A::ONE);
+        assert_eq!(half.get(5, 7).to_array(), rounded.get(5, 7).to_array());
     }
 }

@@ -8,6 +8,7 @@ use super::border::Border;
 use super::image::BorderedImage;
 use super::kernel::{clamp_lanes, trunc_positive};
 use crate::filter::Filter;
+use crate::texels::Texels;
 
 impl BorderedImage {
     /// Box-filters this image down to `w2` x `h2` (each output texel is the area-weighted
@@ -124,7 +125,8 @@ pub(crate) fn sample_levels<'a>(
 /// face for cube maps), and `shared` says that every lane reads the same image at each level.
 /// The levels, weights and texel coordinates are computed in lanes; when the lanes share
 /// their image and lower level (nearly always, within a quad), each level's four bilinear
-/// taps are one [`BorderedImage::bilinear4`]; otherwise each lane is looked up on its own.
+/// taps are one [`BorderedImage::bilinear4`]; otherwise one [`BorderedImage::bilinear4_each`]
+/// per level reads each lane's own image (the nearest filter alone goes lane by lane).
 /// The same values as four calls of `sample_levels`.
 #[inline]
 pub(crate) fn sample_levels4<'a>(
@@ -147,12 +149,21 @@ pub(crate) fn sample_levels4<'a>(
     };
     let level = |l: Vec4| trunc_positive(l).to_array().map(|l| l as usize);
     let same = |l: &[usize; 4]| l.iter().all(|&k| k == l[0]);
+    // Level `l[i]` of each lane's image, and the lanes' texel coordinates in it.
+    let each = |l: [usize; 4]| {
+        let planes: [&BorderedImage; 4] = std::array::from_fn(|i| plane(i, l[i]));
+        let (w, h) = (
+            Vec4::from_array(planes.map(|p| p.w as f32)),
+            Vec4::from_array(planes.map(|p| p.h as f32)),
+        );
+        BorderedImage::bilinear4_each(planes, u * w, v * h)
+    };
     match filter {
         Filter::Nearest => one_by_one(),
         Filter::Bilinear => {
             let l = level(lod + Vec4::splat(0.5));
             if !shared || !same(&l) {
-                return one_by_one();
+                return each(l);
             }
             let p = plane(0, l[0]);
             p.bilinear4(u * p.w as f32, v * p.h as f32)
@@ -161,18 +172,27 @@ pub(crate) fn sample_levels4<'a>(
             let l0 = trunc_positive(lod);
             let t = lod - l0;
             let l = l0.to_array().map(|l| l as usize);
-            if !shared || !same(&l) {
-                return one_by_one();
-            }
-            let p0 = plane(0, l[0]);
-            let a = p0.bilinear4(u * p0.w as f32, v * p0.h as f32);
             let blend = t.cmpne(Vec4::ZERO);
-            if !blend.any() {
-                return a;
-            }
-            // Some lane has t > 0, so l0 < last and level l0 + 1 exists.
-            let p1 = plane(0, l[0] + 1);
-            let b = p1.bilinear4(u * p1.w as f32, v * p1.h as f32);
+            let (a, b) = if !shared || !same(&l) {
+                // The lanes' levels or images differ: each lane from its own, in lanes.
+                let a = each(l);
+                if !blend.any() {
+                    return a;
+                }
+                // A lane with t > 0 has l < last, so its next level exists; a lane with
+                // t = 0 reads its own level again, unused.
+                let next = std::array::from_fn(|i| l[i] + usize::from(blend.test(i)));
+                (a, each(next))
+            } else {
+                let p0 = plane(0, l[0]);
+                let a = p0.bilinear4(u * p0.w as f32, v * p0.h as f32);
+                if !blend.any() {
+                    return a;
+                }
+                // Some lane has t > 0, so l0 < last and level l0 + 1 exists.
+                let p1 = plane(0, l[0] + 1);
+                (a, p1.bilinear4(u * p1.w as f32, v * p1.h as f32))
+            };
             let t = t.to_array();
             std::array::from_fn(|i| {
                 if blend.test(i) {
@@ -230,6 +250,20 @@ impl Mips {
                 .expect("level 0")
                 .downsample(w, h, self.border);
             self.levels.push(next);
+        }
+        // The new levels are held as level 0 is.
+        self.set_texels(self.texels());
+    }
+
+    /// How the texels are held (level 0's, which every level shares).
+    pub(crate) fn texels(&self) -> Texels {
+        self.levels[0].texels()
+    }
+
+    /// Holds every level's texels in `format` ([`BorderedImage::set_texels`]).
+    pub(crate) fn set_texels(&mut self, format: Texels) {
+        for l in &mut self.levels {
+            l.set_texels(format);
         }
     }
 

@@ -24,6 +24,7 @@ pub(super) fn read(t: &Table) -> Result<EnvironmentSpec> {
     let rotate = t.get("rotate");
     let bake = t.get("bake");
     let ibl = t.get("ibl");
+    let texels = t.get("texels");
     t.finish()?;
     if let [first, second, ..] = sources[..] {
         let span = t.key_span(second).unwrap_or(t.span.clone());
@@ -99,12 +100,14 @@ pub(super) fn read(t: &Table) -> Result<EnvironmentSpec> {
     let ibl = ibl
         .map(|v| read_ibl(&v.table()?, IblSpec::default()))
         .transpose()?;
+    let texels = texels.as_ref().map(Value::vocab).transpose()?;
     Ok(EnvironmentSpec {
         source,
         exposure,
         rotation,
         bake,
         ibl,
+        texels: texels.unwrap_or_default(),
     })
 }
 
