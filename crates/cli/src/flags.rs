@@ -53,7 +53,7 @@ pub struct TechniqueArgs {
     /// How the scene's environment map is held in memory: the map file or bake once its mip
     /// levels are built, and every map resampled from it, for both renderers [default:
     /// `texels` in [environment], else f32]. f16 halves its memory and traffic, rounding
-    /// each value to within 2^-11 of itself.
+    /// each value to within 2^-11 of itself (3e-8 below 6e-5).
     #[arg(long, value_name = "FORMAT", value_parser = names::<Texels>())]
     pub texels: Option<Texels>,
     /// Give every glass material this index of refraction: a number (1.33) or a name

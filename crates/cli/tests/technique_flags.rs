@@ -88,10 +88,10 @@ fn texels_flag_holds_the_environment_in_half_floats() {
     let half = render(GLASS, &dir.path().join("f16.png"), &["--texels", "f16"]);
     let named = render(GLASS, &dir.path().join("half.png"), &["--texels", "half"]);
     // Rounded to within 2^-11 of each value: the 8-bit picture moves by a level at most,
-    // here and there. Measured 62.6 dB, max 1 (of 255).
+    // here and there. Measured 72.06 dB, max 1 (of 255).
     let (db, max) = psnr(&full, &half);
     println!("f16 against f32: {db:.2} dB, max {max}");
-    assert!(db > 60.0 && max <= 1, "{db} dB, max {max}");
+    assert!(db > 70.0 && max <= 1, "{db} dB, max {max}");
     assert!(max > 0, "--texels f16 took no effect");
     assert_eq!(psnr(&half, &named).1, 0, "`half` names f16");
 }

@@ -5,9 +5,11 @@
 /// Maps are made, filtered and mipmapped in f32; a map held in half floats rounds every
 /// texel once, after its mip chain is built, and is looked up as before: the same bilinear
 /// and trilinear maths, in f32, on the rounded texels. Half the bytes means half the memory
-/// and half the traffic from memory per lookup. The cost is the rounding: at most 2⁻¹¹ of
-/// a texel's value (half a unit in the last place of binary16's 11-bit significand), values
-/// above 65504 held at 65504.
+/// (a lookup still reads two cache lines, one per row of its 2×2 block, so it is no faster:
+/// the README has the figures). The cost is the rounding: at most 2⁻¹¹ of
+/// a texel's value (half a unit in the last place of binary16's 11-bit significand) from
+/// 2⁻¹⁴ (6.1·10⁻⁵, the smallest normal half) up to 65504, at most 2⁻²⁵ (3·10⁻⁸) below it,
+/// values above 65504 held at 65504.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Texels {
     /// 32-bit floats: RGB in 16 bytes a texel (with a pad, for aligned SIMD loads).

@@ -76,8 +76,8 @@ fn mipmapped_chrome_is_nearer_a_supersampled_truth_than_point_sampling() {
     }
 }
 
-/// Half-float texels (`[environment] texels = "f16"`): each texel rounds to within 2⁻¹¹ of
-/// itself, and a lookup is a weighted mean of texels with non-negative weights, so every
+/// Half-float texels (`[environment] texels = "f16"`): each texel of normal magnitude (above
+/// 2⁻¹⁴) rounds to within 2⁻¹¹ of itself, and a lookup is a weighted mean of texels with non-negative weights, so every
 /// pixel of the chrome sphere and the sky stays within 2⁻¹¹ of the f32 frame's value for
 /// each of the two roundings (the panorama as loaded, then the cube resampled from it), and
 /// the frame is as near the supersampled truth as the f32 one.

@@ -17,7 +17,8 @@ pub(crate) struct Half4(pub(crate) [u16; 4]);
 
 impl Half4 {
     /// `v` rounded to the nearest half float (ties to even), each channel first clamped to
-    /// ±[`half::f16::MAX`] (65504) so that no finite texel becomes infinite.
+    /// ±[`half::f16::MAX`] (65504) so that no finite texel becomes infinite. Below 2⁻¹⁴ the
+    /// halves are subnormal: the error is then at most 2⁻²⁵ rather than 2⁻¹¹ of the value.
     #[inline]
     pub(crate) fn encode(v: Vec3A) -> Self {
         let max = f32::from(half::f16::MAX);

@@ -413,8 +413,9 @@ mod tests {
         let mut rng = 7u64;
         for j in 0..h {
             for i in 0..w {
-                // Magnitudes from 1e-4 to 1e5: across half floats' whole range and past it.
-                let mut c = || 10f32.powf(9.0 * next(&mut rng) - 4.0);
+                // Magnitudes from 1e-7 to 1e5: across half floats' whole range, subnormals
+                // included, and past it.
+                let mut c = || 10f32.powf(12.0 * next(&mut rng) - 7.0);
                 p.set(i, j, Vec3A::new(c(), c(), c()));
             }
         }
@@ -429,8 +430,9 @@ mod tests {
         let mut half = p.clone();
         half.set_texels(Texels::F16);
         assert_eq!(half.texels(), Texels::F16);
-        // Rounding: within 2^-11 of each value up to 65504, larger ones held at 65504.
-        let mut held = 0;
+        // Rounding: within 2^-11 of each value from 2^-14 (the smallest normal half) up to
+        // 65504, within 2^-25 (half the subnormals' spacing) below, larger ones held at 65504.
+        let (mut held, mut subnormal) = (0, 0);
         for y in 0..h + 2 {
             for x in 0..w + 2 {
                 let (exact, r) = (p.padded(x, y), half.padded(x, y));
@@ -438,6 +440,9 @@ mod tests {
                     if exact[c] > 65504.0 {
                         assert_eq!(r[c], 65504.0);
                         held += 1;
+                    } else if exact[c] < 2f32.powi(-14) {
+                        assert!((r[c] - exact[c]).abs() <= 2f32.powi(-25), "{}", exact[c]);
+                        subnormal += 1;
                     } else {
                         let rel = (r[c] - exact[c]).abs() / exact[c];
                         assert!(rel <= 1.0 / 2048.0, "{} -> {}", exact[c], r[c]);
@@ -446,6 +451,10 @@ mod tests {
             }
         }
         assert!(held > 10, "some values lie above half's range: {held}");
+        assert!(
+            subnormal > 10,
+            "some values lie below its normal range: {subnormal}"
+        );
         // Lookups: bit for bit those of the rounded f32 image, one point or four at a time,
         // the clamped and NaN coordinates included.
         for _ in 0..2000 {
