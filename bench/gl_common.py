@@ -102,6 +102,17 @@ def resolve(GL, src_fbo, dst_fbo, w, h):
     GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, dst_fbo)
 
 
+def add_frame_options(ap, save_help):
+    """The options every reference that times one frame takes: the size, `--frames`,
+    `--warmup`, `--save` (what it writes: `save_help`) and `--msaa`."""
+    ap.add_argument("--width", type=int, default=1920)
+    ap.add_argument("--height", type=int, default=1080)
+    ap.add_argument("--frames", type=int, default=20)
+    ap.add_argument("--warmup", type=int, default=3)
+    ap.add_argument("--save", help=save_help)
+    add_msaa_option(ap)
+
+
 def kit_reference_args(ap):
     """The options of the references drawn with the kit's renderer (`--bench-dir`, the size,
     `--frames`, `--warmup`, `--save`, `--msaa`), parsed, the kit put on sys.path; returns the
@@ -109,13 +120,8 @@ def kit_reference_args(ap):
     import os
     import sys
     ap.add_argument("--bench-dir", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "bench"))
-    ap.add_argument("--width", type=int, default=1920)
-    ap.add_argument("--height", type=int, default=1080)
-    ap.add_argument("--frames", type=int, default=20)
-    ap.add_argument("--warmup", type=int, default=3)
-    ap.add_argument("--save", help="also write the frame as a PNG (linear RGBA8, as the reference does; "
-                                   "the resolved frame with --msaa)")
-    add_msaa_option(ap)
+    add_frame_options(ap, "also write the frame as a PNG (linear RGBA8, as the reference does; "
+                          "the resolved frame with --msaa)")
     args = ap.parse_args()
     if args.msaa < 1:
         ap.error("--msaa must be at least 1")

@@ -32,7 +32,7 @@ import subprocess
 import sys
 import tempfile
 
-from gl_common import add_msaa_option, float_fbo, msaa_fbo, resolve, srgb8, time_frames
+from gl_common import add_frame_options, float_fbo, msaa_fbo, resolve, srgb8, time_frames
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
@@ -187,13 +187,8 @@ def main():
     ap.add_argument("--face-size", type=int, default=512, help="cube face edge in texels (default 512)")
     ap.add_argument("--anisotropy", type=float, default=1.0,
                     help="GL_TEXTURE_MAX_ANISOTROPY (default 1: off)")
-    ap.add_argument("--width", type=int, default=1920)
-    ap.add_argument("--height", type=int, default=1080)
-    ap.add_argument("--frames", type=int, default=20)
-    ap.add_argument("--warmup", type=int, default=3)
-    ap.add_argument("--save", help="also write the frame as a PNG (sRGB 8-bit, clamped, as speculum writes; "
-                                   "the resolved frame with --msaa)")
-    add_msaa_option(ap)
+    add_frame_options(ap, "also write the frame as a PNG (sRGB 8-bit, clamped, as speculum writes; "
+                          "the resolved frame with --msaa)")
     args = ap.parse_args()
     if args.face_size < 1 or args.face_size > 8192:
         ap.error("--face-size must be 1..8192")

@@ -542,11 +542,10 @@ impl CubeMap {
     /// texels; a chain built later is held as level 0 is. Borders are rounded as the texels
     /// they copy, so lookups stay seamless.
     pub fn set_texels(&mut self, format: Texels) {
-        for level in &mut self.levels {
-            for face in level.iter_mut() {
-                face.set_texels(format);
-            }
-        }
+        self.levels
+            .iter_mut()
+            .flatten()
+            .for_each(|face| face.set_texels(format));
     }
 
     /// Rebuilds the one-texel rings of every face of level `l` from the neighbouring faces.

@@ -233,11 +233,10 @@ impl DualParaboloid {
     /// Holds the texels of every level and hemisphere in `format` (see [`Texels`]; as for
     /// [`crate::CubeMap::set_texels`]).
     pub fn set_texels(&mut self, format: Texels) {
-        for level in &mut self.levels {
-            for half in level.iter_mut() {
-                half.set_texels(format);
-            }
-        }
+        self.levels
+            .iter_mut()
+            .flatten()
+            .for_each(|half| half.set_texels(format));
     }
 
     /// The unit direction through continuous level-0 texel coordinates of the 2:1 image.

@@ -41,7 +41,7 @@ pub enum RasterError {
     /// A draw whose triangles, after clipping and culling, fill more chunks of set-up
     /// triangles than a bin entry can name (billions of triangles).
     #[error(
-        "a draw of {triangles} triangles (after clipping and culling) holds more than the          {max} one draw may: split the mesh into several objects"
+        "a draw of {triangles} triangles (after clipping and culling) holds more than the {max} one draw may: split the mesh into several objects"
     )]
     TooManyTriangles {
         /// Triangles of the draw after clipping and culling.

@@ -200,23 +200,10 @@ impl BorderedImage {
         let stride = Vec4::from_array(planes.map(|p| p.stride as u32 as f32));
         let base = (iy * stride + ix).to_array();
         let lane = |i: usize| {
-            let p = planes[i];
             // SAFETY: as in `bilinear4`, per lane: fx, fy were clamped to lane i's image,
             // so base is a whole number (exact below 2^24) with the 2x2 block at it inside
             // that image's padded data.
-            unsafe {
-                let b: usize = base[i].to_int_unchecked::<i32>() as usize;
-                match &p.data {
-                    Store::F32(d) => {
-                        debug_assert!(b + p.stride + 1 < d.len());
-                        Texel::blend_2x2(d.as_ptr().add(b), p.stride, tx[i], ty[i])
-                    }
-                    Store::F16(d) => {
-                        debug_assert!(b + p.stride + 1 < d.len());
-                        Texel::blend_2x2(d.as_ptr().add(b), p.stride, tx[i], ty[i])
-                    }
-                }
-            }
+            unsafe { planes[i].blend_at(base[i].to_int_unchecked::<i32>() as usize, tx[i], ty[i]) }
         };
         [lane(0), lane(1), lane(2), lane(3)]
     }
@@ -231,7 +218,7 @@ impl BorderedImage {
         if data.len() >= 1 << 24 {
             let (fx, fy) = (fx.to_array(), fy.to_array());
             // SAFETY: every lane was clamped to [0.5, w + 0.5] x [0.5, h + 0.5] above.
-            return [0, 1, 2, 3].map(|i| unsafe { self.bilinear_padded_in(data, fx[i], fy[i]) });
+            return [0, 1, 2, 3].map(|i| unsafe { self.bilinear_padded(fx[i], fy[i]) });
         }
         let (ix, iy) = (trunc_positive(fx), trunc_positive(fy));
         let (tx, ty) = ((fx - ix).to_array(), (fy - iy).to_array());
@@ -255,21 +242,6 @@ impl BorderedImage {
     /// `fx` must lie in `[0.5, w + 0.5]` and `fy` in `[0.5, h + 0.5]` (so neither is NaN).
     #[inline(always)]
     unsafe fn bilinear_padded(&self, fx: f32, fy: f32) -> Vec3A {
-        // SAFETY: the caller's promise, passed on.
-        unsafe {
-            match &self.data {
-                Store::F32(d) => self.bilinear_padded_in(d, fx, fy),
-                Store::F16(d) => self.bilinear_padded_in(d, fx, fy),
-            }
-        }
-    }
-
-    /// [`BorderedImage::bilinear_padded`] in `data`, this image's texels.
-    ///
-    /// # Safety
-    /// As for `bilinear_padded`, and `data` must be this image's texels.
-    #[inline(always)]
-    unsafe fn bilinear_padded_in<T: Texel>(&self, data: &[T], fx: f32, fy: f32) -> Vec3A {
         debug_assert!(
             (0.5..=self.w as f32 + 0.5).contains(&fx) && (0.5..=self.h as f32 + 0.5).contains(&fy),
             "({fx}, {fy}) outside the clamped range of a {}x{} image",
@@ -285,10 +257,25 @@ impl BorderedImage {
             let ix: i32 = fx.to_int_unchecked();
             let iy: i32 = fy.to_int_unchecked();
             let (tx, ty) = (fx - ix as f32, fy - iy as f32);
-            let base = iy as usize * self.stride + ix as usize;
-            debug_assert!(base + self.stride + 1 < data.len());
-            // The four-lane path blends the same way, so both give the same values.
-            T::blend_2x2(data.as_ptr().add(base), self.stride, tx, ty)
+            // The four-lane paths blend the same way, so all give the same values.
+            self.blend_at(iy as usize * self.stride + ix as usize, tx, ty)
+        }
+    }
+
+    /// The blend of the 2x2 block whose top-left texel is at storage index `b`, in either
+    /// format.
+    ///
+    /// # Safety
+    /// `b + stride + 1` must lie inside the padded data.
+    #[inline(always)]
+    unsafe fn blend_at(&self, b: usize, tx: f32, ty: f32) -> Vec3A {
+        debug_assert!(b + self.stride + 1 < self.stride * (self.h + 2));
+        // SAFETY: the caller's promise: the four texels lie in the data, of either format.
+        unsafe {
+            match &self.data {
+                Store::F32(d) => Texel::blend_2x2(d.as_ptr().add(b), self.stride, tx, ty),
+                Store::F16(d) => Texel::blend_2x2(d.as_ptr().add(b), self.stride, tx, ty),
+            }
         }
     }
 

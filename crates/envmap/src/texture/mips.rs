@@ -149,8 +149,14 @@ pub(crate) fn sample_levels4<'a>(
     };
     let level = |l: Vec4| trunc_positive(l).to_array().map(|l| l as usize);
     let same = |l: &[usize; 4]| l.iter().all(|&k| k == l[0]);
-    // Level `l[i]` of each lane's image, and the lanes' texel coordinates in it.
-    let each = |l: [usize; 4]| {
+    // Level `l[i]` of each lane's image at the lanes' coordinates: one `bilinear4` where
+    // the lanes share their image and level (nearly always, within a quad), else each lane
+    // from its own image, still in lanes.
+    let read = |l: [usize; 4], uniform: bool| {
+        if uniform {
+            let p = plane(0, l[0]);
+            return p.bilinear4(u * p.w as f32, v * p.h as f32);
+        }
         let planes: [&BorderedImage; 4] = std::array::from_fn(|i| plane(i, l[i]));
         let (w, h) = (
             Vec4::from_array(planes.map(|p| p.w as f32)),
@@ -162,37 +168,23 @@ pub(crate) fn sample_levels4<'a>(
         Filter::Nearest => one_by_one(),
         Filter::Bilinear => {
             let l = level(lod + Vec4::splat(0.5));
-            if !shared || !same(&l) {
-                return each(l);
-            }
-            let p = plane(0, l[0]);
-            p.bilinear4(u * p.w as f32, v * p.h as f32)
+            read(l, shared && same(&l))
         }
         Filter::Trilinear => {
             let l0 = trunc_positive(lod);
             let t = lod - l0;
             let l = l0.to_array().map(|l| l as usize);
+            let uniform = shared && same(&l);
+            let a = read(l, uniform);
             let blend = t.cmpne(Vec4::ZERO);
-            let (a, b) = if !shared || !same(&l) {
-                // The lanes' levels or images differ: each lane from its own, in lanes.
-                let a = each(l);
-                if !blend.any() {
-                    return a;
-                }
-                // A lane with t > 0 has l < last, so its next level exists; a lane with
-                // t = 0 reads its own level again, unused.
-                let next = std::array::from_fn(|i| l[i] + usize::from(blend.test(i)));
-                (a, each(next))
-            } else {
-                let p0 = plane(0, l[0]);
-                let a = p0.bilinear4(u * p0.w as f32, v * p0.h as f32);
-                if !blend.any() {
-                    return a;
-                }
-                // Some lane has t > 0, so l0 < last and level l0 + 1 exists.
-                let p1 = plane(0, l[0] + 1);
-                (a, p1.bilinear4(u * p1.w as f32, v * p1.h as f32))
-            };
+            if !blend.any() {
+                return a;
+            }
+            // A lane with t > 0 has l < last, so its next level exists. Lanes that share a
+            // level all read the one above it; otherwise a lane with t = 0 reads its own
+            // again. Either way its value goes unused.
+            let next = std::array::from_fn(|i| l[i] + usize::from(uniform || blend.test(i)));
+            let b = read(next, uniform);
             let t = t.to_array();
             std::array::from_fn(|i| {
                 if blend.test(i) {
