@@ -1,7 +1,7 @@
 //! `speculum convert`'s rotation, crop and conventions, checked against analytic remaps, a
 //! scene's own `rotate` and the shapes of the files written.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

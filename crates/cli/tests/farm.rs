@@ -3,7 +3,7 @@
 //! it finished; the scripts in scripts/farm slice a turntable and a batch of conversions so
 //! that every piece is done exactly once and a rerun redoes nothing.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

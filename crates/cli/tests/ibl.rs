@@ -1,7 +1,7 @@
 //! `speculum ibl`: the files it writes, read back through the libraries, `convert` reading
 //! its KTX2 output, and its refusals.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

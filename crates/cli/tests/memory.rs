@@ -2,7 +2,7 @@
 //! sum does not are refused before they allocate, with the estimate and the limit; the same
 //! jobs under a limit that fits go ahead. Every input is made here and small on disk.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! out escaped and cut, and a path that names the wrong kind of thing says what it is and
 //! what to give instead.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::time::{Duration, Instant};

@@ -1,7 +1,7 @@
 //! Outputs of several files are all or none, and what `-o` may replace: a failure leaves
 //! every old file as it was; folders and devices are refused; symlinks are written through.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

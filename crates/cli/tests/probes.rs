@@ -1,6 +1,6 @@
 //! `speculum bake --probe`: a probe's capture and its prefiltered set, and its refusals.
 
-mod common;
+use crate::common;
 
 use common::{fails, ok, speculum};
 

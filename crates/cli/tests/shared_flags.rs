@@ -3,7 +3,7 @@
 //! say; an output's format follows its extension everywhere; a scene error shows its line and
 //! a caret in every command; old spellings whose meaning moved are refused.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

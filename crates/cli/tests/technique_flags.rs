@@ -2,7 +2,7 @@
 //! `--projection` resampling the environment, and bad values refused clearly; and
 //! `compare`'s report follows the `--max-depth` the trace was given.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

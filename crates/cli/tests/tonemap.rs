@@ -6,7 +6,7 @@
 // The reference's numbers as scripts/tonemap-reference.py prints them (9 digits).
 #![allow(clippy::excessive_precision)]
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

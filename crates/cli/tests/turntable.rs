@@ -1,7 +1,7 @@
 //! `speculum render --turntable`: frame count and names, slices, the first and last frames'
 //! cameras, and the animated GIF.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -6,7 +6,7 @@
 //! under CI (`CI=true`, which `.ci/run` runs after installing xvfb) a missing X server fails
 //! them instead, so CI never passes without having run them.
 
-mod common;
+use crate::common;
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};

@@ -205,8 +205,13 @@ fn a_signal_removes_the_temporaries() {
     for sig in [libc::SIGINT, libc::SIGTERM] {
         let tmp = tempfile::tempdir().unwrap();
         std::fs::write(tmp.path().join("out.png"), b"old").unwrap();
+        // The child's name as the harness knows it: this module's path less the crate's.
+        let child_test = match module_path!().split_once("::") {
+            Some((_, module)) => format!("{module}::signal_child"),
+            None => "signal_child".to_string(),
+        };
         let mut child = std::process::Command::new(std::env::current_exe().unwrap())
-            .args(["--exact", "signal_child", "--nocapture", "--test-threads=1"])
+            .args(["--exact", &child_test, "--nocapture", "--test-threads=1"])
             .env("ENVMAP_SIGNAL_CHILD_DIR", tmp.path())
             .stdout(std::process::Stdio::piped())
             .spawn()

@@ -1,7 +1,7 @@
 //! Bad input never panics: absurd sizes are refused before allocating, non-finite vertices
 //! and degenerate triangles are skipped, indices out of range are skipped.
 
-mod common;
+use crate::common;
 
 use common::{Colored, at, fullscreen, list};
 use glam::Vec4;

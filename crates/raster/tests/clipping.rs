@@ -1,6 +1,6 @@
 //! User clip planes and the near plane, against analytic coverage.
 
-mod common;
+use crate::common;
 
 use common::{Colored, fullscreen, list};
 use glam::{Mat4, Vec2, Vec3, Vec4};

@@ -1,6 +1,6 @@
 //! The image is bit-identical for any number of worker threads, multisampled or not.
 
-mod common;
+use crate::common;
 
 use common::Colored;
 use glam::Vec4;

@@ -3,7 +3,7 @@
 //! standard pattern's points tested against the shapes' edges). Coverage is counted with
 //! stencil increments, which are per sample.
 
-mod common;
+use crate::common;
 
 use common::{Colored, at};
 use glam::{Vec2, Vec4};

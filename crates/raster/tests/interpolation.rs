@@ -1,7 +1,5 @@
 //! Perspective-correct interpolation and derivatives against analytic values.
 
-mod common;
-
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use raster::{ClipVertex, DrawState, Fragment, Frame, Framebuffer, Shader};
 

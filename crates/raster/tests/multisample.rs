@@ -4,7 +4,7 @@
 //! the samples, and the one-sample path unchanged. (Shared edges and the analytic edge test
 //! per sample are in `fill_rule.rs`.)
 
-mod common;
+use crate::common;
 
 use std::sync::atomic::{AtomicU32, Ordering};
 

@@ -2,7 +2,7 @@
 //! masks, blending, culling and winding, scissor and viewport, the stencil-limited depth
 //! clear, and early depth rejection.
 
-mod common;
+use crate::common;
 
 use std::sync::atomic::{AtomicU32, Ordering};
 

@@ -2,7 +2,7 @@
 //! −1.0, the depth test "greater" (larger z is closer), three polygons drawn in turn. After
 //! each step the buffer must equal the slide's table exactly.
 
-mod common;
+use crate::common;
 
 use common::{Colored, list, rect};
 use glam::Vec4;

@@ -2,7 +2,7 @@
 //! sphere, the seed's per-vertex artefact, glass that vanishes at index 1, dynamic cube maps
 //! that see their neighbours, and every projection giving the same picture.
 
-mod common;
+use crate::common;
 
 use common::{hit_sphere, max_error, pixel_ray, psnr, render, scene};
 use envmap::{Environment, Projection};

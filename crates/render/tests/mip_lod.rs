@@ -3,7 +3,7 @@
 //! 4×4-supersampled trace than one sample per pixel of the finest level is. Mips that blur
 //! too much (a level chosen from the long side of a stretched footprint alone) fail it.
 
-mod common;
+use crate::common;
 
 use compare::Metrics;
 use image::Rgb32FImage;

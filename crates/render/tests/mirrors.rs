@@ -1,7 +1,7 @@
 //! Planar mirrors: the reflection matrix, the clip plane, the stencil algorithm's confinement
 //! to the mirror's pixels, and reflect-first's leak, measured on pixel regions.
 
-mod common;
+use crate::common;
 
 use common::{pixel_ray, render, scene};
 use glam::{Mat3, Vec3, Vec4};

@@ -11,7 +11,7 @@
 //! the same four sample positions per pixel, over the whole image: the stencil algorithm per
 //! sample must see what the four rays see, edges included.
 
-mod common;
+use crate::common;
 
 use common::scene;
 use compare::Metrics;

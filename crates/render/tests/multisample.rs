@@ -5,7 +5,7 @@
 //! checker's edges do not), and on the default scene the pixels the one-sample image gets
 //! wrong come closer to a 64-sample trace at 4x.
 
-mod common;
+use crate::common;
 
 use compare::Metrics;
 use image::Rgb32FImage;

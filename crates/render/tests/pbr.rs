@@ -2,7 +2,7 @@
 //! surface under a constant white environment reflects exactly the constant when nothing is
 //! lost), and a polished metal against the mirror material it must equal.
 
-mod common;
+use crate::common;
 
 use compare::Metrics;
 use trace::Surface;

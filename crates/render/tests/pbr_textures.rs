@@ -2,7 +2,7 @@
 //! normal map on a flat quad shades as the quad whose normals are the ones it encodes, and a
 //! base-colour texture is sRGB (a texel coded 128 is the factor 0.2159, not 0.502).
 
-mod common;
+use crate::common;
 #[path = "../../scene/tests/support/gltf_writer.rs"]
 mod gltf_writer;
 

@@ -2,7 +2,7 @@
 //! room through a probe captured at the room's centre with the room as its proxy, and the
 //! blend at an influence volume's edge.
 
-mod common;
+use crate::common;
 
 use common::{hit_sphere, pixel_ray, psnr, scene};
 use glam::Vec3;

@@ -7,7 +7,7 @@
 //! the trace's shadow boundaries (a shadowed pixel next to a lit one, or the other way)
 //! apart from the rest.
 
-mod common;
+use crate::common;
 
 use compare::Metrics;
 use glam::Vec3;

@@ -3,7 +3,7 @@
 //! the side of the sphere that faces the box. (Here rather than in the tracer's tests, so
 //! that the tracer does not depend on what it checks.)
 
-mod common;
+use crate::common;
 
 use compare::{ErrorMap, Metrics};
 use trace::progress::NoProgress;

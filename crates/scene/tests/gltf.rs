@@ -4,7 +4,7 @@
 //! KHR_materials_volume, and what is not supported is reported. Broken files are errors,
 //! never panics. (Textures: tests/gltf_textures.rs.)
 
-mod support;
+use crate::support;
 
 use glam::{Mat4, Quat, Vec3};
 use scene::mesh::gltf::{self, GltfPrimitive};

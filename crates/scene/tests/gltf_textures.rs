@@ -5,7 +5,7 @@
 //! decoded once, tangents are made for the normal map, and a missing image, a broken PNG
 //! and a path out of the folder are errors naming the file, the material and the slot.
 
-mod support;
+use crate::support;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

@@ -2,7 +2,7 @@
 //! turning it, total internal reflection, dispersion per channel, and the planar mirrors'
 //! tint, recursion cut and one-sidedness.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

@@ -4,7 +4,7 @@
 //! real HDRI (one mean, MIS the least noisy), a mirror-smooth metal against the mirror
 //! material, transmission through thin walls and a volume, and thread-count independence.
 
-mod common;
+use crate::common;
 
 use std::f32::consts::PI;
 

@@ -4,7 +4,7 @@
 //! under a black sky, the traced image is the direct term alone, without noise: the light is
 //! a delta, so only its shadow ray reaches it, and every sampled bounce sees black.
 
-mod common;
+use crate::common;
 #[path = "../../scene/tests/support/gltf_writer.rs"]
 mod gltf_writer;
 

@@ -1,7 +1,7 @@
 //! The tracer against analytic images. Its comparisons with the rasterizer live in the
 //! render crate's tests (`trace_reference.rs`), so that the tracer builds without it.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

@@ -4,7 +4,7 @@
 //! places: a pixel's value is the share of its samples that fall on the plane, counted
 //! from the plane's corners projected by the scene's camera and the pattern's table.
 
-mod common;
+use crate::common;
 
 use glam::{Vec2, Vec3};
 use image::Rgb32FImage;

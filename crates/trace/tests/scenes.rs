@@ -1,7 +1,7 @@
 //! The tracer on the project's scene files and on bad input: it runs, is deterministic for
 //! any number of threads, and never panics or writes NaN.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

@@ -1,0 +1,20 @@
+//! The integration tests of `speculum`, built as one test binary: each file of this folder is
+//! a module of it, so the dependencies are linked, and the helpers and generic code the files
+//! share compiled, once rather than once per file (the test build is the longest step of CI).
+//! A new test file needs its line here. `cargo test -p speculum --test integration NAME` runs
+//! the tests whose path contains NAME (a file's name picks that file).
+
+mod common;
+mod convert;
+mod farm;
+mod ibl;
+mod memory;
+mod messages;
+mod outputs;
+mod probes;
+mod shared_flags;
+mod streams;
+mod technique_flags;
+mod tonemap;
+mod turntable;
+mod view;

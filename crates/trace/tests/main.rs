@@ -1,0 +1,14 @@
+//! The integration tests of `trace`, built as one test binary: each file of this folder is
+//! a module of it, so the dependencies are linked, and the helpers and generic code the files
+//! share compiled, once rather than once per file (the test build is the longest step of CI).
+//! A new test file needs its line here. `cargo test -p trace --test integration NAME` runs
+//! the tests whose path contains NAME (a file's name picks that file).
+
+mod common;
+mod intersect;
+mod optics;
+mod pbr;
+mod pbr_textures;
+mod reference;
+mod samples;
+mod scenes;
