@@ -12,7 +12,7 @@ use crate::framebuffer::{Framebuffer, TILE, TILE_PIXELS, TileTarget};
 use crate::rasterize::{
     DepthStencilConfig, Stages, raster_triangle, resolve_color, resolve_depth_stencil,
 };
-use crate::setup::{Setup, SetupParams, Triangle, setup};
+use crate::setup::{Setup, SetupParams, Triangle, WindowVertex, setup, setup_window};
 use crate::shader::{ClipVertex, Shader};
 use crate::state::{DrawState, MAX_CLIP_PLANES, StencilOp, StencilState, Viewport};
 
@@ -66,13 +66,24 @@ pub const MAX_PENDING_BYTES: u64 = 512 << 20;
 /// The most memory one draw of `vertices` vertices and `triangles` triangles with varyings
 /// `V` takes while it is recorded: the shaded vertices, the set-up triangles twice (the
 /// parallel chunks and their concatenation) and the bins (one entry per triangle and tile it
-/// touches, at least one per triangle). For memory estimates made before drawing.
+/// touches, at least one per triangle, and their row offsets, at most 4 bytes a triangle and
+/// one group's). For memory estimates made before drawing.
 pub fn draw_bytes<V: crate::shader::Varyings>(vertices: u64, triangles: u64) -> u64 {
-    let vertex = std::mem::size_of::<(ClipVertex<V>, u32)>() as u64;
+    let vertex = std::mem::size_of::<ShadedVertex<V>>() as u64;
     let triangle = std::mem::size_of::<Triangle<V>>() as u64;
+    let one_group = 4 * (crate::MAX_PIXELS / u64::from(TILE * TILE) + 1);
     vertices
         .saturating_mul(vertex)
-        .saturating_add(triangles.saturating_mul(2 * triangle + 4))
+        .saturating_add(triangles.saturating_mul(2 * triangle + 8))
+        .saturating_add(one_group)
+}
+
+/// A vertex out of the vertex stage: what the shader made, its clip outcode and, when that is
+/// 0 (inside every plane), its window position.
+struct ShadedVertex<V> {
+    clip: ClipVertex<V>,
+    code: u32,
+    window: WindowVertex,
 }
 
 /// A recorded draw, type-erased over its shader.
@@ -101,11 +112,39 @@ impl std::ops::BitOr for Touches {
     }
 }
 
-/// Triangle indices per tile, in submission order (compressed rows).
+/// Triangle indices per tile, in submission order: one list per group of [`GROUP_CHUNKS`]
+/// consecutive chunks, binned in parallel; a tile's triangles are its rows of every group, in
+/// group order.
 struct Bins {
+    groups: Vec<BinGroup>,
+}
+
+/// The bins of one group of chunks (compressed rows: tile `i`'s entries are
+/// `items[offsets[i]..offsets[i + 1]]`).
+struct BinGroup {
     offsets: Vec<u32>,
     items: Vec<u32>,
 }
+
+impl Bins {
+    /// The entries of tile `i`, in submission order.
+    fn tile(&self, i: usize) -> impl Iterator<Item = u32> + '_ {
+        self.groups.iter().flat_map(move |g| {
+            let (lo, hi) = (g.offsets[i] as usize, g.offsets[i + 1] as usize);
+            g.items[lo..hi].iter().copied()
+        })
+    }
+
+    /// Whether tile `i` has no entry.
+    fn tile_is_empty(&self, i: usize) -> bool {
+        self.groups.iter().all(|g| g.offsets[i] == g.offsets[i + 1])
+    }
+}
+
+/// Chunks binned together: 16,384 submitted triangles, so a group's row offsets (4 bytes a
+/// tile, at most 16,384 tiles in a framebuffer of [`crate::MAX_PIXELS`]) add at most 4 bytes
+/// a triangle, and a 1.3 M-triangle draw bins in 80 parallel pieces.
+const GROUP_CHUNKS: usize = 64;
 
 /// Triangles set up per chunk of a draw: at most this many to a chunk.
 const CHUNK: usize = 256;
@@ -129,11 +168,7 @@ struct DrawJob<S: Shader> {
 
 impl<S: Shader> TileJob for DrawJob<S> {
     fn run(&self, tile: &mut TileTarget<'_>) {
-        let (lo, hi) = (
-            self.bins.offsets[tile.index] as usize,
-            self.bins.offsets[tile.index + 1] as usize,
-        );
-        if lo == hi {
+        if self.bins.tile_is_empty(tile.index) {
             return;
         }
         // Hierarchical stencil rejection: when no pixel of the tile can pass the stencil
@@ -145,7 +180,7 @@ impl<S: Shader> TileJob for DrawJob<S> {
             return;
         }
         let mut scratch: crate::rasterize::BlockColors = [Vec4::ZERO; 64];
-        for &t in &self.bins.items[lo..hi] {
+        for t in self.bins.tile(tile.index) {
             raster_triangle(binned(&self.triangles, t), &self.stages, tile, &mut scratch);
         }
     }
@@ -350,17 +385,6 @@ impl<'a> Frame<'a> {
         }
         let clip = ClipSet::new(state.depth_clip, &state.clip_planes);
 
-        // Vertex stage, in parallel; each vertex keeps its clip outcode.
-        let vertices: Vec<(ClipVertex<S::Varyings>, u32)> = (0..vertex_count)
-            .into_par_iter()
-            .with_min_len(256)
-            .map(|i| {
-                let v = shader.vertex(i);
-                let code = clip.outcode(v.position);
-                (v, code)
-            })
-            .collect();
-
         let (w, h) = (self.fb.width(), self.fb.height());
         let viewport = state.viewport.unwrap_or(Viewport {
             x: 0.0,
@@ -368,6 +392,27 @@ impl<'a> Frame<'a> {
             width: w as f32,
             height: h as f32,
         });
+        // Vertex stage, in parallel; each vertex keeps its clip outcode and, inside every
+        // plane, its window position.
+        let vertices: Vec<ShadedVertex<S::Varyings>> = (0..vertex_count)
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                let clip_vertex = shader.vertex(i);
+                let code = clip.outcode(clip_vertex.position);
+                let window = if code == 0 {
+                    WindowVertex::new(clip_vertex.position, &viewport)
+                } else {
+                    WindowVertex::default()
+                };
+                ShadedVertex {
+                    clip: clip_vertex,
+                    code,
+                    window,
+                }
+            })
+            .collect();
+
         let (sx0, sy0, sx1, sy1) = state.scissor.map_or((0, 0, w, h), |r| r.bounds());
         let params = SetupParams {
             viewport,
@@ -433,8 +478,11 @@ impl<'a> Frame<'a> {
         }
         // Commands run per tile in submission order, so running the recorded ones now draws
         // the same image; it bounds what the frame's bins hold at once.
-        let bytes =
-            stats.rasterized * std::mem::size_of::<Triangle<S::Varyings>>() as u64 + 4 * entries;
+        let groups = tris.len().div_ceil(GROUP_CHUNKS) as u64;
+        let offsets = 4 * groups * (u64::from(tiles.0) * u64::from(tiles.1) + 1);
+        let bytes = stats.rasterized * std::mem::size_of::<Triangle<S::Varyings>>() as u64
+            + 4 * entries
+            + offsets;
         if self.pending_entries + entries > self.entry_budget
             || self.pending_bytes + bytes > self.byte_budget
         {
@@ -442,7 +490,7 @@ impl<'a> Frame<'a> {
         }
         self.pending_entries += entries;
         self.pending_bytes += bytes;
-        let bins = bin(&tris, tiles, entries);
+        let bins = bin(&tris, tiles);
         let (depth_func, depth_write) = (state.depth.func, state.depth.write);
         let stencil = state.stencil;
         let stages = Stages {
@@ -722,7 +770,7 @@ fn stream_copy(dst: &mut [Vec4], src: &[Vec4]) {
 
 /// Assembles, clips and sets up one indexed triangle.
 fn assemble<V: crate::Varyings>(
-    vertices: &[(ClipVertex<V>, u32)],
+    vertices: &[ShadedVertex<V>],
     idx: &[u32; 3],
     clip: &ClipSet,
     params: &SetupParams,
@@ -734,29 +782,33 @@ fn assemble<V: crate::Varyings>(
         stats.invalid += 1;
         return;
     };
-    let codes = a.1 | b.1 | c.1;
+    let codes = a.code | b.code | c.code;
     if codes & (1 << 31) != 0 {
         stats.invalid += 1;
         return;
     }
-    if a.1 & b.1 & c.1 != 0 {
+    if a.code & b.code & c.code != 0 {
         stats.clipped_away += 1;
         return;
     }
-    let mut push = |tri: [ClipVertex<V>; 3], stats: &mut FrameStats| match setup(&tri, params) {
+    let mut push = |set_up: Setup<V>, stats: &mut FrameStats| match set_up {
         Setup::Ready(t) => out.push(t),
         Setup::Culled => stats.culled += 1,
         Setup::Empty => stats.empty += 1,
     };
-    let tri = [a.0, b.0, c.0];
     if codes == 0 {
-        push(tri, stats);
+        // Inside every plane: the vertices' own window positions.
+        let varyings = [&a.clip.varyings, &b.clip.varyings, &c.clip.varyings];
+        push(
+            setup_window([a.window, b.window, c.window], varyings, params),
+            stats,
+        );
     } else {
         stats.clipped += 1;
         let mut pieces = Vec::new();
-        clip.clip_triangle(tri, codes, |t| pieces.push(t));
+        clip.clip_triangle([a.clip, b.clip, c.clip], codes, |t| pieces.push(t));
         for t in pieces {
-            push(t, stats);
+            push(setup(&t, params), stats);
         }
     }
 }
@@ -772,54 +824,65 @@ fn tile_range<V>(t: &Triangle<V>) -> (u32, u32, u32, u32) {
 }
 
 /// How many triangle-tile pairs [`bin`] will store, counted wide so that no sum wraps.
-fn bin_entries<V>(tris: &[Vec<Triangle<V>>]) -> u64 {
-    tris.iter()
-        .flatten()
-        .map(|t| {
-            let (tx0, ty0, tx1, ty1) = tile_range(t);
-            u64::from(tx1 - tx0 + 1) * u64::from(ty1 - ty0 + 1)
+fn bin_entries<V: Sync>(tris: &[Vec<Triangle<V>>]) -> u64 {
+    tris.par_iter()
+        .map(|chunk| {
+            chunk
+                .iter()
+                .map(|t| {
+                    let (tx0, ty0, tx1, ty1) = tile_range(t);
+                    u64::from(tx1 - tx0 + 1) * u64::from(ty1 - ty0 + 1)
+                })
+                .sum::<u64>()
         })
         .sum()
 }
 
-/// Sorts triangles into the tiles their bounding boxes touch, keeping submission order.
-/// `entries` is [`bin_entries`], at most [`MAX_BIN_ENTRIES`], so every count fits a `u32`.
-fn bin<V>(tris: &[Vec<Triangle<V>>], (tiles_x, tiles_y): (u32, u32), entries: u64) -> Bins {
-    debug_assert!(entries <= MAX_BIN_ENTRIES);
+/// Sorts triangles into the tiles their bounding boxes touch, keeping submission order: each
+/// group of [`GROUP_CHUNKS`] chunks on its own worker. The draw has checked [`bin_entries`]
+/// against [`MAX_BIN_ENTRIES`], so every count fits a `u32`.
+fn bin<V: Sync>(tris: &[Vec<Triangle<V>>], (tiles_x, tiles_y): (u32, u32)) -> Bins {
     let n = tiles_x as usize * tiles_y as usize;
-    let range = tile_range::<V>;
-    let mut offsets = vec![0u32; n + 1];
-    for t in tris.iter().flatten() {
-        let (tx0, ty0, tx1, ty1) = range(t);
-        for ty in ty0..=ty1 {
-            for tx in tx0..=tx1 {
-                offsets[(ty * tiles_x + tx) as usize + 1] += 1;
+    let groups = tris
+        .par_chunks(GROUP_CHUNKS)
+        .enumerate()
+        .map(|(g, group)| {
+            let range = tile_range::<V>;
+            let mut offsets = vec![0u32; n + 1];
+            for t in group.iter().flatten() {
+                let (tx0, ty0, tx1, ty1) = range(t);
+                for ty in ty0..=ty1 {
+                    for tx in tx0..=tx1 {
+                        offsets[(ty * tiles_x + tx) as usize + 1] += 1;
+                    }
+                }
             }
-        }
-    }
-    for i in 0..n {
-        offsets[i + 1] += offsets[i];
-    }
-    let mut cursor = offsets.clone();
-    debug_assert_eq!(u64::from(offsets[n]), entries);
-    let mut items = vec![0u32; offsets[n] as usize];
-    let numbered = tris.iter().enumerate().flat_map(|(c, chunk)| {
-        chunk
-            .iter()
-            .enumerate()
-            .map(move |(k, t)| ((c * CHUNK + k) as u32, t))
-    });
-    for (i, t) in numbered {
-        let (tx0, ty0, tx1, ty1) = range(t);
-        for ty in ty0..=ty1 {
-            for tx in tx0..=tx1 {
-                let tile = (ty * tiles_x + tx) as usize;
-                items[cursor[tile] as usize] = i;
-                cursor[tile] += 1;
+            for i in 0..n {
+                offsets[i + 1] += offsets[i];
             }
-        }
-    }
-    Bins { offsets, items }
+            let mut cursor = offsets.clone();
+            let mut items = vec![0u32; offsets[n] as usize];
+            let numbered = group.iter().enumerate().flat_map(|(c, chunk)| {
+                let c = g * GROUP_CHUNKS + c;
+                chunk
+                    .iter()
+                    .enumerate()
+                    .map(move |(k, t)| ((c * CHUNK + k) as u32, t))
+            });
+            for (i, t) in numbered {
+                let (tx0, ty0, tx1, ty1) = range(t);
+                for ty in ty0..=ty1 {
+                    for tx in tx0..=tx1 {
+                        let tile = (ty * tiles_x + tx) as usize;
+                        items[cursor[tile] as usize] = i;
+                        cursor[tile] += 1;
+                    }
+                }
+            }
+            BinGroup { offsets, items }
+        })
+        .collect();
+    Bins { groups }
 }
 
 #[cfg(test)]
@@ -875,6 +938,55 @@ mod tests {
             .flat_map(|y| (0..200).map(move |x| (x, y)))
             .map(|(x, y)| fb.color(x, y))
             .collect()
+    }
+
+    /// A draw of more triangles than one bin group holds blends them in submission order:
+    /// the same image as the same triangles in draws small enough for one group each.
+    #[test]
+    fn bin_groups_keep_submission_order() {
+        let n = 3 * GROUP_CHUNKS * CHUNK + 100;
+        // Translucent triangles about 20 pixels across, scattered over every tile.
+        let mut seed = 1u32;
+        let mut next = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1 << 24) as f32 * 2.0 - 1.0
+        };
+        let pos: Vec<Vec4> = (0..n)
+            .flat_map(|_| {
+                let (x, y) = (next(), next());
+                [(0.0, 0.0), (0.25, 0.05), (0.1, 0.3)]
+                    .map(|(dx, dy)| Vec4::new(x + dx, y + dy, 0.5, 1.0))
+            })
+            .collect();
+        let state = DrawState {
+            blend: Some(Blend::ALPHA_OVER),
+            ..DrawState::default()
+        };
+        let render = |draw_size: usize, reversed: bool| {
+            let mut fb = Framebuffer::new(200, 130).unwrap();
+            let mut frame = Frame::new(&mut fb);
+            frame.clear(Some(Vec4::ZERO), Some(1.0), Some(0));
+            for start in (0..n).step_by(draw_size) {
+                let mut tris: Vec<[u32; 3]> = (start..(start + draw_size).min(n))
+                    .map(|t| [3 * t as u32, 3 * t as u32 + 1, 3 * t as u32 + 2])
+                    .collect();
+                if reversed {
+                    tris.reverse();
+                }
+                frame
+                    .draw(&state, Tris(pos.clone()), pos.len() as u32, &tris)
+                    .unwrap();
+            }
+            frame.finish();
+            (0..130)
+                .flat_map(|y| (0..200).map(move |x| (x, y)))
+                .map(|(x, y)| fb.color(x, y))
+                .collect::<Vec<_>>()
+        };
+        let whole = render(n, false);
+        assert_eq!(whole, render(GROUP_CHUNKS * CHUNK / 4, false));
+        // Blending is order dependent, so the comparison sees a change of order.
+        assert_ne!(whole, render(n, true));
     }
 
     #[test]

@@ -479,6 +479,11 @@ fn raster_block<S: Shader>(
     if !full {
         let mut cover = 0u64;
         for r in 0..8 {
+            // Rows outside the triangle's bounds are masked off anyway: a small triangle
+            // (a dense mesh's are a pixel or two) skips most of the block.
+            if (bounds >> (8 * r)) as u8 == 0 {
+                continue;
+            }
             let mut e = [
                 e0[0] + tri.b[0] * r,
                 e0[1] + tri.b[1] * r,

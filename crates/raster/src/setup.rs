@@ -69,27 +69,33 @@ pub(crate) struct SetupParams {
     pub multisampled: bool,
 }
 
-struct Snapped<V> {
+/// A vertex in window coordinates: its position snapped to the sub-pixel grid, its depth and
+/// `1/w`. The vertex stage makes one per vertex inside every clip plane, so a vertex shared
+/// by several triangles is divided and snapped once, not once per triangle.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct WindowVertex {
     x: i64,
     y: i64,
     z: f32,
     inv_w: f32,
-    varyings: V,
 }
 
-fn snap<V: Varyings>(v: &ClipVertex<V>, vp: &Viewport) -> Snapped<V> {
-    let p: Vec4 = v.position;
-    let inv_w = 1.0 / p.w;
-    let nx = f64::from(p.x) * f64::from(inv_w);
-    let ny = f64::from(p.y) * f64::from(inv_w);
-    let wx = f64::from(vp.x) + (nx + 1.0) * 0.5 * f64::from(vp.width);
-    let wy = f64::from(vp.y) + (1.0 - ny) * 0.5 * f64::from(vp.height);
-    Snapped {
-        x: (wx * SUBPIXEL).round() as i64,
-        y: (wy * SUBPIXEL).round() as i64,
-        z: p.z * inv_w,
-        inv_w,
-        varyings: v.varyings,
+impl WindowVertex {
+    /// The perspective divide, the viewport transform and the snap of clip-space `p`
+    /// (`w > 0`).
+    #[inline]
+    pub(crate) fn new(p: Vec4, vp: &Viewport) -> Self {
+        let inv_w = 1.0 / p.w;
+        let nx = f64::from(p.x) * f64::from(inv_w);
+        let ny = f64::from(p.y) * f64::from(inv_w);
+        let wx = f64::from(vp.x) + (nx + 1.0) * 0.5 * f64::from(vp.width);
+        let wy = f64::from(vp.y) + (1.0 - ny) * 0.5 * f64::from(vp.height);
+        WindowVertex {
+            x: (wx * SUBPIXEL).round() as i64,
+            y: (wy * SUBPIXEL).round() as i64,
+            z: p.z * inv_w,
+            inv_w,
+        }
     }
 }
 
@@ -102,11 +108,21 @@ fn is_top_left(dx: i64, dy: i64) -> bool {
 
 /// Sets up a clipped triangle (all `w > 0`).
 pub(crate) fn setup<V: Varyings>(tri: &[ClipVertex<V>; 3], params: &SetupParams) -> Setup<V> {
-    let mut v = [
-        snap(&tri[0], &params.viewport),
-        snap(&tri[1], &params.viewport),
-        snap(&tri[2], &params.viewport),
-    ];
+    let vp = &params.viewport;
+    setup_window(
+        tri.each_ref().map(|v| WindowVertex::new(v.position, vp)),
+        tri.each_ref().map(|v| &v.varyings),
+        params,
+    )
+}
+
+/// Sets up a triangle from its vertices in window coordinates and their varyings.
+#[inline]
+pub(crate) fn setup_window<V: Varyings>(
+    mut v: [WindowVertex; 3],
+    mut varyings: [&V; 3],
+    params: &SetupParams,
+) -> Setup<V> {
     let area = (v[1].x - v[0].x) * (v[2].y - v[0].y) - (v[1].y - v[0].y) * (v[2].x - v[0].x);
     if area == 0 {
         return Setup::Empty;
@@ -122,6 +138,7 @@ pub(crate) fn setup<V: Varyings>(tri: &[ClipVertex<V>; 3], params: &SetupParams)
     // Make the interior positive for every edge function.
     let area = if ccw {
         v.swap(1, 2);
+        varyings.swap(1, 2);
         -area
     } else {
         area
@@ -187,9 +204,9 @@ pub(crate) fn setup<V: Varyings>(tri: &[ClipVertex<V>; 3], params: &SetupParams)
         l2,
         z: [v[0].z, v[1].z - v[0].z, v[2].z - v[0].z],
         inv_w: [v[0].inv_w, v[1].inv_w, v[2].inv_w],
-        v0: v[0].varyings,
-        d1: v[1].varyings.sub(v[0].varyings),
-        d2: v[2].varyings.sub(v[0].varyings),
+        v0: *varyings[0],
+        d1: varyings[1].sub(*varyings[0]),
+        d2: varyings[2].sub(*varyings[0]),
         front_facing,
         affine: v[0].inv_w == v[1].inv_w && v[1].inv_w == v[2].inv_w,
     })
