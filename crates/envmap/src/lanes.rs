@@ -163,6 +163,34 @@ impl Vec3x4 {
     }
 }
 
+impl std::ops::Add for Vec3x4 {
+    type Output = Vec3x4;
+
+    /// Per-lane sum.
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Vec3x4 {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+}
+
+impl std::ops::Mul for Vec3x4 {
+    type Output = Vec3x4;
+
+    /// Per-lane, per-component product (`Vec3 * Vec3` in each lane).
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Vec3x4 {
+            x: self.x * o.x,
+            y: self.y * o.y,
+            z: self.z * o.z,
+        }
+    }
+}
+
 impl std::ops::Sub for Vec3x4 {
     type Output = Vec3x4;
 

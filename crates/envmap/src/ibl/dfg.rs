@@ -197,9 +197,55 @@ pub fn energy_compensation(f0: Vec3, a: f32, b: f32) -> Vec3 {
     Vec3::ONE + f0 * (1.0 / e - 1.0)
 }
 
+/// [`energy_compensation`] of four lanes (a quad's pixels), the same operations in the same
+/// order, so the same values.
+#[inline(always)]
+pub fn energy_compensation4(
+    f0: crate::lanes::Vec3x4,
+    a: glam::Vec4,
+    b: glam::Vec4,
+) -> crate::lanes::Vec3x4 {
+    let k = glam::Vec4::ONE / (a + b).max(glam::Vec4::splat(1e-4)) - glam::Vec4::ONE;
+    let one = glam::Vec4::ONE;
+    crate::lanes::Vec3x4 {
+        x: one + f0.x * k,
+        y: one + f0.y * k,
+        z: one + f0.z * k,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn energy_compensation_in_lanes_equals_the_scalar_bit_for_bit() {
+        let mut seed = 7u32;
+        let mut next = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1 << 24) as f32
+        };
+        for _ in 0..1000 {
+            let f0: [Vec3; 4] = std::array::from_fn(|_| Vec3::new(next(), next(), next()));
+            // A + B down to 0, where the floor of 1e-4 applies.
+            let a = glam::Vec4::from_array(std::array::from_fn(|_| next() * next()));
+            let b = glam::Vec4::from_array(std::array::from_fn(|_| next() * next() * 0.1));
+            let lanes = energy_compensation4(crate::lanes::Vec3x4::from_array(f0), a, b).to_array();
+            for i in 0..4 {
+                let scalar = energy_compensation(f0[i], a.to_array()[i], b.to_array()[i]);
+                assert_eq!(
+                    lanes[i].to_array().map(f32::to_bits),
+                    scalar.to_array().map(f32::to_bits)
+                );
+            }
+        }
+        let zero = glam::Vec4::ZERO;
+        let at_zero = energy_compensation4(crate::lanes::Vec3x4::splat(Vec3::ONE), zero, zero);
+        assert_eq!(
+            at_zero.to_array()[0],
+            energy_compensation(Vec3::ONE, 0.0, 0.0)
+        );
+    }
 
     #[test]
     fn a_row_looks_up_as_the_table() {

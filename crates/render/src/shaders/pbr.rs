@@ -22,7 +22,7 @@
 //! not alias, and roughness 0 is the mirror material's lookup exactly.
 
 use envmap::ibl::Ibl;
-use envmap::ibl::dfg::{DfgRow, DfgTable, energy_compensation};
+use envmap::ibl::dfg::{DfgRow, DfgTable, energy_compensation4};
 use envmap::lanes::Vec3x4;
 use envmap::{CubeMap, Environment, Filter, Sampler};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A, Vec4};
@@ -213,7 +213,7 @@ impl PbrShader<'_> {
         };
         let transmits = points.iter().any(|q| q.transmission > 0.0);
         let transmitted = transmits.then(|| self.transmission4(&v, n, &points));
-        let (pa, na, va, nova) = (p.to_array(), n.to_array(), v.to_array(), nov.to_array());
+        let (pa, na, va) = (p.to_array(), n.to_array(), v.to_array());
         // A metal has no diffuse part to light (nor anything transmitted).
         let diffuse_lit = points
             .iter()
@@ -261,23 +261,49 @@ impl PbrShader<'_> {
                 })
                 .collect(),
         };
+        // The split sum's weights in lanes (each the scalar formula's operations in the same
+        // order, so the same values): `E = F0·A + B`, the energy compensation, the diffuse
+        // part `c_diff (1 − E) E(N)/π`.
+        let nov = nov.max(Vec4::splat(1e-4));
+        let nova = nov.to_array();
+        let dfg: [(f32, f32); 4] = std::array::from_fn(|i| match textured {
+            None => self.dfg.lookup(nova[i]),
+            Some(_) => ibl.dfg.lookup(nova[i], points[i].sample.roughness),
+        });
+        let (a, b) = (
+            Vec4::from_array(dfg.map(|d| d.0)),
+            Vec4::from_array(dfg.map(|d| d.1)),
+        );
+        let lanes = |v: Vec4| Vec3x4 { x: v, y: v, z: v };
+        let f0 = Vec3x4::from_array(points.map(|q| q.sample.f0()));
+        let e = f0.scale(a) + lanes(b);
+        let ec = if m.energy_compensation {
+            energy_compensation4(f0, a, b)
+        } else {
+            lanes(Vec4::ONE)
+        };
+        let diffuse_color = Vec3x4::from_array(points.map(|q| q.sample.diffuse_color()));
+        let diffuse = diffuse_color * (lanes(Vec4::ONE) - e) * Vec3x4::from_array(irradiance);
+        let prefiltered = Vec3x4::from_array(prefiltered.map(Vec3::from));
+        if transmitted.is_none() && self.lights.is_empty() {
+            // Occlusion darkens the environment's light (glTF 2.0 §3.9.3).
+            let occlusion = Vec4::from_array(points.map(|q| q.occlusion));
+            let emissive = Vec3x4::from_array(points.map(|q| q.emissive));
+            let c = emissive + (e * ec * prefiltered + diffuse).scale(occlusion);
+            return c.to_array().map(Vec3A::from);
+        }
+        let (e, ec, diffuse, prefiltered) = (
+            e.to_array(),
+            ec.to_array(),
+            diffuse.to_array(),
+            prefiltered.to_array(),
+        );
         std::array::from_fn(|i| {
             let q = &points[i];
             let sample = &q.sample;
             let (n, v) = (na[i], va[i]);
-            let nov = nova[i].max(1e-4);
-            let (a, b) = match textured {
-                None => self.dfg.lookup(nov),
-                Some(_) => ibl.dfg.lookup(nov, sample.roughness),
-            };
-            let f0 = sample.f0();
-            let e = f0 * a + Vec3::splat(b);
-            let ec = if m.energy_compensation {
-                energy_compensation(f0, a, b)
-            } else {
-                Vec3::ONE
-            };
-            let mut diffuse = sample.diffuse_color() * (Vec3::ONE - e) * irradiance[i];
+            let (e, ec) = (e[i], ec[i]);
+            let mut diffuse = diffuse[i];
             if let Some(t) = &transmitted {
                 // KHR_materials_transmission: that share of the dielectric's diffuse part is
                 // light from behind instead, through the surface (its Fresnel 1 − E).
@@ -285,7 +311,7 @@ impl PbrShader<'_> {
                 diffuse = diffuse.lerp(through, q.transmission);
             }
             // Occlusion darkens the environment's light, not the lights' (glTF 2.0 §3.9.3).
-            let mut c = q.emissive + (e * ec * Vec3::from(prefiltered[i]) + diffuse) * q.occlusion;
+            let mut c = q.emissive + (e * ec * prefiltered[i] + diffuse) * q.occlusion;
             for (index, light) in self.lights.iter().enumerate() {
                 let (l, lc) = light.incident(pa[i]);
                 let (fd, fs) = sample.brdf_cos(n, v, l);
