@@ -206,12 +206,7 @@ pub fn energy_compensation4(
     b: glam::Vec4,
 ) -> crate::lanes::Vec3x4 {
     let k = glam::Vec4::ONE / (a + b).max(glam::Vec4::splat(1e-4)) - glam::Vec4::ONE;
-    let one = glam::Vec4::ONE;
-    crate::lanes::Vec3x4 {
-        x: one + f0.x * k,
-        y: one + f0.y * k,
-        z: one + f0.z * k,
-    }
+    crate::lanes::Vec3x4::splat(Vec3::ONE) + f0.scale(k)
 }
 
 #[cfg(test)]

@@ -283,43 +283,37 @@ impl PbrShader<'_> {
             lanes(Vec4::ONE)
         };
         let diffuse_color = Vec3x4::from_array(points.map(|q| q.sample.diffuse_color()));
-        let diffuse = diffuse_color * (lanes(Vec4::ONE) - e) * Vec3x4::from_array(irradiance);
+        let mut diffuse = diffuse_color * (lanes(Vec4::ONE) - e) * Vec3x4::from_array(irradiance);
+        if let Some(t) = &transmitted {
+            // KHR_materials_transmission: that share of the dielectric's diffuse part is light
+            // from behind instead, through the surface (its Fresnel 1 − E).
+            let (e, d) = (e.to_array(), diffuse.to_array());
+            diffuse = Vec3x4::from_array(std::array::from_fn(|i| {
+                let q = &points[i];
+                let through = (Vec3::ONE - e[i]) * (1.0 - q.sample.metallic) * Vec3::from(t[i]);
+                d[i].lerp(through, q.transmission)
+            }));
+        }
+        // Occlusion darkens the environment's light, not the lights' (glTF 2.0 §3.9.3).
+        let occlusion = Vec4::from_array(points.map(|q| q.occlusion));
+        let emissive = Vec3x4::from_array(points.map(|q| q.emissive));
         let prefiltered = Vec3x4::from_array(prefiltered.map(Vec3::from));
-        if transmitted.is_none() && self.lights.is_empty() {
-            // Occlusion darkens the environment's light (glTF 2.0 §3.9.3).
-            let occlusion = Vec4::from_array(points.map(|q| q.occlusion));
-            let emissive = Vec3x4::from_array(points.map(|q| q.emissive));
-            let c = emissive + (e * ec * prefiltered + diffuse).scale(occlusion);
+        let c = emissive + (e * ec * prefiltered + diffuse).scale(occlusion);
+        if self.lights.is_empty() {
             return c.to_array().map(Vec3A::from);
         }
-        let (e, ec, diffuse, prefiltered) = (
-            e.to_array(),
-            ec.to_array(),
-            diffuse.to_array(),
-            prefiltered.to_array(),
-        );
+        let (c, ec) = (c.to_array(), ec.to_array());
         std::array::from_fn(|i| {
-            let q = &points[i];
-            let sample = &q.sample;
-            let (n, v) = (na[i], va[i]);
-            let (e, ec) = (e[i], ec[i]);
-            let mut diffuse = diffuse[i];
-            if let Some(t) = &transmitted {
-                // KHR_materials_transmission: that share of the dielectric's diffuse part is
-                // light from behind instead, through the surface (its Fresnel 1 − E).
-                let through = (Vec3::ONE - e) * (1.0 - sample.metallic) * Vec3::from(t[i]);
-                diffuse = diffuse.lerp(through, q.transmission);
-            }
-            // Occlusion darkens the environment's light, not the lights' (glTF 2.0 §3.9.3).
-            let mut c = q.emissive + (e * ec * prefiltered[i] + diffuse) * q.occlusion;
+            let sample = &points[i].sample;
+            let mut c = c[i];
             for (index, light) in self.lights.iter().enumerate() {
                 let (l, lc) = light.incident(pa[i]);
-                let (fd, fs) = sample.brdf_cos(n, v, l);
+                let (fd, fs) = sample.brdf_cos(na[i], va[i], l);
                 let lc = match shadowed.get(index) {
                     Some(Some(v)) => lc * v[i],
                     _ => lc,
                 };
-                c += lc * (fd + fs * ec);
+                c += lc * (fd + fs * ec[i]);
             }
             Vec3A::from(c)
         })
