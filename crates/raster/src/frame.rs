@@ -10,7 +10,8 @@ use crate::clip::ClipSet;
 use crate::error::RasterError;
 use crate::framebuffer::{Framebuffer, TILE, TILE_PIXELS, TileTarget};
 use crate::rasterize::{
-    DepthStencilConfig, Stages, raster_triangle, resolve_color, resolve_depth_stencil,
+    DepthStencilConfig, Stages, raster_triangle, resolve_color, resolve_depth_quad,
+    resolve_depth_stencil,
 };
 use crate::setup::{Setup, SetupParams, Triangle, WindowVertex, setup, setup_window};
 use crate::shader::{ClipVertex, Shader};
@@ -514,6 +515,8 @@ impl<'a> Frame<'a> {
                             .any(|&op| op != StencilOp::Keep)
                 }),
             },
+            depth_quad: (stencil.is_none() && self.fb.samples() == samples::SampleCount::X1)
+                .then(|| resolve_depth_quad(depth_func, depth_write)),
             color: resolve_color(state.blend, state.color_mask),
         };
         let touches = Touches {

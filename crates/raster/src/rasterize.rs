@@ -1,7 +1,9 @@
 //! Per-tile rasterization. A triangle's pixels are visited in 8x8 blocks: each block is
 //! classified against the edges at once (outside, fully inside, or partial, when each pixel
 //! centre is tested), its depths computed, then the depth/stencil stage, the fragment shader
-//! (in 2x2 quads) and the colour stage run over the whole block.
+//! (in 2x2 quads) and the colour stage run over the whole block. A triangle of a few pixels
+//! (a dense mesh's) is visited quad by quad instead, where that makes the same pixels
+//! ([`raster_small`]).
 //!
 //! The depth/stencil and colour stages are resolved once per draw into specialised block
 //! functions (see [`resolve_depth_stencil`] and [`resolve_color`]): the per-pixel loops do not
@@ -241,6 +243,56 @@ pub(crate) fn resolve_depth_stencil(
     }
 }
 
+/// Tests and updates depth for the pixels of `mask` (bit 0 top-left, 1 top-right,
+/// 2 bottom-left, 3 bottom-right) of the quad whose top-left pixel is at storage index `at`,
+/// at depths `z`; returns those that passed. [`DepthStencilFn`] for one quad of a draw
+/// without a stencil test.
+pub(crate) type DepthQuadFn = fn(&mut [f32], usize, [f32; 4], u8) -> u8;
+
+fn depth_quad<const F: u8, const WRITE: bool>(
+    depth: &mut [f32],
+    at: usize,
+    z: [f32; 4],
+    mask: u8,
+) -> u8 {
+    let at = [at, at + 1, at + STRIDE, at + STRIDE + 1];
+    let stored = Vec4::from_array(at.map(|i| depth[i]));
+    let zv = Vec4::from_array(z);
+    // The same lane operations as `depth_row`.
+    let covered = Vec4::from_array(LANES[usize::from(mask & 0xF)]).cmpgt(Vec4::ZERO);
+    let test = depth_test4::<F>(zv, stored) & covered;
+    if WRITE {
+        let v = Vec4::select(test, zv, stored).to_array();
+        for (i, v) in at.into_iter().zip(v) {
+            depth[i] = v;
+        }
+    }
+    test.bitmask() as u8
+}
+
+/// The specialised quad depth function of a draw without a stencil test.
+pub(crate) fn resolve_depth_quad(func: CompareFunc, write: bool) -> DepthQuadFn {
+    macro_rules! pick {
+        ($f:literal) => {
+            if write {
+                depth_quad::<$f, true>
+            } else {
+                depth_quad::<$f, false>
+            }
+        };
+    }
+    match func {
+        CompareFunc::Never => pick!(0),
+        CompareFunc::Less => pick!(1),
+        CompareFunc::Equal => pick!(2),
+        CompareFunc::LessEqual => pick!(3),
+        CompareFunc::Greater => pick!(4),
+        CompareFunc::NotEqual => pick!(5),
+        CompareFunc::GreaterEqual => pick!(6),
+        CompareFunc::Always => pick!(7),
+    }
+}
+
 /// Colour state of a draw, as its block function reads it.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct ColorConfig {
@@ -317,6 +369,9 @@ pub(crate) struct Stages<S: Shader> {
     pub shader: S,
     pub depth_stencil: DepthStencilFn,
     pub ds_config: DepthStencilConfig,
+    /// The depth test of one quad, for small triangles ([`raster_small`]); `None` where they
+    /// take the block path too (a stencil test, several samples).
+    pub depth_quad: Option<DepthQuadFn>,
     /// `None`: colour writes are off.
     pub color: Option<(ColorFn, ColorConfig)>,
 }
@@ -340,6 +395,16 @@ pub(crate) fn raster_triangle<S: Shader>(
         return;
     }
     let pattern = tile.samples.grid_positions();
+    if x1 - x0 <= SMALL
+        && y1 - y0 <= SMALL
+        && !tri.affine
+        && !S::MAY_DISCARD
+        && let Some(depth_quad) = stages.depth_quad
+        && stages.color.as_ref().is_none_or(|(_, c)| c.plain)
+    {
+        raster_small(tri, stages, tile, (x0, y0, x1, y1), depth_quad);
+        return;
+    }
     // Blocks are aligned to the tile's 8-pixel grid (tiles are multiples of 8).
     let mut by = y0 & !(BLOCK - 1);
     while by < y1 {
@@ -357,6 +422,98 @@ pub(crate) fn raster_triangle<S: Shader>(
         }
         by += BLOCK;
     }
+}
+
+/// The widest and tallest a triangle's box (in a tile) may be for [`raster_small`]: at most
+/// 3x3 quads.
+const SMALL: u32 = 6;
+
+/// [`raster_block`] for a triangle of a few pixels (a dense mesh's), quad by quad over its
+/// box (`x0..x1`, `y0..y1`): a block's fixed costs (its coverage and depth plane of 64
+/// pixels, its depth pass, the scan of its 16 quads) are paid for a pixel or two otherwise.
+/// Taken only where the block path would test depth early and store the shaded colours as
+/// they are, and not for affine triangles (whose blocks a shader may shade whole), so every
+/// pixel comes out as the block path makes it: depths from the same plane and operations.
+#[inline(always)]
+fn raster_small<S: Shader>(
+    tri: &Triangle<S::Varyings>,
+    stages: &Stages<S>,
+    tile: &mut TileTarget<'_>,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+    depth_quad: DepthQuadFn,
+) {
+    let dzdx = tri.l1[0] * tri.z[1] + tri.l2[0] * tri.z[2];
+    let dzdy = tri.l1[1] * tri.z[1] + tri.l2[1] * tri.z[2];
+    // The edge functions at each quad's four centres: stepped, not evaluated anew.
+    let (a, b) = (tri.a, tri.b);
+    // Lane `i` of a quad is pixel `(i % 2, i / 2)`: its offset from the quad's top-left.
+    let corners: [[i64; 3]; 4] = [0, 1, 2, 3].map(|i| {
+        let (dx, dy) = (i64::from(i & 1), i64::from(i >> 1));
+        [0, 1, 2].map(|k| a[k] * dx + b[k] * dy)
+    });
+    let mut qy = y0 & !1;
+    let mut row = [0, 1, 2].map(|k| edge_at(tri, k, x0 & !1, qy));
+    while qy < y1 {
+        // The quad's pixels inside the box: its rows here, its columns below.
+        let rows = (u8::from(qy >= y0) * 0b0011) | (u8::from(qy + 1 < y1) * 0b1100);
+        let mut e = row;
+        let mut qx = x0 & !1;
+        while qx < x1 {
+            let cols = (u8::from(qx >= x0) * 0b0101) | (u8::from(qx + 1 < x1) * 0b1010);
+            let mut inside = 0u8;
+            for (i, d) in corners.iter().enumerate() {
+                // Inside when no edge function is negative: the sign bit of their OR.
+                let v = (e[0] + d[0]) | (e[1] + d[1]) | (e[2] + d[2]);
+                inside |= u8::from(v >= 0) << i;
+            }
+            let mask = inside & rows & cols;
+            for k in 0..3 {
+                e[k] += 2 * a[k];
+            }
+            if mask != 0 {
+                let z = small_depths(tri, (qx, qy), dzdx, dzdy);
+                let at = ((qy - tile.y0) as usize) * STRIDE + (qx - tile.x0) as usize;
+                let live = depth_quad(tile.depth, at, z, mask);
+                if live != 0 && stages.color.is_some() {
+                    let (out, _) = shade_quad(tri, stages, (qx, qy), live, z, None);
+                    for (i, off) in [0, 1, STRIDE, STRIDE + 1].into_iter().enumerate() {
+                        let dst = &mut tile.color[at + off];
+                        *dst = Vec4::select(BVec4A::splat(live & (1 << i) != 0), out[i], *dst);
+                    }
+                }
+            }
+            qx += 2;
+        }
+        for k in 0..3 {
+            row[k] += 2 * b[k];
+        }
+        qy += 2;
+    }
+}
+
+/// The depths of the quad at `(qx, qy)` exactly as [`depth_plane`] gives them for the block
+/// holding it: from the block's top-left centre, a row step, then a column step.
+#[inline(always)]
+fn small_depths(
+    tri: &Triangle<impl Varyings>,
+    (qx, qy): (u32, u32),
+    dzdx: f32,
+    dzdy: f32,
+) -> [f32; 4] {
+    let (bx, by) = (qx & !(BLOCK - 1), qy & !(BLOCK - 1));
+    let dx0 = bx as f32 + 0.5 - tri.origin[0];
+    let dy0 = by as f32 + 0.5 - tri.origin[1];
+    let z00 = tri.z[0]
+        + (tri.l1[0] * dx0 + tri.l1[1] * dy0) * tri.z[1]
+        + (tri.l2[0] * dx0 + tri.l2[1] * dy0) * tri.z[2];
+    let (r, c) = ((qy - by) as f32, (qx - bx) as f32);
+    let (top, bottom) = (z00 + dzdy * r, z00 + dzdy * (r + 1.0));
+    [
+        top + dzdx * c,
+        top + dzdx * (c + 1.0),
+        bottom + dzdx * c,
+        bottom + dzdx * (c + 1.0),
+    ]
 }
 
 /// Bits of the 8 positions from `start` that lie in `lo..hi`.
@@ -554,8 +711,7 @@ fn raster_block<S: Shader>(
                 stages,
                 (bx + 2 * qx, by + 2 * qy),
                 qmask,
-                &z,
-                p0 as usize,
+                quad_depths(&z, p0 as usize),
                 None,
             );
             let (out, k) = q;
@@ -762,8 +918,7 @@ fn raster_block_msaa<S: Shader>(
                     stages,
                     (bx + 2 * qx, by + 2 * qy),
                     qmask,
-                    &z,
-                    p0,
+                    quad_depths(&z, p0),
                     centroid,
                 );
                 for (i, &p) in lanes.iter().enumerate() {
@@ -832,6 +987,12 @@ fn raster_block_msaa<S: Shader>(
     }
 }
 
+/// The depths of the quad whose top-left pixel is bit `p0` of a block's.
+#[inline(always)]
+fn quad_depths(z: &[f32; BLOCK_PIXELS], p0: usize) -> [f32; 4] {
+    [z[p0], z[p0 + 1], z[p0 + 8], z[p0 + 9]]
+}
+
 /// Interpolates the varyings of one quad (helpers included) and runs the fragment stage.
 #[inline(always)]
 fn shade_quad<S: Shader>(
@@ -839,8 +1000,7 @@ fn shade_quad<S: Shader>(
     stages: &Stages<S>,
     (qx, qy): (u32, u32),
     mask: u8,
-    z: &[f32; BLOCK_PIXELS],
-    p0: usize,
+    depth: [f32; 4],
     centroid: Option<(Vec4, Vec4)>,
 ) -> ([Vec4; 4], u8) {
     // Screen-space barycentrics at the four pixel centres, relative to vertex 0.
@@ -879,7 +1039,7 @@ fn shade_quad<S: Shader>(
         mask,
         x: qx,
         y: qy,
-        depth: [z[p0], z[p0 + 1], z[p0 + 8], z[p0 + 9]],
+        depth,
         front_facing: tri.front_facing,
         weights: QuadWeights {
             base: tri.v0,

@@ -52,7 +52,8 @@ pub(crate) enum Setup<V> {
     Ready(Triangle<V>),
     /// Removed by face culling.
     Culled,
-    /// Zero area after snapping, or no pixel centre inside the scissor.
+    /// Zero area after snapping, or no pixel centre inside the scissor (or, for a triangle
+    /// whose box is at most 2x2 pixels, none inside the triangle).
     Empty,
 }
 
@@ -175,6 +176,15 @@ pub(crate) fn setup_window<V: Varyings>(
         a[k] = -dy << SUBPIXEL_BITS;
         b[k] = dx << SUBPIXEL_BITS;
         c[k] = dx * (HALF - p.y) - dy * (HALF - p.x) - i64::from(!is_top_left(dx, dy));
+    }
+    // A triangle of a pixel or less (most of a dense mesh's) often covers no pixel centre
+    // though its box holds one: its box's few centres are tested now, so such a triangle is
+    // never stored, binned or rasterized. With several samples any point may be covered.
+    if !params.multisampled && x1 - x0 <= 2 && y1 - y0 <= 2 {
+        let covers = |x: i64, y: i64| (0..3).all(|k| a[k] * x + b[k] * y + c[k] >= 0);
+        if !(y0..y1).any(|y| (x0..x1).any(|x| covers(x, y))) {
+            return Setup::Empty;
+        }
     }
 
     // Screen-space barycentrics of vertices 1 and 2, relative to vertex 0 (in pixels).

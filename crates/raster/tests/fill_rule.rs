@@ -134,21 +134,34 @@ fn fan_covers_each_inside_pixel_once() {
 fn grid_covers_each_inside_pixel_once() {
     // A 6x5 grid of cells split along alternating diagonals; grid lines at whole and half
     // pixels, with interior vertices jittered by sub-pixel amounts.
-    let (nx, ny) = (6u32, 5u32);
-    let (x0, y0, cell) = (8.0f32, 6.0f32, 13.0f32);
+    check_grid((6, 5), (8.0, 6.0), 13.0, 1.0);
+}
+
+#[test]
+fn grid_of_pixel_sized_cells_covers_each_inside_pixel_once() {
+    // Cells of 1.5 pixels, unjittered: triangles of about a pixel, whose boxes hold a pixel
+    // centre or four (set-up tests those itself), with edges and diagonals exactly through
+    // pixel centres in places.
+    check_grid((56, 46), (6.0, 5.0), 1.5, 0.0);
+}
+
+/// The grid test: `nx` x `ny` cells of side `cell` from `(x0, y0)` (plus half a pixel in y),
+/// interior vertices jittered by `jitter` times a fixed sub-pixel pattern.
+fn check_grid((nx, ny): (u32, u32), (x0, y0): (f32, f32), cell: f32, jitter: f32) {
     let mut verts = Vec::new();
     for j in 0..=ny {
         for i in 0..=nx {
             let border = i == 0 || j == 0 || i == nx || j == ny;
-            let jitter = if border {
+            let offset = if border {
                 Vec2::ZERO
             } else {
-                Vec2::new(
-                    ((i * 7 + j * 3) % 5) as f32 * 0.37 - 0.6,
-                    ((i * 2 + j * 5) % 7) as f32 * 0.29 - 0.8,
-                )
+                jitter
+                    * Vec2::new(
+                        ((i * 7 + j * 3) % 5) as f32 * 0.37 - 0.6,
+                        ((i * 2 + j * 5) % 7) as f32 * 0.29 - 0.8,
+                    )
             };
-            verts.push(Vec2::new(x0 + i as f32 * cell, y0 + j as f32 * cell + 0.5) + jitter);
+            verts.push(Vec2::new(x0 + i as f32 * cell, y0 + j as f32 * cell + 0.5) + offset);
         }
     }
     let id = |i: u32, j: u32| j * (nx + 1) + i;

@@ -11,5 +11,6 @@ mod determinism;
 mod fill_rule;
 mod interpolation;
 mod multisample;
+mod small_triangles;
 mod stencil_depth_color;
 mod zbuffer_seed;

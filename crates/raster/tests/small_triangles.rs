@@ -1,0 +1,96 @@
+//! Triangles of a few pixels take their own path (quad by quad, no 8x8 block): it must make
+//! every pixel and depth exactly as the block path does. A stencil test that passes
+//! everywhere and changes nothing sends the same triangles down the block path.
+
+use crate::common;
+
+use common::Colored;
+use glam::Vec4;
+use raster::{
+    CompareFunc, DepthState, DrawState, Frame, Framebuffer, Rect, StencilOp, StencilState,
+};
+
+/// A deterministic pseudo-random sequence (SplitMix64) in `[0, 1)`.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+const W: u32 = 201;
+const H: u32 = 151;
+
+/// `n` triangles of about 0.2 to 7 pixels across, in perspective (each vertex its own `w`,
+/// so no triangle is affine), overlapping so that the depth test decides.
+fn tiny_triangles(n: usize) -> Colored {
+    let mut rng = Rng(11);
+    let (mut positions, mut colors) = (Vec::new(), Vec::new());
+    for _ in 0..n {
+        let (cx, cy) = (rng.next() * 2.1 - 1.05, rng.next() * 2.1 - 1.05);
+        let size = (0.2 + rng.next() * 7.0) * 2.0 / W as f32;
+        for _ in 0..3 {
+            let w = 0.5 + rng.next();
+            positions.push(Vec4::new(
+                (cx + (rng.next() - 0.5) * size) * w,
+                (cy + (rng.next() - 0.5) * size) * w,
+                rng.next() * w,
+                w,
+            ));
+            colors.push(Vec4::new(rng.next(), rng.next(), rng.next(), 1.0));
+        }
+    }
+    Colored { positions, colors }
+}
+
+fn render(depth: DepthState, through_blocks: bool) -> (Vec<Vec4>, Vec<f32>) {
+    let shader = tiny_triangles(40_000);
+    let tris = common::list(shader.positions.len());
+    let mut fb = Framebuffer::new(W, H).unwrap();
+    let mut frame = Frame::new(&mut fb);
+    frame.clear(Some(Vec4::ZERO), Some(0.5), Some(0));
+    let state = DrawState {
+        depth,
+        stencil: through_blocks.then(|| StencilState::new(CompareFunc::Always, 0, StencilOp::Keep)),
+        // Odd edges, so that a quad of the box's border holds pixels outside it.
+        scissor: Some(Rect::new(3, 5, W - 8, H - 10)),
+        ..DrawState::default()
+    };
+    frame
+        .draw(&state, &shader, shader.positions.len() as u32, &tris)
+        .unwrap();
+    frame.finish();
+    (fb.color_buffer(), fb.depth_buffer())
+}
+
+#[test]
+fn small_triangles_come_out_as_the_block_path_makes_them() {
+    for (func, write) in [
+        (CompareFunc::Less, true),
+        (CompareFunc::GreaterEqual, true),
+        (CompareFunc::LessEqual, false),
+        (CompareFunc::Always, true),
+    ] {
+        let depth = DepthState { func, write };
+        let (color, z) = render(depth, false);
+        let (block_color, block_z) = render(depth, true);
+        let drawn = color.iter().filter(|c| c.w > 0.0).count();
+
+        assert!(drawn > 10_000, "{func:?}: only {drawn} pixels drawn");
+        let differ = color
+            .iter()
+            .zip(&block_color)
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(
+            differ, 0,
+            "{func:?}: {differ} pixels differ from the block path"
+        );
+        let bits = |z: &[f32]| z.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+        assert!(bits(&z) == bits(&block_z), "{func:?}: the depths differ");
+    }
+}
