@@ -424,7 +424,10 @@ impl<'a> Frame<'a> {
         };
 
         // Primitive assembly, clipping and setup, in parallel chunks kept in order.
-        let chunks: Vec<(Vec<Triangle<S::Varyings>>, FrameStats)> = triangles
+        // Each triangle's tile range is taken while the chunk is in the cache: binning reads
+        // those 8 bytes three times, not a line of the triangle each time.
+        type Assembled<V> = (Vec<Triangle<V>>, Vec<TileRange>, FrameStats);
+        let chunks: Vec<Assembled<S::Varyings>> = triangles
             .par_chunks(CHUNK)
             .map(|chunk| {
                 let mut out = Vec::with_capacity(chunk.len());
@@ -432,28 +435,34 @@ impl<'a> Frame<'a> {
                 for idx in chunk {
                     assemble(&vertices, idx, &clip, &params, &mut out, &mut stats);
                 }
-                (out, stats)
+                let ranges = out.iter().map(tile_range).collect();
+                (out, ranges, stats)
             })
             .collect();
         // The chunks are kept as they are (not copied into one list, which for a dense mesh
         // is a few hundred MB written again each draw), each at most CHUNK triangles: a bin
         // entry names a chunk and a place in it. Only clipping can make a chunk longer.
         let mut tris: Vec<Vec<Triangle<S::Varyings>>> = Vec::with_capacity(chunks.len());
+        let mut ranges: Vec<Vec<TileRange>> = Vec::with_capacity(chunks.len());
         let mut stats = FrameStats {
             draws: 1,
             triangles: triangles.len() as u64,
             ..FrameStats::default()
         };
-        for (mut t, s) in chunks {
+        for (mut t, mut r, s) in chunks {
             stats += s;
             stats.rasterized += t.len() as u64;
             while t.len() > CHUNK {
                 let rest = t.split_off(CHUNK);
                 tris.push(t);
                 t = rest;
+                let rest = r.split_off(CHUNK);
+                ranges.push(r);
+                r = rest;
             }
             if !t.is_empty() {
                 tris.push(t);
+                ranges.push(r);
             }
         }
         self.stats += stats;
@@ -468,7 +477,7 @@ impl<'a> Frame<'a> {
         }
 
         let tiles = self.fb.tiles();
-        let entries = bin_entries(&tris);
+        let entries = bin_entries(&ranges);
         if entries > MAX_BIN_ENTRIES {
             return Err(RasterError::TooManyBinEntries {
                 triangles: stats.rasterized,
@@ -491,7 +500,8 @@ impl<'a> Frame<'a> {
         }
         self.pending_entries += entries;
         self.pending_bytes += bytes;
-        let bins = bin(&tris, tiles);
+        let bins = bin(&ranges, tiles);
+        drop(ranges);
         let (depth_func, depth_write) = (state.depth.func, state.depth.write);
         let stencil = state.stencil;
         let stages = Stages {
@@ -816,26 +826,31 @@ fn assemble<V: crate::Varyings>(
     }
 }
 
-/// The tiles a triangle's bounding box touches: first and last column and row.
-fn tile_range<V>(t: &Triangle<V>) -> (u32, u32, u32, u32) {
-    (
+/// The tiles a triangle's bounding box touches: first and last column, first and last row.
+type TileRange = [u16; 4];
+
+// A tile index fits the range's integers.
+const _: () = assert!(crate::framebuffer::MAX_SIDE / TILE <= u16::MAX as u32);
+
+/// A triangle's [`TileRange`].
+fn tile_range<V>(t: &Triangle<V>) -> TileRange {
+    [
         t.x0 / TILE,
-        t.y0 / TILE,
         (t.x1 - 1) / TILE,
+        t.y0 / TILE,
         (t.y1 - 1) / TILE,
-    )
+    ]
+    .map(|v| v as u16)
 }
 
 /// How many triangle-tile pairs [`bin`] will store, counted wide so that no sum wraps.
-fn bin_entries<V: Sync>(tris: &[Vec<Triangle<V>>]) -> u64 {
-    tris.par_iter()
+fn bin_entries(ranges: &[Vec<TileRange>]) -> u64 {
+    ranges
+        .par_iter()
         .map(|chunk| {
             chunk
                 .iter()
-                .map(|t| {
-                    let (tx0, ty0, tx1, ty1) = tile_range(t);
-                    u64::from(tx1 - tx0 + 1) * u64::from(ty1 - ty0 + 1)
-                })
+                .map(|&[tx0, tx1, ty0, ty1]| u64::from(tx1 - tx0 + 1) * u64::from(ty1 - ty0 + 1))
                 .sum::<u64>()
         })
         .sum()
@@ -844,16 +859,16 @@ fn bin_entries<V: Sync>(tris: &[Vec<Triangle<V>>]) -> u64 {
 /// Sorts triangles into the tiles their bounding boxes touch, keeping submission order: each
 /// group of [`GROUP_CHUNKS`] chunks on its own worker. The draw has checked [`bin_entries`]
 /// against [`MAX_BIN_ENTRIES`], so every count fits a `u32`.
-fn bin<V: Sync>(tris: &[Vec<Triangle<V>>], (tiles_x, tiles_y): (u32, u32)) -> Bins {
+fn bin(ranges: &[Vec<TileRange>], (tiles_x, tiles_y): (u32, u32)) -> Bins {
     let n = tiles_x as usize * tiles_y as usize;
-    let groups = tris
+    let wide = |r: &TileRange| r.map(u32::from);
+    let groups = ranges
         .par_chunks(GROUP_CHUNKS)
         .enumerate()
         .map(|(g, group)| {
-            let range = tile_range::<V>;
             let mut offsets = vec![0u32; n + 1];
-            for t in group.iter().flatten() {
-                let (tx0, ty0, tx1, ty1) = range(t);
+            for r in group.iter().flatten() {
+                let [tx0, tx1, ty0, ty1] = wide(r);
                 for ty in ty0..=ty1 {
                     for tx in tx0..=tx1 {
                         offsets[(ty * tiles_x + tx) as usize + 1] += 1;
@@ -870,10 +885,10 @@ fn bin<V: Sync>(tris: &[Vec<Triangle<V>>], (tiles_x, tiles_y): (u32, u32)) -> Bi
                 chunk
                     .iter()
                     .enumerate()
-                    .map(move |(k, t)| ((c * CHUNK + k) as u32, t))
+                    .map(move |(k, r)| ((c * CHUNK + k) as u32, r))
             });
-            for (i, t) in numbered {
-                let (tx0, ty0, tx1, ty1) = range(t);
+            for (i, r) in numbered {
+                let [tx0, tx1, ty0, ty1] = wide(r);
                 for ty in ty0..=ty1 {
                     for tx in tx0..=tx1 {
                         let tile = (ty * tiles_x + tx) as usize;
