@@ -80,12 +80,19 @@ impl ClipSet {
         if !p.is_finite() {
             return self.active | 1 << 31;
         }
-        let mut code = 0;
-        let mut bits = self.active;
+        // The built-in planes in two sets of lanes, branch-free: each one's dot product has
+        // one or two terms that are not zero, so these are the sums `distance` makes.
+        let g = GUARD * p.w;
+        let first = Vec4::new(p.z, p.w - p.z, p.x + g, g - p.x);
+        let rest = Vec4::new(p.y + g, g - p.y, p.w - MIN_W, 0.0);
+        // Outside where not `>= 0`: a NaN distance counts as outside.
+        let outside = (!first.cmpge(Vec4::ZERO)).bitmask()
+            | ((!rest.cmpge(Vec4::ZERO)).bitmask() & 0b111) << 4;
+        let mut code = outside & self.active;
+        let mut bits = self.active >> BUILTIN << BUILTIN;
         while bits != 0 {
             let i = bits.trailing_zeros() as usize;
             bits &= bits - 1;
-            // A NaN distance counts as outside.
             let d = self.distance(i, p);
             if d.is_nan() || d < 0.0 {
                 code |= 1 << i;
@@ -94,8 +101,21 @@ impl ClipSet {
         code
     }
 
-    /// Clips a triangle against the planes in `planes` (a mask) and calls `emit` for each
-    /// triangle of the fanned result, in order, with the original orientation.
+    /// [`ClipSet::outcode`] by its definition, every active plane's distance in turn.
+    #[cfg(test)]
+    fn outcode_by_distance(&self, p: Vec4) -> u32 {
+        if !p.is_finite() {
+            return self.active | 1 << 31;
+        }
+        (0..MAX_PLANES)
+            .filter(|&i| self.active >> i & 1 != 0)
+            .filter(|&i| {
+                let d = self.distance(i, p);
+                d.is_nan() || d < 0.0
+            })
+            .fold(0, |code, i| code | 1 << i)
+    }
+
     pub(crate) fn clip_triangle<V: Varyings>(
         &self,
         tri: [ClipVertex<V>; 3],
@@ -160,5 +180,47 @@ impl ClipSet {
         for i in 1..n - 1 {
             emit([back(&a[0]), back(&a[i]), back(&a[i + 1])]);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn outcodes_match_every_planes_distance() {
+        // SplitMix64 in [-1, 1), spread over many magnitudes, with the values where a
+        // distance is exactly zero mixed in.
+        let mut state = 5u64;
+        let mut next = || {
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            let unit = (z >> 40) as f32 / (1u64 << 23) as f32 - 1.0;
+            unit * 10f32.powi((z & 0xF) as i32 - 6)
+        };
+        let user = [ClipPlane(Vec4::new(0.3, -0.5, 0.1, 0.2))];
+        for set in [ClipSet::new(true, &[]), ClipSet::new(false, &user)] {
+            let mut outside = 0;
+            for i in 0..200_000 {
+                let mut p = Vec4::new(next(), next(), next(), next());
+                match i % 5 {
+                    0 => p.z = 0.0,
+                    1 => p.z = p.w,
+                    2 => p.x = -GUARD * p.w,
+                    3 => p.w = MIN_W,
+                    _ => {}
+                }
+                let code = set.outcode(p);
+                assert_eq!(code, set.outcode_by_distance(p), "{p}");
+                outside += usize::from(code != 0);
+            }
+            assert!(outside > 50_000, "only {outside} points outside a plane");
+        }
+        let nan = Vec4::new(f32::NAN, 0.0, 0.0, 1.0);
+        let set = ClipSet::new(true, &[]);
+        assert_eq!(set.outcode(nan), set.outcode_by_distance(nan));
     }
 }
