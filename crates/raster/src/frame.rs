@@ -648,11 +648,20 @@ impl LocalTile {
         }
     }
 
-    /// Whether pixel `i` of the tile (row-major) is held in plane 0 alone.
-    fn is_uniform(&self, i: usize) -> bool {
-        let (x, y) = (i % TILE as usize, i / TILE as usize);
-        let block = (y / 8) * (TILE as usize / 8) + x / 8;
-        self.uniform[block] >> ((y % 8) * 8 + x % 8) & 1 != 0
+    /// Calls `f` with the index in the tile (row-major) of each pixel that is (`uniform`) or
+    /// is not held in plane 0 alone, block by block: a block wholly one or the other costs
+    /// one test.
+    fn each_pixel(&self, uniform: bool, mut f: impl FnMut(usize)) {
+        let blocks_x = TILE as usize / 8;
+        for (block, &mask) in self.uniform.iter().enumerate() {
+            let mut bits = if uniform { mask } else { !mask };
+            let corner = (block / blocks_x) * 8 * TILE as usize + (block % blocks_x) * 8;
+            while bits != 0 {
+                let p = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                f(corner + (p / 8) * TILE as usize + p % 8);
+            }
+        }
     }
 
     /// Runs `commands` on `tile` through this copy; `resolve`: writes back only plane 0, each
@@ -724,11 +733,11 @@ impl LocalTile {
         }
         let n = self.color.len() / TILE_PIXELS;
         if resolve {
-            for i in 0..TILE_PIXELS {
-                if !self.is_uniform(i) {
-                    self.color[i] = crate::framebuffer::resolve_samples(&self.color, i, n);
-                }
-            }
+            let mut resolved = std::mem::take(&mut self.color);
+            self.each_pixel(false, |i| {
+                resolved[i] = crate::framebuffer::resolve_samples(&resolved, i, n);
+            });
+            self.color = resolved;
             let p = ..TILE_PIXELS;
             stream_copy(&mut tile.color[p], &self.color[p]);
             tile.depth[p].copy_from_slice(&self.depth[p]);
@@ -748,14 +757,14 @@ impl LocalTile {
         }
         // The framebuffer holds every plane: a uniform pixel's colour goes to all of them.
         if n > 1 {
-            for i in 0..TILE_PIXELS {
-                if self.is_uniform(i) {
-                    let c = self.color[i];
-                    for s in 1..n {
-                        self.color[s * TILE_PIXELS + i] = c;
-                    }
+            let mut color = std::mem::take(&mut self.color);
+            self.each_pixel(true, |i| {
+                let c = color[i];
+                for s in 1..n {
+                    color[s * TILE_PIXELS + i] = c;
                 }
-            }
+            });
+            self.color = color;
         }
         stream_copy(tile.color, &self.color);
     }

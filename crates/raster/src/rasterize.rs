@@ -890,10 +890,7 @@ fn raster_block_msaa<S: Shader>(
             for qx in 0..4u32 {
                 let p0 = (2 * qy * 8 + 2 * qx) as usize;
                 let lanes = [p0, p0 + 1, p0 + 8, p0 + 9];
-                let qmask = lanes
-                    .iter()
-                    .enumerate()
-                    .fold(0u8, |m, (i, &p)| m | (((live >> p) & 1) as u8) << i);
+                let qmask = ((live >> p0) & 3 | ((live >> (p0 + 8)) & 3) << 2) as u8;
                 if qmask == 0 {
                     continue;
                 }
