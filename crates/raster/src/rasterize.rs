@@ -1027,12 +1027,7 @@ fn shade_quad<S: Shader>(
         let inv = Vec4::ONE / (q0 + q1 + q2);
         (q1 * inv, q2 * inv)
     };
-    let (w1, w2) = (b1, b2);
-    let (b1, b2) = (b1.to_array(), b2.to_array());
-    let at = |i: usize| tri.v0.combine(tri.d1, b1[i], tri.d2, b2[i]);
-    let varyings: [S::Varyings; 4] = [at(0), at(1), at(2), at(3)];
     let quad = Quad {
-        varyings,
         mask,
         x: qx,
         y: qy,
@@ -1042,8 +1037,8 @@ fn shade_quad<S: Shader>(
             base: tri.v0,
             d1: tri.d1,
             d2: tri.d2,
-            w1,
-            w2,
+            w1: b1,
+            w2: b2,
         },
     };
     let mut out = [Vec4::ZERO; 4];

@@ -154,8 +154,6 @@ pub struct Fragment<V> {
 /// triangle (helpers) still carry extrapolated varyings, for the derivatives.
 #[derive(Clone, Copy, Debug)]
 pub struct Quad<V> {
-    /// Varyings at each pixel centre.
-    pub varyings: [V; 4],
     /// Bit `i` set: pixel `i` must be shaded.
     pub mask: u8,
     /// Column of the top-left pixel (even).
@@ -166,14 +164,15 @@ pub struct Quad<V> {
     pub depth: [f32; 4],
     /// Whether the triangle is front-facing.
     pub front_facing: bool,
-    /// How `varyings` were interpolated, for shaders that work in SIMD lanes.
+    /// The varyings' interpolation: [`Quad::varyings`] evaluates it per pixel, a shader that
+    /// works in SIMD lanes a component at a time.
     pub weights: QuadWeights<V>,
 }
 
 /// The interpolation behind a [`Quad`]'s varyings: pixel `i` has
-/// `base.combine(d1, w1[i], d2, w2[i])`, exactly (the same operations in the same order), so
-/// a shader may evaluate it a component at a time, the four pixels in the lanes of one
-/// register, instead of reading `varyings` and regrouping them.
+/// `base.combine(d1, w1[i], d2, w2[i])` ([`Quad::varyings`]), so a shader may evaluate it a
+/// component at a time, the four pixels in the lanes of one register, with the same
+/// operations in the same order: the same values.
 #[derive(Clone, Copy, Debug)]
 pub struct QuadWeights<V> {
     /// The varyings at the triangle's first vertex.
@@ -189,11 +188,21 @@ pub struct QuadWeights<V> {
 }
 
 impl<V: Varyings> Quad<V> {
-    /// The fragment of pixel `i`, with fine derivatives: the horizontal difference within
-    /// its row of the quad and the vertical difference within its column.
+    /// The varyings at each pixel centre (helpers included). Computed on each call, from
+    /// [`Quad::weights`]: a shader that reads only the weights pays nothing for them.
     #[inline(always)]
-    pub fn fragment(&self, i: usize) -> Fragment<V> {
-        let v = &self.varyings;
+    pub fn varyings(&self) -> [V; 4] {
+        let w = &self.weights;
+        let (w1, w2) = (w.w1.to_array(), w.w2.to_array());
+        std::array::from_fn(|i| w.base.combine(w.d1, w1[i], w.d2, w2[i]))
+    }
+
+    /// The fragment of pixel `i` from the quad's `varyings` ([`Quad::varyings`]), with fine
+    /// derivatives: the horizontal difference within its row of the quad and the vertical
+    /// difference within its column.
+    #[inline(always)]
+    pub fn fragment(&self, varyings: &[V; 4], i: usize) -> Fragment<V> {
+        let v = varyings;
         let row = i & 2;
         let col = i & 1;
         Fragment {
@@ -264,9 +273,10 @@ pub trait Shader: Sync {
     #[inline(always)]
     fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
         let mut kept = 0;
+        let varyings = quad.varyings();
         for (i, slot) in out.iter_mut().enumerate() {
             if quad.mask & (1 << i) != 0
-                && let Some(color) = self.fragment(&quad.fragment(i))
+                && let Some(color) = self.fragment(&quad.fragment(&varyings, i))
             {
                 *slot = color;
                 kept |= 1 << i;

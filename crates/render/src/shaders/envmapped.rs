@@ -427,7 +427,7 @@ impl Shader for PerVertex<'_> {
 
     #[inline]
     fn fragment_quad(&self, quad: &Quad<Self::Varyings>, out: &mut [Vec4; 4]) -> u8 {
-        let v = &quad.varyings;
+        let v = &quad.varyings();
         let l = Lookup4::from_lookups(std::array::from_fn(|i| self.lookup_at(&v[i])));
         let p = Vec3x4::from_array(v.map(|v| v.2.0));
         self.0.shade_quad(&l, &p, quad.mask, out)

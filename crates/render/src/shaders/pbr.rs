@@ -472,7 +472,7 @@ impl Shader for PbrShader<'_> {
         let p = Vec3x4::interpolate(w.base.0, w.d1.0, w.w1, w.d2.0, w.w2);
         let n = Vec3x4::interpolate(w.base.1, w.d1.1, w.w1, w.d2.1, w.w2).normalize_or(Vec3::ZERO);
         let textured = self.material.textures.any().then(|| {
-            let v = &quad.varyings;
+            let v = quad.varyings();
             Textured::of(v.map(|v| v.2), v.map(|v| v.3))
         });
         let c = self.shade4(&p, &n, textured.as_ref());

@@ -97,7 +97,7 @@ impl Shader for SkyShader<'_> {
     #[inline]
     fn fragment_quad(&self, quad: &Quad<Vec3>, out: &mut [Vec4; 4]) -> u8 {
         // All four at once (helpers too: cheaper than skipping them in SIMD lanes).
-        let d = Vec3x4::from_array(quad.varyings);
+        let d = Vec3x4::from_array(quad.varyings());
         let c = if self.env.levels() > 1 {
             self.env
                 .sample4_grad(&d, &d.quad_ddx(), &d.quad_ddy(), self.sampler)
