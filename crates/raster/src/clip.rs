@@ -116,6 +116,8 @@ impl ClipSet {
             .fold(0, |code, i| code | 1 << i)
     }
 
+    /// Clips a triangle against the planes in `planes` (a mask) and calls `emit` for each
+    /// triangle of the fanned result, in order, with the original orientation.
     pub(crate) fn clip_triangle<V: Varyings>(
         &self,
         tri: [ClipVertex<V>; 3],

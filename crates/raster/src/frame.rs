@@ -32,7 +32,8 @@ pub struct FrameStats {
     pub clipped: u64,
     /// Triangles removed by face culling.
     pub culled: u64,
-    /// Triangles (after clipping) with no area or no pixel inside the scissor.
+    /// Triangles (after clipping) with no area or no pixel inside the scissor, or (one
+    /// sample, a box of at most 2x2 pixels) no pixel centre inside the triangle.
     pub empty: u64,
     /// Triangles (after clipping) sent to the rasterizer.
     pub rasterized: u64,
@@ -423,46 +424,60 @@ impl<'a> Frame<'a> {
             multisampled: self.fb.samples() != samples::SampleCount::X1,
         };
 
-        // Primitive assembly, clipping and setup, in parallel chunks kept in order.
-        // Each triangle's tile range is taken while the chunk is in the cache: binning reads
-        // those 8 bytes three times, not a line of the triangle each time.
-        type Assembled<V> = (Vec<Triangle<V>>, Vec<TileRange>, FrameStats);
-        let chunks: Vec<Assembled<S::Varyings>> = triangles
+        // Primitive assembly, clipping and setup, in parallel chunks kept in order. Each
+        // triangle's tile range is taken while its chunk is in the cache, into one list with
+        // a place for each submitted triangle: binning and its count read those 8 bytes three
+        // times, not a cache line of each triangle. (A list per chunk would be thousands of
+        // small blocks among the triangles', which the allocator could not reuse for them.)
+        let mut flat: Vec<TileRange> = vec![[0; 4]; triangles.len()];
+        let chunks: Vec<(Vec<Triangle<S::Varyings>>, FrameStats)> = triangles
             .par_chunks(CHUNK)
-            .map(|chunk| {
+            .zip(flat.par_chunks_mut(CHUNK))
+            .map(|(chunk, ranges)| {
                 let mut out = Vec::with_capacity(chunk.len());
                 let mut stats = FrameStats::default();
                 for idx in chunk {
                     assemble(&vertices, idx, &clip, &params, &mut out, &mut stats);
                 }
-                let ranges = out.iter().map(tile_range).collect();
-                (out, ranges, stats)
+                // Only clipping makes more triangles than came in: then the ranges are
+                // taken below.
+                if out.len() <= ranges.len() {
+                    for (r, t) in ranges.iter_mut().zip(&out) {
+                        *r = tile_range(t);
+                    }
+                }
+                (out, stats)
             })
             .collect();
         // The chunks are kept as they are (not copied into one list, which for a dense mesh
         // is a few hundred MB written again each draw), each at most CHUNK triangles: a bin
         // entry names a chunk and a place in it. Only clipping can make a chunk longer.
         let mut tris: Vec<Vec<Triangle<S::Varyings>>> = Vec::with_capacity(chunks.len());
-        let mut ranges: Vec<Vec<TileRange>> = Vec::with_capacity(chunks.len());
+        // Where each kept chunk's ranges are: its input chunk's place in `flat`, or (a chunk
+        // that clipping made longer) the list of `grown` at that index.
+        let mut places: Vec<(bool, usize)> = Vec::with_capacity(chunks.len());
+        let mut grown: Vec<Vec<TileRange>> = Vec::new();
         let mut stats = FrameStats {
             draws: 1,
             triangles: triangles.len() as u64,
             ..FrameStats::default()
         };
-        for (mut t, mut r, s) in chunks {
+        for (i, (mut t, s)) in chunks.into_iter().enumerate() {
             stats += s;
             stats.rasterized += t.len() as u64;
-            while t.len() > CHUNK {
-                let rest = t.split_off(CHUNK);
+            if t.len() <= CHUNK.min(triangles.len() - i * CHUNK) {
+                if !t.is_empty() {
+                    places.push((true, i * CHUNK));
+                    tris.push(t);
+                }
+                continue;
+            }
+            while !t.is_empty() {
+                let rest = t.split_off(t.len().min(CHUNK));
+                places.push((false, grown.len()));
+                grown.push(t.iter().map(tile_range).collect());
                 tris.push(t);
                 t = rest;
-                let rest = r.split_off(CHUNK);
-                ranges.push(r);
-                r = rest;
-            }
-            if !t.is_empty() {
-                tris.push(t);
-                ranges.push(r);
             }
         }
         self.stats += stats;
@@ -477,6 +492,17 @@ impl<'a> Frame<'a> {
         }
 
         let tiles = self.fb.tiles();
+        let ranges: Vec<&[TileRange]> = places
+            .iter()
+            .zip(&tris)
+            .map(|(&(in_flat, at), t)| {
+                if in_flat {
+                    &flat[at..at + t.len()]
+                } else {
+                    &grown[at][..]
+                }
+            })
+            .collect();
         let entries = bin_entries(&ranges);
         if entries > MAX_BIN_ENTRIES {
             return Err(RasterError::TooManyBinEntries {
@@ -502,6 +528,7 @@ impl<'a> Frame<'a> {
         self.pending_bytes += bytes;
         let bins = bin(&ranges, tiles);
         drop(ranges);
+        drop((flat, grown));
         let (depth_func, depth_write) = (state.depth.func, state.depth.write);
         let stencil = state.stencil;
         let stages = Stages {
@@ -853,13 +880,16 @@ fn tile_range<V>(t: &Triangle<V>) -> TileRange {
 }
 
 /// How many triangle-tile pairs [`bin`] will store, counted wide so that no sum wraps.
-fn bin_entries(ranges: &[Vec<TileRange>]) -> u64 {
+fn bin_entries(ranges: &[&[TileRange]]) -> u64 {
     ranges
         .par_iter()
         .map(|chunk| {
             chunk
                 .iter()
-                .map(|&[tx0, tx1, ty0, ty1]| u64::from(tx1 - tx0 + 1) * u64::from(ty1 - ty0 + 1))
+                .map(|r| {
+                    let [tx0, tx1, ty0, ty1] = r.map(u64::from);
+                    (tx1 - tx0 + 1) * (ty1 - ty0 + 1)
+                })
                 .sum::<u64>()
         })
         .sum()
@@ -868,7 +898,7 @@ fn bin_entries(ranges: &[Vec<TileRange>]) -> u64 {
 /// Sorts triangles into the tiles their bounding boxes touch, keeping submission order: each
 /// group of [`GROUP_CHUNKS`] chunks on its own worker. The draw has checked [`bin_entries`]
 /// against [`MAX_BIN_ENTRIES`], so every count fits a `u32`.
-fn bin(ranges: &[Vec<TileRange>], (tiles_x, tiles_y): (u32, u32)) -> Bins {
+fn bin(ranges: &[&[TileRange]], (tiles_x, tiles_y): (u32, u32)) -> Bins {
     let n = tiles_x as usize * tiles_y as usize;
     let wide = |r: &TileRange| r.map(u32::from);
     let groups = ranges
@@ -876,7 +906,7 @@ fn bin(ranges: &[Vec<TileRange>], (tiles_x, tiles_y): (u32, u32)) -> Bins {
         .enumerate()
         .map(|(g, group)| {
             let mut offsets = vec![0u32; n + 1];
-            for r in group.iter().flatten() {
+            for r in group.iter().flat_map(|c| c.iter()) {
                 let [tx0, tx1, ty0, ty1] = wide(r);
                 for ty in ty0..=ty1 {
                     for tx in tx0..=tx1 {

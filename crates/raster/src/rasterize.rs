@@ -424,8 +424,8 @@ pub(crate) fn raster_triangle<S: Shader>(
     }
 }
 
-/// The widest and tallest a triangle's box (in a tile) may be for [`raster_small`]: at most
-/// 3x3 quads.
+/// The widest and tallest a triangle's box (in a tile) may be for [`raster_small`]: 6x6
+/// pixels, up to 4x4 quads where the box starts on an odd column or row.
 const SMALL: u32 = 6;
 
 /// [`raster_block`] for a triangle of a few pixels (a dense mesh's), quad by quad over its

@@ -151,7 +151,8 @@ pub struct Fragment<V> {
 /// A 2x2 block of fragments, shaded together as GPUs do, so derivatives exist.
 ///
 /// Pixels are in the order top-left, top-right, bottom-left, bottom-right. Pixels outside the
-/// triangle (helpers) still carry extrapolated varyings, for the derivatives.
+/// triangle (helpers) are shaded too: [`Quad::varyings`] extrapolates theirs, for the
+/// derivatives.
 #[derive(Clone, Copy, Debug)]
 pub struct Quad<V> {
     /// Bit `i` set: pixel `i` must be shaded.

@@ -7,7 +7,8 @@ use crate::common;
 use common::Colored;
 use glam::Vec4;
 use raster::{
-    CompareFunc, DepthState, DrawState, Frame, Framebuffer, Rect, StencilOp, StencilState,
+    ColorMask, CompareFunc, DepthState, DrawState, Frame, Framebuffer, Rect, StencilOp,
+    StencilState,
 };
 
 /// A deterministic pseudo-random sequence (SplitMix64) in `[0, 1)`.
@@ -47,21 +48,37 @@ fn tiny_triangles(n: usize) -> Colored {
     Colored { positions, colors }
 }
 
-fn render(depth: DepthState, through_blocks: bool) -> (Vec<Vec4>, Vec<f32>) {
+fn render(depth: DepthState, color_mask: ColorMask, through_blocks: bool) -> (Vec<Vec4>, Vec<f32>) {
     let shader = tiny_triangles(40_000);
+    // The same triangles again in other colours, drawn second: every depth then ties with the
+    // stored one where the first draw wrote, which tells the functions with and without
+    // equality apart.
+    let again = Colored {
+        colors: shader
+            .colors
+            .iter()
+            .map(|c| (1.0 - c.truncate()).extend(1.0))
+            .collect(),
+        positions: shader.positions.clone(),
+    };
     let tris = common::list(shader.positions.len());
     let mut fb = Framebuffer::new(W, H).unwrap();
     let mut frame = Frame::new(&mut fb);
     frame.clear(Some(Vec4::ZERO), Some(0.5), Some(0));
     let state = DrawState {
         depth,
+        color_mask,
         stencil: through_blocks.then(|| StencilState::new(CompareFunc::Always, 0, StencilOp::Keep)),
-        // Odd edges, so that a quad of the box's border holds pixels outside it.
-        scissor: Some(Rect::new(3, 5, W - 8, H - 10)),
+        // Odd edges on every side (3..195, 5..145), so that a quad of a box's border holds
+        // pixels outside it.
+        scissor: Some(Rect::new(3, 5, W - 9, H - 11)),
         ..DrawState::default()
     };
     frame
         .draw(&state, &shader, shader.positions.len() as u32, &tris)
+        .unwrap();
+    frame
+        .draw(&state, &again, again.positions.len() as u32, &tris)
         .unwrap();
     frame.finish();
     (fb.color_buffer(), fb.depth_buffer())
@@ -69,28 +86,48 @@ fn render(depth: DepthState, through_blocks: bool) -> (Vec<Vec4>, Vec<f32>) {
 
 #[test]
 fn small_triangles_come_out_as_the_block_path_makes_them() {
-    for (func, write) in [
-        (CompareFunc::Less, true),
-        (CompareFunc::GreaterEqual, true),
-        (CompareFunc::LessEqual, false),
-        (CompareFunc::Always, true),
+    use CompareFunc::*;
+    let bits = |z: &[f32]| z.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+    for func in [
+        Never,
+        Less,
+        Equal,
+        LessEqual,
+        Greater,
+        NotEqual,
+        GreaterEqual,
+        Always,
     ] {
-        let depth = DepthState { func, write };
-        let (color, z) = render(depth, false);
-        let (block_color, block_z) = render(depth, true);
-        let drawn = color.iter().filter(|c| c.w > 0.0).count();
-
-        assert!(drawn > 10_000, "{func:?}: only {drawn} pixels drawn");
-        let differ = color
-            .iter()
-            .zip(&block_color)
-            .filter(|(a, b)| a != b)
-            .count();
-        assert_eq!(
-            differ, 0,
-            "{func:?}: {differ} pixels differ from the block path"
-        );
-        let bits = |z: &[f32]| z.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
-        assert!(bits(&z) == bits(&block_z), "{func:?}: the depths differ");
+        for write in [true, false] {
+            let depth = DepthState { func, write };
+            // Colour written, and a depth-only pass (as shadow maps draw).
+            for mask in [ColorMask::ALL, ColorMask::NONE] {
+                let (color, z) = render(depth, mask, false);
+                let (block_color, block_z) = render(depth, mask, true);
+                let case = format!("{func:?}, depth write {write}, colour {}", mask.any());
+                let differ = color
+                    .iter()
+                    .zip(&block_color)
+                    .filter(|(a, b)| a != b)
+                    .count();
+                assert_eq!(
+                    differ, 0,
+                    "{case}: {differ} pixels differ from the block path"
+                );
+                assert!(bits(&z) == bits(&block_z), "{case}: the depths differ");
+                // Where the test lets most fragments through, they are drawn.
+                let drawn = if mask.any() {
+                    color.iter().filter(|c| c.w > 0.0).count()
+                } else {
+                    z.iter().filter(|&&d| d != 0.5).count()
+                };
+                let expected = match func {
+                    Never | Equal => 0,
+                    _ if !mask.any() && !write => 0,
+                    _ => 10_000,
+                };
+                assert!(drawn >= expected, "{case}: only {drawn} pixels drawn");
+            }
+        }
     }
 }
