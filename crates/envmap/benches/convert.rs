@@ -9,7 +9,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use envmap::lanes::Vec3x4;
 use envmap::procedural::BenchChecker;
-use envmap::{CubeMap, Environment, Equirect, Filter, Sampler, metrics::fibonacci_direction};
+use envmap::{
+    CubeMap, Environment, Equirect, Filter, Sampler, Texels, metrics::fibonacci_direction,
+};
 use glam::Vec3;
 use std::hint::black_box;
 use std::time::Duration;
@@ -31,6 +33,18 @@ fn conversion(c: &mut Criterion) {
     });
     g.bench_function("c2e_bilinear", |b| {
         b.iter(|| Equirect::from_cube(black_box(&cube), 4096, 2048).expect("panorama"))
+    });
+    // Both maps in half floats (`Texels::F16`): half the bytes read and written.
+    let mut eq16 = eq.clone();
+    eq16.set_texels(Texels::F16);
+    let cube16 = CubeMap::from_equirect_in(&eq16, 1024, Texels::F16).expect("cube");
+    g.bench_function("e2c_bilinear_f16", |b| {
+        b.iter(|| CubeMap::from_equirect_in(black_box(&eq16), 1024, Texels::F16).expect("cube"))
+    });
+    g.bench_function("c2e_bilinear_f16", |b| {
+        b.iter(|| {
+            Equirect::from_cube_in(black_box(&cube16), 4096, 2048, Texels::F16).expect("panorama")
+        })
     });
     g.finish();
 }

@@ -19,6 +19,7 @@ use crate::paraboloid::DualParaboloid;
 use crate::projection::Projection;
 use crate::resample::{ConvertOptions, Sampling};
 use crate::sphere::SphereMap;
+use crate::texels::Texels;
 
 /// An environment map in any of the projections.
 #[derive(Clone, Debug)]
@@ -292,10 +293,12 @@ pub fn convert_image(
     if opts.sampling == Sampling::Bilinear && size > 0 {
         match (src, to) {
             (EnvMapImage::Equirect(eq), Projection::Cube) => {
-                return cube_from_equirect(eq, size, opts.progress).map(EnvMapImage::Cube);
+                return cube_from_equirect(eq, size, Texels::F32, opts.progress)
+                    .map(EnvMapImage::Cube);
             }
             (EnvMapImage::Cube(cube), Projection::Equirect) => {
-                return equirect_from_cube(cube, size, size.div_ceil(2), opts.progress)
+                let (w, h) = (size, size.div_ceil(2));
+                return equirect_from_cube(cube, w, h, Texels::F32, opts.progress)
                     .map(EnvMapImage::Equirect);
             }
             _ => {}

@@ -329,13 +329,14 @@ impl CubeMap {
         Self::with_planes(size, BorderedImage::new)
     }
 
-    /// A cube map of `size` whose level 0, borders included, the caller overwrites
-    /// entirely: its texels are left unspecified (see [`BorderedImage::for_overwrite`]).
-    pub(crate) fn for_overwrite(size: u32) -> Result<Self> {
-        Self::with_planes(size, BorderedImage::for_overwrite)
+    /// A cube map of `size` holding its texels in `texels`, whose level 0, borders
+    /// included, the caller overwrites entirely: its texels are left unspecified (see
+    /// [`BorderedImage::for_overwrite`]).
+    pub(crate) fn for_overwrite(size: u32, texels: Texels) -> Result<Self> {
+        Self::with_planes(size, |w, h| BorderedImage::for_overwrite(w, h, texels))
     }
 
-    fn with_planes(size: u32, make: fn(usize, usize) -> BorderedImage) -> Result<Self> {
+    fn with_planes(size: u32, make: impl Fn(usize, usize) -> BorderedImage + Sync) -> Result<Self> {
         if size == 0 {
             return Err(EnvMapError::InvalidArgument(
                 "cube map faces must be at least 1x1".into(),

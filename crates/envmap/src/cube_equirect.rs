@@ -25,6 +25,7 @@ use crate::equirect::Equirect;
 use crate::error::Result;
 use crate::math::{atan_unit, atan2};
 use crate::progress::{NoProgress, Progress};
+use crate::texels::Texels;
 use crate::texture::BorderedImage;
 
 impl CubeMap {
@@ -32,10 +33,18 @@ impl CubeMap {
     /// specialized path (trigonometry per row and column, tiled for memory locality; several
     /// times faster than [`CubeMap::from_env`], same values).
     pub fn from_equirect(eq: &Equirect, size: u32) -> Result<Self> {
-        cube_from_equirect(eq, size, &NoProgress)
+        cube_from_equirect(eq, size, Texels::F32, &NoProgress)
     }
 
-    /// Overwrites this map (keeping its size, dropping its mips) with a resampling of a
+    /// [`CubeMap::from_equirect`] into a map holding its texels in `texels`: in half floats
+    /// each output texel is rounded as it is written (the same values as converting in f32
+    /// and then calling [`CubeMap::set_texels`]), so the conversion writes half the bytes
+    /// and never holds the cube in f32.
+    pub fn from_equirect_in(eq: &Equirect, size: u32, texels: Texels) -> Result<Self> {
+        cube_from_equirect(eq, size, texels, &NoProgress)
+    }
+
+    /// Overwrites this map (keeping its size and texel format, dropping its mips) with a resampling of a
     /// panorama, as [`CubeMap::from_equirect`] but into memory already allocated: a renderer
     /// updating a map every frame saves the allocation and its page faults.
     pub fn resample_equirect(&mut self, eq: &Equirect) {
@@ -48,23 +57,31 @@ impl Equirect {
     /// by the specialized path (several times faster than [`Equirect::from_env`], same
     /// values).
     pub fn from_cube(cube: &CubeMap, width: u32, height: u32) -> Result<Self> {
-        equirect_from_cube(cube, width, height, &NoProgress)
+        equirect_from_cube(cube, width, height, Texels::F32, &NoProgress)
     }
 
-    /// Overwrites this panorama (keeping its size, dropping its mips) with a resampling of a
+    /// [`Equirect::from_cube`] into a panorama holding its texels in `texels` (see
+    /// [`CubeMap::from_equirect_in`]).
+    pub fn from_cube_in(cube: &CubeMap, width: u32, height: u32, texels: Texels) -> Result<Self> {
+        equirect_from_cube(cube, width, height, texels, &NoProgress)
+    }
+
+    /// Overwrites this panorama (keeping its size and texel format, dropping its mips) with a resampling of a
     /// cube map, as [`Equirect::from_cube`] but into memory already allocated.
     pub fn resample_cube(&mut self, cube: &CubeMap) {
         fill_equirect_from_cube(self, cube, &NoProgress);
     }
 }
 
-/// A cube map of `size` from a panorama: one bilinear lookup per texel centre.
+/// A cube map of `size` from a panorama, held in `texels`: one bilinear lookup per texel
+/// centre.
 pub(crate) fn cube_from_equirect(
     eq: &Equirect,
     size: u32,
+    texels: Texels,
     progress: &dyn Progress,
 ) -> Result<CubeMap> {
-    let mut cube = CubeMap::for_overwrite(size)?;
+    let mut cube = CubeMap::for_overwrite(size, texels)?;
     fill_cube_from_equirect(&mut cube, eq, progress);
     Ok(cube)
 }
@@ -155,14 +172,16 @@ fn fill_cube_from_equirect(cube: &mut CubeMap, eq: &Equirect, progress: &dyn Pro
     cube.finish_level0();
 }
 
-/// A `width` x `height` panorama from a cube map: one bilinear lookup per texel centre.
+/// A `width` x `height` panorama from a cube map, held in `texels`: one bilinear lookup per
+/// texel centre.
 pub(crate) fn equirect_from_cube(
     cube: &CubeMap,
     width: u32,
     height: u32,
+    texels: Texels,
     progress: &dyn Progress,
 ) -> Result<Equirect> {
-    let mut eq = Equirect::for_overwrite(width, height)?;
+    let mut eq = Equirect::for_overwrite(width, height, texels)?;
     fill_equirect_from_cube(&mut eq, cube, progress);
     Ok(eq)
 }
@@ -250,8 +269,9 @@ fn fill_equirect_from_cube(eq: &mut Equirect, cube: &CubeMap, progress: &dyn Pro
 
 #[cfg(test)]
 mod tests {
+    use crate::metrics::fibonacci_direction;
     use crate::procedural::BenchChecker;
-    use crate::{ConvertOptions, CubeMap, Environment, Equirect, Face};
+    use crate::{ConvertOptions, CubeMap, Environment, Equirect, Face, Texels};
 
     #[test]
     fn specialized_paths_equal_the_generic_conversion() {
@@ -277,5 +297,61 @@ mod tests {
             .map(|(x, y)| (x - y).abs())
             .fold(0.0f32, f32::max);
         assert!(worst < 1e-3, "equirect: max difference {worst}");
+    }
+
+    #[test]
+    fn half_float_outputs_are_the_f32_outputs_rounded() {
+        // Values from 0 to 37: several binades of half floats.
+        let eq = Equirect::from_fn(512, 256, |d| {
+            BenchChecker.sample(d) * (1.0 + 36.0 * d.y * d.y)
+        })
+        .unwrap();
+        let exact = CubeMap::from_equirect(&eq, 100).unwrap();
+        let mut rounded = exact.clone();
+        rounded.set_texels(Texels::F16);
+        let half = CubeMap::from_equirect_in(&eq, 100, Texels::F16).unwrap();
+        assert_eq!(half.texels(), Texels::F16);
+        // Every texel as the f32 conversion's rounded once, bit for bit.
+        for face in Face::ALL {
+            let (a, b) = (half.face_image(face), rounded.face_image(face));
+            assert!(
+                a.as_raw()
+                    .iter()
+                    .zip(b.as_raw())
+                    .all(|(x, y)| x.to_bits() == y.to_bits())
+            );
+        }
+        // Lookups everywhere, across edges and corners: the edge rings copy rounded texels;
+        // a corner of a ring is the mean of three, here of rounded texels rounded again (set
+        // on f32 texels, a mean of exact ones rounded once): within a unit in the last place.
+        let mut same = 0;
+        for k in 0..20_000 {
+            let d = fibonacci_direction(k, 20_000);
+            let (a, b) = (half.sample(d), rounded.sample(d));
+            for c in 0..3 {
+                assert!(
+                    (a[c] - b[c]).abs() <= b[c].abs() / 1024.0 + 1e-7,
+                    "at {d}: {a} against {b}"
+                );
+            }
+            same += usize::from(a.to_array() == b.to_array());
+        }
+        assert!(same > 19_500, "{same} of 20000 lookups equal");
+        // The panorama from each cube, f32 and half: its ring only copies texels (wrapping
+        // and across the poles of an even width), so every lookup is bit for bit.
+        for src in [&exact, &half] {
+            let mut rounded = Equirect::from_cube(src, 400, 200).unwrap();
+            rounded.set_texels(Texels::F16);
+            let back = Equirect::from_cube_in(src, 400, 200, Texels::F16).unwrap();
+            assert_eq!(back.texels(), Texels::F16);
+            for k in 0..20_000 {
+                let d = fibonacci_direction(k, 20_000);
+                assert_eq!(
+                    back.sample(d).to_array(),
+                    rounded.sample(d).to_array(),
+                    "at {d}"
+                );
+            }
+        }
     }
 }

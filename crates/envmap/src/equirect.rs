@@ -26,6 +26,7 @@ use crate::lanes::Vec3x4;
 use crate::math::{atan2, atan2_lanes};
 use crate::progress::NoProgress;
 use crate::resample::{ConvertOptions, Sampling, fill_plane};
+use crate::texels::Texels;
 use crate::texture::{Border, BorderedImage, Mips, check_map_size};
 
 /// `(u, v)` in `[0, 1]²` of a direction (need not be unit length).
@@ -151,16 +152,19 @@ impl Equirect {
         Self::with_plane(width, height, BorderedImage::new)
     }
 
-    /// A panorama whose level 0, borders included, the caller overwrites entirely: its
-    /// texels are left unspecified (see [`BorderedImage::for_overwrite`]).
-    pub(crate) fn for_overwrite(width: u32, height: u32) -> Result<Self> {
-        Self::with_plane(width, height, BorderedImage::for_overwrite)
+    /// A panorama holding its texels in `texels`, whose level 0, borders included, the
+    /// caller overwrites entirely: its texels are left unspecified (see
+    /// [`BorderedImage::for_overwrite`]).
+    pub(crate) fn for_overwrite(width: u32, height: u32, texels: Texels) -> Result<Self> {
+        Self::with_plane(width, height, |w, h| {
+            BorderedImage::for_overwrite(w, h, texels)
+        })
     }
 
     fn with_plane(
         width: u32,
         height: u32,
-        make: fn(usize, usize) -> BorderedImage,
+        make: impl FnOnce(usize, usize) -> BorderedImage,
     ) -> Result<Self> {
         if width == 0 || height == 0 {
             return Err(EnvMapError::InvalidArgument(

@@ -3,8 +3,10 @@
 /// How a map holds its texels: what a GPU texture's internal format is to it.
 ///
 /// Maps are made, filtered and mipmapped in f32; a map held in half floats rounds every
-/// texel once, after its mip chain is built, and is looked up as before: the same bilinear
-/// and trilinear maths, in f32, on the rounded texels. Half the bytes means half the memory
+/// texel once, after its mip chain is built (or as it is written, by the equirect <-> cube
+/// conversions [`crate::CubeMap::from_equirect_in`] and [`crate::Equirect::from_cube_in`]),
+/// and is looked up as before: the same bilinear and trilinear maths, in f32, on the
+/// rounded texels. Half the bytes means half the memory
 /// (a lookup still reads two cache lines, one per row of its 2×2 block, so it is no faster:
 /// the README has the figures). The cost is the rounding: at most 2⁻¹¹ of
 /// a texel's value (half a unit in the last place of binary16's 11-bit significand) from

@@ -33,20 +33,39 @@ pub(crate) fn check_map_size(what: &str, w: u32, h: u32, planes: u32) -> Result<
     Ok(())
 }
 
-/// Texel buffers of dropped large images, kept for the next image of the same size made for
-/// overwriting. A fresh 100 MB cube map costs a third of a conversion's time in page faults
-/// and the kernel zeroing its pages; converting again (a batch of files, a dynamic
-/// environment rebuilt each frame) then reuses the pages instead.
-static RECYCLED: Mutex<Vec<Vec<Vec3A>>> = Mutex::new(Vec::new());
+/// A stored texel type: all-zero bytes are a valid (black) texel, and dropped buffers of it
+/// are kept in a pool of their own (a buffer is freed with the alignment it was made with,
+/// so a pool holds one type).
+///
+/// # Safety
+/// All-zero bytes must be a valid value of the type: [`zeroed_texels`] makes buffers of it
+/// from zeroed memory.
+pub(crate) unsafe trait PoolTexel: Copy + Send + 'static {
+    /// The kept buffers of this type.
+    fn pool() -> &'static Mutex<Vec<Vec<Self>>>;
+}
+
+// SAFETY: all-zero bytes are the Vec3A (0, 0, 0).
+unsafe impl PoolTexel for Vec3A {
+    fn pool() -> &'static Mutex<Vec<Vec<Self>>> {
+        // Texel buffers of dropped large images, kept for the next image of the same size
+        // made for overwriting. A fresh 100 MB cube map costs a third of a conversion's time
+        // in page faults and the kernel zeroing its pages; converting again (a batch of
+        // files, a dynamic environment rebuilt each frame) then reuses the pages instead.
+        static POOL: Mutex<Vec<Vec<Vec3A>>> = Mutex::new(Vec::new());
+        &POOL
+    }
+}
 
 /// How many kept buffers were handed out again (see [`reused_texel_buffers`]).
 static REUSED: AtomicU64 = AtomicU64::new(0);
 
-/// Buffers below this many texels (4 MiB) go back to the allocator: it serves them well.
-const RECYCLE_MIN_TEXELS: usize = 1 << 18;
+/// Buffers below this many bytes (4 MiB) go back to the allocator: it serves them well.
+const RECYCLE_MIN_BYTES: usize = 4 << 20;
 
-/// At most this many texels (256 MiB) are kept; the oldest buffers are freed first.
-const RECYCLE_MAX_TEXELS: usize = 1 << 24;
+/// At most this many bytes (256 MiB) are kept in each pool; the oldest buffers are freed
+/// first.
+const RECYCLE_MAX_BYTES: usize = 256 << 20;
 
 /// How many times in this process a map took over the texel buffer of a dropped map of the
 /// same size instead of allocating fresh memory (each cube face and each single image counts
@@ -56,27 +75,28 @@ pub fn reused_texel_buffers() -> u64 {
 }
 
 /// Keeps a large buffer for reuse (or frees it).
-pub(super) fn recycle(data: Vec<Vec3A>) {
-    if data.len() < RECYCLE_MIN_TEXELS || data.len() > RECYCLE_MAX_TEXELS {
+pub(super) fn recycle<T: PoolTexel>(data: Vec<T>) {
+    let bytes = |d: &Vec<T>| d.len() * size_of::<T>();
+    if bytes(&data) < RECYCLE_MIN_BYTES || bytes(&data) > RECYCLE_MAX_BYTES {
         return;
     }
-    let Ok(mut pool) = RECYCLED.lock() else {
+    let Ok(mut pool) = T::pool().lock() else {
         return;
     };
     pool.push(data);
-    let mut total: usize = pool.iter().map(Vec::len).sum();
-    while total > RECYCLE_MAX_TEXELS {
-        total -= pool.remove(0).len();
+    let mut total: usize = pool.iter().map(bytes).sum();
+    while total > RECYCLE_MAX_BYTES {
+        total -= bytes(&pool.remove(0));
     }
 }
 
 /// A kept buffer of exactly `n` texels, if there is one (its texels are whatever the
 /// dropped image held).
-pub(super) fn recycled_texels(n: usize) -> Option<Vec<Vec3A>> {
-    if n < RECYCLE_MIN_TEXELS {
+pub(super) fn recycled_texels<T: PoolTexel>(n: usize) -> Option<Vec<T>> {
+    if n * size_of::<T>() < RECYCLE_MIN_BYTES {
         return None;
     }
-    let mut pool = RECYCLED.lock().ok()?;
+    let mut pool = T::pool().lock().ok()?;
     let k = pool.iter().rposition(|d| d.len() == n)?;
     REUSED.fetch_add(1, Ordering::Relaxed);
     Some(pool.swap_remove(k))
@@ -87,16 +107,16 @@ pub(super) fn recycled_texels(n: usize) -> Option<Vec<Vec3A>> {
 /// thread before the parallel fill writes it again; fresh pages from the OS are already zero,
 /// so here nothing is written until the fill, and the page faults of a large map (costly on a
 /// virtual machine) happen in the parallel fill.
-pub(super) fn zeroed_texels(n: usize) -> Vec<Vec3A> {
+pub(super) fn zeroed_texels<T: PoolTexel>(n: usize) -> Vec<T> {
     if n == 0 {
         return Vec::new();
     }
-    let layout = std::alloc::Layout::array::<Vec3A>(n).expect("texel count overflows");
-    // SAFETY: the layout has a non-zero size; all-zero bytes are a valid Vec3A (0.0, 0.0,
-    // 0.0); the block comes from the global allocator with exactly the layout a Vec<Vec3A>
-    // of capacity n uses, so the Vec may own and free it.
+    let layout = std::alloc::Layout::array::<T>(n).expect("texel count overflows");
+    // SAFETY: the layout has a non-zero size; all-zero bytes are a valid texel of every
+    // `PoolTexel` type (its contract); the block comes from the global allocator with
+    // exactly the layout a Vec<T> of capacity n uses, so the Vec may own and free it.
     unsafe {
-        let p = std::alloc::alloc_zeroed(layout).cast::<Vec3A>();
+        let p = std::alloc::alloc_zeroed(layout).cast::<T>();
         if p.is_null() {
             std::alloc::handle_alloc_error(layout);
         }

@@ -5,7 +5,9 @@ use glam::{Vec3, Vec3A};
 use image::Rgb32FImage;
 use rayon::prelude::*;
 
-use super::alloc::{recycle, recycled_texels, zeroed_texels};
+use std::sync::Mutex;
+
+use super::alloc::{PoolTexel, recycle, recycled_texels, zeroed_texels};
 use crate::progress::Progress;
 use crate::texels::Texels;
 
@@ -34,6 +36,15 @@ impl Half4 {
     }
 }
 
+// SAFETY: all-zero bytes are four zero half floats, black.
+unsafe impl PoolTexel for Half4 {
+    fn pool() -> &'static Mutex<Vec<Vec<Self>>> {
+        // Half-float buffers of dropped large images, kept as the f32 ones are.
+        static POOL: Mutex<Vec<Vec<Half4>>> = Mutex::new(Vec::new());
+        &POOL
+    }
+}
+
 /// The texels of a [`BorderedImage`], border included, in its [`Texels`] format.
 #[derive(Clone, Debug)]
 pub(crate) enum Store {
@@ -47,7 +58,9 @@ pub(crate) enum Store {
 /// Interior texel `(i, j)` is column `i` (left to right), row `j` (top to bottom).
 ///
 /// Images are made and filtered in f32; [`BorderedImage::set_texels`] then holds one in
-/// half floats for lookups, and anything that writes it again goes back to f32 first.
+/// half floats for lookups, and anything that writes it again goes back to f32 first, but
+/// for the two writers that keep the format: the border rules (`set_padded`) and the
+/// conversions' streamed rows ([`super::kernel::Band`]), which write every texel.
 ///
 /// Invariant (the unchecked lookups of [`super::kernel`] rely on it): `stride == w + 2` and
 /// `data.len() == stride * (h + 2)`, in either format; only this module sets the fields.
@@ -71,18 +84,22 @@ impl BorderedImage {
         }
     }
 
-    /// An image whose every texel, border included, the caller writes before any is read:
-    /// its texels are left as they come, black or the values of a dropped image of the same
-    /// size (see [`recycled_texels`]).
-    pub(crate) fn for_overwrite(w: usize, h: usize) -> Self {
+    /// An image holding its texels in `format` whose every texel, border included, the
+    /// caller writes before any is read: its texels are left as they come, black or the
+    /// values of a dropped image of the same size and format (see [`recycled_texels`]). A
+    /// writer that produces half floats directly ([`super::kernel::Band::stream`]) then
+    /// never holds the image in f32.
+    pub(crate) fn for_overwrite(w: usize, h: usize, format: Texels) -> Self {
+        fn texels<T: PoolTexel>(n: usize) -> Vec<T> {
+            recycled_texels(n).unwrap_or_else(|| zeroed_texels(n))
+        }
         let stride = w + 2;
         let n = stride * (h + 2);
-        Self {
-            w,
-            h,
-            stride,
-            data: Store::F32(recycled_texels(n).unwrap_or_else(|| zeroed_texels(n))),
-        }
+        let data = match format {
+            Texels::F32 => Store::F32(texels(n)),
+            Texels::F16 => Store::F16(texels(n)),
+        };
+        Self { w, h, stride, data }
     }
 
     /// How the texels are held.
@@ -165,11 +182,16 @@ impl BorderedImage {
         self.at(y * self.stride + x)
     }
 
-    /// Sets padded texel `(x, y)`.
+    /// Sets padded texel `(x, y)` in the image's own format (a half-float image rounds `v`
+    /// as [`Half4::encode`] does): the border rules write through this, and a border copied
+    /// from texels already rounded stays exactly their copy.
     #[inline]
     pub(crate) fn set_padded(&mut self, x: usize, y: usize, v: Vec3A) {
         let k = y * self.stride + x;
-        self.f32_mut()[k] = v;
+        match &mut self.data {
+            Store::F32(d) => d[k] = v,
+            Store::F16(d) => d[k] = Half4::encode(v),
+        }
     }
 
     /// The interior rows, in parallel, as `(row index, row texels)`.
@@ -223,8 +245,9 @@ impl BorderedImage {
 
 impl Drop for BorderedImage {
     fn drop(&mut self) {
-        if let Store::F32(d) = &mut self.data {
-            recycle(std::mem::take(d));
+        match &mut self.data {
+            Store::F32(d) => recycle(std::mem::take(d)),
+            Store::F16(d) => recycle(std::mem::take(d)),
         }
     }
 }

@@ -280,19 +280,26 @@ impl BorderedImage {
     }
 
     /// The interior in parallel bands of `rows` rows (the last may be shorter), for work
-    /// that walks each band in column strips to keep its reads local.
+    /// that walks each band in column strips to keep its reads local and writes every
+    /// interior texel ([`Band::stream`]), in the image's own format.
     pub(crate) fn bands_mut(&mut self, rows: usize) -> impl ParallelIterator<Item = Band<'_>> + '_ {
         let (w, h, stride) = (self.w, self.h, self.stride);
-        let interior = &mut self.f32_mut()[stride..stride * (h + 1)];
-        interior
-            .par_chunks_mut(stride * rows.max(1))
-            .enumerate()
-            .map(move |(k, data)| Band {
-                j0: k * rows.max(1),
-                w,
-                stride,
-                data,
-            })
+        let rows = rows.max(1);
+        let interior = stride..stride * (h + 1);
+        match &mut self.data {
+            Store::F32(d) => rayon::iter::Either::Left(
+                d[interior]
+                    .par_chunks_mut(stride * rows)
+                    .enumerate()
+                    .map(move |(k, d)| Band::new(k * rows, w, stride, BandData::F32(d))),
+            ),
+            Store::F16(d) => rayon::iter::Either::Right(
+                d[interior]
+                    .par_chunks_mut(stride * rows)
+                    .enumerate()
+                    .map(move |(k, d)| Band::new(k * rows, w, stride, BandData::F16(d))),
+            ),
+        }
     }
 }
 
@@ -304,35 +311,93 @@ pub(crate) struct Band<'a> {
     pub(crate) j0: usize,
     w: usize,
     stride: usize,
-    data: &'a mut [Vec3A],
+    data: BandData<'a>,
 }
 
-impl Band<'_> {
+/// A band's rows as stored.
+enum BandData<'a> {
+    F32(&'a mut [Vec3A]),
+    F16(&'a mut [Half4]),
+}
+
+impl<'a> Band<'a> {
+    fn new(j0: usize, w: usize, stride: usize, data: BandData<'a>) -> Self {
+        Self {
+            j0,
+            w,
+            stride,
+            data,
+        }
+    }
+
     /// Number of rows.
     pub(crate) fn rows(&self) -> usize {
-        self.data.len() / self.stride
+        let len = match &self.data {
+            BandData::F32(d) => d.len(),
+            BandData::F16(d) => d.len(),
+        };
+        len / self.stride
     }
 
     /// Writes `values` to interior texels `i0..` of row `r` with non-temporal stores where
     /// the CPU has them: output that is not read again soon then goes straight to memory
     /// without first reading each destination cache line in (half the memory traffic of a
-    /// write-only stream). The band's `Drop` fences them.
+    /// write-only stream). A half-float image gets each value rounded as [`Half4::encode`]
+    /// rounds it (F16C's conversion, to nearest, ties to even, after the same clamp to
+    /// ±65504). The band's `Drop` fences them.
     #[inline]
     pub(crate) fn stream(&mut self, r: usize, i0: usize, values: &[Vec3A]) {
-        let start = r * self.stride + 1;
-        let dst = &mut self.data[start..start + self.w][i0..i0 + values.len()];
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{__m128, _mm_stream_ps};
+        let start = r * self.stride + 1 + i0;
+        match &mut self.data {
+            BandData::F32(d) => stream_f32(&mut d[start..start + values.len()], values),
+            BandData::F16(d) => stream_f16(&mut d[start..start + values.len()], values),
+        }
+        debug_assert!(i0 + values.len() <= self.w, "a row has {} texels", self.w);
+    }
+}
+
+/// `dst = values`, by non-temporal stores where the CPU has them.
+#[inline]
+fn stream_f32(dst: &mut [Vec3A], values: &[Vec3A]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{__m128, _mm_stream_ps};
+        for (d, v) in dst.iter_mut().zip(values) {
+            // SAFETY: `d` is a valid, exclusively borrowed Vec3A, which is 16-byte aligned
+            // and 16 bytes long (an __m128), as `_mm_stream_ps` requires; SSE is part of
+            // every x86_64 target.
+            unsafe { _mm_stream_ps((d as *mut Vec3A).cast::<f32>(), __m128::from(*v)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    dst.copy_from_slice(values);
+}
+
+/// `dst = values` rounded to half floats, by non-temporal stores where the CPU has them.
+#[inline]
+fn stream_f16(dst: &mut [Half4], values: &[Vec3A]) {
+    #[cfg(all(target_arch = "x86_64", target_feature = "f16c"))]
+    {
+        use std::arch::x86_64::*;
+        // SAFETY: F16C is enabled at compile time and SSE2 is part of every x86_64 target;
+        // `d` is a valid, exclusively borrowed Half4: 8 bytes, 8-byte aligned, as the
+        // 64-bit store needs.
+        unsafe {
+            let max = _mm_set1_ps(f32::from(half::f16::MAX));
+            let min = _mm_set1_ps(-f32::from(half::f16::MAX));
             for (d, v) in dst.iter_mut().zip(values) {
-                // SAFETY: `d` is a valid, exclusively borrowed Vec3A, which is 16-byte
-                // aligned and 16 bytes long (an __m128), as `_mm_stream_ps` requires; SSE is
-                // part of every x86_64 target.
-                unsafe { _mm_stream_ps((d as *mut Vec3A).cast::<f32>(), __m128::from(*v)) };
+                // Operands in this order pass a NaN through, as `f32::clamp` does.
+                let c = _mm_min_ps(max, _mm_max_ps(min, __m128::from(*v)));
+                let h = _mm_cvtps_ph::<_MM_FROUND_TO_NEAREST_INT>(c);
+                // The fourth half is the pad, zero in every Half4.
+                let bits = _mm_cvtsi128_si64(h) & 0x0000_ffff_ffff_ffff;
+                _mm_stream_si64((d as *mut Half4).cast::<i64>(), bits);
             }
         }
-        #[cfg(not(target_arch = "x86_64"))]
-        dst.copy_from_slice(values);
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "f16c")))]
+    for (d, v) in dst.iter_mut().zip(values) {
+        *d = Half4::encode(*v);
     }
 }
 
@@ -390,6 +455,38 @@ mod tests {
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         (*state >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    #[test]
+    fn streamed_half_floats_are_the_encoded_texels_bit_for_bit() {
+        // Magnitudes across half floats' whole range and past it, both signs, zeros, and
+        // ties: 1 + 2^-11 k lies halfway between two halves for odd k (to even: down or up).
+        let mut rng = 11u64;
+        let mut values: Vec<Vec3A> = (0..4000)
+            .map(|_| {
+                let mut c = || {
+                    let m = 10f32.powf(13.0 * next(&mut rng) - 8.0);
+                    if next(&mut rng) < 0.3 { -m } else { m }
+                };
+                Vec3A::new(c(), c(), c())
+            })
+            .collect();
+        values.extend((0..64).map(|k| Vec3A::splat(1.0 + k as f32 / 2048.0)));
+        values.extend([
+            Vec3A::ZERO,
+            Vec3A::new(-0.0, 65504.0, 65520.0),
+            Vec3A::new(1e30, -1e30, 2f32.powi(-24) * 0.5),
+        ]);
+        let w = values.len();
+        let mut img = BorderedImage::for_overwrite(w, 1, crate::texels::Texels::F16);
+        img.bands_mut(1)
+            .for_each(|mut band| band.stream(0, 0, &values));
+        for (i, v) in values.iter().enumerate() {
+            let Store::F16(d) = &img.data else {
+                panic!("the image stays in half floats")
+            };
+            assert_eq!(d[img.stride + 1 + i], Half4::encode(*v), "{v}");
+        }
     }
 
     #[test]
