@@ -1,4 +1,4 @@
-//! The figures of `bench/conv_reference.py`, for this crate: time and accuracy of equirect
+//! The figures of `../shared/bench/conv_reference.py`, for this crate: time and accuracy of equirect
 //! 4096x2048 -> cube 6x1024² -> equirect (bilinear), against the analytic environment.
 //!
 //! `cargo run --release -p envmap --example conv_accuracy -- [runs]`; run
