@@ -38,8 +38,9 @@ impl CubeMap {
 
     /// [`CubeMap::from_equirect`] into a map holding its texels in `texels`: in half floats
     /// each output texel is rounded as it is written (the same values as converting in f32
-    /// and then calling [`CubeMap::set_texels`]), so the conversion writes half the bytes
-    /// and never holds the cube in f32.
+    /// and then calling [`CubeMap::set_texels`], but for the corners of each face's border
+    /// ring, means of three texels already rounded, rounded again: within a unit in the last
+    /// place), so the conversion writes half the bytes and never holds the cube in f32.
     pub fn from_equirect_in(eq: &Equirect, size: u32, texels: Texels) -> Result<Self> {
         cube_from_equirect(eq, size, texels, &NoProgress)
     }
@@ -61,7 +62,9 @@ impl Equirect {
     }
 
     /// [`Equirect::from_cube`] into a panorama holding its texels in `texels` (see
-    /// [`CubeMap::from_equirect_in`]).
+    /// [`CubeMap::from_equirect_in`]): the same values as converting in f32 and then calling
+    /// [`Equirect::set_texels`], but for an odd width's border rows across the poles, means
+    /// of two texels already rounded, rounded again (within a unit in the last place).
     pub fn from_cube_in(cube: &CubeMap, width: u32, height: u32, texels: Texels) -> Result<Self> {
         equirect_from_cube(cube, width, height, texels, &NoProgress)
     }
@@ -324,19 +327,26 @@ mod tests {
         // Lookups everywhere, across edges and corners: the edge rings copy rounded texels;
         // a corner of a ring is the mean of three, here of rounded texels rounded again (set
         // on f32 texels, a mean of exact ones rounded once): within a unit in the last place.
+        let close = |a: glam::Vec3, b: glam::Vec3| {
+            (0..3).all(|c| (a[c] - b[c]).abs() <= b[c].abs() / 1024.0 + 1e-7)
+        };
         let mut same = 0;
         for k in 0..20_000 {
             let d = fibonacci_direction(k, 20_000);
             let (a, b) = (half.sample(d), rounded.sample(d));
-            for c in 0..3 {
-                assert!(
-                    (a[c] - b[c]).abs() <= b[c].abs() / 1024.0 + 1e-7,
-                    "at {d}: {a} against {b}"
-                );
-            }
+            assert!(close(a, b), "at {d}: {a} against {b}");
             same += usize::from(a.to_array() == b.to_array());
         }
         assert!(same > 19_500, "{same} of 20000 lookups equal");
+        // An odd width: the rows across the poles are means of two texels, rounded again.
+        let mut rounded = Equirect::from_cube(&exact, 401, 201).unwrap();
+        rounded.set_texels(Texels::F16);
+        let back = Equirect::from_cube_in(&exact, 401, 201, Texels::F16).unwrap();
+        for k in 0..20_000 {
+            let d = fibonacci_direction(k, 20_000);
+            let (a, b) = (back.sample(d), rounded.sample(d));
+            assert!(close(a, b), "at {d}: {a} against {b}");
+        }
         // The panorama from each cube, f32 and half: its ring only copies texels (wrapping
         // and across the poles of an even width), so every lookup is bit for bit.
         for src in [&exact, &half] {

@@ -4,7 +4,8 @@
 ///
 /// Maps are made, filtered and mipmapped in f32; a map held in half floats rounds every
 /// texel once, after its mip chain is built (or as it is written, by the equirect <-> cube
-/// conversions [`crate::CubeMap::from_equirect_in`] and [`crate::Equirect::from_cube_in`]),
+/// conversions [`crate::CubeMap::from_equirect_in`] and [`crate::Equirect::from_cube_in`],
+/// whose border texels that are means of others are means of rounded texels),
 /// and is looked up as before: the same bilinear and trilinear maths, in f32, on the
 /// rounded texels. Half the bytes means half the memory
 /// (a lookup still reads two cache lines, one per row of its 2×2 block, so it is no faster:

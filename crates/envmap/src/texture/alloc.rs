@@ -38,8 +38,8 @@ pub(crate) fn check_map_size(what: &str, w: u32, h: u32, planes: u32) -> Result<
 /// so a pool holds one type).
 ///
 /// # Safety
-/// All-zero bytes must be a valid value of the type: [`zeroed_texels`] makes buffers of it
-/// from zeroed memory.
+/// All-zero bytes must be a valid value of the type, and the type must not be zero-sized:
+/// [`zeroed_texels`] makes buffers of it from zeroed memory.
 pub(crate) unsafe trait PoolTexel: Copy + Send + 'static {
     /// The kept buffers of this type.
     fn pool() -> &'static Mutex<Vec<Vec<Self>>>;
@@ -112,7 +112,8 @@ pub(super) fn zeroed_texels<T: PoolTexel>(n: usize) -> Vec<T> {
         return Vec::new();
     }
     let layout = std::alloc::Layout::array::<T>(n).expect("texel count overflows");
-    // SAFETY: the layout has a non-zero size; all-zero bytes are a valid texel of every
+    // SAFETY: the layout has a non-zero size (n > 0 and T is not zero-sized, the trait's
+    // contract); all-zero bytes are a valid texel of every
     // `PoolTexel` type (its contract); the block comes from the global allocator with
     // exactly the layout a Vec<T> of capacity n uses, so the Vec may own and free it.
     unsafe {

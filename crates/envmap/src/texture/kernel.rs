@@ -347,12 +347,13 @@ impl<'a> Band<'a> {
     /// ±65504). The band's `Drop` fences them.
     #[inline]
     pub(crate) fn stream(&mut self, r: usize, i0: usize, values: &[Vec3A]) {
-        let start = r * self.stride + 1 + i0;
+        // Sliced to the row first, so that too many values panic rather than run on into
+        // the border and the next row.
+        let (row, end) = (r * self.stride + 1, i0 + values.len());
         match &mut self.data {
-            BandData::F32(d) => stream_f32(&mut d[start..start + values.len()], values),
-            BandData::F16(d) => stream_f16(&mut d[start..start + values.len()], values),
+            BandData::F32(d) => stream_f32(&mut d[row..row + self.w][i0..end], values),
+            BandData::F16(d) => stream_f16(&mut d[row..row + self.w][i0..end], values),
         }
-        debug_assert!(i0 + values.len() <= self.w, "a row has {} texels", self.w);
     }
 }
 
