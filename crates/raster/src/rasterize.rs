@@ -209,6 +209,24 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool, cons
     pass
 }
 
+/// `$pick!(F)` with the const-generic code `F` of compare function `$func` (the codes
+/// `depth_test4` reads): the one table from a draw's [`CompareFunc`] to its specialised
+/// functions.
+macro_rules! by_compare_func {
+    ($func:expr, $pick:ident) => {
+        match $func {
+            CompareFunc::Never => $pick!(0),
+            CompareFunc::Less => $pick!(1),
+            CompareFunc::Equal => $pick!(2),
+            CompareFunc::LessEqual => $pick!(3),
+            CompareFunc::Greater => $pick!(4),
+            CompareFunc::NotEqual => $pick!(5),
+            CompareFunc::GreaterEqual => $pick!(6),
+            CompareFunc::Always => $pick!(7),
+        }
+    };
+}
+
 /// The specialised depth/stencil block function for a state; `offset`: the variant that
 /// moves the depths to a sample (multisampling).
 pub(crate) fn resolve_depth_stencil(
@@ -231,16 +249,7 @@ pub(crate) fn resolve_depth_stencil(
             }
         };
     }
-    match func {
-        CompareFunc::Never => pick!(0),
-        CompareFunc::Less => pick!(1),
-        CompareFunc::Equal => pick!(2),
-        CompareFunc::LessEqual => pick!(3),
-        CompareFunc::Greater => pick!(4),
-        CompareFunc::NotEqual => pick!(5),
-        CompareFunc::GreaterEqual => pick!(6),
-        CompareFunc::Always => pick!(7),
-    }
+    by_compare_func!(func, pick)
 }
 
 /// Tests and updates depth for the pixels of `mask` (bit 0 top-left, 1 top-right,
@@ -281,16 +290,7 @@ pub(crate) fn resolve_depth_quad(func: CompareFunc, write: bool) -> DepthQuadFn 
             }
         };
     }
-    match func {
-        CompareFunc::Never => pick!(0),
-        CompareFunc::Less => pick!(1),
-        CompareFunc::Equal => pick!(2),
-        CompareFunc::LessEqual => pick!(3),
-        CompareFunc::Greater => pick!(4),
-        CompareFunc::NotEqual => pick!(5),
-        CompareFunc::GreaterEqual => pick!(6),
-        CompareFunc::Always => pick!(7),
-    }
+    by_compare_func!(func, pick)
 }
 
 /// Colour state of a draw, as its block function reads it.

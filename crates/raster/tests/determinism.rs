@@ -2,24 +2,12 @@
 
 use crate::common;
 
-use common::Colored;
+use common::{Colored, Rng};
 use glam::Vec4;
 use raster::{
     Blend, CompareFunc, CullMode, DepthState, DrawState, Frame, Framebuffer, SampleCount,
     StencilOp, StencilState,
 };
-
-/// A deterministic pseudo-random sequence (SplitMix64).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f32 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
 
 fn render(samples: SampleCount) -> (Vec<Vec4>, Vec<f32>, Vec<u8>) {
     let mut rng = Rng(7);

@@ -4,24 +4,12 @@
 
 use crate::common;
 
-use common::Colored;
+use common::{Colored, Rng};
 use glam::Vec4;
 use raster::{
     ColorMask, CompareFunc, DepthState, DrawState, Frame, Framebuffer, Rect, StencilOp,
     StencilState,
 };
-
-/// A deterministic pseudo-random sequence (SplitMix64) in `[0, 1)`.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f32 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
 
 const W: u32 = 201;
 const H: u32 = 151;
@@ -86,18 +74,8 @@ fn render(depth: DepthState, color_mask: ColorMask, through_blocks: bool) -> (Ve
 
 #[test]
 fn small_triangles_come_out_as_the_block_path_makes_them() {
-    use CompareFunc::*;
     let bits = |z: &[f32]| z.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
-    for func in [
-        Never,
-        Less,
-        Equal,
-        LessEqual,
-        Greater,
-        NotEqual,
-        GreaterEqual,
-        Always,
-    ] {
+    for func in CompareFunc::ALL {
         for write in [true, false] {
             let depth = DepthState { func, write };
             // Colour written, and a depth-only pass (as shadow maps draw).
@@ -122,7 +100,7 @@ fn small_triangles_come_out_as_the_block_path_makes_them() {
                     z.iter().filter(|&&d| d != 0.5).count()
                 };
                 let expected = match func {
-                    Never | Equal => 0,
+                    CompareFunc::Never | CompareFunc::Equal => 0,
                     _ if !mask.any() && !write => 0,
                     _ => 10_000,
                 };

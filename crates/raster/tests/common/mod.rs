@@ -4,6 +4,19 @@
 use glam::{Vec2, Vec4};
 use raster::{ClipVertex, Fragment, Shader};
 
+/// A deterministic pseudo-random sequence (SplitMix64) in `[0, 1)`.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next(&mut self) -> f32 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
 /// Vertices given directly in clip space, each with an RGBA colour interpolated across.
 pub struct Colored {
     pub positions: Vec<Vec4>,
