@@ -552,8 +552,10 @@ impl<'a> Frame<'a> {
                             .any(|&op| op != StencilOp::Keep)
                 }),
             },
-            depth_quad: (stencil.is_none() && self.fb.samples() == samples::SampleCount::X1)
-                .then(|| resolve_depth_quad(depth_func, depth_write)),
+            depth_quad: stencil.is_none().then(|| {
+                let multisampled = self.fb.samples() != samples::SampleCount::X1;
+                resolve_depth_quad(depth_func, depth_write, multisampled)
+            }),
             color: resolve_color(state.blend, state.color_mask),
         };
         let touches = Touches {

@@ -254,20 +254,25 @@ pub(crate) fn resolve_depth_stencil(
 
 /// Tests and updates depth for the pixels of `mask` (bit 0 top-left, 1 top-right,
 /// 2 bottom-left, 3 bottom-right) of the quad whose top-left pixel is at storage index `at`,
-/// at depths `z`; returns those that passed. [`DepthStencilFn`] for one quad of a draw
-/// without a stencil test.
-pub(crate) type DepthQuadFn = fn(&mut [f32], usize, [f32; 4], u8) -> u8;
+/// at depths `z` (plus `offset`, the move from the pixel centres to a sample, in the
+/// multisampled variants); returns those that passed. [`DepthStencilFn`] for one quad of a
+/// draw without a stencil test.
+pub(crate) type DepthQuadFn = fn(&mut [f32], usize, [f32; 4], f32, u8) -> u8;
 
-fn depth_quad<const F: u8, const WRITE: bool>(
+fn depth_quad<const F: u8, const WRITE: bool, const OFFSET: bool>(
     depth: &mut [f32],
     at: usize,
     z: [f32; 4],
+    offset: f32,
     mask: u8,
 ) -> u8 {
     let at = [at, at + 1, at + STRIDE, at + STRIDE + 1];
     let stored = Vec4::from_array(at.map(|i| depth[i]));
-    let zv = Vec4::from_array(z);
+    let mut zv = Vec4::from_array(z);
     // The same lane operations as `depth_row`.
+    if OFFSET {
+        zv += Vec4::splat(offset);
+    }
     let covered = Vec4::from_array(LANES[usize::from(mask & 0xF)]).cmpgt(Vec4::ZERO);
     let test = depth_test4::<F>(zv, stored) & covered;
     if WRITE {
@@ -279,14 +284,16 @@ fn depth_quad<const F: u8, const WRITE: bool>(
     test.bitmask() as u8
 }
 
-/// The specialised quad depth function of a draw without a stencil test.
-pub(crate) fn resolve_depth_quad(func: CompareFunc, write: bool) -> DepthQuadFn {
+/// The specialised quad depth function of a draw without a stencil test; `offset`: the
+/// variant that moves the depths to a sample (multisampling).
+pub(crate) fn resolve_depth_quad(func: CompareFunc, write: bool, offset: bool) -> DepthQuadFn {
     macro_rules! pick {
         ($f:literal) => {
-            if write {
-                depth_quad::<$f, true>
-            } else {
-                depth_quad::<$f, false>
+            match (write, offset) {
+                (false, false) => depth_quad::<$f, false, false>,
+                (true, false) => depth_quad::<$f, true, false>,
+                (false, true) => depth_quad::<$f, false, true>,
+                (true, true) => depth_quad::<$f, true, true>,
             }
         };
     }
@@ -369,8 +376,9 @@ pub(crate) struct Stages<S: Shader> {
     pub shader: S,
     pub depth_stencil: DepthStencilFn,
     pub ds_config: DepthStencilConfig,
-    /// The depth test of one quad, for small triangles ([`raster_small`]); `None` where they
-    /// take the block path too (a stencil test, several samples).
+    /// The depth test of one quad, for small triangles ([`raster_small`],
+    /// [`raster_small_msaa`]: its offset variant where the framebuffer is multisampled);
+    /// `None` where they take the block path too (a stencil test).
     pub depth_quad: Option<DepthQuadFn>,
     /// `None`: colour writes are off.
     pub color: Option<(ColorFn, ColorConfig)>,
@@ -402,7 +410,11 @@ pub(crate) fn raster_triangle<S: Shader>(
         && let Some(depth_quad) = stages.depth_quad
         && stages.color.as_ref().is_none_or(|(_, c)| c.plain)
     {
-        raster_small(tri, stages, tile, (x0, y0, x1, y1), depth_quad);
+        if pattern.len() == 1 {
+            raster_small(tri, stages, tile, (x0, y0, x1, y1), depth_quad);
+        } else {
+            raster_small_msaa(tri, stages, tile, (x0, y0, x1, y1), depth_quad, pattern);
+        }
         return;
     }
     // Blocks are aligned to the tile's 8-pixel grid (tiles are multiples of 8).
@@ -442,8 +454,7 @@ fn raster_small<S: Shader>(
     (x0, y0, x1, y1): (u32, u32, u32, u32),
     depth_quad: DepthQuadFn,
 ) {
-    let dzdx = tri.l1[0] * tri.z[1] + tri.l2[0] * tri.z[2];
-    let dzdy = tri.l1[1] * tri.z[1] + tri.l2[1] * tri.z[2];
+    let (dzdx, dzdy) = depth_slopes(tri);
     // The edge functions at each quad's four centres: stepped, not evaluated anew.
     let (a, b) = (tri.a, tri.b);
     // Lane `i` of a quad is pixel `(i % 2, i / 2)`: its offset from the quad's top-left.
@@ -473,7 +484,7 @@ fn raster_small<S: Shader>(
             if mask != 0 {
                 let z = small_depths(tri, (qx, qy), dzdx, dzdy);
                 let at = ((qy - tile.y0) as usize) * STRIDE + (qx - tile.x0) as usize;
-                let live = depth_quad(tile.depth, at, z, mask);
+                let live = depth_quad(tile.depth, at, z, 0.0, mask);
                 if live != 0 && stages.color.is_some() {
                     let (out, _) = shade_quad(tri, stages, (qx, qy), live, z, None);
                     for (i, off) in [0, 1, STRIDE, STRIDE + 1].into_iter().enumerate() {
@@ -488,6 +499,203 @@ fn raster_small<S: Shader>(
             row[k] += 2 * b[k];
         }
         qy += 2;
+    }
+}
+
+/// The most quads a small triangle's box holds: 4x4 (6 pixels starting on an odd column).
+const SMALL_QUADS: usize = ((SMALL as usize + 2) / 2) * ((SMALL as usize + 2) / 2);
+
+/// A quad of a small triangle between the multisampled depth pass and the colour pass.
+#[derive(Clone, Copy, Default)]
+struct SmallQuad {
+    qx: u32,
+    qy: u32,
+    z: [f32; 4],
+    /// Per sample, the lanes covered.
+    cover: [u8; 8],
+    /// Per sample, the lanes that passed the depth test.
+    pass: [u8; 8],
+    /// The lanes whose centre is covered.
+    centre: u8,
+    /// The lanes that any sample of passed (to shade).
+    live: u8,
+}
+
+/// [`raster_small`] for a multisampled tile: what [`raster_block_msaa`] makes of the
+/// triangle, quad by quad: coverage and depth at each of the `pattern`'s samples, the
+/// shader once per pixel that any sample of keeps (centroid sampling decided per 8x8
+/// block, as there), its colour to each sample that passed, the blocks' uniform masks
+/// kept as there. Every depth and colour bit equals the block path's.
+#[inline(never)]
+fn raster_small_msaa<S: Shader>(
+    tri: &Triangle<S::Varyings>,
+    stages: &Stages<S>,
+    tile: &mut TileTarget<'_>,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+    depth_quad: DepthQuadFn,
+    pattern: &[(i8, i8)],
+) {
+    let n = pattern.len();
+    let (dzdx, dzdy) = depth_slopes(tri);
+    let sixteenth = 1.0 / samples::GRID as f32;
+    // Each lane's offsets from the quad's top-left centre, to its centre and to each of its
+    // samples (the sample offsets move the edge functions exactly, as in `coverage_at`),
+    // and `raster_block_msaa`'s move of the centre depth to each sample. Plain loops: array
+    // `map` and `from_fn` closures do not always inline.
+    let (a, b) = (tri.a, tri.b);
+    // Lanes innermost, so that each edge's four lanes are one vector.
+    let mut centres = [[0i64; 4]; 3];
+    for (k, lanes) in centres.iter_mut().enumerate() {
+        // Lane `i` is pixel `(i % 2, i / 2)` of the quad.
+        *lanes = [0, a[k], b[k], a[k] + b[k]];
+    }
+    let mut at_sample = [[[0i64; 4]; 3]; 8];
+    let mut z_offset = [0f32; 8];
+    for ((&(ox, oy), moved), dz) in pattern.iter().zip(&mut at_sample).zip(&mut z_offset) {
+        for ((lanes, centre), k) in moved.iter_mut().zip(&centres).zip(0..3) {
+            let by = (a[k] >> 4) * i64::from(ox) + (b[k] >> 4) * i64::from(oy);
+            *lanes = centre.map(|c| c + by);
+        }
+        *dz = dzdx * (f32::from(ox) * sixteenth) + dzdy * (f32::from(oy) * sixteenth);
+    }
+    let plane = TILE as usize * TILE as usize;
+    let mut quads = [SmallQuad::default(); SMALL_QUADS];
+    let mut count = 0;
+    // Whether an 8x8 block (of the at most 2x2 the box touches) shades any pixel away from
+    // its centre: then `raster_block_msaa` gives every quad of it its lanes' own points.
+    let mut off_centre = [false; 4];
+    let block_of = |qx: u32, qy: u32| ((qx - (x0 & !7)) / 8 + 2 * ((qy - (y0 & !7)) / 8)) as usize;
+
+    let mut qy = y0 & !1;
+    let mut row = [0i64; 3];
+    for (k, r) in row.iter_mut().enumerate() {
+        *r = edge_at(tri, k, x0 & !1, qy);
+    }
+    while qy < y1 {
+        let rows = (u8::from(qy >= y0) * 0b0011) | (u8::from(qy + 1 < y1) * 0b1100);
+        let mut e = row;
+        let mut qx = x0 & !1;
+        while qx < x1 {
+            let cols = (u8::from(qx >= x0) * 0b0101) | (u8::from(qx + 1 < x1) * 0b1010);
+            let inside = |e: &[i64; 3], d: &[[i64; 4]; 3]| inside4(e, d) & rows & cols;
+            let mut q = SmallQuad {
+                qx,
+                qy,
+                ..SmallQuad::default()
+            };
+            let (mut any, mut all) = (0u8, 0xFu8);
+            for (cover, at) in q.cover.iter_mut().zip(&at_sample).take(n) {
+                *cover = inside(&e, at);
+                any |= *cover;
+                all &= *cover;
+            }
+            if any != 0 {
+                // As in `raster_block_msaa`: a pixel whose samples are all covered has its
+                // centre covered; the others' centres are tested.
+                q.centre = all | (inside(&e, &centres) & any);
+                q.z = small_depths(tri, (qx, qy), dzdx, dzdy);
+                let at = ((qy - tile.y0) as usize) * STRIDE + (qx - tile.x0) as usize;
+                let planes = tile.depth.chunks_exact_mut(plane);
+                for (s, d) in planes.enumerate().take(n) {
+                    q.pass[s] = depth_quad(d, at, q.z, z_offset[s], q.cover[s]);
+                    q.live |= q.pass[s];
+                }
+                if q.live != 0 {
+                    off_centre[block_of(qx, qy)] |= q.live & !q.centre != 0;
+                    quads[count] = q;
+                    count += 1;
+                }
+            }
+            for k in 0..3 {
+                e[k] += 2 * a[k];
+            }
+            qx += 2;
+        }
+        for k in 0..3 {
+            row[k] += 2 * b[k];
+        }
+        qy += 2;
+    }
+    if stages.color.is_none() {
+        return;
+    }
+
+    for q in &quads[..count] {
+        let (qx, qy) = (q.qx, q.qy);
+        let mut centroid = None;
+        if off_centre[block_of(qx, qy)] {
+            let mut ox = Vec4::new(0.0, 1.0, 0.0, 1.0).to_array();
+            let mut oy = Vec4::new(0.0, 0.0, 1.0, 1.0).to_array();
+            for i in 0..4 {
+                if (q.live & !q.centre) >> i & 1 == 0 {
+                    continue;
+                }
+                if let Some(s) = (0..n).find(|&s| q.cover[s] >> i & 1 != 0) {
+                    ox[i] += f32::from(pattern[s].0) * sixteenth;
+                    oy[i] += f32::from(pattern[s].1) * sixteenth;
+                }
+            }
+            centroid = Some((Vec4::from_array(ox), Vec4::from_array(oy)));
+        }
+        let (out, _) = shade_quad(tri, stages, (qx, qy), q.live, q.z, centroid);
+        let all = q.pass[..n].iter().fold(q.live, |m, &p| m & p);
+        let (rx, ry) = (qx - tile.x0, qy - tile.y0);
+        let block = (ry / BLOCK * (TILE / BLOCK) + rx / BLOCK) as usize;
+        let at = ry as usize * STRIDE + rx as usize;
+        for (i, off) in [0, 1, STRIDE, STRIDE + 1].into_iter().enumerate() {
+            if q.live >> i & 1 == 0 {
+                continue;
+            }
+            let bit =
+                1u64 << ((ry % BLOCK + (i as u32 >> 1)) * BLOCK + rx % BLOCK + (i as u32 & 1));
+            let uniform = tile.uniform[block] & bit != 0;
+            if all >> i & 1 != 0 {
+                // Written on every sample (a plain store): once, in plane 0, and uniform.
+                tile.color[at + off] = out[i];
+                tile.uniform[block] |= bit;
+                continue;
+            }
+            if uniform {
+                // Written on some samples only: the pixel's colour goes to every plane first.
+                let c = tile.color[at + off];
+                for s in 1..n {
+                    tile.color[s * plane + at + off] = c;
+                }
+                tile.uniform[block] &= !bit;
+            }
+            for s in 0..n {
+                if q.pass[s] >> i & 1 != 0 {
+                    tile.color[s * plane + at + off] = out[i];
+                }
+            }
+        }
+    }
+}
+
+/// The lanes (bit `i`) at which the edge functions `e[k] + d[k][i]` are all non-negative:
+/// inside the triangle. The sign bit of their OR, four lanes at once.
+#[inline(always)]
+fn inside4(e: &[i64; 3], d: &[[i64; 4]; 3]) -> u8 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    // SAFETY: AVX2 is enabled at compile time; the loads read the four i64 of each lane
+    // array (32 bytes each, unaligned loads).
+    unsafe {
+        use std::arch::x86_64::*;
+        let edge = |k: usize| {
+            let lanes = _mm256_loadu_si256(d[k].as_ptr().cast::<__m256i>());
+            _mm256_add_epi64(_mm256_set1_epi64x(e[k]), lanes)
+        };
+        let v = _mm256_or_si256(_mm256_or_si256(edge(0), edge(1)), edge(2));
+        !(_mm256_movemask_pd(_mm256_castsi256_pd(v)) as u8) & 0xF
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    {
+        let mut bits = 0u8;
+        for i in 0..4 {
+            let v = (e[0] + d[0][i]) | (e[1] + d[1][i]) | (e[2] + d[2][i]);
+            bits |= u8::from(v >= 0) << i;
+        }
+        bits
     }
 }
 
@@ -514,6 +722,15 @@ fn small_depths(
         bottom + dzdx * c,
         bottom + dzdx * (c + 1.0),
     ]
+}
+
+/// The depth plane's steps per pixel across and down.
+#[inline(always)]
+fn depth_slopes(tri: &Triangle<impl Varyings>) -> (f32, f32) {
+    (
+        tri.l1[0] * tri.z[1] + tri.l2[0] * tri.z[2],
+        tri.l1[1] * tri.z[1] + tri.l2[1] * tri.z[2],
+    )
 }
 
 /// Bits of the 8 positions from `start` that lie in `lo..hi`.
@@ -566,8 +783,7 @@ struct DepthPlane {
 fn depth_plane(tri: &Triangle<impl Varyings>, bx: u32, by: u32) -> DepthPlane {
     let dx0 = bx as f32 + 0.5 - tri.origin[0];
     let dy0 = by as f32 + 0.5 - tri.origin[1];
-    let dzdx = tri.l1[0] * tri.z[1] + tri.l2[0] * tri.z[2];
-    let dzdy = tri.l1[1] * tri.z[1] + tri.l2[1] * tri.z[2];
+    let (dzdx, dzdy) = depth_slopes(tri);
     let z00 = tri.z[0]
         + (tri.l1[0] * dx0 + tri.l1[1] * dy0) * tri.z[1]
         + (tri.l2[0] * dx0 + tri.l2[1] * dy0) * tri.z[2];

@@ -1,14 +1,15 @@
-//! Triangles of a few pixels take their own path (quad by quad, no 8x8 block): it must make
-//! every pixel and depth exactly as the block path does. A stencil test that passes
-//! everywhere and changes nothing sends the same triangles down the block path.
+//! Triangles of a few pixels take their own path (quad by quad, no 8x8 block), with one
+//! sample and multisampled: it must make every pixel and depth, of every sample, exactly as
+//! the block path does. A stencil test that passes everywhere and changes nothing sends the
+//! same triangles down the block path.
 
 use crate::common;
 
 use common::{Colored, Rng};
 use glam::Vec4;
 use raster::{
-    ColorMask, CompareFunc, DepthState, DrawState, Frame, Framebuffer, Rect, StencilOp,
-    StencilState,
+    ColorMask, CompareFunc, DepthState, DrawState, Frame, Framebuffer, Rect, SampleCount,
+    StencilOp, StencilState,
 };
 
 const W: u32 = 201;
@@ -36,7 +37,19 @@ fn tiny_triangles(n: usize) -> Colored {
     Colored { positions, colors }
 }
 
-fn render(depth: DepthState, color_mask: ColorMask, through_blocks: bool) -> (Vec<Vec4>, Vec<f32>) {
+/// The colours and depths of every sample (sample-major), and the resolved colours.
+struct Rendered {
+    colors: Vec<Vec4>,
+    depths: Vec<f32>,
+    resolved: Vec<Vec4>,
+}
+
+fn render(
+    depth: DepthState,
+    color_mask: ColorMask,
+    through_blocks: bool,
+    samples: SampleCount,
+) -> Rendered {
     let shader = tiny_triangles(40_000);
     // The same triangles again in other colours, drawn second: every depth then ties with the
     // stored one where the first draw wrote, which tells the functions with and without
@@ -50,7 +63,7 @@ fn render(depth: DepthState, color_mask: ColorMask, through_blocks: bool) -> (Ve
         positions: shader.positions.clone(),
     };
     let tris = common::list(shader.positions.len());
-    let mut fb = Framebuffer::new(W, H).unwrap();
+    let mut fb = Framebuffer::with_samples(W, H, samples).unwrap();
     let mut frame = Frame::new(&mut fb);
     frame.clear(Some(Vec4::ZERO), Some(0.5), Some(0));
     let state = DrawState {
@@ -69,42 +82,100 @@ fn render(depth: DepthState, color_mask: ColorMask, through_blocks: bool) -> (Ve
         .draw(&state, &again, again.positions.len() as u32, &tris)
         .unwrap();
     frame.finish();
-    (fb.color_buffer(), fb.depth_buffer())
+    let n = samples.count() as usize;
+    let each = |f: &dyn Fn(u32, u32, usize) -> Vec4| {
+        (0..n)
+            .flat_map(|s| (0..H).flat_map(move |y| (0..W).map(move |x| (x, y, s))))
+            .map(|(x, y, s)| f(x, y, s))
+            .collect::<Vec<_>>()
+    };
+    Rendered {
+        colors: each(&|x, y, s| fb.color_sample(x, y, s)),
+        depths: each(&|x, y, s| Vec4::splat(fb.depth_sample(x, y, s)))
+            .iter()
+            .map(|v| v.x)
+            .collect(),
+        resolved: fb.color_buffer(),
+    }
+}
+
+/// The small path's image against the block path's, every sample: colours, depth bits and
+/// the resolved colours equal; returns how many samples were drawn.
+fn compare(depth: DepthState, mask: ColorMask, samples: SampleCount) -> usize {
+    let bits = |z: &[f32]| z.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+    let small = render(depth, mask, false, samples);
+    let block = render(depth, mask, true, samples);
+    let case = format!(
+        "{:?}, depth write {}, colour {}, {samples:?}",
+        depth.func,
+        depth.write,
+        mask.any()
+    );
+    let differ = |a: &[Vec4], b: &[Vec4]| a.iter().zip(b).filter(|(a, b)| a != b).count();
+    let d = differ(&small.colors, &block.colors);
+    assert_eq!(d, 0, "{case}: {d} samples differ from the block path");
+    let d = differ(&small.resolved, &block.resolved);
+    assert_eq!(
+        d, 0,
+        "{case}: {d} resolved pixels differ from the block path"
+    );
+    assert!(
+        bits(&small.depths) == bits(&block.depths),
+        "{case}: the depths differ"
+    );
+    if mask.any() {
+        small.colors.iter().filter(|c| c.w > 0.0).count()
+    } else {
+        small.depths.iter().filter(|&&d| d != 0.5).count()
+    }
 }
 
 #[test]
 fn small_triangles_come_out_as_the_block_path_makes_them() {
-    let bits = |z: &[f32]| z.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
     for func in CompareFunc::ALL {
         for write in [true, false] {
             let depth = DepthState { func, write };
             // Colour written, and a depth-only pass (as shadow maps draw).
             for mask in [ColorMask::ALL, ColorMask::NONE] {
-                let (color, z) = render(depth, mask, false);
-                let (block_color, block_z) = render(depth, mask, true);
-                let case = format!("{func:?}, depth write {write}, colour {}", mask.any());
-                let differ = color
-                    .iter()
-                    .zip(&block_color)
-                    .filter(|(a, b)| a != b)
-                    .count();
-                assert_eq!(
-                    differ, 0,
-                    "{case}: {differ} pixels differ from the block path"
-                );
-                assert!(bits(&z) == bits(&block_z), "{case}: the depths differ");
+                let drawn = compare(depth, mask, SampleCount::X1);
                 // Where the test lets most fragments through, they are drawn.
-                let drawn = if mask.any() {
-                    color.iter().filter(|c| c.w > 0.0).count()
-                } else {
-                    z.iter().filter(|&&d| d != 0.5).count()
-                };
                 let expected = match func {
                     CompareFunc::Never | CompareFunc::Equal => 0,
                     _ if !mask.any() && !write => 0,
                     _ => 10_000,
                 };
-                assert!(drawn >= expected, "{case}: only {drawn} pixels drawn");
+                assert!(drawn >= expected, "{depth:?}: only {drawn} pixels drawn");
+            }
+        }
+    }
+}
+
+#[test]
+fn multisampled_small_triangles_come_out_as_the_block_path_makes_them() {
+    // Every sample count; at 4 samples every depth function, the others with the common
+    // ones (centroid sampling, partly covered pixels and the uniform-pixel bookkeeping
+    // are the same code for each function).
+    for samples in [SampleCount::X2, SampleCount::X4, SampleCount::X8] {
+        let funcs: &[CompareFunc] = if samples == SampleCount::X4 {
+            &CompareFunc::ALL
+        } else {
+            &[CompareFunc::Less, CompareFunc::LessEqual]
+        };
+        for &func in funcs {
+            for write in [true, false] {
+                for mask in [ColorMask::ALL, ColorMask::NONE] {
+                    let depth = DepthState { func, write };
+                    let drawn = compare(depth, mask, samples);
+                    let expected = match func {
+                        CompareFunc::Never | CompareFunc::Equal => 0,
+                        _ if !mask.any() && !write => 0,
+                        _ => 10_000 * samples.count() as usize,
+                    };
+                    assert!(
+                        drawn >= expected,
+                        "{depth:?}, {samples:?}: only {drawn} samples drawn"
+                    );
+                }
             }
         }
     }
