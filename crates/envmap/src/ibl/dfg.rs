@@ -188,6 +188,30 @@ impl DfgRow {
         let (a, b) = (self.values[i0], self.values[i1]);
         (a.0 + (b.0 - a.0) * fx, a.1 + (b.1 - a.1) * fx)
     }
+
+    /// [`DfgRow::lookup`] of four lanes (a quad's pixels): the same operations in lanes, so
+    /// the same values; `(A, B)` per lane.
+    #[inline(always)]
+    pub fn lookup4(&self, nov: glam::Vec4) -> (glam::Vec4, glam::Vec4) {
+        use glam::Vec4;
+        let size = self.values.len();
+        let n = size as f32;
+        let x = (nov.clamp(Vec4::ZERO, Vec4::ONE) * n - Vec4::splat(0.5))
+            .clamp(Vec4::ZERO, Vec4::splat(n - 1.0));
+        let i0 = x.to_array().map(|x| x as usize);
+        let fx = x - Vec4::from_array(i0.map(|i| i as f32));
+        let i1 = i0.map(|i| (i + 1).min(size - 1));
+        let (lo, hi) = (i0.map(|i| self.values[i]), i1.map(|i| self.values[i]));
+        let (a0, b0) = (
+            Vec4::from_array(lo.map(|v| v.0)),
+            Vec4::from_array(lo.map(|v| v.1)),
+        );
+        let (a1, b1) = (
+            Vec4::from_array(hi.map(|v| v.0)),
+            Vec4::from_array(hi.map(|v| v.1)),
+        );
+        (a0 + (a1 - a0) * fx, b0 + (b1 - b0) * fx)
+    }
 }
 
 /// The multiple-scattering energy compensation of Fdez-Agüera 2019 as Filament applies it:

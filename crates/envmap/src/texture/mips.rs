@@ -157,7 +157,13 @@ pub(crate) fn sample_levels4<'a>(
             let p = plane(0, l[0]);
             return p.bilinear4(u * p.w as f32, v * p.h as f32);
         }
-        let planes: [&BorderedImage; 4] = std::array::from_fn(|i| plane(i, l[i]));
+        // Written out: a `from_fn` closure here is not always inlined.
+        let planes: [&BorderedImage; 4] = [
+            plane(0, l[0]),
+            plane(1, l[1]),
+            plane(2, l[2]),
+            plane(3, l[3]),
+        ];
         let (w, h) = (
             Vec4::from_array(planes.map(|p| p.w as f32)),
             Vec4::from_array(planes.map(|p| p.h as f32)),

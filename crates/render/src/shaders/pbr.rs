@@ -266,14 +266,17 @@ impl PbrShader<'_> {
         // part `c_diff (1 − E) E(N)/π`.
         let nov = nov.max(Vec4::splat(1e-4));
         let nova = nov.to_array();
-        let dfg: [(f32, f32); 4] = std::array::from_fn(|i| match textured {
-            None => self.dfg.lookup(nova[i]),
-            Some(_) => ibl.dfg.lookup(nova[i], points[i].sample.roughness),
-        });
-        let (a, b) = (
-            Vec4::from_array(dfg.map(|d| d.0)),
-            Vec4::from_array(dfg.map(|d| d.1)),
-        );
+        let (a, b) = match textured {
+            None => self.dfg.lookup4(nov),
+            Some(_) => {
+                let dfg: [(f32, f32); 4] =
+                    std::array::from_fn(|i| ibl.dfg.lookup(nova[i], points[i].sample.roughness));
+                (
+                    Vec4::from_array(dfg.map(|d| d.0)),
+                    Vec4::from_array(dfg.map(|d| d.1)),
+                )
+            }
+        };
         let lanes = |v: Vec4| Vec3x4 { x: v, y: v, z: v };
         let f0 = Vec3x4::from_array(points.map(|q| q.sample.f0()));
         let e = f0.scale(a) + lanes(b);
