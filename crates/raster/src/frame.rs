@@ -252,17 +252,7 @@ impl Command<'_> {
                 }
             }
             Command::ClearDepthWhere { value, stencil } => {
-                // Eight at a time: the row's stencil test once, then a branch-free select.
-                let rows = tile
-                    .depth
-                    .chunks_exact_mut(8)
-                    .zip(tile.stencil.chunks_exact(8));
-                for (d, s) in rows {
-                    let pass = crate::rasterize::stencil_row(stencil, s);
-                    for (k, d) in d.iter_mut().enumerate() {
-                        *d = if pass >> k & 1 != 0 { *value } else { *d };
-                    }
-                }
+                crate::rasterize::clear_depth_where(stencil, tile.depth, tile.stencil, *value);
             }
             Command::Draw(job) => job.run(tile),
             Command::NoteStencil => {

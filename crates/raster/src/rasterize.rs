@@ -67,6 +67,38 @@ pub(crate) fn stencil_row(st: &StencilState, values: &[u8]) -> u8 {
     }
 }
 
+/// Sets `depth[i] = value` wherever `stencil[i]` passes the stencil test: the comparison
+/// resolved once, then 64 values at a time a test of their stencil alone, and only where one
+/// passes a branch-free select of their depths (a mirror covers a part of the screen, and the
+/// depths are four times the bytes of the stencil).
+pub(crate) fn clear_depth_where(st: &StencilState, depth: &mut [f32], stencil: &[u8], value: f32) {
+    let reference = st.reference & st.read_mask;
+    let mask = st.read_mask;
+    macro_rules! each {
+        ($op:tt) => {
+            for (d, v) in depth.chunks_mut(64).zip(stencil.chunks(64)) {
+                let any = v.iter().fold(0u8, |acc, v| acc | u8::from(reference $op (v & mask)));
+                if any == 0 {
+                    continue;
+                }
+                for (d, v) in d.iter_mut().zip(v) {
+                    *d = if reference $op (v & mask) { value } else { *d };
+                }
+            }
+        };
+    }
+    match st.func {
+        CompareFunc::Never => {}
+        CompareFunc::Less => each!(<),
+        CompareFunc::Equal => each!(==),
+        CompareFunc::LessEqual => each!(<=),
+        CompareFunc::Greater => each!(>),
+        CompareFunc::NotEqual => each!(!=),
+        CompareFunc::GreaterEqual => each!(>=),
+        CompareFunc::Always => depth.fill(value),
+    }
+}
+
 /// Whether any of `values` passes the stencil test (32 at a time, so it vectorizes).
 pub(crate) fn any_stencil_passes(st: &StencilState, values: &[u8]) -> bool {
     let reference = st.reference & st.read_mask;

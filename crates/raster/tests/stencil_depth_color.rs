@@ -364,6 +364,47 @@ fn depth_clear_limited_by_stencil() {
     }
 }
 
+#[test]
+fn depth_clear_follows_every_stencil_function() {
+    // Each function against the comparison written out, on a ramp wide enough that a tile's
+    // rows hold 64 consecutive values, with references that leave whole rows passing
+    // nowhere or only in their second half (48 under Equal), and read masks.
+    let (w, h) = (160u32, 4u32);
+    let value = |x: u32, y: u32| (y * w + x) % 256;
+    for func in CompareFunc::ALL {
+        for (reference, read_mask) in [
+            (200u8, 0xFFu8),
+            (3, 0xFF),
+            (48, 0xFF),
+            (0x50, 0xF0),
+            (0, 0x01),
+        ] {
+            let mut fb = Framebuffer::new(w, h).unwrap();
+            for (x, y) in (0..h).flat_map(|y| (0..w).map(move |x| (x, y))) {
+                fb.set_stencil(x, y, value(x, y) as u8);
+                fb.set_depth(x, y, value(x, y) as f32 / 256.0);
+            }
+            let mut frame = Frame::new(&mut fb);
+            let stencil = StencilState {
+                read_mask,
+                ..StencilState::new(func, reference, StencilOp::Keep)
+            };
+            frame.clear_depth_where(0.75, stencil);
+            frame.finish();
+            for (x, y) in (0..h).flat_map(|y| (0..w).map(move |x| (x, y))) {
+                let (i, m) = (value(x, y), u32::from(read_mask));
+                let pass = compare(func, u32::from(reference) & m, i & m);
+                let expected = if pass { 0.75 } else { i as f32 / 256.0 };
+                assert_eq!(
+                    fb.depth(x, y),
+                    expected,
+                    "{func:?}, reference {reference}, mask {read_mask:#x}, pixel ({x}, {y})"
+                );
+            }
+        }
+    }
+}
+
 /// Counts fragment invocations; optionally declares it may discard (disabling early tests).
 struct Counting<const DISCARD: bool> {
     positions: Vec<Vec4>,
