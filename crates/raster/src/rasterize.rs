@@ -3,7 +3,7 @@
 //! centre is tested), its depths computed, then the depth/stencil stage, the fragment shader
 //! (in 2x2 quads) and the colour stage run over the whole block. A triangle of a few pixels
 //! (a dense mesh's) is visited quad by quad instead, where that makes the same pixels
-//! ([`raster_small`]).
+//! ([`raster_small`], and [`raster_small_msaa`] for every sample of a multisampled tile).
 //!
 //! The depth/stencil and colour stages are resolved once per draw into specialised block
 //! functions (see [`resolve_depth_stencil`] and [`resolve_color`]): the per-pixel loops do not
