@@ -487,15 +487,54 @@ fn raster_small<S: Shader>(
     depth_quad: DepthQuadFn,
 ) {
     let (dzdx, dzdy) = depth_slopes(tri);
-    // The edge functions at each quad's four centres: stepped, not evaluated anew.
-    let (a, b) = (tri.a, tri.b);
-    // Lane `i` of a quad is pixel `(i % 2, i / 2)`: its offset from the quad's top-left.
-    let corners: [[i64; 3]; 4] = [0, 1, 2, 3].map(|i| {
-        let (dx, dy) = (i64::from(i & 1), i64::from(i >> 1));
-        [0, 1, 2].map(|k| a[k] * dx + b[k] * dy)
+    let centres = quad_centres(tri);
+    each_small_quad(tri, (x0, y0, x1, y1), |qx, qy, e, in_box| {
+        let mask = inside4(e, &centres) & in_box;
+        if mask == 0 {
+            return;
+        }
+        let z = small_depths(tri, (qx, qy), dzdx, dzdy);
+        let at = ((qy - tile.y0) as usize) * STRIDE + (qx - tile.x0) as usize;
+        let live = depth_quad(tile.depth, at, z, 0.0, mask);
+        if live != 0 && stages.color.is_some() {
+            let (out, _) = shade_quad(tri, stages, (qx, qy), live, z, None);
+            for (i, off) in [0, 1, STRIDE, STRIDE + 1].into_iter().enumerate() {
+                let dst = &mut tile.color[at + off];
+                *dst = Vec4::select(BVec4A::splat(live & (1 << i) != 0), out[i], *dst);
+            }
+        }
     });
+}
+
+/// The edge functions' offsets from a quad's top-left pixel centre to its four centres, per
+/// edge, lanes innermost (lane `i` is pixel `(i % 2, i / 2)`), so that each edge's four lanes
+/// are one vector.
+#[inline(always)]
+fn quad_centres(tri: &Triangle<impl Varyings>) -> [[i64; 4]; 3] {
+    let (a, b) = (tri.a, tri.b);
+    let mut centres = [[0i64; 4]; 3];
+    for (k, lanes) in centres.iter_mut().enumerate() {
+        *lanes = [0, a[k], b[k], a[k] + b[k]];
+    }
+    centres
+}
+
+/// Calls `f(qx, qy, e, in_box)` for each quad of a small triangle's box (`x0..x1`,
+/// `y0..y1`), row by row: `e`, the edge functions at the quad's top-left pixel centre
+/// (stepped from quad to quad, not evaluated anew), and `in_box`, the quad's pixels inside
+/// the box.
+#[inline(always)]
+fn each_small_quad<V: Varyings>(
+    tri: &Triangle<V>,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+    mut f: impl FnMut(u32, u32, &[i64; 3], u8),
+) {
+    let (a, b) = (tri.a, tri.b);
     let mut qy = y0 & !1;
-    let mut row = [0, 1, 2].map(|k| edge_at(tri, k, x0 & !1, qy));
+    let mut row = [0i64; 3];
+    for (k, r) in row.iter_mut().enumerate() {
+        *r = edge_at(tri, k, x0 & !1, qy);
+    }
     while qy < y1 {
         // The quad's pixels inside the box: its rows here, its columns below.
         let rows = (u8::from(qy >= y0) * 0b0011) | (u8::from(qy + 1 < y1) * 0b1100);
@@ -503,27 +542,9 @@ fn raster_small<S: Shader>(
         let mut qx = x0 & !1;
         while qx < x1 {
             let cols = (u8::from(qx >= x0) * 0b0101) | (u8::from(qx + 1 < x1) * 0b1010);
-            let mut inside = 0u8;
-            for (i, d) in corners.iter().enumerate() {
-                // Inside when no edge function is negative: the sign bit of their OR.
-                let v = (e[0] + d[0]) | (e[1] + d[1]) | (e[2] + d[2]);
-                inside |= u8::from(v >= 0) << i;
-            }
-            let mask = inside & rows & cols;
+            f(qx, qy, &e, rows & cols);
             for k in 0..3 {
                 e[k] += 2 * a[k];
-            }
-            if mask != 0 {
-                let z = small_depths(tri, (qx, qy), dzdx, dzdy);
-                let at = ((qy - tile.y0) as usize) * STRIDE + (qx - tile.x0) as usize;
-                let live = depth_quad(tile.depth, at, z, 0.0, mask);
-                if live != 0 && stages.color.is_some() {
-                    let (out, _) = shade_quad(tri, stages, (qx, qy), live, z, None);
-                    for (i, off) in [0, 1, STRIDE, STRIDE + 1].into_iter().enumerate() {
-                        let dst = &mut tile.color[at + off];
-                        *dst = Vec4::select(BVec4A::splat(live & (1 << i) != 0), out[i], *dst);
-                    }
-                }
             }
             qx += 2;
         }
@@ -575,12 +596,7 @@ fn raster_small_msaa<S: Shader>(
     // and `raster_block_msaa`'s move of the centre depth to each sample. Plain loops: array
     // `map` and `from_fn` closures do not always inline.
     let (a, b) = (tri.a, tri.b);
-    // Lanes innermost, so that each edge's four lanes are one vector.
-    let mut centres = [[0i64; 4]; 3];
-    for (k, lanes) in centres.iter_mut().enumerate() {
-        // Lane `i` is pixel `(i % 2, i / 2)` of the quad.
-        *lanes = [0, a[k], b[k], a[k] + b[k]];
-    }
+    let centres = quad_centres(tri);
     let mut at_sample = [[[0i64; 4]; 3]; 8];
     let mut z_offset = [0f32; 8];
     for ((&(ox, oy), moved), dz) in pattern.iter().zip(&mut at_sample).zip(&mut z_offset) {
@@ -598,56 +614,37 @@ fn raster_small_msaa<S: Shader>(
     let mut off_centre = [false; 4];
     let block_of = |qx: u32, qy: u32| ((qx - (x0 & !7)) / 8 + 2 * ((qy - (y0 & !7)) / 8)) as usize;
 
-    let mut qy = y0 & !1;
-    let mut row = [0i64; 3];
-    for (k, r) in row.iter_mut().enumerate() {
-        *r = edge_at(tri, k, x0 & !1, qy);
-    }
-    while qy < y1 {
-        let rows = (u8::from(qy >= y0) * 0b0011) | (u8::from(qy + 1 < y1) * 0b1100);
-        let mut e = row;
-        let mut qx = x0 & !1;
-        while qx < x1 {
-            let cols = (u8::from(qx >= x0) * 0b0101) | (u8::from(qx + 1 < x1) * 0b1010);
-            let inside = |e: &[i64; 3], d: &[[i64; 4]; 3]| inside4(e, d) & rows & cols;
-            let mut q = SmallQuad {
-                qx,
-                qy,
-                ..SmallQuad::default()
-            };
-            let (mut any, mut all) = (0u8, 0xFu8);
-            for (cover, at) in q.cover.iter_mut().zip(&at_sample).take(n) {
-                *cover = inside(&e, at);
-                any |= *cover;
-                all &= *cover;
-            }
-            if any != 0 {
-                // As in `raster_block_msaa`: a pixel whose samples are all covered has its
-                // centre covered; the others' centres are tested.
-                q.centre = all | (inside(&e, &centres) & any);
-                q.z = small_depths(tri, (qx, qy), dzdx, dzdy);
-                let at = ((qy - tile.y0) as usize) * STRIDE + (qx - tile.x0) as usize;
-                let planes = tile.depth.chunks_exact_mut(plane);
-                for (s, d) in planes.enumerate().take(n) {
-                    q.pass[s] = depth_quad(d, at, q.z, z_offset[s], q.cover[s]);
-                    q.live |= q.pass[s];
-                }
-                if q.live != 0 {
-                    off_centre[block_of(qx, qy)] |= q.live & !q.centre != 0;
-                    quads[count] = q;
-                    count += 1;
-                }
-            }
-            for k in 0..3 {
-                e[k] += 2 * a[k];
-            }
-            qx += 2;
+    each_small_quad(tri, (x0, y0, x1, y1), |qx, qy, e, in_box| {
+        let mut q = SmallQuad {
+            qx,
+            qy,
+            ..SmallQuad::default()
+        };
+        let (mut any, mut all) = (0u8, 0xFu8);
+        for (cover, at) in q.cover.iter_mut().zip(&at_sample).take(n) {
+            *cover = inside4(e, at) & in_box;
+            any |= *cover;
+            all &= *cover;
         }
-        for k in 0..3 {
-            row[k] += 2 * b[k];
+        if any == 0 {
+            return;
         }
-        qy += 2;
-    }
+        // As in `raster_block_msaa`: a pixel whose samples are all covered has its centre
+        // covered; the others' centres are tested.
+        q.centre = all | (inside4(e, &centres) & any);
+        q.z = small_depths(tri, (qx, qy), dzdx, dzdy);
+        let at = ((qy - tile.y0) as usize) * STRIDE + (qx - tile.x0) as usize;
+        let planes = tile.depth.chunks_exact_mut(plane);
+        for (s, d) in planes.enumerate().take(n) {
+            q.pass[s] = depth_quad(d, at, q.z, z_offset[s], q.cover[s]);
+            q.live |= q.pass[s];
+        }
+        if q.live != 0 {
+            off_centre[block_of(qx, qy)] |= q.live & !q.centre != 0;
+            quads[count] = q;
+            count += 1;
+        }
+    });
     if stages.color.is_none() {
         return;
     }
