@@ -14,7 +14,7 @@ use glam::{BVec4A, Vec4};
 use crate::framebuffer::{TILE, TileTarget};
 use crate::setup::Triangle;
 use crate::shader::{Block, Quad, QuadWeights, Shader, Varyings};
-use crate::state::{Blend, ColorMask, CompareFunc, StencilState};
+use crate::state::{Blend, ColorMask, CompareFunc, StencilOp, StencilState};
 
 /// Side of the blocks pixels are processed in; a block's coverage is one `u64`.
 const BLOCK: u32 = 8;
@@ -184,6 +184,36 @@ fn depth_row<const F: u8, const WRITE: bool, const OFFSET: bool>(
     bits
 }
 
+/// `st.update(op, v)` of each of eight stored values `values[c]` whose bit `c` of `bits` is
+/// set, the others kept: the operation resolved once for the row, then a branch-free select
+/// per value, which vectorizes.
+#[inline(always)]
+fn update_row(st: &StencilState, op: StencilOp, values: &mut [u8], bits: u8) {
+    // Keep leaves every value as it is, under any write mask.
+    if bits == 0 || op == StencilOp::Keep {
+        return;
+    }
+    // `$op` a constant, so that `apply`'s match folds away inside the loop.
+    macro_rules! each {
+        ($op:expr) => {
+            for (c, v) in values.iter_mut().enumerate() {
+                let updated = st.update($op, *v);
+                *v = if bits >> c & 1 != 0 { updated } else { *v };
+            }
+        };
+    }
+    match op {
+        StencilOp::Keep => {}
+        StencilOp::Zero => each!(StencilOp::Zero),
+        StencilOp::Replace => each!(StencilOp::Replace),
+        StencilOp::IncrClamp => each!(StencilOp::IncrClamp),
+        StencilOp::DecrClamp => each!(StencilOp::DecrClamp),
+        StencilOp::Invert => each!(StencilOp::Invert),
+        StencilOp::IncrWrap => each!(StencilOp::IncrWrap),
+        StencilOp::DecrWrap => each!(StencilOp::DecrWrap),
+    }
+}
+
 fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool, const OFFSET: bool>(
     cfg: &DepthStencilConfig,
     depth: &mut [f32],
@@ -208,11 +238,7 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool, cons
             // entirely, and then nothing else is read.
             let passed = stencil_row(st, ss) & row_bits;
             if cfg.stencil_writes {
-                for (c, v) in ss.iter_mut().enumerate() {
-                    if row_bits & !passed & (1 << c) != 0 {
-                        *v = st.update(st.fail, *v);
-                    }
-                }
+                update_row(st, st.fail, ss, row_bits & !passed);
             }
             row_bits = passed;
             if row_bits == 0 {
@@ -221,16 +247,8 @@ fn depth_stencil_block<const F: u8, const WRITE: bool, const STENCIL: bool, cons
             // The depth test of the pixels that passed the stencil.
             let bits = depth_row::<F, WRITE, OFFSET>(&mut depth[at..at + 8], zs, offset, row_bits);
             if cfg.stencil_writes {
-                for (c, v) in ss.iter_mut().enumerate() {
-                    if row_bits & (1 << c) != 0 {
-                        let op = if bits & (1 << c) != 0 {
-                            st.pass
-                        } else {
-                            st.depth_fail
-                        };
-                        *v = st.update(op, *v);
-                    }
-                }
+                update_row(st, st.pass, ss, bits);
+                update_row(st, st.depth_fail, ss, row_bits & !bits);
             }
             pass |= u64::from(bits) << (r * 8);
         } else {
