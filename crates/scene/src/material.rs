@@ -177,6 +177,23 @@ impl Checker {
             self.color_b
         }
     }
+
+    /// [`Checker::color_at`] of four points, one per lane: the same operations per lane, so
+    /// the same colours. The cell index is a whole number (or ±∞, NaN), and for those
+    /// `rem_euclid(2) == 0` is `cell − 2⌊cell / 2⌋ == 0` exactly.
+    #[inline]
+    pub fn color_at4(&self, p: &envmap::lanes::Vec3x4) -> envmap::lanes::Vec3x4 {
+        use envmap::lanes::Vec3x4;
+        use glam::Vec4;
+        let size = Vec4::splat(self.size);
+        let cell = (p.x / size).floor() + (p.z / size).floor();
+        let even = (cell - (cell * 0.5).floor() * 2.0).cmpeq(Vec4::ZERO);
+        Vec3x4::select(
+            even,
+            Vec3x4::splat(self.color_a),
+            Vec3x4::splat(self.color_b),
+        )
+    }
 }
 
 /// How a chrome surface turns its reflection vector into an environment lookup.

@@ -82,23 +82,31 @@ impl Shader for PhongShader<'_> {
         let kd = match &m.checker {
             None => Vec3x4::splat(m.color),
             Some(c) => {
-                let o = Vec3x4::interpolate(w.base.2, w.d1.2, w.w1, w.d2.2, w.w2).to_array();
+                let o = Vec3x4::interpolate(w.base.2, w.d1.2, w.w1, w.d2.2, w.w2);
                 let n = self.samples.count() as usize;
                 if n == 1 {
-                    Vec3x4::from_array(o.map(|o| c.color_at(o)))
+                    c.color_at4(&o)
                 } else {
                     // Multisampled, the checker's cells are seen at each sample, as the
                     // coverage is: sample-rate shading of the pattern alone (GL's
                     // ARB_sample_shading would shade everything per sample), its colour at
                     // each sample position (moved along the quad's derivatives of the
                     // object-space point), averaged. Lighting stays once per pixel.
-                    let (ddx, ddy) = (o[1] - o[0], o[2] - o[0]);
-                    Vec3x4::from_array(o.map(|o| {
-                        (0..n).fold(Vec3::ZERO, |acc, k| {
-                            let (sx, sy) = self.samples.position(k);
-                            acc + c.color_at(o + ddx * (sx - 0.5) + ddy * (sy - 0.5))
-                        }) / n as f32
-                    }))
+                    let [o0, o1, o2, _] = o.to_array();
+                    let (ddx, ddy) = (o1 - o0, o2 - o0);
+                    let mut sum = Vec3x4::splat(Vec3::ZERO);
+                    for k in 0..n {
+                        let (sx, sy) = self.samples.position(k);
+                        let at =
+                            o + Vec3x4::splat(ddx * (sx - 0.5)) + Vec3x4::splat(ddy * (sy - 0.5));
+                        sum = sum + c.color_at4(&at);
+                    }
+                    let n = Vec4::splat(n as f32);
+                    Vec3x4 {
+                        x: sum.x / n,
+                        y: sum.y / n,
+                        z: sum.z / n,
+                    }
                 }
             }
         };
