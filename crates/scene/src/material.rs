@@ -317,6 +317,51 @@ mod tests {
     use super::*;
 
     #[test]
+    fn checker_in_lanes_is_the_scalar_checker() {
+        use envmap::lanes::Vec3x4;
+        // Cell edges (exact multiples of the size, and a float either side), negative cells,
+        // signed zeros, huge and non-finite coordinates, and a non-unit size.
+        let mut xs = vec![
+            0.0f32,
+            -0.0,
+            1e30,
+            -1e30,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        xs.extend([16_777_216.0f32, 16_777_217.0, 33_554_434.0, -16_777_218.0]);
+        for k in -40..40 {
+            let x = k as f32 * 0.35;
+            xs.extend([x, x.next_up(), x.next_down()]);
+        }
+        for size in [1.0f32, 0.35, 3.0] {
+            let c = Checker {
+                size,
+                ..Checker::default()
+            };
+            let mut points = Vec::new();
+            for (i, &x) in xs.iter().enumerate() {
+                points.push(Vec3::new(x, 0.5, xs[(i * 7 + 3) % xs.len()]));
+            }
+            let mut odd = 0;
+            for lanes in points.chunks_exact(4) {
+                let p = [lanes[0], lanes[1], lanes[2], lanes[3]];
+                let got = c.color_at4(&Vec3x4::from_array(p)).to_array();
+                for (q, g) in p.iter().zip(got) {
+                    let want = c.color_at(*q);
+                    assert_eq!(g, want, "size {size}, point {q}");
+                    odd += usize::from(want == c.color_b);
+                }
+            }
+            assert!(
+                odd > 40 && odd < points.len() - 40,
+                "size {size}: {odd} odd cells"
+            );
+        }
+    }
+
+    #[test]
     fn specular_lobe_matches_powf() {
         for n in [0.0f32, 1.0, 2.0, 5.0, 32.0, 64.0, 100.0, 1024.0, 12.5] {
             let m = Phong {
