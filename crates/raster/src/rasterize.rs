@@ -40,6 +40,24 @@ pub(crate) struct DepthStencilConfig {
 pub(crate) type DepthStencilFn =
     fn(&DepthStencilConfig, &mut [f32], &mut [u8], usize, &[f32; BLOCK_PIXELS], f32, u64) -> u64;
 
+/// `$each!(op)` with the comparison operator of stencil function `$func` (the reference `op`
+/// the stored value, both masked), `$never` and `$always` for the two that compare nothing:
+/// the one table from a [`CompareFunc`] to the stencil loops' operators.
+macro_rules! by_stencil_operator {
+    ($func:expr, $each:ident, never: $never:expr, always: $always:expr) => {
+        match $func {
+            CompareFunc::Never => $never,
+            CompareFunc::Less => $each!(<),
+            CompareFunc::Equal => $each!(==),
+            CompareFunc::LessEqual => $each!(<=),
+            CompareFunc::Greater => $each!(>),
+            CompareFunc::NotEqual => $each!(!=),
+            CompareFunc::GreaterEqual => $each!(>=),
+            CompareFunc::Always => $always,
+        }
+    };
+}
+
 /// The stencil test of eight stored values (bit `c` set: value `c` passes), with the
 /// comparison resolved once for the row.
 #[inline(always)]
@@ -55,16 +73,7 @@ pub(crate) fn stencil_row(st: &StencilState, values: &[u8]) -> u8 {
             bits
         }};
     }
-    match st.func {
-        CompareFunc::Never => 0,
-        CompareFunc::Less => row!(<),
-        CompareFunc::Equal => row!(==),
-        CompareFunc::LessEqual => row!(<=),
-        CompareFunc::Greater => row!(>),
-        CompareFunc::NotEqual => row!(!=),
-        CompareFunc::GreaterEqual => row!(>=),
-        CompareFunc::Always => 0xFF,
-    }
+    by_stencil_operator!(st.func, row, never: 0, always: 0xFF)
 }
 
 /// Sets `depth[i] = value` wherever `stencil[i]` passes the stencil test: the comparison
@@ -87,16 +96,7 @@ pub(crate) fn clear_depth_where(st: &StencilState, depth: &mut [f32], stencil: &
             }
         };
     }
-    match st.func {
-        CompareFunc::Never => {}
-        CompareFunc::Less => each!(<),
-        CompareFunc::Equal => each!(==),
-        CompareFunc::LessEqual => each!(<=),
-        CompareFunc::Greater => each!(>),
-        CompareFunc::NotEqual => each!(!=),
-        CompareFunc::GreaterEqual => each!(>=),
-        CompareFunc::Always => depth.fill(value),
-    }
+    by_stencil_operator!(st.func, each, never: {}, always: depth.fill(value))
 }
 
 /// Whether any of `values` passes the stencil test (32 at a time, so it vectorizes).
@@ -113,16 +113,7 @@ pub(crate) fn any_stencil_passes(st: &StencilState, values: &[u8]) -> bool {
             })
         };
     }
-    match st.func {
-        CompareFunc::Never => false,
-        CompareFunc::Less => any!(<),
-        CompareFunc::Equal => any!(==),
-        CompareFunc::LessEqual => any!(<=),
-        CompareFunc::Greater => any!(>),
-        CompareFunc::NotEqual => any!(!=),
-        CompareFunc::GreaterEqual => any!(>=),
-        CompareFunc::Always => true,
-    }
+    by_stencil_operator!(st.func, any, never: false, always: true)
 }
 
 /// Lane masks of four coverage bits, as floats (1 where the bit is set).
@@ -609,10 +600,9 @@ fn raster_small_msaa<S: Shader>(
     let n = pattern.len();
     let (dzdx, dzdy) = depth_slopes(tri);
     let sixteenth = 1.0 / samples::GRID as f32;
-    // Each lane's offsets from the quad's top-left centre, to its centre and to each of its
-    // samples (the sample offsets move the edge functions exactly, as in `coverage_at`),
-    // and `raster_block_msaa`'s move of the centre depth to each sample. Plain loops: array
-    // `map` and `from_fn` closures do not always inline.
+    // Each lane's offsets from the quad's top-left centre to each of its samples (the sample
+    // offsets move the edge functions exactly, as in `coverage_at`), and
+    // `raster_block_msaa`'s move of the centre depth to each sample.
     let (a, b) = (tri.a, tri.b);
     let centres = quad_centres(tri);
     let mut at_sample = [[[0i64; 4]; 3]; 8];
@@ -695,14 +685,13 @@ fn raster_small_msaa<S: Shader>(
             }
             let bit =
                 1u64 << ((ry % BLOCK + (i as u32 >> 1)) * BLOCK + rx % BLOCK + (i as u32 & 1));
-            let uniform = tile.uniform[block] & bit != 0;
             if all >> i & 1 != 0 {
                 // Written on every sample (a plain store): once, in plane 0, and uniform.
                 tile.color[at + off] = out[i];
                 tile.uniform[block] |= bit;
                 continue;
             }
-            if uniform {
+            if tile.uniform[block] & bit != 0 {
                 // Written on some samples only: the pixel's colour goes to every plane first.
                 let c = tile.color[at + off];
                 for s in 1..n {

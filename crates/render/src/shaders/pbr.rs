@@ -265,10 +265,10 @@ impl PbrShader<'_> {
         // order, so the same values): `E = F0·A + B`, the energy compensation, the diffuse
         // part `c_diff (1 − E) E(N)/π`.
         let nov = nov.max(Vec4::splat(1e-4));
-        let nova = nov.to_array();
         let (a, b) = match textured {
             None => self.dfg.lookup4(nov),
             Some(_) => {
+                let nova = nov.to_array();
                 let dfg: [(f32, f32); 4] =
                     std::array::from_fn(|i| ibl.dfg.lookup(nova[i], points[i].sample.roughness));
                 (
