@@ -128,9 +128,7 @@ fn fill_cube_from_equirect(cube: &mut CubeMap, eq: &Equirect, progress: &dyn Pro
                             for i in 0..m {
                                 ys[i] = (0.5 + atan_unit(b * ks[i]) * (1.0 / PI)) * h;
                             }
-                            for k in 0..m {
-                                out[k] = src.bilinear(xs[k], ys[k]);
-                            }
+                            src.bilinear_run(xs, ys, &mut out[..m]);
                             band.stream(r, i0, &out[..m]);
                         }
                     }
@@ -161,9 +159,7 @@ fn fill_cube_from_equirect(cube: &mut CubeMap, eq: &Equirect, progress: &dyn Pro
                                 xs[i] = (0.5 + atan2(a, -z) * (0.5 / PI)) * w;
                                 ys[i] = atan2(rho, sy) * (h / PI);
                             }
-                            for k in 0..m {
-                                out[k] = src.bilinear(xs[k], ys[k]);
-                            }
+                            src.bilinear_run(xs, ys, &mut out[..m]);
                             band.stream(r, i0, &out[..m]);
                         }
                     }

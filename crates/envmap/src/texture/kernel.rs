@@ -236,6 +236,30 @@ impl BorderedImage {
         [lane(0), lane(1), lane(2), lane(3)]
     }
 
+    /// `out[k] = self.bilinear(xs[k], ys[k])` for a run of points (a conversion's tile
+    /// row): four at a time in SIMD lanes ([`BorderedImage::bilinear4`]), the format decided
+    /// once for the run rather than per texel. The same values as the calls one by one.
+    pub(crate) fn bilinear_run(&self, xs: &[f32], ys: &[f32], out: &mut [Vec3A]) {
+        match &self.data {
+            Store::F32(d) => self.bilinear_run_in(d, xs, ys, out),
+            Store::F16(d) => self.bilinear_run_in(d, xs, ys, out),
+        }
+    }
+
+    #[inline(always)]
+    fn bilinear_run_in<T: Texel>(&self, data: &[T], xs: &[f32], ys: &[f32], out: &mut [Vec3A]) {
+        let n = out.len().min(xs.len()).min(ys.len());
+        let (xq, yq, oq) = (&xs[..n], &ys[..n], &mut out[..n]);
+        let mut oc = oq.chunks_exact_mut(4);
+        for ((o, x), y) in (&mut oc).zip(xq.chunks_exact(4)).zip(yq.chunks_exact(4)) {
+            o.copy_from_slice(&self.bilinear4_in(data, Vec4::from_slice(x), Vec4::from_slice(y)));
+        }
+        let tail = n - n % 4;
+        for (k, o) in oc.into_remainder().iter_mut().enumerate() {
+            *o = self.bilinear(xq[tail + k], yq[tail + k]);
+        }
+    }
+
     /// The bilinear blend at padded coordinates `(fx, fy)`, without bounds checks.
     ///
     /// # Safety
@@ -420,6 +444,7 @@ impl Drop for Band<'_> {
 mod tests {
     use super::super::border::Border;
     use super::*;
+    use crate::Texels;
 
     #[test]
     fn bilinear_hits_texel_centres_and_interpolates_between() {
@@ -448,6 +473,49 @@ mod tests {
         }
         assert_eq!(four[1].x, 20.0);
         assert_eq!(four[2].x, 0.0);
+    }
+
+    #[test]
+    fn a_run_of_lookups_is_the_lookups_one_by_one() {
+        let mut rng = 5u64;
+        let mut p = BorderedImage::new(37, 19);
+        for j in 0..19 {
+            for i in 0..37 {
+                p.set(
+                    i,
+                    j,
+                    Vec3A::new(next(&mut rng), 3.0 * next(&mut rng), -next(&mut rng)),
+                );
+            }
+        }
+        p.fill_border(Border::Clamp);
+        // Points inside, at the edges, beyond them, NaN and huge: every run length from 0
+        // to 13, so every tail (0 to 3 points after the groups of four) is taken.
+        let mut pts: Vec<(f32, f32)> = (0..13)
+            .map(|_| (40.0 * next(&mut rng) - 1.5, 22.0 * next(&mut rng) - 1.5))
+            .collect();
+        pts[2] = (f32::NAN, 3.0);
+        pts[5] = (0.0, f32::INFINITY);
+        pts[7] = (37.0, 19.0);
+        pts[12] = (-1e30, f32::NAN);
+        for format in [Texels::F32, Texels::F16] {
+            p.set_texels(format);
+            for len in 0..=pts.len() {
+                let (xs, ys): (Vec<f32>, Vec<f32>) = pts[..len].iter().copied().unzip();
+                let mut out = vec![Vec3A::splat(-9.0); len + 2];
+                p.bilinear_run(&xs, &ys, &mut out);
+                for k in 0..len {
+                    let one = p.bilinear(xs[k], ys[k]);
+                    assert_eq!(
+                        out[k].to_array(),
+                        one.to_array(),
+                        "{format:?}, run {len}, point {k}"
+                    );
+                }
+                // Nothing past the points is written.
+                assert_eq!(out[len].x, -9.0);
+            }
+        }
     }
 
     /// A pseudo-random number in [0, 1) (a 64-bit LCG's high bits).
