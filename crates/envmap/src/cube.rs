@@ -554,52 +554,60 @@ impl CubeMap {
         let n = self.levels[l][0].w;
         let nf = n as f64;
         let ring = border_ring(n, n);
-        let mut updates: Vec<(usize, usize, usize, Vec3A)> = Vec::with_capacity(6 * ring.len());
-        for face in Face::ALL {
-            let planes = &self.levels[l];
-            let mut corners = Vec::new();
-            for &(i, j) in &ring {
-                let outside_x = i < 0 || i >= n as isize;
-                let outside_y = j < 0 || j >= n as isize;
-                if outside_x && outside_y {
-                    corners.push((i, j));
-                    continue;
+        let planes = &self.levels[l];
+        // Each face's ring reads only the faces' interiors, so the six are found in
+        // parallel (a ring column is one cache miss a texel, on big faces a few ms).
+        let rings: Vec<Vec<(usize, usize, Vec3A)>> = Face::ALL
+            .par_iter()
+            .map(|&face| {
+                let mut updates: Vec<(usize, usize, Vec3A)> = Vec::with_capacity(ring.len());
+                let mut corners = Vec::new();
+                for &(i, j) in &ring {
+                    let outside_x = i < 0 || i >= n as isize;
+                    let outside_y = j < 0 || j >= n as isize;
+                    if outside_x && outside_y {
+                        corners.push((i, j));
+                        continue;
+                    }
+                    // The centre of the virtual texel beyond the edge projects onto the
+                    // neighbouring face inside its edge texel (at (j+1)/(n+1) of the way
+                    // along it), so flooring gives exactly the texel adjacent across the edge.
+                    let d = face.direction_f64((i as f64 + 0.5) / nf, (j as f64 + 0.5) / nf);
+                    let (g, s, t) = cube_coords_f64(d);
+                    let gi = ((s * nf).floor() as usize).min(n - 1);
+                    let gj = ((t * nf).floor() as usize).min(n - 1);
+                    let v = planes[g.index()].get(gi, gj);
+                    updates.push(((i + 1) as usize, (j + 1) as usize, v));
                 }
-                // The centre of the virtual texel beyond the edge projects onto the
-                // neighbouring face inside its edge texel (at (j+1)/(n+1) of the way along
-                // it), so flooring gives exactly the texel adjacent across the edge.
-                let d = face.direction_f64((i as f64 + 0.5) / nf, (j as f64 + 0.5) / nf);
-                let (g, s, t) = cube_coords_f64(d);
-                let gi = ((s * nf).floor() as usize).min(n - 1);
-                let gj = ((t * nf).floor() as usize).min(n - 1);
-                let v = planes[g.index()].get(gi, gj);
-                updates.push((face.index(), (i + 1) as usize, (j + 1) as usize, v));
-            }
-            // Each corner of the ring: mean of the face's corner texel and the two real
-            // texels across its two edges (the three texels that meet at the cube's corner).
-            for (i, j) in corners {
-                let ci = i.clamp(0, n as isize - 1);
-                let cj = j.clamp(0, n as isize - 1);
-                let own = planes[face.index()].get(ci as usize, cj as usize);
-                let find = |x: isize, y: isize| {
-                    updates
-                        .iter()
-                        .rev()
-                        .find(|u| {
-                            u.0 == face.index()
-                                && u.1 == (x + 1) as usize
-                                && u.2 == (y + 1) as usize
-                        })
-                        .map(|u| u.3)
-                        .expect("edge ring texel computed before the corners")
-                };
-                let v = (own + find(i, cj) + find(ci, j)) / 3.0;
-                updates.push((face.index(), (i + 1) as usize, (j + 1) as usize, v));
-            }
-        }
-        for (f, x, y, v) in updates {
-            self.levels[l][f].set_padded(x, y, v);
-        }
+                // Each corner of the ring: mean of the face's corner texel and the two real
+                // texels across its two edges (the three texels that meet at the cube's
+                // corner).
+                for (i, j) in corners {
+                    let ci = i.clamp(0, n as isize - 1);
+                    let cj = j.clamp(0, n as isize - 1);
+                    let own = planes[face.index()].get(ci as usize, cj as usize);
+                    let find = |x: isize, y: isize| {
+                        updates
+                            .iter()
+                            .rev()
+                            .find(|u| u.0 == (x + 1) as usize && u.1 == (y + 1) as usize)
+                            .map(|u| u.2)
+                            .expect("edge ring texel computed before the corners")
+                    };
+                    let v = (own + find(i, cj) + find(ci, j)) / 3.0;
+                    updates.push(((i + 1) as usize, (j + 1) as usize, v));
+                }
+                updates
+            })
+            .collect();
+        self.levels[l]
+            .par_iter_mut()
+            .zip(rings)
+            .for_each(|(plane, updates)| {
+                for (x, y, v) in updates {
+                    plane.set_padded(x, y, v);
+                }
+            });
     }
 
     /// Four bilinear lookups in level 0: face selection and face coordinates in SIMD lanes

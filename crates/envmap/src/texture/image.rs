@@ -46,7 +46,7 @@ unsafe impl PoolTexel for Half4 {
 }
 
 /// The texels of a [`BorderedImage`], border included, in its [`Texels`] format.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub(crate) enum Store {
     /// 16 bytes a texel (RGB f32 and a pad: glam's `Vec3A`).
     F32(Vec<Vec3A>),
@@ -90,14 +90,11 @@ impl BorderedImage {
     /// writer that produces half floats directly ([`super::kernel::Band::stream`]) then
     /// never holds the image in f32.
     pub(crate) fn for_overwrite(w: usize, h: usize, format: Texels) -> Self {
-        fn texels<T: PoolTexel>(n: usize) -> Vec<T> {
-            recycled_texels(n).unwrap_or_else(|| zeroed_texels(n))
-        }
         let stride = w + 2;
         let n = stride * (h + 2);
         let data = match format {
-            Texels::F32 => Store::F32(texels(n)),
-            Texels::F16 => Store::F16(texels(n)),
+            Texels::F32 => Store::F32(overwritable_texels(n)),
+            Texels::F16 => Store::F16(overwritable_texels(n)),
         };
         Self { w, h, stride, data }
     }
@@ -115,13 +112,23 @@ impl BorderedImage {
     /// texels it continues, as both are rounded alike.
     pub(crate) fn set_texels(&mut self, format: Texels) {
         match (&self.data, format) {
+            // Into a buffer on large pages (or a kept one), as every map's: a collected
+            // Vec would sit on 4 KiB pages, and a lookup walking a panorama's rows then
+            // misses the TLB at nearly every row. The old texels are freed, not kept for
+            // reuse: holding them would keep the memory half floats are meant to save.
             (Store::F32(d), Texels::F16) => {
-                // The f32 texels are freed, not kept for reuse: holding them would keep the
-                // memory half floats are meant to save.
-                self.data = Store::F16(d.par_iter().map(|&v| Half4::encode(v)).collect());
+                let mut out: Vec<Half4> = overwritable_texels(d.len());
+                out.par_iter_mut()
+                    .zip(d.par_iter())
+                    .for_each(|(o, &v)| *o = Half4::encode(v));
+                self.data = Store::F16(out);
             }
             (Store::F16(d), Texels::F32) => {
-                self.data = Store::F32(d.par_iter().map(|&t| t.decode()).collect());
+                let mut out: Vec<Vec3A> = overwritable_texels(d.len());
+                out.par_iter_mut()
+                    .zip(d.par_iter())
+                    .for_each(|(o, t)| *o = t.decode());
+                self.data = Store::F32(out);
             }
             _ => {}
         }
@@ -241,6 +248,31 @@ impl BorderedImage {
         }
         (s / (self.w * self.h) as f64).as_vec3()
     }
+}
+
+impl Clone for Store {
+    /// A copy on large pages, as every map's buffer (`Vec::clone` would put it on 4 KiB
+    /// pages, which a lookup walking a panorama's rows misses the TLB on), copied in
+    /// parallel.
+    fn clone(&self) -> Self {
+        fn copy<T: PoolTexel + Send + Sync>(d: &[T]) -> Vec<T> {
+            let mut out: Vec<T> = overwritable_texels(d.len());
+            out.par_chunks_mut(1 << 16)
+                .zip(d.par_chunks(1 << 16))
+                .for_each(|(o, s)| o.copy_from_slice(s));
+            out
+        }
+        match self {
+            Store::F32(d) => Store::F32(copy(d)),
+            Store::F16(d) => Store::F16(copy(d)),
+        }
+    }
+}
+
+/// `n` texels the caller overwrites every one of: a kept buffer of a dropped image, else
+/// fresh zeroed memory advised onto large pages.
+fn overwritable_texels<T: PoolTexel>(n: usize) -> Vec<T> {
+    recycled_texels(n).unwrap_or_else(|| zeroed_texels(n))
 }
 
 impl Drop for BorderedImage {
