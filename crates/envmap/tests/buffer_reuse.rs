@@ -1,8 +1,11 @@
 //! Maps made by the equirect <-> cube fast paths take over the texel buffers of dropped maps
 //! of the same size and texel format, and nothing of what those held survives. The pool and
-//! the reuse count are the process's: this binary holds this one test, so nothing else takes
-//! a kept buffer (the fast paths, a change of texel format and a copy of a map all do) or
-//! moves the count while it runs.
+//! the reuse count are the process's, shared with the other tests of this binary running in
+//! parallel: none of them makes a map for overwriting (the fast paths; a change of texel
+//! format and a copy of a map take fresh memory), so none takes a kept buffer or moves the
+//! count. Their drops do fill the pool, which keeps 256 MiB of each format and frees the
+//! oldest first: another test would have to drop about 200 MB of large maps between this
+//! test's drop and its conversion (a few milliseconds) to evict a buffer it expects.
 
 use envmap::metrics::fibonacci_direction;
 use envmap::procedural::BenchChecker;
