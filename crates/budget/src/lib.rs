@@ -24,14 +24,24 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Asks the C allocator to keep the memory a job frees for the job's next allocations
 /// rather than give it back to the system: glibc serves allocations from its heaps, never
-/// from a mapping of their own, and never trims the heaps. By default every allocation over
-/// 32 MiB at most is a mapping of its own, unmapped when freed. A frame allocates and frees
-/// hundreds of MB (shaded vertices, set-up triangles, bins), so each frame's first touch of
-/// those pages faults and has the kernel zero them again. Kept, the 1.3 M-triangle
-/// benchmark takes 169,000 page faults in eleven frames instead of 654,000, and a fifth
-/// less time; its peak memory is the same. A single allocation larger than a thread heap
-/// (64 MiB) is still mapped on its own. For a program's start (a library leaves the
-/// process's allocator alone); does nothing where the C library is not glibc.
+/// from a mapping of their own, never trims the heaps and never unmaps a worker thread's
+/// heap that has become empty. By default every allocation over 32 MiB at most is a mapping
+/// of its own, unmapped when freed. A frame allocates and frees hundreds of MB (shaded
+/// vertices, set-up triangles, bins), so each frame's first touch of those pages faults and
+/// has the kernel zero them again. Kept, the 1.3 M-triangle benchmark takes 169,000 page
+/// faults in eleven frames instead of 654,000, and a fifth less time; its peak memory is
+/// the same.
+///
+/// The trim threshold alone does not keep a worker's heaps: glibc's `heap_trim`
+/// (`malloc/arena.c`) deletes a secondary heap (64 MiB on 64-bit systems) whose whole space
+/// is free unless the top pad is at least a heap's size, whatever the threshold. With the
+/// default pad (128 KiB) the same benchmark still faulted in about 8,000 pages (33 MB) a
+/// frame, in the workers' set-up and binning; with a 64 MiB pad, none. The pad also makes
+/// the main heap grow 64 MiB at a time, which is address space only until touched.
+///
+/// A single allocation larger than a thread heap (64 MiB) is still mapped on its own. For a
+/// program's start (a library leaves the process's allocator alone); does nothing where the
+/// C library is not glibc.
 pub fn keep_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: `mallopt` only sets allocator parameters (under glibc's own arena lock); no
@@ -39,6 +49,8 @@ pub fn keep_freed_memory() {
     unsafe {
         libc::mallopt(libc::M_MMAP_MAX, 0);
         libc::mallopt(libc::M_TRIM_THRESHOLD, libc::c_int::MAX);
+        // glibc's HEAP_MAX_SIZE on 64-bit systems (2 × DEFAULT_MMAP_THRESHOLD_MAX).
+        libc::mallopt(libc::M_TOP_PAD, 64 << 20);
     }
 }
 
