@@ -28,16 +28,16 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// heap that has become empty. By default every allocation over 32 MiB at most is a mapping
 /// of its own, unmapped when freed. A frame allocates and frees hundreds of MB (shaded
 /// vertices, set-up triangles, bins), so each frame's first touch of those pages faults and
-/// has the kernel zero them again. Kept, the 1.3 M-triangle benchmark takes 169,000 page
-/// faults in eleven frames instead of 654,000, and a fifth less time; its peak memory is
-/// the same.
+/// has the kernel zero them again. Kept, the 1.3 M-triangle benchmark took 169,000 page
+/// faults in eleven frames instead of 654,000, and a fifth less time, for the same peak.
 ///
 /// The trim threshold alone does not keep a worker's heaps: glibc's `heap_trim`
 /// (`malloc/arena.c`) deletes a secondary heap (64 MiB on 64-bit systems) whose whole space
 /// is free unless the top pad is at least a heap's size, whatever the threshold. With the
 /// default pad (128 KiB) the same benchmark still faulted in about 8,000 pages (33 MB) a
-/// frame, in the workers' set-up and binning; with a 64 MiB pad, none. The pad also makes
-/// the main heap grow 64 MiB at a time, which is address space only until touched.
+/// frame, in the workers' set-up and binning; with a 64 MiB pad, 30, and the frame took
+/// 0.79 of its time, for a peak 3-4 % higher (254 → 261-265 MiB). The pad also makes the
+/// main heap grow 64 MiB at a time, which is address space only until touched.
 ///
 /// A single allocation larger than a thread heap (64 MiB) is still mapped on its own. For a
 /// program's start (a library leaves the process's allocator alone); does nothing where the
