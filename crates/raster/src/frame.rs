@@ -10,8 +10,8 @@ use crate::clip::ClipSet;
 use crate::error::RasterError;
 use crate::framebuffer::{Framebuffer, TILE, TILE_PIXELS, TileTarget};
 use crate::rasterize::{
-    DepthStencilConfig, Stages, raster_triangle, resolve_color, resolve_depth_quad,
-    resolve_depth_stencil,
+    DepthStencilConfig, Stages, raster_triangle, resolve_color, resolve_depth_stencil,
+    resolve_small_depth,
 };
 use crate::setup::{Setup, SetupParams, Triangle, WindowVertex, setup, setup_window};
 use crate::shader::{ClipVertex, Shader};
@@ -542,9 +542,9 @@ impl<'a> Frame<'a> {
                             .any(|&op| op != StencilOp::Keep)
                 }),
             },
-            depth_quad: stencil.is_none().then(|| {
+            small_depth: stencil.is_none().then(|| {
                 let multisampled = self.fb.samples() != samples::SampleCount::X1;
-                resolve_depth_quad(depth_func, depth_write, multisampled)
+                resolve_small_depth(depth_func, depth_write, multisampled)
             }),
             color: resolve_color(state.blend, state.color_mask),
         };

@@ -325,16 +325,63 @@ fn depth_quad<const F: u8, const WRITE: bool, const OFFSET: bool>(
     test.bitmask() as u8
 }
 
-/// The specialised quad depth function of a draw without a stencil test; `offset`: the
-/// variant that moves the depths to a sample (multisampling).
-pub(crate) fn resolve_depth_quad(func: CompareFunc, write: bool, offset: bool) -> DepthQuadFn {
+/// [`DepthQuadFn`] at every sample of a multisampled quad in one call: sample `s`'s depths
+/// are plane `s` of `depth` (`plane` values each), tested at `z` moved by `offsets[s]` for the
+/// lanes of `covers[s]`; each sample's passing lanes go to `pass[s]`, and their union is
+/// returned. One call a quad, not one a sample (an indirect call each); the same operations.
+pub(crate) type DepthSamplesFn =
+    fn(&mut [f32], usize, usize, [f32; 4], &[f32], &[u8], &mut [u8; 8]) -> u8;
+
+fn depth_quad_samples<const F: u8, const WRITE: bool>(
+    depth: &mut [f32],
+    plane: usize,
+    at: usize,
+    z: [f32; 4],
+    offsets: &[f32],
+    covers: &[u8],
+    pass: &mut [u8; 8],
+) -> u8 {
+    let mut live = 0;
+    for (((d, &offset), &cover), p) in depth
+        .chunks_exact_mut(plane)
+        .zip(offsets)
+        .zip(covers)
+        .zip(pass.iter_mut())
+    {
+        // A sample no lane covers keeps its depths (the test would pass none).
+        *p = if cover == 0 {
+            0
+        } else {
+            depth_quad::<F, WRITE, true>(d, at, z, offset, cover)
+        };
+        live |= *p;
+    }
+    live
+}
+
+/// The depth test of a small triangle's quads, specialised for a draw without a stencil test.
+#[derive(Clone, Copy)]
+pub(crate) enum SmallDepth {
+    /// One sample a pixel: [`raster_small`].
+    One(DepthQuadFn),
+    /// Several: [`raster_small_msaa`].
+    Samples(DepthSamplesFn),
+}
+
+/// The specialised small-triangle depth test of a draw without a stencil test: its
+/// per-sample variant where the framebuffer is `multisampled`.
+pub(crate) fn resolve_small_depth(
+    func: CompareFunc,
+    write: bool,
+    multisampled: bool,
+) -> SmallDepth {
     macro_rules! pick {
         ($f:literal) => {
-            match (write, offset) {
-                (false, false) => depth_quad::<$f, false, false>,
-                (true, false) => depth_quad::<$f, true, false>,
-                (false, true) => depth_quad::<$f, false, true>,
-                (true, true) => depth_quad::<$f, true, true>,
+            match (write, multisampled) {
+                (false, false) => SmallDepth::One(depth_quad::<$f, false, false>),
+                (true, false) => SmallDepth::One(depth_quad::<$f, true, false>),
+                (false, true) => SmallDepth::Samples(depth_quad_samples::<$f, false>),
+                (true, true) => SmallDepth::Samples(depth_quad_samples::<$f, true>),
             }
         };
     }
@@ -417,10 +464,10 @@ pub(crate) struct Stages<S: Shader> {
     pub shader: S,
     pub depth_stencil: DepthStencilFn,
     pub ds_config: DepthStencilConfig,
-    /// The depth test of one quad, for small triangles ([`raster_small`],
-    /// [`raster_small_msaa`]: its offset variant where the framebuffer is multisampled);
-    /// `None` where they take the block path too (a stencil test).
-    pub depth_quad: Option<DepthQuadFn>,
+    /// The depth test of one quad, for small triangles ([`raster_small`], or
+    /// [`raster_small_msaa`] where the framebuffer is multisampled); `None` where they take
+    /// the block path too (a stencil test).
+    pub small_depth: Option<SmallDepth>,
     /// `None`: colour writes are off.
     pub color: Option<(ColorFn, ColorConfig)>,
 }
@@ -448,13 +495,14 @@ pub(crate) fn raster_triangle<S: Shader>(
         && y1 - y0 <= SMALL
         && !tri.affine
         && !S::MAY_DISCARD
-        && let Some(depth_quad) = stages.depth_quad
+        && let Some(small_depth) = stages.small_depth
         && stages.color.as_ref().is_none_or(|(_, c)| c.plain)
     {
-        if pattern.len() == 1 {
-            raster_small(tri, stages, tile, (x0, y0, x1, y1), depth_quad);
-        } else {
-            raster_small_msaa(tri, stages, tile, (x0, y0, x1, y1), depth_quad, pattern);
+        match small_depth {
+            SmallDepth::One(f) => raster_small(tri, stages, tile, (x0, y0, x1, y1), f),
+            SmallDepth::Samples(f) => {
+                raster_small_msaa(tri, stages, tile, (x0, y0, x1, y1), f, pattern)
+            }
         }
         return;
     }
@@ -594,7 +642,7 @@ fn raster_small_msaa<S: Shader>(
     stages: &Stages<S>,
     tile: &mut TileTarget<'_>,
     (x0, y0, x1, y1): (u32, u32, u32, u32),
-    depth_quad: DepthQuadFn,
+    depth_samples: DepthSamplesFn,
     pattern: &[(i8, i8)],
 ) {
     let n = pattern.len();
@@ -642,11 +690,15 @@ fn raster_small_msaa<S: Shader>(
         q.centre = all | (inside4(e, &centres) & any);
         q.z = small_depths(tri, (qx, qy), dzdx, dzdy);
         let at = ((qy - tile.y0) as usize) * STRIDE + (qx - tile.x0) as usize;
-        let planes = tile.depth.chunks_exact_mut(plane);
-        for (s, d) in planes.enumerate().take(n) {
-            q.pass[s] = depth_quad(d, at, q.z, z_offset[s], q.cover[s]);
-            q.live |= q.pass[s];
-        }
+        q.live = depth_samples(
+            tile.depth,
+            plane,
+            at,
+            q.z,
+            &z_offset[..n],
+            &q.cover[..n],
+            &mut q.pass,
+        );
         if q.live != 0 {
             off_centre[block_of(qx, qy)] |= q.live & !q.centre != 0;
             quads[count] = q;
