@@ -406,12 +406,13 @@ impl<'a> Frame<'a> {
             .collect();
 
         let (sx0, sy0, sx1, sy1) = state.scissor.map_or((0, 0, w, h), |r| r.bounds());
+        let multisampled = self.fb.samples() != samples::SampleCount::X1;
         let params = SetupParams {
             viewport,
             bounds: (sx0.min(w), sy0.min(h), sx1.min(w), sy1.min(h)),
             cull: state.cull,
             front_face: state.front_face,
-            multisampled: self.fb.samples() != samples::SampleCount::X1,
+            multisampled,
         };
 
         // Primitive assembly, clipping and setup, in parallel chunks kept in order. Each
@@ -527,7 +528,7 @@ impl<'a> Frame<'a> {
                 depth_func,
                 depth_write,
                 stencil.is_some(),
-                self.fb.samples() != samples::SampleCount::X1,
+                multisampled,
             ),
             ds_config: DepthStencilConfig {
                 stencil: stencil.unwrap_or_else(|| {
@@ -542,10 +543,9 @@ impl<'a> Frame<'a> {
                             .any(|&op| op != StencilOp::Keep)
                 }),
             },
-            small_depth: stencil.is_none().then(|| {
-                let multisampled = self.fb.samples() != samples::SampleCount::X1;
-                resolve_small_depth(depth_func, depth_write, multisampled)
-            }),
+            small_depth: stencil
+                .is_none()
+                .then(|| resolve_small_depth(depth_func, depth_write, multisampled)),
             color: resolve_color(state.blend, state.color_mask),
         };
         let touches = Touches {

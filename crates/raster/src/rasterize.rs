@@ -296,8 +296,9 @@ pub(crate) fn resolve_depth_stencil(
 /// Tests and updates depth for the pixels of `mask` (bit 0 top-left, 1 top-right,
 /// 2 bottom-left, 3 bottom-right) of the quad whose top-left pixel is at storage index `at`,
 /// at depths `z` (plus `offset`, the move from the pixel centres to a sample, in the
-/// multisampled variants); returns those that passed. [`DepthStencilFn`] for one quad of a
-/// draw without a stencil test.
+/// `OFFSET` instances, which [`depth_quad_samples`] calls; the one-sample ones ignore it);
+/// returns those that passed. [`DepthStencilFn`] for one quad of a draw without a stencil
+/// test.
 pub(crate) type DepthQuadFn = fn(&mut [f32], usize, [f32; 4], f32, u8) -> u8;
 
 fn depth_quad<const F: u8, const WRITE: bool, const OFFSET: bool>(
