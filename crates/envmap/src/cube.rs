@@ -629,6 +629,65 @@ impl CubeMap {
         [lane(0), lane(1), lane(2), lane(3)]
     }
 
+    /// [`Environment::sample_row8`] when all eight directions look into one face (a sky's
+    /// row nearly always does): the ramp, the face test and the face coordinates in AVX's
+    /// eight lanes, each the operation [`Vec3x4::ramp`], [`Faces4`] and
+    /// [`CubeMap::sample4_level0`] do in four, so the same values; `None` otherwise.
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    #[inline(always)]
+    fn row8_one_face(&self, start: Vec3, step: Vec3) -> Option<[Vec3A; 8]> {
+        use std::arch::x86_64::*;
+        let next = start + step * 4.0;
+        // SAFETY: AVX is enabled at compile time; these are register operations.
+        unsafe {
+            let k = _mm256_setr_ps(0.0, 1.0, 2.0, 3.0, 0.0, 1.0, 2.0, 3.0);
+            let ramp = |o0: f32, o1: f32, d: f32| {
+                let origin = _mm256_setr_ps(o0, o0, o0, o0, o1, o1, o1, o1);
+                _mm256_add_ps(_mm256_mul_ps(k, _mm256_set1_ps(d)), origin)
+            };
+            let x = ramp(start.x, next.x, step.x);
+            let y = ramp(start.y, next.y, step.y);
+            let z = ramp(start.z, next.z, step.z);
+            let sign = _mm256_set1_ps(-0.0);
+            let abs = |v: __m256| _mm256_andnot_ps(sign, v);
+            let neg = |v: __m256| _mm256_xor_ps(sign, v);
+            let (ax, ay, az) = (abs(x), abs(y), abs(z));
+            let ge = |p: __m256, q: __m256| _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(p, q));
+            let positive =
+                |v: __m256| _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GT_OQ>(v, _mm256_setzero_ps()));
+            let zmaj = ge(az, ax) & ge(az, ay);
+            let ymaj = !zmaj & ge(ay, ax) & 0xFF;
+            let one_sign = |v: __m256, pos: usize| match positive(v) {
+                0xFF => Some(pos),
+                0 => Some(pos + 1),
+                _ => None,
+            };
+            let face = match (zmaj, ymaj) {
+                (0xFF, _) => one_sign(z, 4),
+                (0, 0xFF) => one_sign(y, 2),
+                (0, 0) => one_sign(x, 0),
+                _ => None,
+            }?;
+            let (m, a, b) = match face {
+                0 => (x, neg(z), neg(y)),
+                1 => (neg(x), z, neg(y)),
+                2 => (y, x, z),
+                3 => (neg(y), x, neg(z)),
+                4 => (z, x, neg(y)),
+                _ => (neg(z), neg(x), neg(y)),
+            };
+            // `coords`: s = a·(0.5/m) + 0.5, t likewise; then `sample4_level0`'s scale by n.
+            let half = _mm256_div_ps(_mm256_set1_ps(0.5), m);
+            let plane = &self.levels[0][face];
+            let n = _mm256_set1_ps(self.levels[0][0].w as f32);
+            let coord = |c: __m256| {
+                let st = _mm256_add_ps(_mm256_mul_ps(c, half), _mm256_set1_ps(0.5));
+                _mm256_mul_ps(st, n)
+            };
+            plane.bilinear8(coord(a), coord(b))
+        }
+    }
+
     /// [`Environment::sample4_lod`] of directions whose faces are chosen.
     #[inline(always)]
     fn sample_faces4(
@@ -673,6 +732,17 @@ impl Environment for CubeMap {
     #[inline]
     fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
         self.sample4_level0(dirs)
+    }
+
+    #[inline]
+    fn sample_row8(&self, start: Vec3, step: Vec3) -> [Vec3A; 8] {
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+        if let Some(row) = self.row8_one_face(start, step) {
+            return row;
+        }
+        let [a, b] =
+            [0.0f32, 4.0].map(|h| self.sample4_level0(&Vec3x4::ramp(start + step * h, step)));
+        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
     }
 
     #[inline]

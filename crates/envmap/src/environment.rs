@@ -100,6 +100,16 @@ pub trait Environment: Send + Sync {
         dirs.to_array().map(|d| Vec3A::from(self.sample(d)))
     }
 
+    /// Eight [`Environment::sample`] lookups along a row of pixels whose direction steps by
+    /// `step` from `start` (a sky's row, where the view ray is linear across the screen):
+    /// lanes `4h .. 4h + 4` are `sample4(&Vec3x4::ramp(start + step · 4h, step))`, the same
+    /// values. A projection whose lookups are cheaper eight at a time (AVX's eight f32 lanes)
+    /// overrides it.
+    fn sample_row8(&self, start: Vec3, step: Vec3) -> [Vec3A; 8] {
+        let [a, b] = [0.0f32, 4.0].map(|h| self.sample4(&Vec3x4::ramp(start + step * h, step)));
+        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
+    }
+
     /// Four [`Environment::sample_lod`] lookups, one level of detail per lane (an explicit
     /// level per pixel, as a roughness-indexed chain is read): the level of each lane, its
     /// two levels' bilinear taps and their blend computed in lanes where the projection has
@@ -272,6 +282,10 @@ macro_rules! forward_environment {
             #[inline]
             fn sample4(&self, dirs: &Vec3x4) -> [Vec3A; 4] {
                 (**self).sample4(dirs)
+            }
+            #[inline]
+            fn sample_row8(&self, start: Vec3, step: Vec3) -> [Vec3A; 8] {
+                (**self).sample_row8(start, step)
             }
             #[inline]
             fn sample4_lod(&self, dirs: &Vec3x4, filter: Filter, lod: Vec4) -> [Vec3A; 4] {

@@ -1,5 +1,6 @@
 //! Every four-lane lookup (SIMD lanes where a projection has them) returns, lane by lane, bit
-//! for bit what the one-direction lookup returns: `sample4` and `sample`, `sample4_lod` and
+//! for bit what the one-direction lookup returns: `sample4` and `sample`, the eight lanes of
+//! `sample_row8` and `sample`, `sample4_lod` and
 //! `sample_lod` (every filter, levels between, beyond and outside the chain, NaN),
 //! `footprint4` and `footprint`, `sample4_grad` and `sample_grad` (isotropic and anisotropic,
 //! footprints from magnified to the whole map), for every projection and the wrappers, over
@@ -172,6 +173,28 @@ fn check(env: &dyn Environment) {
                 "sample {}",
                 q[k]
             );
+        }
+        // Rows of eight along a linear ray (the sky's case): from the quad's first direction
+        // by a small step (one face, nearly always), by the step to an unrelated direction
+        // (faces differ), and by a bad one.
+        for step in [
+            q[1] - q[0],
+            q[3] - q[0],
+            rng.dir() * 0.3,
+            Vec3::NAN,
+            Vec3::ZERO,
+        ] {
+            let row = env.sample_row8(q[0], step);
+            for (k, got) in row.iter().enumerate() {
+                let h = (k / 4 * 4) as f32;
+                let dir = Vec3x4::ramp(q[0] + step * h, step).to_array()[k % 4];
+                assert_eq!(
+                    bits((*got).into()),
+                    bits(env.sample(dir)),
+                    "sample_row8 from {} by {step}, lane {k}",
+                    q[0]
+                );
+            }
         }
         // Explicit levels: one for the quad (the renderer's case) or one per lane, inside,
         // between and outside the chain, and NaN.

@@ -236,6 +236,62 @@ impl BorderedImage {
         [lane(0), lane(1), lane(2), lane(3)]
     }
 
+    /// [`BorderedImage::bilinear4`] at eight points in AVX's eight f32 lanes: the clamping,
+    /// integer parts, fractions and offsets each one instruction for all eight, then the
+    /// fetches and blends per lane. The same values as `bilinear4` of each half (the same
+    /// operations in the same order); `None` for an image too large for exact f32 offsets.
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    #[inline(always)]
+    pub(crate) fn bilinear8(
+        &self,
+        x: std::arch::x86_64::__m256,
+        y: std::arch::x86_64::__m256,
+    ) -> Option<[Vec3A; 8]> {
+        match &self.data {
+            Store::F32(d) => self.bilinear8_in(d, x, y),
+            Store::F16(d) => self.bilinear8_in(d, x, y),
+        }
+    }
+
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    #[inline(always)]
+    fn bilinear8_in<T: Texel>(
+        &self,
+        data: &[T],
+        x: std::arch::x86_64::__m256,
+        y: std::arch::x86_64::__m256,
+    ) -> Option<[Vec3A; 8]> {
+        use std::arch::x86_64::*;
+        if data.len() >= 1 << 24 {
+            return None;
+        }
+        // SAFETY: AVX is enabled at compile time; the lane operations are `clamp_lanes`,
+        // `trunc_positive` and the offset of `bilinear4_in` (MAXPS with 0 second, so NaN
+        // lanes become 0), and each lane's block is inside the padded data as there.
+        unsafe {
+            let clamp = |v: __m256, hi: f32| {
+                _mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), _mm256_set1_ps(hi))
+            };
+            let half = _mm256_set1_ps(0.5);
+            let fx = _mm256_add_ps(clamp(x, self.w as f32), half);
+            let fy = _mm256_add_ps(clamp(y, self.h as f32), half);
+            let ix = _mm256_cvtepi32_ps(_mm256_cvttps_epi32(fx));
+            let iy = _mm256_cvtepi32_ps(_mm256_cvttps_epi32(fy));
+            let (mut tx, mut ty) = ([0f32; 8], [0f32; 8]);
+            _mm256_storeu_ps(tx.as_mut_ptr(), _mm256_sub_ps(fx, ix));
+            _mm256_storeu_ps(ty.as_mut_ptr(), _mm256_sub_ps(fy, iy));
+            let stride = _mm256_set1_ps(self.stride as u32 as f32);
+            let mut base = [0i32; 8];
+            let offset = _mm256_add_ps(_mm256_mul_ps(iy, stride), ix);
+            _mm256_storeu_si256(base.as_mut_ptr().cast(), _mm256_cvttps_epi32(offset));
+            Some(std::array::from_fn(|i| {
+                let b = base[i] as usize;
+                debug_assert!(b + self.stride + 1 < data.len());
+                T::blend_2x2(data.as_ptr().add(b), self.stride, tx[i], ty[i])
+            }))
+        }
+    }
+
     /// `out[k] = self.bilinear(xs[k], ys[k])` for a run of points (a conversion's tile
     /// row): four at a time in SIMD lanes ([`BorderedImage::bilinear4`]), the format decided
     /// once for the run rather than per texel. The same values as the calls one by one.

@@ -79,13 +79,15 @@ impl Shader for SkyShader<'_> {
                 continue;
             }
             let start = block.origin + dy * r as f32;
+            if !mipmapped {
+                for (slot, c) in row.iter_mut().zip(self.env.sample_row8(start, dx)) {
+                    *slot = c.extend(1.0);
+                }
+                continue;
+            }
             for (h, half) in row.chunks_exact_mut(4).enumerate() {
                 let d = Vec3x4::ramp(start + dx * (4 * h) as f32, dx);
-                let c = if mipmapped {
-                    self.env.sample4_grad(&d, &ddx, &ddy, self.sampler)
-                } else {
-                    self.env.sample4(&d)
-                };
+                let c = self.env.sample4_grad(&d, &ddx, &ddy, self.sampler);
                 for (slot, c) in half.iter_mut().zip(c) {
                     *slot = c.extend(1.0);
                 }
