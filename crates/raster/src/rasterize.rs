@@ -158,6 +158,65 @@ fn depth_row<const F: u8, const WRITE: bool, const OFFSET: bool>(
     offset: f32,
     row_bits: u8,
 ) -> u8 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    {
+        depth_row8::<F, WRITE, OFFSET>(ds, zs, offset, row_bits)
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    depth_row4::<F, WRITE, OFFSET>(ds, zs, offset, row_bits)
+}
+
+/// [`depth_row`] in AVX's eight lanes: one load, test and select for the row. The same
+/// predicates as [`depth_test4`]'s (SSE's `cmplt` is `LT_OS`, `cmpneq` `NEQ_UQ`, `cmpge` and
+/// `cmpgt` the swapped `LE`/`LT`: false on NaN), so the same bits and depths.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[inline(always)]
+fn depth_row8<const F: u8, const WRITE: bool, const OFFSET: bool>(
+    ds: &mut [f32],
+    zs: &[f32],
+    offset: f32,
+    row_bits: u8,
+) -> u8 {
+    use std::arch::x86_64::*;
+    let (ds, zs) = (&mut ds[..8], &zs[..8]);
+    // SAFETY: AVX2 is enabled at compile time; both slices hold eight f32 (checked above), so
+    // the unaligned loads and the store stay inside them.
+    unsafe {
+        let mut zv = _mm256_loadu_ps(zs.as_ptr());
+        if OFFSET {
+            zv = _mm256_add_ps(zv, _mm256_set1_ps(offset));
+        }
+        let dv = _mm256_loadu_ps(ds.as_ptr());
+        let test = match F {
+            0 => _mm256_setzero_ps(),
+            1 => _mm256_cmp_ps::<_CMP_LT_OS>(zv, dv),
+            2 => _mm256_cmp_ps::<_CMP_EQ_OQ>(zv, dv),
+            3 => _mm256_cmp_ps::<_CMP_LE_OS>(zv, dv),
+            4 => _mm256_cmp_ps::<_CMP_GT_OS>(zv, dv),
+            5 => _mm256_cmp_ps::<_CMP_NEQ_UQ>(zv, dv),
+            6 => _mm256_cmp_ps::<_CMP_GE_OS>(zv, dv),
+            _ => _mm256_castsi256_ps(_mm256_set1_epi32(-1)),
+        };
+        let lane_bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+        let picked = _mm256_and_si256(_mm256_set1_epi32(i32::from(row_bits)), lane_bits);
+        let covered = _mm256_castsi256_ps(_mm256_cmpeq_epi32(picked, lane_bits));
+        let test = _mm256_and_ps(test, covered);
+        if WRITE {
+            _mm256_storeu_ps(ds.as_mut_ptr(), _mm256_blendv_ps(dv, zv, test));
+        }
+        _mm256_movemask_ps(test) as u8
+    }
+}
+
+/// [`depth_row`] in two four-lane halves.
+#[cfg_attr(all(target_arch = "x86_64", target_feature = "avx2"), allow(dead_code))]
+#[inline(always)]
+fn depth_row4<const F: u8, const WRITE: bool, const OFFSET: bool>(
+    ds: &mut [f32],
+    zs: &[f32],
+    offset: f32,
+    row_bits: u8,
+) -> u8 {
     let mut bits = 0u8;
     for half in 0..2 {
         let mut zv = Vec4::from_slice(&zs[half * 4..half * 4 + 4]);
