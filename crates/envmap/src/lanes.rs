@@ -3,7 +3,7 @@
 //! their lookup directions in these lanes and [`crate::Environment::sample4`] takes them as
 //! they are, so no lane is moved between the two.
 
-use glam::{BVec4A, Mat3, Vec3, Vec4, Vec4Swizzles};
+use glam::{BVec4A, Mat3, Vec3, Vec3A, Vec4, Vec4Swizzles};
 
 /// Four 3-vectors, one per lane.
 #[derive(Clone, Copy, Debug)]
@@ -24,6 +24,84 @@ impl Vec3x4 {
             x: Vec4::new(v[0].x, v[1].x, v[2].x, v[3].x),
             y: Vec4::new(v[0].y, v[1].y, v[2].y, v[3].y),
             z: Vec4::new(v[0].z, v[1].z, v[2].z, v[3].z),
+        }
+    }
+
+    /// Lanes from four lookups' results (`w` ignored): [`Vec3x4::from_array`] as a 4x4
+    /// transpose in registers (seven shuffles), not through memory.
+    #[inline(always)]
+    pub fn from_lanes(v: [Vec3A; 4]) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            let [r0, r1, r2, r3] = v.map(__m128::from);
+            // SAFETY: SSE is part of x86-64; these are register shuffles.
+            unsafe {
+                let (t0, t1) = (_mm_unpacklo_ps(r0, r1), _mm_unpacklo_ps(r2, r3));
+                let (t2, t3) = (_mm_unpackhi_ps(r0, r1), _mm_unpackhi_ps(r2, r3));
+                Vec3x4 {
+                    x: _mm_movelh_ps(t0, t1).into(),
+                    y: _mm_movehl_ps(t1, t0).into(),
+                    z: _mm_movelh_ps(t2, t3).into(),
+                }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        Self::from_array(v.map(Vec3::from))
+    }
+
+    /// Back to four vectors in SIMD registers (`w` a copy of `z`): [`Vec3x4::to_array`] as a
+    /// transpose in registers.
+    #[inline(always)]
+    pub fn to_lanes(self) -> [Vec3A; 4] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            let (x, y, z): (__m128, __m128, __m128) = (self.x.into(), self.y.into(), self.z.into());
+            // SAFETY: SSE is part of x86-64; these are register shuffles.
+            unsafe {
+                let (t0, t1) = (_mm_unpacklo_ps(x, y), _mm_unpackhi_ps(x, y));
+                let (t2, t3) = (_mm_unpacklo_ps(z, z), _mm_unpackhi_ps(z, z));
+                [
+                    _mm_movelh_ps(t0, t2),
+                    _mm_movehl_ps(t2, t0),
+                    _mm_movelh_ps(t1, t3),
+                    _mm_movehl_ps(t3, t1),
+                ]
+                .map(Vec3A::from)
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        self.to_array().map(Vec3A::from)
+    }
+
+    /// Four 4-vectors `(x, y, z, w)`, one per lane, `w` from its own lanes: the 4x4
+    /// transpose in registers, as a shader's colours go out with their alpha.
+    #[inline(always)]
+    pub fn to_vec4s(self, w: Vec4) -> [Vec4; 4] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            let (x, y, z, w): (__m128, __m128, __m128, __m128) =
+                (self.x.into(), self.y.into(), self.z.into(), w.into());
+            // SAFETY: SSE is part of x86-64; these are register shuffles.
+            unsafe {
+                let (t0, t1) = (_mm_unpacklo_ps(x, y), _mm_unpackhi_ps(x, y));
+                let (t2, t3) = (_mm_unpacklo_ps(z, w), _mm_unpackhi_ps(z, w));
+                [
+                    _mm_movelh_ps(t0, t2),
+                    _mm_movehl_ps(t2, t0),
+                    _mm_movelh_ps(t1, t3),
+                    _mm_movehl_ps(t3, t1),
+                ]
+                .map(Vec4::from)
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let w = w.to_array();
+            let v = self.to_array();
+            std::array::from_fn(|i| v[i].extend(w[i]))
         }
     }
 
@@ -233,6 +311,35 @@ mod tests {
                     one.to_array().map(f32::to_bits)
                 );
             }
+        }
+    }
+
+    #[test]
+    fn transposes_in_registers_equal_the_array_forms() {
+        let v: [Vec3A; 4] = std::array::from_fn(|i| {
+            let k = i as f32;
+            Vec3A::new(k + 0.25, -k - 1.5, f32::from_bits(0x7fc0_0001 + i as u32))
+        });
+        let lanes = Vec3x4::from_lanes(v);
+        let array = Vec3x4::from_array(v.map(Vec3::from));
+        for (a, b) in [(lanes.x, array.x), (lanes.y, array.y), (lanes.z, array.z)] {
+            assert_eq!(
+                a.to_array().map(f32::to_bits),
+                b.to_array().map(f32::to_bits)
+            );
+        }
+        let w = Vec4::new(1.0, 2.0, -0.0, f32::NAN);
+        for (i, (row, one)) in lanes.to_vec4s(w).iter().zip(lanes.to_array()).enumerate() {
+            assert_eq!(
+                row.to_array().map(f32::to_bits),
+                one.extend(w[i]).to_array().map(f32::to_bits)
+            );
+        }
+        for (back, one) in lanes.to_lanes().iter().zip(lanes.to_array()) {
+            assert_eq!(
+                Vec3::from(*back).to_array().map(f32::to_bits),
+                one.to_array().map(f32::to_bits)
+            );
         }
     }
 }

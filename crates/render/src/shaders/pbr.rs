@@ -168,9 +168,33 @@ impl PbrShader<'_> {
             }
         };
         let n = &n;
+        // The material's values in lanes: an untextured material's four points are one
+        // point, so each is one broadcast (the same lanes as the four copies would make).
+        let uniform = textured.is_none();
+        let lanes3 = |f: &dyn Fn(&PbrPoint) -> Vec3| {
+            if uniform {
+                Vec3x4::splat(f(&points[0]))
+            } else {
+                Vec3x4::from_array(std::array::from_fn(|i| f(&points[i])))
+            }
+        };
+        let lanes1 = |f: &dyn Fn(&PbrPoint) -> f32| {
+            if uniform {
+                Vec4::splat(f(&points[0]))
+            } else {
+                Vec4::from_array(std::array::from_fn(|i| f(&points[i])))
+            }
+        };
+        let any = |f: &dyn Fn(&PbrPoint) -> bool| {
+            if uniform {
+                f(&points[0])
+            } else {
+                points.iter().any(f)
+            }
+        };
         let v = (Vec3x4::splat(self.view.eye) - *p).normalize_or(Vec3::ZERO);
         let nov = n.dot(v);
-        let rough = Vec4::from_array(points.map(|q| q.sample.roughness.clamp(0.0, 1.0)));
+        let rough = lanes1(&|q| q.sample.roughness.clamp(0.0, 1.0));
         // R = reflect(−V, N) = 2 (N·V) N − V, turned toward N as the lobe widens: the
         // dominant direction of the GGX lobe, `mix(R, N, α²)` (Filament's
         // `getSpecularDominantDirection`, after Lagarde & de Rousiers 2014, "Moving
@@ -211,13 +235,16 @@ impl PbrShader<'_> {
                 |_| env_specular(),
             ),
         };
-        let transmits = points.iter().any(|q| q.transmission > 0.0);
+        let transmits = any(&|q| q.transmission > 0.0);
         let transmitted = transmits.then(|| self.transmission4(&v, n, &points));
-        let (pa, na, va) = (p.to_array(), n.to_array(), v.to_array());
+        // Only the lights read the points one by one.
+        let (pa, na, va) = if self.lights.is_empty() {
+            ([Vec3::ZERO; 4], [Vec3::ZERO; 4], [Vec3::ZERO; 4])
+        } else {
+            (p.to_array(), n.to_array(), v.to_array())
+        };
         // A metal has no diffuse part to light (nor anything transmitted).
-        let diffuse_lit = points
-            .iter()
-            .any(|q| q.sample.diffuse_color() != Vec3::ZERO);
+        let diffuse_lit = any(&|q| q.sample.diffuse_color() != Vec3::ZERO);
         let env_irradiance = || {
             let scale = Vec3A::splat(ibl.scale);
             ibl.irradiance
@@ -225,8 +252,8 @@ impl PbrShader<'_> {
                 .map(|c| c * scale)
         };
         let irradiance = match &local {
-            _ if !diffuse_lit => [Vec3::ZERO; 4],
-            None => env_irradiance().map(Vec3::from),
+            _ if !diffuse_lit => [Vec3A::ZERO; 4],
+            None => env_irradiance(),
             Some((points, weights)) => blend4(
                 self.probes,
                 weights,
@@ -240,8 +267,7 @@ impl PbrShader<'_> {
                         .sample4_lod(d, Filter::Trilinear, Vec4::splat(99.0)),
                 },
                 |_| env_irradiance(),
-            )
-            .map(Vec3::from),
+            ),
         };
         // Each light's shadow at the four points, where it shines on them.
         let shadowed: Vec<Option<[f32; 4]>> = match &self.shadows {
@@ -278,15 +304,15 @@ impl PbrShader<'_> {
             }
         };
         let lanes = |v: Vec4| Vec3x4 { x: v, y: v, z: v };
-        let f0 = Vec3x4::from_array(points.map(|q| q.sample.f0()));
+        let f0 = lanes3(&|q| q.sample.f0());
         let e = f0.scale(a) + lanes(b);
         let ec = if m.energy_compensation {
             energy_compensation4(f0, a, b)
         } else {
             lanes(Vec4::ONE)
         };
-        let diffuse_color = Vec3x4::from_array(points.map(|q| q.sample.diffuse_color()));
-        let mut diffuse = diffuse_color * (lanes(Vec4::ONE) - e) * Vec3x4::from_array(irradiance);
+        let diffuse_color = lanes3(&|q| q.sample.diffuse_color());
+        let mut diffuse = diffuse_color * (lanes(Vec4::ONE) - e) * Vec3x4::from_lanes(irradiance);
         if let Some(t) = &transmitted {
             // KHR_materials_transmission: that share of the dielectric's diffuse part is light
             // from behind instead, through the surface (its Fresnel 1 − E).
@@ -298,12 +324,12 @@ impl PbrShader<'_> {
             }));
         }
         // Occlusion darkens the environment's light, not the lights' (glTF 2.0 §3.9.3).
-        let occlusion = Vec4::from_array(points.map(|q| q.occlusion));
-        let emissive = Vec3x4::from_array(points.map(|q| q.emissive));
-        let prefiltered = Vec3x4::from_array(prefiltered.map(Vec3::from));
+        let occlusion = lanes1(&|q| q.occlusion);
+        let emissive = lanes3(&|q| q.emissive);
+        let prefiltered = Vec3x4::from_lanes(prefiltered);
         let c = emissive + (e * ec * prefiltered + diffuse).scale(occlusion);
         if self.lights.is_empty() {
-            return c.to_array().map(Vec3A::from);
+            return c.to_lanes();
         }
         let (c, ec) = (c.to_array(), ec.to_array());
         std::array::from_fn(|i| {

@@ -129,15 +129,15 @@ impl Shader for PhongShader<'_> {
             let lobe = m.specular_lobe4(r.dot(v));
             specular = Vec3x4::select(lit, specular.mix(Vec4::ONE, c, lobe), specular);
         }
-        let color = kd
-            .to_array()
-            .into_iter()
-            .zip(diffuse.to_array())
-            .zip(specular.to_array())
-            .map(|((kd, d), s)| (kd * d + m.specular * s).extend(1.0));
-        for (slot, c) in out.iter_mut().zip(color) {
-            *slot = c;
-        }
+        // `kd · diffuse + ks · specular` per lane, each channel's operations in
+        // the order `Vec3` arithmetic does them, then out with alpha 1.
+        let ks = m.specular;
+        let color = Vec3x4 {
+            x: kd.x * diffuse.x + Vec4::splat(ks) * specular.x,
+            y: kd.y * diffuse.y + Vec4::splat(ks) * specular.y,
+            z: kd.z * diffuse.z + Vec4::splat(ks) * specular.z,
+        };
+        *out = color.to_vec4s(Vec4::ONE);
         quad.mask
     }
 }
