@@ -998,28 +998,10 @@ fn raster_block<S: Shader>(
     }
     let mut mask = bounds;
     if !full {
-        let mut cover = 0u64;
-        for r in 0..8 {
-            // Rows outside the triangle's bounds are masked off anyway: a small triangle
-            // (a dense mesh's are a pixel or two) skips most of the block.
-            if (bounds >> (8 * r)) as u8 == 0 {
-                continue;
-            }
-            let mut e = [
-                e0[0] + tri.b[0] * r,
-                e0[1] + tri.b[1] * r,
-                e0[2] + tri.b[2] * r,
-            ];
-            for c in 0..8 {
-                // Inside when no edge function is negative: the sign bit of their OR.
-                let inside = (e[0] | e[1] | e[2]) >= 0;
-                cover |= u64::from(inside) << (r * 8 + c);
-                for (e, a) in e.iter_mut().zip(tri.a) {
-                    *e += a;
-                }
-            }
-        }
-        mask &= cover;
+        // Rows outside the triangle's bounds are masked off anyway: a small triangle (a
+        // dense mesh's are a pixel or two) skips most of the block.
+        let rows = std::array::from_fn(|r| (bounds >> (8 * r)) as u8 != 0);
+        mask &= block_coverage(e0, &column_steps(tri), tri, rows);
     }
     if mask == 0 {
         return;
@@ -1134,13 +1116,56 @@ fn coverage_at(
     oy: i64,
 ) -> u64 {
     let start = [0, 1, 2].map(|k| e0[k] + (tri.a[k] >> 4) * ox + (tri.b[k] >> 4) * oy);
+    block_coverage(start, steps, tri, [true; 8])
+}
+
+/// Each edge's step from column 0 to column `c` of a block, `a·c`.
+#[inline(always)]
+fn column_steps(tri: &Triangle<impl Varyings>) -> [[i64; 8]; 3] {
+    [0, 1, 2].map(|k| std::array::from_fn(|c| tri.a[k] * c as i64))
+}
+
+/// The coverage bits of a block whose edge functions are `start` at its top-left point (a
+/// pixel centre, or a sample) and move by `steps[k][c]` to column `c` and `tri.b[k]` a row,
+/// for the rows of `rows` (the others 0): a point is inside when no edge function is
+/// negative, the sign bit of their OR. Exact integers, so the same bits in any order.
+#[inline(always)]
+fn block_coverage(
+    start: [i64; 3],
+    steps: &[[i64; 8]; 3],
+    tri: &Triangle<impl Varyings>,
+    rows: [bool; 8],
+) -> u64 {
     let mut cover = 0u64;
-    for r in 0..8 {
-        let row = [0, 1, 2].map(|k| start[k] + tri.b[k] * r);
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    // SAFETY: AVX2 is enabled at compile time; the loads read the 8-element step arrays in
+    // two halves of four.
+    unsafe {
+        use std::arch::x86_64::*;
+        let load = |k: usize, h: usize| _mm256_loadu_si256(steps[k][4 * h..].as_ptr().cast());
+        let (lo, hi) = ([0, 1, 2].map(|k| load(k, 0)), [0, 1, 2].map(|k| load(k, 1)));
+        for (r, &on) in rows.iter().enumerate() {
+            if !on {
+                continue;
+            }
+            let row = [0, 1, 2].map(|k| _mm256_set1_epi64x(start[k] + tri.b[k] * r as i64));
+            let or = |s: &[__m256i; 3]| {
+                let e = |k: usize| _mm256_add_epi64(row[k], s[k]);
+                _mm256_castsi256_pd(_mm256_or_si256(_mm256_or_si256(e(0), e(1)), e(2)))
+            };
+            let negative = _mm256_movemask_pd(or(&lo)) | _mm256_movemask_pd(or(&hi)) << 4;
+            cover |= u64::from(!(negative as u8)) << (r * 8);
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    for (r, &on) in rows.iter().enumerate() {
+        if !on {
+            continue;
+        }
+        let row = [0, 1, 2].map(|k| start[k] + tri.b[k] * r as i64);
         let mut bits = 0u8;
         let columns = steps[0].iter().zip(&steps[1]).zip(&steps[2]);
         for (c, ((s0, s1), s2)) in columns.enumerate() {
-            // Inside when no edge function is negative: the sign bit of their OR.
             let e = (row[0] + s0) | (row[1] + s1) | (row[2] + s2);
             bits |= u8::from(e >= 0) << c;
         }
@@ -1182,7 +1207,7 @@ fn raster_block_msaa<S: Shader>(
     let n = pattern.len();
     let mut cover = [bounds; 8];
     if !full {
-        let steps = [0, 1, 2].map(|k| std::array::from_fn(|c| tri.a[k] * c as i64));
+        let steps = column_steps(tri);
         for (c, &(ox, oy)) in cover.iter_mut().zip(pattern) {
             *c &= coverage_at(tri, &e0, &steps, i64::from(ox), i64::from(oy));
         }
