@@ -54,25 +54,7 @@ impl Vec3x4 {
     /// transpose in registers.
     #[inline(always)]
     pub fn to_lanes(self) -> [Vec3A; 4] {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::*;
-            let (x, y, z): (__m128, __m128, __m128) = (self.x.into(), self.y.into(), self.z.into());
-            // SAFETY: SSE is part of x86-64; these are register shuffles.
-            unsafe {
-                let (t0, t1) = (_mm_unpacklo_ps(x, y), _mm_unpackhi_ps(x, y));
-                let (t2, t3) = (_mm_unpacklo_ps(z, z), _mm_unpackhi_ps(z, z));
-                [
-                    _mm_movelh_ps(t0, t2),
-                    _mm_movehl_ps(t2, t0),
-                    _mm_movelh_ps(t1, t3),
-                    _mm_movehl_ps(t3, t1),
-                ]
-                .map(Vec3A::from)
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        self.to_array().map(Vec3A::from)
+        self.to_vec4s(self.z).map(Vec3A::from_vec4)
     }
 
     /// Four 4-vectors `(x, y, z, w)`, one per lane, `w` from its own lanes: the 4x4
