@@ -740,9 +740,7 @@ impl Environment for CubeMap {
         if let Some(row) = self.row8_one_face(start, step) {
             return row;
         }
-        let [a, b] =
-            [0.0f32, 4.0].map(|h| self.sample4_level0(&Vec3x4::ramp(start + step * h, step)));
-        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
+        crate::environment::row8_by_quads(start, step, |d| self.sample4_level0(d))
     }
 
     #[inline]

@@ -106,8 +106,7 @@ pub trait Environment: Send + Sync {
     /// values. A projection whose lookups are cheaper eight at a time (AVX's eight f32 lanes)
     /// overrides it.
     fn sample_row8(&self, start: Vec3, step: Vec3) -> [Vec3A; 8] {
-        let [a, b] = [0.0f32, 4.0].map(|h| self.sample4(&Vec3x4::ramp(start + step * h, step)));
-        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
+        row8_by_quads(start, step, |d| self.sample4(d))
     }
 
     /// Four [`Environment::sample_lod`] lookups, one level of detail per lane (an explicit
@@ -245,6 +244,18 @@ impl AnisotropyPlan4 {
         let lod = log2_lanes(pmax2 / (n * n)) * 0.5;
         AnisotropyPlan4 { n, lod, major_x }
     }
+}
+
+/// [`Environment::sample_row8`] as two four-lane lookups `quad` of its halves, the ramp
+/// of each from `start + step · 4h` as the trait documents it.
+#[inline(always)]
+pub(crate) fn row8_by_quads(
+    start: Vec3,
+    step: Vec3,
+    quad: impl Fn(&Vec3x4) -> [Vec3A; 4],
+) -> [Vec3A; 8] {
+    let [a, b] = [0.0f32, 4.0].map(|h| quad(&Vec3x4::ramp(start + step * h, step)));
+    [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
 }
 
 /// Environments behind a reference or a box are environments, every method forwarded.

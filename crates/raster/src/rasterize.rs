@@ -1111,7 +1111,7 @@ fn raster_block<S: Shader>(
 fn coverage_at(
     tri: &Triangle<impl Varyings>,
     e0: &[i64; 3],
-    steps: &[[i64; 8]; 3],
+    steps: &[[[i64; 4]; 3]; 2],
     ox: i64,
     oy: i64,
 ) -> u64 {
@@ -1119,56 +1119,33 @@ fn coverage_at(
     block_coverage(start, steps, tri, [true; 8])
 }
 
-/// Each edge's step from column 0 to column `c` of a block, `a·c`.
+/// Each edge's step from column 0 to column `c` of a block, `a·c`, in two halves of four
+/// columns (`[h][k][c]` is edge `k` at column `4h + c`), as [`inside4`] takes lanes.
 #[inline(always)]
-fn column_steps(tri: &Triangle<impl Varyings>) -> [[i64; 8]; 3] {
-    [0, 1, 2].map(|k| std::array::from_fn(|c| tri.a[k] * c as i64))
+fn column_steps(tri: &Triangle<impl Varyings>) -> [[[i64; 4]; 3]; 2] {
+    std::array::from_fn(|h| {
+        [0, 1, 2].map(|k| std::array::from_fn(|c| tri.a[k] * (4 * h + c) as i64))
+    })
 }
 
 /// The coverage bits of a block whose edge functions are `start` at its top-left point (a
-/// pixel centre, or a sample) and move by `steps[k][c]` to column `c` and `tri.b[k]` a row,
-/// for the rows of `rows` (the others 0): a point is inside when no edge function is
-/// negative, the sign bit of their OR. Exact integers, so the same bits in any order.
+/// pixel centre, or a sample) and move by `steps` to a column ([`column_steps`]) and
+/// `tri.b[k]` a row, for the rows of `rows` (the others 0): each row two [`inside4`] of four
+/// columns. Exact integers, so the same bits in any order.
 #[inline(always)]
 fn block_coverage(
     start: [i64; 3],
-    steps: &[[i64; 8]; 3],
+    steps: &[[[i64; 4]; 3]; 2],
     tri: &Triangle<impl Varyings>,
     rows: [bool; 8],
 ) -> u64 {
     let mut cover = 0u64;
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    // SAFETY: AVX2 is enabled at compile time; the loads read the 8-element step arrays in
-    // two halves of four.
-    unsafe {
-        use std::arch::x86_64::*;
-        let load = |k: usize, h: usize| _mm256_loadu_si256(steps[k][4 * h..].as_ptr().cast());
-        let (lo, hi) = ([0, 1, 2].map(|k| load(k, 0)), [0, 1, 2].map(|k| load(k, 1)));
-        for (r, &on) in rows.iter().enumerate() {
-            if !on {
-                continue;
-            }
-            let row = [0, 1, 2].map(|k| _mm256_set1_epi64x(start[k] + tri.b[k] * r as i64));
-            let or = |s: &[__m256i; 3]| {
-                let e = |k: usize| _mm256_add_epi64(row[k], s[k]);
-                _mm256_castsi256_pd(_mm256_or_si256(_mm256_or_si256(e(0), e(1)), e(2)))
-            };
-            let negative = _mm256_movemask_pd(or(&lo)) | _mm256_movemask_pd(or(&hi)) << 4;
-            cover |= u64::from(!(negative as u8)) << (r * 8);
-        }
-    }
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
     for (r, &on) in rows.iter().enumerate() {
         if !on {
             continue;
         }
         let row = [0, 1, 2].map(|k| start[k] + tri.b[k] * r as i64);
-        let mut bits = 0u8;
-        let columns = steps[0].iter().zip(&steps[1]).zip(&steps[2]);
-        for (c, ((s0, s1), s2)) in columns.enumerate() {
-            let e = (row[0] + s0) | (row[1] + s1) | (row[2] + s2);
-            bits |= u8::from(e >= 0) << c;
-        }
+        let bits = inside4(&row, &steps[0]) | inside4(&row, &steps[1]) << 4;
         cover |= u64::from(bits) << (r * 8);
     }
     cover

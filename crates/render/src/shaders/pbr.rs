@@ -168,33 +168,13 @@ impl PbrShader<'_> {
             }
         };
         let n = &n;
-        // The material's values in lanes: an untextured material's four points are one
-        // point, so each is one broadcast (the same lanes as the four copies would make).
-        let uniform = textured.is_none();
-        let lanes3 = |f: &dyn Fn(&PbrPoint) -> Vec3| {
-            if uniform {
-                Vec3x4::splat(f(&points[0]))
-            } else {
-                Vec3x4::from_array(std::array::from_fn(|i| f(&points[i])))
-            }
-        };
-        let lanes1 = |f: &dyn Fn(&PbrPoint) -> f32| {
-            if uniform {
-                Vec4::splat(f(&points[0]))
-            } else {
-                Vec4::from_array(std::array::from_fn(|i| f(&points[i])))
-            }
-        };
-        let any = |f: &dyn Fn(&PbrPoint) -> bool| {
-            if uniform {
-                f(&points[0])
-            } else {
-                points.iter().any(f)
-            }
+        let lanes_of = PointLanes {
+            points: &points,
+            uniform: textured.is_none(),
         };
         let v = (Vec3x4::splat(self.view.eye) - *p).normalize_or(Vec3::ZERO);
         let nov = n.dot(v);
-        let rough = lanes1(&|q| q.sample.roughness.clamp(0.0, 1.0));
+        let rough = lanes_of.scalar(|q| q.sample.roughness.clamp(0.0, 1.0));
         // R = reflect(−V, N) = 2 (N·V) N − V, turned toward N as the lobe widens: the
         // dominant direction of the GGX lobe, `mix(R, N, α²)` (Filament's
         // `getSpecularDominantDirection`, after Lagarde & de Rousiers 2014, "Moving
@@ -235,7 +215,7 @@ impl PbrShader<'_> {
                 |_| env_specular(),
             ),
         };
-        let transmits = any(&|q| q.transmission > 0.0);
+        let transmits = lanes_of.any(|q| q.transmission > 0.0);
         let transmitted = transmits.then(|| self.transmission4(&v, n, &points));
         // Only the lights read the points one by one.
         let (pa, na, va) = if self.lights.is_empty() {
@@ -244,7 +224,7 @@ impl PbrShader<'_> {
             (p.to_array(), n.to_array(), v.to_array())
         };
         // A metal has no diffuse part to light (nor anything transmitted).
-        let diffuse_lit = any(&|q| q.sample.diffuse_color() != Vec3::ZERO);
+        let diffuse_lit = lanes_of.any(|q| q.sample.diffuse_color() != Vec3::ZERO);
         let env_irradiance = || {
             let scale = Vec3A::splat(ibl.scale);
             ibl.irradiance
@@ -304,14 +284,14 @@ impl PbrShader<'_> {
             }
         };
         let lanes = |v: Vec4| Vec3x4 { x: v, y: v, z: v };
-        let f0 = lanes3(&|q| q.sample.f0());
+        let f0 = lanes_of.vector(|q| q.sample.f0());
         let e = f0.scale(a) + lanes(b);
         let ec = if m.energy_compensation {
             energy_compensation4(f0, a, b)
         } else {
             lanes(Vec4::ONE)
         };
-        let diffuse_color = lanes3(&|q| q.sample.diffuse_color());
+        let diffuse_color = lanes_of.vector(|q| q.sample.diffuse_color());
         let mut diffuse = diffuse_color * (lanes(Vec4::ONE) - e) * Vec3x4::from_lanes(irradiance);
         if let Some(t) = &transmitted {
             // KHR_materials_transmission: that share of the dielectric's diffuse part is light
@@ -324,8 +304,8 @@ impl PbrShader<'_> {
             }));
         }
         // Occlusion darkens the environment's light, not the lights' (glTF 2.0 §3.9.3).
-        let occlusion = lanes1(&|q| q.occlusion);
-        let emissive = lanes3(&|q| q.emissive);
+        let occlusion = lanes_of.scalar(|q| q.occlusion);
+        let emissive = lanes_of.vector(|q| q.emissive);
         let prefiltered = Vec3x4::from_lanes(prefiltered);
         let c = emissive + (e * ec * prefiltered + diffuse).scale(occlusion);
         if self.lights.is_empty() {
@@ -346,6 +326,42 @@ impl PbrShader<'_> {
             }
             Vec3A::from(c)
         })
+    }
+}
+
+/// A quad's four material points read into lanes: an untextured material's four points are
+/// one point, so each value is one broadcast (the same lanes as the four copies would make).
+struct PointLanes<'a> {
+    points: &'a [PbrPoint; 4],
+    uniform: bool,
+}
+
+impl PointLanes<'_> {
+    #[inline(always)]
+    fn vector(&self, f: impl Fn(&PbrPoint) -> Vec3) -> Vec3x4 {
+        if self.uniform {
+            Vec3x4::splat(f(&self.points[0]))
+        } else {
+            Vec3x4::from_array(self.points.each_ref().map(f))
+        }
+    }
+
+    #[inline(always)]
+    fn scalar(&self, f: impl Fn(&PbrPoint) -> f32) -> Vec4 {
+        if self.uniform {
+            Vec4::splat(f(&self.points[0]))
+        } else {
+            Vec4::from_array(self.points.each_ref().map(f))
+        }
+    }
+
+    #[inline(always)]
+    fn any(&self, f: impl Fn(&PbrPoint) -> bool) -> bool {
+        if self.uniform {
+            f(&self.points[0])
+        } else {
+            self.points.iter().any(f)
+        }
     }
 }
 
