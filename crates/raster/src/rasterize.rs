@@ -731,7 +731,9 @@ fn raster_small_msaa<S: Shader>(
     let block_of = |qx: u32, qy: u32| ((qx - (x0 & !7)) / 8 + 2 * ((qy - (y0 & !7)) / 8)) as usize;
 
     each_small_quad(tri, (x0, y0, x1, y1), |qx, qy, e, in_box| {
-        let mut q = SmallQuad {
+        // Filled in place: the next free slot, kept only if a sample passes.
+        let q = &mut quads[count];
+        *q = SmallQuad {
             qx,
             qy,
             ..SmallQuad::default()
@@ -761,7 +763,6 @@ fn raster_small_msaa<S: Shader>(
         );
         if q.live != 0 {
             off_centre[block_of(qx, qy)] |= q.live & !q.centre != 0;
-            quads[count] = q;
             count += 1;
         }
     });
@@ -1104,7 +1105,7 @@ fn raster_block<S: Shader>(
 }
 
 /// The coverage of the block's 64 pixel positions offset by `(ox, oy)` sixteenths of a
-/// pixel from their centres (bit `8·row + column`). The edge functions are integers on the
+/// pixel from their centres (bit `8·row + column`), in the rows of `rows` (the others 0). The edge functions are integers on the
 /// 1/256-pixel grid and `a`, `b` are multiples of 256, so the offset moves them exactly.
 /// `steps[k][c]` is `a[k]·c`: a row's eight columns are independent sums, which vectorize.
 #[inline(always)]
@@ -1114,9 +1115,10 @@ fn coverage_at(
     steps: &[[[i64; 4]; 3]; 2],
     ox: i64,
     oy: i64,
+    rows: [bool; 8],
 ) -> u64 {
     let start = [0, 1, 2].map(|k| e0[k] + (tri.a[k] >> 4) * ox + (tri.b[k] >> 4) * oy);
-    block_coverage(start, steps, tri, [true; 8])
+    block_coverage(start, steps, tri, rows)
 }
 
 /// Each edge's step from column 0 to column `c` of a block, `a·c`, in two halves of four
@@ -1183,31 +1185,32 @@ fn raster_block_msaa<S: Shader>(
     }
     let n = pattern.len();
     let mut cover = [bounds; 8];
-    if !full {
-        let steps = column_steps(tri);
-        for (c, &(ox, oy)) in cover.iter_mut().zip(pattern) {
-            *c &= coverage_at(tri, &e0, &steps, i64::from(ox), i64::from(oy));
-        }
-    }
-    let (any, all) = cover[..n]
-        .iter()
-        .fold((0, u64::MAX), |(o, a), &c| (o | c, a & c));
-    if any == 0 {
-        return;
-    }
     // Pixels whose samples are all covered have their centre covered too (each standard
     // pattern surrounds the centre, and a triangle is convex); the others' centres are
-    // tested one by one, for centroid sampling.
-    let mut centre = all;
-    let mut partial = any & !all;
-    while partial != 0 {
-        let p = partial.trailing_zeros();
-        partial &= partial - 1;
-        let (r, c) = (i64::from(p / 8), i64::from(p % 8));
-        let e = [0, 1, 2].map(|k| e0[k] + tri.a[k] * c + tri.b[k] * r);
-        if (e[0] | e[1] | e[2]) >= 0 {
-            centre |= 1 << p;
+    // tested, for centroid sampling.
+    let (any, centre);
+    if full {
+        (any, centre) = (bounds, bounds);
+    } else {
+        let steps = column_steps(tri);
+        // As in `raster_block`: rows outside the bounds are masked off anyway.
+        let rows = std::array::from_fn(|r| (bounds >> (8 * r)) as u8 != 0);
+        for (c, &(ox, oy)) in cover.iter_mut().zip(pattern) {
+            *c &= coverage_at(tri, &e0, &steps, i64::from(ox), i64::from(oy), rows);
         }
+        let all;
+        (any, all) = cover[..n]
+            .iter()
+            .fold((0, u64::MAX), |(o, a), &c| (o | c, a & c));
+        let partial = any & !all;
+        centre = if partial == 0 {
+            all
+        } else {
+            all | (block_coverage(e0, &steps, tri, rows) & partial)
+        };
+    }
+    if any == 0 {
+        return;
     }
 
     // Depth: the plane at each pixel centre.
