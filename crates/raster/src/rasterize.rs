@@ -1105,8 +1105,9 @@ fn raster_block<S: Shader>(
 }
 
 /// The coverage of the block's 64 pixel positions offset by `(ox, oy)` sixteenths of a
-/// pixel from their centres (bit `8·row + column`), in the rows of `rows` (the others 0). The edge functions are integers on the
-/// 1/256-pixel grid and `a`, `b` are multiples of 256, so the offset moves them exactly.
+/// pixel from their centres (bit `8·row + column`), in the rows of `rows` (the others 0).
+/// The edge functions are integers on the 1/256-pixel grid and `a`, `b` are multiples of
+/// 256, so the offset moves them exactly.
 /// `steps[k][c]` is `a[k]·c`: a row's eight columns are independent sums, which vectorize.
 #[inline(always)]
 fn coverage_at(
