@@ -176,6 +176,7 @@ pub(crate) fn draw_world<'a>(
                     sky: ctx.sky,
                     sampler: ctx.sampler,
                     dfg: ibl.dfg.row(material.roughness),
+                    untextured: [material.sample_at(&scene::texture::TexCoords::default()); 4],
                     probes,
                     env_from_world_point,
                     handedness: if front_face(model_matrix) == Winding::Clockwise {

@@ -28,7 +28,7 @@ use envmap::{CubeMap, Environment, Filter, Sampler};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A, Vec4};
 use raster::{ClipVertex, Fragment, Quad, Shader};
 use scene::pbr_textured::PbrPoint;
-use scene::texture::{TexCoords, TexCoords4};
+use scene::texture::TexCoords4;
 use scene::{Mesh, Pbr};
 
 use super::{Lights, ModelUniforms, ViewUniforms};
@@ -97,6 +97,10 @@ pub struct PbrShader<'a> {
     pub sampler: Sampler,
     /// The DFG table at the material's roughness factor (for untextured materials).
     pub dfg: DfgRow,
+    /// A quad's four material points when the material reads no texture (each
+    /// `material.sample_at` of any coordinates): made once for the draw, and read in place,
+    /// not copied for every quad.
+    pub untextured: [PbrPoint; 4],
     /// −1 when the model matrix reflects (the tangent frame's handedness flips), else 1.
     pub handedness: f32,
     /// Reflection probes blended with the environment's lighting by their weights at each
@@ -159,17 +163,18 @@ impl PbrShader<'_> {
         let ibl = self.ibl;
         let m = self.material;
         // The material at each pixel: its factors, or its textures at the quad's coordinates.
+        let read;
         let (points, n) = match textured {
-            None => ([m.sample_at(&TexCoords::default()); 4], *n),
+            None => (&self.untextured, *n),
             Some(t) => {
-                let points = m.sample_at4(&t.coords);
+                read = m.sample_at4(&t.coords);
                 let shading = m.shading_normal4(n.to_array(), t.tangents, &t.coords);
-                (points, Vec3x4::from_array(shading))
+                (&read, Vec3x4::from_array(shading))
             }
         };
         let n = &n;
         let lanes_of = PointLanes {
-            points: &points,
+            points,
             uniform: textured.is_none(),
         };
         let v = (Vec3x4::splat(self.view.eye) - *p).normalize_or(Vec3::ZERO);
@@ -216,7 +221,7 @@ impl PbrShader<'_> {
             ),
         };
         let transmits = lanes_of.any(|q| q.transmission > 0.0);
-        let transmitted = transmits.then(|| self.transmission4(&v, n, &points));
+        let transmitted = transmits.then(|| self.transmission4(&v, n, points));
         // Only the lights read the points one by one.
         let (pa, na, va) = if self.lights.is_empty() {
             ([Vec3::ZERO; 4], [Vec3::ZERO; 4], [Vec3::ZERO; 4])
