@@ -292,6 +292,83 @@ impl BorderedImage {
         }
     }
 
+    /// [`BorderedImage::bilinear4`] of the same four points `(u, v)` in `[0, 1]²` in two
+    /// images, `(fine.bilinear4(u·w, v·h), coarse.bilinear4(u·w', v·h'))`, in AVX's eight
+    /// lanes: the four coordinates of each image and their integer parts, fractions and
+    /// offsets are one instruction for both (the two mip levels of a trilinear lookup). The
+    /// same operations in the same order as `bilinear4` of each, so the same values; `None`
+    /// when the images hold their texels in different formats or are too large for exact f32
+    /// offsets.
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    #[inline(always)]
+    pub(crate) fn bilinear4_pair(
+        fine: &BorderedImage,
+        coarse: &BorderedImage,
+        u: Vec4,
+        v: Vec4,
+    ) -> Option<([Vec3A; 4], [Vec3A; 4])> {
+        match (&fine.data, &coarse.data) {
+            (Store::F32(a), Store::F32(b)) => Self::bilinear4_pair_in(fine, a, coarse, b, u, v),
+            (Store::F16(a), Store::F16(b)) => Self::bilinear4_pair_in(fine, a, coarse, b, u, v),
+            _ => None,
+        }
+    }
+
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    #[inline(always)]
+    fn bilinear4_pair_in<T: Texel>(
+        fine: &BorderedImage,
+        a: &[T],
+        coarse: &BorderedImage,
+        b: &[T],
+        u: Vec4,
+        v: Vec4,
+    ) -> Option<([Vec3A; 4], [Vec3A; 4])> {
+        use std::arch::x86_64::*;
+        if a.len() >= 1 << 24 || b.len() >= 1 << 24 {
+            return None;
+        }
+        // SAFETY: AVX is enabled at compile time. Lanes 0–3 are `bilinear4_in` of `fine`,
+        // lanes 4–7 of `coarse`: `u·w`, `clamp_lanes` (MAXPS with 0 second, so NaN lanes
+        // become 0, then MINPS with the size), + 0.5, `trunc_positive`, the fractions and the
+        // offset `iy·stride + ix`, each lane's the same operation; each lane's block is inside
+        // its own image's padded data as there.
+        unsafe {
+            let pair = |x: Vec4| -> __m256 {
+                let x: __m128 = x.into();
+                _mm256_insertf128_ps::<1>(_mm256_castps128_ps256(x), x)
+            };
+            let sizes = |f: f32, c: f32| _mm256_setr_ps(f, f, f, f, c, c, c, c);
+            let (w, h) = (
+                sizes(fine.w as f32, coarse.w as f32),
+                sizes(fine.h as f32, coarse.h as f32),
+            );
+            let half = _mm256_set1_ps(0.5);
+            let clamp =
+                |x: __m256, hi: __m256| _mm256_min_ps(_mm256_max_ps(x, _mm256_setzero_ps()), hi);
+            let fx = _mm256_add_ps(clamp(_mm256_mul_ps(pair(u), w), w), half);
+            let fy = _mm256_add_ps(clamp(_mm256_mul_ps(pair(v), h), h), half);
+            let ix = _mm256_cvtepi32_ps(_mm256_cvttps_epi32(fx));
+            let iy = _mm256_cvtepi32_ps(_mm256_cvttps_epi32(fy));
+            let (mut tx, mut ty) = ([0f32; 8], [0f32; 8]);
+            _mm256_storeu_ps(tx.as_mut_ptr(), _mm256_sub_ps(fx, ix));
+            _mm256_storeu_ps(ty.as_mut_ptr(), _mm256_sub_ps(fy, iy));
+            let stride = sizes(fine.stride as u32 as f32, coarse.stride as u32 as f32);
+            let mut base = [0i32; 8];
+            let offset = _mm256_add_ps(_mm256_mul_ps(iy, stride), ix);
+            _mm256_storeu_si256(base.as_mut_ptr().cast(), _mm256_cvttps_epi32(offset));
+            let lane = |data: &[T], image: &BorderedImage, i: usize| {
+                let at = base[i] as usize;
+                debug_assert!(at + image.stride + 1 < data.len());
+                T::blend_2x2(data.as_ptr().add(at), image.stride, tx[i], ty[i])
+            };
+            Some((
+                std::array::from_fn(|i| lane(a, fine, i)),
+                std::array::from_fn(|i| lane(b, coarse, 4 + i)),
+            ))
+        }
+    }
+
     /// `out[k] = self.bilinear(xs[k], ys[k])` for a run of points (a conversion's tile
     /// row): four at a time in SIMD lanes ([`BorderedImage::bilinear4`]), the format decided
     /// once for the run rather than per texel. The same values as the calls one by one.

@@ -181,8 +181,18 @@ pub(crate) fn sample_levels4<'a>(
             let t = lod - l0;
             let l = l0.to_array().map(|l| l as usize);
             let uniform = shared && same(&l);
-            let a = read(l, uniform);
             let blend = t.cmpne(Vec4::ZERO);
+            // Lanes that share their image and level, blended toward the next: both levels'
+            // lookups in eight lanes at once (the same values as the two `read`s below).
+            #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+            if uniform
+                && blend.any()
+                && let Some((a, b)) =
+                    BorderedImage::bilinear4_pair(plane(0, l[0]), plane(0, l[0] + 1), u, v)
+            {
+                return lerp_where(blend, a, b, t);
+            }
+            let a = read(l, uniform);
             if !blend.any() {
                 return a;
             }
@@ -191,16 +201,23 @@ pub(crate) fn sample_levels4<'a>(
             // again. Either way its value goes unused.
             let next = std::array::from_fn(|i| l[i] + usize::from(uniform || blend.test(i)));
             let b = read(next, uniform);
-            let t = t.to_array();
-            std::array::from_fn(|i| {
-                if blend.test(i) {
-                    a[i] + (b[i] - a[i]) * t[i]
-                } else {
-                    a[i]
-                }
-            })
+            lerp_where(blend, a, b, t)
         }
     }
+}
+
+/// `a + (b − a)·t` in the lanes of `blend`, `a` in the others: the trilinear blend of
+/// [`sample_levels`], lane by lane.
+#[inline(always)]
+fn lerp_where(blend: glam::BVec4A, a: [Vec3A; 4], b: [Vec3A; 4], t: Vec4) -> [Vec3A; 4] {
+    let t = t.to_array();
+    std::array::from_fn(|i| {
+        if blend.test(i) {
+            a[i] + (b[i] - a[i]) * t[i]
+        } else {
+            a[i]
+        }
+    })
 }
 
 /// A chain of [`BorderedImage`]s, level 0 the finest, all bordered by the same rule.
