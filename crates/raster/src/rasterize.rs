@@ -840,8 +840,8 @@ fn inside4(e: &[i64; 3], d: &[[i64; 4]; 3]) -> u8 {
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
     {
         let mut bits = 0u8;
-        for i in 0..4 {
-            let v = (e[0] + d[0][i]) | (e[1] + d[1][i]) | (e[2] + d[2][i]);
+        for (i, ((d0, d1), d2)) in d[0].iter().zip(&d[1]).zip(&d[2]).enumerate() {
+            let v = (e[0] + d0) | (e[1] + d1) | (e[2] + d2);
             bits |= u8::from(v >= 0) << i;
         }
         bits
