@@ -362,9 +362,20 @@ impl BorderedImage {
                 debug_assert!(at + image.stride + 1 < data.len());
                 T::blend_2x2(data.as_ptr().add(at), image.stride, tx[i], ty[i])
             };
+            // Written out: `array::from_fn` and `map` here are not always inlined.
             Some((
-                std::array::from_fn(|i| lane(a, fine, i)),
-                std::array::from_fn(|i| lane(b, coarse, 4 + i)),
+                [
+                    lane(a, fine, 0),
+                    lane(a, fine, 1),
+                    lane(a, fine, 2),
+                    lane(a, fine, 3),
+                ],
+                [
+                    lane(b, coarse, 4),
+                    lane(b, coarse, 5),
+                    lane(b, coarse, 6),
+                    lane(b, coarse, 7),
+                ],
             ))
         }
     }
