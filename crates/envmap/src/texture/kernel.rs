@@ -100,6 +100,40 @@ fn blend_rows(
     }
 }
 
+/// The bilinear taps of eight lanes at texel coordinates `(x, y)` in images of `w` x `h`
+/// texels and storage rows of `stride` (per lane): the fractions across and down and the
+/// offset of each 2x2 block's top-left texel. The lane operations of `bilinear4_in`:
+/// `clamp_lanes` (MAXPS with 0 second, so NaN lanes become 0, then MINPS with the size),
+/// + 0.5, `trunc_positive`, the fractions, `iy·stride + ix`; so the same values.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+#[inline(always)]
+fn taps8(
+    x: std::arch::x86_64::__m256,
+    y: std::arch::x86_64::__m256,
+    w: std::arch::x86_64::__m256,
+    h: std::arch::x86_64::__m256,
+    stride: std::arch::x86_64::__m256,
+) -> ([f32; 8], [f32; 8], [i32; 8]) {
+    use std::arch::x86_64::*;
+    // SAFETY: AVX is enabled at compile time; register operations and stores into local
+    // arrays of eight lanes.
+    unsafe {
+        let clamp =
+            |v: __m256, hi: __m256| _mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), hi);
+        let half = _mm256_set1_ps(0.5);
+        let fx = _mm256_add_ps(clamp(x, w), half);
+        let fy = _mm256_add_ps(clamp(y, h), half);
+        let ix = _mm256_cvtepi32_ps(_mm256_cvttps_epi32(fx));
+        let iy = _mm256_cvtepi32_ps(_mm256_cvttps_epi32(fy));
+        let (mut tx, mut ty, mut base) = ([0f32; 8], [0f32; 8], [0i32; 8]);
+        _mm256_storeu_ps(tx.as_mut_ptr(), _mm256_sub_ps(fx, ix));
+        _mm256_storeu_ps(ty.as_mut_ptr(), _mm256_sub_ps(fy, iy));
+        let offset = _mm256_add_ps(_mm256_mul_ps(iy, stride), ix);
+        _mm256_storeu_si256(base.as_mut_ptr().cast(), _mm256_cvttps_epi32(offset));
+        (tx, ty, base)
+    }
+}
+
 /// The same blend of four f32 texels, top left, top right, bottom left, bottom right.
 #[cfg(not(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma")))]
 #[inline(always)]
@@ -265,25 +299,17 @@ impl BorderedImage {
         if data.len() >= 1 << 24 {
             return None;
         }
-        // SAFETY: AVX is enabled at compile time; the lane operations are `clamp_lanes`,
-        // `trunc_positive` and the offset of `bilinear4_in` (MAXPS with 0 second, so NaN
-        // lanes become 0), and each lane's block is inside the padded data as there.
+        // SAFETY: AVX is enabled at compile time; each lane's block is inside the padded
+        // data, as in `bilinear4_in` (`taps8` clamps each lane to the image).
         unsafe {
-            let clamp = |v: __m256, hi: f32| {
-                _mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), _mm256_set1_ps(hi))
-            };
-            let half = _mm256_set1_ps(0.5);
-            let fx = _mm256_add_ps(clamp(x, self.w as f32), half);
-            let fy = _mm256_add_ps(clamp(y, self.h as f32), half);
-            let ix = _mm256_cvtepi32_ps(_mm256_cvttps_epi32(fx));
-            let iy = _mm256_cvtepi32_ps(_mm256_cvttps_epi32(fy));
-            let (mut tx, mut ty) = ([0f32; 8], [0f32; 8]);
-            _mm256_storeu_ps(tx.as_mut_ptr(), _mm256_sub_ps(fx, ix));
-            _mm256_storeu_ps(ty.as_mut_ptr(), _mm256_sub_ps(fy, iy));
-            let stride = _mm256_set1_ps(self.stride as u32 as f32);
-            let mut base = [0i32; 8];
-            let offset = _mm256_add_ps(_mm256_mul_ps(iy, stride), ix);
-            _mm256_storeu_si256(base.as_mut_ptr().cast(), _mm256_cvttps_epi32(offset));
+            let splat = _mm256_set1_ps;
+            let (tx, ty, base) = taps8(
+                x,
+                y,
+                splat(self.w as f32),
+                splat(self.h as f32),
+                splat(self.stride as u32 as f32),
+            );
             Some(std::array::from_fn(|i| {
                 let b = base[i] as usize;
                 debug_assert!(b + self.stride + 1 < data.len());
@@ -328,11 +354,9 @@ impl BorderedImage {
         if a.len() >= 1 << 24 || b.len() >= 1 << 24 {
             return None;
         }
-        // SAFETY: AVX is enabled at compile time. Lanes 0–3 are `bilinear4_in` of `fine`,
-        // lanes 4–7 of `coarse`: `u·w`, `clamp_lanes` (MAXPS with 0 second, so NaN lanes
-        // become 0, then MINPS with the size), + 0.5, `trunc_positive`, the fractions and the
-        // offset `iy·stride + ix`, each lane's the same operation; each lane's block is inside
-        // its own image's padded data as there.
+        // SAFETY: AVX is enabled at compile time. Lanes 0–3 are `bilinear4_in` of `fine`
+        // (`u·w`, then `taps8`), lanes 4–7 of `coarse`; each lane's block is inside its own
+        // image's padded data, as there.
         unsafe {
             let pair = |x: Vec4| -> __m256 {
                 let x: __m128 = x.into();
@@ -343,20 +367,9 @@ impl BorderedImage {
                 sizes(fine.w as f32, coarse.w as f32),
                 sizes(fine.h as f32, coarse.h as f32),
             );
-            let half = _mm256_set1_ps(0.5);
-            let clamp =
-                |x: __m256, hi: __m256| _mm256_min_ps(_mm256_max_ps(x, _mm256_setzero_ps()), hi);
-            let fx = _mm256_add_ps(clamp(_mm256_mul_ps(pair(u), w), w), half);
-            let fy = _mm256_add_ps(clamp(_mm256_mul_ps(pair(v), h), h), half);
-            let ix = _mm256_cvtepi32_ps(_mm256_cvttps_epi32(fx));
-            let iy = _mm256_cvtepi32_ps(_mm256_cvttps_epi32(fy));
-            let (mut tx, mut ty) = ([0f32; 8], [0f32; 8]);
-            _mm256_storeu_ps(tx.as_mut_ptr(), _mm256_sub_ps(fx, ix));
-            _mm256_storeu_ps(ty.as_mut_ptr(), _mm256_sub_ps(fy, iy));
             let stride = sizes(fine.stride as u32 as f32, coarse.stride as u32 as f32);
-            let mut base = [0i32; 8];
-            let offset = _mm256_add_ps(_mm256_mul_ps(iy, stride), ix);
-            _mm256_storeu_si256(base.as_mut_ptr().cast(), _mm256_cvttps_epi32(offset));
+            let (x, y) = (_mm256_mul_ps(pair(u), w), _mm256_mul_ps(pair(v), h));
+            let (tx, ty, base) = taps8(x, y, w, h, stride);
             let lane = |data: &[T], image: &BorderedImage, i: usize| {
                 let at = base[i] as usize;
                 debug_assert!(at + image.stride + 1 < data.len());

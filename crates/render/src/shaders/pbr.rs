@@ -342,22 +342,29 @@ struct PointLanes<'a> {
 }
 
 impl PointLanes<'_> {
+    /// `f` of each point in lanes: `splat` of the one value, or `gather` of the four.
     #[inline(always)]
-    fn vector(&self, f: impl Fn(&PbrPoint) -> Vec3) -> Vec3x4 {
+    fn lanes<T, L>(
+        &self,
+        f: impl Fn(&PbrPoint) -> T,
+        splat: impl Fn(T) -> L,
+        gather: impl Fn([T; 4]) -> L,
+    ) -> L {
         if self.uniform {
-            Vec3x4::splat(f(&self.points[0]))
+            splat(f(&self.points[0]))
         } else {
-            Vec3x4::from_array(self.points.each_ref().map(f))
+            gather(self.points.each_ref().map(f))
         }
     }
 
     #[inline(always)]
+    fn vector(&self, f: impl Fn(&PbrPoint) -> Vec3) -> Vec3x4 {
+        self.lanes(f, Vec3x4::splat, Vec3x4::from_array)
+    }
+
+    #[inline(always)]
     fn scalar(&self, f: impl Fn(&PbrPoint) -> f32) -> Vec4 {
-        if self.uniform {
-            Vec4::splat(f(&self.points[0]))
-        } else {
-            Vec4::from_array(self.points.each_ref().map(f))
-        }
+        self.lanes(f, Vec4::splat, Vec4::from_array)
     }
 
     #[inline(always)]
